@@ -1,0 +1,17 @@
+# Writes OUT: a table of {file name, source} for every shader in FILES.
+# Sources are stored as hex bytes so no character in a shader can break the C++.
+set(body "// Generated from shaders/*.glsl by cmake/embed_shaders_script.cmake. Do not edit.\n")
+string(APPEND body "#include \"gl/shaders.h\"\n#include <array>\n\nnamespace lamina {\nnamespace {\n")
+set(entries "")
+set(index 0)
+foreach(file IN LISTS FILES)
+  get_filename_component(name ${file} NAME)
+  file(READ ${file} hex HEX)
+  string(REGEX REPLACE "(..)" "'\\\\x\\1'," chars "${hex}")
+  string(APPEND body "const char shader_${index}[] = {${chars} 0};\n")
+  string(APPEND entries "    EmbeddedShader{\"${name}\", shader_${index}},\n")
+  math(EXPR index "${index} + 1")
+endforeach()
+string(APPEND body "const EmbeddedShader table[] = {\n${entries}    EmbeddedShader{nullptr, nullptr}};\n}  // namespace\n\n")
+string(APPEND body "const EmbeddedShader* embedded_shaders() { return table; }\n}  // namespace lamina\n")
+file(WRITE ${OUT} "${body}")

@@ -1,0 +1,39 @@
+// The reference renderer: the ground truth every mode is measured against.
+//
+// Computes SPEC.md section 3 per pixel in double precision: the exact ray/box
+// intersection, trilinear reconstruction of the data, the transfer function
+// evaluated exactly (no lookup table) and emission-absorption integration with
+// a step fine enough that halving it changes the image by < 1e-5 RMSE.
+#pragma once
+
+#include "geometry/camera.h"
+#include "image/image.h"
+#include "transfer/transfer_function.h"
+#include "volume/volume.h"
+
+namespace lamina {
+
+// Blinn-Phong with a headlight (SPEC 3). Opacity is not changed by shading.
+struct ShadingParams {
+  double ambient = 0.3;
+  double diffuse = 0.7;
+  double specular = 0.2;
+  double shininess = 20;
+};
+
+struct ReferenceParams {
+  double step = 0;          // world units; 0: the converged default (see reference.cpp)
+  bool shading = false;
+  ShadingParams shading_params;
+  bool mip = false;         // maximum intensity projection, then the transfer function
+  int threads = 0;          // 0: all cores; rows are spread over them
+};
+
+// `camera` is in world space (as make_camera(world_bounds(volume), ...) gives it).
+Image render_reference(const Volume& volume, const TransferFunction& tf, const Camera& camera,
+                       const ReferenceParams& params = {});
+
+// The default step for this volume and transfer function.
+double reference_step(const Volume& volume, const TransferFunction& tf);
+
+}  // namespace lamina

@@ -1,0 +1,34 @@
+// Automatic classification from the histogram: smooth it, find the peaks
+// (materials) and the troughs between them (boundaries), make the
+// lowest-valued material (air) transparent and give each other material a
+// distinct colour and a rising opacity.
+#pragma once
+
+#include <vector>
+
+#include "transfer/transfer_function.h"
+#include "volume/histogram.h"
+
+namespace lamina {
+
+struct AutoClassifyParams {
+  int smoothing_bins = 0;      // Gaussian smoothing radius in bins; 0: chosen from the bin count
+  int max_materials = 5;       // air included
+  double min_peak_fraction = 1e-4;  // peaks holding fewer voxels than this fraction are noise
+};
+
+struct Material {
+  double peak = 0;    // data value of the histogram peak
+  double low = 0;     // boundary below (trough), data value
+  double high = 0;    // boundary above
+};
+
+struct Classification {
+  std::vector<Material> materials;  // sorted by value; materials[0] is air
+  std::vector<double> boundaries;   // troughs between consecutive materials
+  TransferFunction transfer_function;
+};
+
+Classification classify_automatically(const Histogram& histogram, const AutoClassifyParams& params = {});
+
+}  // namespace lamina

@@ -1,0 +1,34 @@
+// Volume file readers. Each returns a Volume or throws lamina::Error
+// (ErrorKind::bad_input) with a one-line message naming the file and the problem.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "volume/volume.h"
+
+namespace lamina {
+
+// Headerless raw data: the caller says what it holds.
+struct RawParams {
+  glm::ivec3 dims{0};
+  VoxelType type = VoxelType::u8;
+  glm::dvec3 spacing{1.0};
+  bool big_endian = false;
+};
+
+// NRRD: attached (.nrrd) and detached (.nhdr) headers, raw and gzip encodings,
+// both endians, sizes / spacings / space directions / space origin.
+Volume read_nrrd(const std::string& path);
+// NIfTI-1 and NIfTI-2, .nii and .nii.gz; scl_slope/scl_inter; sform, else qform.
+Volume read_nifti(const std::string& path);
+// VTK XML ImageData (.vti): ascii, binary (base64) and appended (raw, base64)
+// data, vtkZLibDataCompressor, UInt32/UInt64 headers, Origin/Spacing/Direction.
+Volume read_vti(const std::string& path);
+Volume read_raw(const std::string& path, const RawParams& params);
+
+// Picks the reader by extension (.nrrd, .nhdr, .nii, .nii.gz, .vti); `raw`
+// set means the file is raw whatever its name.
+Volume read_volume(const std::string& path, const std::optional<RawParams>& raw = std::nullopt);
+
+}  // namespace lamina

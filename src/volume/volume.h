@@ -1,0 +1,88 @@
+// The Volume: a regular grid of scalar samples placed in world space (SPEC.md section 1).
+//
+// Samples are cell-centred: sample (i, j, k) sits at
+//   world = origin + direction * (((i, j, k) + 0.5) * spacing)
+// and the volume's box is [0, dims * spacing] in the volume's own frame,
+// i.e. origin + direction * [0, dims * spacing] in world space.
+// Readers store `origin` as that box corner (half a voxel before the file's
+// first sample position).
+#pragma once
+
+#include <cstdint>
+#include <glm/ext/vector_int3_sized.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/vec3.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "geometry/box.h"
+
+namespace lamina {
+
+enum class VoxelType { u8, i8, u16, i16, u32, i32, f32 };
+
+size_t voxel_size(VoxelType type);
+std::string_view to_string(VoxelType type);   // "u8", "i16", "f32", ...
+// Parses "u8", "uint8", "i16", "int16", "f32", "float", ...; throws a usage error naming `flag`.
+VoxelType parse_voxel_type(std::string_view text, const std::string& flag);
+
+struct ValueRange {
+  double min = 0;
+  double max = 0;
+  double width() const { return max - min; }
+};
+
+struct Volume {
+  glm::ivec3 dims{0};             // samples along x, y, z (x fastest in `voxels`)
+  glm::dvec3 spacing{1.0};        // world units between samples
+  glm::dvec3 origin{0.0};         // world position of the box's min corner
+  glm::dmat3 direction{1.0};      // columns: unit world directions of the i, j, k axes (orthonormal)
+  VoxelType type = VoxelType::u8;
+  // The file's rescale: data value = slope * stored + intercept (NIfTI scl_*, DICOM-style).
+  double rescale_slope = 1.0;
+  double rescale_intercept = 0.0;
+  ValueRange stored_range;        // min/max of the stored values (before rescale)
+  std::vector<uint8_t> voxels;    // stored values, native byte order, x fastest then y then z
+  std::string source;             // file path or phantom name, for messages
+  std::vector<std::string> notes; // what the reader changed, e.g. "f64 converted to f32"
+
+  int64_t voxel_count() const { return int64_t(dims.x) * dims.y * dims.z; }
+  glm::dvec3 extent() const { return glm::dvec3(dims) * spacing; }
+  // The box in the volume's own frame: [0, dims * spacing].
+  Box local_box() const { return Box{glm::dvec3(0.0), extent()}; }
+  size_t index(int64_t i, int64_t j, int64_t k) const {
+    return size_t(i + int64_t(dims.x) * (j + int64_t(dims.y) * k));
+  }
+};
+
+// The stored value of sample (i, j, k), as double (no rescale).
+double stored_value(const Volume& volume, int64_t i, int64_t j, int64_t k);
+// The data value (after the file's rescale) of sample (i, j, k).
+double data_value(const Volume& volume, int64_t i, int64_t j, int64_t k);
+// The range of data values: stored_range through the rescale (a negative slope swaps the ends).
+ValueRange data_range(const Volume& volume);
+// Every sample's data value as float, x fastest: the form the CPU renderers sample.
+std::vector<float> data_values(const Volume& volume);
+
+// Recomputes stored_range from the voxels; throws a bad-input error naming
+// volume.source when a float voxel is NaN or infinite (SPEC 1: rejected).
+void update_stored_range(Volume& volume);
+
+// Checks what every reader must guarantee before voxels are allocated:
+// dims > 0, the voxel count and byte size do not overflow and stay below
+// `max_bytes`, spacing is finite and > 0. Throws a bad-input error naming `source`.
+inline constexpr uint64_t kMaxVolumeBytes = uint64_t(16) << 30;
+void check_geometry(const std::string& source, const glm::i64vec3& dims, const glm::dvec3& spacing,
+                    VoxelType type, uint64_t max_bytes = kMaxVolumeBytes);
+
+// World position of a point given in the volume's frame, and back.
+glm::dvec3 volume_to_world(const Volume& volume, const glm::dvec3& local);
+glm::dvec3 world_to_volume(const Volume& volume, const glm::dvec3& world);
+// The bounding box of the volume's box in world space (equal to the box when direction = I).
+Box world_bounds(const Volume& volume);
+
+// sha256 of the voxel bytes as stored (hex), the proof used by the reader tests.
+std::string voxel_sha256(const Volume& volume);
+
+}  // namespace lamina
