@@ -13,13 +13,13 @@ glm::dvec3 rotate_about(const glm::dvec3& v, const glm::dvec3& axis, double degr
 }
 }  // namespace
 
-Camera make_camera(const Box& box, const CameraParams& params) {
+Camera make_camera(const glm::dvec3& center, double radius_in, const CameraParams& params) {
   Camera c;
-  c.center = box.center();
+  c.center = center;
   c.perspective = params.perspective;
   c.width = params.width;
   c.height = params.height;
-  const double radius = box.radius() > 0 ? box.radius() : 1.0;
+  const double radius = radius_in > 0 ? radius_in : 1.0;
 
   // Start on +Z, then Azimuth about +Y, then Elevation about the camera's right axis.
   glm::dvec3 to_eye(0.0, 0.0, 1.0);

@@ -38,8 +38,12 @@ struct Camera {
 
 inline constexpr double kPerspectiveFovYDegrees = 30.0;
 
-// The camera looking at `box` (in the frame the box is given in) per SPEC 4.
-Camera make_camera(const Box& box, const CameraParams& params);
+// The camera looking at `center`, sized by the bounding-sphere `radius`, per SPEC 4.
+Camera make_camera(const glm::dvec3& center, double radius, const CameraParams& params);
+// The camera looking at `box` (in the frame the box is given in).
+inline Camera make_camera(const Box& box, const CameraParams& params) {
+  return make_camera(box.center(), box.radius(), params);
+}
 
 // The ray through pixel coordinates (px, py): x to the right, y down from the
 // top edge, in pixels; pixel (i, j) has its centre at (i + 0.5, j + 0.5).

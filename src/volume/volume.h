@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "geometry/box.h"
+#include "geometry/camera.h"
 
 namespace lamina {
 
@@ -81,6 +82,13 @@ glm::dvec3 volume_to_world(const Volume& volume, const glm::dvec3& local);
 glm::dvec3 world_to_volume(const Volume& volume, const glm::dvec3& world);
 // The bounding box of the volume's box in world space (equal to the box when direction = I).
 Box world_bounds(const Volume& volume);
+
+// The SPEC 4 camera for this volume, in world space: it looks at the box
+// centre and is sized by the box's bounding sphere (not by world_bounds()).
+Camera make_volume_camera(const Volume& volume, const CameraParams& params);
+// A world-space camera expressed in the volume's frame, where the box is
+// [0, dims * spacing]: every renderer works there.
+Camera camera_in_volume_frame(const Camera& world_camera, const Volume& volume);
 
 // sha256 of the voxel bytes as stored (hex), the proof used by the reader tests.
 std::string voxel_sha256(const Volume& volume);

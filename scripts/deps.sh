@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Installs the Debian packages lamina needs; quick no-op when all are present.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config python3 python3-glad
+  libosmesa6-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
+  libglfw3-dev libimgui-dev libglm-dev libstb-dev nlohmann-json3-dev libtinyxml2-dev zlib1g-dev
+  libgtest-dev libbenchmark-dev clang libclang-rt-14-dev
+  xvfb xauth gnuplot-nox
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "lamina: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -q >/dev/null
+  apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null
+fi

@@ -1,0 +1,43 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per folder of tests/, linked to what that folder tests.
+# Tests run from the project root, so the shared data is ../shared/data.
+function(lamina_test name folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  cmake_parse_arguments(T "" "LABEL;TIMEOUT" "LIBS" ${ARGN})
+  add_executable(${name} ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 600)
+  endif()
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${T_LABEL}" TIMEOUT ${T_TIMEOUT}
+               ENVIRONMENT "LAMINA_SOURCE_DIR=${PROJECT_SOURCE_DIR};LAMINA_BINARY_DIR=${PROJECT_BINARY_DIR}")
+endfunction()
+
+lamina_test(test_image image LABEL core LIBS lamina_image)
+lamina_test(test_geometry geometry LABEL core LIBS lamina_geometry lamina_volume)
+lamina_test(test_volume volume LABEL core LIBS lamina_volume)
+lamina_test(test_transfer transfer LABEL core LIBS lamina_transfer)
+lamina_test(test_reference reference LABEL core LIBS lamina_reference)
+if(LAMINA_GL)
+  lamina_test(test_gl gl LABEL gl LIBS lamina_gl)
+  lamina_test(test_render render LABEL gl LIBS lamina_render)
+  lamina_test(test_cli cli LABEL cli LIBS lamina_core)
+  lamina_test(test_stress stress LABEL stress LIBS lamina_render)
+  if(TARGET lamina)
+    foreach(t test_cli test_stress)
+      if(TARGET ${t})
+        add_dependencies(${t} lamina)
+        target_compile_definitions(${t} PRIVATE LAMINA_EXE="$<TARGET_FILE:lamina>")
+      endif()
+    endforeach()
+  endif()
+endif()
