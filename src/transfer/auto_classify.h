@@ -2,6 +2,11 @@
 // (materials) and the troughs between them (boundaries), make the
 // lowest-valued material (air) transparent and give each other material a
 // distinct colour and a rising opacity.
+//
+// The densest material of a CT (bone, metal) is often a long flat tail with
+// no peak of its own; the voxels above the knee where the last peak's flank
+// flattens out become a material when they are min_tail_fraction of the
+// volume.
 #pragma once
 
 #include <vector>
@@ -12,9 +17,12 @@
 namespace lamina {
 
 struct AutoClassifyParams {
-  int smoothing_bins = 0;      // Gaussian smoothing radius in bins; 0: chosen from the bin count
+  int smoothing_bins = 0;      // Gaussian smoothing sigma in bins; 0: chosen from the bin count
   int max_materials = 5;       // air included
   double min_peak_fraction = 1e-4;  // peaks holding fewer voxels than this fraction are noise
+  double min_prominence = 1.0;      // in ln(1 + count): a peak stands at least e times above its troughs
+  double min_peak_separation = 0.04;  // fraction of the range: closer peaks are one material
+  double min_tail_fraction = 0.01;  // voxels above the last peak's flank that make a material of their own
 };
 
 struct Material {
