@@ -147,7 +147,7 @@ bool has_non_finite(const Image& image) {
 double covered_fraction(const Image& image, float threshold) {
   if (image.pixels.empty()) return 0;
   size_t covered = 0;
-  for (const auto& p : image.pixels) covered += p.a > threshold;
+  for (const auto& p : image.pixels) covered += p.w > threshold;
   return double(covered) / double(image.pixels.size());
 }
 

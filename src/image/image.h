@@ -27,7 +27,7 @@ struct Image {
 
 // The displayed colour of a premultiplied sample over `background` (SPEC 3).
 inline glm::vec3 over_background(const glm::vec4& premultiplied, const glm::vec3& background) {
-  return glm::vec3(premultiplied) + (1.0f - premultiplied.a) * background;
+  return glm::vec3(premultiplied) + (1.0f - premultiplied.w) * background;
 }
 
 // The image with the background composited in; alpha becomes 1.

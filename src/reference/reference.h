@@ -4,6 +4,21 @@
 // intersection, trilinear reconstruction of the data, the transfer function
 // evaluated exactly (no lookup table) and emission-absorption integration with
 // a step fine enough that halving it changes the image by < 1e-5 RMSE.
+//
+// The ray is cut at every cell face (where the trilinear field along it is one
+// exact cubic), at the cubic's turning points and exactly where the field
+// crosses a transfer-function point, then each piece is integrated with
+// Simpson's rule on the extinction and halved adaptively (see reference.cpp).
+// `step` sets the resolution of all of it: the longest piece, and an error
+// tolerance that falls with step^2.
+//
+//   const Volume volume = read_volume("head.nrrd");
+//   const TransferFunction tf = resolve_transfer_function("ct-skin-bone", volume);
+//   const Camera camera = make_volume_camera(volume, {.azimuth = 30, .width = 256, .height = 256});
+//   ReferenceParams params;
+//   params.shading = true;
+//   const Image image = render_reference(volume, tf, camera, params);  // premultiplied RGBA
+//   write_png("head.png", image, glm::vec3(0.0f));
 #pragma once
 
 #include "geometry/camera.h"
@@ -25,7 +40,7 @@ struct ReferenceParams {
   double step = 0;          // world units; 0: the converged default (see reference.cpp)
   bool shading = false;
   ShadingParams shading_params;
-  bool mip = false;         // maximum intensity projection, then the transfer function
+  bool mip = false;         // maximum intensity projection, then the transfer function (no shading)
   int threads = 0;          // 0: all cores; rows are spread over them
 };
 
