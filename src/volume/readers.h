@@ -2,8 +2,10 @@
 // (ErrorKind::bad_input) with a one-line message naming the file and the problem.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "volume/volume.h"
 
@@ -17,6 +19,12 @@ struct RawParams {
   bool big_endian = false;
 };
 
+// What every reader may be asked to refuse.
+struct ReadParams {
+  uint64_t max_bytes = kMaxVolumeBytes;  // larger voxel data is rejected before allocation
+  bool allow_data_files = true;          // false: a detached NRRD header's `data file` is an error (fuzzing)
+};
+
 // NRRD: attached (.nrrd) and detached (.nhdr) headers, raw and gzip encodings,
 // both endians, sizes / spacings / space directions / space origin.
 Volume read_nrrd(const std::string& path);
@@ -26,6 +34,14 @@ Volume read_nifti(const std::string& path);
 // data, vtkZLibDataCompressor, UInt32/UInt64 headers, Origin/Spacing/Direction.
 Volume read_vti(const std::string& path);
 Volume read_raw(const std::string& path, const RawParams& params);
+
+// The same readers on file contents already in memory; `source` names the
+// file in messages (a detached NRRD header's data file is found next to it).
+Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const ReadParams& params = {});
+Volume read_nifti_memory(std::string_view bytes, const std::string& source, const ReadParams& params = {});
+Volume read_vti_memory(std::string_view bytes, const std::string& source, const ReadParams& params = {});
+Volume read_raw_memory(std::string_view bytes, const std::string& source, const RawParams& raw,
+                       const ReadParams& params = {});
 
 // Picks the reader by extension (.nrrd, .nhdr, .nii, .nii.gz, .vti); `raw`
 // set means the file is raw whatever its name.

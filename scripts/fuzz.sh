@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Runs every libFuzzer target of a LAMINA_FUZZ=ON build for SECONDS seconds
+# each, from its seed corpus; fails if any target crashes, leaks, times out
+# or runs out of memory. Findings are written to BUILD_DIR/fuzz-findings/.
+#   scripts/fuzz.sh BUILD_DIR SECONDS
+set -euo pipefail
+if [ $# -ne 2 ]; then
+  echo "usage: $0 BUILD_DIR SECONDS" >&2
+  exit 2
+fi
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$(cd "$1" && pwd)
+seconds=$2
+targets="nrrd nifti vti raw transfer_function"
+findings="$build/fuzz-findings"
+mkdir -p "$findings"
+
+failed=""
+for target in $targets; do
+  exe="$build/tests/fuzz/fuzz_$target"
+  if [ ! -x "$exe" ]; then
+    echo "fuzz.sh: $exe is missing (configure with -DLAMINA_FUZZ=ON and clang, then build)" >&2
+    exit 1
+  fi
+  # New inputs go to a scratch corpus, so the checked-in seeds stay small.
+  work="$build/fuzz-corpus/$target"
+  mkdir -p "$work"
+  echo "== fuzz_$target for ${seconds}s"
+  if ! "$exe" "$work" "$root/tests/fuzz/corpus/$target" \
+      -max_total_time="$seconds" -rss_limit_mb=2048 -max_len=16384 -timeout=10 \
+      -artifact_prefix="$findings/$target-" -print_final_stats=1 >"$build/fuzz-$target.log" 2>&1; then
+    echo "fuzz_$target FAILED; last lines of $build/fuzz-$target.log:" >&2
+    tail -n 40 "$build/fuzz-$target.log" >&2
+    failed="$failed $target"
+  else
+    grep -E "stat::number_of_executed_units|cov:" "$build/fuzz-$target.log" | tail -n 2
+  fi
+done
+if [ -n "$failed" ]; then
+  echo "fuzzing found problems in:$failed (inputs in $findings)" >&2
+  exit 1
+fi
+echo "== fuzzing passed"

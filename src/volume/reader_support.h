@@ -1,0 +1,60 @@
+// What the volume readers share: file bytes, inflate, base64, byte order,
+// number parsing and the placement of the box from a file's sample grid.
+#pragma once
+
+#include <cstdint>
+#include <glm/mat3x3.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "volume/volume.h"
+
+namespace lamina::detail {
+
+// A scalar type as a file stores it: one of lamina's voxel types, or f64,
+// which lamina stores as f32 (with a note).
+struct FileType {
+  VoxelType type = VoxelType::u8;
+  bool f64 = false;
+  size_t size() const { return f64 ? 8 : voxel_size(type); }
+};
+
+// The whole file; throws when it is missing, not a regular file or unreadable.
+std::string read_file_bytes(const std::string& path);
+// `length` bytes at `offset` of a regular file, or fewer where the file ends.
+std::string read_file_range(const std::string& path, uint64_t offset, uint64_t length);
+
+// The first `wanted` bytes of a zlib or gzip stream (auto-detected;
+// concatenated gzip members continue the stream). Returns fewer when the
+// stream ends early, so the caller can report what the header promised.
+// Throws on corrupt data, naming `what` ("gzip data", "zlib block 3").
+std::string inflate_prefix(std::string_view compressed, uint64_t wanted, const std::string& source,
+                           const std::string& what);
+
+// Base64 with whitespace skipped; '=' padding may close any 4-character
+// group, since VTK encodes an array's header and its data separately.
+std::string decode_base64(std::string_view text, const std::string& source);
+
+// Sets volume.type from `file_type`, allocates voxel_count() samples and
+// fills them from `bytes` (file order, `big_endian` or not) in native order,
+// converting f64 to f32; then computes the stored range (NaN policy).
+// `bytes` must hold at least voxel_count() * file_type.size() bytes.
+void store_voxels(Volume& volume, std::string_view bytes, FileType file_type, bool big_endian);
+
+// Spacing = the lengths of the columns of `axes` (the file's step along i, j,
+// k in world space), direction = the columns normalised; a direction that is
+// not orthonormal (shear) is orthonormalised by Gram-Schmidt, with a note.
+void set_axes(Volume& volume, const glm::dmat3& axes);
+// The box corner half a voxel before the file's sample (0, 0, 0).
+void set_first_sample(Volume& volume, const glm::dvec3& first_sample);
+
+// Text helpers: trimmed view, a short printable quote of file text for
+// messages, whitespace-separated tokens, and strict number parsing.
+std::string_view trim(std::string_view text);
+std::string quote(std::string_view text);
+std::optional<double> parse_double(std::string_view text);
+std::optional<int64_t> parse_int(std::string_view text);
+std::string lower(std::string_view text);
+
+}  // namespace lamina::detail

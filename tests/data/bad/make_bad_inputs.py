@@ -1,0 +1,242 @@
+#!/usr/bin/python3
+"""Writes lamina's corpus of malformed volume files, next to this script.
+
+Each file must be rejected by read_volume with a bad-input error whose
+one-line message starts with the file's path and contains the text listed
+for it in manifest.tsv (which this script also writes). Regenerate with
+    /usr/bin/python3 tests/data/bad/make_bad_inputs.py
+Files named tf_* belong to the transfer-function tests and are left alone.
+"""
+import base64
+import os
+import struct
+import zlib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+manifest = []
+
+
+def write(name, data, expect):
+    if isinstance(data, str):
+        data = data.encode()
+    assert len(data) < 4096, name
+    with open(os.path.join(HERE, name), "wb") as f:
+        f.write(data)
+    if expect is not None:
+        manifest.append((name, expect))
+
+
+def gzip_bytes(data):
+    c = zlib.compressobj(6, zlib.DEFLATED, 31)
+    return c.compress(data) + c.flush()
+
+
+def nrrd(fields, data=b"", blank=True):
+    head = "NRRD0004\n" + "".join(f"{k}: {v}\n" for k, v in fields) + ("\n" if blank else "")
+    return head.encode() + data
+
+
+BASE = [("type", "uint16"), ("dimension", "3"), ("sizes", "4 4 4"), ("spacings", "1 1 1"),
+        ("endian", "little"), ("encoding", "raw")]
+
+
+def with_field(key, value, base=BASE):
+    out = [(k, value if k == key else v) for k, v in base]
+    if key not in [k for k, _ in base]:
+        out.append((key, value))
+    return out
+
+
+u16_ramp = struct.pack("<64H", *range(64))
+
+# --- NRRD
+write("nrrd_truncated.nrrd", nrrd(BASE, u16_ramp[:50]), "header promises 128 bytes of voxels, file holds 50")
+write("nrrd_truncated_gzip.nrrd", nrrd(with_field("encoding", "gzip"), gzip_bytes(u16_ramp)[:30]), "gzip data holds")
+write("nrrd_short_gzip.nrrd", nrrd(with_field("sizes", "8 8 8", with_field("encoding", "gzip")), gzip_bytes(u16_ramp)),
+      "header promises 1024 bytes of voxels, gzip data holds 128")
+corrupt = bytearray(gzip_bytes(u16_ramp))
+corrupt[12:20] = b"\xff" * 8
+write("nrrd_corrupt_gzip.nrrd", nrrd(with_field("encoding", "gzip"), bytes(corrupt)), "corrupt gzip data")
+write("nrrd_overflow_dims.nrrd", nrrd(with_field("sizes", "2147483647 2147483647 2147483647"), u16_ramp),
+      "overflow a 64-bit byte count")
+write("nrrd_huge_dims.nrrd", nrrd(with_field("sizes", "100000 100000 100000"), u16_ramp), "more than the limit")
+write("nrrd_dim_too_large.nrrd", nrrd(with_field("sizes", "4294967296 1 1"), u16_ramp), "is too large")
+write("nrrd_zero_dim.nrrd", nrrd(with_field("sizes", "0 4 4"), u16_ramp), "must all be positive")
+write("nrrd_negative_dim.nrrd", nrrd(with_field("sizes", "4 -4 4"), u16_ramp), "must all be positive")
+write("nrrd_zero_spacing.nrrd", nrrd(with_field("spacings", "1 0 1"), u16_ramp), "must be finite and positive")
+write("nrrd_negative_spacing.nrrd", nrrd(with_field("spacings", "-1 1 1"), u16_ramp), "must be finite and positive")
+write("nrrd_nan_spacing.nrrd", nrrd(with_field("spacings", "nan 1 1"), u16_ramp), "must be finite and positive")
+write("nrrd_zero_direction.nrrd",
+      nrrd([(k, v) for k, v in BASE if k != "spacings"] + [("space directions", "(1,0,0) (0,0,0) (0,0,1)")], u16_ramp),
+      "must be finite and positive")
+write("nrrd_bad_direction.nrrd",
+      nrrd([(k, v) for k, v in BASE if k != "spacings"] + [("space directions", "(1,0) (0,1,0) (0,0,1)")], u16_ramp),
+      "expected 3 components")
+write("nrrd_unknown_type.nrrd", nrrd(with_field("type", "quaternion"), u16_ramp), "unsupported NRRD type")
+write("nrrd_int64_type.nrrd", nrrd(with_field("type", "int64"), u16_ramp), "unsupported NRRD type")
+write("nrrd_dimension4.nrrd", nrrd(with_field("dimension", "4"), u16_ramp), "is not 3")
+write("nrrd_sizes_2d.nrrd", nrrd(with_field("sizes", "4 4"), u16_ramp), "sizes must list 3 values")
+write("nrrd_bad_magic.nrrd", b"NRRX0004\n" + nrrd(BASE, u16_ramp)[9:], "not a NRRD file")
+write("nrrd_no_data.nrrd", nrrd(BASE, blank=False), "no blank line ends the header")
+write("nrrd_malformed_line.nrrd", nrrd(BASE[:2] + [("sizes", "4 4 4")], u16_ramp).replace(b"sizes: ", b"sizes="),
+      "malformed header line")
+write("nrrd_unknown_encoding.nrrd", nrrd(with_field("encoding", "bzip2"), u16_ramp), "unsupported encoding")
+write("nrrd_bad_endian.nrrd", nrrd(with_field("endian", "middle"), u16_ramp), "is not little or big")
+write("nrrd_lineskip.nrrd", nrrd(with_field("line skip", "2"), u16_ramp), "line skip is not supported")
+write("nrrd_byte_skip_past_end.nrrd", nrrd(with_field("byte skip", "100"), u16_ramp), "header promises 128 bytes")
+nan_f32 = struct.pack("<64f", *([0.5] * 10 + [float("nan")] + [0.25] * 53))
+write("nrrd_nan.nrrd", nrrd(with_field("type", "float"), nan_f32), "voxel 10 is NaN")
+inf_f64 = struct.pack("<64d", *([0.5] * 3 + [float("inf")] + [0.25] * 60))
+write("nrrd_inf_f64.nrrd", nrrd(with_field("type", "double"), inf_f64), "voxel 3 is infinite")
+write("nrrd_f64_beyond_f32.nrrd", nrrd(with_field("type", "double"), struct.pack("<64d", *([1e300] * 64))),
+      "does not fit f32")
+write("nrrd_missing_data_file.nhdr", nrrd(BASE + [("data file", "does_not_exist.raw")], blank=False), "not found")
+write("nrrd_detached_short.data", u16_ramp[:64], None)
+write("nrrd_detached_short.nhdr", nrrd(BASE + [("data file", "nrrd_detached_short.data")], blank=False),
+      "data file 'nrrd_detached_short.data' holds 64")
+write("nrrd_multi_file.nhdr", nrrd(BASE + [("data file", "slice%03d.raw 1 4 1")], blank=False), "multi-file data")
+
+
+# --- NIfTI
+def nifti1(dims=(4, 4, 4), datatype=512, bitpix=16, pixdim=(1, 1, 1, 1), vox_offset=352.0, magic=b"n+1\0",
+           sform_code=0, srow=((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0)), dim0=3, extra_dims=(1, 1, 1, 1), endian="<"):
+    h = bytearray(352)
+    struct.pack_into(endian + "i", h, 0, 348)
+    struct.pack_into(endian + "8h", h, 40, dim0, *dims, *extra_dims)
+    struct.pack_into(endian + "hh", h, 70, datatype, bitpix)
+    struct.pack_into(endian + "4f", h, 76, *pixdim)
+    struct.pack_into(endian + "f", h, 108, vox_offset)
+    struct.pack_into(endian + "h", h, 254, sform_code)
+    for r in range(3):
+        struct.pack_into(endian + "4f", h, 280 + 16 * r, *srow[r])
+    h[344:348] = magic
+    return bytes(h)
+
+
+def nifti2(dims=(4, 4, 4), datatype=512, bitpix=16, pixdim=(1, 1, 1, 1)):
+    h = bytearray(544)
+    struct.pack_into("<i", h, 0, 540)
+    h[4:12] = b"n+2\0\r\n\x1a\n"
+    struct.pack_into("<hh", h, 12, datatype, bitpix)
+    struct.pack_into("<8q", h, 16, 3, *dims, 1, 1, 1, 1)
+    struct.pack_into("<4d", h, 104, *pixdim)
+    struct.pack_into("<q", h, 168, 544)
+    return bytes(h)
+
+
+write("nifti_truncated.nii", nifti1() + u16_ramp[:100], "header promises 128 bytes of voxels at offset 352, file holds 100")
+write("nifti_truncated_header.nii", nifti1()[:200], "less than a NIfTI header")
+write("nifti2_truncated_header.nii", nifti2()[:400], "less than the 540-byte NIfTI-2 header")
+write("nifti_huge_dims.nii", nifti1(dims=(32767, 32767, 32767)) + u16_ramp, "more than the limit")
+write("nifti2_overflow_dims.nii", nifti2(dims=(2147483647, 2147483647, 2147483647)) + u16_ramp,
+      "overflow a 64-bit byte count")
+write("nifti2_dim_too_large.nii", nifti2(dims=(1 << 40, 1, 1)) + u16_ramp, "is too large")
+write("nifti_zero_dim.nii", nifti1(dims=(4, 0, 4)) + u16_ramp, "must all be positive")
+write("nifti_negative_dim.nii", nifti1(dims=(-4, 4, 4)) + u16_ramp, "must all be positive")
+write("nifti_zero_pixdim.nii", nifti1(pixdim=(1, 1, 0, 1)) + u16_ramp, "pixdim[2] = 0.000000 must be positive")
+write("nifti_negative_pixdim.nii", nifti1(pixdim=(1, 1, 1, -2)) + u16_ramp, "pixdim[3] = -2.000000 must be positive")
+write("nifti_nan_pixdim.nii", nifti1(pixdim=(1, float("nan"), 1, 1)) + u16_ramp, "must be positive")
+write("nifti_degenerate_sform.nii",
+      nifti1(sform_code=1, srow=((1, 0, 0, 0), (0, 0, 0, 0), (0, 0, 1, 0))) + u16_ramp, "must be finite and positive")
+write("nifti_unknown_type.nii", nifti1(datatype=1792, bitpix=128) + u16_ramp, "unsupported NIfTI datatype 1792")
+write("nifti_rgb_type.nii", nifti1(datatype=128, bitpix=24) + u16_ramp, "unsupported NIfTI datatype 128")
+write("nifti_bad_magic.nii", nifti1(magic=b"xyz\0") + u16_ramp, "bad NIfTI-1 magic")
+write("nifti_two_file.nii", nifti1(magic=b"ni1\0") + u16_ramp, "two-file NIfTI")
+write("nifti_not_nifti.nii", b"\x00\x01\x02\x03" * 100, "not a NIfTI file")
+write("nifti_vox_offset_past_end.nii", nifti1(vox_offset=1e6) + u16_ramp, "at offset 1000000")
+write("nifti_vox_offset_inside_header.nii", nifti1(vox_offset=100.0) + u16_ramp, "vox_offset")
+write("nifti_vox_offset_nan.nii", nifti1(vox_offset=float("nan")) + u16_ramp, "vox_offset")
+write("nifti_4d.nii", nifti1(dim0=4, extra_dims=(3, 1, 1, 1)) + u16_ramp * 3, "one time point")
+write("nifti_2d.nii", nifti1(dim0=2) + u16_ramp, "lamina reads 3-D volumes")
+write("nifti_nan.nii", nifti1(datatype=16, bitpix=32) + nan_f32, "voxel 10 is NaN")
+write("nifti_big_endian_nan.nii",
+      nifti1(datatype=16, bitpix=32, endian=">") + struct.pack(">64f", *([1.0] * 63 + [float("-inf")])),
+      "voxel 63 is infinite")
+good = nifti1() + u16_ramp
+write("nifti_truncated_gzip.nii.gz", gzip_bytes(good)[:-60], "gzip data holds")
+bad_gz = bytearray(gzip_bytes(good))
+bad_gz[14:40] = b"\x55" * 26
+write("nifti_corrupt_gzip.nii.gz", bytes(bad_gz), "corrupt gzip data")
+write("nifti_gzip_garbage.nii.gz", b"\x1f\x8b\x08\x00" + b"\xff" * 60, "corrupt gzip data")
+
+
+# --- VTI
+def vti(data_array, extent="0 3 0 3 0 3", spacing="1 1 1", compressor=True, header="UInt32", appended=None,
+        array_type="UInt16", fmt="binary", extra=""):
+    comp = ' compressor="vtkZLibDataCompressor"' if compressor else ""
+    s = (f'<?xml version="1.0"?>\n<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian" '
+         f'header_type="{header}"{comp}>\n<ImageData WholeExtent="{extent}" Origin="0 0 0" Spacing="{spacing}">\n'
+         f'<Piece Extent="{extent}">\n<PointData Scalars="v">\n'
+         f'<DataArray type="{array_type}" Name="v" format="{fmt}"{extra}>\n')
+    s = s.encode() + data_array + b"\n</DataArray>\n</PointData>\n</Piece>\n</ImageData>\n"
+    if appended is not None:
+        s += b'<AppendedData encoding="raw">\n_' + appended + b"\n</AppendedData>\n"
+    return s + b"</VTKFile>\n"
+
+
+def zblocks(data, word="<I", corrupt=False):
+    block = zlib.compress(data)
+    if corrupt:
+        block = block[:2] + b"\xde\xad\xbe\xef" * 4 + block[18:]
+    return struct.pack(word[0] + word[1] * 4, 1, len(data), len(data), len(block)) + block
+
+
+def b64(data):
+    return base64.b64encode(data)
+
+
+write("vti_corrupt_zlib.vti", vti(b64(zblocks(u16_ramp, corrupt=True))), "corrupt zlib block 0")
+write("vti_corrupt_zlib_appended.vti",
+      vti(b"", fmt="appended", extra=' offset="0"', header="UInt64", appended=zblocks(u16_ramp, "<Q", corrupt=True)),
+      "corrupt zlib block 0")
+write("vti_short_zlib_block.vti", vti(b64(struct.pack("<4I", 1, 128, 128, 20) + zlib.compress(u16_ramp[:64])[:20])),
+      "zlib block 0 holds")
+write("vti_invalid_base64.vti", vti(b"AAAA!!!!BBBB"), "invalid base64 character '!'")
+write("vti_base64_bad_padding.vti", vti(b"A===", compressor=False), "invalid base64")
+write("vti_truncated_appended.vti",
+      vti(b"", fmt="appended", extra=' offset="0"', compressor=False, appended=struct.pack("<I", 128) + u16_ramp[:40]),
+      "its header needs 132")
+write("vti_appended_offset_past_end.vti",
+      vti(b"", fmt="appended", extra=' offset="5000"', compressor=False, appended=struct.pack("<I", 128) + u16_ramp),
+      "outside the")
+write("vti_no_appended_data.vti", vti(b"", fmt="appended", extra=' offset="0"'), "has no AppendedData")
+write("vti_header_size_mismatch.vti", vti(b64(struct.pack("<I", 64) + u16_ramp[:64]), compressor=False),
+      "header says 64 bytes, WholeExtent needs 128")
+write("vti_block_count_lies.vti", vti(b64(struct.pack("<4I", 0xFFFFFFF0, 128, 0, 10) + b"x" * 10)),
+      "blocks, more than")
+write("vti_blocks_do_not_add_up.vti", vti(b64(struct.pack("<4I", 1, 32768, 100, 10) + b"x" * 10)),
+      "does not give the 128 bytes")
+write("vti_overflow_extent.vti", vti(b"", extent="0 2147483646 0 2147483646 0 2147483646"),
+      "overflow a 64-bit byte count")
+write("vti_huge_extent.vti", vti(b"", extent="0 99999 0 99999 0 99999"), "more than the limit")
+write("vti_zero_extent.vti", vti(b"", extent="0 -1 0 3 0 3"), "must all be positive")
+write("vti_negative_extent.vti", vti(b"", extent="0 3 0 -7 0 3"), "must all be positive")
+write("vti_zero_spacing.vti", vti(b"", spacing="1 1 0"), "must be finite and positive")
+write("vti_negative_spacing.vti", vti(b"", spacing="1 -0.5 1"), "must be finite and positive")
+write("vti_unknown_type.vti", vti(b"", array_type="Int64"), "unsupported DataArray type 'Int64'")
+write("vti_unknown_header_type.vti", vti(b"", header="UInt16"), "header_type 'UInt16'")
+write("vti_unknown_compressor.vti", vti(b"").replace(b"vtkZLibDataCompressor", b"vtkLZ4DataCompressor"),
+      "is not supported")
+write("vti_nan_ascii.vti", vti(b"1 2 nan " + b"0 " * 61, array_type="Float32", fmt="ascii"), "voxel 2 is NaN")
+write("vti_ascii_too_few.vti", vti(b"1 2 3", fmt="ascii"), "expected 64 values, got 3")
+write("vti_ascii_out_of_range.vti", vti(b"70000 " * 64, fmt="ascii"), "does not fit u16")
+write("vti_malformed_xml.vti", b'<?xml version="1.0"?>\n<VTKFile type="ImageData"><ImageData WholeExtent="0 1 0 1 0 1">\n'
+      b"<Piece><PointData><DataArray", "malformed XML")
+write("vti_not_image_data.vti", vti(b"").replace(b'type="ImageData"', b'type="PolyData"', 1), "is not ImageData")
+write("vti_no_point_data.vti", vti(b"").replace(b"<PointData", b"<CellData").replace(b"</PointData", b"</CellData"),
+      "no PointData DataArray")
+write("vti_vector_array.vti", vti(b"", extra=' NumberOfComponents="3"'), "has 3 components")
+
+# --- raw: the test reads these with the dims and type in the name (after "__").
+write("raw_too_short__4x4x4_u16.raw", u16_ramp[:-2], "needs 128 bytes, file holds 126 (too short)")
+write("raw_too_long__4x4x4_u16.raw", u16_ramp + b"\0", "needs 128 bytes, file holds 129 (too long)")
+write("raw_nan__4x4x4_f32.raw", nan_f32[:256], "voxel 10 is NaN")
+write("raw_zero_dim__0x4x4_u8.raw", b"", "must all be positive")
+
+# --- dispatch
+write("unknown_format.xyz", b"not a volume", "unknown volume format")
+
+with open(os.path.join(HERE, "manifest.tsv"), "w") as f:
+    f.write("# file\texpected text in the error message (written by make_bad_inputs.py)\n")
+    for name, expect in manifest:
+        f.write(f"{name}\t{expect}\n")
