@@ -1,0 +1,36 @@
+// The lamina subcommands. Each takes its arguments (after the command name)
+// and returns the process exit code; errors are thrown as lamina::Error and
+// turned into "lamina: MESSAGE" plus the error's exit code by main().
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli/args.h"
+#include "volume/readers.h"
+
+namespace lamina::cli {
+
+int render_command(const std::vector<std::string>& args);
+int info_command(const std::vector<std::string>& args);
+int compare_command(const std::vector<std::string>& args);
+int histogram_command(const std::vector<std::string>& args);
+int bench_command(const std::vector<std::string>& args);
+
+// --raw-dims / --raw-type / --raw-spacing / --raw-endian, shared by every
+// command that reads a volume.
+struct RawFlags {
+  glm::ivec3 dims{0};
+  std::string type;
+  glm::dvec3 spacing{1.0};
+  std::string endian = "little";
+};
+void add_raw_flags(FlagParser& parser, RawFlags& raw);
+std::optional<RawParams> raw_params(const FlagParser& parser, const RawFlags& raw);
+
+// The volume named on the command line, or the built-in phantom for an empty
+// path or "phantom:NAME".
+Volume load_volume_argument(const std::string& path, const std::optional<RawParams>& raw);
+
+}  // namespace lamina::cli

@@ -1,0 +1,81 @@
+// lamina info VOLUME: what the reader found, as text or one JSON line.
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "volume/histogram.h"
+
+namespace lamina::cli {
+
+namespace {
+nlohmann::json vec_json(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+}  // namespace
+
+int info_command(const std::vector<std::string>& args) {
+  std::string path;
+  bool json = false;
+  RawFlags raw;
+  FlagParser parser("info");
+  parser.positional("VOLUME", &path, true, "volume file (.nrrd, .nhdr, .nii, .nii.gz, .vti, raw) or phantom:NAME");
+  parser.flag("json", &json, "one JSON line instead of text");
+  add_raw_flags(parser, raw);
+  if (!parser.parse(args)) return 0;
+  const Volume volume = load_volume_argument(path, raw_params(parser, raw));
+  const ValueRange range = data_range(volume);
+  const Histogram histogram = make_histogram(volume, {.bins = 64});
+
+  // Histogram summary: the mean and the value below which each fraction of voxels lies.
+  double mean = 0;
+  uint64_t total = 0;
+  for (size_t b = 0; b < histogram.counts.size(); ++b) {
+    mean += histogram.bin_center(b) * double(histogram.counts[b]);
+    total += histogram.counts[b];
+  }
+  mean /= double(std::max<uint64_t>(total, 1));
+  auto percentile = [&](double fraction) {
+    uint64_t running = 0;
+    for (size_t b = 0; b < histogram.counts.size(); ++b) {
+      running += histogram.counts[b];
+      if (double(running) >= fraction * double(total)) return histogram.bin_center(b);
+    }
+    return range.max;
+  };
+
+  nlohmann::json info = {
+      {"file", volume.source},
+      {"dims", {volume.dims.x, volume.dims.y, volume.dims.z}},
+      {"spacing", vec_json(volume.spacing)},
+      {"origin", vec_json(volume.origin)},
+      {"directions", {vec_json(volume.direction[0]), vec_json(volume.direction[1]), vec_json(volume.direction[2])}},
+      {"type", std::string(to_string(volume.type))},
+      {"stored_range", {volume.stored_range.min, volume.stored_range.max}},
+      {"rescale", {{"slope", volume.rescale_slope}, {"intercept", volume.rescale_intercept}}},
+      {"data_range", {range.min, range.max}},
+      {"histogram", {{"mean", mean}, {"p5", percentile(0.05)}, {"p50", percentile(0.5)}, {"p95", percentile(0.95)},
+                     {"bins", histogram.counts}}},
+      {"notes", volume.notes},
+  };
+  if (json) {
+    std::cout << info.dump() << "\n";
+    return 0;
+  }
+  std::printf("file        %s\n", volume.source.c_str());
+  std::printf("dims        %d x %d x %d (%lld voxels)\n", volume.dims.x, volume.dims.y, volume.dims.z,
+              static_cast<long long>(volume.voxel_count()));
+  std::printf("spacing     %g, %g, %g\n", volume.spacing.x, volume.spacing.y, volume.spacing.z);
+  std::printf("origin      %g, %g, %g (box corner)\n", volume.origin.x, volume.origin.y, volume.origin.z);
+  for (int a = 0; a < 3; ++a)
+    std::printf("direction %c %g, %g, %g\n", "ijk"[a], volume.direction[a].x, volume.direction[a].y,
+                volume.direction[a].z);
+  std::printf("type        %s\n", std::string(to_string(volume.type)).c_str());
+  std::printf("stored      %g .. %g\n", volume.stored_range.min, volume.stored_range.max);
+  std::printf("rescale     data = %g * stored + %g\n", volume.rescale_slope, volume.rescale_intercept);
+  std::printf("data range  %g .. %g\n", range.min, range.max);
+  std::printf("histogram   mean %g, 5%% %g, median %g, 95%% %g\n", mean, percentile(0.05), percentile(0.5),
+              percentile(0.95));
+  for (const auto& note : volume.notes) std::printf("note        %s\n", note.c_str());
+  return 0;
+}
+
+}  // namespace lamina::cli

@@ -1,0 +1,186 @@
+// lamina render [VOLUME]: one picture (or N timed frames) in any mode.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "common/error.h"
+#include "geometry/slicing.h"
+#include "reference/reference.h"
+#include "render/renderer.h"
+#include "transfer/transfer_function.h"
+
+namespace lamina::cli {
+
+namespace {
+
+struct RenderOptions {
+  std::string volume_path;
+  std::string tf = "";
+  std::string mode = "slice3d";
+  int slices = 0;
+  double sample_distance = 0;
+  CameraParams camera;
+  bool shading = false;
+  bool mip = false;
+  bool preintegrated = false;
+  bool no_skip = false;
+  glm::dvec3 background{0.0};
+  std::string framebuffer = "rgba32f";
+  std::string out;
+  std::string out_float;
+  std::string backend = "auto";
+  int frames = 1;
+  bool json = false;
+};
+
+struct FrameTimes {
+  double median = 0, min = 0, max = 0;
+};
+
+FrameTimes summarize(std::vector<double> ms) {
+  std::sort(ms.begin(), ms.end());
+  const size_t n = ms.size();
+  return {n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]), ms.front(), ms.back()};
+}
+
+std::string default_output(const std::string& volume_path) {
+  if (volume_path.empty()) return "lamina-phantom.png";
+  std::string stem = std::filesystem::path(volume_path).filename().string();
+  for (const char* ext : {".gz", ".nii", ".nrrd", ".nhdr", ".vti", ".raw"})
+    if (stem.size() > std::strlen(ext) && stem.ends_with(ext)) stem.resize(stem.size() - std::strlen(ext));
+  return "lamina-" + stem + ".png";
+}
+
+}  // namespace
+
+int render_command(const std::vector<std::string>& args) {
+  RenderOptions o;
+  RawFlags raw;
+  FlagParser p("render");
+  p.positional("VOLUME", &o.volume_path, false,
+               "volume file (.nrrd .nhdr .nii .nii.gz .vti, or raw with --raw-*) or phantom:NAME; "
+               "default: the built-in Marschner-Lobb phantom");
+  p.option("tf", &o.tf, "transfer function: ParaView preset JSON file, preset name, or auto");
+  p.option("mode", &o.mode, "slice3d (default), slice2d, splat or reference");
+  p.option("slices", &o.slices, "N planes across the box's extent along the view direction");
+  p.option("sample-distance", &o.sample_distance, "distance between planes in world units (default: 2 per voxel)");
+  p.option("width", &o.camera.width, "image width in pixels (default 512)");
+  p.option("height", &o.camera.height, "image height in pixels (default 512)");
+  p.option("azimuth", &o.camera.azimuth, "degrees about +Y (SPEC 4)");
+  p.option("elevation", &o.camera.elevation, "degrees about the camera's right axis; positive looks down");
+  p.option("zoom", &o.camera.zoom, "zoom factor (default 1: the box's bounding sphere fills the height)");
+  p.flag("perspective", &o.camera.perspective, "30-degree perspective instead of orthographic");
+  p.flag("shading", &o.shading, "gradient (Blinn-Phong headlight) shading");
+  p.flag("mip", &o.mip, "maximum intensity projection");
+  p.flag("preintegrated", &o.preintegrated, "pre-integrated transfer function");
+  p.flag("no-skip", &o.no_skip, "turn empty-space skipping and early ray termination off");
+  p.option("background", &o.background, "background R,G,B in [0,1] (default 0,0,0)");
+  p.option("framebuffer", &o.framebuffer, "compositing target: rgba32f (default), rgba16f or rgba8");
+  p.option("out", &o.out, "PNG to write (default lamina-<volume>.png)");
+  p.option("out-float", &o.out_float, "PFM (float RGB of the composited picture) to write");
+  p.option("backend", &o.backend, "GL context: egl, osmesa or auto (default: EGL where it works, else OSMesa)");
+  p.option("frames", &o.frames, "render N timed frames (default 1)");
+  p.flag("json", &o.json, "print one JSON line with the settings, GL renderer and frame times");
+  add_raw_flags(p, raw);
+  if (!p.parse(args)) return 0;
+
+  const RenderMode mode = parse_render_mode(o.mode, "--mode");
+  if (o.camera.width < 1 || o.camera.width > 16384) throw_usage("--width", "expected 1..16384");
+  if (o.camera.height < 1 || o.camera.height > 16384) throw_usage("--height", "expected 1..16384");
+  if (!(o.camera.zoom > 0)) throw_usage("--zoom", "must be > 0");
+  if (o.frames < 1) throw_usage("--frames", "must be >= 1");
+  if (p.given("slices") && o.slices < 1) throw_usage("--slices", "must be >= 1");
+  if (p.given("sample-distance") && !(o.sample_distance > 0)) throw_usage("--sample-distance", "must be > 0");
+  if (p.given("slices") && p.given("sample-distance"))
+    throw_usage("--slices", "give either --slices or --sample-distance, not both");
+  for (int k = 0; k < 3; ++k)
+    if (o.background[k] < 0 || o.background[k] > 1) throw_usage("--background", "components must be in [0, 1]");
+
+  RenderParams params;
+  params.mode = mode;
+  params.slices = o.slices;
+  params.sample_distance = o.sample_distance;
+  params.shading = o.shading;
+  params.mip = o.mip;
+  params.preintegrated = o.preintegrated;
+  params.framebuffer = parse_framebuffer_format(o.framebuffer, "--framebuffer");
+  params.skip_empty_space = params.early_termination = !o.no_skip;
+  const std::optional<Backend> backend = parse_backend(o.backend, "--backend");
+
+  const Volume volume = load_volume_argument(o.volume_path, raw_params(p, raw));
+  const TransferFunction tf = resolve_transfer_function(o.tf, volume);
+  const Camera camera = make_volume_camera(volume, o.camera);
+
+  nlohmann::json report = {{"mode", std::string(to_string(mode))},
+                           {"volume", volume.source},
+                           {"tf", tf.name},
+                           {"width", o.camera.width},
+                           {"height", o.camera.height},
+                           {"frames", o.frames}};
+  std::vector<double> frame_ms;
+  Image image;
+  using clock = std::chrono::steady_clock;
+  if (mode == RenderMode::reference) {
+    ReferenceParams ref;
+    ref.shading = o.shading;
+    ref.mip = o.mip;
+    ref.step = o.sample_distance;
+    for (int f = 0; f < o.frames; ++f) {
+      const auto start = clock::now();
+      image = render_reference(volume, tf, camera, ref);
+      frame_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count());
+    }
+    report["backend"] = "cpu";
+    report["sample_distance"] = ref.step > 0 ? ref.step : reference_step(volume, tf);
+    report["slices"] = nullptr;
+  } else {
+    auto context = create_offscreen_context(backend);
+    auto renderer = make_renderer(mode, *context);
+    renderer->set_volume(volume);
+    renderer->set_transfer_function(tf);
+    FrameStats stats;
+    for (int f = 0; f < o.frames; ++f) {
+      const auto start = clock::now();
+      stats = renderer->draw(camera, params);
+      frame_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count());
+    }
+    image = renderer->read_image();
+    report["backend"] = std::string(to_string(context->backend()));
+    report["gl_renderer"] = context->gl_renderer();
+    report["gl_version"] = context->gl_version();
+    report["sample_distance"] = stats.sample_distance;
+    report["slices"] = stats.slices;
+    report["work"] = {{"polygon_vertices", stats.polygon_vertices}, {"triangles", stats.triangles},
+                      {"draw_calls", stats.draw_calls},         {"bricks_drawn", stats.bricks_drawn},
+                      {"bricks_total", stats.bricks_total},     {"fragments_shaded", stats.fragments_shaded},
+                      {"fragments_skipped", stats.fragments_skipped}, {"splats", stats.splats}};
+  }
+  if (has_non_finite(image)) throw_gl(std::string(to_string(mode)), "the rendered image contains NaN or Inf");
+  if (covered_fraction(image) == 0)
+    std::cerr << "lamina: warning: " << volume.source << ": the image is empty (is the transfer function '" << tf.name
+              << "' transparent over the data range " << data_range(volume).min << ".." << data_range(volume).max
+              << "?)\n";
+
+  const glm::vec3 background(o.background);
+  const std::string out = o.out.empty() ? default_output(o.volume_path) : o.out;
+  write_png(out, image, background);
+  if (!o.out_float.empty()) write_pfm(o.out_float, image, background);
+
+  const FrameTimes times = summarize(frame_ms);
+  report["frame_ms"] = {{"median", times.median}, {"min", times.min}, {"max", times.max}};
+  report["out"] = out;
+  if (!o.out_float.empty()) report["out_float"] = o.out_float;
+  report["covered_fraction"] = covered_fraction(image);
+  if (o.json)
+    std::cout << report.dump() << "\n";
+  else
+    std::cout << out << "\n";
+  return 0;
+}
+
+}  // namespace lamina::cli

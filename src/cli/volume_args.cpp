@@ -1,0 +1,37 @@
+#include <cmath>
+
+#include "cli/commands.h"
+#include "common/error.h"
+#include "volume/phantoms.h"
+
+namespace lamina::cli {
+
+void add_raw_flags(FlagParser& parser, RawFlags& raw) {
+  parser.option("raw-dims", &raw.dims, "raw volume: samples X,Y,Z (makes the file raw)");
+  parser.option("raw-type", &raw.type, "raw volume: u8, i8, u16, i16, u32, i32 or f32");
+  parser.option("raw-spacing", &raw.spacing, "raw volume: spacing X,Y,Z (default 1,1,1)");
+  parser.option("raw-endian", &raw.endian, "raw volume: little (default) or big");
+}
+
+std::optional<RawParams> raw_params(const FlagParser& parser, const RawFlags& raw) {
+  const bool any = parser.given("raw-dims") || parser.given("raw-type") || parser.given("raw-spacing") ||
+                   parser.given("raw-endian");
+  if (!any) return std::nullopt;
+  if (!parser.given("raw-dims")) throw_usage("--raw-dims", "required for a raw volume");
+  if (!parser.given("raw-type")) throw_usage("--raw-type", "required for a raw volume");
+  if (raw.endian != "little" && raw.endian != "big") throw_usage("--raw-endian", "expected little or big");
+  RawParams params;
+  params.dims = raw.dims;
+  params.type = parse_voxel_type(raw.type, "--raw-type");
+  params.spacing = raw.spacing;
+  params.big_endian = raw.endian == "big";
+  return params;
+}
+
+Volume load_volume_argument(const std::string& path, const std::optional<RawParams>& raw) {
+  if (path.empty()) return make_phantom("marschner-lobb");
+  if (path.rfind("phantom:", 0) == 0) return make_phantom(path.substr(8));
+  return read_volume(path, raw);
+}
+
+}  // namespace lamina::cli

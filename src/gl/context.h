@@ -1,0 +1,102 @@
+// OpenGL contexts: one abstract Context, one implementation per backend.
+//
+// Every GL call in lamina goes through the glad loader, filled from the
+// active backend's GetProcAddress (OSMesaGetProcAddress, eglGetProcAddress,
+// glfwGetProcAddress). libOSMesa does not export most GL 4.x entry points and
+// libGL would route calls to GLVND's dispatch, where they silently do nothing,
+// so nothing links libGL and nothing calls a GL function by its symbol.
+//
+// Backends: OSMesa and EGL (headless, offscreen, render to FBOs) here; a GLFW
+// window context (src/gl/glfw_context.cpp, for the viewer) is a third subclass
+// that calls initialize_gl(glfwGetProcAddress) once its window is current.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lamina {
+
+enum class Backend { osmesa, egl, glfw };
+
+std::string_view to_string(Backend backend);
+// "osmesa", "egl", "glfw"; "auto" gives none (the default choice). Throws a usage error naming `flag`.
+std::optional<Backend> parse_backend(std::string_view text, const std::string& flag);
+
+// What the current context offers, queried once after the loader is filled.
+struct Capabilities {
+  int gl_major = 0;
+  int gl_minor = 0;
+  int max_texture_size = 0;       // 1D and 2D textures, per side
+  int max_3d_texture_size = 0;    // per side
+  int max_array_texture_layers = 0;
+  int max_renderbuffer_size = 0;
+  int max_viewport_width = 0;
+  int max_viewport_height = 0;
+  bool khr_debug = false;          // GL 4.3 or GL_KHR_debug: the debug message callback is installed
+  bool rgba32f_renderable = false; // an RGBA32F colour attachment is framebuffer-complete
+  bool rgba16f_renderable = false;
+
+  bool at_least(int major, int minor) const { return gl_major > major || (gl_major == major && gl_minor >= minor); }
+};
+
+// The address of a GL function by name: the signature every backend's
+// GetProcAddress has (OSMesaGetProcAddress, eglGetProcAddress, glfwGetProcAddress).
+using GlProcLoader = void (*(*)(const char* name))();
+
+class Context {
+ public:
+  virtual ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  // Makes this context current on the calling thread and points the loader at
+  // its backend (reloaded only when the previous current context used another one).
+  virtual void make_current() = 0;
+  virtual Backend backend() const = 0;
+
+  // Which display or device the backend chose, e.g. "device 0 (software)", "surfaceless".
+  const std::string& platform() const { return platform_; }
+  const std::string& gl_renderer() const { return renderer_; }
+  const std::string& gl_vendor() const { return vendor_; }
+  const std::string& gl_version() const { return version_; }
+  const Capabilities& capabilities() const { return capabilities_; }
+
+  // High-severity messages (errors) the KHR_debug callback received since the
+  // last call, each on one line; empty without KHR_debug.
+  std::vector<std::string> take_debug_errors();
+
+ protected:
+  Context() = default;
+  // Called by a backend once its context is current: fills the loader from
+  // `loader`, checks for GL 3.3 core, reads the strings and capabilities and
+  // installs the debug callback. Throws a GL error when any of it fails.
+  void initialize_gl(GlProcLoader loader);
+  // Called by make_current() of a backend after its own MakeCurrent succeeded.
+  void bind_loader();
+
+  std::string platform_;
+
+ private:
+  friend struct DebugSink;
+  GlProcLoader loader_ = nullptr;
+  std::string renderer_, vendor_, version_;
+  Capabilities capabilities_;
+  std::vector<std::string> debug_errors_;
+};
+
+// The context made current last (by make_current() or creation), or null.
+Context* current_context();
+
+// An offscreen context of `backend`; with none, EGL where it works, else
+// OSMesa. Throws a GL error naming the backend and why it failed (for the
+// default choice, why both failed). The context is current when returned.
+std::unique_ptr<Context> create_offscreen_context(std::optional<Backend> backend = std::nullopt);
+
+// The backends' own constructors (each throws a GL error when it cannot make a 3.3+ core context).
+std::unique_ptr<Context> create_osmesa_context();
+std::unique_ptr<Context> create_egl_context();
+
+}  // namespace lamina

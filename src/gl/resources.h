@@ -1,0 +1,87 @@
+// RAII owners of GL objects, shader programs, framebuffers and error checks.
+//
+// Objects are move-only and delete their GL name when destroyed; the context
+// that created them must be current then (renderers make it current first).
+// Every failure throws lamina::Error(ErrorKind::gl) with one line naming what
+// failed, so a broken context or shader ends with exit code 3, never a silent
+// black image.
+#pragma once
+
+#include <glad/gl.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace lamina {
+
+enum class GlObjectKind { texture, buffer, vertex_array, framebuffer, shader, program };
+
+void delete_gl_object(GlObjectKind kind, GLuint id);
+
+template <GlObjectKind Kind>
+class GlObject {
+ public:
+  GlObject() = default;
+  explicit GlObject(GLuint id) : id_(id) {}
+  ~GlObject() { reset(); }
+  GlObject(const GlObject&) = delete;
+  GlObject& operator=(const GlObject&) = delete;
+  GlObject(GlObject&& other) noexcept : id_(std::exchange(other.id_, 0)) {}
+  GlObject& operator=(GlObject&& other) noexcept {
+    if (this != &other) {
+      reset();
+      id_ = std::exchange(other.id_, 0);
+    }
+    return *this;
+  }
+
+  GLuint id() const { return id_; }
+  explicit operator bool() const { return id_ != 0; }
+  void reset() {
+    if (id_ != 0) delete_gl_object(Kind, id_);
+    id_ = 0;
+  }
+
+ private:
+  GLuint id_ = 0;
+};
+
+using Texture = GlObject<GlObjectKind::texture>;
+using Buffer = GlObject<GlObjectKind::buffer>;
+using VertexArray = GlObject<GlObjectKind::vertex_array>;
+using Framebuffer = GlObject<GlObjectKind::framebuffer>;
+using Shader = GlObject<GlObjectKind::shader>;
+using Program = GlObject<GlObjectKind::program>;
+
+Texture create_texture();
+Buffer create_buffer();
+VertexArray create_vertex_array();
+
+// Compiles one stage; a failure names the shader and carries its info log (on one line).
+Shader compile_shader(GLenum stage, const std::string& name, const std::string& source);
+
+// Links a program from compiled stages; a failure names it and carries the info log.
+Program link_program(const Shader& vertex, const Shader& fragment, const std::string& name);
+
+// A program from the embedded shaders/<vertex> and shaders/<fragment>, with
+// `#define NAME` lines inserted after each #version line (mode and feature variants).
+struct ProgramSource {
+  std::string vertex;
+  std::string fragment;
+  std::vector<std::string> defines;
+};
+Program build_program(const ProgramSource& source);
+
+// A framebuffer with `color` (level 0 of a 2D texture) as attachment 0,
+// checked for completeness; `what` names it in the error.
+Framebuffer create_framebuffer(const Texture& color, const std::string& what);
+
+// Throws a GL error naming `what` when glGetError() or the current context's
+// KHR_debug callback reported an error since the last check.
+void check_gl(const std::string& what);
+
+// "GL_INVALID_VALUE" and the like.
+std::string gl_error_name(GLenum error);
+
+}  // namespace lamina

@@ -1,0 +1,50 @@
+#include "render/renderer.h"
+
+#include "common/error.h"
+#include "render/reference_renderer.h"
+#include "render/slice3d.h"
+
+namespace lamina {
+
+std::string_view to_string(RenderMode mode) {
+  switch (mode) {
+    case RenderMode::slice3d: return "slice3d";
+    case RenderMode::slice2d: return "slice2d";
+    case RenderMode::splat: return "splat";
+    case RenderMode::reference: return "reference";
+  }
+  return "unknown";
+}
+
+RenderMode parse_render_mode(std::string_view text, const std::string& flag) {
+  for (RenderMode m : {RenderMode::slice3d, RenderMode::slice2d, RenderMode::splat, RenderMode::reference})
+    if (text == to_string(m)) return m;
+  throw_usage(flag, "unknown mode '" + std::string(text) + "' (slice3d, slice2d, splat or reference)");
+}
+
+std::string_view to_string(FramebufferFormat format) {
+  switch (format) {
+    case FramebufferFormat::rgba32f: return "rgba32f";
+    case FramebufferFormat::rgba16f: return "rgba16f";
+    case FramebufferFormat::rgba8: return "rgba8";
+  }
+  return "unknown";
+}
+
+FramebufferFormat parse_framebuffer_format(std::string_view text, const std::string& flag) {
+  for (FramebufferFormat f : {FramebufferFormat::rgba32f, FramebufferFormat::rgba16f, FramebufferFormat::rgba8})
+    if (text == to_string(f)) return f;
+  throw_usage(flag, "unknown framebuffer format '" + std::string(text) + "' (rgba32f, rgba16f or rgba8)");
+}
+
+std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context) {
+  switch (mode) {
+    case RenderMode::slice3d: return std::make_unique<Slice3dRenderer>(context);
+    case RenderMode::reference: return std::make_unique<ReferenceRenderer>(context);
+    case RenderMode::slice2d:
+    case RenderMode::splat: break;
+  }
+  throw_usage("--mode", std::string(to_string(mode)) + " is not in this build");
+}
+
+}  // namespace lamina

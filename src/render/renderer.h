@@ -1,0 +1,100 @@
+// The interface every renderer shares, so the CLI, the benchmarks and the
+// viewer drive all modes the same way:
+//
+//   auto context = create_offscreen_context();
+//   auto renderer = make_renderer(RenderMode::slice3d, *context);
+//   renderer->set_volume(volume);               // uploads once
+//   renderer->set_transfer_function(tf);        // rebuilds the table only when tf changed
+//   FrameStats stats = renderer->draw(camera, params);
+//   Image image = renderer->read_image();       // premultiplied, before the background
+//
+// A renderer draws into its own framebuffer of the camera's size; the
+// background is added only when the image is written or shown (SPEC 5).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "geometry/camera.h"
+#include "gl/context.h"
+#include "image/image.h"
+#include "reference/reference.h"
+#include "transfer/transfer_function.h"
+#include "volume/volume.h"
+
+namespace lamina {
+
+enum class RenderMode { slice3d, slice2d, splat, reference };
+
+std::string_view to_string(RenderMode mode);
+// "slice3d", "slice2d", "splat", "reference"; throws a usage error naming `flag`.
+RenderMode parse_render_mode(std::string_view text, const std::string& flag);
+
+// Precision of the colour target the slices are composited into.
+enum class FramebufferFormat { rgba32f, rgba16f, rgba8 };
+
+std::string_view to_string(FramebufferFormat format);
+FramebufferFormat parse_framebuffer_format(std::string_view text, const std::string& flag);
+
+struct RenderParams {
+  RenderMode mode = RenderMode::slice3d;
+  // Sample distance (geometry/slicing.h, resolve_sample_distance): --slices N
+  // planes across the box along the view, or --sample-distance D world
+  // units; both 0: 2 slices per voxel.
+  int64_t slices = 0;
+  double sample_distance = 0;
+  bool shading = false;
+  ShadingParams shading_params;
+  bool mip = false;
+  bool preintegrated = false;
+  FramebufferFormat framebuffer = FramebufferFormat::rgba32f;
+  // Empty-space skipping and early ray termination (--no-skip turns both
+  // off). slice3d does not skip yet: it draws every plane whatever these say.
+  bool skip_empty_space = true;
+  bool early_termination = true;
+};
+
+// What a frame did. slice3d fills sample_distance, slices, polygon_vertices,
+// triangles and draw_calls; the brick and fragment counters belong to
+// empty-space skipping and early termination and stay 0 where a mode does
+// not do them; splats is the splat mode's count.
+struct FrameStats {
+  double sample_distance = 0;      // world units between planes
+  int64_t slices = 0;              // planes drawn
+  int64_t polygon_vertices = 0;    // vertices of the slice polygons
+  int64_t triangles = 0;           // after fan triangulation
+  int64_t draw_calls = 0;
+  int64_t bricks_drawn = 0;
+  int64_t bricks_total = 0;
+  int64_t fragments_shaded = 0;
+  int64_t fragments_skipped = 0;
+  int64_t splats = 0;
+};
+
+class VolumeRenderer {
+ public:
+  virtual ~VolumeRenderer() = default;
+
+  virtual RenderMode mode() const = 0;
+  // Uploads the volume (the renderer keeps what it needs; `volume` may go away).
+  virtual void set_volume(const Volume& volume) = 0;
+  // Builds the transfer-function table for the current volume; a call with
+  // an unchanged function does nothing. Call after set_volume.
+  virtual void set_transfer_function(const TransferFunction& tf) = 0;
+  // Renders with a world-space camera (make_volume_camera) into the
+  // renderer's framebuffer, resized to the camera's width x height.
+  virtual FrameStats draw(const Camera& world_camera, const RenderParams& params) = 0;
+  // The last frame as float RGBA, premultiplied, before the background, row 0 at the top.
+  virtual Image read_image() = 0;
+  // The GL name of the last frame's colour texture (a GL_TEXTURE_2D, row 0 at
+  // the bottom as GL stores it), for a viewer that draws it on screen.
+  virtual unsigned color_texture() const = 0;
+};
+
+// A renderer of `mode` drawing with `context` (which must outlive it).
+// Throws a usage error for a mode this build does not have.
+std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context);
+
+}  // namespace lamina

@@ -1,0 +1,53 @@
+#include "render/transfer_texture.h"
+
+#include <algorithm>
+#include <string>
+
+#include "common/error.h"
+
+namespace lamina {
+
+bool same_transfer_function(const TransferFunction& a, const TransferFunction& b) {
+  auto same_color = [](const ColorPoint& p, const ColorPoint& q) {
+    return p.x == q.x && p.rgb == q.rgb && p.midpoint == q.midpoint && p.sharpness == q.sharpness;
+  };
+  auto same_opacity = [](const OpacityPoint& p, const OpacityPoint& q) {
+    return p.x == q.x && p.alpha == q.alpha && p.midpoint == q.midpoint && p.sharpness == q.sharpness;
+  };
+  return a.color_space == b.color_space && a.opacity_unit_distance == b.opacity_unit_distance &&
+         std::equal(a.colors.begin(), a.colors.end(), b.colors.begin(), b.colors.end(), same_color) &&
+         std::equal(a.opacities.begin(), a.opacities.end(), b.opacities.begin(), b.opacities.end(), same_opacity);
+}
+
+bool TransferTexture::update(const TransferFunction& tf, const Volume& volume, const Capabilities& caps) {
+  if (built_for_ && same_transfer_function(*built_for_, tf)) return false;
+  TransferTable table = make_transfer_table(tf, volume);
+  if (table.size() < 1) throw_bad_input(tf.name.empty() ? "transfer function" : tf.name, "gives an empty table");
+  if (table.size() > caps.max_texture_size)
+    throw_gl("transfer function", "table of " + std::to_string(table.size()) +
+                                      " entries exceeds the GL texture limit of " +
+                                      std::to_string(caps.max_texture_size));
+  if (!texture_) texture_ = create_texture();
+  glBindTexture(GL_TEXTURE_1D, texture_.id());
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_BASE_LEVEL, 0);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAX_LEVEL, 0);
+  glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, table.size(), 0, GL_RGBA, GL_FLOAT, table.entries.data());
+  glBindTexture(GL_TEXTURE_1D, 0);
+  check_gl("uploading the transfer-function table");
+  table_ = std::move(table);
+  built_for_ = tf;
+  return true;
+}
+
+glm::dvec2 TransferTexture::coordinate_map() const {
+  const double size = table_.size();
+  const double width = table_.range.width();
+  // e(x) = (x - min) / width * (size - 1); coordinate = (e + 0.5) / size.
+  const double scale = width > 0 ? (size - 1) / (width * size) : 0.0;
+  return {scale, 0.5 / size - table_.range.min * scale};
+}
+
+}  // namespace lamina

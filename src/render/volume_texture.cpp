@@ -1,0 +1,138 @@
+#include "render/volume_texture.h"
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "volume/gradient.h"
+
+namespace lamina {
+
+namespace {
+
+void check_fits(const Volume& volume, const Capabilities& caps) {
+  const int limit = caps.max_3d_texture_size;
+  if (volume.dims.x > limit || volume.dims.y > limit || volume.dims.z > limit)
+    throw_gl(volume.source, std::to_string(volume.dims.x) + "x" + std::to_string(volume.dims.y) + "x" +
+                                std::to_string(volume.dims.z) + " exceeds the GL 3D texture limit of " +
+                                std::to_string(limit) + " per side");
+}
+
+// The stored values shifted by `shift` into the unsigned type of the same width.
+template <class Signed, class Unsigned>
+std::vector<Unsigned> shifted_to_unsigned(const Volume& volume, int64_t shift) {
+  std::vector<Unsigned> out(size_t(volume.voxel_count()));
+  for (size_t i = 0; i < out.size(); ++i) {
+    Signed s;
+    std::memcpy(&s, volume.voxels.data() + i * sizeof(Signed), sizeof(Signed));
+    out[i] = Unsigned(int64_t(s) + shift);
+  }
+  return out;
+}
+
+template <class T>
+std::vector<float> as_float(const Volume& volume) {
+  std::vector<float> out(size_t(volume.voxel_count()));
+  for (size_t i = 0; i < out.size(); ++i) {
+    T s;
+    std::memcpy(&s, volume.voxels.data() + i * sizeof(T), sizeof(T));
+    out[i] = float(s);
+  }
+  return out;
+}
+
+void set_sampling(GLenum filter) {
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GLint(filter));
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GLint(filter));
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_BASE_LEVEL, 0);
+  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAX_LEVEL, 0);
+}
+
+}  // namespace
+
+VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps) {
+  check_fits(volume, caps);
+  if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
+    throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
+  VolumeTexture vt;
+  vt.dims = volume.dims;
+  const double slope = volume.rescale_slope, intercept = volume.rescale_intercept;
+  GLenum format = GL_RED, type = GL_UNSIGNED_BYTE;
+  const void* data = volume.voxels.data();
+  std::vector<uint8_t> bytes;
+  std::vector<uint16_t> shorts;
+  std::vector<float> floats;
+  switch (volume.type) {
+    case VoxelType::u8:
+      vt.internal_format = GL_R8;
+      vt.value_scale = 255.0 * slope;
+      vt.value_offset = intercept;
+      break;
+    case VoxelType::i8:
+      bytes = shifted_to_unsigned<int8_t, uint8_t>(volume, 128);
+      data = bytes.data();
+      vt.internal_format = GL_R8;
+      vt.value_scale = 255.0 * slope;
+      vt.value_offset = intercept - 128.0 * slope;
+      break;
+    case VoxelType::u16:
+      vt.internal_format = GL_R16;
+      type = GL_UNSIGNED_SHORT;
+      vt.value_scale = 65535.0 * slope;
+      vt.value_offset = intercept;
+      break;
+    case VoxelType::i16:
+      shorts = shifted_to_unsigned<int16_t, uint16_t>(volume, 32768);
+      data = shorts.data();
+      vt.internal_format = GL_R16;
+      type = GL_UNSIGNED_SHORT;
+      vt.value_scale = 65535.0 * slope;
+      vt.value_offset = intercept - 32768.0 * slope;
+      break;
+    case VoxelType::u32:
+    case VoxelType::i32:
+      floats = volume.type == VoxelType::u32 ? as_float<uint32_t>(volume) : as_float<int32_t>(volume);
+      data = floats.data();
+      vt.internal_format = GL_R32F;
+      type = GL_FLOAT;
+      vt.value_scale = slope;
+      vt.value_offset = intercept;
+      break;
+    case VoxelType::f32:
+      vt.internal_format = GL_R32F;
+      type = GL_FLOAT;
+      vt.value_scale = slope;
+      vt.value_offset = intercept;
+      break;
+  }
+  vt.texture = create_texture();
+  glBindTexture(GL_TEXTURE_3D, vt.texture.id());
+  set_sampling(GL_LINEAR);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), volume.dims.x, volume.dims.y, volume.dims.z, 0, format,
+               type, data);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glBindTexture(GL_TEXTURE_3D, 0);
+  check_gl("uploading " + volume.source + " as a 3D texture");
+  return vt;
+}
+
+Texture upload_gradient_texture(const Volume& volume, const Capabilities& caps) {
+  check_fits(volume, caps);
+  const std::vector<glm::vec3> gradients = central_difference_gradients(volume);
+  Texture texture = create_texture();
+  glBindTexture(GL_TEXTURE_3D, texture.id());
+  set_sampling(GL_LINEAR);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glTexImage3D(GL_TEXTURE_3D, 0, GL_RGB32F, volume.dims.x, volume.dims.y, volume.dims.z, 0, GL_RGB, GL_FLOAT,
+               gradients.data());
+  glBindTexture(GL_TEXTURE_3D, 0);
+  check_gl("uploading the gradients of " + volume.source);
+  return texture;
+}
+
+}  // namespace lamina

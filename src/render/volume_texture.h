@@ -1,0 +1,38 @@
+// The volume and its gradients as 3D textures, in the data's own precision.
+//
+// Texel formats, chosen so every stored value is reproduced exactly and
+// linear filtering interpolates the stored values (SPEC 1, trilinear):
+//   u8  -> R8 (unorm: texel = c / 255)
+//   i8  -> R8 of c + 128 (R8_SNORM maps both -128 and -127 to -1)
+//   u16 -> R16 (unorm: texel = c / 65535)
+//   i16 -> R16 of c + 32768 (R16_SNORM maps both -32768 and -32767 to -1)
+//   u32, i32, f32 -> R32F (32-bit integers above 2^24 are rounded to float)
+// and the texel maps back to the data value (after the file's rescale) as
+//   data = texel * value_scale + value_offset.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include "gl/context.h"
+#include "gl/resources.h"
+#include "volume/volume.h"
+
+namespace lamina {
+
+struct VolumeTexture {
+  Texture texture;             // GL_TEXTURE_3D, GL_LINEAR, CLAMP_TO_EDGE
+  GLenum internal_format = 0;
+  glm::ivec3 dims{0};
+  double value_scale = 1;
+  double value_offset = 0;
+};
+
+// Throws a GL error naming the volume when a side exceeds GL_MAX_3D_TEXTURE_SIZE
+// (the slice2d mode handles those) or the upload fails (out of memory).
+VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps);
+
+// Central-difference gradients (volume/gradient.h) as an RGB32F 3D texture,
+// in data values per world unit in the volume's frame.
+Texture upload_gradient_texture(const Volume& volume, const Capabilities& caps);
+
+}  // namespace lamina

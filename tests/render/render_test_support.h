@@ -1,0 +1,67 @@
+// Shared by the render tests: one context per backend for the whole run,
+// rendering helpers and the analytic box.
+#pragma once
+
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "gl/context.h"
+#include "image/image.h"
+#include "render/renderer.h"
+#include "volume/volume.h"
+
+namespace lamina::test {
+
+// Created on first use and kept for the process (context creation costs tens
+// of ms). Never destroyed: Mesa's own exit handlers run before static
+// destructors would, and destroying a context after them frees twice.
+inline Context& shared_context(Backend backend) {
+  static Context* osmesa = nullptr;
+  static Context* egl = nullptr;
+  Context*& slot = backend == Backend::osmesa ? osmesa : egl;
+  if (!slot) slot = create_offscreen_context(backend).release();
+  slot->make_current();
+  return *slot;
+}
+
+inline Image render_gl(Context& context, const Volume& volume, const TransferFunction& tf, const Camera& camera,
+                       const RenderParams& params = {}, FrameStats* stats = nullptr) {
+  auto renderer = make_renderer(params.mode, context);
+  renderer->set_volume(volume);
+  renderer->set_transfer_function(tf);
+  const FrameStats s = renderer->draw(camera, params);
+  if (stats) *stats = s;
+  return renderer->read_image();
+}
+
+// A transfer function of constant colour and constant opacity `alpha` per `unit_distance`.
+inline TransferFunction constant_tf(const glm::dvec3& rgb, double alpha, double unit_distance, double lo = -1e6,
+                                    double hi = 1e6) {
+  TransferFunction tf;
+  tf.name = "constant";
+  tf.colors = {ColorPoint{lo, rgb}, ColorPoint{hi, rgb}};
+  tf.opacities = {OpacityPoint{lo, alpha}, OpacityPoint{hi, alpha}};
+  tf.opacity_unit_distance = unit_distance;
+  return tf;
+}
+
+// The exact image of a homogeneous box: per pixel the chord L of the pixel's
+// ray through the box, A = 1 - (1 - a)^(L / d0), C = c A.
+inline Image analytic_box_image(const Volume& volume, const Camera& world_camera, const glm::dvec3& rgb,
+                                double alpha, double unit_distance) {
+  const Camera camera = camera_in_volume_frame(world_camera, volume);
+  Image image(camera.width, camera.height);
+  for (int y = 0; y < camera.height; ++y)
+    for (int x = 0; x < camera.width; ++x) {
+      const Ray ray = camera_ray(camera, x + 0.5, y + 0.5);
+      const auto hit = intersect_ray_box(ray, volume.local_box(), 0.0);
+      if (!hit) continue;
+      const double a = 1 - std::pow(1 - alpha, (hit->t_exit - hit->t_enter) / unit_distance);
+      image.at(x, y) = glm::vec4(glm::vec3(rgb * a), float(a));
+    }
+  return image;
+}
+
+}  // namespace lamina::test
