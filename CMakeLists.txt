@@ -27,6 +27,9 @@ option(LAMINA_TESTS "Build the tests" ON)
 option(LAMINA_BENCHMARKS "Build the Google Benchmark executables" ON)
 
 add_compile_options(-Wall -Wextra)
+if(LAMINA_TESTS)
+  enable_testing()  # before any add_subdirectory that registers tests (demos/viewer does)
+endif()
 if(LAMINA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -80,7 +83,6 @@ if(LAMINA_GL)
 endif()
 
 if(LAMINA_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 

@@ -93,7 +93,7 @@ bool FlagParser::parse(const std::vector<std::string>& args) {
       const size_t eq = arg.find('=');
       const std::string name = arg.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
       auto it = std::find_if(flags_.begin(), flags_.end(), [&](const Flag& f) { return f.name == name; });
-      if (it == flags_.end()) throw_usage("--" + name, "unknown flag for 'lamina " + command_ + "' (see --help)");
+      if (it == flags_.end()) throw_usage("--" + name, "unknown flag for '" + command_ + "' (see --help)");
       std::string value;
       if (it->takes_value) {
         if (eq != std::string::npos) {
@@ -110,17 +110,17 @@ bool FlagParser::parse(const std::vector<std::string>& args) {
       continue;
     }
     if (next_positional >= positionals_.size())
-      throw_usage(arg, "unexpected argument for 'lamina " + command_ + "'");
+      throw_usage(arg, "unexpected argument for '" + command_ + "'");
     *positionals_[next_positional++].target = arg;
   }
   for (size_t p = next_positional; p < positionals_.size(); ++p)
-    if (positionals_[p].required) throw_usage(positionals_[p].name, "missing (see lamina " + command_ + " --help)");
+    if (positionals_[p].required) throw_usage(positionals_[p].name, "missing (see " + command_ + " --help)");
   return true;
 }
 
 std::string FlagParser::usage() const {
   std::ostringstream out;
-  out << "usage: lamina " << command_;
+  out << "usage: " << command_;
   for (const auto& p : positionals_) out << (p.required ? " " : " [") << p.name << (p.required ? "" : "]");
   out << " [flags]\n";
   for (const auto& p : positionals_) out << "  " << p.name << "\n      " << p.help << "\n";

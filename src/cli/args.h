@@ -14,6 +14,7 @@ namespace lamina::cli {
 
 class FlagParser {
  public:
+  // `command` as the user types it, e.g. "lamina render"; it prefixes usage and errors.
   explicit FlagParser(std::string command) : command_(std::move(command)) {}
 
   void flag(const std::string& name, bool* target, const std::string& help);

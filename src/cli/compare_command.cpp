@@ -10,7 +10,7 @@ namespace lamina::cli {
 
 int compare_command(const std::vector<std::string>& args) {
   std::string a, b;
-  FlagParser parser("compare");
+  FlagParser parser("lamina compare");
   parser.positional("A", &a, true, "test image (.pfm or .png)");
   parser.positional("B", &b, true, "reference image (.pfm or .png)");
   if (!parser.parse(args)) return 0;

@@ -68,7 +68,7 @@ int histogram_command(const std::vector<std::string>& args) {
   std::string path, tf_spec, out = "lamina-histogram.png";
   int bins = 256;
   RawFlags raw;
-  FlagParser parser("histogram");
+  FlagParser parser("lamina histogram");
   parser.positional("VOLUME", &path, true, "volume file or phantom:NAME");
   parser.option("tf", &tf_spec, "transfer function: a ParaView preset JSON file, a preset name, or auto");
   parser.option("bins", &bins, "histogram bins (default 256)");

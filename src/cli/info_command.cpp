@@ -16,7 +16,7 @@ int info_command(const std::vector<std::string>& args) {
   std::string path;
   bool json = false;
   RawFlags raw;
-  FlagParser parser("info");
+  FlagParser parser("lamina info");
   parser.positional("VOLUME", &path, true, "volume file (.nrrd, .nhdr, .nii, .nii.gz, .vti, raw) or phantom:NAME");
   parser.flag("json", &json, "one JSON line instead of text");
   add_raw_flags(parser, raw);

@@ -61,10 +61,10 @@ std::string default_output(const std::string& volume_path) {
 int render_command(const std::vector<std::string>& args) {
   RenderOptions o;
   RawFlags raw;
-  FlagParser p("render");
+  FlagParser p("lamina render");
   p.positional("VOLUME", &o.volume_path, false,
                "volume file (.nrrd .nhdr .nii .nii.gz .vti, or raw with --raw-*) or phantom:NAME; "
-               "default: the built-in Marschner-Lobb phantom");
+               "default: the demo scene (the Marschner-Lobb phantom, tf iso, shaded, azimuth 30, elevation 25)");
   p.option("tf", &o.tf, "transfer function: ParaView preset JSON file, preset name, or auto");
   p.option("mode", &o.mode, "slice3d (default), slice2d, splat or reference");
   p.option("slices", &o.slices, "N planes across the box's extent along the view direction");
@@ -112,6 +112,15 @@ int render_command(const std::vector<std::string>& args) {
   params.skip_empty_space = params.early_termination = !o.no_skip;
   const std::optional<Backend> backend = parse_backend(o.backend, "--backend");
 
+  // With no volume at all, the built-in demo scene: the Marschner-Lobb
+  // phantom as a shaded iso-surface seen from above the corner, unless a
+  // flag says otherwise.
+  if (o.volume_path.empty() && !p.given("tf")) {
+    o.tf = "iso";
+    if (!p.given("azimuth")) o.camera.azimuth = 30;
+    if (!p.given("elevation")) o.camera.elevation = 25;
+    if (!p.given("mip")) params.shading = true;
+  }
   const Volume volume = load_volume_argument(o.volume_path, raw_params(p, raw));
   const TransferFunction tf = resolve_transfer_function(o.tf, volume);
   const Camera camera = make_volume_camera(volume, o.camera);
@@ -127,7 +136,7 @@ int render_command(const std::vector<std::string>& args) {
   using clock = std::chrono::steady_clock;
   if (mode == RenderMode::reference) {
     ReferenceParams ref;
-    ref.shading = o.shading;
+    ref.shading = params.shading;
     ref.mip = o.mip;
     ref.step = o.sample_distance;
     for (int f = 0; f < o.frames; ++f) {

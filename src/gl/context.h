@@ -7,7 +7,7 @@
 // so nothing links libGL and nothing calls a GL function by its symbol.
 //
 // Backends: OSMesa and EGL (headless, offscreen, render to FBOs) here; a GLFW
-// window context (src/gl/glfw_context.cpp, for the viewer) is a third subclass
+// window context (demos/viewer/glfw_context.cpp, so lamina_gl needs no GLFW) is a third subclass
 // that calls initialize_gl(glfwGetProcAddress) once its window is current.
 #pragma once
 

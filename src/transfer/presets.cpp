@@ -13,6 +13,7 @@
 //   data range, so the landmarks keep their place relative to a 12-bit scan.
 // - "default" is "ct-skin-bone" for CT data as above, else a cool-to-warm
 //   normalised ramp.
+// - "iso" is normalised too: a narrow opacity tent at mid-range.
 #include <algorithm>
 #include <filesystem>
 
@@ -109,9 +110,21 @@ const std::vector<PresetPoint> kCoolWarm = {
     {1.0, {0.706, 0.016, 0.150}, 0.8},
 };
 
+// An iso-surface look: a narrow opacity tent around the middle of the range
+// (the Marschner-Lobb phantom's iso value 0.5), blue below, warm above.
+const std::vector<PresetPoint> kIso = {
+    {0.0, {0.20, 0.40, 0.90}, 0.0},
+    {0.40, {0.45, 0.60, 0.90}, 0.0},
+    {0.50, {0.95, 0.85, 0.60}, 0.6},
+    {0.60, {0.95, 0.55, 0.35}, 0.0},
+    {1.0, {0.90, 0.30, 0.20}, 0.0},
+};
+
 }  // namespace
 
-std::vector<std::string> preset_names() { return {"default", "grayscale", "ct-skin-bone", "ct-bone", "mri"}; }
+std::vector<std::string> preset_names() {
+  return {"default", "grayscale", "ct-skin-bone", "ct-bone", "mri", "iso"};
+}
 
 std::optional<TransferFunction> make_preset(std::string_view name, const Volume& volume) {
   const ValueRange range = data_range(volume);
@@ -124,6 +137,7 @@ std::optional<TransferFunction> make_preset(std::string_view name, const Volume&
   }
   if (name == "grayscale") return from_points("grayscale", ColorSpace::rgb, kGrayscale, width, range.min);
   if (name == "mri") return from_points("mri", ColorSpace::rgb, kMri, width, range.min);
+  if (name == "iso") return from_points("iso", ColorSpace::rgb, kIso, width, range.min);
   if (name == "ct-skin-bone") return from_points("ct-skin-bone", ColorSpace::rgb, kCtSkinBone, ct_scale, ct_offset);
   if (name == "ct-bone") return from_points("ct-bone", ColorSpace::rgb, kCtBone, ct_scale, ct_offset);
   return std::nullopt;

@@ -1,0 +1,87 @@
+// lamina-viewer [VOLUME]: the interactive slice viewer (viewer.h).
+//
+// With --screenshot OUT.png it renders --frames N frames (default 3), writes
+// the window to OUT.png and exits: the 3D view is the top-left
+// --width x --height region of the screenshot (layout.h).
+#include <exception>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "common/error.h"
+#include "viewer.h"
+
+namespace {
+
+lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& run) {
+  using namespace lamina;
+  ViewerOptions o;
+  std::string mode = "slice3d";
+  glm::dvec3 background(0.0);
+  bool no_planes = false;
+  cli::RawFlags raw;
+  cli::FlagParser p("lamina-viewer");
+  p.positional("VOLUME", &o.volume_path, false,
+               "volume file (.nrrd .nhdr .nii .nii.gz .vti, or raw with --raw-*) or phantom:NAME; "
+               "default: the built-in Marschner-Lobb phantom");
+  p.option("tf", &o.tf, "transfer function: ParaView preset JSON file, preset name, or auto");
+  p.option("mode", &mode, "slice3d (default), slice2d or splat");
+  p.option("slices", [&](const std::string& v) { o.render.slices = cli::parse_int("--slices", v); },
+           "N planes across the box's extent along the view direction");
+  p.option("sample-distance", &o.render.sample_distance, "distance between planes in world units");
+  p.option("width", &o.camera.width, "3D view width in pixels (default 720)");
+  p.option("height", &o.camera.height, "3D view height in pixels (default 720)");
+  p.option("azimuth", &o.camera.azimuth, "degrees about +Y (SPEC 4)");
+  p.option("elevation", &o.camera.elevation, "degrees about the camera's right axis");
+  p.option("zoom", &o.camera.zoom, "zoom factor (default 1)");
+  p.flag("perspective", &o.camera.perspective, "30-degree perspective instead of orthographic");
+  p.flag("shading", &o.render.shading, "gradient (Blinn-Phong headlight) shading");
+  p.flag("mip", &o.render.mip, "maximum intensity projection");
+  p.flag("preintegrated", &o.render.preintegrated, "pre-integrated transfer function");
+  p.option("background", &background, "background R,G,B in [0,1] (default 0,0,0)");
+  p.flag("no-planes", &no_planes, "do not draw the slice planes in the 3D view");
+  p.flag("help-overlay", &o.show_help, "start with the keyboard help shown");
+  p.option("screenshot", &o.screenshot, "write the window to this PNG after --frames frames and exit");
+  p.option("frames", &o.frames, "render N frames, then exit (default with --screenshot: 3)");
+  cli::add_raw_flags(p, raw);
+  run = p.parse(args);
+  if (!run) return o;
+
+  o.mode = parse_render_mode(mode, "--mode");
+  if (o.mode == RenderMode::reference) throw_usage("--mode", "the viewer shows slice3d, slice2d or splat");
+  if (o.camera.width < 16 || o.camera.width > 8192) throw_usage("--width", "expected 16..8192");
+  if (o.camera.height < 48 || o.camera.height > 8192) throw_usage("--height", "expected 48..8192");
+  if (!(o.camera.zoom > 0)) throw_usage("--zoom", "must be > 0");
+  if (p.given("frames") && o.frames < 1) throw_usage("--frames", "must be >= 1");
+  if (!o.screenshot.empty() && o.frames == 0) o.frames = 3;
+  if (p.given("slices") && o.render.slices < 1) throw_usage("--slices", "must be >= 1");
+  if (p.given("sample-distance") && !(o.render.sample_distance > 0)) throw_usage("--sample-distance", "must be > 0");
+  if (p.given("slices") && p.given("sample-distance"))
+    throw_usage("--slices", "give either --slices or --sample-distance, not both");
+  for (int k = 0; k < 3; ++k)
+    if (background[k] < 0 || background[k] > 1) throw_usage("--background", "components must be in [0, 1]");
+  o.background = glm::vec3(background);
+  o.show_planes = !no_planes;
+  o.raw = cli::raw_params(p, raw);
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    bool run = true;
+    const lamina::ViewerOptions options = parse_options(std::vector<std::string>(argv + 1, argv + argc), run);
+    if (!run) return 0;
+    lamina::Viewer viewer(options);
+    return viewer.run();
+  } catch (const lamina::Error& e) {
+    std::cerr << "lamina-viewer: " << e.what() << "\n";
+    return int(e.kind);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "lamina-viewer: out of memory\n";
+    return int(lamina::ErrorKind::bad_input);
+  } catch (const std::exception& e) {
+    std::cerr << "lamina-viewer: " << e.what() << "\n";
+    return int(lamina::ErrorKind::bad_input);
+  }
+}

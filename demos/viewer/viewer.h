@@ -1,0 +1,129 @@
+// lamina-viewer: a GLFW window with the 3D view, three orthogonal slice
+// panels and Dear ImGui controls (layout.h), rendering on demand.
+//
+// The volume is re-rendered only when something it depends on changes
+// (camera, mode, parameters, transfer function, panel size); other events
+// redraw the interface around the last frame, and with nothing happening
+// the viewer sleeps in glfwWaitEvents. While the camera or the transfer
+// function is being dragged the renderer draws a quarter of the slices,
+// and full quality again on release.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "glfw_context.h"
+#include "layout.h"
+#include "panels.h"
+#include "render/renderer.h"
+#include "tf_editor.h"
+#include "volume/histogram.h"
+#include "volume/readers.h"
+
+namespace lamina {
+
+struct ViewerOptions {
+  std::string volume_path;              // empty: the Marschner-Lobb phantom; "phantom:NAME" a phantom
+  std::optional<RawParams> raw;
+  std::string tf;                       // --tf: file, preset or "auto"; empty: the volume's default
+  RenderMode mode = RenderMode::slice3d;
+  RenderParams render;
+  CameraParams camera{.width = 720, .height = 720};   // width x height: the 3D view's size
+  glm::vec3 background{0.0f};
+  bool show_planes = true;              // the slice planes' outlines in the 3D view
+  bool show_help = false;
+  std::string screenshot;               // write the window here after `frames` frames, then exit
+  int frames = 0;                       // > 0: render this many frames (volume included), then exit
+};
+
+class Viewer {
+ public:
+  explicit Viewer(const ViewerOptions& options);
+  ~Viewer();
+  Viewer(const Viewer&) = delete;
+  Viewer& operator=(const Viewer&) = delete;
+
+  // The event loop; returns the exit code.
+  int run();
+
+ private:
+  enum class Drag { none, orbit, pan, crosshair, window_level };
+  struct KeyPress {
+    int key = 0;
+    int mods = 0;
+  };
+
+  void frame(bool force_volume);
+  void handle_input(const Layout& layout);
+  void handle_keys();
+  void handle_drops();
+  void draw_controls(const Layout& layout);
+  void draw_help(const Layout& layout);
+  void draw_slice_labels(const Layout& layout);
+  void render_volume(const Rect& view, bool interactive);
+  void compose(const Layout& layout);
+
+  void load_volume(Volume volume);
+  void switch_mode(RenderMode mode);
+  void apply_transfer_function(const std::string& spec);
+  void reset_camera();
+  void reset_window_level();
+  Camera view_camera(const Rect& view) const;
+  std::string take_screenshot(const std::string& path, int width, int height);
+  void changed() { volume_dirty_ = true; }
+
+  static void on_key(struct GLFWwindow* window, int key, int scancode, int action, int mods);
+  static void on_drop(struct GLFWwindow* window, int count, const char** paths);
+
+  GlfwContext context_;
+  std::unique_ptr<PanelPainter> painter_;
+  bool imgui_ready_ = false;
+  float framebuffer_scale_ = 1;
+
+  Volume volume_;
+  Histogram histogram_;
+  TransferFunction tf_;
+  std::string tf_source_;               // the preset, file or "auto" tf_ came from
+  std::vector<double> boundaries_;      // of the auto classification, shown in the editor
+  TfEditorState tf_editor_;
+  std::string tf_path_ = "transfer_function.json";
+
+  RenderMode mode_ = RenderMode::slice3d;
+  std::unique_ptr<VolumeRenderer> renderer_;
+  RenderParams params_;
+  int sampling_ = 0;                    // 0: 2 per voxel, 1: slice count, 2: sample distance
+  CameraParams camera_;
+  CameraParams initial_camera_;
+  glm::dvec2 pan_{0.0};                 // world units along the camera's right and up
+  glm::vec3 background_{0.0f};
+  bool show_planes_ = true;
+  bool show_help_ = false;
+
+  glm::dvec3 crosshair_{0.5};           // texture coordinates of the slices' common point
+  WindowLevel window_level_;
+
+  Drag drag_ = Drag::none;
+  int drag_panel_ = -1;
+  bool volume_dirty_ = true;
+  bool frame_valid_ = false;            // the renderer's texture holds a frame of the current view
+  glm::ivec2 rendered_size_{0};         // the 3D view's size when it was last rendered
+  bool last_interactive_ = false;
+  FrameStats stats_;
+  double frame_ms_ = 0;
+  bool frame_interactive_ = false;
+
+  std::vector<KeyPress> keys_;
+  std::vector<std::string> drops_;
+  std::string screenshot_request_;      // a path, set by the screenshot key
+  std::string error_;                   // shown in red in the controls
+  std::optional<Error> render_error_;   // why the last frame failed (a scripted run exits with it)
+  std::string message_;
+
+  std::string screenshot_path_;
+  int frames_ = 0;
+};
+
+}  // namespace lamina

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The viewer test, without a person: starts Xvfb on a free display, renders
+# the shared CT head (the phantom when the data is absent) in lamina-viewer
+# and with `lamina render` at the same view, size and transfer function, and
+# checks the 3D view of each screenshot (its top-left 320x320 pixels) against
+# the render: two views, one orthographic on black, one perspective, shaded,
+# auto-classified, over a coloured background.
+#
+#   run_viewer_test.sh LAMINA_VIEWER LAMINA VIEWER_CHECK OUT_DIR
+set -euo pipefail
+viewer=$1 lamina=$2 check=$3 out=$4
+mkdir -p "$out"
+
+display=""
+for n in $(seq 90 140); do
+  if [ ! -e "/tmp/.X$n-lock" ] && [ ! -e "/tmp/.X11-unix/X$n" ]; then display=$n; break; fi
+done
+[ -n "$display" ] || { echo "run_viewer_test: no free X display in :90..:140" >&2; exit 1; }
+Xvfb ":$display" -screen 0 1280x1024x24 -nolisten tcp >"$out/xvfb.log" 2>&1 &
+xvfb=$!
+trap 'kill $xvfb 2>/dev/null; wait $xvfb 2>/dev/null || true' EXIT
+for _ in $(seq 100); do
+  [ -e "/tmp/.X11-unix/X$display" ] && break
+  kill -0 $xvfb 2>/dev/null || { echo "run_viewer_test: Xvfb :$display failed:" >&2; cat "$out/xvfb.log" >&2; exit 1; }
+  sleep 0.1
+done
+
+volume=../shared/data/ct_head_vtk_headsq_64x64x93_i16.nrrd
+[ -f "$volume" ] || volume=""
+views=("--azimuth 30 --elevation 20 --tf default"
+       "--azimuth -60 --elevation 35 --perspective --zoom 1.3 --shading --tf auto --background 0.2,0.3,0.4")
+for v in 0 1; do
+  read -r -a view <<<"${views[$v]}"
+  DISPLAY=":$display" timeout 120 "$viewer" $volume "${view[@]}" --width 320 --height 320 --mode slice3d \
+    --no-planes --screenshot "$out/viewer-$v.png" --frames 3
+  timeout 120 "$lamina" render $volume "${view[@]}" --width 320 --height 320 --mode slice3d \
+    --out "$out/render-$v.png" >/dev/null
+  # The panel is the renderer's own frame over the background, drawn texel
+  # for texel: only the float-to-8-bit rounding of the two paths may differ
+  # (a one-pixel shift of the head gives an RMSE near 0.03).
+  "$check" "$out/viewer-$v.png" "$out/render-$v.png" 0 0 0.004 0.05
+done
