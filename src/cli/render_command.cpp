@@ -12,6 +12,7 @@
 #include "geometry/slicing.h"
 #include "reference/reference.h"
 #include "render/renderer.h"
+#include "render/slice2d.h"
 #include "transfer/transfer_function.h"
 
 namespace lamina::cli {
@@ -149,13 +150,19 @@ int render_command(const std::vector<std::string>& args) {
     report["slices"] = nullptr;
   } else {
     auto context = create_offscreen_context(backend);
-    auto renderer = make_renderer(mode, *context);
+    // A volume past the 3D texture limit falls back to slice2d.
+    std::string warning;
+    params.mode = choose_mode(mode, volume, context->capabilities(), &warning);
+    if (!warning.empty()) std::cerr << "lamina: warning: " << warning << "\n";
+    report["mode"] = std::string(to_string(params.mode));
+    auto renderer = make_renderer(params.mode, *context);
     renderer->set_volume(volume);
     renderer->set_transfer_function(tf);
     FrameStats stats;
     for (int f = 0; f < o.frames; ++f) {
       const auto start = clock::now();
       stats = renderer->draw(camera, params);
+      context->finish();
       frame_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count());
     }
     image = renderer->read_image();

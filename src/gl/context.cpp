@@ -76,6 +76,8 @@ Context::~Context() {
   if (current == this) current = nullptr;
 }
 
+void Context::finish() { glFinish(); }
+
 std::vector<std::string> Context::take_debug_errors() {
   std::vector<std::string> errors;
   errors.swap(debug_errors_);

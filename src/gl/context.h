@@ -68,6 +68,11 @@ class Context {
   // last call, each on one line; empty without KHR_debug.
   std::vector<std::string> take_debug_errors();
 
+  // Blocks until every GL command issued so far has completed (glFinish):
+  // llvmpipe and GPUs alike run draws asynchronously, so a frame's wall time
+  // is only its cost when the timer stops after this.
+  void finish();
+
  protected:
   Context() = default;
   // Called by a backend once its context is current: fills the loader from

@@ -2,7 +2,9 @@
 
 #include "common/error.h"
 #include "render/reference_renderer.h"
+#include "render/slice2d.h"
 #include "render/slice3d.h"
+#include "render/splat.h"
 
 namespace lamina {
 
@@ -40,9 +42,9 @@ FramebufferFormat parse_framebuffer_format(std::string_view text, const std::str
 std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context) {
   switch (mode) {
     case RenderMode::slice3d: return std::make_unique<Slice3dRenderer>(context);
+    case RenderMode::slice2d: return std::make_unique<Slice2dRenderer>(context);
+    case RenderMode::splat: return std::make_unique<SplatRenderer>(context);
     case RenderMode::reference: return std::make_unique<ReferenceRenderer>(context);
-    case RenderMode::slice2d:
-    case RenderMode::splat: break;
   }
   throw_usage("--mode", std::string(to_string(mode)) + " is not in this build");
 }

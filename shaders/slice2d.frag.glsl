@@ -1,0 +1,128 @@
+#version 330 core
+// One sample of an axis-aligned slice (SPEC 3), composited back to front with
+// premultiplied "over" (GL_ONE, GL_ONE_MINUS_SRC_ALPHA).
+//
+// The plane lies between two layers of the stack (layer l holds the samples
+// with index l along the stack's axis, at (l + 0.5) * spacing): each is
+// sampled bilinearly and the two are mixed linearly by the plane's position
+// between them, which is trilinear interpolation, clamped to the edge layers
+// like CLAMP_TO_EDGE (Rezk-Salama et al. 2000).
+//
+// Opacity correction: the planes are d apart along the axis, so a ray of
+// direction dir crosses them d / cos(theta) apart, cos(theta) = dot(dir, n),
+// per fragment (with perspective every ray has its own). As in slice3d, each
+// plane stands for half the gap to each neighbour, and the first and last
+// plane a ray meets also for the stretch to where it enters or leaves the box
+// (or starts at the eye): the stretches add up to the ray's exact chord, so a
+// homogeneous box composites to 1 - exp(-tau L) from any side, and nothing
+// changes in brightness when the stack switches at 45 degrees. Near the ends
+// of a ray the gap is split in proportion to how deep each plane lies in the
+// chord (capped at d/2), so a plane's share fades to 0 at the box surface.
+//
+// Variants: SHADING (Blinn-Phong headlight on interpolated gradients from a
+// gradient stack), MIP (writes the table coordinate for GL_MAX blending;
+// mip_resolve.frag.glsl applies the transfer function).
+
+in vec3 v_position;
+flat in float v_plane;
+
+uniform sampler2DArray u_stack;   // one chunk of the stack: layers [u_layer_base, u_layer_base + u_chunk_layers)
+uniform sampler1D u_transfer;
+uniform mat3 u_to_stack;          // volume frame -> (u, v) texture coordinate in a layer and layer coordinate
+uniform vec3 u_stack_offset;
+uniform float u_layers;           // layers in the whole stack
+uniform float u_layer_base;
+uniform float u_chunk_layers;
+uniform vec3 u_extent;            // the box is [0, u_extent] in the volume's frame
+uniform vec3 u_eye;               // perspective centre of projection, volume frame
+uniform vec3 u_view;              // unit view direction (the rays of an orthographic camera)
+uniform vec3 u_normal;            // unit plane normal: the stack's axis, pointing away from the eye
+uniform bool u_perspective;
+uniform float u_spacing;          // d, between planes along u_normal
+uniform float u_first_plane;      // lattice indices of the nearest and farthest plane drawn
+uniform float u_last_plane;
+uniform vec2 u_value_map;         // data value = texel * x + y
+uniform vec2 u_table_map;         // table coordinate = data value * x + y
+
+#ifdef SHADING
+uniform sampler2DArray u_gradient_stack;  // data values per world unit, chunked like u_stack
+uniform float u_gradient_threshold;       // below it there is no normal
+uniform vec4 u_shading;                   // ambient, diffuse, specular, shininess
+#endif
+
+out vec4 frag_color;
+
+// The stack at stack coordinate q: layers floor(q.z) and floor(q.z) + 1,
+// each clamped to the stack, then to this chunk (a plane exactly on a layer
+// may round to the neighbouring pair; the clamped one then has weight ~0).
+vec4 sample_stack(sampler2DArray stack, vec3 q) {
+  float below = floor(q.z);
+  float top = u_chunk_layers - 1.0;
+  float l0 = clamp(clamp(below, 0.0, u_layers - 1.0) - u_layer_base, 0.0, top);
+  float l1 = clamp(clamp(below + 1.0, 0.0, u_layers - 1.0) - u_layer_base, 0.0, top);
+  return mix(texture(stack, vec3(q.xy, l0)), texture(stack, vec3(q.xy, l1)), q.z - below);
+}
+
+// 1 - exp(-x) without the cancellation of small x.
+float opacity(float x) {
+  return x < 1e-3 ? x * (1.0 - x * (0.5 - x / 6.0)) : 1.0 - exp(-x);
+}
+
+// The part of a gap between two planes that goes to the one whose depth in
+// the chord is `mine` (the other's is `theirs`).
+float share(float mine, float theirs, float d) {
+  float a = clamp(mine, 0.0, 0.5 * d), b = clamp(theirs, 0.0, 0.5 * d);
+  return a + b > 0.0 ? a / (a + b) : 0.5;
+}
+
+void main() {
+  vec3 p = v_position;
+  vec3 q = u_to_stack * p + u_stack_offset;
+  float value = sample_stack(u_stack, q).r * u_value_map.x + u_value_map.y;
+  float table_coordinate = value * u_table_map.x + u_table_map.y;
+
+#ifdef MIP
+  frag_color = vec4(table_coordinate, 0.0, 0.0, 1.0);
+#else
+  vec3 to_sample = p - u_eye;
+  float eye_distance = length(to_sample);
+  vec3 dir = u_perspective ? to_sample / eye_distance : u_view;
+  float cos_theta = max(dot(dir, u_normal), 1e-6);
+
+  // The ray p + t dir inside the box: t in [t0, t1], t0 <= 0 <= t1 (p is on a slice).
+  vec3 safe = mix(dir, vec3(1e-30), lessThan(abs(dir), vec3(1e-30)));
+  vec3 ta = -p / safe;
+  vec3 tb = (u_extent - p) / safe;
+  vec3 tmin = min(ta, tb), tmax = max(ta, tb);
+  float t0 = max(max(tmin.x, tmin.y), tmin.z);
+  float t1 = min(min(tmax.x, tmax.y), tmax.z);
+  if (u_perspective) t0 = max(t0, -eye_distance);
+  // Distances along the normal from this plane back to the ray's start and on to its end.
+  float before = max(-t0 * cos_theta, 0.0);
+  float after = max(t1 * cos_theta, 0.0);
+  float d = u_spacing;
+  bool has_previous = v_plane - 1.0 >= u_first_plane && before >= d;
+  bool has_next = v_plane + 1.0 <= u_last_plane && after >= d;
+  float lower = before, upper = after;
+  if (has_previous) lower = d * share(after, before - d, d);
+  if (has_next) upper = d * share(before, after - d, d);
+  float ray_length = (lower + upper) / cos_theta;
+
+  vec4 entry = texture(u_transfer, table_coordinate);
+  vec3 color = entry.rgb;
+#ifdef SHADING
+  vec3 g = sample_stack(u_gradient_stack, q).xyz;
+  float g_length = length(g);
+  if (g_length < u_gradient_threshold) {
+    color *= u_shading.x + u_shading.y;
+  } else {
+    vec3 n = -g / g_length;
+    vec3 l = -dir;
+    float n_dot_l = max(dot(n, l), 0.0);
+    color = color * (u_shading.x + u_shading.y * n_dot_l) + u_shading.z * pow(n_dot_l, u_shading.w);
+  }
+#endif
+  float alpha = opacity(entry.a * ray_length);
+  frag_color = vec4(color * alpha, alpha);
+#endif
+}

@@ -1,0 +1,85 @@
+#include "render/footprint.h"
+
+#include <algorithm>
+#include <cmath>
+#include <glm/exponential.hpp>
+#include <glm/geometric.hpp>
+#include <numbers>
+
+namespace lamina {
+
+namespace {
+
+double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
+
+}  // namespace
+
+double gaussian_mass_inside(double radius) {
+  // P(chi^2_3 <= R^2) = erf(R / sqrt 2) - sqrt(2 / pi) R exp(-R^2 / 2).
+  return std::erf(radius / std::numbers::sqrt2) -
+         std::sqrt(2.0 / std::numbers::pi) * radius * std::exp(-0.5 * radius * radius);
+}
+
+double integrated_kernel(double r, double zeta) {
+  const double R = kSplatRadius;
+  if (r >= R) return 0;
+  const double m = std::sqrt(R * R - r * r);
+  if (zeta <= -m) return 0;
+  return std::exp(-0.5 * r * r) * (normal_cdf(std::min(zeta, m)) - normal_cdf(-m)) / gaussian_mass_inside(R);
+}
+
+KernelTable make_kernel_table(int radial, int depth) {
+  KernelTable table;
+  table.radial = std::max(radial, 2);
+  table.depth = std::max(depth, 2);
+  table.values.resize(size_t(table.radial) * size_t(table.depth));
+  const double R = kSplatRadius;
+  for (int j = 0; j < table.depth; ++j)
+    for (int i = 0; i < table.radial; ++i)
+      table.values[size_t(j) * size_t(table.radial) + size_t(i)] =
+          float(integrated_kernel(i * R / (table.radial - 1), -R + 2 * R * j / (table.depth - 1)));
+  return table;
+}
+
+ScreenFootprint screen_footprint(const glm::dmat3& v, double det_j, double voxel_volume) {
+  // Column-major: v[column][row]. A = the image block, b = the image rows of the depth column.
+  const double axx = v[0][0], axy = v[1][0], ayy = v[1][1];
+  const glm::dvec2 b(v[2][0], v[2][1]);
+  const double det_a = std::max(axx * ayy - axy * axy, 1e-300);
+  ScreenFootprint f;
+  f.conic = glm::dvec3(ayy, -axy, axx) / det_a;
+  f.depth_slope = {f.conic.x * b.x + f.conic.y * b.y, f.conic.y * b.x + f.conic.z * b.y};
+  f.depth_sigma = std::sqrt(std::max(v[2][2] - glm::dot(b, f.depth_slope), 1e-6 * v[2][2]));
+  f.weight = voxel_volume * det_j / (2 * std::numbers::pi * std::sqrt(det_a));
+  f.half_size = kSplatRadius * glm::sqrt(glm::dvec2(axx, ayy));
+  return f;
+}
+
+glm::vec4 classify(const TransferTable& table, double x) {
+  const int n = table.size();
+  if (n == 0) return glm::vec4(0.0f);
+  const double width = table.range.width();
+  // Entry e sits at range.min + e * width / (n - 1); clamped outside.
+  const double e = width > 0 ? std::clamp((x - table.range.min) / width * (n - 1), 0.0, double(n - 1)) : 0.0;
+  const int e0 = std::min(int(e), n - 1);
+  const int e1 = std::min(e0 + 1, n - 1);
+  const float f = float(e - e0);
+  return table.entries[size_t(e0)] * (1.0f - f) + table.entries[size_t(e1)] * f;
+}
+
+std::vector<Splat> classify_splats(const Volume& volume, const std::vector<float>& values, const TransferTable& table) {
+  std::vector<Splat> splats;
+  const glm::dvec3 s = volume.spacing;
+  for (int k = 0; k < volume.dims.z; ++k)
+    for (int j = 0; j < volume.dims.y; ++j)
+      for (int i = 0; i < volume.dims.x; ++i) {
+        const glm::vec4 entry = classify(table, values[volume.index(i, j, k)]);
+        if (!(entry.w > 0)) continue;
+        // Samples are cell-centred (SPEC 1).
+        const glm::vec3 position(glm::dvec3(i + 0.5, j + 0.5, k + 0.5) * s);
+        splats.push_back({position, entry.w, glm::vec3(entry)});
+      }
+  return splats;
+}
+
+}  // namespace lamina

@@ -1,0 +1,276 @@
+#include "render/slice2d.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/error.h"
+#include "render/slice_frame.h"
+#include "render/uniforms.h"
+#include "volume/gradient.h"
+
+namespace lamina {
+
+RenderMode choose_mode(RenderMode requested, const Volume& volume, const Capabilities& caps, std::string* warning) {
+  if (warning) warning->clear();
+  if (requested != RenderMode::slice3d) return requested;
+  const int limit = caps.max_3d_texture_size;
+  const glm::ivec3 d = volume.dims;
+  if (limit > 0 && d.x <= limit && d.y <= limit && d.z <= limit) return RenderMode::slice3d;
+  if (warning) {
+    const std::string dims = std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z);
+    *warning = volume.source + ": " + dims +
+               (limit > 0 ? " exceeds the GL 3D texture limit of " + std::to_string(limit) + " per side"
+                          : " needs 3D textures, which this GL context does not offer") +
+               "; rendering with --mode slice2d";
+  }
+  return RenderMode::slice2d;
+}
+
+int stack_axis(const glm::dvec3& forward) {
+  const glm::dvec3 a = glm::abs(forward);
+  if (a.x >= a.y && a.x >= a.z) return 0;
+  return a.y >= a.z ? 1 : 2;
+}
+
+Slice2dRenderer::Slice2dRenderer(Context& context) : context_(context) {
+  context_.make_current();
+  vertex_buffer_ = create_buffer();
+  slice_vertices_ = create_vertex_array();
+  no_vertices_ = create_vertex_array();
+  glBindVertexArray(slice_vertices_.id());
+  glBindBuffer(GL_ARRAY_BUFFER, vertex_buffer_.id());
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(glm::vec4), nullptr);
+  glBindVertexArray(0);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  check_gl("setting up slice2d");
+}
+
+// The members' GL objects are deleted after this body, with the context current.
+Slice2dRenderer::~Slice2dRenderer() {
+  try {
+    context_.make_current();
+  } catch (const Error&) {
+    // A context that cannot be made current has lost its objects already.
+  }
+}
+
+void Slice2dRenderer::set_volume(const Volume& volume) {
+  if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
+    throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
+  context_.make_current();
+  volume_ = volume;
+  stacks_ = {};
+  gradient_stacks_ = {};
+  std::optional<TransferFunction> tf;
+  if (transfer_.ready()) tf = transfer_.transfer_function();
+  transfer_.invalidate();
+  if (tf) transfer_.update(*tf, volume_, context_.capabilities());
+}
+
+void Slice2dRenderer::set_transfer_function(const TransferFunction& tf) {
+  if (volume_.voxels.empty()) throw_gl("slice2d", "set_transfer_function() before set_volume()");
+  context_.make_current();
+  transfer_.update(tf, volume_, context_.capabilities());
+}
+
+int64_t Slice2dRenderer::stack_bytes() const {
+  int64_t bytes = 0;
+  for (const auto* stacks : {&stacks_, &gradient_stacks_})
+    for (const std::optional<TextureStack>& s : *stacks)
+      if (s) bytes += s->bytes;
+  return bytes;
+}
+
+const TextureStack& Slice2dRenderer::volume_stack(int axis) {
+  std::optional<TextureStack>& s = stacks_[size_t(axis)];
+  if (!s) s = upload_volume_stack(volume_, axis, context_.capabilities());
+  return *s;
+}
+
+const TextureStack& Slice2dRenderer::gradient_stack(int axis) {
+  std::optional<TextureStack>& s = gradient_stacks_[size_t(axis)];
+  if (!s) {
+    // Gradients cost 12 bytes a voxel on the host: made for the upload and dropped.
+    s = upload_gradient_stack(volume_, central_difference_gradients(volume_), axis, context_.capabilities());
+    gradient_threshold_ = gradient_threshold(volume_);
+  }
+  return *s;
+}
+
+const Program& Slice2dRenderer::program(const std::string& vertex, const std::string& fragment,
+                                        const std::string& define) {
+  const std::string key = vertex + "|" + fragment + "|" + define;
+  auto it = programs_.find(key);
+  if (it == programs_.end()) {
+    ProgramSource source{vertex, fragment, {}};
+    if (!define.empty()) source.defines.push_back(define);
+    it = programs_.emplace(key, build_program(source)).first;
+  }
+  return it->second;
+}
+
+FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams& params) {
+  if (volume_.voxels.empty() || !transfer_.ready())
+    throw_gl("slice2d", "draw() before set_volume() and set_transfer_function()");
+  if (params.preintegrated) throw_usage("--preintegrated", "is not available in slice2d");
+  if (params.shading && params.mip) throw_usage("--shading", "cannot be combined with --mip");
+  context_.make_current();
+
+  const Camera camera = camera_in_volume_frame(world_camera, volume_);
+  const int axis = stack_axis(camera.forward);
+  glm::dvec3 normal(0.0);
+  normal[axis] = camera.forward[axis] < 0 ? -1.0 : 1.0;
+  const double d = resolve_sample_distance(volume_.local_box(), volume_.spacing, normal,
+                                           SamplingRequest{params.slices, params.sample_distance});
+  const SliceFrame frame = plan_slice_frame(volume_, world_camera, normal, d);
+  const TextureStack& stack = volume_stack(axis);
+  const TextureStack* gradients = params.shading ? &gradient_stack(axis) : nullptr;
+
+  // The planes back to front, in runs that read the same chunk of the stack.
+  // Plane k sits at p[axis] = normal[axis] * k d, layer coordinate p[axis] / spacing - 1/2.
+  const double spacing = volume_.spacing[axis];
+  auto chunk_of_plane = [&](int64_t k) {
+    return stack.chunk_of(int(std::floor(normal[axis] * frame.lattice.offset(k) / spacing - 0.5)));
+  };
+  struct Run {
+    int chunk = 0;
+    GLint first = 0;
+    GLsizei count = 0;
+  };
+  std::vector<Run> runs;
+  SliceMesh mesh;
+  for (int64_t k = frame.lattice.last; k >= frame.lattice.first;) {
+    const int chunk = chunk_of_plane(k);
+    int64_t lo = k;
+    while (lo - 1 >= frame.lattice.first && chunk_of_plane(lo - 1) == chunk) --lo;
+    const size_t start = mesh.vertices.size();
+    append_slice_mesh(frame.box, frame.lattice, lo, k, mesh);
+    if (mesh.vertices.size() > start) runs.push_back({chunk, GLint(start), GLsizei(mesh.vertices.size() - start)});
+    k = lo - 1;
+  }
+  FrameStats stats;
+  stats.sample_distance = d;
+  stats.slices = mesh.slices;
+  stats.polygon_vertices = mesh.polygon_vertices;
+  stats.triangles = mesh.triangles();
+  stats.draw_calls = int64_t(runs.size());
+
+  // Orphan and refill the buffer each frame; grow it geometrically.
+  const GLsizeiptr bytes = GLsizeiptr(mesh.vertices.size() * sizeof(glm::vec4));
+  glBindBuffer(GL_ARRAY_BUFFER, vertex_buffer_.id());
+  if (bytes > vertex_buffer_bytes_) vertex_buffer_bytes_ = std::max(bytes, 2 * vertex_buffer_bytes_);
+  glBufferData(GL_ARRAY_BUFFER, vertex_buffer_bytes_, nullptr, GL_STREAM_DRAW);
+  if (bytes > 0) glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, mesh.vertices.data());
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  check_gl("uploading the slice2d polygons");
+
+  const Capabilities& caps = context_.capabilities();
+  RenderTarget& target = params.mip ? maximum_ : target_;
+  target.begin_frame(caps, world_camera.width, world_camera.height,
+                     params.mip ? FramebufferFormat::rgba32f : params.framebuffer);
+  if (!runs.empty()) {
+    const Program& p = program("slice2d.vert.glsl", "slice2d.frag.glsl",
+                               params.mip ? "MIP" : params.shading ? "SHADING" : "");
+    glUseProgram(p.id());
+    // (u, v) = p[layer axes] / extent, layer coordinate = p[axis] / spacing - 1/2.
+    const glm::ivec2 uv = layer_axes(axis);
+    const glm::dvec3 extent = frame.box.extent();
+    glm::dmat3 to_stack(0.0);
+    to_stack[uv.x][0] = 1.0 / extent[uv.x];
+    to_stack[uv.y][1] = 1.0 / extent[uv.y];
+    to_stack[axis][2] = 1.0 / spacing;
+    set_uniform(p, "u_view_projection", frame.view_projection);
+    set_uniform(p, "u_to_stack", to_stack);
+    set_uniform(p, "u_stack_offset", glm::dvec3(0.0, 0.0, -0.5));
+    set_uniform(p, "u_layers", double(stack.layers));
+    set_uniform(p, "u_extent", extent);
+    set_uniform(p, "u_eye", frame.camera.eye);
+    set_uniform(p, "u_view", frame.camera.forward);
+    set_uniform(p, "u_normal", normal);
+    set_uniform(p, "u_perspective", frame.camera.perspective ? 1 : 0);
+    set_uniform(p, "u_spacing", d);
+    set_uniform(p, "u_first_plane", double(frame.lattice.first));
+    set_uniform(p, "u_last_plane", double(frame.lattice.last));
+    set_uniform(p, "u_value_map", glm::dvec2(stack.value_scale, stack.value_offset));
+    set_uniform(p, "u_table_map", transfer_.coordinate_map());
+    set_uniform(p, "u_stack", 0);
+    set_uniform(p, "u_transfer", 1);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_1D, transfer_.texture());
+    if (gradients) {
+      const ShadingParams& s = params.shading_params;
+      set_uniform(p, "u_gradient_stack", 2);
+      set_uniform(p, "u_gradient_threshold", gradient_threshold_);
+      set_uniform(p, "u_shading", glm::dvec4(s.ambient, s.diffuse, s.specular, s.shininess));
+    }
+
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glEnable(GL_BLEND);
+    if (params.mip) {
+      glBlendEquation(GL_MAX);
+    } else {
+      // Premultiplied back to front: C = C_src + (1 - A_src) C_dst, likewise A.
+      glBlendEquation(GL_FUNC_ADD);
+      glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    }
+    glBindVertexArray(slice_vertices_.id());
+    for (const Run& run : runs) {
+      const StackChunk& chunk = stack.chunks[size_t(run.chunk)];
+      set_uniform(p, "u_layer_base", double(chunk.layers.first));
+      set_uniform(p, "u_chunk_layers", double(chunk.layers.count));
+      glActiveTexture(GL_TEXTURE0);
+      glBindTexture(GL_TEXTURE_2D_ARRAY, chunk.texture.id());
+      if (gradients) {
+        glActiveTexture(GL_TEXTURE2);
+        glBindTexture(GL_TEXTURE_2D_ARRAY, gradients->chunks[size_t(run.chunk)].texture.id());
+      }
+      glDrawArrays(GL_TRIANGLES, run.first, run.count);
+    }
+    glBindVertexArray(0);
+    glDisable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    for (GLenum unit : {GL_TEXTURE2, GL_TEXTURE1, GL_TEXTURE0}) {
+      glActiveTexture(unit);
+      glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
+      glBindTexture(GL_TEXTURE_1D, 0);
+    }
+    glUseProgram(0);
+  }
+  if (params.mip) {
+    target_.begin_frame(caps, world_camera.width, world_camera.height, params.framebuffer);
+    resolve_mip();
+    ++stats.draw_calls;
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  check_gl("drawing slice2d");
+  return stats;
+}
+
+void Slice2dRenderer::resolve_mip() {
+  const Program& p = program("fullscreen.vert.glsl", "mip_resolve.frag.glsl", "");
+  glUseProgram(p.id());
+  set_uniform(p, "u_maximum", 0);
+  set_uniform(p, "u_transfer", 1);
+  set_uniform(p, "u_unit_distance", transfer_.table().unit_distance);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, maximum_.color_texture());
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_1D, transfer_.texture());
+  glDisable(GL_BLEND);
+  glBindVertexArray(no_vertices_.id());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindVertexArray(0);
+  glBindTexture(GL_TEXTURE_1D, 0);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glUseProgram(0);
+}
+
+Image Slice2dRenderer::read_image() {
+  context_.make_current();
+  return target_.read_image();
+}
+
+}  // namespace lamina

@@ -1,0 +1,372 @@
+// splat: the kernel table, the analytic box (calibration of the footprints),
+// real CT against the reference, transparent voxels never drawn, and the
+// frame-to-frame change over a rotation with and without sheet buffers.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numbers>
+
+#include "common/error.h"
+#include "reference/reference.h"
+#include "render/footprint.h"
+#include "render/render_test_support.h"
+#include "render/splat.h"
+#include "support/test_support.h"
+#include "transfer/transfer_function.h"
+#include "volume/phantoms.h"
+#include "volume/readers.h"
+
+namespace lamina {
+namespace {
+
+const glm::dvec3 kColor(0.9, 0.55, 0.2);
+
+Camera view(const Volume& volume, double azimuth, double elevation, int size, bool perspective = false,
+            double zoom = 1) {
+  CameraParams cp;
+  cp.azimuth = azimuth;
+  cp.elevation = elevation;
+  cp.perspective = perspective;
+  cp.zoom = zoom;
+  cp.width = cp.height = size;
+  return make_volume_camera(volume, cp);
+}
+
+RenderParams splat_params() {
+  RenderParams params;
+  params.mode = RenderMode::splat;
+  return params;
+}
+
+Image render_splat(const Volume& volume, const TransferFunction& tf, const Camera& camera, bool sheets = true,
+                   FrameStats* stats = nullptr) {
+  SplatRenderer renderer(test::shared_context(Backend::egl), SplatParams{sheets});
+  renderer.set_volume(volume);
+  renderer.set_transfer_function(tf);
+  const FrameStats s = renderer.draw(camera, splat_params());
+  if (stats) *stats = s;
+  return renderer.read_image();
+}
+
+// The table is the truncated Gaussian's integral over depth: 0 before the
+// kernel, rising with zeta, and its whole footprint integrates to 1 over the plane.
+TEST(SplatKernel, TableIntegratesToOne) {
+  const double R = kSplatRadius;
+  EXPECT_NEAR(gaussian_mass_inside(R), 0.97070911346511, 1e-12);   // P(chi^2_3 <= 9)
+  double plane = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const double r = (i + 0.5) * R / n;
+    plane += integrated_kernel(r, R) / (2 * std::numbers::pi) * 2 * std::numbers::pi * r * (R / n);
+  }
+  EXPECT_NEAR(plane, 1.0, 1e-6);
+  EXPECT_EQ(integrated_kernel(0.5, -R), 0.0);
+  EXPECT_EQ(integrated_kernel(R, 0.0), 0.0);
+  for (double r : {0.0, 1.0, 2.5})
+    for (double z = -R; z < R; z += 0.25) EXPECT_LE(integrated_kernel(r, z), integrated_kernel(r, z + 0.25));
+  // The centre's whole column: exp(0) (Phi(R) - Phi(-R)) / P3.
+  EXPECT_NEAR(integrated_kernel(0, R), std::erf(R / std::numbers::sqrt2) / gaussian_mass_inside(R), 1e-12);
+  const KernelTable table = make_kernel_table(16, 32);
+  EXPECT_EQ(table.values.size(), 16u * 32u);
+  EXPECT_FLOAT_EQ(table.values[31 * 16], float(integrated_kernel(0, R)));
+}
+
+struct BoxView {
+  const char* name;
+  double azimuth;
+  double elevation;
+  bool perspective;
+  double zoom;
+  bool along_axis = false;
+};
+
+class SplatBoxTest : public ::testing::TestWithParam<BoxView> {};
+
+// Pixels at least `margin` pixels inside the box's silhouette.
+std::vector<bool> interior(const Image& expected, int margin) {
+  std::vector<bool> inside(expected.pixels.size(), false);
+  for (int y = margin; y < expected.height - margin; ++y)
+    for (int x = margin; x < expected.width - margin; ++x) {
+      bool all = true;
+      for (int dy = -margin; dy <= margin && all; ++dy)
+        for (int dx = -margin; dx <= margin && all; ++dx) all = expected.at(x + dx, y + dy).w > 0;
+      inside[size_t(y) * size_t(expected.width) + size_t(x)] = all;
+    }
+  return inside;
+}
+
+// Calibration: a homogeneous box splats to the exact 1 - (1 - a)^(L / d0)
+// away from its silhouette, where the kernels' tails blur its edge over
+// their radius (3 sigma, 1.95 voxels: whole-image RMSE up to 0.05 in the
+// axis views, whose silhouette is a jump from L to 0). Seen along an axis,
+// the chord L is constant inside and the only error is the ripple of the
+// footprints' sum (+-0.3%, footprint.h), which moves the optical depth
+// tau L ~ 1.2 by at most 0.004 and A by at most 1.2e-3 (measured: 1.1e-3);
+// the bound 2e-3 leaves room for the table's interpolation. In oblique views
+// L is piecewise linear across the image and the kernels blur its creases
+// (where a box edge projects) too, the same blur that rounds the silhouette:
+// there only the RMSE inside is bounded.
+TEST_P(SplatBoxTest, MatchesTheExactChordOpacityInside) {
+  const BoxView v = GetParam();
+  PhantomParams pp;
+  pp.dims = {30, 44, 25};
+  pp.spacing = {1.0, 0.7, 1.6};
+  const Volume volume = make_constant_box(pp, 1.0f);
+  const Camera camera = view(volume, v.azimuth, v.elevation, 80, v.perspective, v.zoom);
+  const TransferFunction tf = test::constant_tf(kColor, 0.03, 1.0);
+  const Image expected = test::analytic_box_image(volume, camera, kColor, 0.03, 1.0);
+  for (bool sheets : {true, false}) {
+    FrameStats stats;
+    const Image image = render_splat(volume, tf, camera, sheets, &stats);
+    // The kernels reach 1.95 voxels of 1.6 = 3.1 world units past a face; at
+    // this zoom a world unit is 80 / 58 pixels (more with perspective).
+    const std::vector<bool> inside = interior(expected, v.perspective ? 7 : 5);
+    double sum = 0, worst = 0;
+    int count = 0;
+    for (size_t i = 0; i < inside.size(); ++i) {
+      if (!inside[i]) continue;
+      const glm::vec4 e = glm::abs(image.pixels[i] - expected.pixels[i]);
+      sum += glm::dot(e, e) / 4;
+      worst = std::max({worst, double(e.x), double(e.y), double(e.z), double(e.w)});
+      ++count;
+    }
+    const double rmse = std::sqrt(sum / std::max(count, 1));
+    const ErrorMetrics whole = compare_images(image, expected);
+    std::cout << "splat box " << v.name << (sheets ? " (sheets)" : " (no sheets)") << ": inside " << count
+              << " pixels RMSE " << rmse << ", max " << worst << "; whole image RMSE " << whole.rmse << "; "
+              << stats.splats << " splats, " << stats.slices << " sheets\n";
+    if (sheets) write_png(test::scratch_dir(std::string("splat-box-") + v.name) + "/splat.png", image, glm::vec3(0.0f));
+    EXPECT_GT(count, 500);
+    EXPECT_LE(rmse, 2.5e-3) << (sheets ? "sheets" : "no sheets");
+    if (v.along_axis) {
+      EXPECT_LE(worst, 2e-3) << (sheets ? "sheets" : "no sheets");
+    }
+    EXPECT_LE(whole.rmse, 5e-2);
+    EXPECT_EQ(stats.splats, volume.voxel_count());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Views, SplatBoxTest,
+                         ::testing::Values(BoxView{"front", 0, 0, false, 1, true}, BoxView{"side", 90, 0, false, 1, true},
+                                           BoxView{"top", 0, 90, false, 1, true}, BoxView{"oblique", 30, 20, false, 1},
+                                           BoxView{"oblique2", -125, -40, false, 1.2},
+                                           BoxView{"perspective", 30, 20, true, 1},
+                                           BoxView{"perspective_close", -60, 35, true, 1.6}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TransferFunction engine_tf() {
+  TransferFunction tf;
+  tf.name = "engine";
+  tf.colors = {ColorPoint{0, {0.0, 0.0, 0.0}}, ColorPoint{80, {0.55, 0.35, 0.2}},
+               ColorPoint{150, {0.85, 0.75, 0.6}}, ColorPoint{255, {1.0, 1.0, 1.0}}};
+  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{70, 0.0}, OpacityPoint{120, 0.06}, OpacityPoint{200, 0.2},
+                  OpacityPoint{255, 0.4}};
+  tf.opacity_unit_distance = 1.0;
+  return tf;
+}
+
+// Real CT against the reference. Splatting classifies the voxels before it
+// reconstructs (Westover's order) and its Gaussian is wider than the
+// trilinear filter, so it cannot converge to the reference the way slicing
+// does: the bounds are the measured errors with a margin, tight enough that
+// a footprint scaled by sqrt(2) or a missing opacity correction fails them.
+TEST(Splat, CtMatchesTheReference) {
+  struct Case {
+    const char* name;
+    const char* file;
+    double azimuth;
+    double elevation;
+    double bound;
+  };
+  for (const Case& k : {Case{"head", "ct_head_vtk_headsq_64x64x93_i16.nrrd", 30, 15, 0.06},
+                        Case{"engine", "ct_engine_256x256x128_u8.vti", -35, 25, 0.015}}) {
+    const std::string path = test::shared_data(k.file);
+    if (path.empty()) GTEST_SKIP() << k.file << " is absent";
+    const Volume volume = read_volume(path);
+    const TransferFunction tf = std::string(k.name) == "head" ? *make_preset("ct-skin-bone", volume) : engine_tf();
+    const Camera camera = view(volume, k.azimuth, k.elevation, 96);
+    const Image reference = render_reference(volume, tf, camera);
+    const std::string dir = test::scratch_dir(std::string("splat-") + k.name);
+    write_png(dir + "/reference.png", reference, glm::vec3(0.0f));
+    for (bool sheets : {true, false}) {
+      FrameStats stats;
+      const Image image = render_splat(volume, tf, camera, sheets, &stats);
+      const ErrorMetrics e = compare_images(image, reference);
+      std::cout << "splat " << k.name << (sheets ? " (sheets)" : " (no sheets)") << ": RMSE " << e.rmse << ", p99 "
+                << e.p99 << ", max " << e.max_abs << "; " << stats.splats << " of " << volume.voxel_count()
+                << " voxels splatted, " << stats.slices << " sheets\n";
+      write_png(dir + (sheets ? "/splat.png" : "/splat_no_sheets.png"), image, glm::vec3(0.0f));
+      EXPECT_GT(covered_fraction(reference), 0.2);
+      EXPECT_LE(e.rmse, k.bound) << k.name << (sheets ? " sheets" : " no sheets");
+      EXPECT_GT(stats.splats, 0);
+      EXPECT_LT(stats.splats, volume.voxel_count()) << "transparent voxels were splatted";
+    }
+  }
+}
+
+// Voxels the transfer function makes transparent are never drawn; the list
+// follows the transfer function and is rebuilt only when it changes.
+TEST(Splat, OnlyVisibleVoxelsAreSplatted) {
+  PhantomParams pp;
+  pp.dims = {24, 20, 28};
+  const Volume volume = make_gaussian_blob(pp, 0.2);
+  const std::vector<float> values = data_values(volume);
+  auto threshold_tf = [](double from) {
+    TransferFunction tf;
+    tf.colors = {ColorPoint{0.0, {1.0, 0.5, 0.2}}, ColorPoint{1.0, {1.0, 0.5, 0.2}}};
+    tf.opacities = {OpacityPoint{0.0, 0.0}, OpacityPoint{from, 0.0}, OpacityPoint{1.0, 0.4}};
+    tf.opacity_unit_distance = 1.0;
+    return tf;
+  };
+  SplatRenderer renderer(test::shared_context(Backend::egl));
+  renderer.set_volume(volume);
+  int64_t previous = volume.voxel_count();
+  for (double from : {0.1, 0.5, 0.9}) {
+    const TransferFunction tf = threshold_tf(from);
+    renderer.set_transfer_function(tf);
+    const TransferTable table = make_transfer_table(tf, volume);
+    int64_t visible = 0;
+    for (float v : values) visible += classify(table, v).w > 0;
+    const FrameStats stats = renderer.draw(view(volume, 20, 10, 48), splat_params());
+    std::cout << "opacity from " << from << ": " << stats.splats << " of " << volume.voxel_count()
+              << " voxels splatted\n";
+    EXPECT_EQ(renderer.kernel_count(), visible);
+    EXPECT_EQ(stats.splats, visible);
+    EXPECT_LT(visible, previous);
+    EXPECT_GT(visible, 0);
+    previous = visible;
+    EXPECT_GT(covered_fraction(renderer.read_image()), 0.01);
+  }
+}
+
+// The RMSE between two frames over the pixels `margin` pixels inside the
+// reference's silhouette in both, where the picture should change only as
+// slowly as the view: the moving silhouette itself changes by more than any
+// pop and would hide it.
+double change_inside(const Image& a, const Image& b, const Image& reference_a, const Image& reference_b,
+                     int margin) {
+  const std::vector<bool> in_a = interior(reference_a, margin), in_b = interior(reference_b, margin);
+  double sum = 0;
+  int count = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) {
+    if (!in_a[i] || !in_b[i]) continue;
+    const glm::vec4 e = a.pixels[i] - b.pixels[i];
+    sum += glm::dot(e, e) / 4;
+    ++count;
+  }
+  return count > 0 ? std::sqrt(sum / count) : 0.0;
+}
+
+// The frame-to-frame changes inside the silhouette over a rotation in
+// 1-degree steps, with sheet buffers, without, and of the reference.
+struct RotationChanges {
+  std::vector<double> steps[3];   // sheets, no sheets, reference
+
+  double largest(int m) const { return *std::max_element(steps[m].begin(), steps[m].end()); }
+  double median(int m) const {
+    std::vector<double> v = steps[m];
+    std::nth_element(v.begin(), v.begin() + ptrdiff_t(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  }
+};
+
+RotationChanges rotation_changes(const Volume& volume, const TransferFunction& tf, int size, double from,
+                                 int frames) {
+  Context& context = test::shared_context(Backend::egl);
+  SplatRenderer with_sheets(context, SplatParams{true});
+  SplatRenderer without_sheets(context, SplatParams{false});
+  for (SplatRenderer* r : {&with_sheets, &without_sheets}) {
+    r->set_volume(volume);
+    r->set_transfer_function(tf);
+  }
+  RotationChanges changes;
+  Image previous[3];
+  for (int f = 0; f < frames; ++f) {
+    const Camera camera = view(volume, from + f, 0.5, size);
+    Image frame[3];
+    with_sheets.draw(camera, splat_params());
+    frame[0] = with_sheets.read_image();
+    without_sheets.draw(camera, splat_params());
+    frame[1] = without_sheets.read_image();
+    frame[2] = render_reference(volume, tf, camera);
+    for (int m = 0; f > 0 && m < 3; ++m)
+      changes.steps[m].push_back(change_inside(frame[m], previous[m], frame[2], previous[2], 4));
+    for (int m = 0; m < 3; ++m) previous[m] = std::move(frame[m]);
+  }
+  return changes;
+}
+
+void print_changes(const std::string& name, const RotationChanges& c) {
+  std::cout << name << ", frame-to-frame change inside over 1-degree steps (largest / median): sheets "
+            << c.largest(0) << " / " << c.median(0) << ", no sheets " << c.largest(1) << " / " << c.median(1)
+            << ", reference " << c.largest(2) << " / " << c.median(2) << "\n";
+}
+
+// Composited whole, kernels that overlap swap order when their depths cross,
+// and on a regular lattice whole rows of them cross at once (at azimuth 0,
+// all neighbours along x): where neighbours differ in colour the picture
+// jumps by more than the turn moves it. Sheet buffers add every kernel's part
+// of a slab before compositing the slab, so the order within a slab does not
+// matter and the sheets, anchored to the world, move smoothly with the view.
+// Stripes of alternating colour along x (one opacity, so only colour can pop)
+// show it plainly: the step across azimuth 0 is the largest by far without
+// sheets and no larger than any other with them. (The reference changes by
+// more at every step: its point samples of the one-voxel stripes alias, which
+// the splats' Gaussian smooths.)
+TEST(Splat, SheetBuffersDoNotPopWhenTheViewTurns) {
+  PhantomParams pp;
+  pp.dims = {24, 24, 24};
+  Volume stripes = make_constant_box(pp, 0.0f);
+  for (int k = 0; k < 24; ++k)
+    for (int j = 0; j < 24; ++j)
+      for (int i = 1; i < 24; i += 2) {
+        const float one = 1.0f;
+        std::memcpy(stripes.voxels.data() + stripes.index(i, j, k) * sizeof(float), &one, sizeof(float));
+      }
+  update_stored_range(stripes);
+  TransferFunction tf;
+  tf.colors = {ColorPoint{0.0, {0.1, 0.2, 1.0}}, ColorPoint{1.0, {1.0, 0.3, 0.1}}};
+  tf.opacities = {OpacityPoint{0.0, 0.25}, OpacityPoint{1.0, 0.25}};
+  tf.opacity_unit_distance = 1.0;
+  const RotationChanges stripe = rotation_changes(stripes, tf, 64, -3.5, 8);
+  print_changes("stripes", stripe);
+  EXPECT_LE(stripe.largest(0), 1.1 * stripe.median(0));
+  EXPECT_GE(stripe.largest(1), 1.3 * stripe.median(1));
+  EXPECT_LT(stripe.largest(0), stripe.largest(1));
+
+  // The head: skin and bone overlap little, so whole kernels barely pop; the
+  // sheets change by less than the (sharper) reference does.
+  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const Volume head = read_volume(path);
+  const RotationChanges h = rotation_changes(head, *make_preset("ct-skin-bone", head), 64, -3.5, 8);
+  print_changes("head", h);
+  EXPECT_LE(h.largest(0), h.largest(2));
+  EXPECT_LE(h.largest(0), h.largest(1) * 1.01);
+}
+
+TEST(Splat, UnsupportedOptionsAreUsageErrors) {
+  PhantomParams pp;
+  pp.dims = {8, 8, 8};
+  const Volume volume = make_gaussian_blob(pp);
+  SplatRenderer renderer(test::shared_context(Backend::egl));
+  EXPECT_THROW(renderer.draw(view(volume, 0, 0, 16), splat_params()), Error);
+  renderer.set_volume(volume);
+  renderer.set_transfer_function(test::constant_tf(kColor, 0.1, 1.0));
+  for (int option = 0; option < 3; ++option) {
+    RenderParams params = splat_params();
+    params.mip = option == 0;
+    params.shading = option == 1;
+    params.preintegrated = option == 2;
+    try {
+      renderer.draw(view(volume, 0, 0, 16), params);
+      ADD_FAILURE() << "no error for option " << option;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind, ErrorKind::usage);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace lamina
