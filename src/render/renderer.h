@@ -51,7 +51,8 @@ struct RenderParams {
   bool preintegrated = false;
   FramebufferFormat framebuffer = FramebufferFormat::rgba32f;
   // Empty-space skipping and early ray termination (--no-skip turns both
-  // off). slice3d does not skip yet: it draws every plane whatever these say.
+  // off). slice3d does both; slice2d and splat ignore them (splat never
+  // draws transparent voxels anyway).
   bool skip_empty_space = true;
   bool early_termination = true;
 };

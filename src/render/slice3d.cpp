@@ -1,9 +1,11 @@
 #include "render/slice3d.h"
 
 #include <algorithm>
+#include <cmath>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "common/error.h"
+#include "common/parallel.h"
 #include "volume/gradient.h"
 
 namespace lamina {
@@ -27,6 +29,10 @@ void set_uniform(const Program& p, const char* name, const glm::dmat4& m) {
   const glm::mat4 f(m);
   glUniformMatrix4fv(location(p, name), 1, GL_FALSE, glm::value_ptr(f));
 }
+
+// Entries of a pre-integration table: its memory is size^2, and 8-bit data
+// needs no more than its 256 stored values; wider data is resampled to this.
+constexpr int kPreintegrationTableSize = 1024;
 
 // The uploaded volume read back as a Volume with the same data values (the
 // texel formats are exact for every type but 32-bit integers above 2^24), so
@@ -60,9 +66,177 @@ Volume download_volume(const Volume& geometry, const VolumeTexture& vt) {
   return v;
 }
 
+// Texture coordinate of a data value x in a table of `size` entries over
+// `range`: x * map.x + map.y puts entry e at (e + 0.5) / size.
+glm::dvec2 table_coordinate_map(const ValueRange& range, int size) {
+  const double width = range.width();
+  const double scale = width > 0 ? (size - 1) / (width * size) : 0.0;
+  return {scale, 0.5 / size - range.min * scale};
+}
+
+// The slice polygons of one frame as triangles, plane by plane in drawing order.
+struct SliceGeometry {
+  std::vector<glm::vec4> vertices;   // xyz in the volume's frame, w the plane index
+  std::vector<GLint> plane_start;    // first vertex of each plane drawn, and the end
+  int64_t polygon_vertices = 0;
+  int64_t slices() const { return int64_t(plane_start.size()) - 1; }
+};
+
+// Triangles of a convex polygon: a fan from its first vertex, or, when a
+// vertex lies inside an edge, a fan from the centroid (a fan from a vertex,
+// like any triangulation on the polygon's own vertices, can join an edge's
+// collinear vertices into one triangle edge, a T-junction against the
+// neighbouring box), so every segment of the boundary is the edge of one
+// triangle.
+void append_triangles(const std::vector<glm::dvec3>& polygon, bool intermediate, float plane,
+                      std::vector<glm::vec4>& out) {
+  auto emit = [&](const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+    for (const glm::dvec3& p : {a, b, c}) out.emplace_back(glm::vec3(p), plane);
+  };
+  const size_t n = polygon.size();
+  if (!intermediate) {
+    for (size_t i = 1; i + 1 < n; ++i) emit(polygon[0], polygon[i], polygon[i + 1]);
+    return;
+  }
+  glm::dvec3 centroid(0.0);
+  for (const glm::dvec3& p : polygon) centroid += p;
+  centroid /= double(n);
+  for (size_t i = 0; i < n; ++i) emit(centroid, polygon[i], polygon[(i + 1) % n]);
+}
+
+// Cuts every box with the lattice planes [first, last], the nearest plane
+// first when front_to_back, else the farthest. Polygons of one plane do not
+// overlap, so their order within the plane does not matter.
+SliceGeometry build_slices(const BrickGrid& grid, const std::vector<BrickBox>& boxes, const SliceLattice& lattice,
+                           bool front_to_back) {
+  std::vector<std::pair<int64_t, int64_t>> ranges(boxes.size());
+  for (size_t b = 0; b < boxes.size(); ++b) brick_plane_range(grid, boxes[b], lattice, ranges[b].first, ranges[b].second);
+  const int64_t count = lattice.count();
+  std::vector<std::vector<glm::vec4>> planes(size_t(std::max<int64_t>(count, 0)));
+  std::vector<int64_t> corners(planes.size(), 0);
+  parallel_for(0, count, [&](int64_t i) {
+    const int64_t k = front_to_back ? lattice.first + i : lattice.last - i;
+    const Plane plane = lattice.plane(k);
+    for (size_t b = 0; b < boxes.size(); ++b) {
+      if (k < ranges[b].first || k > ranges[b].second) continue;
+      bool intermediate = false;
+      const std::vector<glm::dvec3> polygon = brick_slice_polygon(grid, boxes[b], plane, &intermediate);
+      if (polygon.empty()) continue;
+      corners[size_t(i)] += int64_t(polygon.size());
+      // Plane indices are exact in a float up to 2^24, far beyond kMaxSlicesAcrossDiagonal.
+      append_triangles(polygon, intermediate, float(k), planes[size_t(i)]);
+    }
+  }, 0, 16);
+  SliceGeometry geometry;
+  size_t total = 0;
+  for (const auto& p : planes) total += p.size();
+  geometry.vertices.reserve(total);
+  for (size_t i = 0; i < planes.size(); ++i) {
+    if (planes[i].empty()) continue;
+    geometry.plane_start.push_back(GLint(geometry.vertices.size()));
+    geometry.vertices.insert(geometry.vertices.end(), planes[i].begin(), planes[i].end());
+    geometry.polygon_vertices += corners[i];
+  }
+  geometry.plane_start.push_back(GLint(geometry.vertices.size()));
+  return geometry;
+}
+
+// Whether any point of `box` can be inside the view frustum: false when all
+// eight corners lie outside one clip plane (-w <= x, y, z <= w).
+bool in_frustum(const glm::dmat4& view_projection, const Box& box) {
+  glm::dvec4 clip[8];
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 p((c & 1) ? box.max.x : box.min.x, (c & 2) ? box.max.y : box.min.y,
+                       (c & 4) ? box.max.z : box.min.z);
+    clip[c] = view_projection * glm::dvec4(p, 1.0);
+  }
+  for (int axis = 0; axis < 3; ++axis)
+    for (double side : {-1.0, 1.0}) {
+      bool all_outside = true;
+      for (const glm::dvec4& q : clip) all_outside = all_outside && side * q[axis] > q.w;
+      if (all_outside) return false;
+    }
+  return true;
+}
+
+// Window coordinates of a volume-frame point (w > 0: in front of the eye).
+glm::dvec2 to_window(const glm::dmat4& view_projection, const glm::dvec3& p, int width, int height) {
+  const glm::dvec4 c = view_projection * glm::dvec4(p, 1.0);
+  return {(c.x / c.w * 0.5 + 0.5) * width, (c.y / c.w * 0.5 + 0.5) * height};
+}
+
+// Area of a convex window-space polygon inside [0, width] x [0, height]
+// (Sutherland-Hodgman against the four sides, then the shoelace formula).
+double area_in_viewport(std::vector<glm::dvec2> polygon, int width, int height) {
+  for (int side = 0; side < 4 && !polygon.empty(); ++side) {
+    const int axis = side / 2;
+    const double limit = side % 2 ? double(axis ? height : width) : 0.0;
+    auto inside = [&](const glm::dvec2& p) { return side % 2 ? p[axis] <= limit : p[axis] >= limit; };
+    std::vector<glm::dvec2> out;
+    for (size_t i = 0; i < polygon.size(); ++i) {
+      const glm::dvec2 a = polygon[i], b = polygon[(i + 1) % polygon.size()];
+      if (inside(a)) out.push_back(a);
+      if (inside(a) != inside(b)) out.push_back(a + (b - a) * ((limit - a[axis]) / (b[axis] - a[axis])));
+    }
+    polygon = std::move(out);
+  }
+  double twice = 0;
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    const glm::dvec2 a = polygon[i], b = polygon[(i + 1) % polygon.size()];
+    twice += a.x * b.y - a.y * b.x;
+  }
+  return 0.5 * std::abs(twice);
+}
+
+// The pixels a frame without skipping rasterises: the whole box's slice
+// polygons' area inside the viewport.
+double unskipped_fragments(const SliceFrame& frame, int width, int height) {
+  double total = 0;
+  for (int64_t k = frame.lattice.first; k <= frame.lattice.last; ++k) {
+    std::vector<glm::dvec2> window;
+    for (const glm::dvec3& p : slice_polygon(frame.box, frame.lattice.plane(k)))
+      window.push_back(to_window(frame.view_projection, p, width, height));
+    total += area_in_viewport(std::move(window), width, height);
+  }
+  return total;
+}
+
+// The window rectangle (x, y, width, height) holding the box's projection.
+glm::ivec4 box_scissor(const SliceFrame& frame, int width, int height) {
+  glm::dvec2 lo(INFINITY), hi(-INFINITY);
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 p((c & 1) ? frame.box.max.x : 0.0, (c & 2) ? frame.box.max.y : 0.0,
+                       (c & 4) ? frame.box.max.z : 0.0);
+    const glm::dvec4 clip = frame.view_projection * glm::dvec4(p, 1.0);
+    if (clip.w <= 0) return {0, 0, width, height};  // a corner behind the eye: the whole viewport
+    const glm::dvec2 w = to_window(frame.view_projection, p, width, height);
+    lo = glm::min(lo, w);
+    hi = glm::max(hi, w);
+  }
+  const glm::ivec2 a = glm::clamp(glm::ivec2(glm::floor(lo)), glm::ivec2(0), glm::ivec2(width, height));
+  const glm::ivec2 b = glm::clamp(glm::ivec2(glm::ceil(hi)), glm::ivec2(0), glm::ivec2(width, height));
+  return {a.x, a.y, b.x - a.x, b.y - a.y};
+}
+
 }  // namespace
 
-Slice3dRenderer::Slice3dRenderer(Context& context) : context_(context) {
+Slice3dRenderer::QueryPool::~QueryPool() {
+  if (!ids.empty()) glDeleteQueries(GLsizei(ids.size()), ids.data());
+}
+
+GLuint Slice3dRenderer::QueryPool::at(size_t i) {
+  while (ids.size() <= i) {
+    GLuint id = 0;
+    glGenQueries(1, &id);
+    ids.push_back(id);
+  }
+  return ids[i];
+}
+
+Slice3dRenderer::Slice3dRenderer(Context& context, const Slice3dOptions& options)
+    : context_(context), options_(options) {
+  options_.brick_size = std::max(options_.brick_size, 1);
+  options_.termination_interval = std::max(options_.termination_interval, 1);
   context_.make_current();
   vertex_buffer_ = create_buffer();
   slice_vertices_ = create_vertex_array();
@@ -92,27 +266,28 @@ void Slice3dRenderer::set_volume(const Volume& volume) {
   volume_.voxels = {};
   volume_texture_ = std::move(vt);
   gradient_.reset();
+  grid_ = make_brick_grid(volume.dims, volume.spacing, options_.brick_size);
+  ranges_ = brick_ranges(grid_, data_values(volume));
+  classified_for_.reset();
   std::optional<TransferFunction> tf;
   if (transfer_.ready()) tf = transfer_.transfer_function();
   transfer_.invalidate();
+  ++transfer_generation_;  // the range and d0 follow the volume
   if (tf) transfer_.update(*tf, volume_, context_.capabilities());
 }
 
 void Slice3dRenderer::set_transfer_function(const TransferFunction& tf) {
   if (!volume_texture_) throw_gl("slice3d", "set_transfer_function() before set_volume()");
   context_.make_current();
-  transfer_.update(tf, volume_, context_.capabilities());
+  if (transfer_.update(tf, volume_, context_.capabilities())) ++transfer_generation_;
 }
 
 const Program& Slice3dRenderer::program(const std::string& vertex, const std::string& fragment,
-                                        const std::string& define) {
-  const std::string key = vertex + "|" + fragment + "|" + define;
+                                        const std::vector<std::string>& defines) {
+  std::string key = vertex + "|" + fragment;
+  for (const std::string& d : defines) key += "|" + d;
   auto it = programs_.find(key);
-  if (it == programs_.end()) {
-    ProgramSource source{vertex, fragment, {}};
-    if (!define.empty()) source.defines.push_back(define);
-    it = programs_.emplace(key, build_program(source)).first;
-  }
+  if (it == programs_.end()) it = programs_.emplace(key, build_program(ProgramSource{vertex, fragment, defines})).first;
   return it->second;
 }
 
@@ -121,66 +296,240 @@ const Texture& Slice3dRenderer::gradient_texture() {
     const Volume full = download_volume(volume_, *volume_texture_);
     gradient_ = upload_gradient_texture(full, context_.capabilities());
     gradient_threshold_ = gradient_threshold(full);
+    ++gradient_builds_;
   }
   return gradient_;
+}
+
+void Slice3dRenderer::update_preintegration(double sample_distance) {
+  const std::pair<int, double> key{transfer_generation_, sample_distance};
+  if (preintegrated_for_ == key) return;
+  const TransferTable& table = transfer_.table();
+  // The source table changes only with the transfer function; the slab table with the distance too.
+  if (!preintegrated_for_ || preintegrated_for_->first != transfer_generation_) {
+    preintegration_source_ = table.size() <= 256 ? table
+                                                 : make_transfer_table(transfer_.transfer_function(), table.range,
+                                                                       kPreintegrationTableSize, table.unit_distance);
+    preintegration_prefix_ = make_opacity_prefix(preintegration_source_);
+  }
+  const PreintegrationTable slabs = make_preintegration_table(preintegration_source_, sample_distance);
+  if (!preintegration_texture_) preintegration_texture_ = create_texture();
+  glBindTexture(GL_TEXTURE_2D, preintegration_texture_.id());
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+  // entries[back * size + front]: rows are the back scalar (texture y), columns the front (x).
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, slabs.size, slabs.size, 0, GL_RGBA, GL_FLOAT, slabs.entries.data());
+  glBindTexture(GL_TEXTURE_2D, 0);
+  check_gl("uploading the pre-integration table");
+  preintegrated_for_ = key;
+  ++preintegration_builds_;
+}
+
+const std::vector<uint8_t>& Slice3dRenderer::classify_bricks(const Classification& key) {
+  if (classified_for_ == key) return occupied_;
+  // A post-classified sample at p shows only the values of p's brick; a
+  // pre-integrated slab from p reaches into the next bricks along the ray and
+  // integrates every value between its ends, so it is empty only when the
+  // table is transparent over the whole range of the bricks it can reach.
+  //
+  // The GPU finds a value's table entry in float: at a value that falls on an
+  // entry it may blend in the next entry with a weight of rounding size, so
+  // each range is widened by half an entry before the query.
+  const OpacityPrefix prefix = make_opacity_prefix(transfer_.table());
+  auto transparent = [](const OpacityPrefix& p, const BrickRange& r) {
+    const double margin = 0.5 * p.range.width() / std::max<double>(double(p.nonzero_prefix.size()) - 2, 1.0);
+    return is_transparent(p, r.lo - margin, r.hi + margin);
+  };
+  const std::vector<BrickRange> reached =
+      key.preintegrated ? dilate_brick_ranges(grid_, ranges_, key.reach_lo, key.reach_hi) : std::vector<BrickRange>{};
+  occupied_.assign(ranges_.size(), 0);
+  for (size_t b = 0; b < ranges_.size(); ++b) {
+    bool visible = !transparent(prefix, ranges_[b]);
+    if (key.preintegrated) visible = visible || !transparent(preintegration_prefix_, reached[b]);
+    occupied_[b] = visible ? 1 : 0;
+  }
+  classified_for_ = key;
+  return occupied_;
 }
 
 FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams& params) {
   if (!volume_texture_ || !transfer_.ready())
     throw_gl("slice3d", "draw() before set_volume() and set_transfer_function()");
-  if (params.preintegrated) throw_usage("--preintegrated", "is not available in slice3d yet");
   if (params.shading && params.mip) throw_usage("--shading", "cannot be combined with --mip");
+  if (params.preintegrated && params.mip) throw_usage("--preintegrated", "cannot be combined with --mip");
   context_.make_current();
 
   const Camera camera = camera_in_volume_frame(world_camera, volume_);
   const double d = resolve_sample_distance(volume_.local_box(), volume_.spacing, camera.forward,
                                            SamplingRequest{params.slices, params.sample_distance});
   const SliceFrame frame = plan_slice_frame(volume_, world_camera, camera.forward, d);
+  const int width = world_camera.width, height = world_camera.height;
+  const bool front_to_back = params.early_termination && !params.mip;
+  if (params.preintegrated) update_preintegration(d);
 
-  SliceMesh mesh;
-  append_slice_mesh(frame.box, frame.lattice, frame.lattice.first, frame.lattice.last, mesh);
+  // A pre-integrated slab reaches d / cos(theta) beyond its plane; skipping
+  // looks one brick ahead, so it needs the slab to fit in a brick.
+  const double widest = camera.perspective ? std::sqrt(1 + camera.half_height * camera.half_height *
+                                                               (1 + camera.aspect() * camera.aspect()))
+                                           : 1.0;
+  const double brick_side = options_.brick_size * std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
+  const bool skip = params.skip_empty_space && !params.mip && (!params.preintegrated || d * widest <= brick_side);
+
   FrameStats stats;
   stats.sample_distance = d;
-  stats.slices = mesh.slices;
-  stats.polygon_vertices = mesh.polygon_vertices;
-  stats.triangles = mesh.triangles();
+  stats.bricks_total = grid_.count();
+  std::vector<BrickBox> boxes;
+  if (skip) {
+    Classification key{transfer_generation_, params.preintegrated};
+    if (params.preintegrated) {
+      // The signs each ray direction's components can take: the corner rays bound them.
+      glm::dvec3 lo(INFINITY), hi(-INFINITY);
+      const double h = camera.half_height, w = h * camera.aspect();
+      for (int corner = 0; corner < 4; ++corner) {
+        const glm::dvec3 dir = camera.perspective ? camera.forward + ((corner & 1) ? w : -w) * camera.right +
+                                                        ((corner & 2) ? h : -h) * camera.up
+                                                  : camera.forward;
+        lo = glm::min(lo, dir);
+        hi = glm::max(hi, dir);
+      }
+      key.reach_lo = glm::ivec3(glm::lessThan(lo, glm::dvec3(0.0))) * -1;
+      key.reach_hi = glm::ivec3(glm::greaterThan(hi, glm::dvec3(0.0)));
+    }
+    std::vector<uint8_t> drawn = classify_bricks(key);
+    for (int k = 0; k < grid_.bricks.z; ++k)
+      for (int j = 0; j < grid_.bricks.y; ++j)
+        for (int i = 0; i < grid_.bricks.x; ++i) {
+          uint8_t& b = drawn[size_t(grid_.index(i, j, k))];
+          if (b && !in_frustum(frame.view_projection, brick_box_bounds(grid_, {{i, j, k}, {i + 1, j + 1, k + 1}}))) b = 0;
+          stats.bricks_drawn += b;
+        }
+    boxes = merge_bricks(grid_, drawn);
+  } else {
+    boxes.push_back(BrickBox{glm::ivec3(0), grid_.bricks});
+    stats.bricks_drawn = grid_.count();
+  }
+  const SliceGeometry geometry = build_slices(grid_, boxes, frame.lattice, front_to_back);
+  stats.slices = geometry.slices();
+  stats.polygon_vertices = geometry.polygon_vertices;
+  stats.triangles = int64_t(geometry.vertices.size() / 3);
 
   // Orphan and refill the buffer each frame; grow it geometrically.
-  const GLsizeiptr bytes = GLsizeiptr(mesh.vertices.size() * sizeof(glm::vec4));
+  const GLsizeiptr bytes = GLsizeiptr(geometry.vertices.size() * sizeof(glm::vec4));
   glBindBuffer(GL_ARRAY_BUFFER, vertex_buffer_.id());
   if (bytes > vertex_buffer_bytes_) vertex_buffer_bytes_ = std::max(bytes, 2 * vertex_buffer_bytes_);
   glBufferData(GL_ARRAY_BUFFER, vertex_buffer_bytes_, nullptr, GL_STREAM_DRAW);
-  if (bytes > 0) glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, mesh.vertices.data());
+  if (bytes > 0) glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, geometry.vertices.data());
   glBindBuffer(GL_ARRAY_BUFFER, 0);
   check_gl("uploading the slice polygons");
 
   const Capabilities& caps = context_.capabilities();
+  const GLsizei vertices = GLsizei(geometry.vertices.size());
+  size_t queries = 0;  // the slice draws' GL_SAMPLES_PASSED queries, read after the frame
+  auto begin_query = [&] { glBeginQuery(GL_SAMPLES_PASSED, samples_passed_.at(queries++)); };
   if (params.mip) {
-    maximum_.begin_frame(caps, world_camera.width, world_camera.height, FramebufferFormat::rgba32f);
-    draw_slices(frame, d, params, GLsizei(mesh.vertices.size()));
-    target_.begin_frame(caps, world_camera.width, world_camera.height, params.framebuffer);
+    maximum_.begin_frame(caps, width, height, FramebufferFormat::rgba32f);
+    if (vertices > 0) {
+      use_slice_program(frame, d, params);
+      glEnable(GL_BLEND);
+      glBlendEquation(GL_MAX);
+      begin_query();
+      glDrawArrays(GL_TRIANGLES, 0, vertices);
+      glEndQuery(GL_SAMPLES_PASSED);
+      ++stats.draw_calls;
+    }
+    target_.begin_frame(caps, width, height, params.framebuffer);
     resolve_mip();
-    stats.draw_calls = mesh.vertices.empty() ? 1 : 2;
+    ++stats.draw_calls;
+  } else if (!front_to_back) {
+    target_.begin_frame(caps, width, height, params.framebuffer);
+    if (vertices > 0) {
+      use_slice_program(frame, d, params);
+      // Premultiplied back to front: C = C_src + (1 - A_src) C_dst, likewise A.
+      glEnable(GL_BLEND);
+      glBlendEquation(GL_FUNC_ADD);
+      glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+      begin_query();
+      glDrawArrays(GL_TRIANGLES, 0, vertices);
+      glEndQuery(GL_SAMPLES_PASSED);
+      ++stats.draw_calls;
+    }
   } else {
-    target_.begin_frame(caps, world_camera.width, world_camera.height, params.framebuffer);
-    draw_slices(frame, d, params, GLsizei(mesh.vertices.size()));
-    stats.draw_calls = mesh.vertices.empty() ? 0 : 1;
+    target_.begin_frame(caps, width, height, params.framebuffer);
+    bind_termination_target(width, height);
+    const glm::ivec4 scissor = box_scissor(frame, width, height);
+    const int64_t planes = geometry.slices();
+    const int64_t step = options_.termination_interval;
+    for (int64_t first = 0; first < planes; first += step) {
+      const int64_t last = std::min(first + step, planes);
+      use_slice_program(frame, d, params);
+      // Premultiplied front to back ("under"): C = C_dst + (1 - A_dst) C_src, likewise A.
+      glEnable(GL_BLEND);
+      glBlendEquation(GL_FUNC_ADD);
+      glBlendFunc(GL_ONE_MINUS_DST_ALPHA, GL_ONE);
+      glEnable(GL_DEPTH_TEST);
+      glDepthFunc(GL_LESS);
+      glDepthMask(GL_FALSE);
+      glBindVertexArray(slice_vertices_.id());
+      begin_query();
+      glDrawArrays(GL_TRIANGLES, geometry.plane_start[size_t(first)],
+                   geometry.plane_start[size_t(last)] - geometry.plane_start[size_t(first)]);
+      glEndQuery(GL_SAMPLES_PASSED);
+      ++stats.draw_calls;
+      if (last < planes) {
+        mark_terminated_pixels(scissor);
+        ++stats.draw_calls;
+      }
+    }
+    glDisable(GL_DEPTH_TEST);
+    glDepthMask(GL_TRUE);
   }
+  glDisable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  glBindVertexArray(0);
+  for (GLenum unit : {GL_TEXTURE3, GL_TEXTURE2, GL_TEXTURE1, GL_TEXTURE0}) {
+    glActiveTexture(unit);
+    glBindTexture(GL_TEXTURE_3D, 0);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    glBindTexture(GL_TEXTURE_1D, 0);
+  }
+  glUseProgram(0);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   check_gl("drawing slice3d");
+
+  int64_t shaded = 0;
+  for (size_t q = 0; q < queries; ++q) {
+    GLint64 passed = 0;
+    glGetQueryObjecti64v(samples_passed_.at(q), GL_QUERY_RESULT, &passed);
+    shaded += passed;
+  }
+  stats.fragments_shaded = shaded;
+  if (skip || front_to_back)
+    stats.fragments_skipped = std::max<int64_t>(0, int64_t(std::llround(unskipped_fragments(frame, width, height))) - shaded);
   return stats;
 }
 
-void Slice3dRenderer::draw_slices(const SliceFrame& frame, double sample_distance, const RenderParams& params,
-                                  GLsizei vertices) {
-  if (vertices == 0) return;
-  const std::string variant = params.mip ? "MIP" : params.shading ? "SHADING" : "";
-  const Program& p = program("slice3d.vert.glsl", "slice3d.frag.glsl", variant);
+void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_distance, const RenderParams& params) {
+  std::vector<std::string> defines;
+  if (params.mip) defines.push_back("MIP");
+  if (params.shading) defines.push_back("SHADING");
+  if (params.preintegrated) defines.push_back("PREINTEGRATED");
+  const Program& p = program("slice3d.vert.glsl", "slice3d.frag.glsl", defines);
   glUseProgram(p.id());
   const Camera& c = frame.camera;
+  // Image-plane offsets per pixel: half extents h (tan of half the field of
+  // view for perspective) and h * aspect, across height and width pixels.
+  const double h = c.half_height, w = h * c.aspect();
   set_uniform(p, "u_view_projection", frame.view_projection);
   set_uniform(p, "u_extent", frame.box.extent());
   set_uniform(p, "u_eye", c.eye);
+  set_uniform(p, "u_forward", c.forward);
+  set_uniform(p, "u_pixel_origin", -w * c.right - h * c.up);
+  set_uniform(p, "u_pixel_right", c.right * (2 * w / c.width));
+  set_uniform(p, "u_pixel_up", c.up * (2 * h / c.height));
   set_uniform(p, "u_normal", frame.lattice.normal);
   set_uniform(p, "u_perspective", c.perspective ? 1 : 0);
   set_uniform(p, "u_spacing", float(sample_distance));
@@ -202,32 +551,76 @@ void Slice3dRenderer::draw_slices(const SliceFrame& frame, double sample_distanc
     set_uniform(p, "u_gradient_threshold", float(gradient_threshold_));
     set_uniform(p, "u_shading", glm::dvec4(s.ambient, s.diffuse, s.specular, s.shininess));
   }
-
-  glDisable(GL_DEPTH_TEST);
+  if (params.preintegrated) {
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, preintegration_texture_.id());
+    set_uniform(p, "u_preintegrated", 3);
+    set_uniform(p, "u_slab_map", table_coordinate_map(preintegration_source_.range, preintegration_source_.size()));
+  }
+  glActiveTexture(GL_TEXTURE0);
   glDisable(GL_CULL_FACE);
-  glEnable(GL_BLEND);
-  if (params.mip) {
-    glBlendEquation(GL_MAX);
-  } else {
-    // Premultiplied back to front: C = C_src + (1 - A_src) C_dst, likewise A.
-    glBlendEquation(GL_FUNC_ADD);
-    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-  }
   glBindVertexArray(slice_vertices_.id());
-  glDrawArrays(GL_TRIANGLES, 0, vertices);
-  glBindVertexArray(0);
-  glDisable(GL_BLEND);
-  glBlendEquation(GL_FUNC_ADD);
-  for (GLenum unit : {GL_TEXTURE2, GL_TEXTURE1, GL_TEXTURE0}) {
-    glActiveTexture(unit);
-    glBindTexture(GL_TEXTURE_3D, 0);
-    glBindTexture(GL_TEXTURE_1D, 0);
+}
+
+void Slice3dRenderer::bind_termination_target(int width, int height) {
+  if (!depth_ || width != depth_width_ || height != depth_height_) {
+    mark_framebuffer_.reset();
+    composite_framebuffer_.reset();
+    depth_ = create_texture();
+    glBindTexture(GL_TEXTURE_2D, depth_.id());
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, width, height, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    GLuint ids[2] = {0, 0};
+    glGenFramebuffers(2, ids);
+    composite_framebuffer_ = Framebuffer(ids[0]);
+    mark_framebuffer_ = Framebuffer(ids[1]);
+    glBindFramebuffer(GL_FRAMEBUFFER, mark_framebuffer_.id());
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, depth_.id(), 0);
+    glDrawBuffer(GL_NONE);
+    glReadBuffer(GL_NONE);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw_gl("early ray termination", "the depth-only framebuffer is incomplete");
+    depth_width_ = width;
+    depth_height_ = height;
+    check_gl("allocating the early-termination depth buffer");
   }
-  glUseProgram(0);
+  // The colour target may have been reallocated since (format or size): attach it every frame.
+  glBindFramebuffer(GL_FRAMEBUFFER, composite_framebuffer_.id());
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, target_.color_texture(), 0);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, depth_.id(), 0);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw_gl("early ray termination", "the colour and depth framebuffer is incomplete");
+  glViewport(0, 0, width, height);
+  glDepthMask(GL_TRUE);
+  glClearDepth(1.0);
+  glClear(GL_DEPTH_BUFFER_BIT);
+}
+
+void Slice3dRenderer::mark_terminated_pixels(const glm::ivec4& scissor) {
+  const Program& p = program("fullscreen.vert.glsl", "slice3d_terminate.frag.glsl", {});
+  glBindFramebuffer(GL_FRAMEBUFFER, mark_framebuffer_.id());
+  glUseProgram(p.id());
+  set_uniform(p, "u_accumulated", 0);
+  set_uniform(p, "u_terminal_opacity", float(1.0 - kTerminationEpsilon));
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, target_.color_texture());
+  glDisable(GL_BLEND);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_ALWAYS);
+  glDepthMask(GL_TRUE);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(scissor.x, scissor.y, scissor.z, scissor.w);
+  glBindVertexArray(no_vertices_.id());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_SCISSOR_TEST);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glBindFramebuffer(GL_FRAMEBUFFER, composite_framebuffer_.id());
 }
 
 void Slice3dRenderer::resolve_mip() {
-  const Program& p = program("fullscreen.vert.glsl", "mip_resolve.frag.glsl", "");
+  const Program& p = program("fullscreen.vert.glsl", "mip_resolve.frag.glsl", {});
   glUseProgram(p.id());
   set_uniform(p, "u_maximum", 0);
   set_uniform(p, "u_transfer", 1);

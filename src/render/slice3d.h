@@ -1,30 +1,68 @@
 // slice3d: view-aligned slices through a 3D texture (Cullip & Neumann 1993,
-// Wilson et al. 1994), composited back to front.
+// Wilson et al. 1994).
 //
 // Every frame: the view direction in the volume's frame, the sample distance
 // (resolve_sample_distance), the world-anchored lattice planes that cut the
-// box (plan_slice_frame), their polygons as triangle fans in one vertex
-// buffer, one draw call from the farthest plane to the nearest. The fragment
-// shader (shaders/slice3d.frag.glsl) samples the texture, classifies with
-// the transfer table and corrects opacity for its ray's real step.
+// box (plan_slice_frame), and their polygons as triangles in one vertex
+// buffer. The fragment shader (shaders/slice3d.frag.glsl) samples the
+// texture, classifies with the transfer table (or the pre-integration table)
+// and corrects opacity for its ray's real step.
+//
+// What a frame skips (RenderParams::skip_empty_space, early_termination):
+// - Empty space: the volume is cut into bricks (geometry/bricks.h) whose
+//   value ranges are found once per volume; a brick whose range is
+//   transparent for the transfer function (OpacityPrefix, O(1)) or that lies
+//   outside the view frustum is not drawn. The rest are merged into boxes and
+//   every plane is cut from each box on the same lattice, so the pieces of a
+//   plane tile it exactly and skipping changes no pixel.
+// - Early ray termination: the planes are composited front to back ("under")
+//   and every termination_interval planes a full-screen pass writes depth 0
+//   where the accumulated opacity exceeds 1 - kTerminationEpsilon; the depth
+//   test then rejects later fragments there before they are shaded. What a
+//   terminated pixel leaves out is at most (1 - A) <= epsilon per channel
+//   (premultiplied colour never exceeds opacity).
+// - Work a scene does not ask for: the gradient texture is built on the first
+//   shaded frame, the pre-integration table only for --preintegrated (and
+//   again only when the transfer function or the sample distance changes),
+//   the transfer table only when the function changes.
+//
+// FrameStats: bricks_total is the grid's brick count, bricks_drawn those
+// drawn (all of them without skipping); fragments_shaded counts the samples
+// that passed the depth test in the slice draws (a GL_SAMPLES_PASSED query:
+// every fragment shaded); fragments_skipped is the pixel area of the whole
+// box's slice polygons inside the viewport (what a frame without skipping
+// rasterises) less fragments_shaded, an estimate good to about the polygons'
+// perimeters, and 0 when nothing is skipped.
 #pragma once
 
 #include <map>
 #include <optional>
 #include <string>
 
+#include "geometry/bricks.h"
 #include "gl/resources.h"
 #include "render/render_target.h"
 #include "render/renderer.h"
 #include "render/slice_frame.h"
 #include "render/transfer_texture.h"
 #include "render/volume_texture.h"
+#include "transfer/preintegration.h"
 
 namespace lamina {
 
+// Pixels whose accumulated opacity exceeds 1 - epsilon are terminated: the
+// image differs from compositing every plane by at most epsilon per channel,
+// a sixteenth of an 8-bit step.
+inline constexpr double kTerminationEpsilon = 1.0 / 4096.0;
+
+struct Slice3dOptions {
+  int brick_size = 8;               // voxels per brick side for empty-space skipping
+  int termination_interval = 8;     // planes between early-termination passes
+};
+
 class Slice3dRenderer final : public VolumeRenderer {
  public:
-  explicit Slice3dRenderer(Context& context);
+  explicit Slice3dRenderer(Context& context, const Slice3dOptions& options = {});
   ~Slice3dRenderer() override;
 
   RenderMode mode() const override { return RenderMode::slice3d; }
@@ -34,20 +72,73 @@ class Slice3dRenderer final : public VolumeRenderer {
   Image read_image() override;
   unsigned color_texture() const override { return target_.color_texture(); }
 
+  // How often each lazily built table was built (tests check nothing is rebuilt needlessly).
+  int gradient_builds() const { return gradient_builds_; }
+  int preintegration_builds() const { return preintegration_builds_; }
+
  private:
-  const Program& program(const std::string& vertex, const std::string& fragment, const std::string& define);
-  void draw_slices(const SliceFrame& frame, double sample_distance, const RenderParams& params, GLsizei vertices);
-  void resolve_mip();
+  // GL occlusion queries (GL_SAMPLES_PASSED), one per draw of a frame, read
+  // once the frame is submitted; deleted with the renderer.
+  struct QueryPool {
+    std::vector<GLuint> ids;
+    QueryPool() = default;
+    QueryPool(const QueryPool&) = delete;
+    QueryPool& operator=(const QueryPool&) = delete;
+    ~QueryPool();
+    GLuint at(size_t i);  // creates queries as needed
+  };
+
+  const Program& program(const std::string& vertex, const std::string& fragment,
+                         const std::vector<std::string>& defines);
   const Texture& gradient_texture();
+  void update_preintegration(double sample_distance);
+  // Which bricks the transfer function leaves non-empty; a pre-integrated
+  // slab also reaches the neighbours at offsets [reach_lo, reach_hi].
+  struct Classification {
+    int transfer_generation = -1;
+    bool preintegrated = false;
+    glm::ivec3 reach_lo{0};
+    glm::ivec3 reach_hi{0};
+    bool operator==(const Classification&) const = default;
+  };
+  const std::vector<uint8_t>& classify_bricks(const Classification& key);
+  void use_slice_program(const SliceFrame& frame, double sample_distance, const RenderParams& params);
+  void bind_termination_target(int width, int height);
+  void mark_terminated_pixels(const glm::ivec4& scissor);
+  void resolve_mip();
 
   Context& context_;
+  Slice3dOptions options_;
   Volume volume_;                     // the volume's geometry and type; voxels are not kept
   std::optional<VolumeTexture> volume_texture_;
   Texture gradient_;                  // built on the first shaded frame
   double gradient_threshold_ = 0;
+  int gradient_builds_ = 0;
   TransferTexture transfer_;
+  int transfer_generation_ = 0;       // counts transfer-table rebuilds: the key of what derives from it
+
+  // Empty-space skipping: the brick grid and ranges (per volume), the
+  // classification (per transfer function and mode).
+  BrickGrid grid_;
+  std::vector<BrickRange> ranges_;
+  std::vector<uint8_t> occupied_;
+  std::optional<Classification> classified_for_;
+
+  // Pre-integration: the table for one sample distance, its source table and texture.
+  TransferTable preintegration_source_;
+  OpacityPrefix preintegration_prefix_;
+  Texture preintegration_texture_;
+  std::optional<std::pair<int, double>> preintegrated_for_;  // (transfer generation, distance)
+  int preintegration_builds_ = 0;
+
   RenderTarget target_;
   RenderTarget maximum_;              // MIP: the maximum's table coordinate before the transfer function
+  Texture depth_;                     // early termination: depth 0 where a pixel is terminated
+  Framebuffer composite_framebuffer_; // target_'s colour texture with depth_
+  Framebuffer mark_framebuffer_;      // depth_ alone, for the marking pass
+  int depth_width_ = 0;
+  int depth_height_ = 0;
+  QueryPool samples_passed_;
   Buffer vertex_buffer_;
   GLsizeiptr vertex_buffer_bytes_ = 0;
   VertexArray slice_vertices_;

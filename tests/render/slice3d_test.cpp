@@ -219,20 +219,23 @@ TEST(Slice3d, StateIsReusedAndRebuiltOnlyOnChange) {
   cp.width = cp.height = 48;
   const Camera camera = make_volume_camera(volume, cp);
   Context& context = test::shared_context(Backend::egl);
-  Slice3dRenderer renderer(context);
+  // One brick, no skipping: the plain proxy geometry, one draw call.
+  Slice3dRenderer renderer(context, Slice3dOptions{.brick_size = 32});
+  RenderParams plain;
+  plain.skip_empty_space = plain.early_termination = false;
   renderer.set_volume(volume);
   renderer.set_transfer_function(tf);
-  const FrameStats first = renderer.draw(camera, {});
+  const FrameStats first = renderer.draw(camera, plain);
   const Image a = renderer.read_image();
   const GLuint texture = renderer.color_texture();
   renderer.set_transfer_function(tf);
-  renderer.draw(camera, {});
+  renderer.draw(camera, plain);
   EXPECT_EQ(compare_images(renderer.read_image(), a).max_abs, 0.0);
   EXPECT_EQ(renderer.color_texture(), texture) << "same size and format: the target is kept";
   tf.opacities[1].alpha = 0.5;
   tf.opacities[0].alpha = 0.5;
   renderer.set_transfer_function(tf);
-  renderer.draw(camera, {});
+  renderer.draw(camera, plain);
   EXPECT_GT(compare_images(renderer.read_image(), a).max_abs, 0.1) << "a changed transfer function was not used";
   EXPECT_EQ(first.slices, 2 * 24 - 1);
   EXPECT_EQ(first.draw_calls, 1);
@@ -272,7 +275,6 @@ TEST(Slice3d, FailuresAreGlErrorsNotCrashes) {
   params.sample_distance = 0.5;
   EXPECT_EQ(error_kind([&] { renderer->draw(make_volume_camera(small, cp), params); }), int(ErrorKind::usage));
   EXPECT_NO_THROW(renderer->draw(make_volume_camera(small, cp), {}));
-  EXPECT_EQ(error_kind([&] { make_renderer(RenderMode::splat, context); }), int(ErrorKind::usage));
 }
 
 TEST(ReferenceMode, RendersThroughTheSharedInterface) {

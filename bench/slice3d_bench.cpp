@@ -1,0 +1,112 @@
+// slice3d frame time and the cost of slicing itself (issue 3's speed check).
+//
+// The slicing overhead is everything a frame does besides shading fragments:
+// computing polygons, uploading them, draw and state changes. It is measured
+// against the same renderer, shader and volume drawing only full-screen
+// quads: an axis view zoomed so that every slice covers the whole viewport.
+// Fragments are counted with a GL_SAMPLES_PASSED query around the draw, so
+//   overhead = 1 - (fragments/s of the oblique frame) / (fragments/s of quads).
+// Both are timed alternately in one benchmark, so machine noise hits both.
+#include <benchmark/benchmark.h>
+#include <glad/gl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <vector>
+
+#include "gl/context.h"
+#include "render/renderer.h"
+#include "volume/phantoms.h"
+#include "volume/readers.h"
+
+namespace lamina {
+namespace {
+
+Context& bench_context() {
+  // Kept for the process: Mesa's exit handlers run before static destructors.
+  static Context* context = create_offscreen_context().release();
+  context->make_current();
+  return *context;
+}
+
+const Volume& engine() {
+  static const Volume volume = [] {
+    const auto path = std::filesystem::path(LAMINA_SHARED_DATA_DIR) / "ct_engine_256x256x128_u8.vti";
+    if (std::filesystem::exists(path)) return read_volume(path.string());
+    Volume phantom = make_marschner_lobb({.dims = {256, 256, 128}});
+    phantom.source = "marschner-lobb 256x256x128 (engine absent)";
+    return phantom;
+  }();
+  return volume;
+}
+
+struct TimedFrame {
+  double ms = 0;
+  double fragments = 0;
+};
+
+TimedFrame timed_frame(Context& context, VolumeRenderer& renderer, const Camera& camera, const RenderParams& params) {
+  GLuint query = 0;
+  glGenQueries(1, &query);
+  context.finish();
+  const auto start = std::chrono::steady_clock::now();
+  glBeginQuery(GL_SAMPLES_PASSED, query);
+  renderer.draw(camera, params);
+  glEndQuery(GL_SAMPLES_PASSED);
+  context.finish();
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  GLuint64 samples = 0;
+  glGetQueryObjectui64v(query, GL_QUERY_RESULT, &samples);
+  glDeleteQueries(1, &query);
+  return {ms, double(samples)};
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+void BM_Slice3dEngineVsFullScreenQuads(benchmark::State& state) {
+  Context& context = bench_context();
+  const Volume& volume = engine();
+  auto renderer = make_renderer(RenderMode::slice3d, context);
+  renderer->set_volume(volume);
+  renderer->set_transfer_function(resolve_transfer_function("ct-bone", volume));
+  RenderParams params;  // 2 slices per voxel by default
+  params.skip_empty_space = false;
+  params.early_termination = false;
+  const Camera oblique = make_volume_camera(volume, {.azimuth = 30, .elevation = 20, .width = 512, .height = 512});
+  // Looking down -Z at zoom 2 the viewport (half-height R/2 = 96) lies inside
+  // the box's 256 x 256 cross-section: every slice is a full-screen quad.
+  const Camera quads = make_volume_camera(volume, {.zoom = 2, .width = 512, .height = 512});
+  timed_frame(context, *renderer, oblique, params);  // warm-up: shader compile, uploads
+  timed_frame(context, *renderer, quads, params);
+
+  std::vector<double> oblique_ms, oblique_rate, quad_ms, quad_rate;
+  double oblique_fragments = 0;
+  for (auto _ : state) {
+    const TimedFrame a = timed_frame(context, *renderer, oblique, params);
+    const TimedFrame b = timed_frame(context, *renderer, quads, params);
+    oblique_ms.push_back(a.ms);
+    oblique_rate.push_back(a.fragments / a.ms * 1e3);
+    quad_ms.push_back(b.ms);
+    quad_rate.push_back(b.fragments / b.ms * 1e3);
+    oblique_fragments = a.fragments;
+    state.SetIterationTime((a.ms + b.ms) * 1e-3);
+  }
+  state.SetLabel(volume.source + " 512x512, 2 slices/voxel, " + context.gl_renderer());
+  state.counters["frame_ms"] = median(oblique_ms);
+  state.counters["fragments"] = oblique_fragments;
+  state.counters["frag_per_s"] = median(oblique_rate);
+  state.counters["quad_frame_ms"] = median(quad_ms);
+  state.counters["quad_frag_per_s"] = median(quad_rate);
+  state.counters["slicing_overhead"] = 1.0 - median(oblique_rate) / median(quad_rate);
+}
+
+BENCHMARK(BM_Slice3dEngineVsFullScreenQuads)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(7);
+
+}  // namespace
+}  // namespace lamina
+
+BENCHMARK_MAIN();

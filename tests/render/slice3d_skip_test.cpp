@@ -1,0 +1,243 @@
+// slice3d skipping: empty-space skipping changes no pixel, early ray
+// termination stays within its epsilon, classification follows the transfer
+// function at once, and a frame builds nothing it does not need.
+#include <gtest/gtest.h>
+
+#include "render/render_test_support.h"
+#include "render/slice3d.h"
+#include "support/test_support.h"
+#include "transfer/transfer_function.h"
+#include "volume/phantoms.h"
+#include "volume/readers.h"
+
+namespace lamina {
+namespace {
+
+// Vessels of the aneurism (8-bit): clear below 60, red to white above.
+TransferFunction vessel_tf(double from = 60) {
+  TransferFunction tf;
+  tf.name = "vessels";
+  tf.colors = {ColorPoint{0, {0.6, 0.1, 0.1}}, ColorPoint{from + 60, {0.9, 0.4, 0.3}}, ColorPoint{255, {1.0, 1.0, 0.9}}};
+  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{from, 0.0}, OpacityPoint{from + 60, 0.3}, OpacityPoint{255, 0.8}};
+  tf.opacity_unit_distance = 1.0;
+  return tf;
+}
+
+// The engine's metal, opaque: most rays end in the first few voxels of it.
+TransferFunction metal_tf() {
+  TransferFunction tf;
+  tf.name = "metal";
+  tf.colors = {ColorPoint{0, {0.3, 0.3, 0.35}}, ColorPoint{150, {0.75, 0.7, 0.65}}, ColorPoint{255, {1.0, 1.0, 1.0}}};
+  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{90, 0.0}, OpacityPoint{130, 0.9}, OpacityPoint{255, 1.0}};
+  tf.opacity_unit_distance = 1.0;
+  return tf;
+}
+
+Camera view(const Volume& volume, double azimuth, double elevation, bool perspective, int size, double zoom = 1) {
+  CameraParams cp;
+  cp.azimuth = azimuth;
+  cp.elevation = elevation;
+  cp.perspective = perspective;
+  cp.zoom = zoom;
+  cp.width = cp.height = size;
+  return make_volume_camera(volume, cp);
+}
+
+RenderParams with(bool skip, bool terminate) {
+  RenderParams params;
+  params.skip_empty_space = skip;
+  params.early_termination = terminate;
+  return params;
+}
+
+struct Frame {
+  Image image;
+  FrameStats stats;
+};
+
+Frame render(VolumeRenderer& renderer, const Camera& camera, const RenderParams& params) {
+  Frame f;
+  f.stats = renderer.draw(camera, params);
+  f.image = renderer.read_image();
+  return f;
+}
+
+struct SkipCase {
+  const char* name;
+  double azimuth, elevation;
+  bool perspective;
+  double zoom;
+};
+
+class SkipTest : public ::testing::TestWithParam<SkipCase> {};
+
+// Polygons cut from the non-empty bricks tile each plane, and every pixel
+// samples its own ray's point on the plane, so the image is the same bits.
+TEST_P(SkipTest, SkippingChangesNoPixel) {
+  const SkipCase c = GetParam();
+  LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
+  const Volume volume = read_volume(path);
+  auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
+  renderer->set_volume(volume);
+  renderer->set_transfer_function(vessel_tf());
+  const Camera camera = view(volume, c.azimuth, c.elevation, c.perspective, 128, c.zoom);
+  for (bool preintegrated : {false, true}) {
+    RenderParams off = with(false, false), on = with(true, false);
+    off.preintegrated = on.preintegrated = preintegrated;
+    const Frame all = render(*renderer, camera, off);
+    const Frame skipped = render(*renderer, camera, on);
+    const ErrorMetrics e = compare_images(skipped.image, all.image);
+    std::cout << "aneurism " << c.name << (preintegrated ? " pre-integrated" : "") << ": bricks "
+              << skipped.stats.bricks_drawn << " / " << skipped.stats.bricks_total << ", fragments "
+              << skipped.stats.fragments_shaded << " shaded, " << skipped.stats.fragments_skipped << " skipped (vs "
+              << all.stats.fragments_shaded << "), " << skipped.stats.triangles << " triangles; max difference "
+              << e.max_abs << "\n";
+    if (!preintegrated) write_png(test::scratch_dir(std::string("skip-") + c.name) + "/slice3d.png", skipped.image, glm::vec3(0.0f));
+    EXPECT_GT(covered_fraction(all.image), 0.02);
+    EXPECT_LE(e.max_abs, 1e-6);
+    // Pre-integrated slabs reach into the next bricks, so fewer are empty.
+    const double kept = preintegrated ? 0.7 : 0.35;
+    EXPECT_LT(skipped.stats.bricks_drawn, kept * double(skipped.stats.bricks_total));
+    EXPECT_EQ(all.stats.bricks_drawn, all.stats.bricks_total);
+    EXPECT_LT(skipped.stats.fragments_shaded, kept * double(all.stats.fragments_shaded));
+    EXPECT_GT(skipped.stats.fragments_skipped, (1 - kept) * double(all.stats.fragments_shaded));
+    EXPECT_EQ(all.stats.fragments_skipped, 0) << "nothing is skipped with skipping off";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Views, SkipTest,
+                         ::testing::Values(SkipCase{"oblique", 30, 20, false, 1},
+                                           // Axis view: planes lie on the bricks' shared faces.
+                                           SkipCase{"axis", 0, 0, false, 1},
+                                           SkipCase{"perspective", -40, 25, true, 1},
+                                           // Zoomed in: bricks outside the frustum are culled.
+                                           SkipCase{"close", 60, -10, true, 2.5}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Skip, FrustumCullingDropsBricksOutOfView) {
+  LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
+  const Volume volume = read_volume(path);
+  auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
+  renderer->set_volume(volume);
+  renderer->set_transfer_function(vessel_tf());
+  const int64_t whole = render(*renderer, view(volume, 20, 10, false, 64), with(true, false)).stats.bricks_drawn;
+  const int64_t close = render(*renderer, view(volume, 20, 10, false, 64, 4), with(true, false)).stats.bricks_drawn;
+  std::cout << "bricks drawn: " << whole << " for the whole volume, " << close << " zoomed in 4x\n";
+  EXPECT_LT(close, 0.75 * double(whole));
+}
+
+// A changed transfer function reclassifies the bricks at once: the image is
+// the one a fresh renderer makes.
+TEST(Skip, ReclassifiesWhenTheTransferFunctionChanges) {
+  LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
+  const Volume volume = read_volume(path);
+  const Camera camera = view(volume, -30, 15, false, 96);
+  Context& context = test::shared_context(Backend::egl);
+  auto renderer = make_renderer(RenderMode::slice3d, context);
+  renderer->set_volume(volume);
+  renderer->set_transfer_function(vessel_tf(150));
+  const Frame narrow = render(*renderer, camera, with(true, true));
+  renderer->set_transfer_function(vessel_tf(20));
+  const Frame wide = render(*renderer, camera, with(true, true));
+  auto fresh = make_renderer(RenderMode::slice3d, context);
+  fresh->set_volume(volume);
+  fresh->set_transfer_function(vessel_tf(20));
+  const Frame expected = render(*fresh, camera, with(true, true));
+  std::cout << "bricks drawn: " << narrow.stats.bricks_drawn << " opaque from 150, " << wide.stats.bricks_drawn
+            << " from 20\n";
+  EXPECT_GT(wide.stats.bricks_drawn, narrow.stats.bricks_drawn);
+  EXPECT_EQ(compare_images(wide.image, expected.image).max_abs, 0.0);
+  EXPECT_EQ(wide.stats.bricks_drawn, expected.stats.bricks_drawn);
+  // And back: the narrow function again gives the narrow image.
+  renderer->set_transfer_function(vessel_tf(150));
+  EXPECT_EQ(compare_images(render(*renderer, camera, with(true, true)).image, narrow.image).max_abs, 0.0);
+}
+
+// Front to back with termination against back to front without: the
+// neglected light is at most epsilon per channel (plus float rounding of
+// the other compositing order).
+TEST(Skip, EarlyTerminationStaysWithinEpsilon) {
+  LAMINA_REQUIRE_SHARED(path, "ct_engine_256x256x128_u8.vti");
+  const Volume volume = read_volume(path);
+  auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
+  renderer->set_volume(volume);
+  renderer->set_transfer_function(metal_tf());
+  for (bool perspective : {false, true}) {
+    const Camera camera = view(volume, -35, 25, perspective, 128);
+    const Frame all = render(*renderer, camera, with(false, false));
+    const Frame terminated = render(*renderer, camera, with(false, true));
+    const Frame both = render(*renderer, camera, with(true, true));
+    const ErrorMetrics e = compare_images(terminated.image, all.image);
+    const ErrorMetrics b = compare_images(both.image, all.image);
+    std::cout << "engine metal" << (perspective ? " (perspective)" : "") << ": early termination shades "
+              << terminated.stats.fragments_shaded << " of " << all.stats.fragments_shaded << " fragments ("
+              << terminated.stats.fragments_skipped << " skipped), max difference " << e.max_abs
+              << "; with skipping too " << both.stats.fragments_shaded << ", max difference " << b.max_abs << "\n";
+    write_png(test::scratch_dir(std::string("terminate") + (perspective ? "-perspective" : "")) + "/slice3d.png",
+              terminated.image, glm::vec3(0.0f));
+    EXPECT_GT(covered_fraction(all.image), 0.15);
+    EXPECT_LE(e.max_abs, kTerminationEpsilon + 1e-5);
+    EXPECT_LE(b.max_abs, kTerminationEpsilon + 1e-5);
+    EXPECT_GT(e.max_abs, 0.0) << "the front-to-back path was not taken";
+    EXPECT_LT(terminated.stats.fragments_shaded, 0.8 * double(all.stats.fragments_shaded));
+    EXPECT_GT(terminated.stats.fragments_skipped, 0.2 * double(all.stats.fragments_shaded));
+    EXPECT_GT(terminated.stats.draw_calls, 2);
+  }
+}
+
+TEST(Skip, MipIgnoresTheSkippingFlags) {
+  PhantomParams pp;
+  pp.dims = {40, 36, 30};
+  const Volume volume = make_marschner_lobb(pp);
+  auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
+  renderer->set_volume(volume);
+  renderer->set_transfer_function(*make_preset("grayscale", volume));
+  RenderParams on = with(true, true), off = with(false, false);
+  on.mip = off.mip = true;
+  const Camera camera = view(volume, 20, 30, false, 64);
+  const Frame a = render(*renderer, camera, on), b = render(*renderer, camera, off);
+  EXPECT_EQ(compare_images(a.image, b.image).max_abs, 0.0);
+  EXPECT_GT(covered_fraction(a.image), 0.3);
+}
+
+// No gradient texture without shading, no pre-integration table without
+// --preintegrated, and each rebuilt only when what it depends on changed.
+TEST(Skip, BuildsOnlyWhatTheFrameNeeds) {
+  PhantomParams pp;
+  pp.dims = {24, 24, 24};
+  const Volume volume = make_marschner_lobb(pp);
+  Slice3dRenderer renderer(test::shared_context(Backend::egl));
+  renderer.set_volume(volume);
+  TransferFunction tf = *make_preset("iso", volume);
+  renderer.set_transfer_function(tf);
+  const Camera camera = view(volume, 10, 10, false, 32);
+  RenderParams params;
+  renderer.draw(camera, params);
+  EXPECT_EQ(renderer.gradient_builds(), 0);
+  EXPECT_EQ(renderer.preintegration_builds(), 0);
+  params.shading = true;
+  renderer.draw(camera, params);
+  renderer.draw(camera, params);
+  EXPECT_EQ(renderer.gradient_builds(), 1);
+  params.preintegrated = true;
+  renderer.draw(camera, params);
+  renderer.draw(view(volume, 50, 10, false, 32), params);  // same distance, other view
+  EXPECT_EQ(renderer.preintegration_builds(), 1);
+  params.sample_distance = 0.3;
+  renderer.draw(camera, params);
+  EXPECT_EQ(renderer.preintegration_builds(), 2) << "a new sample distance needs a new table";
+  renderer.set_transfer_function(tf);
+  renderer.draw(camera, params);
+  EXPECT_EQ(renderer.preintegration_builds(), 2) << "the same transfer function again";
+  tf.opacities[2].alpha = 0.3;
+  renderer.set_transfer_function(tf);
+  renderer.draw(camera, params);
+  EXPECT_EQ(renderer.preintegration_builds(), 3);
+  EXPECT_EQ(renderer.gradient_builds(), 1);
+  renderer.set_volume(volume);
+  renderer.draw(camera, params);
+  EXPECT_EQ(renderer.gradient_builds(), 2) << "a new volume needs new gradients";
+}
+
+}  // namespace
+}  // namespace lamina
