@@ -2,13 +2,12 @@
 //
 // The slicing overhead is everything a frame does besides shading fragments:
 // computing polygons, uploading them, draw and state changes. It is measured
-// against the same renderer, shader and volume drawing only full-screen
-// quads: an axis view zoomed so that every slice covers the whole viewport.
-// Fragments are counted with a GL_SAMPLES_PASSED query around the draw, so
+// against the same renderer, shader and volume drawing (nearly) only
+// full-screen quads: the same view zoomed in so that slices cover the viewport.
+// Fragments are the renderer's own GL_SAMPLES_PASSED count (FrameStats), so
 //   overhead = 1 - (fragments/s of the oblique frame) / (fragments/s of quads).
 // Both are timed alternately in one benchmark, so machine noise hits both.
 #include <benchmark/benchmark.h>
-#include <glad/gl.h>
 
 #include <algorithm>
 #include <chrono>
@@ -47,19 +46,12 @@ struct TimedFrame {
 };
 
 TimedFrame timed_frame(Context& context, VolumeRenderer& renderer, const Camera& camera, const RenderParams& params) {
-  GLuint query = 0;
-  glGenQueries(1, &query);
   context.finish();
   const auto start = std::chrono::steady_clock::now();
-  glBeginQuery(GL_SAMPLES_PASSED, query);
-  renderer.draw(camera, params);
-  glEndQuery(GL_SAMPLES_PASSED);
+  const FrameStats stats = renderer.draw(camera, params);
   context.finish();
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  GLuint64 samples = 0;
-  glGetQueryObjectui64v(query, GL_QUERY_RESULT, &samples);
-  glDeleteQueries(1, &query);
-  return {ms, double(samples)};
+  return {ms, double(stats.fragments_shaded)};
 }
 
 double median(std::vector<double> v) {
@@ -77,9 +69,12 @@ void BM_Slice3dEngineVsFullScreenQuads(benchmark::State& state) {
   params.skip_empty_space = false;
   params.early_termination = false;
   const Camera oblique = make_volume_camera(volume, {.azimuth = 30, .elevation = 20, .width = 512, .height = 512});
-  // Looking down -Z at zoom 2 the viewport (half-height R/2 = 96) lies inside
-  // the box's 256 x 256 cross-section: every slice is a full-screen quad.
-  const Camera quads = make_volume_camera(volume, {.zoom = 2, .width = 512, .height = 512});
+  // The same view direction zoomed 6x: the viewport (half-height R/6 = 32)
+  // lies inside nearly every slice's cross-section, so the slices are
+  // full-screen quads sampling the texture along the same oblique planes
+  // (an axis view would sample texture rows in cache order and flatter the baseline).
+  const Camera quads =
+      make_volume_camera(volume, {.azimuth = 30, .elevation = 20, .zoom = 6, .width = 512, .height = 512});
   timed_frame(context, *renderer, oblique, params);  // warm-up: shader compile, uploads
   timed_frame(context, *renderer, quads, params);
 

@@ -114,13 +114,19 @@ SliceGeometry build_slices(const BrickGrid& grid, const std::vector<BrickBox>& b
   const int64_t count = lattice.count();
   std::vector<std::vector<glm::vec4>> planes(size_t(std::max<int64_t>(count, 0)));
   std::vector<int64_t> corners(planes.size(), 0);
+  const bool lone = boxes.size() == 1;
+  const Box lone_bounds = lone ? brick_box_bounds(grid, boxes[0]) : Box{};
   parallel_for(0, count, [&](int64_t i) {
     const int64_t k = front_to_back ? lattice.first + i : lattice.last - i;
     const Plane plane = lattice.plane(k);
     for (size_t b = 0; b < boxes.size(); ++b) {
       if (k < ranges[b].first || k > ranges[b].second) continue;
+      // A lone box has no neighbour to meet at a T-junction, so its plain
+      // cross-section (at most 6 vertices, a vertex fan) covers the same
+      // pixels as the grid-subdivided polygon with a fraction of the triangles.
       bool intermediate = false;
-      const std::vector<glm::dvec3> polygon = brick_slice_polygon(grid, boxes[b], plane, &intermediate);
+      const std::vector<glm::dvec3> polygon = lone ? slice_polygon(lone_bounds, plane)
+                                                   : brick_slice_polygon(grid, boxes[b], plane, &intermediate);
       if (polygon.empty()) continue;
       corners[size_t(i)] += int64_t(polygon.size());
       // Plane indices are exact in a float up to 2^24, far beyond kMaxSlicesAcrossDiagonal.

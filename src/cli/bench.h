@@ -1,0 +1,170 @@
+// lamina bench: run time against error for every mode, the VTK peers beside
+// them, and the framebuffer precision study. The pieces live in
+// bench_command.cpp (the sweep), bench_peers.cpp (VTK), bench_report.cpp
+// (CSV, plots, summary) and bench_precision.cpp.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "image/image.h"
+#include "transfer/transfer_function.h"
+#include "volume/volume.h"
+
+namespace lamina::cli {
+
+struct BenchView {
+  double azimuth = 0;
+  double elevation = 0;
+};
+// "az30_el20": the view's name in files and the CSV.
+std::string view_label(const BenchView& view);
+
+struct BenchParams {
+  std::string out = "bench-results";
+  std::string data_dir = "../shared/data";
+  std::string peer_script = "../shared/peers/vtk_peer.py";
+  std::vector<std::string> datasets;       // names (engine, head, ...), phantom[:NAME] or file paths
+  std::vector<std::string> modes;          // slice3d, slice3d+preintegrated, slice2d, splat
+  std::vector<double> densities;           // slices (samples) per voxel: d = smallest spacing / spv
+  std::vector<double> peer_densities;      // the same for VTK's ray casters
+  std::vector<BenchView> views;
+  int width = 512;
+  int height = 512;
+  int frames = 5;                          // timed frames after one warm-up frame
+  // A warm-up frame slower than this (0: no limit) gets only the frames that
+  // fit in 5x the budget, and the mode's denser settings are skipped.
+  double frame_budget_ms = 0;
+  std::string tf;                          // --tf for every dataset; empty: each dataset's own default
+  std::string backend = "auto";
+  glm::dvec3 background{0.0};              // for the displayed-image error and the peers
+  bool peers = true;
+  bool precision = true;
+  std::string command_line;                // as given, for the summary
+};
+
+struct FrameTimes {
+  double median = 0, min = 0, max = 0;
+};
+FrameTimes summarize_times(std::vector<double> ms);
+
+// One measured point of the sweep (lamina or a peer).
+struct BenchPoint {
+  std::string mode;            // slice3d, slice3d+preintegrated, ..., vtk-gpu, vtk-fixedpoint
+  std::string dataset;
+  BenchView view;
+  int width = 0;
+  int height = 0;
+  double samples_per_voxel = 0;
+  double sample_distance = 0;
+  int64_t slices = 0;          // 0 for ray casters
+  int frames = 0;
+  FrameTimes ms;
+  // Against the reference, premultiplied RGBA before the background (SPEC 5);
+  // absent for the peers, whose PNG holds no alpha.
+  std::optional<ErrorMetrics> error;
+  // The picture as shown: RGB over the background, 8 bits per channel (a
+  // PNG), against the reference over the same background. Every point has it,
+  // so lamina and the peers are compared on equal terms.
+  ErrorMetrics displayed;
+  std::string backend;
+  std::string gl_renderer;
+
+  bool is_peer() const { return mode.rfind("vtk-", 0) == 0; }
+};
+
+// A mode or a setting that could not be measured, and why.
+struct BenchSkip {
+  std::string what;
+  std::string reason;
+};
+
+// A dataset as the sweep renders it.
+struct BenchDataset {
+  std::string name;
+  Volume volume;
+  TransferFunction tf;
+};
+
+// The peers' side: VTK's GPU and fixed-point ray casters through vtk_peer.py.
+// Returns why the peers cannot run here, or nothing when they can.
+std::optional<std::string> peers_unavailable(const BenchParams& params);
+// Starts an X server for VTK when none is reachable; stops it when destroyed.
+class PeerDisplay {
+ public:
+  PeerDisplay();
+  ~PeerDisplay();
+  PeerDisplay(const PeerDisplay&) = delete;
+  PeerDisplay& operator=(const PeerDisplay&) = delete;
+  const std::string& display() const { return display_; }
+
+ private:
+  std::string display_;
+  int server_pid_ = 0;
+};
+// Runs both VTK mappers at every peer density on one dataset and view, and
+// measures their pictures against `reference` (premultiplied, before the background).
+void run_peers(const BenchParams& params, const BenchDataset& dataset, const BenchView& view,
+               const Image& reference, const PeerDisplay& display, std::vector<BenchPoint>& points,
+               std::vector<BenchSkip>& skips);
+
+// The displayed-image error of `image` against `reference`, both premultiplied
+// before the background: RGB over the background, `image` quantised to 8 bits.
+ErrorMetrics displayed_error(const Image& image, const Image& reference, const glm::dvec3& background);
+
+// The product's target against the peers, for one dataset and view.
+struct TargetCheck {
+  std::string dataset;
+  BenchView view;
+  int peer_points = 0;
+  int peer_points_beaten = 0;        // a lamina point with no more error in at most half the time
+  std::vector<std::string> unbeaten; // the peer points without one, described
+  double best_peer_rmse = 0;         // VTK's best accuracy (displayed RMSE)
+  double best_peer_ms = 0;
+  double lamina_ms_at_best = 0;      // the fastest lamina point at least as accurate; 0: none
+  bool all_beaten() const { return peer_points_beaten == peer_points; }
+  double speedup_at_best() const { return lamina_ms_at_best > 0 ? best_peer_ms / lamina_ms_at_best : 0; }
+  bool passed() const { return all_beaten() && speedup_at_best() >= 3; }
+};
+std::vector<TargetCheck> check_target(const std::vector<BenchPoint>& points);
+
+void write_bench_csv(const std::string& path, const std::vector<BenchPoint>& points);
+// One PNG per dataset and view: error (log) against frame time (log), one
+// curve per mode. Returns the files written; a missing gnuplot is a warning.
+std::vector<std::string> plot_bench(const std::string& dir, const std::vector<BenchPoint>& points);
+
+// The framebuffer precision study: RGBA8, RGBA16F, RGBA32F at 256, 1024 and
+// 4096 slices through a slab of known transmittance.
+struct PrecisionRow {
+  std::string format;
+  int64_t requested_slices = 0; // --slices N: N planes' spacing across the slab
+  int64_t slices = 0;           // planes drawn (those strictly inside the box)
+  double exact_alpha = 0;       // 1 - (1 - a)^(L / d0)
+  double rendered_alpha = 0;    // at the image centre
+  ErrorMetrics error;           // RGBA against the exact image
+};
+std::vector<PrecisionRow> run_precision_study(const std::string& backend);
+std::string precision_markdown(const std::vector<PrecisionRow>& rows);
+void write_precision_csv(const std::string& path, const std::vector<PrecisionRow>& rows);
+
+// DIR/summary.md: the command, the machine, the points, what was skipped,
+// the target check and the precision table.
+struct BenchSummary {
+  const BenchParams* params = nullptr;
+  std::string gl_renderer;
+  std::string backend;
+  std::vector<std::string> reference_times;   // "engine az30_el20: 17.6 s"
+  std::string peers_note;                      // why the peers did not run, or empty
+  double wall_seconds = 0;
+};
+std::string target_report(const std::vector<TargetCheck>& checks);
+void write_summary(const std::string& path, const BenchSummary& summary, const std::vector<BenchPoint>& points,
+                   const std::vector<BenchSkip>& skips, const std::vector<TargetCheck>& checks,
+                   const std::vector<PrecisionRow>& precision, const std::vector<std::string>& plots);
+
+// Single-quoted for /bin/sh.
+std::string shell_quote(const std::string& text);
+
+}  // namespace lamina::cli
