@@ -46,14 +46,13 @@ std::string plot_script(const Volume& volume, const Histogram& histogram, const 
   s << "EOD\n";
   s << "set title \"" << std::filesystem::path(volume.source).filename().string() << ": histogram and transfer function '"
     << tf.name << "'\" noenhanced\n";
-  s << "set xlabel 'data value'\nset ylabel 'voxels (log)'\nset y2label 'opacity'\n";
+  s << "set xlabel 'data value (dashed red lines: material boundaries found by --tf auto)'\nset ylabel 'voxels (log)'\nset y2label 'opacity'\n";
   s << "set logscale y\nset yrange [0.5:*]\nset y2range [-0.08:1.05]\nset ytics nomirror\nset y2tics 0,0.25,1\n";
   s << "set xrange [" << r.min << ":" << r.max << "]\n";
   s << "set style fill solid 1.0 noborder\nset key top right\n";
   for (double boundary : classes.boundaries)
     s << "set arrow from " << boundary << ", graph 0 to " << boundary
       << ", graph 1 nohead dt 2 lw 1.5 lc rgb '#cc3333'\n";
-  s << "set label 1 'dashed: boundaries found by --tf auto' at graph 0.01, graph 0.96 tc rgb '#cc3333'\n";
   const double bar_width = r.width() / samples;
   s << "plot $hist using 1:2 with boxes lc rgb '#9a9a9a' title 'histogram', \\\n"
     << "     $tf using 1:(-0.04):(" << bar_width << "):(0.07):3 axes x1y2 with boxxyerror fs solid 1.0 lc rgb variable"

@@ -125,8 +125,33 @@ std::vector<BrickBox> merge_bricks(const BrickGrid& grid, const std::vector<uint
   return boxes;
 }
 
+BoxEdgeMarks mark_box_edges(const BrickGrid& grid, const std::vector<BrickBox>& boxes) {
+  BoxEdgeMarks edges;
+  edges.nodes = grid.bricks + 1;
+  edges.marks.assign(size_t(int64_t(edges.nodes.x) * edges.nodes.y * edges.nodes.z), 0);
+  for (const BrickBox& box : boxes)
+    for (int a = 0; a < 3; ++a) {
+      // The four edges along axis a: the other two axes at lo or hi.
+      const int b = (a + 1) % 3, c = (a + 2) % 3;
+      for (int corner = 0; corner < 4; ++corner) {
+        glm::ivec3 node = box.lo;
+        node[b] = (corner & 1) ? box.hi[b] : box.lo[b];
+        node[c] = (corner & 2) ? box.hi[c] : box.lo[c];
+        for (node[a] = box.lo[a]; node[a] < box.hi[a]; ++node[a])
+          edges.marks[size_t(node.x + int64_t(edges.nodes.x) * (node.y + int64_t(edges.nodes.y) * node.z))] |=
+              uint8_t(1 << a);
+      }
+    }
+  return edges;
+}
+
 std::vector<glm::dvec3> brick_slice_polygon(const BrickGrid& grid, const BrickBox& box, const Plane& plane,
                                             bool* intermediate) {
+  return brick_slice_polygon(grid, box, plane, nullptr, intermediate);
+}
+
+std::vector<glm::dvec3> brick_slice_polygon(const BrickGrid& grid, const BrickBox& box, const Plane& plane,
+                                            const BoxEdgeMarks* edges, bool* intermediate) {
   if (intermediate) *intermediate = false;
   const glm::dvec3 n = plane.normal;
   const double scale = grid_scale(grid);
@@ -151,6 +176,16 @@ std::vector<glm::dvec3> brick_slice_polygon(const BrickGrid& grid, const BrickBo
   std::vector<glm::dvec3> points;
   const glm::ivec3 lo = box.lo, hi = box.hi;
   auto on_boundary = [&](int axis, int v) { return v == lo[axis] || v == hi[axis]; };
+  // Whether a marked cell edge ends at `node`: it then lies on an edge of a box.
+  auto touches_marked_edge = [&](const glm::ivec3& node) {
+    for (int a = 0; a < 3; ++a) {
+      if (node[a] < edges->nodes[a] - 1 && edges->marked(node, a)) return true;
+      glm::ivec3 previous = node;
+      --previous[a];
+      if (previous[a] >= 0 && edges->marked(previous, a)) return true;
+    }
+    return false;
+  };
   for (int k = lo.z; k <= hi.z; ++k)
     for (int j = lo.y; j <= hi.y; ++j)
       for (int i = lo.x; i <= hi.x; ++i) {
@@ -164,12 +199,14 @@ std::vector<glm::dvec3> brick_slice_polygon(const BrickGrid& grid, const BrickBo
         // On a face-coincident plane the face's inner nodes are inside the
         // polygon: only those on the box's edges are vertices.
         const int on_faces = int(on_boundary(0, i)) + int(on_boundary(1, j)) + int(on_boundary(2, k));
-        if (d0 == 0 && (above || on_faces >= 2)) points.push_back(grid.node(i, j, k));
+        if (d0 == 0 && (on_faces >= 2 || (above && (!edges || touches_marked_edge(node)))))
+          points.push_back(grid.node(i, j, k));
         // The cell edges leaving this node along +x, +y, +z that lie on the surface.
         for (int a = 0; a < 3; ++a) {
           if (node[a] >= hi[a]) continue;
           const int b = (a + 1) % 3, c = (a + 2) % 3;
           if (!on_boundary(b, node[b]) && !on_boundary(c, node[c])) continue;
+          if (edges && !edges->marked(node, a)) continue;
           glm::ivec3 next = node;
           ++next[a];
           const double d1 = dist(next.x, next.y, next.z);

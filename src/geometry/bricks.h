@@ -8,7 +8,9 @@
 // wherever the plane crosses a grid line on the box's surface, each computed
 // from that one grid cell edge alone; boxes that share a face (or part of
 // one) then have bit-identical vertices along it, with no T-junctions, and
-// rasterisation is watertight across them.
+// rasterisation is watertight across them. Given the marks of the drawn
+// boxes' edges (mark_box_edges), it keeps only the crossings of lines on some
+// box's edge: the others are inside a straight polygon edge on both sides.
 #pragma once
 
 #include <cstdint>
@@ -81,6 +83,28 @@ std::vector<BrickBox> merge_bricks(const BrickGrid& grid, const std::vector<uint
 // T-junction, so the caller fans from the centroid.
 std::vector<glm::dvec3> brick_slice_polygon(const BrickGrid& grid, const BrickBox& box, const Plane& plane,
                                             bool* intermediate = nullptr);
+
+// Which cell edges of the grid (the segments between neighbouring grid
+// nodes) lie on an edge of one of a set of disjoint boxes. Where two boxes'
+// polygons share a segment, a vertex inside it is needed only where the plane
+// crosses such a cell edge (there some box has a polygon corner); both boxes
+// see the same marks, so they still get the same vertices along it.
+struct BoxEdgeMarks {
+  glm::ivec3 nodes{0};         // grid nodes per axis: bricks + 1
+  std::vector<uint8_t> marks;  // per node (x fastest), bit a: the cell edge to the next node along axis a
+
+  bool marked(const glm::ivec3& node, int axis) const {
+    return (marks[size_t(node.x + int64_t(nodes.x) * (node.y + int64_t(nodes.y) * node.z))] >> axis) & 1;
+  }
+};
+
+BoxEdgeMarks mark_box_edges(const BrickGrid& grid, const std::vector<BrickBox>& boxes);
+
+// brick_slice_polygon with a vertex only where the plane crosses a cell edge
+// marked in `edges` (which must mark the edges of `box` and of every box
+// drawn beside it on the same planes): the same pixels with fewer vertices.
+std::vector<glm::dvec3> brick_slice_polygon(const BrickGrid& grid, const BrickBox& box, const Plane& plane,
+                                            const BoxEdgeMarks* edges, bool* intermediate);
 
 // The lattice planes [first, last] that can cut `box` (a superset of those
 // brick_slice_polygon gives a polygon for; first > last when none).

@@ -116,6 +116,7 @@ SliceGeometry build_slices(const BrickGrid& grid, const std::vector<BrickBox>& b
   std::vector<int64_t> corners(planes.size(), 0);
   const bool lone = boxes.size() == 1;
   const Box lone_bounds = lone ? brick_box_bounds(grid, boxes[0]) : Box{};
+  const BoxEdgeMarks edges = mark_box_edges(grid, boxes);
   parallel_for(0, count, [&](int64_t i) {
     const int64_t k = front_to_back ? lattice.first + i : lattice.last - i;
     const Plane plane = lattice.plane(k);
@@ -126,7 +127,7 @@ SliceGeometry build_slices(const BrickGrid& grid, const std::vector<BrickBox>& b
       // pixels as the grid-subdivided polygon with a fraction of the triangles.
       bool intermediate = false;
       const std::vector<glm::dvec3> polygon = lone ? slice_polygon(lone_bounds, plane)
-                                                   : brick_slice_polygon(grid, boxes[b], plane, &intermediate);
+                                                   : brick_slice_polygon(grid, boxes[b], plane, &edges, &intermediate);
       if (polygon.empty()) continue;
       corners[size_t(i)] += int64_t(polygon.size());
       // Plane indices are exact in a float up to 2^24, far beyond kMaxSlicesAcrossDiagonal.

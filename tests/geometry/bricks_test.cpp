@@ -157,6 +157,8 @@ TEST(Bricks, BoxPolygonsTileEachPlaneExactly) {
     std::vector<uint8_t> occupied(size_t(grid.count()));
     for (uint8_t& o : occupied) o = coin(rng) ? 1 : 0;
     const std::vector<BrickBox> boxes = merge_bricks(grid, occupied);
+    const BoxEdgeMarks edges = mark_box_edges(grid, boxes);
+    size_t dense_vertices = 0, sparse_vertices = 0;
     const SliceLattice lattice = make_slice_lattice(whole, n, 0.5);
     // Every plane of the axis view (some lie on the bricks' faces), every 7th of the others.
     for (int64_t k = lattice.first; k <= lattice.last; k += trial == 0 ? 1 : 7) {
@@ -188,10 +190,25 @@ TEST(Bricks, BoxPolygonsTileEachPlaneExactly) {
       }
       EXPECT_NEAR(area, brick_area, 1e-9 * (1 + brick_area)) << "trial " << trial << " plane " << k;
       expect_conforming(polygons, 1e-9);
+      // With vertices only on the boxes' edges: the same area, still no T-junction.
+      std::vector<std::vector<glm::dvec3>> sparse;
+      double sparse_area = 0;
+      for (const BrickBox& b : boxes) {
+        std::vector<glm::dvec3> p = brick_slice_polygon(grid, b, plane, &edges, nullptr);
+        if (p.empty()) continue;
+        sparse_area += polygon_area(p, n);
+        sparse.push_back(std::move(p));
+      }
+      for (const auto& p : polygons) dense_vertices += p.size();
+      for (const auto& p : sparse) sparse_vertices += p.size();
+      EXPECT_EQ(sparse.size(), polygons.size());
+      EXPECT_NEAR(sparse_area, brick_area, 1e-9 * (1 + brick_area)) << "trial " << trial << " plane " << k;
+      expect_conforming(sparse, 1e-9);
       // The whole grid as one box gives the box's cross-section.
       const double full = polygon_area(brick_slice_polygon(grid, {{0, 0, 0}, grid.bricks}, plane), n);
       EXPECT_NEAR(full, polygon_area(slice_polygon(whole, plane), n), 1e-9 * (1 + full));
     }
+    EXPECT_LT(sparse_vertices, dense_vertices) << "trial " << trial;
   }
 }
 
