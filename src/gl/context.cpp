@@ -78,6 +78,13 @@ Context::~Context() {
 
 void Context::finish() { glFinish(); }
 
+void Context::make_current_for_teardown() noexcept {
+  try {
+    make_current();
+  } catch (const Error&) {
+  }
+}
+
 std::vector<std::string> Context::take_debug_errors() {
   std::vector<std::string> errors;
   errors.swap(debug_errors_);

@@ -68,6 +68,11 @@ class Context {
   // last call, each on one line; empty without KHR_debug.
   std::vector<std::string> take_debug_errors();
 
+  // For destructors of objects owning GL names: makes the context current so
+  // they are deleted in it; a context that cannot be made current has lost
+  // its objects already, so failure is ignored.
+  void make_current_for_teardown() noexcept;
+
   // Blocks until every GL command issued so far has completed (glFinish):
   // llvmpipe and GPUs alike run draws asynchronously, so a frame's wall time
   // is only its cost when the timer stops after this.

@@ -63,6 +63,17 @@ VertexArray create_vertex_array() {
   return VertexArray(id);
 }
 
+VertexArray create_vec4_vertex_array(const Buffer& buffer) {
+  VertexArray array = create_vertex_array();
+  glBindVertexArray(array.id());
+  glBindBuffer(GL_ARRAY_BUFFER, buffer.id());
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, 4 * sizeof(GLfloat), nullptr);
+  glBindVertexArray(0);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  return array;
+}
+
 Shader compile_shader(GLenum stage, const std::string& name, const std::string& source) {
   Shader shader(glCreateShader(stage));
   if (!shader) throw_gl(name, "glCreateShader failed");

@@ -57,6 +57,9 @@ using Program = GlObject<GlObjectKind::program>;
 Texture create_texture();
 Buffer create_buffer();
 VertexArray create_vertex_array();
+// A vertex array whose attribute 0 reads tightly packed vec4s from `buffer`
+// (the slice renderers' vertex layout: position and plane index).
+VertexArray create_vec4_vertex_array(const Buffer& buffer);
 
 // Compiles one stage; a failure names the shader and carries its info log (on one line).
 Shader compile_shader(GLenum stage, const std::string& name, const std::string& source);

@@ -8,12 +8,7 @@
 namespace lamina {
 
 ReferenceRenderer::~ReferenceRenderer() {
-  if (!texture_) return;
-  try {
-    context_.make_current();
-  } catch (const Error&) {
-    // A context that cannot be made current has lost its objects already.
-  }
+  if (texture_) context_.make_current_for_teardown();
 }
 
 FrameStats ReferenceRenderer::draw(const Camera& world_camera, const RenderParams& params) {

@@ -35,24 +35,14 @@ int stack_axis(const glm::dvec3& forward) {
 Slice2dRenderer::Slice2dRenderer(Context& context) : context_(context) {
   context_.make_current();
   vertex_buffer_ = create_buffer();
-  slice_vertices_ = create_vertex_array();
+  slice_vertices_ = create_vec4_vertex_array(vertex_buffer_);
   no_vertices_ = create_vertex_array();
-  glBindVertexArray(slice_vertices_.id());
-  glBindBuffer(GL_ARRAY_BUFFER, vertex_buffer_.id());
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(glm::vec4), nullptr);
-  glBindVertexArray(0);
-  glBindBuffer(GL_ARRAY_BUFFER, 0);
   check_gl("setting up slice2d");
 }
 
 // The members' GL objects are deleted after this body, with the context current.
 Slice2dRenderer::~Slice2dRenderer() {
-  try {
-    context_.make_current();
-  } catch (const Error&) {
-    // A context that cannot be made current has lost its objects already.
-  }
+  context_.make_current_for_teardown();
 }
 
 void Slice2dRenderer::set_volume(const Volume& volume) {

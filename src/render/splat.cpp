@@ -90,11 +90,7 @@ SplatRenderer::SplatRenderer(Context& context, const SplatParams& params) : cont
 
 // The members' GL objects are deleted after this body, with the context current.
 SplatRenderer::~SplatRenderer() {
-  try {
-    context_.make_current();
-  } catch (const Error&) {
-    // A context that cannot be made current has lost its objects already.
-  }
+  context_.make_current_for_teardown();
 }
 
 void SplatRenderer::set_volume(const Volume& volume) {

@@ -1,10 +1,10 @@
 #include "render/texture_stack.h"
 
 #include <algorithm>
-#include <cstring>
 #include <string>
 
 #include "common/error.h"
+#include "render/volume_texture.h"
 
 namespace lamina {
 
@@ -15,40 +15,16 @@ struct TexelFormat {
   GLenum internal_format = GL_R8;
   GLenum format = GL_RED;
   GLenum type = GL_UNSIGNED_BYTE;
-  int components = 1;
+  size_t texel_bytes = 1;
 };
-
-// The stored values shifted by `shift` into the unsigned type of the same width.
-template <class Signed, class Unsigned>
-std::vector<Unsigned> shifted_to_unsigned(const Volume& volume, int64_t shift) {
-  std::vector<Unsigned> out(size_t(volume.voxel_count()));
-  for (size_t i = 0; i < out.size(); ++i) {
-    Signed s;
-    std::memcpy(&s, volume.voxels.data() + i * sizeof(Signed), sizeof(Signed));
-    out[i] = Unsigned(int64_t(s) + shift);
-  }
-  return out;
-}
-
-template <class T>
-std::vector<float> as_float(const Volume& volume) {
-  std::vector<float> out(size_t(volume.voxel_count()));
-  for (size_t i = 0; i < out.size(); ++i) {
-    T s;
-    std::memcpy(&s, volume.voxels.data() + i * sizeof(T), sizeof(T));
-    out[i] = float(s);
-  }
-  return out;
-}
 
 std::string dims_text(const glm::ivec3& d) {
   return std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z);
 }
 
-// Uploads `texels` (dims samples, x fastest, `format.components` values of T
-// each) as the chunks of the stack along `axis`.
-template <class T>
-TextureStack upload_stack(const Volume& volume, const T* texels, const TexelFormat& format, int axis,
+// Uploads `texels` (dims samples, x fastest, `format.texel_bytes` each) as
+// the chunks of the stack along `axis`.
+TextureStack upload_stack(const Volume& volume, const uint8_t* texels, const TexelFormat& format, int axis,
                           const Capabilities& caps) {
   const glm::ivec3 dims = volume.dims;
   const glm::ivec2 uv = layer_axes(axis);
@@ -61,15 +37,15 @@ TextureStack upload_stack(const Volume& volume, const T* texels, const TexelForm
                                 std::to_string(stack.layer_size.y) + " slice exceeds the GL 2D texture limit of " +
                                 std::to_string(caps.max_texture_size) + " per side");
   const int max_layers = std::max(caps.max_array_texture_layers, 2);
-  const size_t n = size_t(format.components);
+  const size_t n = format.texel_bytes;
   const int64_t strides[3] = {1, dims.x, int64_t(dims.x) * dims.y};
   const size_t layer_texels = size_t(stack.layer_size.x) * size_t(stack.layer_size.y);
-  std::vector<T> buffer;
+  std::vector<uint8_t> buffer;
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   for (const LayerRange& range : stack_chunks(stack.layers, max_layers)) {
     // Layer l, row r, column c of the chunk is sample (l along axis, c along u, r along v).
     buffer.resize(layer_texels * size_t(range.count) * n);
-    T* out = buffer.data();
+    uint8_t* out = buffer.data();
     for (int l = range.first; l < range.first + range.count; ++l)
       for (int r = 0; r < stack.layer_size.y; ++r)
         for (int c = 0; c < stack.layer_size.x; ++c, out += n) {
@@ -89,7 +65,7 @@ TextureStack upload_stack(const Volume& volume, const T* texels, const TexelForm
     glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GLint(format.internal_format), stack.layer_size.x, stack.layer_size.y,
                  range.count, 0, format.format, format.type, buffer.data());
     glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
-    stack.bytes += int64_t(buffer.size() * sizeof(T));
+    stack.bytes += int64_t(buffer.size());
     stack.chunks.push_back(std::move(chunk));
   }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
@@ -127,48 +103,11 @@ int TextureStack::chunk_of(int layer) const {
 }
 
 TextureStack upload_volume_stack(const Volume& volume, int axis, const Capabilities& caps) {
-  if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
-    throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
-  const double slope = volume.rescale_slope, intercept = volume.rescale_intercept;
-  TextureStack stack;
-  switch (volume.type) {
-    case VoxelType::u8:
-      stack = upload_stack(volume, volume.voxels.data(), {GL_R8, GL_RED, GL_UNSIGNED_BYTE, 1}, axis, caps);
-      stack.value_scale = 255.0 * slope;
-      stack.value_offset = intercept;
-      break;
-    case VoxelType::i8:
-      stack = upload_stack(volume, shifted_to_unsigned<int8_t, uint8_t>(volume, 128).data(),
-                           {GL_R8, GL_RED, GL_UNSIGNED_BYTE, 1}, axis, caps);
-      stack.value_scale = 255.0 * slope;
-      stack.value_offset = intercept - 128.0 * slope;
-      break;
-    case VoxelType::u16: {
-      std::vector<uint16_t> shorts(size_t(volume.voxel_count()));
-      std::memcpy(shorts.data(), volume.voxels.data(), shorts.size() * sizeof(uint16_t));
-      stack = upload_stack(volume, shorts.data(), {GL_R16, GL_RED, GL_UNSIGNED_SHORT, 1}, axis, caps);
-      stack.value_scale = 65535.0 * slope;
-      stack.value_offset = intercept;
-      break;
-    }
-    case VoxelType::i16:
-      stack = upload_stack(volume, shifted_to_unsigned<int16_t, uint16_t>(volume, 32768).data(),
-                           {GL_R16, GL_RED, GL_UNSIGNED_SHORT, 1}, axis, caps);
-      stack.value_scale = 65535.0 * slope;
-      stack.value_offset = intercept - 32768.0 * slope;
-      break;
-    case VoxelType::u32:
-    case VoxelType::i32:
-    case VoxelType::f32: {
-      const std::vector<float> floats = volume.type == VoxelType::u32   ? as_float<uint32_t>(volume)
-                                        : volume.type == VoxelType::i32 ? as_float<int32_t>(volume)
-                                                                        : as_float<float>(volume);
-      stack = upload_stack(volume, floats.data(), {GL_R32F, GL_RED, GL_FLOAT, 1}, axis, caps);
-      stack.value_scale = slope;
-      stack.value_offset = intercept;
-      break;
-    }
-  }
+  const VolumeTexels texels = encode_volume_texels(volume);
+  TextureStack stack =
+      upload_stack(volume, texels.data(), {texels.internal_format, GL_RED, texels.type, texels.texel_bytes}, axis, caps);
+  stack.value_scale = texels.value_scale;
+  stack.value_offset = texels.value_offset;
   return stack;
 }
 
@@ -176,7 +115,8 @@ TextureStack upload_gradient_stack(const Volume& volume, const std::vector<glm::
                                    const Capabilities& caps) {
   if (gradients.size() != size_t(volume.voxel_count()))
     throw_bad_input(volume.source, "gradient buffer does not match its dimensions");
-  return upload_stack(volume, reinterpret_cast<const float*>(gradients.data()), {GL_RGB32F, GL_RGB, GL_FLOAT, 3}, axis, caps);
+  return upload_stack(volume, reinterpret_cast<const uint8_t*>(gradients.data()),
+                      {GL_RGB32F, GL_RGB, GL_FLOAT, sizeof(glm::vec3)}, axis, caps);
 }
 
 }  // namespace lamina

@@ -54,67 +54,64 @@ void set_sampling(GLenum filter) {
 
 }  // namespace
 
-VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps) {
-  check_fits(volume, caps);
+VolumeTexels encode_volume_texels(const Volume& volume) {
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
     throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
-  VolumeTexture vt;
-  vt.dims = volume.dims;
   const double slope = volume.rescale_slope, intercept = volume.rescale_intercept;
-  GLenum format = GL_RED, type = GL_UNSIGNED_BYTE;
-  const void* data = volume.voxels.data();
-  std::vector<uint8_t> bytes;
-  std::vector<uint16_t> shorts;
-  std::vector<float> floats;
+  VolumeTexels t;
+  t.stored = volume.voxels.data();
+  auto use = [&t](const auto& values) {
+    t.converted.resize(values.size() * sizeof(values[0]));
+    std::memcpy(t.converted.data(), values.data(), t.converted.size());
+  };
   switch (volume.type) {
     case VoxelType::u8:
-      vt.internal_format = GL_R8;
-      vt.value_scale = 255.0 * slope;
-      vt.value_offset = intercept;
-      break;
     case VoxelType::i8:
-      bytes = shifted_to_unsigned<int8_t, uint8_t>(volume, 128);
-      data = bytes.data();
-      vt.internal_format = GL_R8;
-      vt.value_scale = 255.0 * slope;
-      vt.value_offset = intercept - 128.0 * slope;
+      if (volume.type == VoxelType::i8) use(shifted_to_unsigned<int8_t, uint8_t>(volume, 128));
+      t.internal_format = GL_R8;
+      t.type = GL_UNSIGNED_BYTE;
+      t.texel_bytes = 1;
+      t.value_scale = 255.0 * slope;
+      t.value_offset = intercept - (volume.type == VoxelType::i8 ? 128.0 * slope : 0.0);
       break;
     case VoxelType::u16:
-      vt.internal_format = GL_R16;
-      type = GL_UNSIGNED_SHORT;
-      vt.value_scale = 65535.0 * slope;
-      vt.value_offset = intercept;
-      break;
     case VoxelType::i16:
-      shorts = shifted_to_unsigned<int16_t, uint16_t>(volume, 32768);
-      data = shorts.data();
-      vt.internal_format = GL_R16;
-      type = GL_UNSIGNED_SHORT;
-      vt.value_scale = 65535.0 * slope;
-      vt.value_offset = intercept - 32768.0 * slope;
+      if (volume.type == VoxelType::i16) use(shifted_to_unsigned<int16_t, uint16_t>(volume, 32768));
+      t.internal_format = GL_R16;
+      t.type = GL_UNSIGNED_SHORT;
+      t.texel_bytes = 2;
+      t.value_scale = 65535.0 * slope;
+      t.value_offset = intercept - (volume.type == VoxelType::i16 ? 32768.0 * slope : 0.0);
       break;
     case VoxelType::u32:
     case VoxelType::i32:
-      floats = volume.type == VoxelType::u32 ? as_float<uint32_t>(volume) : as_float<int32_t>(volume);
-      data = floats.data();
-      vt.internal_format = GL_R32F;
-      type = GL_FLOAT;
-      vt.value_scale = slope;
-      vt.value_offset = intercept;
-      break;
     case VoxelType::f32:
-      vt.internal_format = GL_R32F;
-      type = GL_FLOAT;
-      vt.value_scale = slope;
-      vt.value_offset = intercept;
+      if (volume.type == VoxelType::u32) use(as_float<uint32_t>(volume));
+      if (volume.type == VoxelType::i32) use(as_float<int32_t>(volume));
+      t.internal_format = GL_R32F;
+      t.type = GL_FLOAT;
+      t.texel_bytes = 4;
+      t.value_scale = slope;
+      t.value_offset = intercept;
       break;
   }
+  return t;
+}
+
+VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps) {
+  check_fits(volume, caps);
+  const VolumeTexels texels = encode_volume_texels(volume);
+  VolumeTexture vt;
+  vt.dims = volume.dims;
+  vt.internal_format = texels.internal_format;
+  vt.value_scale = texels.value_scale;
+  vt.value_offset = texels.value_offset;
   vt.texture = create_texture();
   glBindTexture(GL_TEXTURE_3D, vt.texture.id());
   set_sampling(GL_LINEAR);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), volume.dims.x, volume.dims.y, volume.dims.z, 0, format,
-               type, data);
+  glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), volume.dims.x, volume.dims.y, volume.dims.z, 0, GL_RED,
+               texels.type, texels.data());
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glBindTexture(GL_TEXTURE_3D, 0);
   check_gl("uploading " + volume.source + " as a 3D texture");

@@ -11,13 +11,30 @@
 //   data = texel * value_scale + value_offset.
 #pragma once
 
+#include <cstdint>
 #include <glm/vec3.hpp>
+#include <vector>
 
 #include "gl/context.h"
 #include "gl/resources.h"
 #include "volume/volume.h"
 
 namespace lamina {
+
+// A volume's stored values encoded as GL texels (the formats above), with
+// the map back to data values. Shared by the 3D texture and slice2d's stacks.
+struct VolumeTexels {
+  GLenum internal_format = 0;  // GL_R8, GL_R16 or GL_R32F
+  GLenum type = 0;             // GL_UNSIGNED_BYTE, GL_UNSIGNED_SHORT or GL_FLOAT (format GL_RED)
+  size_t texel_bytes = 0;
+  double value_scale = 1;      // data = texel * value_scale + value_offset
+  double value_offset = 0;
+  std::vector<uint8_t> converted;  // texels when the stored bytes cannot be uploaded as they are
+  const uint8_t* stored = nullptr; // else the volume's own voxels (which must outlive this)
+  const uint8_t* data() const { return converted.empty() ? stored : converted.data(); }
+};
+// Throws a bad-input error when the voxel buffer does not match the dims.
+VolumeTexels encode_volume_texels(const Volume& volume);
 
 struct VolumeTexture {
   Texture texture;             // GL_TEXTURE_3D, GL_LINEAR, CLAMP_TO_EDGE
