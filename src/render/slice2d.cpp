@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "render/mip_resolve.h"
 #include "render/slice_frame.h"
 #include "render/uniforms.h"
 #include "volume/gradient.h"
@@ -230,32 +231,12 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
   }
   if (params.mip) {
     target_.begin_frame(caps, world_camera.width, world_camera.height, params.framebuffer);
-    resolve_mip();
+    draw_mip_resolve(program("fullscreen.vert.glsl", "mip_resolve.frag.glsl", ""), maximum_.color_texture(), transfer_, no_vertices_);
     ++stats.draw_calls;
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   check_gl("drawing slice2d");
   return stats;
-}
-
-void Slice2dRenderer::resolve_mip() {
-  const Program& p = program("fullscreen.vert.glsl", "mip_resolve.frag.glsl", "");
-  glUseProgram(p.id());
-  set_uniform(p, "u_maximum", 0);
-  set_uniform(p, "u_transfer", 1);
-  set_uniform(p, "u_unit_distance", transfer_.table().unit_distance);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, maximum_.color_texture());
-  glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_1D, transfer_.texture());
-  glDisable(GL_BLEND);
-  glBindVertexArray(no_vertices_.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  glBindVertexArray(0);
-  glBindTexture(GL_TEXTURE_1D, 0);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, 0);
-  glUseProgram(0);
 }
 
 Image Slice2dRenderer::read_image() {

@@ -60,7 +60,6 @@ class Slice2dRenderer final : public VolumeRenderer {
   const TextureStack& volume_stack(int axis);
   const TextureStack& gradient_stack(int axis);
   const Program& program(const std::string& vertex, const std::string& fragment, const std::string& define);
-  void resolve_mip();
 
   Context& context_;
   Volume volume_;   // with its voxels: the stacks are built on demand

@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "render/mip_resolve.h"
 #include "volume/gradient.h"
 
 namespace lamina {
@@ -439,7 +440,7 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
       ++stats.draw_calls;
     }
     target_.begin_frame(caps, width, height, params.framebuffer);
-    resolve_mip();
+    draw_mip_resolve(program("fullscreen.vert.glsl", "mip_resolve.frag.glsl", {}), maximum_.color_texture(), transfer_, no_vertices_);
     ++stats.draw_calls;
   } else if (!front_to_back) {
     target_.begin_frame(caps, width, height, params.framebuffer);
@@ -614,26 +615,6 @@ void Slice3dRenderer::mark_terminated_pixels(const glm::ivec4& scissor) {
   glDisable(GL_SCISSOR_TEST);
   glBindTexture(GL_TEXTURE_2D, 0);
   glBindFramebuffer(GL_FRAMEBUFFER, composite_framebuffer_.id());
-}
-
-void Slice3dRenderer::resolve_mip() {
-  const Program& p = program("fullscreen.vert.glsl", "mip_resolve.frag.glsl", {});
-  glUseProgram(p.id());
-  set_uniform(p, "u_maximum", 0);
-  set_uniform(p, "u_transfer", 1);
-  set_uniform(p, "u_unit_distance", float(transfer_.table().unit_distance));
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, maximum_.color_texture());
-  glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_1D, transfer_.texture());
-  glDisable(GL_BLEND);
-  glBindVertexArray(no_vertices_.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  glBindVertexArray(0);
-  glBindTexture(GL_TEXTURE_1D, 0);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, 0);
-  glUseProgram(0);
 }
 
 Image Slice3dRenderer::read_image() {

@@ -105,7 +105,6 @@ class Slice3dRenderer final : public VolumeRenderer {
   void use_slice_program(const SliceFrame& frame, double sample_distance, const RenderParams& params);
   void bind_termination_target(int width, int height);
   void mark_terminated_pixels(const glm::ivec4& scissor);
-  void resolve_mip();
 
   Context& context_;
   Slice3dOptions options_;

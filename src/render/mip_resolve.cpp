@@ -1,0 +1,27 @@
+#include "render/mip_resolve.h"
+
+#include "render/uniforms.h"
+
+namespace lamina {
+
+void draw_mip_resolve(const Program& program, GLuint maximum_texture, const TransferTexture& transfer,
+                      const VertexArray& no_vertices) {
+  glUseProgram(program.id());
+  set_uniform(program, "u_maximum", 0);
+  set_uniform(program, "u_transfer", 1);
+  set_uniform(program, "u_unit_distance", transfer.table().unit_distance);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, maximum_texture);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_1D, transfer.texture());
+  glDisable(GL_BLEND);
+  glBindVertexArray(no_vertices.id());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindVertexArray(0);
+  glBindTexture(GL_TEXTURE_1D, 0);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glUseProgram(0);
+}
+
+}  // namespace lamina
