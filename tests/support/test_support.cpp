@@ -2,6 +2,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -25,7 +27,8 @@ std::string shared_data(const std::string& name) {
 }
 
 std::string scratch_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("lamina-test-" + name);
+  // ctest runs tests in parallel processes: the pid keeps their folders apart.
+  const fs::path dir = fs::temp_directory_path() / ("lamina-test-" + std::to_string(getpid()) + "-" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();

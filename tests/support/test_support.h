@@ -11,7 +11,7 @@ std::string shared_data_dir();
 std::string shared_data(const std::string& name);
 // The project's source root (tests run from there).
 std::string source_dir();
-// A fresh, empty scratch directory for this test.
+// A fresh, empty scratch directory for this test, private to this process.
 std::string scratch_dir(const std::string& name);
 
 }  // namespace lamina::test
