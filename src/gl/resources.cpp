@@ -174,4 +174,12 @@ void check_gl(const std::string& what) {
   if (!problem.empty()) throw_gl(what, problem);
 }
 
+const Program& ProgramCache::get(const ProgramSource& source) {
+  std::string key = source.vertex + "|" + source.fragment;
+  for (const std::string& d : source.defines) key += "|" + d;
+  auto it = programs_.find(key);
+  if (it == programs_.end()) it = programs_.emplace(key, build_program(source)).first;
+  return it->second;
+}
+
 }  // namespace lamina

@@ -9,6 +9,7 @@
 
 #include <glad/gl.h>
 
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -75,6 +76,16 @@ struct ProgramSource {
   std::vector<std::string> defines;
 };
 Program build_program(const ProgramSource& source);
+
+// Programs built on first use and kept, keyed by their shaders and defines:
+// each renderer asks for the variant a frame needs.
+class ProgramCache {
+ public:
+  const Program& get(const ProgramSource& source);
+
+ private:
+  std::map<std::string, Program> programs_;
+};
 
 // A framebuffer with `color` (level 0 of a 2D texture) as attachment 0,
 // checked for completeness; `what` names it in the error.

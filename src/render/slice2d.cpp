@@ -89,18 +89,6 @@ const TextureStack& Slice2dRenderer::gradient_stack(int axis) {
   return *s;
 }
 
-const Program& Slice2dRenderer::program(const std::string& vertex, const std::string& fragment,
-                                        const std::string& define) {
-  const std::string key = vertex + "|" + fragment + "|" + define;
-  auto it = programs_.find(key);
-  if (it == programs_.end()) {
-    ProgramSource source{vertex, fragment, {}};
-    if (!define.empty()) source.defines.push_back(define);
-    it = programs_.emplace(key, build_program(source)).first;
-  }
-  return it->second;
-}
-
 FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams& params) {
   if (volume_.voxels.empty() || !transfer_.ready())
     throw_gl("slice2d", "draw() before set_volume() and set_transfer_function()");
@@ -161,8 +149,10 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
   target.begin_frame(caps, world_camera.width, world_camera.height,
                      params.mip ? FramebufferFormat::rgba32f : params.framebuffer);
   if (!runs.empty()) {
-    const Program& p = program("slice2d.vert.glsl", "slice2d.frag.glsl",
-                               params.mip ? "MIP" : params.shading ? "SHADING" : "");
+    std::vector<std::string> variant;
+    if (params.mip) variant.push_back("MIP");
+    else if (params.shading) variant.push_back("SHADING");
+    const Program& p = programs_.get({"slice2d.vert.glsl", "slice2d.frag.glsl", variant});
     glUseProgram(p.id());
     // (u, v) = p[layer axes] / extent, layer coordinate = p[axis] / spacing - 1/2.
     const glm::ivec2 uv = layer_axes(axis);
@@ -231,7 +221,8 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
   }
   if (params.mip) {
     target_.begin_frame(caps, world_camera.width, world_camera.height, params.framebuffer);
-    draw_mip_resolve(program("fullscreen.vert.glsl", "mip_resolve.frag.glsl", ""), maximum_.color_texture(), transfer_, no_vertices_);
+    draw_mip_resolve(programs_.get({"fullscreen.vert.glsl", "mip_resolve.frag.glsl", {}}), maximum_.color_texture(),
+                     transfer_, no_vertices_);
     ++stats.draw_calls;
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -59,7 +59,6 @@ class Slice2dRenderer final : public VolumeRenderer {
  private:
   const TextureStack& volume_stack(int axis);
   const TextureStack& gradient_stack(int axis);
-  const Program& program(const std::string& vertex, const std::string& fragment, const std::string& define);
 
   Context& context_;
   Volume volume_;   // with its voxels: the stacks are built on demand
@@ -73,7 +72,7 @@ class Slice2dRenderer final : public VolumeRenderer {
   GLsizeiptr vertex_buffer_bytes_ = 0;
   VertexArray slice_vertices_;
   VertexArray no_vertices_;
-  std::map<std::string, Program> programs_;
+  ProgramCache programs_;
 };
 
 }  // namespace lamina

@@ -280,15 +280,6 @@ void Slice3dRenderer::set_transfer_function(const TransferFunction& tf) {
   if (transfer_.update(tf, volume_, context_.capabilities())) ++transfer_generation_;
 }
 
-const Program& Slice3dRenderer::program(const std::string& vertex, const std::string& fragment,
-                                        const std::vector<std::string>& defines) {
-  std::string key = vertex + "|" + fragment;
-  for (const std::string& d : defines) key += "|" + d;
-  auto it = programs_.find(key);
-  if (it == programs_.end()) it = programs_.emplace(key, build_program(ProgramSource{vertex, fragment, defines})).first;
-  return it->second;
-}
-
 const Texture& Slice3dRenderer::gradient_texture() {
   if (!gradient_) {
     const Volume full = download_volume(volume_, *volume_texture_);
@@ -440,7 +431,8 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
       ++stats.draw_calls;
     }
     target_.begin_frame(caps, width, height, params.framebuffer);
-    draw_mip_resolve(program("fullscreen.vert.glsl", "mip_resolve.frag.glsl", {}), maximum_.color_texture(), transfer_, no_vertices_);
+    draw_mip_resolve(programs_.get({"fullscreen.vert.glsl", "mip_resolve.frag.glsl", {}}), maximum_.color_texture(),
+                     transfer_, no_vertices_);
     ++stats.draw_calls;
   } else if (!front_to_back) {
     target_.begin_frame(caps, width, height, params.framebuffer);
@@ -515,7 +507,7 @@ void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_d
   if (params.mip) defines.push_back("MIP");
   if (params.shading) defines.push_back("SHADING");
   if (params.preintegrated) defines.push_back("PREINTEGRATED");
-  const Program& p = program("slice3d.vert.glsl", "slice3d.frag.glsl", defines);
+  const Program& p = programs_.get({"slice3d.vert.glsl", "slice3d.frag.glsl", defines});
   glUseProgram(p.id());
   const Camera& c = frame.camera;
   // Image-plane offsets per pixel: half extents h (tan of half the field of
@@ -597,7 +589,7 @@ void Slice3dRenderer::bind_termination_target(int width, int height) {
 }
 
 void Slice3dRenderer::mark_terminated_pixels(const glm::ivec4& scissor) {
-  const Program& p = program("fullscreen.vert.glsl", "slice3d_terminate.frag.glsl", {});
+  const Program& p = programs_.get({"fullscreen.vert.glsl", "slice3d_terminate.frag.glsl", {}});
   glBindFramebuffer(GL_FRAMEBUFFER, mark_framebuffer_.id());
   glUseProgram(p.id());
   set_uniform(p, "u_accumulated", 0);

@@ -88,8 +88,6 @@ class Slice3dRenderer final : public VolumeRenderer {
     GLuint at(size_t i);  // creates queries as needed
   };
 
-  const Program& program(const std::string& vertex, const std::string& fragment,
-                         const std::vector<std::string>& defines);
   const Texture& gradient_texture();
   void update_preintegration(double sample_distance);
   // Which bricks the transfer function leaves non-empty; a pre-integrated
@@ -142,7 +140,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   GLsizeiptr vertex_buffer_bytes_ = 0;
   VertexArray slice_vertices_;
   VertexArray no_vertices_;           // full-screen passes draw from gl_VertexID
-  std::map<std::string, Program> programs_;
+  ProgramCache programs_;
 };
 
 }  // namespace lamina

@@ -113,15 +113,6 @@ void SplatRenderer::set_transfer_function(const TransferFunction& tf) {
   tf_ = tf;
 }
 
-const Program& SplatRenderer::program(const std::string& vertex, const std::string& fragment,
-                                      const std::vector<std::string>& defines) {
-  std::string key = vertex + "|" + fragment;
-  for (const std::string& d : defines) key += "|" + d;
-  auto it = programs_.find(key);
-  if (it == programs_.end()) it = programs_.emplace(key, build_program(ProgramSource{vertex, fragment, defines})).first;
-  return it->second;
-}
-
 FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& params) {
   if (values_.empty() || !tf_) throw_gl("splat", "draw() before set_volume() and set_transfer_function()");
   if (params.mip) throw_usage("--mip", "is not available in splat mode");
@@ -205,7 +196,7 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
   std::vector<std::string> defines;
   if (sheets) defines.push_back("SHEETS");
   if (c.perspective) defines.push_back("PERSPECTIVE");
-  const Program& splat = program("splat.vert.glsl", "splat.frag.glsl", defines);
+  const Program& splat = programs_.get({"splat.vert.glsl", "splat.frag.glsl", defines});
   // Pixels per world unit (orthographic) or per unit of X / Z (perspective).
   const double focal = 0.5 * c.height / c.half_height;
   const double R = kSplatRadius;
@@ -252,7 +243,7 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
     stats.draw_calls = 1;
     stats.triangles = 2 * stats.splats;
   } else {
-    const Program& composite = program("fullscreen.vert.glsl", "splat_sheet.frag.glsl", {});
+    const Program& composite = programs_.get({"fullscreen.vert.glsl", "splat_sheet.frag.glsl", {}});
     glUseProgram(composite.id());
     set_uniform(composite, "u_sheet", 1);
     glActiveTexture(GL_TEXTURE1);

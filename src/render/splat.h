@@ -65,9 +65,6 @@ class SplatRenderer final : public VolumeRenderer {
   int64_t kernel_count() const { return int64_t(splats_.size()); }
 
  private:
-  const Program& program(const std::string& vertex, const std::string& fragment,
-                         const std::vector<std::string>& defines);
-
   Context& context_;
   SplatParams params_;
   Volume volume_;                 // geometry only; the voxels live on as values_
@@ -83,7 +80,7 @@ class SplatRenderer final : public VolumeRenderer {
   GLsizeiptr instance_bytes_ = 0;
   VertexArray quads_;
   VertexArray no_vertices_;
-  std::map<std::string, Program> programs_;
+  ProgramCache programs_;
 };
 
 }  // namespace lamina

@@ -26,6 +26,18 @@ inline Context& shared_context(Backend backend) {
   return *slot;
 }
 
+// A square image of `size` pixels looking at the volume per SPEC 4.
+inline Camera view_camera(const Volume& volume, double azimuth, double elevation, int size, bool perspective = false,
+                          double zoom = 1) {
+  CameraParams cp;
+  cp.azimuth = azimuth;
+  cp.elevation = elevation;
+  cp.perspective = perspective;
+  cp.zoom = zoom;
+  cp.width = cp.height = size;
+  return make_volume_camera(volume, cp);
+}
+
 inline Image render_gl(Context& context, const Volume& volume, const TransferFunction& tf, const Camera& camera,
                        const RenderParams& params = {}, FrameStats* stats = nullptr) {
   auto renderer = make_renderer(params.mode, context);

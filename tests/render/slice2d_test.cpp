@@ -17,17 +17,6 @@ namespace {
 
 const glm::dvec3 kColor(0.9, 0.55, 0.2);
 
-Camera view(const Volume& volume, double azimuth, double elevation, int size, bool perspective = false,
-            double zoom = 1) {
-  CameraParams cp;
-  cp.azimuth = azimuth;
-  cp.elevation = elevation;
-  cp.perspective = perspective;
-  cp.zoom = zoom;
-  cp.width = cp.height = size;
-  return make_volume_camera(volume, cp);
-}
-
 RenderParams slice2d_params() {
   RenderParams params;
   params.mode = RenderMode::slice2d;
@@ -52,7 +41,7 @@ TEST_P(Slice2dBoxTest, MatchesTheExactChordOpacity) {
   pp.dims = {30, 44, 25};
   pp.spacing = {1.0, 0.7, 1.6};
   const Volume volume = make_constant_box(pp, 1.0f);
-  const Camera camera = view(volume, v.azimuth, v.elevation, 80, v.perspective, v.zoom);
+  const Camera camera = test::view_camera(volume, v.azimuth, v.elevation, 80, v.perspective, v.zoom);
   const TransferFunction tf = test::constant_tf(kColor, 0.03, 1.0);
   FrameStats stats;
   const Image image = test::render_gl(test::shared_context(Backend::egl), volume, tf, camera, slice2d_params(), &stats);
@@ -92,7 +81,7 @@ TEST(Slice2d, MatchesTheReferenceAcrossTheStackSwitch) {
   const std::string dir = test::scratch_dir("slice2d-head");
   std::vector<Image> images, references;
   for (double azimuth : {0.0, 30.0, 44.9, 45.1}) {
-    const Camera camera = view(volume, azimuth, 10, 96);
+    const Camera camera = test::view_camera(volume, azimuth, 10, 96);
     references.push_back(render_reference(volume, tf, camera));
     renderer->draw(camera, slice2d_params());
     images.push_back(renderer->read_image());
@@ -127,7 +116,7 @@ TEST(Slice2d, EngineMatchesTheReference) {
   renderer->set_transfer_function(tf);
   std::vector<Image> at_2;
   for (double azimuth : {0.0, 30.0, 44.9, 45.1}) {
-    const Camera camera = view(volume, azimuth, 20, 96);
+    const Camera camera = test::view_camera(volume, azimuth, 20, 96);
     const Image reference = render_reference(volume, tf, camera);
     for (double per_voxel : {1.0, 2.0}) {
       RenderParams params = slice2d_params();
@@ -156,7 +145,7 @@ TEST(Slice2d, IntermediateSlicesConverge) {
   tf.colors = {ColorPoint{0.0, {0.1, 0.2, 0.9}}, ColorPoint{0.5, {0.9, 0.9, 0.3}}, ColorPoint{1.0, {0.9, 0.2, 0.1}}};
   tf.opacities = {OpacityPoint{0.0, 0.0}, OpacityPoint{0.45, 0.0}, OpacityPoint{0.7, 0.3}, OpacityPoint{1.0, 0.5}};
   tf.opacity_unit_distance = 1.0;
-  const Camera camera = view(volume, 35, 25, 80);
+  const Camera camera = test::view_camera(volume, 35, 25, 80);
   const Image reference = render_reference(volume, tf, camera);
   Context& context = test::shared_context(Backend::egl);
   auto renderer = make_renderer(RenderMode::slice2d, context);
@@ -180,7 +169,7 @@ TEST(Slice2d, MipAndShadingMatchTheReference) {
   LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume volume = read_volume(path);
   const TransferFunction tf = *make_preset("ct-skin-bone", volume);
-  const Camera camera = view(volume, 30, 15, 96);
+  const Camera camera = test::view_camera(volume, 30, 15, 96);
   Context& context = test::shared_context(Backend::egl);
   ReferenceParams rp;
   rp.mip = true;
@@ -218,16 +207,16 @@ TEST(Slice2d, StacksAreBuiltOnDemand) {
   renderer.set_volume(volume);
   renderer.set_transfer_function(test::constant_tf(kColor, 0.1, 1.0));
   EXPECT_EQ(renderer.stack_bytes(), 0);
-  renderer.draw(view(volume, 10, 5, 32), slice2d_params());
+  renderer.draw(test::view_camera(volume, 10, 5, 32), slice2d_params());
   EXPECT_TRUE(renderer.has_stack(2));
   EXPECT_FALSE(renderer.has_stack(0));
   EXPECT_FALSE(renderer.has_stack(1));
   const int64_t one = int64_t(volume.voxel_count()) * 4;   // f32 -> R32F
   EXPECT_EQ(renderer.stack_bytes(), one);
-  renderer.draw(view(volume, 80, 5, 32), slice2d_params());
+  renderer.draw(test::view_camera(volume, 80, 5, 32), slice2d_params());
   EXPECT_TRUE(renderer.has_stack(0));
   EXPECT_FALSE(renderer.has_stack(1));
-  renderer.draw(view(volume, 0, -70, 32), slice2d_params());
+  renderer.draw(test::view_camera(volume, 0, -70, 32), slice2d_params());
   EXPECT_TRUE(renderer.has_stack(1));
   EXPECT_EQ(renderer.stack_bytes(), 3 * one);
   std::cout << "slice2d stacks for " << volume.voxel_count() << " voxels: " << renderer.stack_bytes() << " bytes\n";
@@ -293,7 +282,7 @@ TEST(ChooseMode, AVolumePastTheLimitRendersWithSlice2d) {
   renderer.set_volume(volume);
   renderer.set_transfer_function(tf);
   for (double azimuth : {90.0, 20.0}) {
-    const Camera camera = view(volume, azimuth, 10, 48);
+    const Camera camera = test::view_camera(volume, azimuth, 10, 48);
     RenderParams params = slice2d_params();
     params.sample_distance = azimuth == 90.0 ? pp.spacing.x : 0.5;
     const FrameStats stats = renderer.draw(camera, params);
@@ -317,12 +306,12 @@ TEST(Slice2d, UnsupportedOptionsAreUsageErrors) {
   Context& context = test::shared_context(Backend::egl);
   Slice2dRenderer renderer(context);
   RenderParams params = slice2d_params();
-  EXPECT_THROW(renderer.draw(view(volume, 0, 0, 16), params), Error);
+  EXPECT_THROW(renderer.draw(test::view_camera(volume, 0, 0, 16), params), Error);
   renderer.set_volume(volume);
   renderer.set_transfer_function(test::constant_tf(kColor, 0.1, 1.0));
   params.preintegrated = true;
   try {
-    renderer.draw(view(volume, 0, 0, 16), params);
+    renderer.draw(test::view_camera(volume, 0, 0, 16), params);
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(e.kind, ErrorKind::usage);

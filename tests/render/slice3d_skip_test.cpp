@@ -33,16 +33,6 @@ TransferFunction metal_tf() {
   return tf;
 }
 
-Camera view(const Volume& volume, double azimuth, double elevation, bool perspective, int size, double zoom = 1) {
-  CameraParams cp;
-  cp.azimuth = azimuth;
-  cp.elevation = elevation;
-  cp.perspective = perspective;
-  cp.zoom = zoom;
-  cp.width = cp.height = size;
-  return make_volume_camera(volume, cp);
-}
-
 RenderParams with(bool skip, bool terminate) {
   RenderParams params;
   params.skip_empty_space = skip;
@@ -80,7 +70,7 @@ TEST_P(SkipTest, SkippingChangesNoPixel) {
   auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
   renderer->set_volume(volume);
   renderer->set_transfer_function(vessel_tf());
-  const Camera camera = view(volume, c.azimuth, c.elevation, c.perspective, 128, c.zoom);
+  const Camera camera = test::view_camera(volume, c.azimuth, c.elevation, 128, c.perspective, c.zoom);
   for (bool preintegrated : {false, true}) {
     RenderParams off = with(false, false), on = with(true, false);
     off.preintegrated = on.preintegrated = preintegrated;
@@ -120,8 +110,9 @@ TEST(Skip, FrustumCullingDropsBricksOutOfView) {
   auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
   renderer->set_volume(volume);
   renderer->set_transfer_function(vessel_tf());
-  const int64_t whole = render(*renderer, view(volume, 20, 10, false, 64), with(true, false)).stats.bricks_drawn;
-  const int64_t close = render(*renderer, view(volume, 20, 10, false, 64, 4), with(true, false)).stats.bricks_drawn;
+  const int64_t whole = render(*renderer, test::view_camera(volume, 20, 10, 64), with(true, false)).stats.bricks_drawn;
+  const int64_t close =
+      render(*renderer, test::view_camera(volume, 20, 10, 64, false, 4), with(true, false)).stats.bricks_drawn;
   std::cout << "bricks drawn: " << whole << " for the whole volume, " << close << " zoomed in 4x\n";
   EXPECT_LT(close, 0.75 * double(whole));
 }
@@ -131,7 +122,7 @@ TEST(Skip, FrustumCullingDropsBricksOutOfView) {
 TEST(Skip, ReclassifiesWhenTheTransferFunctionChanges) {
   LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
   const Volume volume = read_volume(path);
-  const Camera camera = view(volume, -30, 15, false, 96);
+  const Camera camera = test::view_camera(volume, -30, 15, 96);
   Context& context = test::shared_context(Backend::egl);
   auto renderer = make_renderer(RenderMode::slice3d, context);
   renderer->set_volume(volume);
@@ -163,7 +154,7 @@ TEST(Skip, EarlyTerminationStaysWithinEpsilon) {
   renderer->set_volume(volume);
   renderer->set_transfer_function(metal_tf());
   for (bool perspective : {false, true}) {
-    const Camera camera = view(volume, -35, 25, perspective, 128);
+    const Camera camera = test::view_camera(volume, -35, 25, 128, perspective);
     const Frame all = render(*renderer, camera, with(false, false));
     const Frame terminated = render(*renderer, camera, with(false, true));
     const Frame both = render(*renderer, camera, with(true, true));
@@ -194,7 +185,7 @@ TEST(Skip, MipIgnoresTheSkippingFlags) {
   renderer->set_transfer_function(*make_preset("grayscale", volume));
   RenderParams on = with(true, true), off = with(false, false);
   on.mip = off.mip = true;
-  const Camera camera = view(volume, 20, 30, false, 64);
+  const Camera camera = test::view_camera(volume, 20, 30, 64);
   const Frame a = render(*renderer, camera, on), b = render(*renderer, camera, off);
   EXPECT_EQ(compare_images(a.image, b.image).max_abs, 0.0);
   EXPECT_GT(covered_fraction(a.image), 0.3);
@@ -210,7 +201,7 @@ TEST(Skip, BuildsOnlyWhatTheFrameNeeds) {
   renderer.set_volume(volume);
   TransferFunction tf = *make_preset("iso", volume);
   renderer.set_transfer_function(tf);
-  const Camera camera = view(volume, 10, 10, false, 32);
+  const Camera camera = test::view_camera(volume, 10, 10, 32);
   RenderParams params;
   renderer.draw(camera, params);
   EXPECT_EQ(renderer.gradient_builds(), 0);
@@ -221,7 +212,7 @@ TEST(Skip, BuildsOnlyWhatTheFrameNeeds) {
   EXPECT_EQ(renderer.gradient_builds(), 1);
   params.preintegrated = true;
   renderer.draw(camera, params);
-  renderer.draw(view(volume, 50, 10, false, 32), params);  // same distance, other view
+  renderer.draw(test::view_camera(volume, 50, 10, 32), params);  // same distance, other view
   EXPECT_EQ(renderer.preintegration_builds(), 1);
   params.sample_distance = 0.3;
   renderer.draw(camera, params);

@@ -23,17 +23,6 @@ namespace {
 
 const glm::dvec3 kColor(0.9, 0.55, 0.2);
 
-Camera view(const Volume& volume, double azimuth, double elevation, int size, bool perspective = false,
-            double zoom = 1) {
-  CameraParams cp;
-  cp.azimuth = azimuth;
-  cp.elevation = elevation;
-  cp.perspective = perspective;
-  cp.zoom = zoom;
-  cp.width = cp.height = size;
-  return make_volume_camera(volume, cp);
-}
-
 RenderParams splat_params() {
   RenderParams params;
   params.mode = RenderMode::splat;
@@ -114,7 +103,7 @@ TEST_P(SplatBoxTest, MatchesTheExactChordOpacityInside) {
   pp.dims = {30, 44, 25};
   pp.spacing = {1.0, 0.7, 1.6};
   const Volume volume = make_constant_box(pp, 1.0f);
-  const Camera camera = view(volume, v.azimuth, v.elevation, 80, v.perspective, v.zoom);
+  const Camera camera = test::view_camera(volume, v.azimuth, v.elevation, 80, v.perspective, v.zoom);
   const TransferFunction tf = test::constant_tf(kColor, 0.03, 1.0);
   const Image expected = test::analytic_box_image(volume, camera, kColor, 0.03, 1.0);
   for (bool sheets : {true, false}) {
@@ -186,7 +175,7 @@ TEST(Splat, CtMatchesTheReference) {
     if (path.empty()) GTEST_SKIP() << k.file << " is absent";
     const Volume volume = read_volume(path);
     const TransferFunction tf = std::string(k.name) == "head" ? *make_preset("ct-skin-bone", volume) : engine_tf();
-    const Camera camera = view(volume, k.azimuth, k.elevation, 96);
+    const Camera camera = test::view_camera(volume, k.azimuth, k.elevation, 96);
     const Image reference = render_reference(volume, tf, camera);
     const std::string dir = test::scratch_dir(std::string("splat-") + k.name);
     write_png(dir + "/reference.png", reference, glm::vec3(0.0f));
@@ -229,7 +218,7 @@ TEST(Splat, OnlyVisibleVoxelsAreSplatted) {
     const TransferTable table = make_transfer_table(tf, volume);
     int64_t visible = 0;
     for (float v : values) visible += classify(table, v).w > 0;
-    const FrameStats stats = renderer.draw(view(volume, 20, 10, 48), splat_params());
+    const FrameStats stats = renderer.draw(test::view_camera(volume, 20, 10, 48), splat_params());
     std::cout << "opacity from " << from << ": " << stats.splats << " of " << volume.voxel_count()
               << " voxels splatted\n";
     EXPECT_EQ(renderer.kernel_count(), visible);
@@ -284,7 +273,7 @@ RotationChanges rotation_changes(const Volume& volume, const TransferFunction& t
   RotationChanges changes;
   Image previous[3];
   for (int f = 0; f < frames; ++f) {
-    const Camera camera = view(volume, from + f, 0.5, size);
+    const Camera camera = test::view_camera(volume, from + f, 0.5, size);
     Image frame[3];
     with_sheets.draw(camera, splat_params());
     frame[0] = with_sheets.read_image();
@@ -351,7 +340,7 @@ TEST(Splat, UnsupportedOptionsAreUsageErrors) {
   pp.dims = {8, 8, 8};
   const Volume volume = make_gaussian_blob(pp);
   SplatRenderer renderer(test::shared_context(Backend::egl));
-  EXPECT_THROW(renderer.draw(view(volume, 0, 0, 16), splat_params()), Error);
+  EXPECT_THROW(renderer.draw(test::view_camera(volume, 0, 0, 16), splat_params()), Error);
   renderer.set_volume(volume);
   renderer.set_transfer_function(test::constant_tf(kColor, 0.1, 1.0));
   for (int option = 0; option < 3; ++option) {
@@ -360,7 +349,7 @@ TEST(Splat, UnsupportedOptionsAreUsageErrors) {
     params.shading = option == 1;
     params.preintegrated = option == 2;
     try {
-      renderer.draw(view(volume, 0, 0, 16), params);
+      renderer.draw(test::view_camera(volume, 0, 0, 16), params);
       ADD_FAILURE() << "no error for option " << option;
     } catch (const Error& e) {
       EXPECT_EQ(e.kind, ErrorKind::usage);
