@@ -1,7 +1,6 @@
 // lamina bench: every mode x sample density x dataset x view, timed and
 // measured against the reference renderer; the VTK peers beside them when
 // they can run; the framebuffer precision study. See bench.h.
-#include <glad/gl.h>
 
 #include <algorithm>
 #include <chrono>
@@ -169,18 +168,19 @@ ModeSpec parse_mode_spec(const std::string& text) {
 }
 
 // Frame time of one draw, finished: llvmpipe (and any GPU) may still be
-// rendering when draw() returns, so glFinish() is inside the timed interval.
-double timed_frame(VolumeRenderer& renderer, const Camera& camera, const RenderParams& params, FrameStats& stats) {
+// rendering when draw() returns, so Context::finish() is inside the timed interval.
+double timed_frame(Context& context, VolumeRenderer& renderer, const Camera& camera, const RenderParams& params,
+                   FrameStats& stats) {
   const auto start = Clock::now();
   stats = renderer.draw(camera, params);
-  glFinish();
+  context.finish();
   return elapsed_ms(start);
 }
 
 // Every density of one mode on one dataset and view. False when the mode
 // cannot render this dataset with these settings (recorded as skipped).
 bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec& spec, VolumeRenderer& renderer,
-                const Context& context, const Camera& camera, const BenchView& view, const Image& reference,
+                Context& context, const Camera& camera, const BenchView& view, const Image& reference,
                 std::vector<BenchPoint>& points, std::vector<BenchSkip>& skips) {
   const double smallest_spacing = std::min({d.volume.spacing.x, d.volume.spacing.y, d.volume.spacing.z});
   for (double spv : params.densities) {
@@ -194,13 +194,13 @@ bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec
     double warm_up = 0;
     try {
       // Warm-up: shader compilation, table upload.
-      warm_up = timed_frame(renderer, camera, rp, stats);
+      warm_up = timed_frame(context, renderer, camera, rp, stats);
       int frames = params.frames;
       if (params.frame_budget_ms > 0 && warm_up > params.frame_budget_ms) {
         over_budget = true;
         frames = std::clamp(int(5 * params.frame_budget_ms / warm_up), 1, params.frames);
       }
-      for (int f = 0; f < frames; ++f) ms.push_back(timed_frame(renderer, camera, rp, stats));
+      for (int f = 0; f < frames; ++f) ms.push_back(timed_frame(context, renderer, camera, rp, stats));
     } catch (const Error& e) {
       skips.push_back({spec.name + " on " + d.name, e.what()});
       std::cerr << "lamina bench: skipping " << spec.name << " on " << d.name << ": " << e.what() << "\n";

@@ -177,7 +177,8 @@ int render_command(const std::vector<std::string>& args) {
                       {"fragments_skipped", stats.fragments_skipped}, {"splats", stats.splats}};
   }
   if (has_non_finite(image)) throw_gl(std::string(to_string(mode)), "the rendered image contains NaN or Inf");
-  if (covered_fraction(image) == 0)
+  const double covered = covered_fraction(image);
+  if (covered == 0)
     std::cerr << "lamina: warning: " << volume.source << ": the image is empty (is the transfer function '" << tf.name
               << "' transparent over the data range " << data_range(volume).min << ".." << data_range(volume).max
               << "?)\n";
@@ -191,7 +192,7 @@ int render_command(const std::vector<std::string>& args) {
   report["frame_ms"] = {{"median", times.median}, {"min", times.min}, {"max", times.max}};
   report["out"] = out;
   if (!o.out_float.empty()) report["out_float"] = o.out_float;
-  report["covered_fraction"] = covered_fraction(image);
+  report["covered_fraction"] = covered;
   if (o.json)
     std::cout << report.dump() << "\n";
   else
