@@ -1,40 +1,53 @@
 #version 330 core
-// One sample of a view-aligned slice (SPEC 3), composited with premultiplied
-// "over" back to front (GL_ONE, GL_ONE_MINUS_SRC_ALPHA) or "under" front to
-// back (GL_ONE_MINUS_DST_ALPHA, GL_ONE) for early ray termination.
+// One slab of view-aligned slices (SPEC 3): the samples of this pixel's ray
+// on the slab's planes inside the slab's box, composited front to back in
+// registers, then blended once: premultiplied "over" back to front
+// (GL_ONE, GL_ONE_MINUS_SRC_ALPHA) or "under" front to back
+// (GL_ONE_MINUS_DST_ALPHA, GL_ONE) for early ray termination.
 //
-// The sample point is the pixel's own ray met with the fragment's plane,
-// computed from gl_FragCoord and the plane index alone, not interpolated
-// across the polygon: a pixel samples the same point whichever polygon
-// (whole box or brick) covers it, so empty-space skipping changes no pixel.
+// A sample point is the pixel's own ray met with a lattice plane, computed
+// from gl_FragCoord and the plane index alone, not interpolated across the
+// polygon, and a point belongs to exactly one box ([lo, hi) per axis; the
+// boxes' outer faces are moved out a little so the volume's faces belong to
+// them): a pixel takes the same samples whichever boxes (bricks or the whole
+// volume) are drawn, so empty-space skipping changes no sample, only how the
+// samples of a ray are grouped into blends (float rounding).
 //
 // Each plane stands for a stretch of the fragment's ray: half the gap to
 // each neighbouring plane (thickness d along the plane normal, so
 // d / cos(theta) along a perspective ray: opacity correction per fragment).
 // The first and the last plane a ray crosses stand also for the stretch to
-// where the ray enters or leaves the box (or starts at the eye), so the
+// where the ray enters or leaves the volume (or starts at the eye), so the
 // stretches of a ray add up to its exact chord and a homogeneous box
 // composites to exactly 1 - exp(-tau L) wherever the ray meets a plane.
 // Near the ray's ends the gap is split in proportion to how deep each of its
 // two planes lies in the chord (capped at d/2), so a plane's share fades to 0
-// as it reaches the box surface: where a pixel centre lies on a polygon's edge
-// and rasterisation and this shader disagree on whether the ray meets that
-// plane, nothing is counted twice or lost.
+// as it reaches the volume's surface, where a sample is a matter of rounding.
 //
-// Variants: SHADING (Blinn-Phong headlight on interpolated gradients),
-// MIP (writes the table coordinate for GL_MAX blending; mip_resolve.frag.glsl
-// applies the transfer function), PREINTEGRATED (each plane stands for the
-// slab to the next plane along its ray, looked up in the pre-integration
-// table by the scalars at both ends; the partial pieces from the ray's entry
-// to the first plane and from the last plane to its exit are classified as
-// above, from the sample at the plane).
+// Variants: COUNT_SAMPLES (adds the samples taken to a counter), SHADING
+// (Blinn-Phong headlight on interpolated gradients), MIP (writes the largest table coordinate for GL_MAX blending;
+// mip_resolve.frag.glsl applies the transfer function), PREINTEGRATED (each
+// plane stands for the slab to the next plane along its ray, looked up in
+// the pre-integration table by the scalars at both ends; the partial pieces
+// from the ray's entry to the first plane and from the last plane to its exit
+// are classified as above, from the sample at the plane).
 
-flat in float v_plane;
+#ifdef COUNT_SAMPLES
+#extension GL_ARB_shader_storage_buffer_object : require
+#extension GL_ARB_shader_image_load_store : require
+// A shader with side effects runs before the depth test unless told
+// otherwise; terminated pixels must stay uncounted, as they stay unshaded.
+layout(early_fragment_tests) in;
+layout(std430, binding = 0) buffer SamplesTaken { uint samples_taken; };
+#endif
+
+flat in vec4 v_box_lo;  // xyz: the box's lower corner, w: the slab's first plane
+flat in vec4 v_box_hi;  // xyz: the box's upper corner, w: the slab's last plane
 
 uniform sampler3D u_volume;
 uniform sampler1D u_transfer;
-uniform vec3 u_extent;        // the box is [0, u_extent] in the volume's frame
-uniform vec3 u_eye;           // perspective centre of projection, or a point behind the box (volume frame)
+uniform vec3 u_extent;        // the volume is [0, u_extent] in its frame
+uniform vec3 u_eye;           // perspective centre of projection, or a point behind the volume (volume frame)
 uniform vec3 u_forward;       // unit view direction
 uniform vec3 u_pixel_origin;  // image-plane offset of window position (0, 0) from the view axis
 uniform vec3 u_pixel_right;   // image-plane step per pixel to the right
@@ -76,84 +89,132 @@ float data_value(vec3 p) {
   return texture(u_volume, p / u_extent).r * u_value_map.x + u_value_map.y;
 }
 
+// The ray's parameter interval inside the box [lo, hi] (empty when x > y).
+vec2 ray_box(vec3 origin, vec3 inverse_dir, vec3 lo, vec3 hi) {
+  vec3 ta = (lo - origin) * inverse_dir, tb = (hi - origin) * inverse_dir;
+  vec3 tmin = min(ta, tb), tmax = max(ta, tb);
+  return vec2(max(max(tmin.x, tmin.y), tmin.z), min(min(tmax.x, tmax.y), tmax.z));
+}
+
 void main() {
-  // The pixel's ray and its point on this plane: dot(n, origin + t dir) = k d.
+  // The pixel's ray; it meets plane k where dot(n, origin + t dir) = k d.
   vec3 image_plane = u_pixel_origin + gl_FragCoord.x * u_pixel_right + gl_FragCoord.y * u_pixel_up;
   vec3 origin = u_perspective ? u_eye : u_eye + image_plane;
   vec3 dir = u_perspective ? normalize(u_forward + image_plane) : u_forward;
   float cos_theta = max(dot(dir, u_normal), 1e-6);
-  float t_plane = (v_plane * u_spacing - dot(u_normal, origin)) / cos_theta;
-  vec3 p = origin + t_plane * dir;
-  float value = data_value(p);
-  float table_coordinate = value * u_table_map.x + u_table_map.y;
+  float d = u_spacing;
+  float origin_offset = dot(u_normal, origin);
+  vec3 safe = mix(dir, vec3(1e-30), lessThan(abs(dir), vec3(1e-30)));
+  vec3 inverse_dir = 1.0 / safe;
+
+  // The planes whose points on this ray can lie in the box, widened by
+  // their float rounding (a sample lost here would be lost by both boxes
+  // that share a face); the box test below decides.
+  vec2 in_box = ray_box(origin, inverse_dir, v_box_lo.xyz, v_box_hi.xyz);
+  vec2 plane_range = (origin_offset + in_box * cos_theta) / d;
+  float slack = 1e-3 + 1e-6 * (abs(origin_offset) + max(abs(in_box.x), abs(in_box.y)) * cos_theta) / d;
+  float first = max(v_box_lo.w, ceil(plane_range.x - slack));
+  float last = min(v_box_hi.w, floor(plane_range.y + slack));
+  int planes = in_box.x <= in_box.y ? int(clamp(last - first + 1.0, 0.0, v_box_hi.w - v_box_lo.w + 1.0)) : 0;
+  int taken = 0;  // samples inside the box
 
 #ifdef MIP
-  frag_color = vec4(table_coordinate, 0.0, 0.0, 1.0);
+  float maximum = -1e30;
+  for (int i = 0; i < planes; ++i) {
+    float t = ((first + float(i)) * d - origin_offset) / cos_theta;
+    vec3 p = origin + t * dir;
+    if (any(lessThan(p, v_box_lo.xyz)) || any(greaterThanEqual(p, v_box_hi.xyz))) continue;
+    maximum = max(maximum, data_value(p) * u_table_map.x + u_table_map.y);
+    ++taken;
+  }
+  frag_color = taken > 0 ? vec4(maximum, 0.0, 0.0, 1.0) : vec4(0.0);
 #else
-  // The ray p + t dir inside the box: t in [t0, t1], t0 <= 0 <= t1 (p is on a slice).
-  vec3 safe = mix(dir, vec3(1e-30), lessThan(abs(dir), vec3(1e-30)));
-  vec3 ta = -p / safe;
-  vec3 tb = (u_extent - p) / safe;
-  vec3 tmin = min(ta, tb), tmax = max(ta, tb);
-  float t0 = max(max(tmin.x, tmin.y), tmin.z);
-  float t1 = min(min(tmax.x, tmax.y), tmax.z);
-  if (u_perspective) t0 = max(t0, -t_plane);
-  // Distances along the normal from this plane back to the ray's start and on to its end.
-  float before = max(-t0 * cos_theta, 0.0);
-  float after = max(t1 * cos_theta, 0.0);
-  float d = u_spacing;
-  bool has_previous = v_plane - 1.0 >= u_first_plane && before >= d;
-  bool has_next = v_plane + 1.0 <= u_last_plane && after >= d;
-
-  vec4 entry = texture(u_transfer, table_coordinate);
+  // The ray inside the volume: t in [chord.x, chord.y], from the eye on.
+  vec2 chord = ray_box(origin, inverse_dir, vec3(0.0), u_extent);
+  if (u_perspective) chord.x = max(chord.x, 0.0);
+  if (chord.x >= chord.y) planes = 0;
+  vec4 composite = vec4(0.0);
 #ifdef PREINTEGRATED
-  // The entry piece (first plane only) in front, then the slab to the next
-  // plane or, on the last plane, the exit piece.
-  vec4 sample_color = vec4(0.0);
-  if (!has_previous) {
-    float a = opacity(entry.a * before / cos_theta);
-    sample_color = vec4(entry.rgb * a, a);
-  }
-  vec4 behind;
-  if (has_next) {
-    float slab_length = d / cos_theta;
-    float back = data_value(p + slab_length * dir);
-    behind = texture(u_preintegrated, vec2(value, back) * u_slab_map.x + u_slab_map.y);
-    // The table is for thickness d; a slanted perspective ray crosses
-    // d / cos(theta): A' = 1 - (1 - A)^(1 / cos(theta)), colour scaled alike.
-    if (u_perspective && behind.a > 0.0) {
-      float a = 1.0 - pow(max(1.0 - behind.a, 0.0), 1.0 / cos_theta);
-      behind = vec4(behind.rgb * (a / behind.a), a);
+  float carried = 0.0;       // the data value at the next plane, fetched as the back of this slab
+  bool has_carried = false;
+#endif
+  for (int i = 0; i < planes; ++i) {
+    float plane = first + float(i);
+    float t = (plane * d - origin_offset) / cos_theta;
+    vec3 p = origin + t * dir;
+    if (any(lessThan(p, v_box_lo.xyz)) || any(greaterThanEqual(p, v_box_hi.xyz))) {
+#ifdef PREINTEGRATED
+      has_carried = false;
+#endif
+      continue;
     }
-  } else {
-    float a = opacity(entry.a * after / cos_theta);
-    behind = vec4(entry.rgb * a, a);
-  }
-  sample_color += (1.0 - sample_color.a) * behind;
-  vec3 color = sample_color.rgb;
-  float alpha = sample_color.a;
+    ++taken;
+    // Distances along the normal from this plane back to the ray's start and on to its end.
+    float before = max((t - chord.x) * cos_theta, 0.0);
+    float after = max((chord.y - t) * cos_theta, 0.0);
+    bool has_previous = plane - 1.0 >= u_first_plane && before >= d;
+    bool has_next = plane + 1.0 <= u_last_plane && after >= d;
+#ifdef PREINTEGRATED
+    float value = has_carried ? carried : data_value(p);
 #else
-  float lower = before, upper = after;
-  if (has_previous) lower = d * share(after, before - d, d);
-  if (has_next) upper = d * share(before, after - d, d);
-  float ray_length = (lower + upper) / cos_theta;
-  float alpha = opacity(entry.a * ray_length);
-  vec3 color = entry.rgb * alpha;
+    float value = data_value(p);
+#endif
+    vec4 entry = texture(u_transfer, value * u_table_map.x + u_table_map.y);
+#ifdef PREINTEGRATED
+    // The entry piece (first plane only) in front, then the slab to the next
+    // plane or, on the last plane, the exit piece.
+    vec4 sample_color = vec4(0.0);
+    if (!has_previous) {
+      float a = opacity(entry.a * before / cos_theta);
+      sample_color = vec4(entry.rgb * a, a);
+    }
+    vec4 behind;
+    has_carried = has_next;
+    if (has_next) {
+      // The next plane's point by the same formula as p, so the value is
+      // the one a fragment starting there fetches.
+      float back = data_value(origin + (((plane + 1.0) * d - origin_offset) / cos_theta) * dir);
+      carried = back;
+      behind = texture(u_preintegrated, vec2(value, back) * u_slab_map.x + u_slab_map.y);
+      // The table is for thickness d; a slanted perspective ray crosses
+      // d / cos(theta): A' = 1 - (1 - A)^(1 / cos(theta)), colour scaled alike.
+      if (u_perspective && behind.a > 0.0) {
+        float a = 1.0 - pow(max(1.0 - behind.a, 0.0), 1.0 / cos_theta);
+        behind = vec4(behind.rgb * (a / behind.a), a);
+      }
+    } else {
+      float a = opacity(entry.a * after / cos_theta);
+      behind = vec4(entry.rgb * a, a);
+    }
+    sample_color += (1.0 - sample_color.a) * behind;
+    vec3 color = sample_color.rgb;
+    float alpha = sample_color.a;
+#else
+    float lower = before, upper = after;
+    if (has_previous) lower = d * share(after, before - d, d);
+    if (has_next) upper = d * share(before, after - d, d);
+    float alpha = opacity(entry.a * (lower + upper) / cos_theta);
+    vec3 color = entry.rgb * alpha;
 #endif
 
 #ifdef SHADING
-  // Premultiplied: C (ka + kd n.l) + ks (n.l)^p A.
-  vec3 g = texture(u_gradient, p / u_extent).xyz;
-  float g_length = length(g);
-  if (g_length < u_gradient_threshold) {
-    color *= u_shading.x + u_shading.y;
-  } else {
-    vec3 n = -g / g_length;
-    vec3 l = u_perspective ? -dir : -u_normal;
-    float n_dot_l = max(dot(n, l), 0.0);
-    color = color * (u_shading.x + u_shading.y * n_dot_l) + u_shading.z * pow(n_dot_l, u_shading.w) * alpha;
-  }
+    // Premultiplied: C (ka + kd n.l) + ks (n.l)^p A.
+    vec3 g = texture(u_gradient, p / u_extent).xyz;
+    float g_length = length(g);
+    if (g_length < u_gradient_threshold) {
+      color *= u_shading.x + u_shading.y;
+    } else {
+      vec3 n = -g / g_length;
+      vec3 l = u_perspective ? -dir : -u_normal;
+      float n_dot_l = max(dot(n, l), 0.0);
+      color = color * (u_shading.x + u_shading.y * n_dot_l) + u_shading.z * pow(n_dot_l, u_shading.w) * alpha;
+    }
 #endif
-  frag_color = vec4(color, alpha);
+    composite += (1.0 - composite.a) * vec4(color, alpha);
+  }
+  frag_color = composite;
+#endif
+#ifdef COUNT_SAMPLES
+  if (taken > 0) atomicAdd(samples_taken, uint(taken));
 #endif
 }

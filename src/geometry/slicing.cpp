@@ -27,7 +27,8 @@ double box_scale(const Box& box) {
   return std::max({far.x, far.y, far.z, glm::length(box.extent()), 1e-300});
 }
 
-// The range of dot(n, p) over the box.
+}  // namespace
+
 void box_range_along(const Box& box, const glm::dvec3& n, double& lo, double& hi) {
   lo = hi = 0;
   for (int a = 0; a < 3; ++a) {
@@ -36,8 +37,6 @@ void box_range_along(const Box& box, const glm::dvec3& n, double& lo, double& hi
     hi += std::max(p, q);
   }
 }
-
-}  // namespace
 
 std::vector<glm::dvec3> slice_polygon(const Box& box, const Plane& plane) {
   const glm::dvec3 n = plane.normal;

@@ -30,6 +30,9 @@ struct Plane {
 // it only in a point or an edge; a plane coincident with a face gives the face.
 std::vector<glm::dvec3> slice_polygon(const Box& box, const Plane& plane);
 
+// The range [lo, hi] of dot(n, p) over the box's points.
+void box_range_along(const Box& box, const glm::dvec3& n, double& lo, double& hi);
+
 // The signed area of a planar polygon about `normal` (positive when CCW seen from +normal).
 double polygon_area(const std::vector<glm::dvec3>& polygon, const glm::dvec3& normal);
 

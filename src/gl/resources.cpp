@@ -63,16 +63,27 @@ VertexArray create_vertex_array() {
   return VertexArray(id);
 }
 
-VertexArray create_vec4_vertex_array(const Buffer& buffer) {
+VertexArray create_interleaved_vertex_array(const Buffer& buffer, std::initializer_list<int> components) {
+  int stride = 0;
+  for (int c : components) stride += c;
   VertexArray array = create_vertex_array();
   glBindVertexArray(array.id());
   glBindBuffer(GL_ARRAY_BUFFER, buffer.id());
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, 4 * sizeof(GLfloat), nullptr);
+  GLuint index = 0;
+  size_t offset = 0;
+  for (int c : components) {
+    glEnableVertexAttribArray(index);
+    glVertexAttribPointer(index, c, GL_FLOAT, GL_FALSE, GLsizei(stride * sizeof(GLfloat)),
+                          reinterpret_cast<const void*>(offset * sizeof(GLfloat)));
+    ++index;
+    offset += size_t(c);
+  }
   glBindVertexArray(0);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
   return array;
 }
+
+VertexArray create_vec4_vertex_array(const Buffer& buffer) { return create_interleaved_vertex_array(buffer, {4}); }
 
 Shader compile_shader(GLenum stage, const std::string& name, const std::string& source) {
   Shader shader(glCreateShader(stage));

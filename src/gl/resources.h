@@ -9,6 +9,7 @@
 
 #include <glad/gl.h>
 
+#include <initializer_list>
 #include <map>
 #include <string>
 #include <utility>
@@ -58,8 +59,10 @@ using Program = GlObject<GlObjectKind::program>;
 Texture create_texture();
 Buffer create_buffer();
 VertexArray create_vertex_array();
-// A vertex array whose attribute 0 reads tightly packed vec4s from `buffer`
-// (the slice renderers' vertex layout: position and plane index).
+// A vertex array reading interleaved float attributes from `buffer`:
+// attribute i has components[i] floats, one vertex after the other.
+VertexArray create_interleaved_vertex_array(const Buffer& buffer, std::initializer_list<int> components);
+// Attribute 0 alone, tightly packed vec4s (slice2d's layout: position and plane index).
 VertexArray create_vec4_vertex_array(const Buffer& buffer);
 
 // Compiles one stage; a failure names the shader and carries its info log (on one line).

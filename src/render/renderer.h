@@ -55,22 +55,28 @@ struct RenderParams {
   // draws transparent voxels anyway).
   bool skip_empty_space = true;
   bool early_termination = true;
+  // slice3d: count the samples the shader takes into FrameStats::samples
+  // (an atomic counter, GL 4.3; it costs time, so only tests and --json ask).
+  bool count_samples = false;
 };
 
-// What a frame did. slice3d fills sample_distance, slices, polygon_vertices,
-// triangles and draw_calls; the brick and fragment counters belong to
-// empty-space skipping and early termination and stay 0 where a mode does
-// not do them; splats is the splat mode's count.
+// What a frame did. slice3d fills sample_distance, slices, slabs,
+// polygon_vertices, triangles and draw_calls (slice2d all but slabs); the
+// brick and fragment counters belong to empty-space skipping and early
+// termination and stay 0 where a mode does not do them; splats is the splat
+// mode's count.
 struct FrameStats {
   double sample_distance = 0;      // world units between planes
   int64_t slices = 0;              // planes drawn
-  int64_t polygon_vertices = 0;    // vertices of the slice polygons
+  int64_t slabs = 0;               // slice3d: slab polygons (several planes of one box each)
+  int64_t polygon_vertices = 0;    // vertices of the slice (slab) polygons
   int64_t triangles = 0;           // after fan triangulation
   int64_t draw_calls = 0;
   int64_t bricks_drawn = 0;
   int64_t bricks_total = 0;
   int64_t fragments_shaded = 0;
   int64_t fragments_skipped = 0;
+  int64_t samples = 0;             // slice3d with count_samples: ray samples taken (inside a drawn box)
   int64_t splats = 0;
 };
 

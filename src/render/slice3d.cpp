@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "geometry/slabs.h"
 #include "render/mip_resolve.h"
 #include "volume/gradient.h"
 
@@ -75,77 +76,108 @@ glm::dvec2 table_coordinate_map(const ValueRange& range, int size) {
   return {scale, 0.5 / size - range.min * scale};
 }
 
-// The slice polygons of one frame as triangles, plane by plane in drawing order.
-struct SliceGeometry {
-  std::vector<glm::vec4> vertices;   // xyz in the volume's frame, w the plane index
-  std::vector<GLint> plane_start;    // first vertex of each plane drawn, and the end
+// One vertex of a slab polygon: its position, and the box and planes the
+// fragment shader samples (shaders/slice3d.vert.glsl).
+struct SlabVertex {
+  glm::vec3 position;  // on the slab's first plane, volume frame
+  glm::vec4 box_lo;    // the box's lower corner, the slab's first plane
+  glm::vec4 box_hi;    // the box's upper corner, the slab's last plane
+};
+static_assert(sizeof(SlabVertex) == 11 * sizeof(float), "the vertex array reads 3 + 4 + 4 packed floats");
+
+// The slab polygons of one frame as triangles, slab by slab in drawing order.
+struct SlabGeometry {
+  std::vector<SlabVertex> vertices;
+  std::vector<GLint> slab_start;     // first vertex of each slab of planes drawn, and the end
+  std::vector<int64_t> slab_planes;  // planes in each of them
+  int64_t polygons = 0;
   int64_t polygon_vertices = 0;
-  int64_t slices() const { return int64_t(plane_start.size()) - 1; }
+  int64_t slabs() const { return int64_t(slab_start.size()) - 1; }
+  int64_t planes() const {
+    int64_t n = 0;
+    for (int64_t p : slab_planes) n += p;
+    return n;
+  }
 };
 
-// Triangles of a convex polygon: a fan from its first vertex, or, when a
-// vertex lies inside an edge, a fan from the centroid (a fan from a vertex,
-// like any triangulation on the polygon's own vertices, can join an edge's
-// collinear vertices into one triangle edge, a T-junction against the
-// neighbouring box), so every segment of the boundary is the edge of one
-// triangle.
-void append_triangles(const std::vector<glm::dvec3>& polygon, bool intermediate, float plane,
-                      std::vector<glm::vec4>& out) {
-  auto emit = [&](const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
-    for (const glm::dvec3& p : {a, b, c}) out.emplace_back(glm::vec3(p), plane);
-  };
-  const size_t n = polygon.size();
-  if (!intermediate) {
-    for (size_t i = 1; i + 1 < n; ++i) emit(polygon[0], polygon[i], polygon[i + 1]);
-    return;
-  }
-  glm::dvec3 centroid(0.0);
-  for (const glm::dvec3& p : polygon) centroid += p;
-  centroid /= double(n);
-  for (size_t i = 0; i < n; ++i) emit(centroid, polygon[i], polygon[(i + 1) % n]);
+// How the slabs of a frame are cut and covered.
+struct SlabLayout {
+  int64_t planes_per_slab = 8;
+  ViewRays rays;
+  double pixel_size = 1;       // world units per pixel on the image plane (ortho) or at distance 1 (perspective)
+  double outer_margin = 0;     // how far the boxes' faces on the volume's faces are moved out
+};
+
+// The slab [first, last] planes of the lattice, in drawing order.
+std::pair<int64_t, int64_t> slab_planes(const SliceLattice& lattice, int64_t per_slab, int64_t i, int64_t slabs,
+                                        bool front_to_back) {
+  const int64_t s = front_to_back ? i : slabs - 1 - i;
+  const int64_t first = lattice.first + s * per_slab;
+  return {first, std::min(first + per_slab - 1, lattice.last)};
 }
 
-// Cuts every box with the lattice planes [first, last], the nearest plane
-// first when front_to_back, else the farthest. Polygons of one plane do not
-// overlap, so their order within the plane does not matter.
-SliceGeometry build_slices(const BrickGrid& grid, const std::vector<BrickBox>& boxes, const SliceLattice& lattice,
-                           bool front_to_back) {
+// Covers the planes [first, last] inside `box` with a margin of an eighth of
+// a pixel at the slab's far plane (rasterisation is then conservative
+// whatever the rounding of the polygon's vertices).
+std::vector<glm::dvec3> cover_polygon(const Box& box, const SliceLattice& lattice, int64_t first, int64_t last,
+                                      const SlabLayout& layout) {
+  const double depth = layout.rays.perspective ? lattice.offset(last) - glm::dot(lattice.normal, layout.rays.eye) : 1.0;
+  const double margin = std::max(layout.pixel_size * depth / 8.0, 2.0 * layout.outer_margin);
+  return slab_cover_polygon(box, lattice, first, last, layout.rays, margin);
+}
+
+// Cuts the lattice into slabs and each slab into one polygon per box, boxes
+// in the given (front-to-back) order, reversed when drawing back to front.
+SlabGeometry build_slabs(const Box& volume_box, const std::vector<Box>& boxes, const SliceLattice& lattice,
+                         const SlabLayout& layout, bool front_to_back) {
   std::vector<std::pair<int64_t, int64_t>> ranges(boxes.size());
-  for (size_t b = 0; b < boxes.size(); ++b) brick_plane_range(grid, boxes[b], lattice, ranges[b].first, ranges[b].second);
-  const int64_t count = lattice.count();
-  std::vector<std::vector<glm::vec4>> planes(size_t(std::max<int64_t>(count, 0)));
-  std::vector<int64_t> corners(planes.size(), 0);
-  const bool lone = boxes.size() == 1;
-  const Box lone_bounds = lone ? brick_box_bounds(grid, boxes[0]) : Box{};
-  const BoxEdgeMarks edges = mark_box_edges(grid, boxes);
-  parallel_for(0, count, [&](int64_t i) {
-    const int64_t k = front_to_back ? lattice.first + i : lattice.last - i;
-    const Plane plane = lattice.plane(k);
-    for (size_t b = 0; b < boxes.size(); ++b) {
-      if (k < ranges[b].first || k > ranges[b].second) continue;
-      // A lone box has no neighbour to meet at a T-junction, so its plain
-      // cross-section (at most 6 vertices, a vertex fan) covers the same
-      // pixels as the grid-subdivided polygon with a fraction of the triangles.
-      bool intermediate = false;
-      const std::vector<glm::dvec3> polygon = lone ? slice_polygon(lone_bounds, plane)
-                                                   : brick_slice_polygon(grid, boxes[b], plane, &edges, &intermediate);
-      if (polygon.empty()) continue;
-      corners[size_t(i)] += int64_t(polygon.size());
-      // Plane indices are exact in a float up to 2^24, far beyond kMaxSlicesAcrossDiagonal.
-      append_triangles(polygon, intermediate, float(k), planes[size_t(i)]);
-    }
-  }, 0, 16);
-  SliceGeometry geometry;
-  size_t total = 0;
-  for (const auto& p : planes) total += p.size();
-  geometry.vertices.reserve(total);
-  for (size_t i = 0; i < planes.size(); ++i) {
-    if (planes[i].empty()) continue;
-    geometry.plane_start.push_back(GLint(geometry.vertices.size()));
-    geometry.vertices.insert(geometry.vertices.end(), planes[i].begin(), planes[i].end());
-    geometry.polygon_vertices += corners[i];
+  for (size_t b = 0; b < boxes.size(); ++b) {
+    double lo = 0, hi = 0;
+    box_range_along(boxes[b], lattice.normal, lo, hi);
+    ranges[b] = {int64_t(std::floor(lo / lattice.spacing)) - 1, int64_t(std::ceil(hi / lattice.spacing)) + 1};
   }
-  geometry.plane_start.push_back(GLint(geometry.vertices.size()));
+  const int64_t per_slab = std::max<int64_t>(layout.planes_per_slab, 1);
+  const int64_t slabs = (lattice.count() + per_slab - 1) / per_slab;
+  std::vector<std::vector<SlabVertex>> slab_vertices(size_t(std::max<int64_t>(slabs, 0)));
+  std::vector<int64_t> polygons(slab_vertices.size(), 0), corners(slab_vertices.size(), 0);
+  parallel_for(0, slabs, [&](int64_t i) {
+    const auto [first, last] = slab_planes(lattice, per_slab, i, slabs, front_to_back);
+    for (size_t n = 0; n < boxes.size(); ++n) {
+      const size_t b = front_to_back ? n : boxes.size() - 1 - n;
+      const int64_t lo = std::max(first, ranges[b].first), hi = std::min(last, ranges[b].second);
+      if (lo > hi) continue;
+      const std::vector<glm::dvec3> polygon = cover_polygon(boxes[b], lattice, lo, hi, layout);
+      if (polygon.empty()) continue;
+      // A box face on the volume's face moves out, so samples on the volume's faces are inside some box.
+      glm::dvec3 box_lo = boxes[b].min, box_hi = boxes[b].max;
+      for (int a = 0; a < 3; ++a) {
+        if (box_lo[a] <= volume_box.min[a]) box_lo[a] = volume_box.min[a] - layout.outer_margin;
+        if (box_hi[a] >= volume_box.max[a]) box_hi[a] = volume_box.max[a] + layout.outer_margin;
+      }
+      // Plane indices are exact in a float up to 2^24, far beyond kMaxSlicesAcrossDiagonal.
+      const glm::vec4 vlo{glm::vec3(box_lo), float(lo)}, vhi{glm::vec3(box_hi), float(hi)};
+      std::vector<SlabVertex>& out = slab_vertices[size_t(i)];
+      for (size_t v = 1; v + 1 < polygon.size(); ++v)
+        for (const glm::dvec3& p : {polygon[0], polygon[v], polygon[v + 1]}) out.push_back({glm::vec3(p), vlo, vhi});
+      ++polygons[size_t(i)];
+      corners[size_t(i)] += int64_t(polygon.size());
+    }
+  }, 0, 1);
+  SlabGeometry geometry;
+  size_t total = 0;
+  for (const auto& v : slab_vertices) total += v.size();
+  geometry.vertices.reserve(total);
+  for (int64_t i = 0; i < slabs; ++i) {
+    const std::vector<SlabVertex>& v = slab_vertices[size_t(i)];
+    if (v.empty()) continue;
+    const auto [first, last] = slab_planes(lattice, per_slab, i, slabs, front_to_back);
+    geometry.slab_start.push_back(GLint(geometry.vertices.size()));
+    geometry.slab_planes.push_back(last - first + 1);
+    geometry.vertices.insert(geometry.vertices.end(), v.begin(), v.end());
+    geometry.polygons += polygons[size_t(i)];
+    geometry.polygon_vertices += corners[size_t(i)];
+  }
+  geometry.slab_start.push_back(GLint(geometry.vertices.size()));
   return geometry;
 }
 
@@ -196,13 +228,16 @@ double area_in_viewport(std::vector<glm::dvec2> polygon, int width, int height) 
   return 0.5 * std::abs(twice);
 }
 
-// The pixels a frame without skipping rasterises: the whole box's slice
+// The pixels a frame without skipping rasterises: the whole box's slab
 // polygons' area inside the viewport.
-double unskipped_fragments(const SliceFrame& frame, int width, int height) {
+double unskipped_fragments(const SliceFrame& frame, const SlabLayout& layout, int width, int height) {
   double total = 0;
-  for (int64_t k = frame.lattice.first; k <= frame.lattice.last; ++k) {
+  const int64_t per_slab = std::max<int64_t>(layout.planes_per_slab, 1);
+  const int64_t slabs = (frame.lattice.count() + per_slab - 1) / per_slab;
+  for (int64_t i = 0; i < slabs; ++i) {
+    const auto [first, last] = slab_planes(frame.lattice, per_slab, i, slabs, true);
     std::vector<glm::dvec2> window;
-    for (const glm::dvec3& p : slice_polygon(frame.box, frame.lattice.plane(k)))
+    for (const glm::dvec3& p : cover_polygon(frame.box, frame.lattice, first, last, layout))
       window.push_back(to_window(frame.view_projection, p, width, height));
     total += area_in_viewport(std::move(window), width, height);
   }
@@ -244,10 +279,11 @@ GLuint Slice3dRenderer::QueryPool::at(size_t i) {
 Slice3dRenderer::Slice3dRenderer(Context& context, const Slice3dOptions& options)
     : context_(context), options_(options) {
   options_.brick_size = std::max(options_.brick_size, 1);
+  options_.planes_per_slab = std::max(options_.planes_per_slab, 1);
   options_.termination_interval = std::max(options_.termination_interval, 1);
   context_.make_current();
   vertex_buffer_ = create_buffer();
-  slice_vertices_ = create_vec4_vertex_array(vertex_buffer_);
+  slice_vertices_ = create_interleaved_vertex_array(vertex_buffer_, {3, 4, 4});
   no_vertices_ = create_vertex_array();
   check_gl("setting up slice3d");
 }
@@ -371,7 +407,13 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
   FrameStats stats;
   stats.sample_distance = d;
   stats.bricks_total = grid_.count();
-  std::vector<BrickBox> boxes;
+  std::vector<Box> boxes;
+  const Camera& c = frame.camera;
+  SlabLayout layout;
+  layout.planes_per_slab = options_.planes_per_slab;
+  layout.rays = ViewRays{frame.lattice.normal, c.perspective, c.eye};
+  layout.pixel_size = 2 * std::max(c.half_height / height, c.half_height * c.aspect() / width);
+  layout.outer_margin = 1e-3 * std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
   if (skip) {
     Classification key{transfer_generation_, params.preintegrated};
     if (params.preintegrated) {
@@ -396,18 +438,21 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
           if (b && !in_frustum(frame.view_projection, brick_box_bounds(grid_, {{i, j, k}, {i + 1, j + 1, k + 1}}))) b = 0;
           stats.bricks_drawn += b;
         }
-    boxes = merge_bricks(grid_, drawn);
+    std::vector<BrickBox> rows = merge_brick_rows(grid_, drawn);
+    sort_rows_front_to_back(grid_, rows, layout.rays);
+    for (const BrickBox& row : rows) boxes.push_back(brick_box_bounds(grid_, row));
   } else {
-    boxes.push_back(BrickBox{glm::ivec3(0), grid_.bricks});
+    boxes.push_back(frame.box);
     stats.bricks_drawn = grid_.count();
   }
-  const SliceGeometry geometry = build_slices(grid_, boxes, frame.lattice, front_to_back);
-  stats.slices = geometry.slices();
+  const SlabGeometry geometry = build_slabs(frame.box, boxes, frame.lattice, layout, front_to_back);
+  stats.slices = geometry.planes();
+  stats.slabs = geometry.polygons;
   stats.polygon_vertices = geometry.polygon_vertices;
   stats.triangles = int64_t(geometry.vertices.size() / 3);
 
   // Orphan and refill the buffer each frame; grow it geometrically.
-  const GLsizeiptr bytes = GLsizeiptr(geometry.vertices.size() * sizeof(glm::vec4));
+  const GLsizeiptr bytes = GLsizeiptr(geometry.vertices.size() * sizeof(SlabVertex));
   glBindBuffer(GL_ARRAY_BUFFER, vertex_buffer_.id());
   if (bytes > vertex_buffer_bytes_) vertex_buffer_bytes_ = std::max(bytes, 2 * vertex_buffer_bytes_);
   glBufferData(GL_ARRAY_BUFFER, vertex_buffer_bytes_, nullptr, GL_STREAM_DRAW);
@@ -416,6 +461,15 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
   check_gl("uploading the slice polygons");
 
   const Capabilities& caps = context_.capabilities();
+  if (params.count_samples) {
+    if (!caps.at_least(4, 3)) throw_gl("slice3d", "counting samples needs GL 4.3 (shader storage buffers)");
+    if (!sample_counter_) sample_counter_ = create_buffer();
+    const GLuint zero = 0;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, sample_counter_.id());
+    glBufferData(GL_SHADER_STORAGE_BUFFER, sizeof(zero), &zero, GL_DYNAMIC_READ);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sample_counter_.id());
+    check_gl("setting up the sample counter");
+  }
   const GLsizei vertices = GLsizei(geometry.vertices.size());
   size_t queries = 0;  // the slice draws' GL_SAMPLES_PASSED queries, read after the frame
   auto begin_query = [&] { glBeginQuery(GL_SAMPLES_PASSED, samples_passed_.at(queries++)); };
@@ -451,10 +505,12 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
     target_.begin_frame(caps, width, height, params.framebuffer);
     bind_termination_target(width, height);
     const glm::ivec4 scissor = box_scissor(frame, width, height);
-    const int64_t planes = geometry.slices();
-    const int64_t step = options_.termination_interval;
-    for (int64_t first = 0; first < planes; first += step) {
-      const int64_t last = std::min(first + step, planes);
+    // A marking pass after every termination_interval planes (whole slabs).
+    const int64_t slabs = geometry.slabs();
+    for (int64_t first = 0; first < slabs;) {
+      int64_t last = first, planes = 0;
+      while (last < slabs && (planes == 0 || planes + geometry.slab_planes[size_t(last)] <= options_.termination_interval))
+        planes += geometry.slab_planes[size_t(last++)];
       use_slice_program(frame, d, params);
       // Premultiplied front to back ("under"): C = C_dst + (1 - A_dst) C_src, likewise A.
       glEnable(GL_BLEND);
@@ -465,14 +521,15 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
       glDepthMask(GL_FALSE);
       glBindVertexArray(slice_vertices_.id());
       begin_query();
-      glDrawArrays(GL_TRIANGLES, geometry.plane_start[size_t(first)],
-                   geometry.plane_start[size_t(last)] - geometry.plane_start[size_t(first)]);
+      glDrawArrays(GL_TRIANGLES, geometry.slab_start[size_t(first)],
+                   geometry.slab_start[size_t(last)] - geometry.slab_start[size_t(first)]);
       glEndQuery(GL_SAMPLES_PASSED);
       ++stats.draw_calls;
-      if (last < planes) {
+      if (last < slabs) {
         mark_terminated_pixels(scissor);
         ++stats.draw_calls;
       }
+      first = last;
     }
     glDisable(GL_DEPTH_TEST);
     glDepthMask(GL_TRUE);
@@ -497,8 +554,18 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
     shaded += passed;
   }
   stats.fragments_shaded = shaded;
+  if (params.count_samples) {
+    GLuint taken = 0;
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, sample_counter_.id());
+    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof(taken), &taken);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, 0);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
+    check_gl("reading the sample counter");
+    stats.samples = int64_t(taken);
+  }
   if (skip || front_to_back)
-    stats.fragments_skipped = std::max<int64_t>(0, int64_t(std::llround(unskipped_fragments(frame, width, height))) - shaded);
+    stats.fragments_skipped = std::max<int64_t>(0, int64_t(std::llround(unskipped_fragments(frame, layout, width, height))) - shaded);
   return stats;
 }
 
@@ -507,6 +574,7 @@ void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_d
   if (params.mip) defines.push_back("MIP");
   if (params.shading) defines.push_back("SHADING");
   if (params.preintegrated) defines.push_back("PREINTEGRATED");
+  if (params.count_samples) defines.push_back("COUNT_SAMPLES");
   const Program& p = programs_.get({"slice3d.vert.glsl", "slice3d.frag.glsl", defines});
   glUseProgram(p.id());
   const Camera& c = frame.camera;

@@ -57,7 +57,8 @@ inline constexpr double kTerminationEpsilon = 1.0 / 4096.0;
 
 struct Slice3dOptions {
   int brick_size = 8;               // voxels per brick side for empty-space skipping
-  int termination_interval = 8;     // planes between early-termination passes
+  int planes_per_slab = 32;         // lattice planes one fragment composites (geometry/slabs.h)
+  int termination_interval = 32;    // planes between early-termination passes (whole slabs)
 };
 
 class Slice3dRenderer final : public VolumeRenderer {
@@ -136,6 +137,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   int depth_width_ = 0;
   int depth_height_ = 0;
   QueryPool samples_passed_;
+  Buffer sample_counter_;             // RenderParams::count_samples
   Buffer vertex_buffer_;
   GLsizeiptr vertex_buffer_bytes_ = 0;
   VertexArray slice_vertices_;

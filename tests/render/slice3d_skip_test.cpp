@@ -37,6 +37,7 @@ RenderParams with(bool skip, bool terminate) {
   RenderParams params;
   params.skip_empty_space = skip;
   params.early_termination = terminate;
+  params.count_samples = true;
   return params;
 }
 
@@ -61,8 +62,9 @@ struct SkipCase {
 
 class SkipTest : public ::testing::TestWithParam<SkipCase> {};
 
-// Polygons cut from the non-empty bricks tile each plane, and every pixel
-// samples its own ray's point on the plane, so the image is the same bits.
+// Every pixel samples its own ray's points on the planes, each point in
+// exactly one box, so the image differs only by the float rounding of how
+// the samples of a ray are grouped into blends.
 TEST_P(SkipTest, SkippingChangesNoPixel) {
   const SkipCase c = GetParam();
   LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
@@ -80,8 +82,8 @@ TEST_P(SkipTest, SkippingChangesNoPixel) {
     std::cout << "aneurism " << c.name << (preintegrated ? " pre-integrated" : "") << ": bricks "
               << skipped.stats.bricks_drawn << " / " << skipped.stats.bricks_total << ", fragments "
               << skipped.stats.fragments_shaded << " shaded, " << skipped.stats.fragments_skipped << " skipped (vs "
-              << all.stats.fragments_shaded << "), " << skipped.stats.triangles << " triangles; max difference "
-              << e.max_abs << "\n";
+              << all.stats.fragments_shaded << "), samples " << skipped.stats.samples << " (vs " << all.stats.samples
+              << "), " << skipped.stats.triangles << " triangles; max difference " << e.max_abs << "\n";
     if (!preintegrated) write_png(test::scratch_dir(std::string("skip-") + c.name) + "/slice3d.png", skipped.image, glm::vec3(0.0f));
     EXPECT_GT(covered_fraction(all.image), 0.02);
     EXPECT_LE(e.max_abs, 1e-6);
@@ -89,8 +91,8 @@ TEST_P(SkipTest, SkippingChangesNoPixel) {
     const double kept = preintegrated ? 0.7 : 0.35;
     EXPECT_LT(skipped.stats.bricks_drawn, kept * double(skipped.stats.bricks_total));
     EXPECT_EQ(all.stats.bricks_drawn, all.stats.bricks_total);
-    EXPECT_LT(skipped.stats.fragments_shaded, kept * double(all.stats.fragments_shaded));
-    EXPECT_GT(skipped.stats.fragments_skipped, (1 - kept) * double(all.stats.fragments_shaded));
+    EXPECT_LT(skipped.stats.samples, kept * double(all.stats.samples));
+    EXPECT_GT(all.stats.samples, 0);
     EXPECT_EQ(all.stats.fragments_skipped, 0) << "nothing is skipped with skipping off";
   }
 }
@@ -161,17 +163,20 @@ TEST(Skip, EarlyTerminationStaysWithinEpsilon) {
     const ErrorMetrics e = compare_images(terminated.image, all.image);
     const ErrorMetrics b = compare_images(both.image, all.image);
     std::cout << "engine metal" << (perspective ? " (perspective)" : "") << ": early termination shades "
-              << terminated.stats.fragments_shaded << " of " << all.stats.fragments_shaded << " fragments ("
-              << terminated.stats.fragments_skipped << " skipped), max difference " << e.max_abs
-              << "; with skipping too " << both.stats.fragments_shaded << ", max difference " << b.max_abs << "\n";
+              << terminated.stats.samples << " of " << all.stats.samples << " samples ("
+              << terminated.stats.fragments_shaded << " of " << all.stats.fragments_shaded
+              << " fragments), max difference " << e.max_abs << "; with skipping too " << both.stats.samples
+              << " samples, max difference " << b.max_abs << "\n";
     write_png(test::scratch_dir(std::string("terminate") + (perspective ? "-perspective" : "")) + "/slice3d.png",
               terminated.image, glm::vec3(0.0f));
     EXPECT_GT(covered_fraction(all.image), 0.15);
     EXPECT_LE(e.max_abs, kTerminationEpsilon + 1e-5);
     EXPECT_LE(b.max_abs, kTerminationEpsilon + 1e-5);
     EXPECT_GT(e.max_abs, 0.0) << "the front-to-back path was not taken";
-    EXPECT_LT(terminated.stats.fragments_shaded, 0.8 * double(all.stats.fragments_shaded));
-    EXPECT_GT(terminated.stats.fragments_skipped, 0.2 * double(all.stats.fragments_shaded));
+    EXPECT_LT(terminated.stats.samples, 0.8 * double(all.stats.samples));
+    EXPECT_LT(both.stats.samples, terminated.stats.samples);
+    EXPECT_LT(terminated.stats.fragments_shaded, all.stats.fragments_shaded);
+    EXPECT_GT(terminated.stats.fragments_skipped, 0);
     EXPECT_GT(terminated.stats.draw_calls, 2);
   }
 }

@@ -239,8 +239,11 @@ TEST(Slice3d, StateIsReusedAndRebuiltOnlyOnChange) {
   EXPECT_GT(compare_images(renderer.read_image(), a).max_abs, 0.1) << "a changed transfer function was not used";
   EXPECT_EQ(first.slices, 2 * 24 - 1);
   EXPECT_EQ(first.draw_calls, 1);
-  EXPECT_EQ(first.triangles, 2 * first.slices);
-  EXPECT_EQ(first.polygon_vertices, 4 * first.slices);
+  // An axis view of the lone box: every slab is a rectangle, two triangles.
+  const int64_t per_slab = Slice3dOptions{}.planes_per_slab;
+  EXPECT_EQ(first.slabs, (first.slices + per_slab - 1) / per_slab);
+  EXPECT_EQ(first.triangles, 2 * first.slabs);
+  EXPECT_EQ(first.polygon_vertices, 4 * first.slabs);
 }
 
 TEST(Slice3d, FailuresAreGlErrorsNotCrashes) {
