@@ -71,7 +71,12 @@ void render(benchmark::State& state, const Volume& volume, const TransferFunctio
   state.counters["bricks_drawn"] = double(stats.bricks_drawn);
   state.counters["bricks_total"] = double(stats.bricks_total);
   state.counters["fragments_shaded"] = double(stats.fragments_shaded);
-  state.counters["fragments_skipped"] = double(stats.fragments_skipped);
+  // Counting slows a frame, so the samples come from one more frame, untimed.
+  RenderParams counted = params;
+  counted.count_samples = true;
+  stats = renderer.draw(camera, counted);
+  state.counters["samples"] = double(stats.samples);
+  state.counters["samples_skipped"] = double(stats.samples_skipped);
 }
 
 RenderParams skipping(bool skip, bool terminate, bool shading = false) {

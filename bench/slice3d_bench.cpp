@@ -1,11 +1,12 @@
 // slice3d frame time and the cost of slicing itself (issue 3's speed check).
 //
-// The slicing overhead is everything a frame does besides shading fragments:
-// computing polygons, uploading them, draw and state changes. It is measured
-// against the same renderer, shader and volume drawing (nearly) only
-// full-screen quads: the same view zoomed in so that slices cover the viewport.
-// Fragments are the renderer's own GL_SAMPLES_PASSED count (FrameStats), so
-//   overhead = 1 - (fragments/s of the oblique frame) / (fragments/s of quads).
+// The slicing overhead is everything a frame does besides taking samples:
+// computing slab polygons, uploading them, rasterising them, draw and state
+// changes. It is measured against the same renderer, shader and volume
+// drawing (nearly) only full-screen quads: the same view zoomed in so that
+// slabs cover the viewport. Samples are the renderer's own count
+// (RenderParams::count_samples, from one untimed frame per view), so
+//   overhead = 1 - (samples/s of the oblique frame) / (samples/s of quads).
 // Both are timed alternately in one benchmark, so machine noise hits both.
 #include <benchmark/benchmark.h>
 
@@ -40,18 +41,17 @@ const Volume& engine() {
   return volume;
 }
 
-struct TimedFrame {
-  double ms = 0;
-  double fragments = 0;
-};
-
-TimedFrame timed_frame(Context& context, VolumeRenderer& renderer, const Camera& camera, const RenderParams& params) {
+double timed_frame(Context& context, VolumeRenderer& renderer, const Camera& camera, const RenderParams& params) {
   context.finish();
   const auto start = std::chrono::steady_clock::now();
-  const FrameStats stats = renderer.draw(camera, params);
+  renderer.draw(camera, params);
   context.finish();
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  return {ms, double(stats.fragments_shaded)};
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+double samples_taken(VolumeRenderer& renderer, const Camera& camera, RenderParams params) {
+  params.count_samples = true;
+  return double(renderer.draw(camera, params).samples);
 }
 
 double median(std::vector<double> v) {
@@ -77,25 +77,25 @@ void BM_Slice3dEngineVsFullScreenQuads(benchmark::State& state) {
       make_volume_camera(volume, {.azimuth = 30, .elevation = 20, .zoom = 6, .width = 512, .height = 512});
   timed_frame(context, *renderer, oblique, params);  // warm-up: shader compile, uploads
   timed_frame(context, *renderer, quads, params);
+  const double oblique_samples = samples_taken(*renderer, oblique, params);
+  const double quad_samples = samples_taken(*renderer, quads, params);
 
   std::vector<double> oblique_ms, oblique_rate, quad_ms, quad_rate;
-  double oblique_fragments = 0;
   for (auto _ : state) {
-    const TimedFrame a = timed_frame(context, *renderer, oblique, params);
-    const TimedFrame b = timed_frame(context, *renderer, quads, params);
-    oblique_ms.push_back(a.ms);
-    oblique_rate.push_back(a.fragments / a.ms * 1e3);
-    quad_ms.push_back(b.ms);
-    quad_rate.push_back(b.fragments / b.ms * 1e3);
-    oblique_fragments = a.fragments;
-    state.SetIterationTime((a.ms + b.ms) * 1e-3);
+    const double a = timed_frame(context, *renderer, oblique, params);
+    const double b = timed_frame(context, *renderer, quads, params);
+    oblique_ms.push_back(a);
+    oblique_rate.push_back(oblique_samples / a * 1e3);
+    quad_ms.push_back(b);
+    quad_rate.push_back(quad_samples / b * 1e3);
+    state.SetIterationTime((a + b) * 1e-3);
   }
   state.SetLabel(volume.source + " 512x512, 2 slices/voxel, " + context.gl_renderer());
   state.counters["frame_ms"] = median(oblique_ms);
-  state.counters["fragments"] = oblique_fragments;
-  state.counters["frag_per_s"] = median(oblique_rate);
+  state.counters["samples"] = oblique_samples;
+  state.counters["samples_per_s"] = median(oblique_rate);
   state.counters["quad_frame_ms"] = median(quad_ms);
-  state.counters["quad_frag_per_s"] = median(quad_rate);
+  state.counters["quad_samples_per_s"] = median(quad_rate);
   state.counters["slicing_overhead"] = 1.0 - median(oblique_rate) / median(quad_rate);
 }
 

@@ -604,14 +604,15 @@ void Viewer::draw_controls(const Layout& layout) {
     ImGui::SameLine();
     if (ImGui::Button("reset camera")) reset_camera();
 
-    const int64_t fragments = stats_.fragments_shaded + stats_.fragments_skipped;
+    const int64_t samples = stats_.samples + stats_.samples_skipped;
     ImGui::Text("frame %.1f ms, %lld slices, d %.4g%s", frame_ms_, static_cast<long long>(stats_.slices),
                 stats_.sample_distance, frame_interactive_ ? " (dragging: 1/4)" : "");
-    if (fragments > 0)
-      ImGui::Text("skipped %.1f%% of %lld fragments", 100.0 * double(stats_.fragments_skipped) / double(fragments),
-                  static_cast<long long>(fragments));
+    if (ImGui::Checkbox("count samples (slower)", &params_.count_samples)) changed();
+    if (samples > 0)
+      ImGui::Text("skipped %.1f%% of %lld samples", 100.0 * double(stats_.samples_skipped) / double(samples),
+                  static_cast<long long>(samples));
     else
-      ImGui::TextDisabled("skipped: not measured by %s", std::string(to_string(mode_)).c_str());
+      ImGui::TextDisabled("skipped: %s", params_.count_samples ? "not counted by this mode" : "not counted");
     ImGui::TextDisabled("%s", context_.gl_renderer().c_str());
   }
 

@@ -30,6 +30,7 @@ struct RenderOptions {
   bool mip = false;
   bool preintegrated = false;
   bool no_skip = false;
+  bool count_samples = false;
   glm::dvec3 background{0.0};
   std::string framebuffer = "rgba32f";
   std::string out;
@@ -80,6 +81,8 @@ int render_command(const std::vector<std::string>& args) {
   p.flag("mip", &o.mip, "maximum intensity projection");
   p.flag("preintegrated", &o.preintegrated, "pre-integrated transfer function");
   p.flag("no-skip", &o.no_skip, "turn empty-space skipping and early ray termination off");
+  p.flag("count-samples", &o.count_samples,
+         "slice3d: count the ray samples the shader takes (--json reports them; slows the frame)");
   p.option("background", &o.background, "background R,G,B in [0,1] (default 0,0,0)");
   p.option("framebuffer", &o.framebuffer, "compositing target: rgba32f (default), rgba16f or rgba8");
   p.option("out", &o.out, "PNG to write (default lamina-<volume>.png)");
@@ -111,6 +114,7 @@ int render_command(const std::vector<std::string>& args) {
   params.preintegrated = o.preintegrated;
   params.framebuffer = parse_framebuffer_format(o.framebuffer, "--framebuffer");
   params.skip_empty_space = params.early_termination = !o.no_skip;
+  params.count_samples = o.count_samples;
   const std::optional<Backend> backend = parse_backend(o.backend, "--backend");
 
   // With no volume at all, the built-in demo scene: the Marschner-Lobb
@@ -172,9 +176,10 @@ int render_command(const std::vector<std::string>& args) {
     report["sample_distance"] = stats.sample_distance;
     report["slices"] = stats.slices;
     report["work"] = {{"polygon_vertices", stats.polygon_vertices}, {"triangles", stats.triangles},
+                      {"slabs", stats.slabs},                   {"samples", stats.samples},
                       {"draw_calls", stats.draw_calls},         {"bricks_drawn", stats.bricks_drawn},
                       {"bricks_total", stats.bricks_total},     {"fragments_shaded", stats.fragments_shaded},
-                      {"fragments_skipped", stats.fragments_skipped}, {"splats", stats.splats}};
+                      {"samples_skipped", stats.samples_skipped}, {"splats", stats.splats}};
   }
   if (has_non_finite(image)) throw_gl(std::string(to_string(mode)), "the rendered image contains NaN or Inf");
   const double covered = covered_fraction(image);

@@ -75,8 +75,10 @@ struct FrameStats {
   int64_t bricks_drawn = 0;
   int64_t bricks_total = 0;
   int64_t fragments_shaded = 0;
-  int64_t fragments_skipped = 0;
-  int64_t samples = 0;             // slice3d with count_samples: ray samples taken (inside a drawn box)
+  // slice3d with RenderParams::count_samples: the ray samples taken, and
+  // those a frame without skipping or termination takes beyond them.
+  int64_t samples = 0;
+  int64_t samples_skipped = 0;
   int64_t splats = 0;
 };
 

@@ -228,16 +228,14 @@ double area_in_viewport(std::vector<glm::dvec2> polygon, int width, int height) 
   return 0.5 * std::abs(twice);
 }
 
-// The pixels a frame without skipping rasterises: the whole box's slab
-// polygons' area inside the viewport.
-double unskipped_fragments(const SliceFrame& frame, const SlabLayout& layout, int width, int height) {
+// The samples a frame without skipping or termination takes: the whole
+// box's cross-section with every plane, in pixels inside the viewport
+// (exact but for the pixels on the polygons' edges).
+double unskipped_samples(const SliceFrame& frame, int width, int height) {
   double total = 0;
-  const int64_t per_slab = std::max<int64_t>(layout.planes_per_slab, 1);
-  const int64_t slabs = (frame.lattice.count() + per_slab - 1) / per_slab;
-  for (int64_t i = 0; i < slabs; ++i) {
-    const auto [first, last] = slab_planes(frame.lattice, per_slab, i, slabs, true);
+  for (int64_t k = frame.lattice.first; k <= frame.lattice.last; ++k) {
     std::vector<glm::dvec2> window;
-    for (const glm::dvec3& p : cover_polygon(frame.box, frame.lattice, first, last, layout))
+    for (const glm::dvec3& p : slice_polygon(frame.box, frame.lattice.plane(k)))
       window.push_back(to_window(frame.view_projection, p, width, height));
     total += area_in_viewport(std::move(window), width, height);
   }
@@ -563,9 +561,11 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
     check_gl("reading the sample counter");
     stats.samples = int64_t(taken);
+    if (skip || front_to_back)
+      stats.samples_skipped =
+          std::max<int64_t>(0, int64_t(std::llround(unskipped_samples(frame, width, height))) - stats.samples);
   }
-  if (skip || front_to_back)
-    stats.fragments_skipped = std::max<int64_t>(0, int64_t(std::llround(unskipped_fragments(frame, layout, width, height))) - shaded);
+
   return stats;
 }
 

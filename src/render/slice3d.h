@@ -1,21 +1,26 @@
 // slice3d: view-aligned slices through a 3D texture (Cullip & Neumann 1993,
-// Wilson et al. 1994).
+// Wilson et al. 1994), drawn as slabs.
 //
 // Every frame: the view direction in the volume's frame, the sample distance
 // (resolve_sample_distance), the world-anchored lattice planes that cut the
-// box (plan_slice_frame), and their polygons as triangles in one vertex
-// buffer. The fragment shader (shaders/slice3d.frag.glsl) samples the
-// texture, classifies with the transfer table (or the pre-integration table)
-// and corrects opacity for its ray's real step.
+// box (plan_slice_frame), and their slabs (geometry/slabs.h): runs of
+// planes_per_slab planes, one polygon per slab and box, in one vertex
+// buffer. For each pixel of a slab polygon the fragment shader
+// (shaders/slice3d.frag.glsl) takes its ray's samples on those planes inside
+// the box, classifies them with the transfer table (or the pre-integration
+// table), corrects opacity for the ray's real step, composites them in
+// registers and blends once. One fragment and one blend per plane, the
+// textbook way, costs about twice as much on llvmpipe for the same image.
 //
 // What a frame skips (RenderParams::skip_empty_space, early_termination):
 // - Empty space: the volume is cut into bricks (geometry/bricks.h) whose
 //   value ranges are found once per volume; a brick whose range is
 //   transparent for the transfer function (OpacityPrefix, O(1)) or that lies
-//   outside the view frustum is not drawn. The rest are merged into boxes and
-//   every plane is cut from each box on the same lattice, so the pieces of a
-//   plane tile it exactly and skipping changes no pixel.
-// - Early ray termination: the planes are composited front to back ("under")
+//   outside the view frustum is not drawn. The rest are merged into rows
+//   along x and sorted front to back (sort_rows_front_to_back); every sample
+//   belongs to one box, so skipping changes which samples are taken only
+//   where they are transparent, and the image only by float rounding.
+// - Early ray termination: the slabs are composited front to back ("under")
 //   and every termination_interval planes a full-screen pass writes depth 0
 //   where the accumulated opacity exceeds 1 - kTerminationEpsilon; the depth
 //   test then rejects later fragments there before they are shaded. What a
@@ -27,12 +32,13 @@
 //   the transfer table only when the function changes.
 //
 // FrameStats: bricks_total is the grid's brick count, bricks_drawn those
-// drawn (all of them without skipping); fragments_shaded counts the samples
-// that passed the depth test in the slice draws (a GL_SAMPLES_PASSED query:
-// every fragment shaded); fragments_skipped is the pixel area of the whole
-// box's slice polygons inside the viewport (what a frame without skipping
-// rasterises) less fragments_shaded, an estimate good to about the polygons'
-// perimeters, and 0 when nothing is skipped.
+// drawn (all of them without skipping); slabs the slab polygons;
+// fragments_shaded the slab fragments that passed the depth test (a
+// GL_SAMPLES_PASSED query). With RenderParams::count_samples, samples counts
+// the ray samples taken (an atomic counter; early fragment tests keep
+// terminated pixels uncounted) and samples_skipped what a frame without
+// skipping or termination takes beyond them (the whole box's cross-sections
+// in pixels, exact but for the polygons' edges).
 #pragma once
 
 #include <map>

@@ -81,9 +81,9 @@ TEST_P(SkipTest, SkippingChangesNoPixel) {
     const ErrorMetrics e = compare_images(skipped.image, all.image);
     std::cout << "aneurism " << c.name << (preintegrated ? " pre-integrated" : "") << ": bricks "
               << skipped.stats.bricks_drawn << " / " << skipped.stats.bricks_total << ", fragments "
-              << skipped.stats.fragments_shaded << " shaded, " << skipped.stats.fragments_skipped << " skipped (vs "
-              << all.stats.fragments_shaded << "), samples " << skipped.stats.samples << " (vs " << all.stats.samples
-              << "), " << skipped.stats.triangles << " triangles; max difference " << e.max_abs << "\n";
+              << skipped.stats.fragments_shaded << " shaded (vs " << all.stats.fragments_shaded << "), samples "
+              << skipped.stats.samples << " taken, " << skipped.stats.samples_skipped << " skipped (vs "
+              << all.stats.samples << "), " << skipped.stats.triangles << " triangles; max difference " << e.max_abs << "\n";
     if (!preintegrated) write_png(test::scratch_dir(std::string("skip-") + c.name) + "/slice3d.png", skipped.image, glm::vec3(0.0f));
     EXPECT_GT(covered_fraction(all.image), 0.02);
     EXPECT_LE(e.max_abs, 1e-6);
@@ -92,8 +92,11 @@ TEST_P(SkipTest, SkippingChangesNoPixel) {
     EXPECT_LT(skipped.stats.bricks_drawn, kept * double(skipped.stats.bricks_total));
     EXPECT_EQ(all.stats.bricks_drawn, all.stats.bricks_total);
     EXPECT_LT(skipped.stats.samples, kept * double(all.stats.samples));
-    EXPECT_GT(all.stats.samples, 0);
-    EXPECT_EQ(all.stats.fragments_skipped, 0) << "nothing is skipped with skipping off";
+    EXPECT_GT(skipped.stats.samples_skipped, (1 - kept) * double(all.stats.samples));
+    EXPECT_EQ(all.stats.samples_skipped, 0) << "nothing is skipped with skipping off";
+    // The estimate of what a frame without skipping takes is the count of one, up to the polygons' edges.
+    EXPECT_NEAR(double(skipped.stats.samples + skipped.stats.samples_skipped), double(all.stats.samples),
+                0.02 * double(all.stats.samples));
   }
 }
 
@@ -176,7 +179,7 @@ TEST(Skip, EarlyTerminationStaysWithinEpsilon) {
     EXPECT_LT(terminated.stats.samples, 0.8 * double(all.stats.samples));
     EXPECT_LT(both.stats.samples, terminated.stats.samples);
     EXPECT_LT(terminated.stats.fragments_shaded, all.stats.fragments_shaded);
-    EXPECT_GT(terminated.stats.fragments_skipped, 0);
+    EXPECT_GT(terminated.stats.samples_skipped, 0.2 * double(all.stats.samples));
     EXPECT_GT(terminated.stats.draw_calls, 2);
   }
 }
