@@ -47,6 +47,7 @@ flat in vec4 v_box_hi;  // xyz: the box's upper corner, w: the slab's last plane
 uniform sampler3D u_volume;
 uniform sampler1D u_transfer;
 uniform vec3 u_extent;        // the volume is [0, u_extent] in its frame
+uniform vec3 u_inverse_extent;  // 1 / u_extent: volume frame to texture coordinates
 uniform vec3 u_eye;           // perspective centre of projection, or a point behind the volume (volume frame)
 uniform vec3 u_forward;       // unit view direction
 uniform vec3 u_pixel_origin;  // image-plane offset of window position (0, 0) from the view axis
@@ -86,7 +87,7 @@ float share(float mine, float theirs, float d) {
 }
 
 float data_value(vec3 p) {
-  return texture(u_volume, p / u_extent).r * u_value_map.x + u_value_map.y;
+  return texture(u_volume, p * u_inverse_extent).r * u_value_map.x + u_value_map.y;
 }
 
 // The ray's parameter interval inside the box [lo, hi] (empty when x > y).
@@ -102,6 +103,7 @@ void main() {
   vec3 origin = u_perspective ? u_eye : u_eye + image_plane;
   vec3 dir = u_perspective ? normalize(u_forward + image_plane) : u_forward;
   float cos_theta = max(dot(dir, u_normal), 1e-6);
+  float inverse_cos = 1.0 / cos_theta;  // ray length per unit along the normal
   float d = u_spacing;
   float origin_offset = dot(u_normal, origin);
   vec3 safe = mix(dir, vec3(1e-30), lessThan(abs(dir), vec3(1e-30)));
@@ -121,7 +123,7 @@ void main() {
 #ifdef MIP
   float maximum = -1e30;
   for (int i = 0; i < planes; ++i) {
-    float t = ((first + float(i)) * d - origin_offset) / cos_theta;
+    float t = ((first + float(i)) * d - origin_offset) * inverse_cos;
     vec3 p = origin + t * dir;
     if (any(lessThan(p, v_box_lo.xyz)) || any(greaterThanEqual(p, v_box_hi.xyz))) continue;
     maximum = max(maximum, data_value(p) * u_table_map.x + u_table_map.y);
@@ -140,7 +142,7 @@ void main() {
 #endif
   for (int i = 0; i < planes; ++i) {
     float plane = first + float(i);
-    float t = (plane * d - origin_offset) / cos_theta;
+    float t = (plane * d - origin_offset) * inverse_cos;
     vec3 p = origin + t * dir;
     if (any(lessThan(p, v_box_lo.xyz)) || any(greaterThanEqual(p, v_box_hi.xyz))) {
 #ifdef PREINTEGRATED
@@ -165,7 +167,7 @@ void main() {
     // plane or, on the last plane, the exit piece.
     vec4 sample_color = vec4(0.0);
     if (!has_previous) {
-      float a = opacity(entry.a * before / cos_theta);
+      float a = opacity(entry.a * before * inverse_cos);
       sample_color = vec4(entry.rgb * a, a);
     }
     vec4 behind;
@@ -173,17 +175,17 @@ void main() {
     if (has_next) {
       // The next plane's point by the same formula as p, so the value is
       // the one a fragment starting there fetches.
-      float back = data_value(origin + (((plane + 1.0) * d - origin_offset) / cos_theta) * dir);
+      float back = data_value(origin + (((plane + 1.0) * d - origin_offset) * inverse_cos) * dir);
       carried = back;
       behind = texture(u_preintegrated, vec2(value, back) * u_slab_map.x + u_slab_map.y);
       // The table is for thickness d; a slanted perspective ray crosses
       // d / cos(theta): A' = 1 - (1 - A)^(1 / cos(theta)), colour scaled alike.
       if (u_perspective && behind.a > 0.0) {
-        float a = 1.0 - pow(max(1.0 - behind.a, 0.0), 1.0 / cos_theta);
+        float a = 1.0 - pow(max(1.0 - behind.a, 0.0), inverse_cos);
         behind = vec4(behind.rgb * (a / behind.a), a);
       }
     } else {
-      float a = opacity(entry.a * after / cos_theta);
+      float a = opacity(entry.a * after * inverse_cos);
       behind = vec4(entry.rgb * a, a);
     }
     sample_color += (1.0 - sample_color.a) * behind;
@@ -193,13 +195,13 @@ void main() {
     float lower = before, upper = after;
     if (has_previous) lower = d * share(after, before - d, d);
     if (has_next) upper = d * share(before, after - d, d);
-    float alpha = opacity(entry.a * (lower + upper) / cos_theta);
+    float alpha = opacity(entry.a * (lower + upper) * inverse_cos);
     vec3 color = entry.rgb * alpha;
 #endif
 
 #ifdef SHADING
     // Premultiplied: C (ka + kd n.l) + ks (n.l)^p A.
-    vec3 g = texture(u_gradient, p / u_extent).xyz;
+    vec3 g = texture(u_gradient, p * u_inverse_extent).xyz;
     float g_length = length(g);
     if (g_length < u_gradient_threshold) {
       color *= u_shading.x + u_shading.y;

@@ -1,16 +1,9 @@
 // Bricks for empty-space skipping (GL-free): the volume's voxels cut into
-// cubes of brick_size^3, the value range each one can show, boxes of whole
-// bricks, and their slice polygons on the plane lattice of geometry/slicing.h.
-//
-// Boxes of bricks are drawn side by side on the same plane, so their polygons
-// must tile it exactly: no pixel on a shared edge drawn twice or not at all,
-// whichever bricks are drawn. brick_slice_polygon gives every box a vertex
-// wherever the plane crosses a grid line on the box's surface, each computed
-// from that one grid cell edge alone; boxes that share a face (or part of
-// one) then have bit-identical vertices along it, with no T-junctions, and
-// rasterisation is watertight across them. Given the marks of the drawn
-// boxes' edges (mark_box_edges), it keeps only the crossings of lines on some
-// box's edge: the others are inside a straight polygon edge on both sides.
+// cubes of brick_size^3, the granularity at which empty space is skipped; the
+// value range each brick can show, so a transfer function can tell which are
+// transparent; and boxes of whole bricks in the volume's frame. What is drawn
+// for the bricks kept (rows of bricks, their slab polygons and their order)
+// is geometry/slabs.h's.
 #pragma once
 
 #include <cstdint>
@@ -19,7 +12,6 @@
 #include <vector>
 
 #include "geometry/box.h"
-#include "geometry/slicing.h"
 
 namespace lamina {
 
@@ -67,48 +59,5 @@ struct BrickBox {
 
 // The box in the volume's frame.
 Box brick_box_bounds(const BrickGrid& grid, const BrickBox& box);
-
-// The occupied bricks (occupied[index] != 0) as disjoint boxes: runs along x,
-// stacked along y while a run of the same extent continues, then along z.
-// The whole grid, when every brick is occupied, is one box.
-std::vector<BrickBox> merge_bricks(const BrickGrid& grid, const std::vector<uint8_t>& occupied);
-
-// The cross-section of `box` with `plane`, counter-clockwise seen from
-// +normal, with a vertex at every crossing of a grid line on the box's
-// surface. A plane coincident with a face shared by two boxes belongs to the
-// box before it along the normal (its far face), so it is drawn once. Empty
-// when the plane misses the box or touches it in a point or an edge.
-// `intermediate` (when given) is set when some vertex lies inside an edge of
-// the polygon rather than at a corner: a fan from a vertex would then leave a
-// T-junction, so the caller fans from the centroid.
-std::vector<glm::dvec3> brick_slice_polygon(const BrickGrid& grid, const BrickBox& box, const Plane& plane,
-                                            bool* intermediate = nullptr);
-
-// Which cell edges of the grid (the segments between neighbouring grid
-// nodes) lie on an edge of one of a set of disjoint boxes. Where two boxes'
-// polygons share a segment, a vertex inside it is needed only where the plane
-// crosses such a cell edge (there some box has a polygon corner); both boxes
-// see the same marks, so they still get the same vertices along it.
-struct BoxEdgeMarks {
-  glm::ivec3 nodes{0};         // grid nodes per axis: bricks + 1
-  std::vector<uint8_t> marks;  // per node (x fastest), bit a: the cell edge to the next node along axis a
-
-  bool marked(const glm::ivec3& node, int axis) const {
-    return (marks[size_t(node.x + int64_t(nodes.x) * (node.y + int64_t(nodes.y) * node.z))] >> axis) & 1;
-  }
-};
-
-BoxEdgeMarks mark_box_edges(const BrickGrid& grid, const std::vector<BrickBox>& boxes);
-
-// brick_slice_polygon with a vertex only where the plane crosses a cell edge
-// marked in `edges` (which must mark the edges of `box` and of every box
-// drawn beside it on the same planes): the same pixels with fewer vertices.
-std::vector<glm::dvec3> brick_slice_polygon(const BrickGrid& grid, const BrickBox& box, const Plane& plane,
-                                            const BoxEdgeMarks* edges, bool* intermediate);
-
-// The lattice planes [first, last] that can cut `box` (a superset of those
-// brick_slice_polygon gives a polygon for; first > last when none).
-void brick_plane_range(const BrickGrid& grid, const BrickBox& box, const SliceLattice& lattice, int64_t& first,
-                       int64_t& last);
 
 }  // namespace lamina

@@ -44,7 +44,8 @@ std::vector<glm::dvec3> slab_cover_polygon(const Box& box, const SliceLattice& l
                                            const ViewRays& rays, double margin);
 
 // The occupied bricks as disjoint rows: runs along x of one brick in y and z.
-// Rows, unlike merge_bricks' boxes, can always be put in visibility order.
+// Rows, unlike boxes merged in three dimensions, can always be put in
+// visibility order (three boxes can overlap one another in a cycle).
 std::vector<BrickBox> merge_brick_rows(const BrickGrid& grid, const std::vector<uint8_t>& occupied);
 
 // Sorts rows of bricks so that a ray meets them in list order: a row comes

@@ -6,7 +6,8 @@
 // (in the volume's frame) with dot(n, p) = k * d, n the unit view direction and
 // d the sample distance. The lattice is anchored at p = 0 (the box's min
 // corner in the volume's frame), so planes do not swim when the camera moves
-// and bricks cut with the same lattice line up exactly.
+// and every box (the volume's, or a row of bricks, geometry/slabs.h) samples
+// the same planes.
 #pragma once
 
 #include <cstdint>
@@ -68,8 +69,7 @@ struct SliceMesh {
 };
 
 // Appends the polygons of planes k = last, last - 1, ..., first cut from
-// `box` (back to front for a viewer looking along +normal). Bricks use the
-// same lattice, so their pieces of one plane tile the plane's polygon.
+// `box` (back to front for a viewer looking along +normal).
 void append_slice_mesh(const Box& box, const SliceLattice& lattice, int64_t first, int64_t last, SliceMesh& mesh);
 
 // The box's extent along a unit direction: sum_i |n_i| * extent_i.

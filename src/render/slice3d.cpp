@@ -583,6 +583,7 @@ void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_d
   const double h = c.half_height, w = h * c.aspect();
   set_uniform(p, "u_view_projection", frame.view_projection);
   set_uniform(p, "u_extent", frame.box.extent());
+  set_uniform(p, "u_inverse_extent", 1.0 / frame.box.extent());
   set_uniform(p, "u_eye", c.eye);
   set_uniform(p, "u_forward", c.forward);
   set_uniform(p, "u_pixel_origin", -w * c.right - h * c.up);
