@@ -99,30 +99,43 @@ std::vector<glm::dvec3> slab_cover_polygon(const Box& box, const SliceLattice& l
   return polygon;
 }
 
-std::vector<BrickBox> merge_brick_rows(const BrickGrid& grid, const std::vector<uint8_t>& occupied) {
+std::vector<BrickBox> merge_brick_rows(const BrickGrid& grid, const std::vector<uint8_t>& occupied, int axis) {
   std::vector<BrickBox> rows;
-  if (occupied.size() != size_t(grid.count())) return rows;
-  for (int k = 0; k < grid.bricks.z; ++k)
-    for (int j = 0; j < grid.bricks.y; ++j)
-      for (int i = 0; i < grid.bricks.x;) {
-        if (!occupied[size_t(grid.index(i, j, k))]) {
+  if (occupied.size() != size_t(grid.count()) || axis < 0 || axis > 2) return rows;
+  const int b = (axis + 1) % 3, c = (axis + 2) % 3;
+  auto is_occupied = [&](glm::ivec3 brick) { return occupied[size_t(grid.index(brick.x, brick.y, brick.z))] != 0; };
+  for (int k = 0; k < grid.bricks[c]; ++k)
+    for (int j = 0; j < grid.bricks[b]; ++j)
+      for (int i = 0; i < grid.bricks[axis];) {
+        glm::ivec3 brick;
+        brick[axis] = i;
+        brick[b] = j;
+        brick[c] = k;
+        if (!is_occupied(brick)) {
           ++i;
           continue;
         }
-        BrickBox row{{i, j, k}, {i + 1, j + 1, k + 1}};
-        while (row.hi.x < grid.bricks.x && occupied[size_t(grid.index(row.hi.x, j, k))]) ++row.hi.x;
-        i = row.hi.x;
+        BrickBox row{brick, brick + 1};
+        for (glm::ivec3 next = brick; ++next[axis] < grid.bricks[axis] && is_occupied(next);) row.hi[axis] = next[axis] + 1;
+        i = row.hi[axis];
         rows.push_back(row);
       }
   return rows;
 }
 
-void sort_rows_front_to_back(const BrickGrid& grid, std::vector<BrickBox>& rows, const ViewRays& rays) {
-  const AxisRank x = axis_rank(grid, 0, rays), y = axis_rank(grid, 1, rays), z = axis_rank(grid, 2, rays);
+void sort_rows_front_to_back(const BrickGrid& grid, std::vector<BrickBox>& rows, const ViewRays& rays, int axis) {
+  const int b = (axis + 1) % 3, c = (axis + 2) % 3;
+  const AxisRank along = axis_rank(grid, axis, rays), across_b = axis_rank(grid, b, rays),
+                 across_c = axis_rank(grid, c, rays);
   auto key = [&](const BrickBox& r) {
-    return std::make_pair(y(r.lo.y, r.hi.y) + z(r.lo.z, r.hi.z), x(r.lo.x, r.hi.x));
+    return std::make_pair(across_b(r.lo[b], r.hi[b]) + across_c(r.lo[c], r.hi[c]), along(r.lo[axis], r.hi[axis]));
   };
-  std::stable_sort(rows.begin(), rows.end(), [&](const BrickBox& a, const BrickBox& b) { return key(a) < key(b); });
+  std::stable_sort(rows.begin(), rows.end(), [&](const BrickBox& p, const BrickBox& q) { return key(p) < key(q); });
+}
+
+int row_axis(const glm::dvec3& image_right) {
+  const glm::dvec3 a = glm::abs(image_right);
+  return a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
 }
 
 }  // namespace lamina

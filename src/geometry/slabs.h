@@ -43,21 +43,30 @@ struct ViewRays {
 std::vector<glm::dvec3> slab_cover_polygon(const Box& box, const SliceLattice& lattice, int64_t first, int64_t last,
                                            const ViewRays& rays, double margin);
 
-// The occupied bricks as disjoint rows: runs along x of one brick in y and z.
-// Rows, unlike boxes merged in three dimensions, can always be put in
-// visibility order (three boxes can overlap one another in a cycle).
-std::vector<BrickBox> merge_brick_rows(const BrickGrid& grid, const std::vector<uint8_t>& occupied);
+// The occupied bricks as disjoint rows: runs along `axis` (0, 1, 2: x, y,
+// z) one brick thick across it. Rows, unlike boxes merged in three
+// dimensions, can always be put in visibility order (three boxes can overlap
+// one another in a cycle).
+std::vector<BrickBox> merge_brick_rows(const BrickGrid& grid, const std::vector<uint8_t>& occupied, int axis = 0);
 
-// Sorts rows of bricks so that a ray meets them in list order: a row comes
-// after every row it lies behind along some ray.
+// Sorts rows along `axis` so that a ray meets them in list order: a row
+// comes after every row it lies behind along some ray.
 //
 // Along a ray from the eye, each coordinate moves away from the eye's, so the
 // distance in cells from the eye's cell, per axis, never falls (for
 // orthographic rays the eye is at infinity and the distance is the index
-// counted along the direction's sign). Sorting by the y and z distances'
-// sum, then the x distance, respects that on every ray: a later row has
-// y and z distances no smaller, and if their sum is equal they are equal and
-// the rows share a line along x, where the x distance decides.
-void sort_rows_front_to_back(const BrickGrid& grid, std::vector<BrickBox>& rows, const ViewRays& rays);
+// counted along the direction's sign). Sorting by the two cross axes'
+// distances' sum, then the distance along the rows, respects that on every
+// ray: a later row has cross distances no smaller, and if their sum is equal
+// they are equal and the rows share a line along `axis`, where the distance
+// along it decides.
+void sort_rows_front_to_back(const BrickGrid& grid, std::vector<BrickBox>& rows, const ViewRays& rays, int axis = 0);
+
+// The axis rows should run along for a view: the one nearest the image's
+// horizontal (`image_right`, the camera's right vector in the volume's
+// frame). Measured on llvmpipe (engine and aneurism, five views): rows lying
+// along the image's pixel rows draw 1.1-1.3x faster than rows along the view
+// or up the image, for the same samples.
+int row_axis(const glm::dvec3& image_right);
 
 }  // namespace lamina

@@ -436,8 +436,9 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
           if (b && !in_frustum(frame.view_projection, brick_box_bounds(grid_, {{i, j, k}, {i + 1, j + 1, k + 1}}))) b = 0;
           stats.bricks_drawn += b;
         }
-    std::vector<BrickBox> rows = merge_brick_rows(grid_, drawn);
-    sort_rows_front_to_back(grid_, rows, layout.rays);
+    const int axis = row_axis(c.right);
+    std::vector<BrickBox> rows = merge_brick_rows(grid_, drawn, axis);
+    sort_rows_front_to_back(grid_, rows, layout.rays, axis);
     for (const BrickBox& row : rows) boxes.push_back(brick_box_bounds(grid_, row));
   } else {
     boxes.push_back(frame.box);

@@ -229,31 +229,36 @@ TEST(Slabs, RowsPartitionTheOccupiedBricksIntoMaximalRuns) {
     const BrickGrid grid = random_grid(rng);
     const double fill = std::array{0.0, 0.15, 0.4, 0.7, 0.95, 1.0}[size_t(trial % 6)];
     const std::vector<uint8_t> occupied = random_occupancy(grid, fill, rng);
-    const std::vector<BrickBox> rows = merge_brick_rows(grid, occupied);
+    const int axis = trial % 3, b = (axis + 1) % 3, c = (axis + 2) % 3;
+    SCOPED_TRACE("rows along axis " + std::to_string(axis));
+    const std::vector<BrickBox> rows = merge_brick_rows(grid, occupied, axis);
     std::vector<int> covered(occupied.size(), 0);
-    auto is_occupied = [&](int i, int j, int k) { return occupied[size_t(grid.index(i, j, k))] != 0; };
+    auto is_occupied = [&](const glm::ivec3& q) { return occupied[size_t(grid.index(q.x, q.y, q.z))] != 0; };
     for (const BrickBox& r : rows) {
       ASSERT_TRUE(glm::all(glm::greaterThanEqual(r.lo, glm::ivec3(0))));
       ASSERT_TRUE(glm::all(glm::lessThanEqual(r.hi, grid.bricks)));
-      ASSERT_LT(r.lo.x, r.hi.x);
-      ASSERT_EQ(r.hi.y, r.lo.y + 1) << "one brick in y";
-      ASSERT_EQ(r.hi.z, r.lo.z + 1) << "one brick in z";
-      for (int x = r.lo.x; x < r.hi.x; ++x) {
-        ASSERT_TRUE(is_occupied(x, r.lo.y, r.lo.z)) << "an empty brick in a row";
-        ++covered[size_t(grid.index(x, r.lo.y, r.lo.z))];
+      ASSERT_LT(r.lo[axis], r.hi[axis]);
+      ASSERT_EQ(r.hi[b], r.lo[b] + 1) << "one brick across";
+      ASSERT_EQ(r.hi[c], r.lo[c] + 1) << "one brick across";
+      for (glm::ivec3 q = r.lo; q[axis] < r.hi[axis]; ++q[axis]) {
+        ASSERT_TRUE(is_occupied(q)) << "an empty brick in a row";
+        ++covered[size_t(grid.index(q.x, q.y, q.z))];
       }
       // Maximal: the bricks just before and after the run are empty.
-      if (r.lo.x > 0) {
-        ASSERT_FALSE(is_occupied(r.lo.x - 1, r.lo.y, r.lo.z)) << "a row that could extend down x";
+      glm::ivec3 before = r.lo, after = r.lo;
+      --before[axis];
+      after[axis] = r.hi[axis];
+      if (r.lo[axis] > 0) {
+        ASSERT_FALSE(is_occupied(before)) << "a row that could extend down its axis";
       }
-      if (r.hi.x < grid.bricks.x) {
-        ASSERT_FALSE(is_occupied(r.hi.x, r.lo.y, r.lo.z)) << "a row that could extend up x";
+      if (r.hi[axis] < grid.bricks[axis]) {
+        ASSERT_FALSE(is_occupied(after)) << "a row that could extend up its axis";
       }
     }
     for (size_t i = 0; i < occupied.size(); ++i)
       ASSERT_EQ(covered[i], int(occupied[i])) << "brick " << i << " in " << covered[i] << " rows, fill " << fill;
     if (fill == 1.0) {
-      EXPECT_EQ(rows.size(), size_t(grid.bricks.y) * size_t(grid.bricks.z));
+      EXPECT_EQ(rows.size(), size_t(grid.bricks[b]) * size_t(grid.bricks[c]));
     }
     if (fill == 0.0) {
       EXPECT_TRUE(rows.empty());
@@ -328,7 +333,8 @@ TEST(Slabs, NoRayMeetsRowsAgainstTheirSortedOrder) {
   for (int trial = 0; trial < 9; ++trial) {
     const BrickGrid grid = random_grid(rng);
     const std::vector<uint8_t> occupied = random_occupancy(grid, std::array{0.3, 0.6, 0.85}[size_t(trial % 3)], rng);
-    const std::vector<BrickBox> merged = merge_brick_rows(grid, occupied);
+    const int axis = trial % 3;
+    const std::vector<BrickBox> merged = merge_brick_rows(grid, occupied, axis);
     const Box whole = brick_box_bounds(grid, {{0, 0, 0}, grid.bricks});
     std::vector<ViewRays> views;
     for (const glm::dvec3 d :
@@ -366,24 +372,32 @@ TEST(Slabs, NoRayMeetsRowsAgainstTheirSortedOrder) {
     on_face.y = whole.min.y;
     views.push_back(eye(on_face));
     for (size_t v = 0; v < views.size(); ++v) {
-      SCOPED_TRACE("trial " + std::to_string(trial) + " view " + std::to_string(v));
+      SCOPED_TRACE("trial " + std::to_string(trial) + " view " + std::to_string(v) + " rows along " +
+                   std::to_string(axis));
       std::vector<BrickBox> rows = merged;
-      sort_rows_front_to_back(grid, rows, views[v]);
+      sort_rows_front_to_back(grid, rows, views[v], axis);
       // A permutation of the rows.
       ASSERT_EQ(rows.size(), merged.size());
       auto less = [&](const BrickBox& a, const BrickBox& b) {
         return grid.index(a.lo.x, a.lo.y, a.lo.z) < grid.index(b.lo.x, b.lo.y, b.lo.z);
       };
-      std::vector<BrickBox> sorted = rows;
+      std::vector<BrickBox> sorted = rows, expected = merged;
       std::sort(sorted.begin(), sorted.end(), less);
+      std::sort(expected.begin(), expected.end(), less);
       for (size_t r = 0; r < sorted.size(); ++r)
-        ASSERT_TRUE(sorted[r].lo == merged[r].lo && sorted[r].hi == merged[r].hi);
+        ASSERT_TRUE(sorted[r].lo == expected[r].lo && sorted[r].hi == expected[r].hi);
       int64_t pairs = 0;
       ASSERT_EQ(ray_order_problem(grid, rows, views[v], 2000, rng, pairs), "");
       checked += pairs;
     }
   }
   EXPECT_GT(checked, 200000) << "rays that meet few rows check little";
+}
+
+TEST(Slabs, RowsRunAlongTheImagesHorizontal) {
+  EXPECT_EQ(row_axis({1.0, 0.0, 0.0}), 0);
+  EXPECT_EQ(row_axis({0.0, -1.0, 0.0}), 1);
+  EXPECT_EQ(row_axis(glm::normalize(glm::dvec3(0.5, 0.2, -0.8))), 2);
 }
 
 // The check has teeth: the rows in storage order (z, then y, then x
