@@ -63,8 +63,8 @@ inline constexpr double kTerminationEpsilon = 1.0 / 4096.0;
 
 struct Slice3dOptions {
   int brick_size = 8;               // voxels per brick side for empty-space skipping
-  int planes_per_slab = 32;         // lattice planes one fragment composites (geometry/slabs.h)
-  int termination_interval = 32;    // planes between early-termination passes (whole slabs)
+  int planes_per_slab = 64;         // lattice planes one fragment composites (geometry/slabs.h)
+  int termination_interval = 64;    // planes between early-termination passes (whole slabs)
 };
 
 class Slice3dRenderer final : public VolumeRenderer {
