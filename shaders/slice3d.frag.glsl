@@ -24,9 +24,11 @@
 // two planes lies in the chord (capped at d/2), so a plane's share fades to 0
 // as it reaches the volume's surface, where a sample is a matter of rounding.
 //
-// Variants: COUNT_SAMPLES (adds the samples taken to a counter), SHADING
-// (Blinn-Phong headlight on interpolated gradients), MIP (writes the largest table coordinate for GL_MAX blending;
-// mip_resolve.frag.glsl applies the transfer function), PREINTEGRATED (each
+// Variants: COUNT_SAMPLES (adds the samples taken to a counter), TERMINATE
+// (front to back: a ray ends within the slab once it is opaque), SHADING
+// (Blinn-Phong headlight on interpolated gradients), MIP (writes the largest
+// table coordinate for GL_MAX blending; mip_resolve.frag.glsl applies the
+// transfer function), PREINTEGRATED (each
 // plane stands for the slab to the next plane along its ray, looked up in
 // the pre-integration table by the scalars at both ends; the partial pieces
 // from the ray's entry to the first plane and from the last plane to its exit
@@ -60,6 +62,10 @@ uniform float u_first_plane;  // lattice indices of the nearest and farthest pla
 uniform float u_last_plane;
 uniform vec2 u_value_map;     // data value = texel * x + y
 uniform vec2 u_table_map;     // table coordinate = data value * x + y
+
+#ifdef TERMINATE
+uniform float u_terminal_opacity;   // early ray termination: the rest of a ray adds at most 1 - A
+#endif
 
 #ifdef SHADING
 uniform sampler3D u_gradient;       // data values per world unit
@@ -213,6 +219,9 @@ void main() {
     }
 #endif
     composite += (1.0 - composite.a) * vec4(color, alpha);
+#ifdef TERMINATE
+    if (composite.a > u_terminal_opacity) break;
+#endif
   }
   frag_color = composite;
 #endif

@@ -576,6 +576,8 @@ void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_d
   if (params.shading) defines.push_back("SHADING");
   if (params.preintegrated) defines.push_back("PREINTEGRATED");
   if (params.count_samples) defines.push_back("COUNT_SAMPLES");
+  const bool terminate = params.early_termination && !params.mip;
+  if (terminate) defines.push_back("TERMINATE");
   const Program& p = programs_.get({"slice3d.vert.glsl", "slice3d.frag.glsl", defines});
   glUseProgram(p.id());
   const Camera& c = frame.camera;
@@ -597,6 +599,7 @@ void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_d
   set_uniform(p, "u_last_plane", float(frame.lattice.last));
   set_uniform(p, "u_value_map", glm::dvec2(volume_texture_->value_scale, volume_texture_->value_offset));
   set_uniform(p, "u_table_map", transfer_.coordinate_map());
+  if (terminate) set_uniform(p, "u_terminal_opacity", float(1.0 - kTerminationEpsilon));
   set_uniform(p, "u_volume", 0);
   set_uniform(p, "u_transfer", 1);
   glActiveTexture(GL_TEXTURE0);

@@ -23,7 +23,8 @@
 // - Early ray termination: the slabs are composited front to back ("under")
 //   and every termination_interval planes a full-screen pass writes depth 0
 //   where the accumulated opacity exceeds 1 - kTerminationEpsilon; the depth
-//   test then rejects later fragments there before they are shaded. What a
+//   test then rejects later fragments there before they are shaded; within
+//   a slab, a ray stops once the slab alone makes it that opaque. What a
 //   terminated pixel leaves out is at most (1 - A) <= epsilon per channel
 //   (premultiplied colour never exceeds opacity).
 // - Work a scene does not ask for: the gradient texture is built on the first
