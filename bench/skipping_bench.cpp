@@ -1,15 +1,20 @@
-// slice3d with and without what it can skip, side by side in one run
-// (issue 5's speed targets), at 512 x 512 and 2 slices per voxel:
+// slice3d with and without what it can skip (issue 5's speed targets), at
+// 512 x 512 and 2 slices per voxel:
 //   - the aneurism (256^3, sparse vessels): empty-space skipping on vs off;
 //   - the engine with an opaque metal transfer function: early termination on vs off;
 //   - the engine shaded vs unshaded.
-// Each case reports the median of its repetitions and the work counters of
-// its last frame (FrameStats).
+// Each benchmark draws the two sides' frames alternately, so the machine's
+// noise hits both alike, and reports each side's median frame time and the
+// median of the per-pair ratios; the work counters come from one more
+// frame per side with the samples counted (untimed: counting costs time).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "render/slice3d.h"
 #include "volume/phantoms.h"
@@ -54,29 +59,53 @@ TransferFunction metal_tf() {
   return tf;
 }
 
-void render(benchmark::State& state, const Volume& volume, const TransferFunction& tf, const RenderParams& params) {
+double timed_frame(Slice3dRenderer& renderer, const Camera& camera, const RenderParams& params) {
+  context().finish();
+  const auto start = std::chrono::steady_clock::now();
+  renderer.draw(camera, params);
+  context().finish();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// Frames without (`base`) and with (`with`) a feature, alternately. A
+// speed-up reports base / with; a cost (shading) with / base.
+void compare(benchmark::State& state, const Volume& volume, const TransferFunction& tf, const RenderParams& base,
+             const RenderParams& with, bool cost = false) {
   Slice3dRenderer renderer(context());
   renderer.set_volume(volume);
   renderer.set_transfer_function(tf);
   const Camera camera =
       make_volume_camera(volume, {.azimuth = -35, .elevation = 25, .perspective = false, .width = 512, .height = 512});
-  renderer.draw(camera, params);  // warm: programs, tables and buffers built once
-  FrameStats stats;
+  timed_frame(renderer, camera, base);  // warm: programs, tables and buffers built once
+  timed_frame(renderer, camera, with);
+  std::vector<double> base_ms, with_ms, ratio;
   for (auto _ : state) {
-    stats = renderer.draw(camera, params);  // returns once the frame's occlusion queries are done
+    const double a = timed_frame(renderer, camera, base), b = timed_frame(renderer, camera, with);
+    base_ms.push_back(a);
+    with_ms.push_back(b);
+    ratio.push_back(cost ? b / a : a / b);
+    state.SetIterationTime((a + b) * 1e-3);
   }
+  auto counted = [&](RenderParams params) {
+    params.count_samples = true;
+    return renderer.draw(camera, params);
+  };
+  const FrameStats a = counted(base), b = counted(with);
   state.SetLabel(volume.source + ", tf " + tf.name + ", " + context().gl_renderer());
-  state.counters["slices"] = double(stats.slices);
-  state.counters["triangles"] = double(stats.triangles);
-  state.counters["bricks_drawn"] = double(stats.bricks_drawn);
-  state.counters["bricks_total"] = double(stats.bricks_total);
-  state.counters["fragments_shaded"] = double(stats.fragments_shaded);
-  // Counting slows a frame, so the samples come from one more frame, untimed.
-  RenderParams counted = params;
-  counted.count_samples = true;
-  stats = renderer.draw(camera, counted);
-  state.counters["samples"] = double(stats.samples);
-  state.counters["samples_skipped"] = double(stats.samples_skipped);
+  state.counters["base_ms"] = median(base_ms);
+  state.counters["with_ms"] = median(with_ms);
+  state.counters[cost ? "cost" : "speedup"] = median(ratio);
+  state.counters["base_samples"] = double(a.samples);
+  state.counters["with_samples"] = double(b.samples);
+  state.counters["with_skipped"] = double(b.samples_skipped);
+  state.counters["bricks_drawn"] = double(b.bricks_drawn);
+  state.counters["bricks_total"] = double(b.bricks_total);
+  state.counters["slabs"] = double(b.slabs);
 }
 
 RenderParams skipping(bool skip, bool terminate, bool shading = false) {
@@ -90,31 +119,32 @@ RenderParams skipping(bool skip, bool terminate, bool shading = false) {
 const Volume& aneurism() { return dataset("ct_aneurism_256x256x256_u8.vti", {256, 256, 256}); }
 const Volume& engine() { return dataset("ct_engine_256x256x128_u8.vti", {256, 256, 128}); }
 
-void BM_AneurismNoSkip(benchmark::State& s) { render(s, aneurism(), vessel_tf(), skipping(false, false)); }
-void BM_AneurismEmptySpaceSkipping(benchmark::State& s) { render(s, aneurism(), vessel_tf(), skipping(true, false)); }
-void BM_AneurismSkipAndTerminate(benchmark::State& s) { render(s, aneurism(), vessel_tf(), skipping(true, true)); }
-void BM_EngineMetalNoTermination(benchmark::State& s) { render(s, engine(), metal_tf(), skipping(true, false)); }
-void BM_EngineMetalEarlyTermination(benchmark::State& s) { render(s, engine(), metal_tf(), skipping(true, true)); }
-void BM_EngineMetalNoSkip(benchmark::State& s) { render(s, engine(), metal_tf(), skipping(false, false)); }
-void BM_EngineMetalTerminationOnly(benchmark::State& s) { render(s, engine(), metal_tf(), skipping(false, true)); }
-void BM_EngineUnshaded(benchmark::State& s) { render(s, engine(), metal_tf(), skipping(true, true)); }
-void BM_EngineShaded(benchmark::State& s) { render(s, engine(), metal_tf(), skipping(true, true, true)); }
-void BM_EngineUnshadedNoSkip(benchmark::State& s) { render(s, engine(), metal_tf(), skipping(false, false)); }
-void BM_EngineShadedNoSkip(benchmark::State& s) { render(s, engine(), metal_tf(), skipping(false, false, true)); }
+void BM_AneurismSkipping(benchmark::State& s) {
+  compare(s, aneurism(), vessel_tf(), skipping(false, false), skipping(true, false));
+}
+void BM_AneurismSkippingAndTermination(benchmark::State& s) {
+  compare(s, aneurism(), vessel_tf(), skipping(false, false), skipping(true, true));
+}
+void BM_EngineMetalTermination(benchmark::State& s) {
+  compare(s, engine(), metal_tf(), skipping(true, false), skipping(true, true));
+}
+void BM_EngineMetalTerminationWithoutSkipping(benchmark::State& s) {
+  compare(s, engine(), metal_tf(), skipping(false, false), skipping(false, true));
+}
+void BM_EngineShadingCost(benchmark::State& s) {
+  compare(s, engine(), metal_tf(), skipping(true, true), skipping(true, true, true), true);
+}
+void BM_EngineShadingCostWithoutSkipping(benchmark::State& s) {
+  compare(s, engine(), metal_tf(), skipping(false, false), skipping(false, false, true), true);
+}
 
-#define LAMINA_FRAME_BENCHMARK(f) \
-  BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)->Repetitions(5)->ReportAggregatesOnly(true)
-LAMINA_FRAME_BENCHMARK(BM_AneurismNoSkip);
-LAMINA_FRAME_BENCHMARK(BM_AneurismEmptySpaceSkipping);
-LAMINA_FRAME_BENCHMARK(BM_AneurismSkipAndTerminate);
-LAMINA_FRAME_BENCHMARK(BM_EngineMetalNoTermination);
-LAMINA_FRAME_BENCHMARK(BM_EngineMetalEarlyTermination);
-LAMINA_FRAME_BENCHMARK(BM_EngineMetalNoSkip);
-LAMINA_FRAME_BENCHMARK(BM_EngineMetalTerminationOnly);
-LAMINA_FRAME_BENCHMARK(BM_EngineUnshaded);
-LAMINA_FRAME_BENCHMARK(BM_EngineShaded);
-LAMINA_FRAME_BENCHMARK(BM_EngineUnshadedNoSkip);
-LAMINA_FRAME_BENCHMARK(BM_EngineShadedNoSkip);
+#define LAMINA_PAIR_BENCHMARK(f) BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(9)
+LAMINA_PAIR_BENCHMARK(BM_AneurismSkipping);
+LAMINA_PAIR_BENCHMARK(BM_AneurismSkippingAndTermination);
+LAMINA_PAIR_BENCHMARK(BM_EngineMetalTermination);
+LAMINA_PAIR_BENCHMARK(BM_EngineMetalTerminationWithoutSkipping);
+LAMINA_PAIR_BENCHMARK(BM_EngineShadingCost);
+LAMINA_PAIR_BENCHMARK(BM_EngineShadingCostWithoutSkipping);
 
 }  // namespace
 }  // namespace lamina
