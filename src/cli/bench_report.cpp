@@ -87,7 +87,9 @@ std::string plot_script(const std::vector<const BenchPoint*>& scene, const std::
       << ":" << number(e_hi * 2) << "]\n";
   s << "set logscale xy\nset grid xtics ytics mxtics mytics lc rgb '#dddddd'\nset format y '%.0e'\n";
   s << "set xlabel 'frame time, median (ms, log)'\nset ylabel 'RMSE against the reference (log)'\n";
-  s << "set key bottom left box opaque\n";   // fast and accurate: the corner no curve reaches
+  // Above the curves: every mode's error falls with time, so the top edge
+  // holds only each curve's first, coarsest point, at its left end.
+  s << "set key top center box opaque\n";
   const char* colours[] = {"#1f4fbf", "#2ca02c", "#9467bd", "#8c564b", "#d62728", "#ff7f0e", "#17becf"};
   auto curves = [&](int column, bool lamina_only) {
     std::string plot = "plot ";
