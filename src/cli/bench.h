@@ -34,6 +34,9 @@ struct BenchParams {
   int width = 512;
   int height = 512;
   int frames = 5;                          // timed frames after one warm-up frame
+  // Sweeps of each view, one after the other (modes and peers alike), so
+  // that a burst of load on a shared machine hits one round, not one mode.
+  int rounds = 1;
   // A warm-up frame slower than this (0: no limit) gets only the frames that
   // fit in 5x the budget, and the mode's denser settings are skipped.
   double frame_budget_ms = 0;
@@ -74,6 +77,12 @@ struct BenchPoint {
 
   bool is_peer() const { return mode.rfind("vtk-", 0) == 0; }
 };
+
+// The rounds' points of one setting (mode, dataset, view, samples per voxel)
+// as one: the median of the rounds' median frame times, the smallest
+// minimum and largest maximum, all their frames; the rest from the first
+// (the images, hence the errors, are the same every round).
+std::vector<BenchPoint> merge_rounds(const std::vector<BenchPoint>& points);
 
 // A mode or a setting that could not be measured, and why.
 struct BenchSkip {

@@ -255,6 +255,29 @@ std::string view_label(const BenchView& view) {
   return text;
 }
 
+std::vector<BenchPoint> merge_rounds(const std::vector<BenchPoint>& points) {
+  std::vector<BenchPoint> merged;
+  std::vector<std::vector<double>> medians;
+  for (const BenchPoint& p : points) {
+    auto same = [&](const BenchPoint& q) {
+      return q.mode == p.mode && q.dataset == p.dataset && q.view.azimuth == p.view.azimuth &&
+             q.view.elevation == p.view.elevation && q.samples_per_voxel == p.samples_per_voxel;
+    };
+    const auto it = std::find_if(merged.begin(), merged.end(), same);
+    if (it == merged.end()) {
+      merged.push_back(p);
+      medians.push_back({p.ms.median});
+      continue;
+    }
+    it->ms.min = std::min(it->ms.min, p.ms.min);
+    it->ms.max = std::max(it->ms.max, p.ms.max);
+    it->frames += p.frames;
+    medians[size_t(it - merged.begin())].push_back(p.ms.median);
+  }
+  for (size_t i = 0; i < merged.size(); ++i) merged[i].ms.median = summarize_times(medians[i]).median;
+  return merged;
+}
+
 FrameTimes summarize_times(std::vector<double> ms) {
   if (ms.empty()) return {};
   std::sort(ms.begin(), ms.end());
@@ -288,7 +311,10 @@ int bench_command(const std::vector<std::string>& args) {
            "AZ,EL: a view (azimuth, elevation in degrees); repeat for more (default 30,20 0,0 60,-30)");
   p.option("width", &b.width, "image width (default 512)");
   p.option("height", &b.height, "image height (default 512)");
-  p.option("frames", &b.frames, "timed frames per point after one warm-up frame (default 5)");
+  p.option("frames", &b.frames, "timed frames per point and round after one warm-up frame (default 5; --quick: 3)");
+  p.option("rounds", &b.rounds,
+           "sweeps of each view, one after the other; a point's time is the median of its rounds' medians "
+           "(default 1; --quick: 3)");
   p.option("frame-budget-ms", &b.frame_budget_ms,
            "a slower warm-up frame gets fewer timed frames and ends the mode's sweep (default 0: none; "
            "--quick: 2000)");
@@ -303,7 +329,10 @@ int bench_command(const std::vector<std::string>& args) {
 
   if (b.width < 1 || b.width > 16384) throw_usage("--width", "expected 1..16384");
   if (b.height < 1 || b.height > 16384) throw_usage("--height", "expected 1..16384");
+  if (quick && !p.given("frames")) b.frames = 3;
+  if (quick && !p.given("rounds")) b.rounds = 3;
   if (b.frames < 1) throw_usage("--frames", "must be >= 1");
+  if (b.rounds < 1 || b.rounds > 100) throw_usage("--rounds", "expected 1..100");
   if (!(b.frame_budget_ms >= 0)) throw_usage("--frame-budget-ms", "must be >= 0");
   if (quick && !p.given("frame-budget-ms")) b.frame_budget_ms = 2000;
   for (int k = 0; k < 3; ++k)
@@ -383,14 +412,26 @@ int bench_command(const std::vector<std::string>& args) {
         const Camera camera = make_volume_camera(
             d->volume, {.azimuth = view.azimuth, .elevation = view.elevation, .width = b.width, .height = b.height});
         const Image reference = reference_image(b, *d, camera, view, summary.reference_times);
+        std::vector<bool> measured(mode_specs.size(), true);
+        for (int round = 0; round < b.rounds; ++round) {
+          if (b.rounds > 1) std::cout << "round " << round + 1 << " of " << b.rounds << "\n";
+          std::vector<BenchSkip> round_skips;
+          for (size_t m = 0; m < mode_specs.size(); ++m)
+            if (renderers[m] && measured[m])
+              measured[m] = bench_mode(b, *d, mode_specs[m], *renderers[m], *context, camera, view, reference, points,
+                                       round_skips);
+          if (display) run_peers(b, *d, view, reference, *display, points, round_skips);
+          for (const BenchSkip& s : round_skips)
+            if (std::none_of(skips.begin(), skips.end(), [&](const BenchSkip& k) { return k.what == s.what; }))
+              skips.push_back(s);
+        }
         for (size_t m = 0; m < mode_specs.size(); ++m)
-          if (renderers[m] &&
-              !bench_mode(b, *d, mode_specs[m], *renderers[m], *context, camera, view, reference, points, skips))
-            renderers[m].reset();
-        if (display) run_peers(b, *d, view, reference, *display, points, skips);
+          if (!measured[m]) renderers[m].reset();
       }
+      points = merge_rounds(points);
       write_bench_csv(csv, points);
     }
+    points = merge_rounds(points);
     write_bench_csv(csv, points);
     plots = plot_bench(b.out, points);
   }

@@ -247,7 +247,10 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
   if (!summary.gl_renderer.empty())
     s << "- lamina: " << summary.backend << " backend, GL_RENDERER " << summary.gl_renderer << "\n";
   s << "- image " << b.width << "x" << b.height << ", orthographic, " << b.frames
-    << " timed frames per point after one warm-up (median; glFinish inside the timed interval)\n";
+    << " timed frames per point after one warm-up (median; glFinish inside the timed interval)";
+  if (b.rounds > 1)
+    s << ", in " << b.rounds << " rounds of every mode and peer one after the other (the median of the rounds' medians)";
+  s << "\n";
   s << "- sample distance = smallest voxel spacing / samples per voxel; volumes placed at the origin with identity "
        "axes\n";
   s << "- RMSE, PSNR, max, p99: premultiplied RGBA before the background against the reference renderer (SPEC 5). "

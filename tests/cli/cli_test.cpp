@@ -281,8 +281,8 @@ std::vector<std::string> csv_fields(const std::string& line) {
 
 TEST(Cli, TinyBenchWritesTheCsv) {
   const std::string out = test::scratch_dir("cli-bench");
-  const Outcome r = lamina("bench --datasets phantom --densities 1,2 --frames 1 --width 32 --height 32 --view 30,20 "
-                       "--no-peers --no-precision --out " + quoted(out));
+  const Outcome r = lamina("bench --datasets phantom --densities 1,2 --frames 1 --rounds 2 --width 32 --height 32 "
+                       "--view 30,20 --no-peers --no-precision --out " + quoted(out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::ifstream csv(out + "/bench.csv");
   std::string line;
@@ -302,6 +302,7 @@ TEST(Cli, TinyBenchWritesTheCsv) {
     EXPECT_GT(rmse, 0);
     EXPECT_LT(rmse, 0.1) << line;
     EXPECT_GT(std::stod(f[column("frame_ms_median")]), 0);
+    EXPECT_EQ(f[column("frames")], "2") << "one frame in each of two rounds, merged: " << line;
     ++rows_per_mode[f[column("mode")]];
   }
   EXPECT_EQ(rows_per_mode["slice3d"], 2);
