@@ -305,7 +305,8 @@ int bench_command(const std::vector<std::string>& args) {
            "comma-separated: engine, head, aneurism, mri, tooth, chest, heptane, hydrogen, ironprot, "
            "phantom[:NAME] or a volume file (default engine,head,aneurism,mri)");
   p.option("modes", &modes, "comma-separated (default slice3d,slice3d+preintegrated,slice2d,splat)");
-  p.option("densities", &densities, "samples per voxel, comma-separated (default 0.25,0.5,1,1.5,2,4; --quick: 0.5,1,1.5,2,4)");
+  p.option("densities", &densities,
+           "samples per voxel, comma-separated (default 0.25,0.5,1,1.5,2,4; --quick: 0.5,1,1.5,2,4)");
   p.option("peer-densities", &peer_densities, "samples per voxel for the VTK peers (default 0.5,1,2,4)");
   p.option("view", [&](const std::string& v) { views.push_back(parse_view("--view", v)); },
            "AZ,EL: a view (azimuth, elevation in degrees); repeat for more (default 30,20 0,0 60,-30)");
