@@ -2,14 +2,17 @@
 // lattice plane keeps its invariants (convex, on its plane, inside the box,
 // counter-clockwise about the normal, no repeated vertex), the lattice holds
 // exactly the planes that cut the box, the polygon areas integrate to the box
-// volume (Cavalieri), the triangle mesh matches the polygons, and a
-// perspective frame drops only the planes behind its near distance.
+// volume (Cavalieri), the triangle mesh matches the polygons, a perspective
+// frame drops only the planes behind its near distance, and slice3d's slab
+// polygons (runs of the frame's planes) cover every plane's polygon as seen
+// along the rays.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <iostream>
 #include <random>
 
+#include "geometry/slabs.h"
 #include "geometry/slicing.h"
 #include "render/slice_frame.h"
 #include "stress/stress_support.h"
@@ -18,6 +21,29 @@ namespace lamina {
 namespace {
 
 constexpr int kViews = 10000;
+
+// The first vertex of a slab's planes' slice polygons whose ray misses the
+// slab's cover polygon (plane `first`, counter-clockwise about +normal), or "".
+std::string cover_problem(const std::vector<glm::dvec3>& cover, const Box& box, const SliceLattice& lattice,
+                          int64_t first, int64_t last, const ViewRays& rays) {
+  const glm::dvec3 n = lattice.normal;
+  const double front = lattice.offset(first), scale = glm::length(box.max) + glm::length(rays.eye);
+  for (const glm::dvec3& c : cover)
+    if (std::abs(glm::dot(n, c) - front) > 1e-9 * scale) return "a cover vertex off plane first";
+  for (int64_t k = first; k <= last; ++k)
+    for (const glm::dvec3& p : slice_polygon(box, lattice.plane(k))) {
+      const glm::dvec3 q = rays.perspective
+                               ? rays.eye + (front - glm::dot(n, rays.eye)) / glm::dot(n, p - rays.eye) * (p - rays.eye)
+                               : p - (glm::dot(n, p) - front) * n;
+      if (cover.size() < 3) return "no cover polygon for plane " + std::to_string(k);
+      for (size_t i = 0; i < cover.size(); ++i) {
+        const glm::dvec3 a = cover[i], b = cover[(i + 1) % cover.size()];
+        if (glm::dot(glm::cross(b - a, q - a), n) < -1e-9 * scale * scale)
+          return "plane " + std::to_string(k) + " has a vertex outside the cover";
+      }
+    }
+  return "";
+}
 
 // The first broken invariant of a polygon, or "".
 std::string polygon_problem(const std::vector<glm::dvec3>& poly, const Box& box, const Plane& plane) {
@@ -41,7 +67,7 @@ std::string polygon_problem(const std::vector<glm::dvec3>& poly, const Box& box,
 TEST(PolygonStress, TenThousandRandomViewsKeepTheInvariants) {
   std::mt19937_64 rng(20240611);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  int64_t polygons = 0, perspective_frames = 0, inside_frames = 0;
+  int64_t polygons = 0, slabs = 0, perspective_frames = 0, inside_frames = 0;
   double worst_cavalieri = 0;
   for (int view = 0; view < kViews; ++view) {
     const Volume volume = test::random_small_volume(rng, "box");
@@ -125,8 +151,22 @@ TEST(PolygonStress, TenThousandRandomViewsKeepTheInvariants) {
       EXPECT_EQ(frame.lattice.first, lattice.first);
       EXPECT_EQ(frame.lattice.last, lattice.last);
     }
+
+    // The frame's planes in slabs of 1 to 64, as slice3d draws them.
+    const ViewRays rays{n, rv.params.perspective, camera.eye};
+    const int64_t per_slab = 1 + int64_t(unit(rng) * 64);
+    for (int64_t first = frame.lattice.first; first <= frame.lattice.last; first += per_slab) {
+      const int64_t last = std::min(first + per_slab - 1, frame.lattice.last);
+      const std::string problem =
+          cover_problem(slab_cover_polygon(box, frame.lattice, first, last, rays, 0.0), box, frame.lattice, first,
+                        last, rays);
+      ASSERT_EQ(problem, "") << "slab [" << first << ", " << last << "], n (" << n.x << ", " << n.y << ", " << n.z
+                             << "), d " << d << (rv.params.perspective ? ", perspective" : "");
+      ++slabs;
+    }
   }
-  std::cout << kViews << " views, " << polygons << " polygons, " << perspective_frames << " perspective ("
+  std::cout << kViews << " views, " << polygons << " polygons, " << slabs << " slabs, " << perspective_frames
+            << " perspective ("
             << inside_frames << " from inside); worst Cavalieri error " << worst_cavalieri << " of the volume\n";
   EXPECT_GT(inside_frames, kViews / 5);
 }
