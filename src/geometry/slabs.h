@@ -10,8 +10,8 @@
 // conservative: a pixel the polygon covers needlessly composites nothing.
 //
 // Boxes of one slab are drawn one after the other, so a ray meeting several
-// must meet them in drawing order: boxes are rows of bricks along x
-// (merge_brick_rows) sorted by sort_rows_front_to_back, an order no ray
+// must meet them in drawing order: boxes are rows of bricks along one axis
+// (merge_brick_rows, row_axis) sorted by sort_rows_front_to_back, an order no ray
 // contradicts.
 #pragma once
 

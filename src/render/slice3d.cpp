@@ -102,7 +102,7 @@ struct SlabGeometry {
 
 // How the slabs of a frame are cut and covered.
 struct SlabLayout {
-  int64_t planes_per_slab = 8;
+  int64_t planes_per_slab = 64;
   ViewRays rays;
   double pixel_size = 1;       // world units per pixel on the image plane (ortho) or at distance 1 (perspective)
   double outer_margin = 0;     // how far the boxes' faces on the volume's faces are moved out

@@ -17,7 +17,8 @@
 //   value ranges are found once per volume; a brick whose range is
 //   transparent for the transfer function (OpacityPrefix, O(1)) or that lies
 //   outside the view frustum is not drawn. The rest are merged into rows
-//   along x and sorted front to back (sort_rows_front_to_back); every sample
+//   along the axis nearest the image's horizontal (row_axis) and sorted
+//   front to back (sort_rows_front_to_back); every sample
 //   belongs to one box, so skipping changes which samples are taken only
 //   where they are transparent, and the image only by float rounding.
 // - Early ray termination: the slabs are composited front to back ("under")
