@@ -2,35 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <glm/gtc/type_ptr.hpp>
 
 #include "common/error.h"
 #include "common/parallel.h"
 #include "geometry/slabs.h"
 #include "render/mip_resolve.h"
+#include "render/uniforms.h"
 #include "volume/gradient.h"
 
 namespace lamina {
 
 namespace {
-
-GLint location(const Program& program, const char* name) { return glGetUniformLocation(program.id(), name); }
-
-void set_uniform(const Program& p, const char* name, float v) { glUniform1f(location(p, name), v); }
-void set_uniform(const Program& p, const char* name, int v) { glUniform1i(location(p, name), v); }
-void set_uniform(const Program& p, const char* name, const glm::dvec2& v) {
-  glUniform2f(location(p, name), float(v.x), float(v.y));
-}
-void set_uniform(const Program& p, const char* name, const glm::dvec3& v) {
-  glUniform3f(location(p, name), float(v.x), float(v.y), float(v.z));
-}
-void set_uniform(const Program& p, const char* name, const glm::dvec4& v) {
-  glUniform4f(location(p, name), float(v.x), float(v.y), float(v.z), float(v.w));
-}
-void set_uniform(const Program& p, const char* name, const glm::dmat4& m) {
-  const glm::mat4 f(m);
-  glUniformMatrix4fv(location(p, name), 1, GL_FALSE, glm::value_ptr(f));
-}
 
 // Entries of a pre-integration table: its memory is size^2, and 8-bit data
 // needs no more than its 256 stored values; wider data is resampled to this.
