@@ -63,6 +63,15 @@ VertexArray create_vertex_array() {
   return VertexArray(id);
 }
 
+void set_texture_sampling(GLenum target, GLenum filter) {
+  glTexParameteri(target, GL_TEXTURE_MIN_FILTER, GLint(filter));
+  glTexParameteri(target, GL_TEXTURE_MAG_FILTER, GLint(filter));
+  for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+    glTexParameteri(target, wrap, GL_CLAMP_TO_EDGE);
+  glTexParameteri(target, GL_TEXTURE_BASE_LEVEL, 0);
+  glTexParameteri(target, GL_TEXTURE_MAX_LEVEL, 0);
+}
+
 VertexArray create_interleaved_vertex_array(const Buffer& buffer, std::initializer_list<int> components) {
   int stride = 0;
   for (int c : components) stride += c;

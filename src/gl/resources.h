@@ -57,6 +57,10 @@ using Shader = GlObject<GlObjectKind::shader>;
 using Program = GlObject<GlObjectKind::program>;
 
 Texture create_texture();
+// The sampling every lamina texture uses, on the texture bound to `target`:
+// `filter` (GL_LINEAR or GL_NEAREST) both ways, clamped to the edge on every
+// axis, one level (no mipmaps).
+void set_texture_sampling(GLenum target, GLenum filter);
 Buffer create_buffer();
 VertexArray create_vertex_array();
 // A vertex array reading interleaved float attributes from `buffer`:

@@ -35,8 +35,7 @@ unsigned ReferenceRenderer::color_texture() const {
       std::copy_n(image_.pixels.begin() + ptrdiff_t(size_t(y) * size_t(image_.width)), image_.width,
                   rows.begin() + ptrdiff_t(size_t(image_.height - 1 - y) * size_t(image_.width)));
     glBindTexture(GL_TEXTURE_2D, texture_.id());
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    set_texture_sampling(GL_TEXTURE_2D, GL_NEAREST);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, image_.width, image_.height, 0, GL_RGBA, GL_FLOAT, rows.data());
     glBindTexture(GL_TEXTURE_2D, 0);
     check_gl("uploading the reference image");

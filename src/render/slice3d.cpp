@@ -320,12 +320,7 @@ void Slice3dRenderer::update_preintegration(double sample_distance) {
   const PreintegrationTable slabs = make_preintegration_table(preintegration_source_, sample_distance);
   if (!preintegration_texture_) preintegration_texture_ = create_texture();
   glBindTexture(GL_TEXTURE_2D, preintegration_texture_.id());
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+  set_texture_sampling(GL_TEXTURE_2D, GL_LINEAR);
   // entries[back * size + front]: rows are the back scalar (texture y), columns the front (x).
   glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, slabs.size, slabs.size, 0, GL_RGBA, GL_FLOAT, slabs.entries.data());
   glBindTexture(GL_TEXTURE_2D, 0);
@@ -613,8 +608,7 @@ void Slice3dRenderer::bind_termination_target(int width, int height) {
     composite_framebuffer_.reset();
     depth_ = create_texture();
     glBindTexture(GL_TEXTURE_2D, depth_.id());
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    set_texture_sampling(GL_TEXTURE_2D, GL_NEAREST);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, width, height, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
     glBindTexture(GL_TEXTURE_2D, 0);
     GLuint ids[2] = {0, 0};

@@ -63,12 +63,7 @@ SplatRenderer::SplatRenderer(Context& context, const SplatParams& params) : cont
   const KernelTable table = make_kernel_table(kTableRadial, kTableDepth);
   kernel_table_ = create_texture();
   glBindTexture(GL_TEXTURE_2D, kernel_table_.id());
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+  set_texture_sampling(GL_TEXTURE_2D, GL_LINEAR);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, table.radial, table.depth, 0, GL_RED, GL_FLOAT, table.values.data());
   glBindTexture(GL_TEXTURE_2D, 0);

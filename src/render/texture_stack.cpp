@@ -56,12 +56,7 @@ TextureStack upload_stack(const Volume& volume, const uint8_t* texels, const Tex
     chunk.layers = range;
     chunk.texture = create_texture();
     glBindTexture(GL_TEXTURE_2D_ARRAY, chunk.texture.id());
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_BASE_LEVEL, 0);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, 0);
+    set_texture_sampling(GL_TEXTURE_2D_ARRAY, GL_LINEAR);
     glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GLint(format.internal_format), stack.layer_size.x, stack.layer_size.y,
                  range.count, 0, format.format, format.type, buffer.data());
     glBindTexture(GL_TEXTURE_2D_ARRAY, 0);

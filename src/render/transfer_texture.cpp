@@ -29,11 +29,7 @@ bool TransferTexture::update(const TransferFunction& tf, const Volume& volume, c
                                       std::to_string(caps.max_texture_size));
   if (!texture_) texture_ = create_texture();
   glBindTexture(GL_TEXTURE_1D, texture_.id());
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_BASE_LEVEL, 0);
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAX_LEVEL, 0);
+  set_texture_sampling(GL_TEXTURE_1D, GL_LINEAR);
   glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, table.size(), 0, GL_RGBA, GL_FLOAT, table.entries.data());
   glBindTexture(GL_TEXTURE_1D, 0);
   check_gl("uploading the transfer-function table");

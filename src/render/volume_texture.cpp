@@ -42,16 +42,6 @@ std::vector<float> as_float(const Volume& volume) {
   return out;
 }
 
-void set_sampling(GLenum filter) {
-  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GLint(filter));
-  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GLint(filter));
-  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_BASE_LEVEL, 0);
-  glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAX_LEVEL, 0);
-}
-
 }  // namespace
 
 VolumeTexels encode_volume_texels(const Volume& volume) {
@@ -108,7 +98,7 @@ VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& ca
   vt.value_offset = texels.value_offset;
   vt.texture = create_texture();
   glBindTexture(GL_TEXTURE_3D, vt.texture.id());
-  set_sampling(GL_LINEAR);
+  set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), volume.dims.x, volume.dims.y, volume.dims.z, 0, GL_RED,
                texels.type, texels.data());
@@ -123,7 +113,7 @@ Texture upload_gradient_texture(const Volume& volume, const Capabilities& caps) 
   const std::vector<glm::vec3> gradients = central_difference_gradients(volume);
   Texture texture = create_texture();
   glBindTexture(GL_TEXTURE_3D, texture.id());
-  set_sampling(GL_LINEAR);
+  set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glTexImage3D(GL_TEXTURE_3D, 0, GL_RGB32F, volume.dims.x, volume.dims.y, volume.dims.z, 0, GL_RGB, GL_FLOAT,
                gradients.data());
