@@ -80,17 +80,7 @@ uniform vec2 u_slab_map;            // its coordinate = data value * x + y
 
 out vec4 frag_color;
 
-// 1 - exp(-x) without the cancellation of small x.
-float opacity(float x) {
-  return x < 1e-3 ? x * (1.0 - x * (0.5 - x / 6.0)) : 1.0 - exp(-x);
-}
-
-// The part of a gap between two planes that goes to the one whose depth in
-// the chord is `mine` (the other's is `theirs`).
-float share(float mine, float theirs, float d) {
-  float a = clamp(mine, 0.0, 0.5 * d), b = clamp(theirs, 0.0, 0.5 * d);
-  return a + b > 0.0 ? a / (a + b) : 0.5;
-}
+#include "optical_depth.glsl"
 
 float data_value(vec3 p) {
   return texture(u_volume, p * u_inverse_extent).r * u_value_map.x + u_value_map.y;

@@ -30,10 +30,7 @@ uniform vec2 u_slab;           // camera depths Z0 < Z1 of the sheet's planes
 
 out vec4 frag_color;
 
-// 1 - exp(-x) without the cancellation of small x.
-float opacity(float x) {
-  return x < 1e-3 ? x * (1.0 - x * (0.5 - x / 6.0)) : 1.0 - exp(-x);
-}
+#include "optical_depth.glsl"
 
 void main() {
   vec2 o = v_offset;

@@ -7,9 +7,7 @@ uniform sampler2D u_sheet;
 
 out vec4 frag_color;
 
-float opacity(float x) {
-  return x < 1e-3 ? x * (1.0 - x * (0.5 - x / 6.0)) : 1.0 - exp(-x);
-}
+#include "optical_depth.glsl"
 
 void main() {
   vec4 s = texelFetch(u_sheet, ivec2(gl_FragCoord.xy), 0);

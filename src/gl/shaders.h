@@ -14,7 +14,9 @@ struct EmbeddedShader {
 // The table of every embedded shader, ended by an entry whose name is null.
 const EmbeddedShader* embedded_shaders();
 
-// The source of shaders/<name>; throws a GL error naming the shader when absent.
+// The source of shaders/<name>, each line `#include "other.glsl"` replaced by
+// that shader's source (GLSL has no include of its own); throws a GL error
+// naming the shader when it or an included one is absent.
 std::string shader_source(std::string_view name);
 
 }  // namespace lamina

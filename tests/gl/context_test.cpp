@@ -128,6 +128,19 @@ TEST_P(ContextTest, ShaderErrorsCarryTheNameAndTheLog) {
   EXPECT_NO_THROW(check_gl("after a failed compile"));
 }
 
+// Shared functions come in through #include lines, resolved before compiling:
+// each shader gets one copy, and the #version line stays first.
+TEST(Shaders, IncludesAreResolvedOnce) {
+  for (const char* name : {"slice3d.frag.glsl", "slice2d.frag.glsl", "splat.frag.glsl", "splat_sheet.frag.glsl"}) {
+    const std::string source = shader_source(name);
+    EXPECT_EQ(source.find("\n#include"), std::string::npos) << name;
+    const size_t first = source.find("float opacity(");
+    ASSERT_NE(first, std::string::npos) << name;
+    EXPECT_EQ(source.find("float opacity(", first + 1), std::string::npos) << name;
+    EXPECT_EQ(source.rfind("#version", 0), 0u) << name;
+  }
+}
+
 TEST_P(ContextTest, CheckGlReportsErrorsOnce) {
   glEnable(0x7fff);  // not a capability: GL_INVALID_ENUM
   std::string message;
