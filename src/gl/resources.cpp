@@ -63,6 +63,14 @@ VertexArray create_vertex_array() {
   return VertexArray(id);
 }
 
+void stream_vertices(const Buffer& buffer, GLsizeiptr& capacity, const void* data, GLsizeiptr bytes) {
+  glBindBuffer(GL_ARRAY_BUFFER, buffer.id());
+  if (bytes > capacity) capacity = std::max(bytes, 2 * capacity);
+  glBufferData(GL_ARRAY_BUFFER, capacity, nullptr, GL_STREAM_DRAW);
+  if (bytes > 0) glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, data);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+}
+
 void set_texture_sampling(GLenum target, GLenum filter) {
   glTexParameteri(target, GL_TEXTURE_MIN_FILTER, GLint(filter));
   glTexParameteri(target, GL_TEXTURE_MAG_FILTER, GLint(filter));

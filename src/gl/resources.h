@@ -57,6 +57,10 @@ using Shader = GlObject<GlObjectKind::shader>;
 using Program = GlObject<GlObjectKind::program>;
 
 Texture create_texture();
+// Fills a vertex buffer rewritten every frame with `bytes` from `data`: the
+// old storage is orphaned (no wait for draws still reading it) and the
+// capacity, kept by the caller, grows geometrically.
+void stream_vertices(const Buffer& buffer, GLsizeiptr& capacity, const void* data, GLsizeiptr bytes);
 // The sampling every lamina texture uses, on the texture bound to `target`:
 // `filter` (GL_LINEAR or GL_NEAREST) both ways, clamped to the edge on every
 // axis, one level (no mipmaps).

@@ -135,13 +135,8 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
   stats.triangles = mesh.triangles();
   stats.draw_calls = int64_t(runs.size());
 
-  // Orphan and refill the buffer each frame; grow it geometrically.
-  const GLsizeiptr bytes = GLsizeiptr(mesh.vertices.size() * sizeof(glm::vec4));
-  glBindBuffer(GL_ARRAY_BUFFER, vertex_buffer_.id());
-  if (bytes > vertex_buffer_bytes_) vertex_buffer_bytes_ = std::max(bytes, 2 * vertex_buffer_bytes_);
-  glBufferData(GL_ARRAY_BUFFER, vertex_buffer_bytes_, nullptr, GL_STREAM_DRAW);
-  if (bytes > 0) glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, mesh.vertices.data());
-  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  stream_vertices(vertex_buffer_, vertex_buffer_bytes_, mesh.vertices.data(),
+                  GLsizeiptr(mesh.vertices.size() * sizeof(glm::vec4)));
   check_gl("uploading the slice2d polygons");
 
   const Capabilities& caps = context_.capabilities();

@@ -427,13 +427,8 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
   stats.polygon_vertices = geometry.polygon_vertices;
   stats.triangles = int64_t(geometry.vertices.size() / 3);
 
-  // Orphan and refill the buffer each frame; grow it geometrically.
-  const GLsizeiptr bytes = GLsizeiptr(geometry.vertices.size() * sizeof(SlabVertex));
-  glBindBuffer(GL_ARRAY_BUFFER, vertex_buffer_.id());
-  if (bytes > vertex_buffer_bytes_) vertex_buffer_bytes_ = std::max(bytes, 2 * vertex_buffer_bytes_);
-  glBufferData(GL_ARRAY_BUFFER, vertex_buffer_bytes_, nullptr, GL_STREAM_DRAW);
-  if (bytes > 0) glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, geometry.vertices.data());
-  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  stream_vertices(vertex_buffer_, vertex_buffer_bytes_, geometry.vertices.data(),
+                  GLsizeiptr(geometry.vertices.size() * sizeof(SlabVertex)));
   check_gl("uploading the slice polygons");
 
   const Capabilities& caps = context_.capabilities();

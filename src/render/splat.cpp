@@ -22,8 +22,9 @@ constexpr int kTableDepth = 256;
 // (and, without sheets, by their exact depth within a bucket).
 constexpr int kBucketsPerSheet = 4;
 
-// The instanced attributes start at the buffer's `first` kernel.
-void point_instances(GLsizeiptr first) {
+// The instanced attributes of the bound vertex array read `instances` from its `first` kernel on.
+void point_instances(const Buffer& instances, GLsizeiptr first) {
+  glBindBuffer(GL_ARRAY_BUFFER, instances.id());
   const GLsizei stride = sizeof(Splat);
   const auto at = [&](size_t member) { return reinterpret_cast<const void*>(first * stride + GLsizeiptr(member)); };
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(Splat, position)));
@@ -72,12 +73,11 @@ SplatRenderer::SplatRenderer(Context& context, const SplatParams& params) : cont
   quads_ = create_vertex_array();
   no_vertices_ = create_vertex_array();
   glBindVertexArray(quads_.id());
-  glBindBuffer(GL_ARRAY_BUFFER, instances_.id());
   for (GLuint a = 0; a < 3; ++a) {
     glEnableVertexAttribArray(a);
     glVertexAttribDivisor(a, 1);
   }
-  point_instances(0);
+  point_instances(instances_, 0);
   glBindVertexArray(0);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
   check_gl("setting up splat");
@@ -170,11 +170,7 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
   stats.sample_distance = d;
   stats.splats = int64_t(sorted_.size());
 
-  const GLsizeiptr bytes = GLsizeiptr(sorted_.size() * sizeof(Splat));
-  glBindBuffer(GL_ARRAY_BUFFER, instances_.id());
-  if (bytes > instance_bytes_) instance_bytes_ = std::max(bytes, 2 * instance_bytes_);
-  glBufferData(GL_ARRAY_BUFFER, instance_bytes_, nullptr, GL_STREAM_DRAW);
-  if (bytes > 0) glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, sorted_.data());
+  stream_vertices(instances_, instance_bytes_, sorted_.data(), GLsizeiptr(sorted_.size() * sizeof(Splat)));
   check_gl("uploading the splats");
 
   const Capabilities& caps = context_.capabilities();
@@ -233,7 +229,7 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
   if (!sheets) {
     // Each kernel whole, back to front: C = C_src + (1 - A_src) C_dst.
     glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    point_instances(0);
+    point_instances(instances_, 0);
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(sorted_.size()));
     stats.draw_calls = 1;
     stats.triangles = 2 * stats.splats;
@@ -267,7 +263,7 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
       // Extinction and extinction-weighted colour add up within a sheet.
       glBlendFunc(GL_ONE, GL_ONE);
       glBindVertexArray(quads_.id());
-      point_instances(GLsizeiptr(first));
+      point_instances(instances_, GLsizeiptr(first));
       glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(last - first));
       stats.triangles += 2 * int64_t(last - first);
       glBindFramebuffer(GL_FRAMEBUFFER, target_.framebuffer());
