@@ -93,26 +93,14 @@ void main() {
   float d = u_spacing;
   bool has_previous = v_plane - 1.0 >= u_first_plane && before >= d;
   bool has_next = v_plane + 1.0 <= u_last_plane && after >= d;
-  float lower = before, upper = after;
-  if (has_previous) lower = d * share(after, before - d, d);
-  if (has_next) upper = d * share(before, after - d, d);
-  float ray_length = (lower + upper) / cos_theta;
+  float ray_length = plane_stretch(before, after, has_previous, has_next, d) / cos_theta;
 
   vec4 entry = texture(u_transfer, table_coordinate);
-  vec3 color = entry.rgb;
-#ifdef SHADING
-  vec3 g = sample_stack(u_gradient_stack, q).xyz;
-  float g_length = length(g);
-  if (g_length < u_gradient_threshold) {
-    color *= u_shading.x + u_shading.y;
-  } else {
-    vec3 n = -g / g_length;
-    vec3 l = -dir;
-    float n_dot_l = max(dot(n, l), 0.0);
-    color = color * (u_shading.x + u_shading.y * n_dot_l) + u_shading.z * pow(n_dot_l, u_shading.w);
-  }
-#endif
   float alpha = opacity(entry.a * ray_length);
-  frag_color = vec4(color * alpha, alpha);
+  vec3 color = entry.rgb * alpha;
+#ifdef SHADING
+  color = headlight(color, alpha, sample_stack(u_gradient_stack, q).xyz, u_gradient_threshold, -dir, u_shading);
+#endif
+  frag_color = vec4(color, alpha);
 #endif
 }

@@ -188,25 +188,13 @@ void main() {
     vec3 color = sample_color.rgb;
     float alpha = sample_color.a;
 #else
-    float lower = before, upper = after;
-    if (has_previous) lower = d * share(after, before - d, d);
-    if (has_next) upper = d * share(before, after - d, d);
-    float alpha = opacity(entry.a * (lower + upper) * inverse_cos);
+    float alpha = opacity(entry.a * plane_stretch(before, after, has_previous, has_next, d) * inverse_cos);
     vec3 color = entry.rgb * alpha;
 #endif
 
 #ifdef SHADING
-    // Premultiplied: C (ka + kd n.l) + ks (n.l)^p A.
-    vec3 g = texture(u_gradient, p * u_inverse_extent).xyz;
-    float g_length = length(g);
-    if (g_length < u_gradient_threshold) {
-      color *= u_shading.x + u_shading.y;
-    } else {
-      vec3 n = -g / g_length;
-      vec3 l = u_perspective ? -dir : -u_normal;
-      float n_dot_l = max(dot(n, l), 0.0);
-      color = color * (u_shading.x + u_shading.y * n_dot_l) + u_shading.z * pow(n_dot_l, u_shading.w) * alpha;
-    }
+    color = headlight(color, alpha, texture(u_gradient, p * u_inverse_extent).xyz, u_gradient_threshold,
+                      u_perspective ? -dir : -u_normal, u_shading);
 #endif
     composite += (1.0 - composite.a) * vec4(color, alpha);
 #ifdef TERMINATE
