@@ -22,6 +22,7 @@ function(lamina_test name folder)
                ENVIRONMENT "LAMINA_SOURCE_DIR=${PROJECT_SOURCE_DIR};LAMINA_BINARY_DIR=${PROJECT_BINARY_DIR}")
 endfunction()
 
+lamina_test(test_common common LABEL core LIBS lamina_common)
 lamina_test(test_image image LABEL core LIBS lamina_image)
 lamina_test(test_geometry geometry LABEL core LIBS lamina_geometry lamina_volume)
 lamina_test(test_volume volume LABEL core LIBS lamina_volume)

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/quote.h"
+
 namespace lamina {
 
 // Exit codes, a public interface: 0 success, 1 bad input, 2 usage, 3 GL.
@@ -16,9 +18,11 @@ enum class ErrorKind {
   gl = 3,          // a GL context, capability or call that failed
 };
 
+// The message is escaped (common/quote.h) so that it stays one printable line
+// even where a file name or a quoted piece of input holds control characters.
 struct Error : std::runtime_error {
   ErrorKind kind;
-  Error(ErrorKind kind, const std::string& message) : std::runtime_error(message), kind(kind) {}
+  Error(ErrorKind kind, const std::string& message) : std::runtime_error(escape_for_message(message)), kind(kind) {}
 };
 
 // "SOURCE: PROBLEM" as a bad-input error; SOURCE is usually a file path.

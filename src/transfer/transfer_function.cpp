@@ -414,8 +414,8 @@ TransferFunction parse_transfer_function(std::string_view json, const std::strin
     } else if (name == "diverging") {
       tf.color_space = ColorSpace::diverging;
     } else {
-      throw_bad_input(source, "unsupported \"ColorSpace\" \"" + space.get<std::string>() +
-                                  "\" (RGB, HSV, Lab or Diverging)");
+      throw_bad_input(source, "unsupported \"ColorSpace\" " + quote(space.get<std::string>()) +
+                                  " (RGB, HSV, Lab or Diverging)");
     }
   }
   if (document.contains("OpacityUnitDistance")) {

@@ -222,12 +222,6 @@ std::string_view trim(std::string_view text) {
   return text;
 }
 
-std::string quote(std::string_view text) {
-  std::string q = "'";
-  for (size_t i = 0; i < text.size() && i < 40; ++i) q += (text[i] >= 32 && text[i] < 127) ? text[i] : '?';
-  if (text.size() > 40) q += "...";
-  return q + "'";
-}
 
 std::optional<double> parse_double(std::string_view text) {
   text = trim(text);

@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/quote.h"
 #include "volume/volume.h"
 
 namespace lamina::detail {
@@ -49,10 +50,8 @@ void set_axes(Volume& volume, const glm::dmat3& axes);
 // The box corner half a voxel before the file's sample (0, 0, 0).
 void set_first_sample(Volume& volume, const glm::dvec3& first_sample);
 
-// Text helpers: trimmed view, a short printable quote of file text for
-// messages, whitespace-separated tokens, and strict number parsing.
+// Text helpers: trimmed view, strict number parsing, lower case. Quote file text in messages with lamina::quote (common/quote.h).
 std::string_view trim(std::string_view text);
-std::string quote(std::string_view text);
 std::optional<double> parse_double(std::string_view text);
 std::optional<int64_t> parse_int(std::string_view text);
 std::string lower(std::string_view text);

@@ -68,5 +68,16 @@ TEST(BadTransferFunctions, ProblemsAreNamed) {
             "accepted");
 }
 
+TEST(BadTransferFunctions, ColorSpaceWithANewlineIsQuotedOnOneLine) {
+  // Found by fuzz_transfer_function after 370 k executions (issue 19); the seed
+  // is tests/fuzz/corpus/transfer_function/colorspace_newline.json.
+  try {
+    parse_transfer_function("{\"ColorSpace\": \"L\\nb\", \"RGBPoints\": [0,0,0,0, 1,1,1,1]}", "t.json");
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "t.json: unsupported \"ColorSpace\" 'L\\nb' (RGB, HSV, Lab or Diverging)");
+  }
+}
+
 }  // namespace
 }  // namespace lamina
