@@ -15,6 +15,7 @@ done
 if ((${#missing[@]})); then
   echo "lamina: installing ${missing[*]}" >&2
   export DEBIAN_FRONTEND=noninteractive
-  apt-get update -q >/dev/null
-  apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null
+  # Waits for another apt or dpkg run to finish rather than failing on its lock.
+  apt-get -o DPkg::Lock::Timeout=1200 update -q >/dev/null
+  apt-get -o DPkg::Lock::Timeout=1200 install -y -q --no-install-recommends "${missing[@]}" >/dev/null
 fi
