@@ -2,16 +2,26 @@
 # Runs every libFuzzer target of a LAMINA_FUZZ=ON build for SECONDS seconds
 # each, from its seed corpus; fails if any target crashes, leaks, times out
 # or runs out of memory. Findings are written to BUILD_DIR/fuzz-findings/.
-#   scripts/fuzz.sh BUILD_DIR SECONDS
+# The targets are the tests/fuzz/fuzz_*.cpp sources, each with a seed corpus
+# in tests/fuzz/corpus/NAME/. The test command runs 20 s each; before calling
+# parser work done, run the long campaign: scripts/fuzz.sh BUILD_DIR 600
+#   scripts/fuzz.sh BUILD_DIR SECONDS [TARGET ...]
 set -euo pipefail
-if [ $# -ne 2 ]; then
-  echo "usage: $0 BUILD_DIR SECONDS" >&2
+if [ $# -lt 2 ]; then
+  echo "usage: $0 BUILD_DIR SECONDS [TARGET ...]" >&2
   exit 2
 fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "$1" && pwd)
 seconds=$2
-targets="nrrd nifti vti raw transfer_function"
+shift 2
+targets="$*"
+if [ -z "$targets" ]; then
+  for source in "$root"/tests/fuzz/fuzz_*.cpp; do
+    name=$(basename "$source" .cpp)
+    targets="$targets ${name#fuzz_}"
+  done
+fi
 findings="$build/fuzz-findings"
 mkdir -p "$findings"
 
@@ -23,10 +33,15 @@ for target in $targets; do
     exit 1
   fi
   # New inputs go to a scratch corpus, so the checked-in seeds stay small.
+  seeds="$root/tests/fuzz/corpus/$target"
+  if [ ! -d "$seeds" ]; then
+    echo "fuzz.sh: fuzz_$target has no seed corpus $seeds" >&2
+    exit 1
+  fi
   work="$build/fuzz-corpus/$target"
   mkdir -p "$work"
   echo "== fuzz_$target for ${seconds}s"
-  if ! "$exe" "$work" "$root/tests/fuzz/corpus/$target" \
+  if ! "$exe" "$work" "$seeds" \
       -max_total_time="$seconds" -rss_limit_mb=2048 -max_len=16384 -timeout=10 \
       -artifact_prefix="$findings/$target-" -print_final_stats=1 >"$build/fuzz-$target.log" 2>&1; then
     echo "fuzz_$target FAILED; last lines of $build/fuzz-$target.log:" >&2
