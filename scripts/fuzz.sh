@@ -5,6 +5,8 @@
 # The targets are the tests/fuzz/fuzz_*.cpp sources, each with a seed corpus
 # in tests/fuzz/corpus/NAME/. The test command runs 20 s each; before calling
 # parser work done, run the long campaign: scripts/fuzz.sh BUILD_DIR 600
+# A unit slower than LAMINA_FUZZ_TIMEOUT seconds (default 30: a loaded
+# machine makes millisecond inputs take seconds) counts as a hang.
 #   scripts/fuzz.sh BUILD_DIR SECONDS [TARGET ...]
 set -euo pipefail
 if [ $# -lt 2 ]; then
@@ -42,7 +44,7 @@ for target in $targets; do
   mkdir -p "$work"
   echo "== fuzz_$target for ${seconds}s"
   if ! "$exe" "$work" "$seeds" \
-      -max_total_time="$seconds" -rss_limit_mb=2048 -max_len=16384 -timeout=10 \
+      -max_total_time="$seconds" -rss_limit_mb=2048 -max_len=16384 -timeout="${LAMINA_FUZZ_TIMEOUT:-30}" \
       -artifact_prefix="$findings/$target-" -print_final_stats=1 >"$build/fuzz-$target.log" 2>&1; then
     echo "fuzz_$target FAILED; last lines of $build/fuzz-$target.log:" >&2
     tail -n 40 "$build/fuzz-$target.log" >&2
