@@ -10,7 +10,8 @@ project(lamina VERSION 0.1 LANGUAGES C CXX)
 #   lamina_distributed  k-d decomposition among ranks, visibility order (no GL, no MPI)
 #   lamina_gl         context backends, loader, RAII, embedded shaders
 #   lamina_render     slice3d, slice2d, splat on top of lamina_gl
-# Executables: lamina (src/cli), lamina-viewer (demos/viewer).
+# Executables: lamina (src/cli), lamina-viewer (demos/viewer), lamina-mpi
+# (src/distributed/mpi, with -DLAMINA_MPI=ON).
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -26,6 +27,7 @@ option(LAMINA_GL "Build the GL layer, renderers and the lamina executable" ON)
 option(LAMINA_VIEWER "Build lamina-viewer (GLFW + Dear ImGui)" ON)
 option(LAMINA_TESTS "Build the tests" ON)
 option(LAMINA_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(LAMINA_MPI "Build lamina-mpi: data-parallel rendering over MPI, composited by IceT (OpenMPI + ParaView's IceT)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(LAMINA_TESTS)
@@ -78,6 +80,10 @@ if(LAMINA_GL)
   add_executable(lamina ${cli_sources})
   target_link_libraries(lamina PRIVATE lamina_render nlohmann_json::nlohmann_json)
   install(TARGETS lamina)
+
+  if(LAMINA_MPI)
+    include(cmake/mpi_icet.cmake)
+  endif()
 
   if(LAMINA_VIEWER AND EXISTS ${PROJECT_SOURCE_DIR}/demos/viewer/CMakeLists.txt)
     add_subdirectory(demos/viewer)

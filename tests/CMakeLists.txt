@@ -43,3 +43,11 @@ if(LAMINA_GL)
     endforeach()
   endif()
 endif()
+
+# lamina-mpi under a real mpirun (-DLAMINA_MPI=ON).
+if(LAMINA_MPI AND TARGET lamina-mpi)
+  lamina_test(test_mpi mpi LABEL mpi LIBS lamina_image)
+  add_dependencies(test_mpi lamina lamina-mpi)
+  target_compile_definitions(test_mpi PRIVATE LAMINA_EXE="$<TARGET_FILE:lamina>"
+                             LAMINA_MPI_EXE="$<TARGET_FILE:lamina-mpi>" MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()

@@ -7,8 +7,6 @@
 namespace lamina {
 namespace {
 
-bool is_empty(const BrickBox& box) { return box.hi.x <= box.lo.x || box.hi.y <= box.lo.y || box.hi.z <= box.lo.z; }
-
 // The weight of each brick slice of `box` along `axis` (one entry per brick
 // index from box.lo[axis] to box.hi[axis]).
 std::vector<double> slice_weights(const BrickGrid& grid, const std::vector<double>& brick_weight, const BrickBox& box,
@@ -123,7 +121,7 @@ std::vector<int> ranks_front_to_back(const Decomposition& decomposition, const B
     const KdNode& node = decomposition.nodes[size_t(stack.back())];
     stack.pop_back();
     if (node.rank >= 0) {
-      (is_empty(node.box) ? empty : order).push_back(node.rank);
+      (brick_count(node.box) == 0 ? empty : order).push_back(node.rank);
       continue;
     }
     const double plane = grid.line(node.axis, node.split);

@@ -72,4 +72,13 @@ Box brick_box_bounds(const BrickGrid& grid, const BrickBox& box) {
   return Box{grid.node(box.lo.x, box.lo.y, box.lo.z), grid.node(box.hi.x, box.hi.y, box.hi.z)};
 }
 
+int64_t brick_count(const BrickBox& box) {
+  const glm::ivec3 n = glm::max(box.hi - box.lo, glm::ivec3(0));
+  return int64_t(n.x) * n.y * n.z;
+}
+
+bool contains(const BrickBox& box, const glm::ivec3& b) {
+  return b.x >= box.lo.x && b.y >= box.lo.y && b.z >= box.lo.z && b.x < box.hi.x && b.y < box.hi.y && b.z < box.hi.z;
+}
+
 }  // namespace lamina

@@ -59,5 +59,8 @@ struct BrickBox {
 
 // The box in the volume's frame.
 Box brick_box_bounds(const BrickGrid& grid, const BrickBox& box);
+// Bricks in the box (0 when it is empty on any axis), and whether it holds brick b.
+int64_t brick_count(const BrickBox& box);
+bool contains(const BrickBox& box, const glm::ivec3& b);
 
 }  // namespace lamina

@@ -14,9 +14,11 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
+#include "geometry/bricks.h"
 #include "geometry/camera.h"
 #include "gl/context.h"
 #include "image/image.h"
@@ -58,6 +60,12 @@ struct RenderParams {
   // slice3d: count the samples the shader takes into FrameStats::samples
   // (an atomic counter, GL 4.3; it costs time, so only tests and --json ask).
   bool count_samples = false;
+  // slice3d, distributed rendering (src/distributed): draw only the sample
+  // points inside these bricks of the renderer's brick grid, [lo, hi) in
+  // bricks of Slice3dOptions::brick_size; the rest belong to other ranks.
+  // The camera, the plane lattice and the box where rays enter and leave
+  // stay the whole volume's, so the ranks' pieces of a ray add up to it.
+  std::optional<BrickBox> owned_bricks;
 };
 
 // What a frame did. slice3d fills sample_distance, slices, slabs,

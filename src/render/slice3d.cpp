@@ -410,6 +410,7 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
       for (int j = 0; j < grid_.bricks.y; ++j)
         for (int i = 0; i < grid_.bricks.x; ++i) {
           uint8_t& b = drawn[size_t(grid_.index(i, j, k))];
+          if (b && params.owned_bricks && !contains(*params.owned_bricks, {i, j, k})) b = 0;
           if (b && !in_frustum(frame.view_projection, brick_box_bounds(grid_, {{i, j, k}, {i + 1, j + 1, k + 1}}))) b = 0;
           stats.bricks_drawn += b;
         }
@@ -417,6 +418,9 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
     std::vector<BrickBox> rows = merge_brick_rows(grid_, drawn, axis);
     sort_rows_front_to_back(grid_, rows, layout.rays, axis);
     for (const BrickBox& row : rows) boxes.push_back(brick_box_bounds(grid_, row));
+  } else if (params.owned_bricks) {
+    if (brick_count(*params.owned_bricks) > 0) boxes.push_back(brick_box_bounds(grid_, *params.owned_bricks));
+    stats.bricks_drawn = brick_count(*params.owned_bricks);
   } else {
     boxes.push_back(frame.box);
     stats.bricks_drawn = grid_.count();
@@ -656,6 +660,11 @@ void Slice3dRenderer::mark_terminated_pixels(const glm::ivec4& scissor) {
 Image Slice3dRenderer::read_image() {
   context_.make_current();
   return target_.read_image();
+}
+
+Image Slice3dRenderer::read_mip_maximum() {
+  context_.make_current();
+  return maximum_.read_image();
 }
 
 }  // namespace lamina

@@ -79,6 +79,10 @@ class Slice3dRenderer final : public VolumeRenderer {
   void set_transfer_function(const TransferFunction& tf) override;
   FrameStats draw(const Camera& world_camera, const RenderParams& params) override;
   Image read_image() override;
+  // After a MIP frame: per pixel, r = the maximum's transfer-table coordinate
+  // and a = 1 where the ray met a sample (0: it met none), row 0 at the top.
+  // Distributed MIP composites these maxima (src/distributed).
+  Image read_mip_maximum();
   unsigned color_texture() const override { return target_.color_texture(); }
 
   // How often each lazily built table was built (tests check nothing is rebuilt needlessly).

@@ -11,15 +11,6 @@
 namespace lamina {
 namespace {
 
-int64_t bricks_in(const BrickBox& b) {
-  const glm::ivec3 n = glm::max(b.hi - b.lo, glm::ivec3(0));
-  return int64_t(n.x) * n.y * n.z;
-}
-
-bool inside(const BrickBox& b, const glm::ivec3& p) {
-  return p.x >= b.lo.x && p.y >= b.lo.y && p.z >= b.lo.z && p.x < b.hi.x && p.y < b.hi.y && p.z < b.hi.z;
-}
-
 // A ball of non-empty bricks off the grid's centre, the rest empty.
 std::vector<uint8_t> ball_occupancy(const BrickGrid& grid, const glm::dvec3& centre, double radius) {
   std::vector<uint8_t> occupied(size_t(grid.count()), 0);
@@ -41,13 +32,13 @@ TEST(Decomposition, BoxesPartitionTheGrid) {
     const Decomposition d = decompose_bricks(grid, occupied, {.ranks = ranks});
     ASSERT_EQ(d.rank_boxes.size(), size_t(ranks));
     int64_t total = 0;
-    for (const BrickBox& b : d.rank_boxes) total += bricks_in(b);
+    for (const BrickBox& b : d.rank_boxes) total += brick_count(b);
     EXPECT_EQ(total, grid.count()) << "trial " << trial;
     for (int k = 0; k < grid.bricks.z; ++k)
       for (int j = 0; j < grid.bricks.y; ++j)
         for (int i = 0; i < grid.bricks.x; ++i) {
           int owners = 0;
-          for (const BrickBox& b : d.rank_boxes) owners += inside(b, {i, j, k});
+          for (const BrickBox& b : d.rank_boxes) owners += contains(b, {i, j, k});
           ASSERT_EQ(owners, 1) << "brick " << i << "," << j << "," << k << " trial " << trial;
         }
   }
@@ -65,7 +56,7 @@ TEST(Decomposition, BalancesNonEmptyBricksNotVolume) {
       for (size_t b = 0; b < occupied.size(); ++b) {
         const glm::ivec3 p(int(b % grid.bricks.x), int(b / grid.bricks.x % grid.bricks.y),
                            int(b / (int64_t(grid.bricks.x) * grid.bricks.y)));
-        if (occupied[b] && inside(d.rank_boxes[size_t(r)], p)) work[size_t(r)] += 1;
+        if (occupied[b] && contains(d.rank_boxes[size_t(r)], p)) work[size_t(r)] += 1;
       }
     EXPECT_LE(imbalance(work), 1.2) << ranks << " ranks";
     EXPECT_LE(imbalance(d.rank_weights), 1.2) << ranks << " ranks";
@@ -76,12 +67,12 @@ TEST(Decomposition, MoreRanksThanBricksLeavesSomeEmpty) {
   const BrickGrid grid = make_brick_grid({16, 8, 8}, glm::dvec3(1.0), 8);  // 2 bricks
   const Decomposition d = decompose_bricks(grid, {1, 1}, {.ranks = 7});
   int owning = 0;
-  for (const BrickBox& b : d.rank_boxes) owning += bricks_in(b) > 0;
+  for (const BrickBox& b : d.rank_boxes) owning += brick_count(b) > 0;
   EXPECT_EQ(owning, 2);
   const std::vector<int> order = ranks_front_to_back(d, grid, false, {}, {0, 0, -1});
   ASSERT_EQ(order.size(), 7u);
-  EXPECT_GT(bricks_in(d.rank_boxes[size_t(order[0])]), 0);
-  EXPECT_GT(bricks_in(d.rank_boxes[size_t(order[1])]), 0);
+  EXPECT_GT(brick_count(d.rank_boxes[size_t(order[0])]), 0);
+  EXPECT_GT(brick_count(d.rank_boxes[size_t(order[1])]), 0);
 }
 
 // Every ray meets the ranks' boxes in an order that agrees with
@@ -101,7 +92,7 @@ TEST(Decomposition, FrontToBackOrderHoldsAlongEveryRay) {
     const auto rank_at = [&](const glm::dvec3& p) {
       const glm::ivec3 b = glm::ivec3(glm::floor(p / (spacing * double(grid.brick_size))));
       for (int r = 0; r < ranks; ++r)
-        if (inside(d.rank_boxes[size_t(r)], b)) return r;
+        if (contains(d.rank_boxes[size_t(r)], b)) return r;
       return -1;
     };
     for (int view = 0; view < 200; ++view) {
