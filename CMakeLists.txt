@@ -7,9 +7,11 @@ project(lamina VERSION 0.1 LANGUAGES C CXX)
 #   lamina_transfer   transfer functions, presets, tables, auto TF    (no GL)
 #   lamina_geometry   box, camera, slice polygons, plane lattice      (no GL)
 #   lamina_reference  the CPU ground-truth renderer                   (no GL)
+#   lamina_distributed  k-d decomposition among ranks, visibility order (no GL, no MPI)
 #   lamina_gl         context backends, loader, RAII, embedded shaders
 #   lamina_render     slice3d, slice2d, splat on top of lamina_gl
-# Executables: lamina (src/cli), lamina-viewer (demos/viewer).
+# Executables: lamina (src/cli), lamina-viewer (demos/viewer), lamina-mpi
+# (src/distributed/mpi, with -DLAMINA_MPI=ON).
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -25,6 +27,7 @@ option(LAMINA_GL "Build the GL layer, renderers and the lamina executable" ON)
 option(LAMINA_VIEWER "Build lamina-viewer (GLFW + Dear ImGui)" ON)
 option(LAMINA_TESTS "Build the tests" ON)
 option(LAMINA_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(LAMINA_MPI "Build lamina-mpi: data-parallel rendering over MPI, composited by IceT (OpenMPI + ParaView's IceT)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(LAMINA_TESTS)
@@ -61,6 +64,7 @@ lamina_library(lamina_volume volume lamina_common lamina_geometry ZLIB::ZLIB Pkg
 lamina_library(lamina_transfer transfer lamina_volume nlohmann_json::nlohmann_json)
 lamina_library(lamina_geometry geometry lamina_common)
 lamina_library(lamina_reference reference lamina_volume lamina_transfer lamina_geometry lamina_image)
+lamina_library(lamina_distributed distributed lamina_geometry)
 add_library(lamina_core INTERFACE)
 target_link_libraries(lamina_core INTERFACE lamina_image lamina_volume lamina_transfer lamina_geometry lamina_reference)
 
@@ -76,6 +80,10 @@ if(LAMINA_GL)
   add_executable(lamina ${cli_sources})
   target_link_libraries(lamina PRIVATE lamina_render nlohmann_json::nlohmann_json)
   install(TARGETS lamina)
+
+  if(LAMINA_MPI)
+    include(cmake/mpi_icet.cmake)
+  endif()
 
   if(LAMINA_VIEWER AND EXISTS ${PROJECT_SOURCE_DIR}/demos/viewer/CMakeLists.txt)
     add_subdirectory(demos/viewer)

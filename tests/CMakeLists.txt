@@ -28,6 +28,7 @@ lamina_test(test_geometry geometry LABEL core LIBS lamina_geometry lamina_volume
 lamina_test(test_volume volume LABEL core LIBS lamina_volume)
 lamina_test(test_transfer transfer LABEL core LIBS lamina_transfer)
 lamina_test(test_reference reference LABEL core LIBS lamina_reference)
+lamina_test(test_distributed distributed LABEL core LIBS lamina_distributed)
 if(LAMINA_GL)
   lamina_test(test_gl gl LABEL gl LIBS lamina_gl)
   lamina_test(test_render render LABEL gl LIBS lamina_render)
@@ -41,4 +42,12 @@ if(LAMINA_GL)
       endif()
     endforeach()
   endif()
+endif()
+
+# lamina-mpi under a real mpirun (-DLAMINA_MPI=ON).
+if(LAMINA_MPI AND TARGET lamina-mpi)
+  lamina_test(test_mpi mpi LABEL mpi LIBS lamina_image)
+  add_dependencies(test_mpi lamina lamina-mpi)
+  target_compile_definitions(test_mpi PRIVATE LAMINA_EXE="$<TARGET_FILE:lamina>"
+                             LAMINA_MPI_EXE="$<TARGET_FILE:lamina-mpi>" MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
