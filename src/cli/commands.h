@@ -29,8 +29,17 @@ struct RawFlags {
 void add_raw_flags(FlagParser& parser, RawFlags& raw);
 std::optional<RawParams> raw_params(const FlagParser& parser, const RawFlags& raw);
 
+// --array NAME / --component N|magnitude: which array of a VTK file to read.
+struct ArrayFlags {
+  std::string array;
+  std::string component;
+};
+void add_array_flags(FlagParser& parser, ArrayFlags& flags);
+ReadParams read_params(const ArrayFlags& flags);
+
 // The volume named on the command line, or the built-in phantom for an empty
 // path or "phantom:NAME".
-Volume load_volume_argument(const std::string& path, const std::optional<RawParams>& raw);
+Volume load_volume_argument(const std::string& path, const std::optional<RawParams>& raw,
+                            const ReadParams& params = {});
 
 }  // namespace lamina::cli

@@ -67,16 +67,18 @@ int histogram_command(const std::vector<std::string>& args) {
   std::string path, tf_spec, out = "lamina-histogram.png";
   int bins = 256;
   RawFlags raw;
+  ArrayFlags array;
   FlagParser parser("lamina histogram");
   parser.positional("VOLUME", &path, true, "volume file or phantom:NAME");
   parser.option("tf", &tf_spec, "transfer function: a ParaView preset JSON file, a preset name, or auto");
   parser.option("bins", &bins, "histogram bins (default 256)");
   parser.option("out", &out, "output PNG (default lamina-histogram.png)");
   add_raw_flags(parser, raw);
+  add_array_flags(parser, array);
   if (!parser.parse(args)) return 0;
   if (bins < 2 || bins > 65536) throw_usage("--bins", "expected 2..65536");
 
-  const Volume volume = load_volume_argument(path, raw_params(parser, raw));
+  const Volume volume = load_volume_argument(path, raw_params(parser, raw), read_params(array));
   const TransferFunction tf = resolve_transfer_function(tf_spec, volume);
   const Histogram histogram = make_histogram(volume, {.bins = bins});
   const Classification classes = classify_automatically(make_histogram(volume));

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "common/quote.h"
 #include "volume/histogram.h"
 
 namespace lamina::cli {
@@ -16,12 +17,14 @@ int info_command(const std::vector<std::string>& args) {
   std::string path;
   bool json = false;
   RawFlags raw;
+  ArrayFlags array;
   FlagParser parser("lamina info");
-  parser.positional("VOLUME", &path, true, "volume file (.nrrd, .nhdr, .nii, .nii.gz, .vti, raw) or phantom:NAME");
+  parser.positional("VOLUME", &path, true, "volume file (.nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti, .vtk, raw) or phantom:NAME");
   parser.flag("json", &json, "one JSON line instead of text");
   add_raw_flags(parser, raw);
+  add_array_flags(parser, array);
   if (!parser.parse(args)) return 0;
-  const Volume volume = load_volume_argument(path, raw_params(parser, raw));
+  const Volume volume = load_volume_argument(path, raw_params(parser, raw), read_params(array));
   const ValueRange range = data_range(volume);
   const Histogram histogram = make_histogram(volume, {.bins = 64});
 
@@ -56,6 +59,13 @@ int info_command(const std::vector<std::string>& args) {
                      {"bins", histogram.counts}}},
       {"notes", volume.notes},
   };
+  if (!volume.arrays.empty()) {
+    nlohmann::json arrays = nlohmann::json::array();
+    for (const VolumeArray& a : volume.arrays)
+      arrays.push_back({{"name", a.name}, {"centering", a.centering}, {"type", a.type}, {"components", a.components}});
+    info["arrays"] = arrays;
+    info["array"] = volume.array;
+  }
   if (json) {
     std::cout << info.dump() << "\n";
     return 0;
@@ -68,6 +78,10 @@ int info_command(const std::vector<std::string>& args) {
   for (int a = 0; a < 3; ++a)
     std::printf("direction %c %g, %g, %g\n", "ijk"[a], volume.direction[a].x, volume.direction[a].y,
                 volume.direction[a].z);
+  for (const VolumeArray& a : volume.arrays)
+    std::printf("array       %s (%s data, %s, %d component%s)\n", quote(a.name).c_str(), a.centering.c_str(),
+                escape_for_message(a.type).c_str(), a.components, a.components == 1 ? "" : "s");
+  if (!volume.arrays.empty()) std::printf("read        %s\n", escape_for_message(volume.array).c_str());
   std::printf("type        %s\n", std::string(to_string(volume.type)).c_str());
   std::printf("stored      %g .. %g\n", volume.stored_range.min, volume.stored_range.max);
   std::printf("rescale     data = %g * stored + %g\n", volume.rescale_slope, volume.rescale_intercept);

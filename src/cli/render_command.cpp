@@ -63,6 +63,7 @@ std::string default_output(const std::string& volume_path) {
 int render_command(const std::vector<std::string>& args) {
   RenderOptions o;
   RawFlags raw;
+  ArrayFlags array;
   FlagParser p("lamina render");
   p.positional("VOLUME", &o.volume_path, false,
                "volume file (.nrrd .nhdr .nii .nii.gz .vti, or raw with --raw-*) or phantom:NAME; "
@@ -91,6 +92,7 @@ int render_command(const std::vector<std::string>& args) {
   p.option("frames", &o.frames, "render N timed frames (default 1)");
   p.flag("json", &o.json, "print one JSON line with the settings, GL renderer and frame times");
   add_raw_flags(p, raw);
+  add_array_flags(p, array);
   if (!p.parse(args)) return 0;
 
   const RenderMode mode = parse_render_mode(o.mode, "--mode");
@@ -126,7 +128,7 @@ int render_command(const std::vector<std::string>& args) {
     if (!p.given("elevation")) o.camera.elevation = 25;
     if (!p.given("mip")) params.shading = true;
   }
-  const Volume volume = load_volume_argument(o.volume_path, raw_params(p, raw));
+  const Volume volume = load_volume_argument(o.volume_path, raw_params(p, raw), read_params(array));
   const TransferFunction tf = resolve_transfer_function(o.tf, volume);
   const Camera camera = make_volume_camera(volume, o.camera);
 

@@ -28,10 +28,30 @@ std::optional<RawParams> raw_params(const FlagParser& parser, const RawFlags& ra
   return params;
 }
 
-Volume load_volume_argument(const std::string& path, const std::optional<RawParams>& raw) {
-  if (path.empty()) return make_phantom("marschner-lobb");
-  if (path.rfind("phantom:", 0) == 0) return make_phantom(path.substr(8));
-  return read_volume(path, raw);
+void add_array_flags(FlagParser& parser, ArrayFlags& flags) {
+  parser.option("array", &flags.array, "VTK file: the data array to read (default: the active scalars)");
+  parser.option("component", &flags.component,
+                "VTK file: component N of a multi-component array, or magnitude (default)");
+}
+
+ReadParams read_params(const ArrayFlags& flags) {
+  ReadParams params;
+  params.array = flags.array;
+  if (!flags.component.empty() && flags.component != "magnitude") {
+    const int n = parse_int("--component", flags.component);
+    if (n < 0) throw_usage("--component", "expected a component number >= 0 or magnitude");
+    params.component = n;
+  }
+  return params;
+}
+
+Volume load_volume_argument(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& params) {
+  const bool chosen = !params.array.empty() || params.component != kMagnitude;
+  if (path.empty() || path.rfind("phantom:", 0) == 0) {
+    if (chosen) throw_usage("--array", "a phantom has one array");
+    return make_phantom(path.empty() ? "marschner-lobb" : path.substr(8));
+  }
+  return read_volume(path, raw, params);
 }
 
 }  // namespace lamina::cli

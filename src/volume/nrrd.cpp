@@ -232,6 +232,8 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
   return volume;
 }
 
-Volume read_nrrd(const std::string& path) { return read_nrrd_memory(read_file_bytes(path), path); }
+Volume read_nrrd(const std::string& path, const ReadParams& params) {
+  return read_nrrd_memory(read_file_bytes(path), path, params);
+}
 
 }  // namespace lamina

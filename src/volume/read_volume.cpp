@@ -5,13 +5,20 @@
 
 namespace lamina {
 
-Volume read_volume(const std::string& path, const std::optional<RawParams>& raw) {
-  if (raw) return read_raw(path, *raw);
+Volume read_volume(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& params) {
   const std::string name = detail::lower(path);
-  if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return read_nrrd(path);
+  const bool vtk = name.ends_with(".vti") || name.ends_with(".pvti") || name.ends_with(".vtk");
+  // The other formats hold one array: a choice of array is a mistake to report.
+  if (!vtk && (!params.array.empty() || params.component != kMagnitude))
+    throw_bad_input(path, "an array or component can be chosen in VTK files only (.vti, .pvti, .vtk)");
+  if (raw) return read_raw(path, *raw);
+  if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return read_nrrd(path, params);
   if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return read_nifti(path);
-  if (name.ends_with(".vti")) return read_vti(path);
-  throw_bad_input(path, "unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz or .vti, or raw parameters)");
+  if (name.ends_with(".vti")) return read_vti(path, params);
+  if (name.ends_with(".pvti")) return read_pvti(path, params);
+  if (name.ends_with(".vtk")) return read_vtk_legacy(path, params);
+  throw_bad_input(path,
+                  "unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti or .vtk, or raw parameters)");
 }
 
 }  // namespace lamina

@@ -10,7 +10,10 @@
 #include <filesystem>
 #include <fstream>
 #include <glm/geometric.hpp>
+#include <bzlib.h>
 #include <limits>
+#include <lz4.h>
+#include <lzma.h>
 #include <zlib.h>
 
 #include "common/error.h"
@@ -99,6 +102,118 @@ std::string inflate_prefix(std::string_view compressed, uint64_t wanted, const s
   return out;
 }
 
+namespace {
+
+// Output for a decompressor that grows as data arrives (as inflate_prefix), so
+// a header promising more than the stream holds costs no more than the stream.
+struct GrowingOutput {
+  std::string bytes;
+  uint64_t produced = 0;
+  uint64_t wanted = 0;
+  GrowingOutput(uint64_t wanted, size_t input_size)
+      : bytes(size_t(std::min<uint64_t>(wanted, uint64_t(input_size) * 4 + 4096)), '\0'), wanted(wanted) {}
+  // Room for the next call: grows the buffer when it is full; returns the free bytes (capped at `cap`).
+  uint64_t room(uint64_t cap) {
+    if (produced == bytes.size())
+      bytes.resize(size_t(std::min<uint64_t>(wanted, std::max<uint64_t>(bytes.size() * 2, 4096))));
+    return std::min<uint64_t>(bytes.size() - produced, cap);
+  }
+  char* next() { return bytes.data() + produced; }
+  std::string take() {
+    bytes.resize(size_t(produced));
+    return std::move(bytes);
+  }
+};
+
+}  // namespace
+
+std::string unxz_prefix(std::string_view compressed, uint64_t wanted, const std::string& source,
+                        const std::string& what) {
+  lzma_stream z = LZMA_STREAM_INIT;
+  // 128 MiB covers every preset's dictionary (9e: 64 MiB) and refuses a
+  // header asking for more before it is allocated.
+  if (lzma_stream_decoder(&z, uint64_t(128) << 20, LZMA_CONCATENATED) != LZMA_OK)
+    throw_bad_input(source, "cannot start the xz decoder");
+  GrowingOutput out(wanted, compressed.size());
+  z.next_in = reinterpret_cast<const uint8_t*>(compressed.data());
+  z.avail_in = compressed.size();
+  while (out.produced < wanted) {
+    const uint64_t room = out.room(std::numeric_limits<size_t>::max());
+    z.next_out = reinterpret_cast<uint8_t*>(out.next());
+    z.avail_out = size_t(room);
+    // At the end of the input LZMA_FINISH lets a concatenated stream end there.
+    const lzma_ret status = lzma_code(&z, z.avail_in == 0 ? LZMA_FINISH : LZMA_RUN);
+    out.produced += room - z.avail_out;
+    if (status == LZMA_STREAM_END) break;
+    // The input ends mid-stream (liblzma says so after a call without progress): truncated.
+    if (status == LZMA_BUF_ERROR && z.avail_in == 0) break;
+    if (status != LZMA_OK) {
+      lzma_end(&z);
+      const char* why = status == LZMA_MEMLIMIT_ERROR ? "needs more than 128 MiB to decode"
+                        : status == LZMA_FORMAT_ERROR ? "not an xz stream"
+                        : status == LZMA_DATA_ERROR   ? "corrupt data"
+                                                      : "unreadable";
+      throw_bad_input(source, "corrupt " + what + " (xz: " + why + ")");
+    }
+  }
+  lzma_end(&z);
+  return out.take();
+}
+
+std::string bunzip2_prefix(std::string_view compressed, uint64_t wanted, const std::string& source,
+                           const std::string& what) {
+  bz_stream z{};
+  if (BZ2_bzDecompressInit(&z, 0, 0) != BZ_OK) throw_bad_input(source, "cannot start the bzip2 decoder");
+  GrowingOutput out(wanted, compressed.size());
+  const char* in = compressed.data();
+  uint64_t in_left = compressed.size();
+  while (out.produced < wanted && in_left > 0) {
+    const uint64_t chunk_in = std::min<uint64_t>(in_left, std::numeric_limits<unsigned>::max());
+    const uint64_t room = out.room(std::numeric_limits<unsigned>::max());
+    z.next_in = const_cast<char*>(in);
+    z.avail_in = unsigned(chunk_in);
+    z.next_out = out.next();
+    z.avail_out = unsigned(room);
+    const int status = BZ2_bzDecompress(&z);
+    in += chunk_in - z.avail_in;
+    in_left -= chunk_in - z.avail_in;
+    out.produced += room - z.avail_out;
+    if (status == BZ_STREAM_END) {
+      // Another stream may follow (concatenated .bz2 files).
+      BZ2_bzDecompressEnd(&z);
+      if (in_left < 3 || std::string_view(in, 3) != "BZh") return out.take();
+      z = bz_stream{};
+      if (BZ2_bzDecompressInit(&z, 0, 0) != BZ_OK) throw_bad_input(source, "cannot start the bzip2 decoder");
+      continue;
+    }
+    if (status != BZ_OK) {
+      BZ2_bzDecompressEnd(&z);
+      throw_bad_input(source, "corrupt " + what + " (bzip2 error " + std::to_string(status) + ")");
+    }
+    // No progress with input left and room to write: the stream is stuck.
+    if (chunk_in == z.avail_in && room == z.avail_out) break;
+  }
+  BZ2_bzDecompressEnd(&z);
+  return out.take();
+}
+
+std::string lz4_block(std::string_view compressed, uint64_t size, const std::string& source, const std::string& what) {
+  constexpr uint64_t kMaxInt = uint64_t(std::numeric_limits<int>::max());
+  if (size > uint64_t(LZ4_MAX_INPUT_SIZE) || compressed.size() > kMaxInt)
+    throw_bad_input(source, what + " is larger than an LZ4 block can be");
+  // LZ4 expands at most 255:1, so a block too small to hold `size` bytes is
+  // refused before the output is allocated.
+  if (size > uint64_t(compressed.size()) * 255 + 16)
+    throw_bad_input(source, what + " holds " + std::to_string(compressed.size()) + " bytes, too few to decompress to " +
+                                std::to_string(size));
+  std::string out(size_t(size), '\0');
+  const int n = LZ4_decompress_safe(compressed.data(), out.data(), int(compressed.size()), int(size));
+  if (n < 0) throw_bad_input(source, "corrupt " + what + " (LZ4)");
+  if (uint64_t(n) != size)
+    throw_bad_input(source, what + " holds " + std::to_string(n) + " bytes, its header says " + std::to_string(size));
+  return out;
+}
+
 std::string decode_base64(std::string_view text, const std::string& source) {
   static const auto table = [] {
     std::array<int8_t, 256> t;
@@ -177,6 +292,62 @@ void store_voxels(Volume& volume, std::string_view bytes, FileType file_type, bo
       std::memcpy(volume.voxels.data() + 4 * i, &f, 4);
     }
     volume.notes.push_back("f64 voxels converted to f32");
+  }
+  update_stored_range(volume);
+}
+
+namespace {
+
+// Value `n` of `bytes` (file order) as double.
+double file_value(std::string_view bytes, size_t n, FileType type, bool swap) {
+  uint8_t raw[8];
+  const size_t size = type.size();
+  std::memcpy(raw, bytes.data() + n * size, size);
+  if (swap) std::reverse(raw, raw + size);
+  const auto as = [&](auto x) {
+    std::memcpy(&x, raw, sizeof(x));
+    return double(x);
+  };
+  if (type.f64) return as(double());
+  switch (type.type) {
+    case VoxelType::u8: return as(uint8_t());
+    case VoxelType::i8: return as(int8_t());
+    case VoxelType::u16: return as(uint16_t());
+    case VoxelType::i16: return as(int16_t());
+    case VoxelType::u32: return as(uint32_t());
+    case VoxelType::i32: return as(int32_t());
+    case VoxelType::f32: return as(float());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void store_tuples(Volume& volume, std::string_view bytes, FileType file_type, bool big_endian, int components,
+                  int component) {
+  if (components == 1) return store_voxels(volume, bytes, file_type, big_endian);
+  const size_t count = size_t(volume.voxel_count());
+  const size_t size = file_type.size();
+  if (component >= 0) {
+    std::string picked(count * size, '\0');
+    for (size_t n = 0; n < count; ++n)
+      std::memcpy(picked.data() + n * size, bytes.data() + (n * size_t(components) + size_t(component)) * size, size);
+    return store_voxels(volume, picked, file_type, big_endian);
+  }
+  const bool swap = big_endian != (std::endian::native == std::endian::big);
+  volume.type = VoxelType::f32;
+  volume.voxels.assign(count * 4, 0);
+  for (size_t n = 0; n < count; ++n) {
+    double sum = 0;
+    for (size_t c = 0; c < size_t(components); ++c) {
+      const double v = file_value(bytes, n * size_t(components) + c, file_type, swap);
+      sum += v * v;
+    }
+    const double magnitude = std::sqrt(sum);
+    if (!std::isfinite(magnitude) || magnitude > double(std::numeric_limits<float>::max()))
+      throw_bad_input(volume.source, "the magnitude of tuple " + std::to_string(n) + " is not a finite f32");
+    const float f = float(magnitude);
+    std::memcpy(volume.voxels.data() + 4 * n, &f, 4);
   }
   update_stored_range(volume);
 }

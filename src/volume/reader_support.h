@@ -33,6 +33,16 @@ std::string read_file_range(const std::string& path, uint64_t offset, uint64_t l
 std::string inflate_prefix(std::string_view compressed, uint64_t wanted, const std::string& source,
                            const std::string& what);
 
+// The same for an xz stream (what vtkLZMADataCompressor writes) and a bzip2
+// stream (NRRD's bzip2 encoding; concatenated streams continue).
+std::string unxz_prefix(std::string_view compressed, uint64_t wanted, const std::string& source,
+                        const std::string& what);
+std::string bunzip2_prefix(std::string_view compressed, uint64_t wanted, const std::string& source,
+                           const std::string& what);
+// One LZ4 block (vtkLZ4DataCompressor: raw blocks, no frame) that must
+// decompress to exactly `size` bytes.
+std::string lz4_block(std::string_view compressed, uint64_t size, const std::string& source, const std::string& what);
+
 // Base64 with whitespace skipped; '=' padding may close any 4-character
 // group, since VTK encodes an array's header and its data separately.
 std::string decode_base64(std::string_view text, const std::string& source);
@@ -42,6 +52,13 @@ std::string decode_base64(std::string_view text, const std::string& source);
 // converting f64 to f32; then computes the stored range (NaN policy).
 // `bytes` must hold at least voxel_count() * file_type.size() bytes.
 void store_voxels(Volume& volume, std::string_view bytes, FileType file_type, bool big_endian);
+
+// store_voxels for tuples of `components` values (x fastest): sample n is
+// component `component` of tuple n, or for component < 0 the tuple's
+// magnitude (Euclidean norm, as ParaView colours a vector array), stored as
+// f32. One component is store_voxels itself.
+void store_tuples(Volume& volume, std::string_view bytes, FileType file_type, bool big_endian, int components,
+                  int component);
 
 // Spacing = the lengths of the columns of `axes` (the file's step along i, j,
 // k in world space), direction = the columns normalised; a direction that is

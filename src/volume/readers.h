@@ -2,10 +2,13 @@
 // (ErrorKind::bad_input) with a one-line message naming the file and the problem.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "volume/volume.h"
 
@@ -19,20 +22,32 @@ struct RawParams {
   bool big_endian = false;
 };
 
-// What every reader may be asked to refuse.
+inline constexpr int kMagnitude = -1;
+
+// What every reader may be asked to refuse, and which array to read.
 struct ReadParams {
   uint64_t max_bytes = kMaxVolumeBytes;  // larger voxel data is rejected before allocation
   bool allow_data_files = true;          // false: a detached NRRD header's `data file` is an error (fuzzing)
+  // VTK formats: the array to read ("": the Scalars attribute, else the first
+  // one-component array, point data before cell data) and, for several
+  // components, which one (kMagnitude: the Euclidean norm, as ParaView shows it).
+  std::string array;
+  int component = kMagnitude;
 };
 
 // NRRD: attached (.nrrd) and detached (.nhdr) headers, raw and gzip encodings,
 // both endians, sizes / spacings / space directions / space origin.
-Volume read_nrrd(const std::string& path);
+Volume read_nrrd(const std::string& path, const ReadParams& params = {});
 // NIfTI-1 and NIfTI-2, .nii and .nii.gz; scl_slope/scl_inter; sform, else qform.
 Volume read_nifti(const std::string& path);
 // VTK XML ImageData (.vti): ascii, binary (base64) and appended (raw, base64)
-// data, vtkZLibDataCompressor, UInt32/UInt64 headers, Origin/Spacing/Direction.
-Volume read_vti(const std::string& path);
+// data, the zlib, LZ4 and LZMA compressors, UInt32/UInt64 headers,
+// Origin/Spacing/Direction, point or cell data, any number of components.
+Volume read_vti(const std::string& path, const ReadParams& params = {});
+// VTK's parallel ImageData (.pvti) with its piece files (.vti).
+Volume read_pvti(const std::string& path, const ReadParams& params = {});
+// VTK's legacy format (.vtk), DATASET STRUCTURED_POINTS, ASCII or BINARY.
+Volume read_vtk_legacy(const std::string& path, const ReadParams& params = {});
 Volume read_raw(const std::string& path, const RawParams& params);
 
 // The same readers on file contents already in memory; `source` names the
@@ -40,11 +55,42 @@ Volume read_raw(const std::string& path, const RawParams& params);
 Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const ReadParams& params = {});
 Volume read_nifti_memory(std::string_view bytes, const std::string& source, const ReadParams& params = {});
 Volume read_vti_memory(std::string_view bytes, const std::string& source, const ReadParams& params = {});
+Volume read_vtk_legacy_memory(std::string_view bytes, const std::string& source, const ReadParams& params = {});
 Volume read_raw_memory(std::string_view bytes, const std::string& source, const RawParams& raw,
                        const ReadParams& params = {});
 
-// Picks the reader by extension (.nrrd, .nhdr, .nii, .nii.gz, .vti); `raw`
-// set means the file is raw whatever its name.
-Volume read_volume(const std::string& path, const std::optional<RawParams>& raw = std::nullopt);
+// A .pvti read in parts, so that each rank of a distributed run reads only
+// the piece files its region overlaps: the layout from the .pvti alone, then
+// any box of samples. `read_piece` gives a piece file's bytes from its path
+// (the Source attribute, relative to the .pvti's folder).
+struct PvtiPiece {
+  glm::ivec3 first{0};                 // the piece's samples in the whole volume: [first, first + dims)
+  glm::ivec3 dims{0};
+  std::array<int64_t, 6> extent{};     // its Extent, as the file gives it
+  std::string path;                    // its .vti file
+};
+struct PvtiLayout {
+  std::string source;                  // the .pvti
+  glm::ivec3 dims{0};                  // samples of the whole volume
+  bool cell = false;                   // the chosen array is cell data
+  // VTK's placement: point index p sits at origin + direction (p * spacing).
+  glm::dvec3 origin{0.0};
+  glm::dvec3 spacing{1.0};
+  glm::dmat3 direction{1.0};
+  std::array<int64_t, 6> whole_extent{};
+  std::vector<PvtiPiece> pieces;
+  std::vector<VolumeArray> arrays;
+  std::string array;              // the chosen array, as Volume::array
+};
+PvtiLayout read_pvti_layout(std::string_view bytes, const std::string& source, const ReadParams& params = {});
+using PieceReader = std::function<std::string(const std::string& path)>;
+// Samples [first, first + dims) of the whole volume, placed where they sit in it.
+Volume read_pvti_region(const PvtiLayout& layout, const glm::ivec3& first, const glm::ivec3& dims,
+                        const ReadParams& params = {}, const PieceReader& read_piece = {});
+
+// Picks the reader by extension (.nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti,
+// .vtk); `raw` set means the file is raw whatever its name.
+Volume read_volume(const std::string& path, const std::optional<RawParams>& raw = std::nullopt,
+                   const ReadParams& params = {});
 
 }  // namespace lamina

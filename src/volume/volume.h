@@ -34,6 +34,14 @@ struct ValueRange {
   double width() const { return max - min; }
 };
 
+// A data array a file holds (VTK formats hold several): what `lamina info` lists.
+struct VolumeArray {
+  std::string name;
+  std::string centering;  // "point" or "cell"
+  std::string type;       // as the file names it: "Float32", "unsigned_short", ...
+  int components = 1;
+};
+
 struct Volume {
   glm::ivec3 dims{0};             // samples along x, y, z (x fastest in `voxels`)
   glm::dvec3 spacing{1.0};        // world units between samples
@@ -47,6 +55,8 @@ struct Volume {
   std::vector<uint8_t> voxels;    // stored values, native byte order, x fastest then y then z
   std::string source;             // file path or phantom name, for messages
   std::vector<std::string> notes; // what the reader changed, e.g. "f64 converted to f32"
+  std::vector<VolumeArray> arrays; // every array of a VTK file (empty for other formats)
+  std::string array;              // the one the samples are, e.g. "velocity (magnitude)"
 
   int64_t voxel_count() const { return int64_t(dims.x) * dims.y * dims.z; }
   glm::dvec3 extent() const { return glm::dvec3(dims) * spacing; }

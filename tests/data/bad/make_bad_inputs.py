@@ -8,6 +8,8 @@ for it in manifest.tsv (which this script also writes). Regenerate with
 Files named tf_* belong to the transfer-function tests and are left alone.
 """
 import base64
+import bz2
+import lzma
 import os
 import struct
 import zlib
@@ -162,13 +164,15 @@ write("nifti_gzip_garbage.nii.gz", b"\x1f\x8b\x08\x00" + b"\xff" * 60, "corrupt 
 
 # --- VTI
 def vti(data_array, extent="0 3 0 3 0 3", spacing="1 1 1", compressor=True, header="UInt32", appended=None,
-        array_type="UInt16", fmt="binary", extra=""):
-    comp = ' compressor="vtkZLibDataCompressor"' if compressor else ""
+        array_type="UInt16", fmt="binary", extra="", data="PointData"):
+    if compressor is True:
+        compressor = "vtkZLibDataCompressor"
+    comp = f' compressor="{compressor}"' if compressor else ""
     s = (f'<?xml version="1.0"?>\n<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian" '
          f'header_type="{header}"{comp}>\n<ImageData WholeExtent="{extent}" Origin="0 0 0" Spacing="{spacing}">\n'
-         f'<Piece Extent="{extent}">\n<PointData Scalars="v">\n'
+         f'<Piece Extent="{extent}">\n<{data} Scalars="v">\n'
          f'<DataArray type="{array_type}" Name="v" format="{fmt}"{extra}>\n')
-    s = s.encode() + data_array + b"\n</DataArray>\n</PointData>\n</Piece>\n</ImageData>\n"
+    s = s.encode() + data_array + f"\n</DataArray>\n</{data}>\n</Piece>\n</ImageData>\n".encode()
     if appended is not None:
         s += b'<AppendedData encoding="raw">\n_' + appended + b"\n</AppendedData>\n"
     return s + b"</VTKFile>\n"
@@ -215,7 +219,7 @@ write("vti_zero_spacing.vti", vti(b"", spacing="1 1 0"), "must be finite and pos
 write("vti_negative_spacing.vti", vti(b"", spacing="1 -0.5 1"), "must be finite and positive")
 write("vti_unknown_type.vti", vti(b"", array_type="Int64"), "unsupported DataArray type 'Int64'")
 write("vti_unknown_header_type.vti", vti(b"", header="UInt16"), "header_type 'UInt16'")
-write("vti_unknown_compressor.vti", vti(b"").replace(b"vtkZLibDataCompressor", b"vtkLZ4DataCompressor"),
+write("vti_unknown_compressor.vti", vti(b"").replace(b"vtkZLibDataCompressor", b"vtkZstdDataCompressor"),
       "is not supported")
 write("vti_nan_ascii.vti", vti(b"1 2 nan " + b"0 " * 61, array_type="Float32", fmt="ascii"), "voxel 2 is NaN")
 write("vti_ascii_too_few.vti", vti(b"1 2 3", fmt="ascii"), "expected 64 values, got 3")
@@ -223,9 +227,53 @@ write("vti_ascii_out_of_range.vti", vti(b"70000 " * 64, fmt="ascii"), "does not 
 write("vti_malformed_xml.vti", b'<?xml version="1.0"?>\n<VTKFile type="ImageData"><ImageData WholeExtent="0 1 0 1 0 1">\n'
       b"<Piece><PointData><DataArray", "malformed XML")
 write("vti_not_image_data.vti", vti(b"").replace(b'type="ImageData"', b'type="PolyData"', 1), "is not ImageData")
-write("vti_no_point_data.vti", vti(b"").replace(b"<PointData", b"<CellData").replace(b"</PointData", b"</CellData"),
-      "no PointData DataArray")
-write("vti_vector_array.vti", vti(b"", extra=' NumberOfComponents="3"'), "has 3 components")
+write("vti_no_data_array.vti", vti(b"").replace(b"<PointData", b"<FieldData").replace(b"</PointData", b"</FieldData"),
+      "no data array in PointData or CellData")
+# Cell data: 3 x 3 x 3 cells of the 4 x 4 x 4 points, so 54 bytes, not the 128 of point data.
+write("vti_cell_data_as_points.vti", vti(b64(struct.pack("<I", 128) + u16_ramp), compressor=False, data="CellData"),
+      "header says 128 bytes, WholeExtent needs 54")
+write("vti_vector_array_short.vti", vti(b64(struct.pack("<I", 128) + u16_ramp), compressor=False,
+                                        extra=' NumberOfComponents="3"'), "header says 128 bytes, WholeExtent needs 384")
+write("vti_zero_components.vti", vti(b"", extra=' NumberOfComponents="0"'), "has no components")
+write("vti_piece_outside_whole.vti", vti(b"").replace(b'<Piece Extent="0 3 0 3 0 3"', b'<Piece Extent="0 3 0 3 0 4"'),
+      "Piece Extent is not inside WholeExtent")
+
+
+def vtk_blocks(blocks, sizes, word="<I"):
+    """A vtk*DataCompressor header (the last block full when sizes are equal) and the blocks."""
+    last = sizes[-1] if len(sizes) > 1 and sizes[-1] != sizes[0] else 0
+    head = struct.pack(word[0] + word[1] * (3 + len(blocks)), len(blocks), sizes[0], last, *[len(b) for b in blocks])
+    return head + b"".join(blocks)
+
+
+def lz4_literals(data):
+    """An LZ4 block of one literal run (what LZ4 writes for incompressible data)."""
+    n = len(data)
+    token = min(n, 15) << 4
+    extra = b""
+    if n >= 15:
+        rest = n - 15
+        extra = b"\xff" * (rest // 255) + bytes([rest % 255])
+    return bytes([token]) + extra + data
+
+
+write("vti_lz4_truncated.vti", vti(b64(vtk_blocks([lz4_literals(u16_ramp)[:60]], [128])[:70]), compressor="vtkLZ4DataCompressor"),
+      "its header needs")
+write("vti_lz4_corrupt.vti", vti(b64(vtk_blocks([b"\x0f\x01\x00\x00" + b"\x00" * 4], [128])), compressor="vtkLZ4DataCompressor"),
+      "corrupt LZ4 block 0")
+write("vti_lz4_short_block.vti", vti(b64(vtk_blocks([lz4_literals(u16_ramp[:100])], [128])), compressor="vtkLZ4DataCompressor"),
+      "LZ4 block 0 holds")
+write("vti_lz4_ratio.vti", vti(b64(vtk_blocks([b"\x00"], [1 << 20])), compressor="vtkLZ4DataCompressor",
+                               extent="0 1023 0 511 0 0"), "too few to decompress to")
+xz_ramp = lzma.compress(u16_ramp, format=lzma.FORMAT_XZ)
+write("vti_lzma_truncated.vti", vti(b64(vtk_blocks([xz_ramp[:40]], [128])), compressor="vtkLZMADataCompressor"),
+      "xz block 0 holds")
+bad_xz = bytearray(xz_ramp)
+bad_xz[30:50] = b"\x33" * 20
+write("vti_lzma_corrupt.vti", vti(b64(vtk_blocks([bytes(bad_xz)], [128])), compressor="vtkLZMADataCompressor"),
+      "corrupt xz block 0")
+write("vti_lzma_not_xz.vti", vti(b64(vtk_blocks([zlib.compress(u16_ramp)], [128])), compressor="vtkLZMADataCompressor"),
+      "corrupt xz block 0 (xz: not an xz stream)")
 
 # --- raw: the test reads these with the dims and type in the name (after "__").
 write("raw_too_short__4x4x4_u16.raw", u16_ramp[:-2], "needs 128 bytes, file holds 126 (too short)")
