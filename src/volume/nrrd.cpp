@@ -1,5 +1,7 @@
 // NRRD (teem's "nearly raw raster data"), format versions 1 to 5, 3-D only.
+#include <bit>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <glm/geometric.hpp>
 #include <map>
@@ -87,6 +89,31 @@ glm::dmat3 parse_directions(std::string_view text, const std::string& source) {
   return axes;
 }
 
+// Two hex digits per byte, whitespace between them allowed; the first `need` bytes.
+std::string decode_hex(std::string_view text, uint64_t need, const std::string& source) {
+  std::string out;
+  out.reserve(size_t(std::min<uint64_t>(need, text.size() / 2)));
+  int high = -1;
+  for (size_t pos = 0; pos < text.size() && out.size() < need; ++pos) {
+    const char c = text[pos];
+    if (c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;
+    int v = -1;
+    if (c >= '0' && c <= '9') v = c - '0';
+    else if (c >= 'a' && c <= 'f') v = c - 'a' + 10;
+    else if (c >= 'A' && c <= 'F') v = c - 'A' + 10;
+    if (v < 0)
+      throw_bad_input(source, "hex data: " + quote(std::string_view(&c, 1)) + " at offset " + std::to_string(pos) +
+                                  " is not a hex digit");
+    if (high < 0) {
+      high = v;
+    } else {
+      out += char(high << 4 | v);
+      high = -1;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const ReadParams& params) {
@@ -98,6 +125,9 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
   size_t pos = first_newline == std::string_view::npos ? bytes.size() : first_newline + 1;
   bool blank_line = false;
   int line_number = 1;
+  // After "data file: LIST", the header's remaining lines name the data files.
+  std::vector<std::string> listed_files;
+  bool listing = false;
   while (pos < bytes.size()) {
     const size_t newline = bytes.find('\n', pos);
     const size_t end = newline == std::string_view::npos ? bytes.size() : newline;
@@ -109,12 +139,18 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
       blank_line = true;
       break;
     }
+    if (listing) {
+      listed_files.emplace_back(trim(line));
+      continue;
+    }
     if (line.front() == '#') continue;
     if (line.find(":=") != std::string_view::npos) continue;  // key/value pairs carry no geometry
     const size_t colon = line.find(": ");
     if (colon == std::string_view::npos)
       throw_bad_input(source, "malformed header line " + std::to_string(line_number) + ": " + quote(line));
-    fields[lower(trim(line.substr(0, colon)))] = std::string(trim(line.substr(colon + 2)));
+    const std::string key = lower(trim(line.substr(0, colon)));
+    fields[key] = std::string(trim(line.substr(colon + 2)));
+    listing = (key == "data file" || key == "datafile") && fields[key].starts_with("LIST");
   }
   const size_t data_start = pos;
 
@@ -172,63 +208,163 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
 
   const std::string endian = field({"endian"}).value_or("little");
   if (endian != "little" && endian != "big") throw_bad_input(source, "endian " + quote(endian) + " is not little or big");
-  const std::string encoding = field({"encoding"}).value_or("");
+  const std::string encoding = lower(field({"encoding"}).value_or(""));
   const bool gzip = encoding == "gzip" || encoding == "gz";
-  if (!gzip && encoding != "raw") throw_bad_input(source, "unsupported encoding " + quote(encoding) + " (raw or gzip)");
-  if (const auto line_skip = field({"line skip", "lineskip"}); line_skip && parse_int(*line_skip) != 0)
-    throw_bad_input(source, "line skip is not supported");
+  const bool bzip2 = encoding == "bzip2" || encoding == "bz2";
+  const bool ascii = encoding == "ascii" || encoding == "text" || encoding == "txt";
+  const bool hex = encoding == "hex";
+  if (!gzip && !bzip2 && !ascii && !hex && encoding != "raw")
+    throw_bad_input(source, "unsupported encoding " + quote(encoding) + " (raw, gzip, bzip2, ascii or hex)");
+  int64_t line_skip = 0;
+  if (const auto skip = field({"line skip", "lineskip"})) {
+    const std::optional<int64_t> n = parse_int(*skip);
+    if (!n || *n < 0) throw_bad_input(source, "line skip " + quote(*skip) + " is not an integer >= 0");
+    line_skip = *n;
+  }
   int64_t byte_skip = 0;
   if (const auto skip = field({"byte skip", "byteskip"})) {
     const std::optional<int64_t> n = parse_int(*skip);
     if (!n || *n < -1) throw_bad_input(source, "byte skip " + quote(*skip) + " is not an integer >= -1");
-    if (*n == -1 && gzip) throw_bad_input(source, "byte skip -1 is only allowed with raw encoding");
+    if (*n == -1 && encoding != "raw") throw_bad_input(source, "byte skip -1 is only allowed with raw encoding");
     if (*n > 0 && uint64_t(*n) > params.max_bytes) throw_bad_input(source, "byte skip " + std::to_string(*n) + " is too large");
     byte_skip = *n;
   }
   const uint64_t need = uint64_t(volume.voxel_count()) * type.size();
 
-  // The data: after the header, or in the detached file the header names.
-  std::string detached;
-  std::string data_source = source;
-  std::string holder = "file";
-  std::string_view data = bytes.substr(std::min(data_start, bytes.size()));
+  // The data: after the header, or in the detached file(s) the header names.
+  struct DataFile {
+    std::string path;    // "" for the data after the header
+    std::string holder;  // how messages name it
+  };
+  std::vector<DataFile> files;
+  int64_t subdim = 3;
   if (const auto data_file = field({"data file", "datafile"})) {
-    if (*data_file == "LIST" || data_file->find(' ') != std::string::npos)
-      throw_bad_input(source, "multi-file data (" + quote(*data_file) + ") is not supported");
+    const std::vector<std::string_view> words = split_words(*data_file);
+    // Each file holds `subdim`-dimensional slabs (default: slices along the slowest axis).
+    subdim = 2;
+    std::vector<std::string> names;
+    if (words.size() >= 1 && words[0] == "LIST") {
+      if (words.size() > 2) throw_bad_input(source, "data file: LIST takes at most a sub-dimension");
+      if (words.size() == 2) subdim = parse_int(words[1]).value_or(0);
+      names = listed_files;
+    } else if (words.size() >= 4) {
+      // A printf pattern with one integer: "slice%03d.raw <min> <max> <step> [<subdim>]".
+      if (words.size() > 5) throw_bad_input(source, "data file: a pattern takes min, max, step and a sub-dimension");
+      const std::optional<int64_t> min = parse_int(words[1]), max = parse_int(words[2]), step = parse_int(words[3]);
+      const auto fits_int = [](std::optional<int64_t> v) { return v && *v > -(int64_t(1) << 31) && *v < (int64_t(1) << 31); };
+      if (!fits_int(min) || !fits_int(max) || !fits_int(step) || *step == 0 || (*max - *min) / *step < 0)
+        throw_bad_input(source, "data file: " + quote(*data_file) + " does not give min, max and a step towards max");
+      if (words.size() == 5) subdim = parse_int(words[4]).value_or(0);
+      const std::string_view pattern = words[0];
+      const size_t percent = pattern.find('%');
+      // One conversion: %d, %i or %u, with flags and a width, and "%%" elsewhere is not allowed.
+      const size_t conversion = pattern.find_first_of("diu", percent);
+      if (percent == std::string_view::npos || conversion == std::string_view::npos ||
+          pattern.substr(percent + 1, conversion - percent - 1).find_first_not_of("0123456789-+ ") != std::string_view::npos ||
+          pattern.find('%', conversion) != std::string_view::npos)
+        throw_bad_input(source, "data file pattern " + quote(pattern) + " must hold one integer conversion like %03d");
+      const int64_t count = (*max - *min) / *step + 1;
+      if (count > dims.z * dims.y * dims.x) throw_bad_input(source, "data file pattern names more files than there are samples");
+      for (int64_t n = 0; n < count; ++n) {
+        const std::string format(pattern);
+        char name[4096];
+        const int length = std::snprintf(name, sizeof name, format.c_str(), int(*min + n * *step));
+        if (length < 0 || size_t(length) >= sizeof name) throw_bad_input(source, "data file pattern gives too long a name");
+        names.emplace_back(name, size_t(length));
+      }
+    } else if (words.size() == 1) {
+      subdim = 3;
+      names.emplace_back(words[0]);
+    } else {
+      throw_bad_input(source, "data file " + quote(*data_file) + " is not a name, LIST or a pattern with min max step");
+    }
+    if (subdim < 1 || subdim > 3) throw_bad_input(source, "data file: sub-dimension must be 1, 2 or 3");
+    // The files split the slowest axes: their count is the product of the sizes above subdim.
+    // With subdim 3 the files are one stream cut anywhere (as teem reads them).
+    int64_t expected_files = 1;
+    for (int a = int(subdim); a < 3; ++a) expected_files *= dims[a];
+    if (subdim < 3 && int64_t(names.size()) != expected_files)
+      throw_bad_input(source, "data file: " + std::to_string(names.size()) + " files named, the sizes need " +
+                                  std::to_string(expected_files));
     if (!params.allow_data_files) throw_bad_input(source, "detached data files are not read here");
-    std::filesystem::path path(*data_file);
-    if (path.is_relative()) path = std::filesystem::path(source).parent_path() / path;
-    data_source = path.string();
-    holder = "data file " + quote(*data_file);
-    if (!std::filesystem::is_regular_file(path)) throw_bad_input(source, "data file " + quote(*data_file) + " not found");
-    detached = (gzip || byte_skip == -1) ? read_file_bytes(data_source)
-                                         : read_file_range(data_source, uint64_t(byte_skip), need);
-    data = detached;
-    if (!gzip && byte_skip > 0) byte_skip = 0;  // already skipped while reading
+    for (const std::string& name : names) {
+      std::filesystem::path path(name);
+      if (path.is_relative()) path = std::filesystem::path(source).parent_path() / path;
+      if (!std::filesystem::is_regular_file(path)) throw_bad_input(source, "data file " + quote(name) + " not found");
+      files.push_back({path.string(), "data file " + quote(name)});
+    }
   } else if (!blank_line) {
     throw_bad_input(source, "no blank line ends the header, so there is no data");
+  } else {
+    files.push_back({"", "file"});
   }
 
-  std::string inflated;
-  if (gzip) {
-    const uint64_t wanted = uint64_t(byte_skip) + need;
-    inflated = inflate_prefix(data, wanted, source, "gzip data");
-    if (inflated.size() < wanted)
-      throw_bad_input(source, "header promises " + std::to_string(need) + " bytes of voxels, gzip data holds " +
-                                  std::to_string(inflated.size() < uint64_t(byte_skip) ? 0 : inflated.size() - byte_skip));
-    data = std::string_view(inflated).substr(size_t(byte_skip));
-  } else if (byte_skip == -1) {
-    if (data.size() < need)
-      throw_bad_input(source, "header promises " + std::to_string(need) + " bytes of voxels, " + holder + " holds " +
-                                  std::to_string(data.size()));
-    data = data.substr(data.size() - need);
-  } else {
-    data = data.substr(std::min<size_t>(size_t(byte_skip), data.size()));
-    if (data.size() < need)
-      throw_bad_input(source, "header promises " + std::to_string(need) + " bytes of voxels, " + holder + " holds " +
-                                  std::to_string(data.size()));
+  // Each file holds its share of the data (or, concatenated, what it holds),
+  // with its own skips and encoding.
+  const bool concatenated = files.size() > 1 && subdim == 3;
+  if (concatenated && byte_skip == -1) throw_bad_input(source, "byte skip -1 is not allowed with a stream of data files");
+  std::string joined;
+  if (files.size() > 1) joined.reserve(size_t(need));
+  std::string decoded;
+  for (const DataFile& file : files) {
+    const uint64_t share = concatenated ? need - joined.size() : need / files.size();
+    std::string detached;
+    std::string_view data;
+    int64_t skip = byte_skip;
+    if (file.path.empty()) {
+      data = bytes.substr(std::min(data_start, bytes.size()));
+    } else if (encoding == "raw" && line_skip == 0 && byte_skip >= 0) {
+      // Only the bytes needed, not the whole file.
+      detached = read_file_range(file.path, uint64_t(byte_skip), share);
+      data = detached;
+      skip = 0;
+    } else {
+      detached = read_file_bytes(file.path);
+      data = detached;
+    }
+    for (int64_t n = 0; n < line_skip; ++n) {
+      const size_t newline = data.find('\n');
+      if (newline == std::string_view::npos)
+        throw_bad_input(source, "line skip " + std::to_string(line_skip) + " passes the end of the " + file.holder);
+      data.remove_prefix(newline + 1);
+    }
+    const auto short_data = [&](uint64_t holds) {
+      throw_bad_input(source, "header promises " + std::to_string(share) + " bytes of voxels, " +
+                                  (gzip ? std::string("gzip data") : bzip2 ? std::string("bzip2 data") : file.holder) +
+                                  " holds " + std::to_string(holds));
+    };
+    if (gzip || bzip2) {
+      const uint64_t wanted = uint64_t(skip) + share;
+      decoded = gzip ? inflate_prefix(data, wanted, source, "gzip data") : bunzip2_prefix(data, wanted, source, "bzip2 data");
+      if (decoded.size() < wanted && !concatenated) short_data(decoded.size() < uint64_t(skip) ? 0 : decoded.size() - skip);
+      data = std::string_view(decoded).substr(std::min<size_t>(size_t(skip), decoded.size()));
+    } else if (skip == -1) {
+      if (data.size() < share) short_data(data.size());
+      data = data.substr(data.size() - share);
+    } else {
+      data = data.substr(std::min<size_t>(size_t(skip), data.size()));
+      if (ascii) {
+        const size_t values = concatenated ? std::min<size_t>(parse_numbers(data, 0, source, "ascii data").size(),
+                                                              size_t(share / type.size()))
+                                           : size_t(share / type.size());
+        decoded = encode_ascii(data, values, type, source, "ascii data");
+        data = decoded;
+      } else if (hex) {
+        decoded = decode_hex(data, share, source);
+        data = decoded;
+      }
+      if (data.size() < share && !concatenated) short_data(data.size());
+    }
+    if (files.size() == 1) {
+      store_voxels(volume, data, type, ascii ? std::endian::native == std::endian::big : endian == "big");
+      return volume;
+    }
+    joined.append(data.substr(0, size_t(share)));
   }
-  store_voxels(volume, data, type, endian == "big");
+  if (joined.size() < need)
+    throw_bad_input(source, "header promises " + std::to_string(need) + " bytes of voxels, the " +
+                                std::to_string(files.size()) + " data files hold " + std::to_string(joined.size()));
+  store_voxels(volume, joined, type, ascii ? std::endian::native == std::endian::big : endian == "big");
   return volume;
 }
 

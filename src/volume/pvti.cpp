@@ -104,10 +104,12 @@ Volume read_pvti_region(const PvtiLayout& layout, const glm::ivec3& first, const
   volume.arrays = layout.arrays;
   volume.array = layout.array;
 
-  // Every piece must read the array the .pvti chose.
+  // Every piece must read the array the .pvti chose, as the .pvti describes it.
   ReadParams piece_params = params;
+  VolumeArray chosen;
   for (const VolumeArray& a : layout.arrays)
-    if (array_label(a, params.component) == layout.array) piece_params.array = a.name;
+    if (array_label(a, params.component) == layout.array) chosen = a;
+  piece_params.array = chosen.name;
   std::vector<bool> covered(size_t(region_count), false);
   bool allocated = false;
   for (const Overlap& o : overlaps) {
@@ -122,6 +124,12 @@ Volume read_pvti_region(const PvtiLayout& layout, const glm::ivec3& first, const
     const std::string where = "piece " + quote(piece.path);
     if (read.extent != piece.extent) throw_bad_input(source, where + " holds another Extent than the .pvti gives");
     if (read.cell != layout.cell) throw_bad_input(source, where + " holds its array as other data (point or cell)");
+    for (const VolumeArray& a : part.arrays)
+      if (a.name == chosen.name && a.centering == chosen.centering &&
+          (a.type != chosen.type || a.components != chosen.components))
+        throw_bad_input(source, where + " holds " + quote(a.name) + " as " + quote(a.type) + " with " +
+                                    std::to_string(a.components) + " components, the .pvti says " + quote(chosen.type) +
+                                    " with " + std::to_string(chosen.components));
     // Its geometry must be the whole's: the same axes, and its sample 0 where the whole puts it.
     const glm::dvec3 expected = layout.origin + volume.direction * (first_sample_index(piece.extent, layout.cell) *
                                                                     volume.spacing);

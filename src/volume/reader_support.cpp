@@ -12,6 +12,8 @@
 #include <glm/geometric.hpp>
 #include <bzlib.h>
 #include <limits>
+#include <type_traits>
+#include <vector>
 #include <lz4.h>
 #include <lzma.h>
 #include <zlib.h>
@@ -188,7 +190,11 @@ std::string bunzip2_prefix(std::string_view compressed, uint64_t wanted, const s
     }
     if (status != BZ_OK) {
       BZ2_bzDecompressEnd(&z);
-      throw_bad_input(source, "corrupt " + what + " (bzip2 error " + std::to_string(status) + ")");
+      const char* why = status == BZ_DATA_ERROR_MAGIC ? "not a bzip2 stream"
+                        : status == BZ_DATA_ERROR ? "corrupt data"
+                        : status == BZ_MEM_ERROR  ? "out of memory"
+                                                  : "unreadable";
+      throw_bad_input(source, "corrupt " + what + " (bzip2: " + why + ")");
     }
     // No progress with input left and room to write: the stream is stuck.
     if (chunk_in == z.avail_in && room == z.avail_out) break;
@@ -350,6 +356,60 @@ void store_tuples(Volume& volume, std::string_view bytes, FileType file_type, bo
     std::memcpy(volume.voxels.data() + 4 * n, &f, 4);
   }
   update_stored_range(volume);
+}
+
+std::vector<double> parse_numbers(std::string_view rest, size_t expected, const std::string& source, const char* what) {
+  std::vector<double> values;
+  while (true) {
+    const size_t start = rest.find_first_not_of(" \t\r\n");
+    if (start == std::string_view::npos) break;
+    size_t end = rest.find_first_of(" \t\r\n", start);
+    if (end == std::string_view::npos) end = rest.size();
+    const std::optional<double> v = parse_double(rest.substr(start, end - start));
+    if (!v) throw_bad_input(source, std::string(what) + ": bad number " + quote(rest.substr(start, end - start)));
+    if (values.size() == expected && expected != 0) throw_bad_input(source, std::string(what) + ": too many values");
+    values.push_back(*v);
+    rest = rest.substr(end);
+  }
+  if (expected != 0 && values.size() != expected)
+    throw_bad_input(source, std::string(what) + ": expected " + std::to_string(expected) + " values, got " +
+                                std::to_string(values.size()));
+  return values;
+}
+
+// Ascii values written as the file's type, in native byte order.
+std::string encode_ascii(std::string_view text, size_t count, FileType type, const std::string& source, const char* what) {
+  const std::vector<double> values = parse_numbers(text, count, source, what);
+  std::string out(count * type.size(), '\0');
+  for (size_t i = 0; i < count; ++i) {
+    const double v = values[i];
+    const auto put = [&](auto x, double lo, double hi) {
+      if (!(v >= lo && v <= hi) || (std::is_integral_v<decltype(x)> && v != std::floor(v)))
+        throw_bad_input(source, "ascii value " + std::to_string(v) + " does not fit " + std::string(to_string(type.type)));
+      x = decltype(x)(v);
+      std::memcpy(out.data() + i * sizeof(x), &x, sizeof(x));
+    };
+    switch (type.f64 ? VoxelType::f32 : type.type) {
+      case VoxelType::u8: put(uint8_t(), 0, 255); break;
+      case VoxelType::i8: put(int8_t(), -128, 127); break;
+      case VoxelType::u16: put(uint16_t(), 0, 65535); break;
+      case VoxelType::i16: put(int16_t(), -32768, 32767); break;
+      case VoxelType::u32: put(uint32_t(), 0, 4294967295.0); break;
+      case VoxelType::i32: put(int32_t(), -2147483648.0, 2147483647.0); break;
+      case VoxelType::f32:
+        // Non-finite values pass here and are rejected by the NaN policy when stored.
+        if (type.f64) {
+          std::memcpy(out.data() + i * 8, &v, 8);
+        } else {
+          if (std::isfinite(v) && std::abs(v) > double(std::numeric_limits<float>::max()))
+            throw_bad_input(source, "ascii value " + std::to_string(v) + " does not fit f32");
+          const float f = float(v);
+          std::memcpy(out.data() + i * 4, &f, 4);
+        }
+        break;
+    }
+  }
+  return out;
 }
 
 void set_axes(Volume& volume, const glm::dmat3& axes) {

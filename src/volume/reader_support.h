@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/quote.h"
 #include "volume/volume.h"
@@ -46,6 +47,14 @@ std::string lz4_block(std::string_view compressed, uint64_t size, const std::str
 // Base64 with whitespace skipped; '=' padding may close any 4-character
 // group, since VTK encodes an array's header and its data separately.
 std::string decode_base64(std::string_view text, const std::string& source);
+
+// Whitespace-separated numbers; exactly `expected` of them unless it is 0.
+// `what` names them in messages.
+std::vector<double> parse_numbers(std::string_view text, size_t expected, const std::string& source, const char* what);
+// `count` whitespace-separated numbers written as `type`, native byte order;
+// throws when a value does not fit the type.
+std::string encode_ascii(std::string_view text, size_t count, FileType type, const std::string& source,
+                         const char* what = "ascii DataArray");
 
 // Sets volume.type from `file_type`, allocates voxel_count() samples and
 // fills them from `bytes` (file order, `big_endian` or not) in native order,

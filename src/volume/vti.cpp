@@ -50,7 +50,7 @@ std::string decode_binary(std::string_view bytes, uint64_t need, const Layout& l
     if (bytes.size() < h) too_short(h);
     const uint64_t n = header_word(bytes, 0, layout);
     if (n != need)
-      throw_bad_input(source, "DataArray header says " + std::to_string(n) + " bytes, WholeExtent needs " +
+      throw_bad_input(source, "DataArray header says " + std::to_string(n) + " bytes, the array needs " +
                                   std::to_string(need));
     if (bytes.size() - h < need) too_short(h + need);
     return std::string(bytes.substr(h, size_t(need)));
@@ -69,7 +69,7 @@ std::string decode_binary(std::string_view bytes, uint64_t need, const Layout& l
       (blocks - 1) * block_size + last != need)
     throw_bad_input(source, "compressed DataArray header (" + std::to_string(blocks) + " blocks of " +
                                 std::to_string(block_size) + ", last " + std::to_string(last_size) +
-                                ") does not give the " + std::to_string(need) + " bytes WholeExtent needs");
+                                ") does not give the " + std::to_string(need) + " bytes the array needs");
   // Deflate expands at most about 1032:1 and LZ4 255:1, so blocks too small
   // to hold `need` bytes are refused before the output is allocated; xz
   // blocks grow the output only as they decode.

@@ -48,10 +48,7 @@ glm::dvec3 first_sample_index(const Extent& extent, bool cell);
 // Whitespace-separated numbers of an XML attribute or element; exactly
 // `expected` of them unless it is 0. `what` names them in messages.
 std::vector<double> parse_numbers(const char* text, size_t expected, const std::string& source, const char* what);
-std::vector<double> parse_numbers(std::string_view text, size_t expected, const std::string& source, const char* what);
-// `count` whitespace-separated numbers written as `type`, native byte order;
-// throws when a value does not fit the type.
-std::string encode_ascii(std::string_view text, size_t count, FileType type, const std::string& source);
+
 // Six integers (WholeExtent, Extent); throws unless they are.
 Extent parse_extent(const char* text, const std::string& source, const char* what);
 

@@ -82,9 +82,30 @@ write("nrrd_bad_magic.nrrd", b"NRRX0004\n" + nrrd(BASE, u16_ramp)[9:], "not a NR
 write("nrrd_no_data.nrrd", nrrd(BASE, blank=False), "no blank line ends the header")
 write("nrrd_malformed_line.nrrd", nrrd(BASE[:2] + [("sizes", "4 4 4")], u16_ramp).replace(b"sizes: ", b"sizes="),
       "malformed header line")
-write("nrrd_unknown_encoding.nrrd", nrrd(with_field("encoding", "bzip2"), u16_ramp), "unsupported encoding")
+write("nrrd_unknown_encoding.nrrd", nrrd(with_field("encoding", "zstd"), u16_ramp), "unsupported encoding")
 write("nrrd_bad_endian.nrrd", nrrd(with_field("endian", "middle"), u16_ramp), "is not little or big")
-write("nrrd_lineskip.nrrd", nrrd(with_field("line skip", "2"), u16_ramp), "line skip is not supported")
+write("nrrd_line_skip_past_end.nrrd", nrrd(with_field("line skip", "200"), u16_ramp), "line skip 200 passes the end")
+write("nrrd_line_skip_negative.nrrd", nrrd(with_field("line skip", "-2"), u16_ramp), "is not an integer >= 0")
+bz_ramp = bz2.compress(u16_ramp)
+write("nrrd_truncated_bzip2.nrrd", nrrd(with_field("encoding", "bzip2"), bz_ramp[:40]), "bzip2 data holds")
+write("nrrd_short_bzip2.nrrd", nrrd(with_field("sizes", "8 8 8", with_field("encoding", "bzip2")), bz_ramp),
+      "header promises 1024 bytes of voxels, bzip2 data holds 128")
+bad_bz = bytearray(bz_ramp)
+bad_bz[20:40] = b"\x55" * 20
+write("nrrd_corrupt_bzip2.nrrd", nrrd(with_field("encoding", "bzip2"), bytes(bad_bz)), "corrupt bzip2 data")
+write("nrrd_bzip2_garbage.nrrd", nrrd(with_field("encoding", "bz2"), u16_ramp), "corrupt bzip2 data")
+ascii_ramp = " ".join(str(v) for v in range(64)).encode()
+write("nrrd_ascii_too_few.nrrd", nrrd(with_field("encoding", "ascii"), ascii_ramp[:40]), "expected 64 values, got")
+write("nrrd_ascii_bad_number.nrrd", nrrd(with_field("encoding", "ascii"), b"1 2 x3 " + ascii_ramp), "bad number 'x3'")
+write("nrrd_ascii_out_of_range.nrrd", nrrd(with_field("encoding", "ascii"), b"70000 " * 64), "does not fit u16")
+write("nrrd_ascii_nan.nrrd", nrrd(with_field("type", "float", with_field("encoding", "text")), b"nan " + b"1 " * 63),
+      "voxel 0 is NaN")
+hex_ramp = u16_ramp.hex().encode()
+write("nrrd_hex_short.nrrd", nrrd(with_field("encoding", "hex"), hex_ramp[:100]),
+      "header promises 128 bytes of voxels, file holds 50")
+write("nrrd_hex_bad_digit.nrrd", nrrd(with_field("encoding", "hex"), b"00g1" + hex_ramp), "'g' at offset 2 is not a hex digit")
+write("nrrd_byte_skip_minus_one_ascii.nrrd", nrrd(with_field("byte skip", "-1", with_field("encoding", "ascii")), ascii_ramp),
+      "byte skip -1 is only allowed with raw encoding")
 write("nrrd_byte_skip_past_end.nrrd", nrrd(with_field("byte skip", "100"), u16_ramp), "header promises 128 bytes")
 nan_f32 = struct.pack("<64f", *([0.5] * 10 + [float("nan")] + [0.25] * 53))
 write("nrrd_nan.nrrd", nrrd(with_field("type", "float"), nan_f32), "voxel 10 is NaN")
@@ -96,7 +117,30 @@ write("nrrd_missing_data_file.nhdr", nrrd(BASE + [("data file", "does_not_exist.
 write("nrrd_detached_short.data", u16_ramp[:64], None)
 write("nrrd_detached_short.nhdr", nrrd(BASE + [("data file", "nrrd_detached_short.data")], blank=False),
       "data file 'nrrd_detached_short.data' holds 64")
-write("nrrd_multi_file.nhdr", nrrd(BASE + [("data file", "slice%03d.raw 1 4 1")], blank=False), "multi-file data")
+write("nrrd_pattern_missing_file.nhdr", nrrd(BASE + [("data file", "slice%03d.raw 1 4 1")], blank=False),
+      "data file 'slice001.raw' not found")
+write("nrrd_pattern_bad_conversion.nhdr", nrrd(BASE + [("data file", "slice%s.raw 1 4 1")], blank=False),
+      "must hold one integer conversion")
+write("nrrd_pattern_two_conversions.nhdr", nrrd(BASE + [("data file", "s%d_%d.raw 1 4 1")], blank=False),
+      "must hold one integer conversion")
+write("nrrd_pattern_wrong_way.nhdr", nrrd(BASE + [("data file", "s%d.raw 4 1 1")], blank=False),
+      "does not give min, max and a step towards max")
+write("nrrd_pattern_huge.nhdr", nrrd(BASE + [("data file", "s%d.raw 0 4000000000 1")], blank=False),
+      "does not give min, max and a step towards max")
+write("nrrd_pattern_file_count.nhdr", nrrd(BASE + [("data file", "nrrd_slice_%d.data 0 2 1")], blank=False),
+      "3 files named, the sizes need 4")
+write("nrrd_list_subdim.nhdr", nrrd(BASE + [("data file", "LIST 4")], blank=False) + b"nrrd_slice_0.data\n",
+      "sub-dimension must be 1, 2 or 3")
+for n in range(4):
+    write(f"nrrd_slice_{n}.data", u16_ramp[32 * n:32 * n + (32 if n < 3 else 20)], None)
+write("nrrd_list_short_slice.nhdr",
+      nrrd(BASE + [("data file", "LIST")], blank=False) + b"".join(f"nrrd_slice_{n}.data\n".encode() for n in range(4)),
+      "header promises 32 bytes of voxels, data file 'nrrd_slice_3.data' holds 20")
+write("nrrd_list_stream_short.nhdr",
+      nrrd(BASE + [("data file", "LIST 3")], blank=False) + b"".join(f"nrrd_slice_{n}.data\n".encode() for n in range(4)),
+      "header promises 128 bytes of voxels, the 4 data files hold 116")
+write("nrrd_pattern_short_slice.nhdr", nrrd(BASE + [("data file", "nrrd_slice_%d.data 0 3 1 2")], blank=False),
+      "data file 'nrrd_slice_3.data' holds 20")
 
 
 # --- NIfTI
@@ -205,7 +249,7 @@ write("vti_appended_offset_past_end.vti",
       "outside the")
 write("vti_no_appended_data.vti", vti(b"", fmt="appended", extra=' offset="0"'), "has no AppendedData")
 write("vti_header_size_mismatch.vti", vti(b64(struct.pack("<I", 64) + u16_ramp[:64]), compressor=False),
-      "header says 64 bytes, WholeExtent needs 128")
+      "header says 64 bytes, the array needs 128")
 write("vti_block_count_lies.vti", vti(b64(struct.pack("<4I", 0xFFFFFFF0, 128, 0, 10) + b"x" * 10)),
       "blocks, more than")
 write("vti_blocks_do_not_add_up.vti", vti(b64(struct.pack("<4I", 1, 32768, 100, 10) + b"x" * 10)),
@@ -231,9 +275,9 @@ write("vti_no_data_array.vti", vti(b"").replace(b"<PointData", b"<FieldData").re
       "no data array in PointData or CellData")
 # Cell data: 3 x 3 x 3 cells of the 4 x 4 x 4 points, so 54 bytes, not the 128 of point data.
 write("vti_cell_data_as_points.vti", vti(b64(struct.pack("<I", 128) + u16_ramp), compressor=False, data="CellData"),
-      "header says 128 bytes, WholeExtent needs 54")
+      "header says 128 bytes, the array needs 54")
 write("vti_vector_array_short.vti", vti(b64(struct.pack("<I", 128) + u16_ramp), compressor=False,
-                                        extra=' NumberOfComponents="3"'), "header says 128 bytes, WholeExtent needs 384")
+                                        extra=' NumberOfComponents="3"'), "header says 128 bytes, the array needs 384")
 write("vti_zero_components.vti", vti(b"", extra=' NumberOfComponents="0"'), "has no components")
 write("vti_piece_outside_whole.vti", vti(b"").replace(b'<Piece Extent="0 3 0 3 0 3"', b'<Piece Extent="0 3 0 3 0 4"'),
       "Piece Extent is not inside WholeExtent")
@@ -274,6 +318,75 @@ write("vti_lzma_corrupt.vti", vti(b64(vtk_blocks([bytes(bad_xz)], [128])), compr
       "corrupt xz block 0")
 write("vti_lzma_not_xz.vti", vti(b64(vtk_blocks([zlib.compress(u16_ramp)], [128])), compressor="vtkLZMADataCompressor"),
       "corrupt xz block 0 (xz: not an xz stream)")
+
+# --- .pvti: piece files are named .data so that the corpus check does not read them alone.
+def pvti(pieces, whole="0 3 0 3 0 3", root="PImageData", arrays='<PDataArray type="UInt16" Name="v"/>'):
+    s = (f'<?xml version="1.0"?>\n<VTKFile type="{root}" version="0.1" byte_order="LittleEndian" header_type="UInt32">\n'
+         f'<PImageData WholeExtent="{whole}" GhostLevel="0" Origin="0 0 0" Spacing="1 1 1">\n'
+         f'<PPointData Scalars="v">{arrays}</PPointData>\n')
+    s += "".join(f'<Piece Extent="{e}" Source="{src}"/>\n' for e, src in pieces)
+    return s + "</PImageData>\n</VTKFile>\n"
+
+
+def piece_vti(extent, values, whole=None):
+    data = struct.pack("<I", 2 * len(values)) + struct.pack(f"<{len(values)}H", *values)
+    return vti(b64(data), extent=extent, compressor=False).replace(
+        f'WholeExtent="{extent}"'.encode(), f'WholeExtent="{whole or extent}"'.encode())
+
+
+write("pvti_piece_low.data", piece_vti("0 3 0 3 0 1", range(32)), None)
+write("pvti_piece_high.data", piece_vti("0 3 0 3 2 3", range(32, 64)), None)
+write("pvti_piece_short.data", piece_vti("0 3 0 3 2 3", range(32, 64))[:300], None)
+write("pvti_missing_piece.pvti", pvti([("0 3 0 3 0 1", "pvti_piece_low.data"), ("0 3 0 3 2 3", "no_such_piece.vti")]),
+      "in piece")
+write("pvti_uncovered.pvti", pvti([("0 3 0 3 0 1", "pvti_piece_low.data")]), "the pieces do not cover the whole extent")
+write("pvti_gap.pvti", pvti([("0 3 0 3 0 1", "pvti_piece_low.data"), ("0 3 0 3 0 1", "pvti_piece_low.data")]),
+      "the pieces do not cover the whole extent")
+write("pvti_extent_lies.pvti", pvti([("0 3 0 3 0 1", "pvti_piece_low.data"), ("0 3 0 3 1 3", "pvti_piece_high.data")]),
+      "holds another Extent than the .pvti gives")
+write("pvti_truncated_piece.pvti", pvti([("0 3 0 3 0 1", "pvti_piece_low.data"), ("0 3 0 3 2 3", "pvti_piece_short.data")]),
+      "in piece")
+write("pvti_not_pimage.pvti", pvti([], root="ImageData"), "is not PImageData")
+write("pvti_no_pieces.pvti", pvti([]), "no Piece element")
+write("pvti_piece_outside.pvti", pvti([("0 3 0 3 0 9", "pvti_piece_low.data")]), "not inside WholeExtent")
+write("pvti_no_source.pvti", pvti([("0 3 0 3 0 3", "")]), "a Piece has no Source file")
+write("pvti_type_lies.pvti", pvti([("0 3 0 3 0 1", "pvti_piece_low.data"), ("0 3 0 3 2 3", "pvti_piece_high.data")],
+                                  arrays='<PDataArray type="Float32" Name="v"/>'),
+      "the .pvti says 'Float32'")
+write("pvti_huge.pvti", pvti([("0 3 0 3 0 1", "pvti_piece_low.data")], whole="0 99999 0 99999 0 99999"),
+      "more than the limit")
+
+# --- legacy .vtk
+def legacy(body, mode="BINARY", dims="4 4 4", head="# vtk DataFile Version 3.0"):
+    return (f"{head}\nlamina bad input\n{mode}\nDATASET STRUCTURED_POINTS\nDIMENSIONS {dims}\n"
+            f"SPACING 1 1 1\nORIGIN 0 0 0\n").encode() + body
+
+
+u16_be = struct.pack(">64H", *range(64))
+write("vtk_truncated_binary.vtk", legacy(b"POINT_DATA 64\nSCALARS v unsigned_short\nLOOKUP_TABLE default\n" + u16_be[:90]),
+      "array 'v' needs 128 bytes, the file holds 90")
+write("vtk_ascii_too_few.vtk", legacy(b"POINT_DATA 64\nSCALARS v unsigned_short 1\nLOOKUP_TABLE default\n1 2 3\n",
+                                      mode="ASCII"), "holds fewer than its 64 values")
+write("vtk_ascii_out_of_range.vtk", legacy(b"POINT_DATA 64\nSCALARS v unsigned_char\n" + b"300 " * 64, mode="ASCII"),
+      "does not fit u8")
+write("vtk_bad_magic.vtk", b"# not vtk\n" + legacy(b"")[27:], "not a legacy VTK file")
+write("vtk_bad_mode.vtk", legacy(b"", mode="TEXT"), "is not ASCII or BINARY")
+write("vtk_unstructured.vtk", legacy(b"").replace(b"STRUCTURED_POINTS", b"UNSTRUCTURED_GRID"), "is not STRUCTURED_POINTS")
+write("vtk_point_count.vtk", legacy(b"POINT_DATA 60\nSCALARS v unsigned_short\n" + u16_be), "60 is not the 64 points")
+write("vtk_cell_count.vtk", legacy(b"CELL_DATA 64\nSCALARS v unsigned_short\n" + u16_be), "64 is not the 27 cells")
+write("vtk_zero_dims.vtk", legacy(b"POINT_DATA 0\n", dims="0 4 4"), "must all be positive")
+write("vtk_huge_dims.vtk", legacy(b"POINT_DATA 1\n", dims="100000 100000 100000"), "more than the limit")
+write("vtk_unknown_keyword.vtk", legacy(b"POINT_DATA 64\nSPLINES v\n"), "unknown keyword 'SPLINES'")
+write("vtk_bit_type.vtk", legacy(b"POINT_DATA 64\nSCALARS v bit\n" + b"\0" * 8), "unsupported type 'bit'")
+write("vtk_long_type.vtk", legacy(b"POINT_DATA 64\nSCALARS v long\n" + b"\0" * 512), "unsupported type 'long'")
+write("vtk_no_arrays.vtk", legacy(b"POINT_DATA 64\n"), "no data array")
+write("vtk_scalars_outside_section.vtk", legacy(b"SCALARS v unsigned_short\n" + u16_be), "SCALARS before POINT_DATA")
+write("vtk_nan.vtk", legacy(b"POINT_DATA 64\nSCALARS v float\n" + b"1 " * 5 + b"nan " + b"1 " * 58, mode="ASCII"),
+      "voxel 5 is NaN")
+write("vtk_field_short.vtk", legacy(b"POINT_DATA 64\nFIELD FieldData 1\nv 1 64 unsigned_short\n" + u16_be[:100]),
+      "the file holds 100")
+write("vtk_vector_magnitude_inf.vtk", legacy(b"POINT_DATA 64\nVECTORS v double\n" + struct.pack(">192d", *([1e300] * 192))),
+      "is not a finite f32")
 
 # --- raw: the test reads these with the dims and type in the name (after "__").
 write("raw_too_short__4x4x4_u16.raw", u16_ramp[:-2], "needs 128 bytes, file holds 126 (too short)")
