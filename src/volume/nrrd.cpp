@@ -280,9 +280,13 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
     }
     if (subdim < 1 || subdim > 3) throw_bad_input(source, "data file: sub-dimension must be 1, 2 or 3");
     // The files split the slowest axes: their count is the product of the sizes above subdim.
-    // With subdim 3 the files are one stream cut anywhere (as teem reads them).
+    // The files split the slowest axes: their count is the product of the
+    // sizes above subdim; with subdim 3, each holds as many whole slices (as teem has it).
     int64_t expected_files = 1;
     for (int a = int(subdim); a < 3; ++a) expected_files *= dims[a];
+    if (subdim == 3 && dims.z % int64_t(names.size()) != 0)
+      throw_bad_input(source, "data file: " + std::to_string(names.size()) + " files do not divide the " +
+                                  std::to_string(dims.z) + " slices");
     if (subdim < 3 && int64_t(names.size()) != expected_files)
       throw_bad_input(source, "data file: " + std::to_string(names.size()) + " files named, the sizes need " +
                                   std::to_string(expected_files));
@@ -299,15 +303,12 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
     files.push_back({"", "file"});
   }
 
-  // Each file holds its share of the data (or, concatenated, what it holds),
-  // with its own skips and encoding.
-  const bool concatenated = files.size() > 1 && subdim == 3;
-  if (concatenated && byte_skip == -1) throw_bad_input(source, "byte skip -1 is not allowed with a stream of data files");
+  // Each file holds its share of the data, with its own skips and encoding.
+  const uint64_t share = need / files.size();
   std::string joined;
   if (files.size() > 1) joined.reserve(size_t(need));
   std::string decoded;
   for (const DataFile& file : files) {
-    const uint64_t share = concatenated ? need - joined.size() : need / files.size();
     std::string detached;
     std::string_view data;
     int64_t skip = byte_skip;
@@ -336,24 +337,21 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
     if (gzip || bzip2) {
       const uint64_t wanted = uint64_t(skip) + share;
       decoded = gzip ? inflate_prefix(data, wanted, source, "gzip data") : bunzip2_prefix(data, wanted, source, "bzip2 data");
-      if (decoded.size() < wanted && !concatenated) short_data(decoded.size() < uint64_t(skip) ? 0 : decoded.size() - skip);
-      data = std::string_view(decoded).substr(std::min<size_t>(size_t(skip), decoded.size()));
+      if (decoded.size() < wanted) short_data(decoded.size() < uint64_t(skip) ? 0 : decoded.size() - skip);
+      data = std::string_view(decoded).substr(size_t(skip));
     } else if (skip == -1) {
       if (data.size() < share) short_data(data.size());
       data = data.substr(data.size() - share);
     } else {
       data = data.substr(std::min<size_t>(size_t(skip), data.size()));
       if (ascii) {
-        const size_t values = concatenated ? std::min<size_t>(parse_numbers(data, 0, source, "ascii data").size(),
-                                                              size_t(share / type.size()))
-                                           : size_t(share / type.size());
-        decoded = encode_ascii(data, values, type, source, "ascii data");
+        decoded = encode_ascii(data, size_t(share / type.size()), type, source, "ascii data");
         data = decoded;
       } else if (hex) {
         decoded = decode_hex(data, share, source);
         data = decoded;
       }
-      if (data.size() < share && !concatenated) short_data(data.size());
+      if (data.size() < share) short_data(data.size());
     }
     if (files.size() == 1) {
       store_voxels(volume, data, type, ascii ? std::endian::native == std::endian::big : endian == "big");
@@ -361,9 +359,6 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
     }
     joined.append(data.substr(0, size_t(share)));
   }
-  if (joined.size() < need)
-    throw_bad_input(source, "header promises " + std::to_string(need) + " bytes of voxels, the " +
-                                std::to_string(files.size()) + " data files hold " + std::to_string(joined.size()));
   store_voxels(volume, joined, type, ascii ? std::endian::native == std::endian::big : endian == "big");
   return volume;
 }

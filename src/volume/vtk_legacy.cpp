@@ -216,7 +216,10 @@ Volume read_vtk_legacy_memory(std::string_view bytes, const std::string& source,
     } else if (keyword == "color_scalars") {
       want(3);
       need_section("COLOR_SCALARS");
-      add_array(words[1], "unsigned_char", count_of(words[2], "COLOR_SCALARS components"), false, true);
+      // Colour scalars are the section's scalars too (VTK sets them active).
+      bool& seen = scalars_seen[centering == "cell"];
+      add_array(words[1], "unsigned_char", count_of(words[2], "COLOR_SCALARS components"), !seen, true);
+      seen = true;
     } else if (keyword == "vectors" || keyword == "normals") {
       want(3);
       need_section(lower(words[0]));
@@ -291,13 +294,13 @@ Volume read_vtk_legacy_memory(std::string_view bytes, const std::string& source,
   if (binary) {
     store_tuples(volume, array.values, type, true, components, params.component);
   } else if (array.color) {
-    // ASCII colour scalars are 0..1, stored by VTK as unsigned char (times 255).
+    // ASCII colour scalars are the bytes over 255, printed with 6 digits: rounding gives the byte back.
     const std::vector<double> values = parse_numbers(array.values, count, source, "COLOR_SCALARS");
     std::string data(count, '\0');
     for (size_t n = 0; n < count; ++n) {
       if (!(values[n] >= 0 && values[n] <= 1))
         throw_bad_input(source, "COLOR_SCALARS value " + std::to_string(values[n]) + " is not in [0, 1]");
-      data[n] = char(uint8_t(values[n] * 255.0));
+      data[n] = char(uint8_t(std::lround(values[n] * 255.0)));
     }
     store_tuples(volume, data, type, false, components, params.component);
   } else {

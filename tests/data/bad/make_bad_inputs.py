@@ -136,9 +136,12 @@ for n in range(4):
 write("nrrd_list_short_slice.nhdr",
       nrrd(BASE + [("data file", "LIST")], blank=False) + b"".join(f"nrrd_slice_{n}.data\n".encode() for n in range(4)),
       "header promises 32 bytes of voxels, data file 'nrrd_slice_3.data' holds 20")
-write("nrrd_list_stream_short.nhdr",
+write("nrrd_list_subdim3_short.nhdr",
       nrrd(BASE + [("data file", "LIST 3")], blank=False) + b"".join(f"nrrd_slice_{n}.data\n".encode() for n in range(4)),
-      "header promises 128 bytes of voxels, the 4 data files hold 116")
+      "header promises 32 bytes of voxels, data file 'nrrd_slice_3.data' holds 20")
+write("nrrd_list_subdim3_uneven.nhdr",
+      nrrd(BASE + [("data file", "LIST 3")], blank=False) + b"".join(f"nrrd_slice_{n}.data\n".encode() for n in range(3)),
+      "3 files do not divide the 4 slices")
 write("nrrd_pattern_short_slice.nhdr", nrrd(BASE + [("data file", "nrrd_slice_%d.data 0 3 1 2")], blank=False),
       "data file 'nrrd_slice_3.data' holds 20")
 
