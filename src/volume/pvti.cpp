@@ -15,6 +15,38 @@ namespace lamina {
 
 using namespace detail;
 
+namespace {
+
+// Throws unless the boxes [lo, hi) cover [first, first + dims): checked on
+// the grid of the boxes' own corners, so the cost follows the pieces, not the samples.
+template <typename Overlap>
+void check_coverage(const std::vector<Overlap>& boxes, const glm::ivec3& first, const glm::ivec3& dims,
+                    const std::string& source) {
+  std::vector<int> cuts[3];
+  for (int a = 0; a < 3; ++a) {
+    cuts[a] = {first[a], first[a] + dims[a]};
+    for (const Overlap& b : boxes) {
+      cuts[a].push_back(b.lo[a]);
+      cuts[a].push_back(b.hi[a]);
+    }
+    std::sort(cuts[a].begin(), cuts[a].end());
+    cuts[a].erase(std::unique(cuts[a].begin(), cuts[a].end()), cuts[a].end());
+  }
+  const size_t nx = cuts[0].size() - 1, ny = cuts[1].size() - 1, nz = cuts[2].size() - 1;
+  if (double(nx) * double(ny) * double(nz) > double(1 << 26))
+    throw_bad_input(source, "too many pieces (" + std::to_string(boxes.size()) + ") to place");
+  std::vector<uint8_t> covered(nx * ny * nz, 0);
+  const auto at = [&](int a, int v) { return size_t(std::lower_bound(cuts[a].begin(), cuts[a].end(), v) - cuts[a].begin()); };
+  for (const Overlap& b : boxes)
+    for (size_t k = at(2, b.lo.z); k < at(2, b.hi.z); ++k)
+      for (size_t j = at(1, b.lo.y); j < at(1, b.hi.y); ++j)
+        std::fill_n(covered.begin() + std::ptrdiff_t((k * ny + j) * nx + at(0, b.lo.x)), at(0, b.hi.x) - at(0, b.lo.x), 1);
+  if (std::find(covered.begin(), covered.end(), 0) != covered.end())
+    throw_bad_input(source, "the pieces do not cover the whole extent");
+}
+
+}  // namespace
+
 PvtiLayout read_pvti_layout(std::string_view bytes, const std::string& source, const ReadParams& params) {
   tinyxml2::XMLDocument doc;
   const std::string text(bytes);
@@ -79,23 +111,19 @@ Volume read_pvti_region(const PvtiLayout& layout, const glm::ivec3& first, const
       throw_bad_input(source, "the region asked for is not inside the volume's samples");
   if (!read_piece && !params.allow_data_files) throw_bad_input(source, "piece files are not read here");
 
-  // The overlap of each piece with the region; together they must cover it
-  // (a count, checked before the region is allocated; exactly, after).
+  // The overlap of each piece with the region; together they must cover it.
   struct Overlap {
     const PvtiPiece* piece;
     glm::ivec3 lo, hi;  // in whole-volume samples, half-open
   };
   std::vector<Overlap> overlaps;
-  uint64_t overlap_total = 0;
   for (const PvtiPiece& piece : layout.pieces) {
     Overlap o{&piece, glm::max(first, piece.first), glm::min(first + dims, piece.first + piece.dims)};
     if (o.hi.x <= o.lo.x || o.hi.y <= o.lo.y || o.hi.z <= o.lo.z) continue;
-    overlap_total += uint64_t(o.hi.x - o.lo.x) * uint64_t(o.hi.y - o.lo.y) * uint64_t(o.hi.z - o.lo.z);
     overlaps.push_back(o);
   }
+  check_coverage(overlaps, first, dims, source);
   const uint64_t region_count = uint64_t(dims.x) * uint64_t(dims.y) * uint64_t(dims.z);
-  if (overlap_total < region_count) throw_bad_input(source, "the pieces do not cover the whole extent");
-
   Volume volume;
   volume.source = source;
   volume.dims = dims;
@@ -110,7 +138,6 @@ Volume read_pvti_region(const PvtiLayout& layout, const glm::ivec3& first, const
   for (const VolumeArray& a : layout.arrays)
     if (array_label(a, params.component) == layout.array) chosen = a;
   piece_params.array = chosen.name;
-  std::vector<bool> covered(size_t(region_count), false);
   bool allocated = false;
   for (const Overlap& o : overlaps) {
     const PvtiPiece& piece = *o.piece;
@@ -154,11 +181,8 @@ Volume read_pvti_region(const PvtiLayout& layout, const glm::ivec3& first, const
         const size_t to = volume.index(o.lo.x - first.x, j - first.y, k - first.z);
         const size_t from = part.index(o.lo.x - piece.first.x, j - piece.first.y, k - piece.first.z);
         std::memcpy(volume.voxels.data() + to * size, part.voxels.data() + from * size, row * size);
-        std::fill_n(covered.begin() + std::ptrdiff_t(to), row, true);
       }
   }
-  if (std::find(covered.begin(), covered.end(), false) != covered.end())
-    throw_bad_input(source, "the pieces do not cover the whole extent");
   update_stored_range(volume);
   return volume;
 }

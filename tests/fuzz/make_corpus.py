@@ -4,6 +4,8 @@ inputs per target, covering each reader's main branches. Regenerate with
     /usr/bin/python3 tests/fuzz/make_corpus.py
 """
 import base64
+import bz2
+import lzma
 import os
 import struct
 import zlib
@@ -71,14 +73,18 @@ write("nifti", "nifti2_i16.nii", nifti2((3, 3, 3), 4, 16, i16_le))
 
 
 # --- VTI
-def vti(fmt, body, appended=None, compressor=True, header="UInt32", order="LittleEndian", vtype="Int16", b64app=False):
-    comp = ' compressor="vtkZLibDataCompressor"' if compressor else ""
+def vti(fmt, body, appended=None, compressor=True, header="UInt32", order="LittleEndian", vtype="Int16", b64app=False,
+        group="PointData", components=1, extent="0 2 0 2 1 3"):
+    if compressor is True:
+        compressor = "vtkZLibDataCompressor"
+    comp = f' compressor="{compressor}"' if compressor else ""
     offset = ' offset="0"' if fmt == "appended" else ""
+    ncomp = f' NumberOfComponents="{components}"' if components != 1 else ""
     s = (f'<?xml version="1.0"?>\n<VTKFile type="ImageData" version="1.0" byte_order="{order}" header_type="{header}"'
-         f'{comp}>\n<ImageData WholeExtent="0 2 0 2 1 3" Origin="1 2 3" Spacing="0.5 1 2" '
-         f'Direction="0 -1 0 1 0 0 0 0 1">\n<Piece Extent="0 2 0 2 1 3">\n<PointData Scalars="s">\n'
-         f'<DataArray type="{vtype}" Name="s" format="{fmt}"{offset}>\n').encode() + body
-    s += b"\n</DataArray>\n</PointData>\n</Piece>\n</ImageData>\n"
+         f'{comp}>\n<ImageData WholeExtent="{extent}" Origin="1 2 3" Spacing="0.5 1 2" '
+         f'Direction="0 -1 0 1 0 0 0 0 1">\n<Piece Extent="{extent}">\n<{group} Scalars="s">\n'
+         f'<DataArray type="{vtype}" Name="s"{ncomp} format="{fmt}"{offset}>\n').encode() + body
+    s += f"\n</DataArray>\n</{group}>\n</Piece>\n</ImageData>\n".encode()
     if appended is not None:
         enc = "base64" if b64app else "raw"
         s += f'<AppendedData encoding="{enc}">\n   _'.encode() + appended + b"\n</AppendedData>\n"
@@ -100,6 +106,78 @@ write("vti", "appended_b64_plain.vti", vti("appended", b"", appended=base64.b64e
 write("vti", "binary_big.vti", vti("binary", base64.b64encode(struct.pack(">I", 54) +
                                                               struct.pack(">27h", *values)),
                                    compressor=False, order="BigEndian"))
+
+
+
+def lz4_literals(data):
+    """An LZ4 block of one literal run, as LZ4 writes incompressible data."""
+    n = len(data)
+    extra = b"\xff" * ((n - 15) // 255) + bytes([(n - 15) % 255]) if n >= 15 else b""
+    return bytes([min(n, 15) << 4]) + extra + data
+
+
+def lz4_repeat(byte, n):
+    """An LZ4 block of n copies of `byte`: one literal, a match at offset 1, and the 5 literals LZ4 ends with."""
+    match = n - 6 - 4
+    extra = b"\xff" * ((match - 15) // 255) + bytes([(match - 15) % 255]) if match >= 15 else b""
+    return bytes([(1 << 4) | min(match, 15)]) + bytes([byte]) + b"\x01\x00" + extra + bytes([5 << 4]) + bytes([byte]) * 5
+
+
+def blocks_payload(blocks, sizes, word="<I"):
+    last = sizes[-1] if len(sizes) > 1 and sizes[-1] != sizes[0] else 0
+    return struct.pack(word[0] + word[1] * (3 + len(blocks)), len(blocks), sizes[0], last,
+                       *[len(b) for b in blocks]) + b"".join(blocks)
+
+
+# Two blocks: a full one of 32 bytes and a partial last one of 22.
+write("vti", "lz4_appended.vti", vti("appended", b"", appended=blocks_payload(
+    [lz4_literals(i16_le[:32]), lz4_literals(i16_le[32:])], [32, 22]), compressor="vtkLZ4DataCompressor"))
+write("vti", "lz4_repeat_binary.vti", vti("binary", base64.b64encode(blocks_payload([lz4_repeat(7, 54)], [54])),
+                                          compressor="vtkLZ4DataCompressor"))
+write("vti", "lzma_binary_u64.vti", vti("binary", base64.b64encode(blocks_payload(
+    [lzma.compress(i16_le[:32]), lzma.compress(i16_le[32:])], [32, 22], "<Q")), compressor="vtkLZMADataCompressor",
+    header="UInt64"))
+write("vti", "cell_data.vti", vti("binary", base64.b64encode(struct.pack("<I", 16) + i16_le[:16]), compressor=False,
+                                  group="CellData"))
+vectors = struct.pack("<81f", *[0.25 * v for v in range(81)])
+write("vti", "vectors_zlib.vti", vti("appended", b"", appended=zlib_payload(vectors), vtype="Float32", components=3))
+
+# --- NRRD encodings and detached data (the fuzz target reads no data files, but parses their names).
+nrrd_head = "NRRD0004\ntype: short\ndimension: 3\nsizes: 3 3 3\nendian: little\nencoding: {}\n"
+write("nrrd", "ascii_i16.nrrd", (nrrd_head.format("ascii") + "\n" + " ".join(str(v) for v in values) + "\n").encode())
+write("nrrd", "hex_i16.nrrd", (nrrd_head.format("hex") + "line skip: 1\n\nskipped line\n" + i16_le.hex()).encode())
+write("nrrd", "bzip2_i16.nrrd", (nrrd_head.format("bzip2") + "byte skip: 2\n\n").encode() + bz2.compress(b"xx" + i16_le))
+write("nrrd", "list.nhdr", (nrrd_head.format("raw") + "data file: LIST\ns0.raw\ns1.raw\ns2.raw\n").encode())
+write("nrrd", "pattern.nhdr", (nrrd_head.format("gzip") + "data file: slice%03d.raw 1 3 1 2\n").encode())
+
+# --- .pvti: the .pvti, then each piece file after a "--piece--" line, in the order the Pieces name them.
+pvti_text = ('<?xml version="1.0"?>\n<VTKFile type="PImageData" version="0.1" byte_order="LittleEndian" '
+             'header_type="UInt32" compressor="vtkZLibDataCompressor">\n'
+             '<PImageData WholeExtent="0 2 0 2 1 3" GhostLevel="0" Origin="1 2 3" Spacing="0.5 1 2">\n'
+             '<PPointData Scalars="s"><PDataArray type="Int16" Name="s"/></PPointData>\n'
+             '<Piece Extent="0 2 0 2 1 2" Source="a_0.vti"/>\n<Piece Extent="0 2 0 2 2 3" Source="a_1.vti"/>\n'
+             '</PImageData>\n</VTKFile>\n').encode()
+piece_0 = vti("appended", b"", appended=zlib_payload(i16_le[:36]), extent="0 2 0 2 1 2")
+piece_1 = vti("binary", base64.b64encode(struct.pack("<I", 36) + i16_le[18:]), compressor=False, extent="0 2 0 2 2 3")
+write("pvti", "two_pieces.pvti", pvti_text + b"\n--piece--\n" + piece_0 + b"\n--piece--\n" + piece_1)
+write("pvti", "cell_pieces.pvti", pvti_text.replace(b"PPointData", b"PCellData") + b"\n--piece--\n" +
+      vti("ascii", b"1 2 3 4", compressor=False, extent="0 2 0 2 1 2", group="CellData") + b"\n--piece--\n" +
+      vti("ascii", b"5 6 7 8", compressor=False, extent="0 2 0 2 2 3", group="CellData"))
+
+# --- legacy .vtk
+legacy_head = "# vtk DataFile Version {}\nlamina seed\n{}\nDATASET STRUCTURED_POINTS\nDIMENSIONS 3 3 3\n" \
+              "SPACING 0.5 1 2\nORIGIN 1 2 3\n"
+write("vtk_legacy", "ascii_51.vtk", (legacy_head.format("5.1", "ASCII") + "CELL_DATA 8\nFIELD FieldData 1\n"
+      "c 1 8 double\n0 1 2 3 4 5 6 7\nMETADATA\nINFORMATION 0\n\nPOINT_DATA 27\nSCALARS s short\n"
+      "LOOKUP_TABLE default\n" + " ".join(str(v) for v in values) + "\nVECTORS v float\n" +
+      " ".join(str(0.5 * v) for v in range(81)) + "\n").encode())
+write("vtk_legacy", "binary_42.vtk", legacy_head.format("4.2", "BINARY").encode() + b"POINT_DATA 27\n"
+      b"COLOR_SCALARS c 1\n" + bytes(range(27)) + b"\nSCALARS s short 1\nLOOKUP_TABLE default\n" +
+      struct.pack(">27h", *values) + b"\nLOOKUP_TABLE t 2\n" + bytes(8) + b"\nFIELD f 2\nNULL_ARRAY\n"
+      b"w 2 27 unsigned_char\n" + bytes(54) + b"\n")
+write("vtk_legacy", "tensors_ascii.vtk", (legacy_head.format("3.0", "ASCII") + "POINT_DATA 27\nTENSORS t float\n" +
+      " ".join("1" for _ in range(243)) + "\nTEXTURE_COORDINATES tc 2 float\n" + " ".join("0" for _ in range(54)) +
+      "\nNORMALS n double\n" + " ".join("0.5" for _ in range(81)) + "\n").encode())
 
 # --- raw: 5 parameter bytes (dims - 1 mod 16, type, flags), then the data.
 write("raw", "u8_4x4x8", bytes([3, 3, 7, 0, 0]) + u8)
