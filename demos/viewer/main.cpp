@@ -19,9 +19,10 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   glm::dvec3 background(0.0);
   bool no_planes = false;
   cli::RawFlags raw;
+  cli::ArrayFlags array;
   cli::FlagParser p("lamina-viewer");
   p.positional("VOLUME", &o.volume_path, false,
-               "volume file (.nrrd .nhdr .nii .nii.gz .vti, or raw with --raw-*) or phantom:NAME; "
+               "volume file (.nrrd .nhdr .nii .nii.gz .vti .pvti .vtk, or raw with --raw-*) or phantom:NAME; "
                "default: the built-in Marschner-Lobb phantom");
   p.option("tf", &o.tf, "transfer function: ParaView preset JSON file, preset name, or auto");
   p.option("mode", &mode, "slice3d (default), slice2d or splat");
@@ -43,6 +44,7 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   p.option("screenshot", &o.screenshot, "write the window to this PNG after --frames frames and exit");
   p.option("frames", &o.frames, "render N frames, then exit (default with --screenshot: 3)");
   cli::add_raw_flags(p, raw);
+  cli::add_array_flags(p, array);
   run = p.parse(args);
   if (!run) return o;
 
@@ -62,6 +64,7 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   o.background = glm::vec3(background);
   o.show_planes = !no_planes;
   o.raw = cli::raw_params(p, raw);
+  o.read = cli::read_params(array);
   return o;
 }
 
