@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libbenchmark-dev clang libclang-rt-14-dev
   xvfb xauth gnuplot-nox
   libopenmpi-dev openmpi-bin paraview-dev
+  liblz4-dev liblzma-dev libbz2-dev python3-vtk9 teem-apps
 )
 missing=()
 for p in "${packages[@]}"; do
