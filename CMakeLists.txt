@@ -58,6 +58,17 @@ lamina_library(lamina_common common Threads::Threads)
 lamina_library(lamina_image image lamina_common)
 target_include_directories(lamina_image SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 lamina_library(lamina_volume volume lamina_common lamina_geometry ZLIB::ZLIB PkgConfig::TINYXML2)
+# GDCM reads DICOM. Its CMake package also demands the command-line tools
+# (libgdcm-tools), so the libraries are found directly.
+find_path(GDCM_INCLUDE_DIR gdcmReader.h PATH_SUFFIXES gdcm-3.0 REQUIRED)
+foreach(part MSFF DSED Common DICT)
+  find_library(GDCM_${part}_LIBRARY gdcm${part} REQUIRED)
+endforeach()
+add_library(lamina_gdcm INTERFACE)
+target_include_directories(lamina_gdcm SYSTEM INTERFACE ${GDCM_INCLUDE_DIR})
+target_link_libraries(lamina_gdcm INTERFACE ${GDCM_MSFF_LIBRARY} ${GDCM_DSED_LIBRARY} ${GDCM_Common_LIBRARY}
+                                            ${GDCM_DICT_LIBRARY})
+target_link_libraries(lamina_volume PRIVATE lamina_gdcm)
 lamina_library(lamina_transfer transfer lamina_volume nlohmann_json::nlohmann_json)
 lamina_library(lamina_geometry geometry lamina_common)
 lamina_library(lamina_reference reference lamina_volume lamina_transfer lamina_geometry lamina_image)

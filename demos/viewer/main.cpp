@@ -62,6 +62,7 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   o.background = glm::vec3(background);
   o.show_planes = !no_planes;
   o.raw = cli::raw_params(p, raw);
+  o.series = raw.series;
   return o;
 }
 

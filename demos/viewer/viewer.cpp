@@ -118,7 +118,7 @@ Viewer::Viewer(const ViewerOptions& options)
   imgui_ready_ = true;
 
   sampling_ = params_.slices > 0 ? 1 : params_.sample_distance > 0 ? 2 : 0;
-  load_volume(cli::load_volume_argument(options.volume_path, options.raw));
+  load_volume(cli::load_volume_argument(options.volume_path, options.raw, options.series));
   apply_transfer_function(options.tf);
   switch_mode(mode_);
   if (!renderer_ && frames_ > 0) throw Error(ErrorKind::usage, error_);

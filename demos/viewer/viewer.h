@@ -28,6 +28,7 @@ namespace lamina {
 struct ViewerOptions {
   std::string volume_path;              // empty: the Marschner-Lobb phantom; "phantom:NAME" a phantom
   std::optional<RawParams> raw;
+  std::string series;  // --series: the series of a DICOM folder
   std::string tf;                       // --tf: file, preset or "auto"; empty: the volume's default
   RenderMode mode = RenderMode::slice3d;
   RenderParams render;

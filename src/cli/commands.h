@@ -19,18 +19,20 @@ int histogram_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
 
 // --raw-dims / --raw-type / --raw-spacing / --raw-endian, shared by every
-// command that reads a volume.
+// command that reads a volume, and --series for a DICOM folder.
 struct RawFlags {
   glm::ivec3 dims{0};
   std::string type;
   glm::dvec3 spacing{1.0};
   std::string endian = "little";
+  std::string series;
 };
 void add_raw_flags(FlagParser& parser, RawFlags& raw);
 std::optional<RawParams> raw_params(const FlagParser& parser, const RawFlags& raw);
 
 // The volume named on the command line, or the built-in phantom for an empty
-// path or "phantom:NAME".
-Volume load_volume_argument(const std::string& path, const std::optional<RawParams>& raw);
+// path or "phantom:NAME"; `dicom_series` chooses a series of a DICOM folder.
+Volume load_volume_argument(const std::string& path, const std::optional<RawParams>& raw,
+                            const std::string& dicom_series = "");
 
 }  // namespace lamina::cli

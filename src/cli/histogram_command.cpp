@@ -76,7 +76,7 @@ int histogram_command(const std::vector<std::string>& args) {
   if (!parser.parse(args)) return 0;
   if (bins < 2 || bins > 65536) throw_usage("--bins", "expected 2..65536");
 
-  const Volume volume = load_volume_argument(path, raw_params(parser, raw));
+  const Volume volume = load_volume_argument(path, raw_params(parser, raw), raw.series);
   const TransferFunction tf = resolve_transfer_function(tf_spec, volume);
   const Histogram histogram = make_histogram(volume, {.bins = bins});
   const Classification classes = classify_automatically(make_histogram(volume));

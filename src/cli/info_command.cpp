@@ -4,12 +4,30 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "volume/dicom.h"
 #include "volume/histogram.h"
 
 namespace lamina::cli {
 
 namespace {
 nlohmann::json vec_json(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+
+// A DICOM folder's series: what --series chooses from.
+nlohmann::json series_json(const DicomScan& scan) {
+  nlohmann::json list = nlohmann::json::array();
+  for (size_t s = 0; s < scan.series.size(); ++s) {
+    const DicomSeries& series = scan.series[s];
+    const DicomImage& first = series.images.front();
+    list.push_back({{"index", s + 1},
+                    {"uid", series.uid},
+                    {"number", series.number},
+                    {"description", series.description},
+                    {"modality", series.modality},
+                    {"dims", {first.columns, first.rows, series.images.size()}},
+                    {"slices", series.images.size()}});
+  }
+  return list;
+}
 }  // namespace
 
 int info_command(const std::vector<std::string>& args) {
@@ -17,11 +35,26 @@ int info_command(const std::vector<std::string>& args) {
   bool json = false;
   RawFlags raw;
   FlagParser parser("lamina info");
-  parser.positional("VOLUME", &path, true, "volume file (.nrrd, .nhdr, .nii, .nii.gz, .vti, raw) or phantom:NAME");
+  parser.positional("VOLUME", &path, true, "volume file (.nrrd, .nhdr, .nii, .nii.gz, .vti, raw), DICOM folder or file, or phantom:NAME");
   parser.flag("json", &json, "one JSON line instead of text");
   add_raw_flags(parser, raw);
   if (!parser.parse(args)) return 0;
-  const Volume volume = load_volume_argument(path, raw_params(parser, raw));
+  const std::optional<RawParams> raw_given = raw_params(parser, raw);
+  // A DICOM folder lists its series; with several and no --series that list is the answer.
+  std::optional<DicomScan> scan;
+  if (!raw_given && !path.starts_with("phantom:") && is_dicom_path(path)) scan = scan_dicom(path);
+  if (scan && scan->series.size() > 1 && raw.series.empty()) {
+    if (json) {
+      std::cout << nlohmann::json{{"file", path}, {"series", series_json(*scan)}}.dump() << "\n";
+      return 0;
+    }
+    std::printf("file        %s\n", path.c_str());
+    for (size_t s = 0; s < scan->series.size(); ++s)
+      std::printf("series      %s\n", describe_dicom_series(scan->series[s], s + 1).c_str());
+    std::printf("            (choose one with --series N or UID)\n");
+    return 0;
+  }
+  const Volume volume = load_volume_argument(path, raw_given, raw.series);
   const ValueRange range = data_range(volume);
   const Histogram histogram = make_histogram(volume, {.bins = 64});
 
@@ -56,6 +89,7 @@ int info_command(const std::vector<std::string>& args) {
                      {"bins", histogram.counts}}},
       {"notes", volume.notes},
   };
+  if (scan) info["series"] = series_json(*scan);
   if (json) {
     std::cout << info.dump() << "\n";
     return 0;
@@ -74,6 +108,9 @@ int info_command(const std::vector<std::string>& args) {
   std::printf("data range  %g .. %g\n", range.min, range.max);
   std::printf("histogram   mean %g, 5%% %g, median %g, 95%% %g\n", mean, percentile(0.05), percentile(0.5),
               percentile(0.95));
+  if (scan)
+    for (size_t s = 0; s < scan->series.size(); ++s)
+      std::printf("series      %s\n", describe_dicom_series(scan->series[s], s + 1).c_str());
   for (const auto& note : volume.notes) std::printf("note        %s\n", note.c_str());
   return 0;
 }

@@ -126,7 +126,7 @@ int render_command(const std::vector<std::string>& args) {
     if (!p.given("elevation")) o.camera.elevation = 25;
     if (!p.given("mip")) params.shading = true;
   }
-  const Volume volume = load_volume_argument(o.volume_path, raw_params(p, raw));
+  const Volume volume = load_volume_argument(o.volume_path, raw_params(p, raw), raw.series);
   const TransferFunction tf = resolve_transfer_function(o.tf, volume);
   const Camera camera = make_volume_camera(volume, o.camera);
 

@@ -11,6 +11,7 @@ void add_raw_flags(FlagParser& parser, RawFlags& raw) {
   parser.option("raw-type", &raw.type, "raw volume: u8, i8, u16, i16, u32, i32 or f32");
   parser.option("raw-spacing", &raw.spacing, "raw volume: spacing X,Y,Z (default 1,1,1)");
   parser.option("raw-endian", &raw.endian, "raw volume: little (default) or big");
+  parser.option("series", &raw.series, "DICOM folder: the series to read (N from 'lamina info DIR', or its UID)");
 }
 
 std::optional<RawParams> raw_params(const FlagParser& parser, const RawFlags& raw) {
@@ -28,10 +29,11 @@ std::optional<RawParams> raw_params(const FlagParser& parser, const RawFlags& ra
   return params;
 }
 
-Volume load_volume_argument(const std::string& path, const std::optional<RawParams>& raw) {
+Volume load_volume_argument(const std::string& path, const std::optional<RawParams>& raw,
+                            const std::string& dicom_series) {
   if (path.empty()) return make_phantom("marschner-lobb");
   if (path.rfind("phantom:", 0) == 0) return make_phantom(path.substr(8));
-  return read_volume(path, raw);
+  return read_volume(path, raw, dicom_series);
 }
 
 }  // namespace lamina::cli

@@ -44,7 +44,9 @@ Volume read_raw_memory(std::string_view bytes, const std::string& source, const 
                        const ReadParams& params = {});
 
 // Picks the reader by extension (.nrrd, .nhdr, .nii, .nii.gz, .vti); `raw`
-// set means the file is raw whatever its name.
-Volume read_volume(const std::string& path, const std::optional<RawParams>& raw = std::nullopt);
+// set means the file is raw whatever its name. A folder or a DICOM file is
+// read as a DICOM series (volume/dicom.h), `dicom_series` choosing one.
+Volume read_volume(const std::string& path, const std::optional<RawParams>& raw = std::nullopt,
+                   const std::string& dicom_series = "");
 
 }  // namespace lamina
