@@ -11,8 +11,12 @@
 #include <gdcmTrace.h>
 #include <gdcmTransferSyntax.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -50,6 +54,32 @@ auto guarded(const std::string& source, Work work) {
     throw_bad_input(source, "damaged DICOM file (GDCM: " + quote(trim(e.what()), 120) + ")");
   }
 }
+
+// The codec libraries under GDCM (IJG JPEG, OpenJPEG) print their diagnostics
+// straight to stderr; lamina reports a failed decode as one line of its own, so
+// stderr is closed while they run (the volume readers run on one thread).
+class QuietStderr {
+ public:
+  QuietStderr() {
+    std::fflush(stderr);
+    saved_ = dup(2);
+    const int null = open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null >= 0) dup2(null, 2);
+    if (null >= 0) close(null);
+  }
+  ~QuietStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      dup2(saved_, 2);
+      close(saved_);
+    }
+  }
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
 
 // The transfer syntaxes Debian's GDCM decodes (IJG JPEG 8/12/16-bit, CharLS, OpenJPEG, RLE).
 bool decodable(gdcm::TransferSyntax::TSType ts) {
@@ -318,7 +348,12 @@ std::string decode_pixels(std::istream& in, const DicomImage& image, uint64_t ma
     throw_bad_input(image.file, "decoded pixel data of " + std::to_string(length) + " bytes does not fit the header (" +
                                     std::to_string(expected) + " bytes)");
   std::string pixels(size_t(length), '\0');
-  if (!pixmap.GetBuffer(pixels.data()))
+  bool decoded = false;
+  {
+    const QuietStderr quiet;
+    decoded = pixmap.GetBuffer(pixels.data());
+  }
+  if (!decoded)
     throw_bad_input(image.file, "GDCM cannot decode the pixel data (" + transfer_syntax_name(ts) +
                                     "): damaged or truncated");
   // GDCM swaps big-endian pixel data as 16-bit words; 32-bit samples still need their halves exchanged.

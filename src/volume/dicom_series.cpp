@@ -61,6 +61,9 @@ void check_consistent(const DicomSeries& series, const DicomAssembleParams& para
       throw_bad_input(name, "image size " + std::to_string(image.columns) + "x" + std::to_string(image.rows) +
                                 " must be positive");
     voxel_type_of(image, name);
+    if (image.frames_in_file < 1 || image.frame < 0 || image.frame >= image.frames_in_file)
+      throw_bad_input(name, "frame " + std::to_string(image.frame + 1) + " of " + std::to_string(image.frames_in_file) +
+                                " frames does not exist");
     if (image.bits_stored < 1 || image.bits_stored > image.bits_allocated || image.high_bit < image.bits_stored - 1 ||
         image.high_bit >= image.bits_allocated)
       throw_bad_input(name, "BitsStored " + std::to_string(image.bits_stored) + " / HighBit " +

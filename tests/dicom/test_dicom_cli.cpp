@@ -171,6 +171,19 @@ TEST(DicomCli, MalformedSeriesFailWithOneLineNamingTheFile) {
   EXPECT_EQ(direct.err, "lamina: " + objects + "/s0.dcm: DICOM file without an image (no Rows/Columns, modality 'CT')\n");
 }
 
+TEST(DicomCli, DamagedScannerFilesFailWithOneLine) {
+  LAMINA_REQUIRE_EXE();
+  // JPEG 2000 pixel data with 4 bytes overwritten: OpenJPEG's own complaints must not reach the terminal.
+  LAMINA_REQUIRE_PYDICOM(j2k, "JPEG2000-embedded-sequence-delimiter.dcm");
+  const Outcome r = lamina("info " + j2k);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "lamina: " + j2k + ": GDCM cannot decode the pixel data (1.2.840.10008.1.2.4.91): damaged or truncated\n");
+  LAMINA_REQUIRE_PYDICOM(truncated, "rtplan_truncated.dcm");
+  const Outcome t = lamina("info " + truncated);
+  EXPECT_EQ(t.exit_code, 1);
+  EXPECT_EQ(t.err, "lamina: " + truncated + ": damaged or truncated DICOM file (GDCM cannot parse its header)\n");
+}
+
 TEST(DicomCli, SeveralSeriesAreListedAndChosen) {
   LAMINA_REQUIRE_EXE();
   const std::string dir = write_series("two", [](int k, test::DicomSliceSpec& s) {
