@@ -40,3 +40,15 @@ for v in 0 1; do
   # (a one-pixel shift of the head gives an RMSE near 0.03).
   "$check" "$out/viewer-$v.png" "$out/render-$v.png" 0 0 0.004 0.05
 done
+
+# A DICOM folder opens in the viewer as in `lamina render` (pydicom's CT series, where installed).
+dicom=/usr/lib/python3/dist-packages/pydicom/data/test_files/dicomdirtests/98892001/CT5N
+if [ -d "$dicom" ]; then
+  DISPLAY=":$display" timeout 120 "$viewer" "$dicom" --azimuth 30 --elevation 20 --tf ct-skin-bone --width 320 \
+    --height 320 --mode slice3d --no-planes --screenshot "$out/viewer-dicom.png" --frames 3
+  timeout 120 "$lamina" render "$dicom" --azimuth 30 --elevation 20 --tf ct-skin-bone --width 320 --height 320 \
+    --mode slice3d --out "$out/render-dicom.png" >/dev/null
+  "$check" "$out/viewer-dicom.png" "$out/render-dicom.png" 0 0 0.004 0.05
+else
+  echo "run_viewer_test: $dicom is absent (python3-pydicom); skipping the DICOM view"
+fi
