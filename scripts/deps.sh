@@ -9,6 +9,7 @@ packages=(
   xvfb xauth gnuplot-nox
   libopenmpi-dev openmpi-bin paraview-dev
   liblz4-dev liblzma-dev libbz2-dev python3-vtk9 teem-apps
+  libgdcm-dev python3-pydicom
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -19,12 +19,13 @@ int histogram_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
 
 // --raw-dims / --raw-type / --raw-spacing / --raw-endian, shared by every
-// command that reads a volume.
+// command that reads a volume, and --series for a DICOM folder.
 struct RawFlags {
   glm::ivec3 dims{0};
   std::string type;
   glm::dvec3 spacing{1.0};
   std::string endian = "little";
+  std::string series;
 };
 void add_raw_flags(FlagParser& parser, RawFlags& raw);
 std::optional<RawParams> raw_params(const FlagParser& parser, const RawFlags& raw);
@@ -35,7 +36,9 @@ struct ArrayFlags {
   std::string component;
 };
 void add_array_flags(FlagParser& parser, ArrayFlags& flags);
-ReadParams read_params(const ArrayFlags& flags);
+// The reader parameters the flags choose: the array and component, and the
+// DICOM series (--series, declared with the raw flags).
+ReadParams read_params(const ArrayFlags& flags, const RawFlags& raw);
 
 // The volume named on the command line, or the built-in phantom for an empty
 // path or "phantom:NAME".

@@ -11,6 +11,7 @@ void add_raw_flags(FlagParser& parser, RawFlags& raw) {
   parser.option("raw-type", &raw.type, "raw volume: u8, i8, u16, i16, u32, i32 or f32");
   parser.option("raw-spacing", &raw.spacing, "raw volume: spacing X,Y,Z (default 1,1,1)");
   parser.option("raw-endian", &raw.endian, "raw volume: little (default) or big");
+  parser.option("series", &raw.series, "DICOM folder: the series to read (N from 'lamina info DIR', or its UID)");
 }
 
 std::optional<RawParams> raw_params(const FlagParser& parser, const RawFlags& raw) {
@@ -34,9 +35,10 @@ void add_array_flags(FlagParser& parser, ArrayFlags& flags) {
                 "VTK file: component N of a multi-component array, or magnitude (default)");
 }
 
-ReadParams read_params(const ArrayFlags& flags) {
+ReadParams read_params(const ArrayFlags& flags, const RawFlags& raw) {
   ReadParams params;
   params.array = flags.array;
+  params.dicom_series = raw.series;
   if (!flags.component.empty() && flags.component != "magnitude") {
     const int n = parse_int("--component", flags.component);
     if (n < 0) throw_usage("--component", "expected a component number >= 0 or magnitude");

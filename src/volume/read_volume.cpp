@@ -1,5 +1,6 @@
 // Reader dispatch by file name.
 #include "common/error.h"
+#include "volume/dicom.h"
 #include "volume/reader_support.h"
 #include "volume/readers.h"
 
@@ -17,8 +18,13 @@ Volume read_volume(const std::string& path, const std::optional<RawParams>& raw,
   if (name.ends_with(".vti")) return read_vti(path, params);
   if (name.ends_with(".pvti")) return read_pvti(path, params);
   if (name.ends_with(".vtk")) return read_vtk_legacy(path, params);
-  throw_bad_input(path,
-                  "unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti or .vtk, or raw parameters)");
+  if (is_dicom_path(path)) {
+    DicomParams dicom;
+    dicom.series = params.dicom_series;
+    return read_dicom(path, dicom);
+  }
+  throw_bad_input(path, "unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti, .vtk, DICOM, "
+                        "or raw parameters)");
 }
 
 }  // namespace lamina

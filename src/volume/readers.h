@@ -33,6 +33,9 @@ struct ReadParams {
   // components, which one (kMagnitude: the Euclidean norm, as ParaView shows it).
   std::string array;
   int component = kMagnitude;
+  // DICOM: the series to read from a folder holding several, by its index in
+  // `lamina info`'s list or its SeriesInstanceUID ("": the only one).
+  std::string dicom_series;
 };
 
 // NRRD: attached (.nrrd) and detached (.nhdr) headers, raw and gzip encodings,
@@ -89,7 +92,9 @@ Volume read_pvti_region(const PvtiLayout& layout, const glm::ivec3& first, const
                         const ReadParams& params = {}, const PieceReader& read_piece = {});
 
 // Picks the reader by extension (.nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti,
-// .vtk); `raw` set means the file is raw whatever its name.
+// .vtk); `raw` set means the file is raw whatever its name. A folder or a
+// DICOM file is read as a DICOM series (volume/dicom.h), ReadParams::
+// dicom_series choosing one.
 Volume read_volume(const std::string& path, const std::optional<RawParams>& raw = std::nullopt,
                    const ReadParams& params = {});
 
