@@ -185,7 +185,6 @@ bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec
   const double smallest_spacing = std::min({d.volume.spacing.x, d.volume.spacing.y, d.volume.spacing.z});
   for (double spv : params.densities) {
     RenderParams rp;
-    rp.mode = spec.mode;
     rp.preintegrated = spec.preintegrated;
     rp.sample_distance = smallest_spacing / spv;
     FrameStats stats;

@@ -1,6 +1,5 @@
 // lamina render [VOLUME]: one picture (or N timed frames) in any mode.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -12,7 +11,7 @@
 #include "geometry/slicing.h"
 #include "reference/reference.h"
 #include "render/renderer.h"
-#include "render/slice2d.h"
+#include "render/render_session.h"
 #include "transfer/transfer_function.h"
 
 namespace lamina::cli {
@@ -39,16 +38,6 @@ struct RenderOptions {
   int frames = 1;
   bool json = false;
 };
-
-struct FrameTimes {
-  double median = 0, min = 0, max = 0;
-};
-
-FrameTimes summarize(std::vector<double> ms) {
-  std::sort(ms.begin(), ms.end());
-  const size_t n = ms.size();
-  return {n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]), ms.front(), ms.back()};
-}
 
 std::string default_output(const std::string& volume_path) {
   if (volume_path.empty()) return "lamina-phantom.png";
@@ -102,11 +91,12 @@ int render_command(const std::vector<std::string>& args) {
   if (p.given("sample-distance") && !(o.sample_distance > 0)) throw_usage("--sample-distance", "must be > 0");
   if (p.given("slices") && p.given("sample-distance"))
     throw_usage("--slices", "give either --slices or --sample-distance, not both");
+  if (o.shading && o.mip) throw_usage("--shading", "cannot be combined with --mip");
+  if (o.preintegrated && o.mip) throw_usage("--preintegrated", "cannot be combined with --mip");
   for (int k = 0; k < 3; ++k)
     if (o.background[k] < 0 || o.background[k] > 1) throw_usage("--background", "components must be in [0, 1]");
 
   RenderParams params;
-  params.mode = mode;
   params.slices = o.slices;
   params.sample_distance = o.sample_distance;
   params.shading = o.shading;
@@ -128,7 +118,6 @@ int render_command(const std::vector<std::string>& args) {
   }
   const Volume volume = load_volume_argument(o.volume_path, raw_params(p, raw));
   const TransferFunction tf = resolve_transfer_function(o.tf, volume);
-  const Camera camera = make_volume_camera(volume, o.camera);
 
   nlohmann::json report = {{"mode", std::string(to_string(mode))},
                            {"volume", volume.source},
@@ -136,44 +125,25 @@ int render_command(const std::vector<std::string>& args) {
                            {"width", o.camera.width},
                            {"height", o.camera.height},
                            {"frames", o.frames}};
-  std::vector<double> frame_ms;
-  Image image;
-  using clock = std::chrono::steady_clock;
+  FrameParams frame_params;
+  frame_params.mode = mode;
+  frame_params.camera = o.camera;
+  frame_params.render = params;
+  frame_params.frames = o.frames;
+  Frame frame;
   if (mode == RenderMode::reference) {
-    ReferenceParams ref;
-    ref.shading = params.shading;
-    ref.mip = o.mip;
-    ref.step = o.sample_distance;
-    for (int f = 0; f < o.frames; ++f) {
-      const auto start = clock::now();
-      image = render_reference(volume, tf, camera, ref);
-      frame_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count());
-    }
+    frame = render_reference_frame(volume, tf, frame_params);
     report["backend"] = "cpu";
-    report["sample_distance"] = ref.step > 0 ? ref.step : reference_step(volume, tf);
     report["slices"] = nullptr;
   } else {
-    auto context = create_offscreen_context(backend);
+    RenderSession session(backend);
+    frame = session.render(std::make_shared<const Volume>(volume), tf, frame_params);
     // A volume past the 3D texture limit falls back to slice2d.
-    std::string warning;
-    params.mode = choose_mode(mode, volume, context->capabilities(), &warning);
-    if (!warning.empty()) std::cerr << "lamina: warning: " << warning << "\n";
-    report["mode"] = std::string(to_string(params.mode));
-    auto renderer = make_renderer(params.mode, *context);
-    renderer->set_volume(volume);
-    renderer->set_transfer_function(tf);
-    FrameStats stats;
-    for (int f = 0; f < o.frames; ++f) {
-      const auto start = clock::now();
-      stats = renderer->draw(camera, params);
-      context->finish();
-      frame_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count());
-    }
-    image = renderer->read_image();
-    report["backend"] = std::string(to_string(context->backend()));
-    report["gl_renderer"] = context->gl_renderer();
-    report["gl_version"] = context->gl_version();
-    report["sample_distance"] = stats.sample_distance;
+    if (!frame.warning.empty()) std::cerr << "lamina: warning: " << frame.warning << "\n";
+    const FrameStats& stats = frame.stats;
+    report["backend"] = std::string(to_string(session.context().backend()));
+    report["gl_renderer"] = session.context().gl_renderer();
+    report["gl_version"] = session.context().gl_version();
     report["slices"] = stats.slices;
     report["work"] = {{"polygon_vertices", stats.polygon_vertices}, {"triangles", stats.triangles},
                       {"slabs", stats.slabs},                   {"samples", stats.samples},
@@ -181,6 +151,9 @@ int render_command(const std::vector<std::string>& args) {
                       {"bricks_total", stats.bricks_total},     {"fragments_shaded", stats.fragments_shaded},
                       {"samples_skipped", stats.samples_skipped}, {"splats", stats.splats}};
   }
+  report["mode"] = std::string(to_string(frame.mode));
+  report["sample_distance"] = frame.stats.sample_distance;
+  const Image& image = frame.image;
   if (has_non_finite(image)) throw_gl(std::string(to_string(mode)), "the rendered image contains NaN or Inf");
   const double covered = covered_fraction(image);
   if (covered == 0)
@@ -193,8 +166,7 @@ int render_command(const std::vector<std::string>& args) {
   write_png(out, image, background);
   if (!o.out_float.empty()) write_pfm(o.out_float, image, background);
 
-  const FrameTimes times = summarize(frame_ms);
-  report["frame_ms"] = {{"median", times.median}, {"min", times.min}, {"max", times.max}};
+  report["frame_ms"] = {{"median", frame.frame_ms.median}, {"min", frame.frame_ms.min}, {"max", frame.frame_ms.max}};
   report["out"] = out;
   if (!o.out_float.empty()) report["out_float"] = o.out_float;
   report["covered_fraction"] = covered;

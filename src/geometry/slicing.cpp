@@ -158,11 +158,11 @@ double extent_along(const Box& box, const glm::dvec3& direction) {
 
 double resolve_sample_distance(const Box& box, const glm::dvec3& voxel_spacing, const glm::dvec3& direction,
                                const SamplingRequest& request) {
-  if (request.slices < 0) throw_usage("--slices", "must be positive, got " + std::to_string(request.slices));
+  if (request.slices < 0) throw_usage("slices", "must be positive, got " + std::to_string(request.slices));
   if (!(request.sample_distance >= 0) || !std::isfinite(request.sample_distance))
-    throw_usage("--sample-distance", "must be a positive number, got " + std::to_string(request.sample_distance));
+    throw_usage("sample_distance", "must be a positive number, got " + std::to_string(request.sample_distance));
   if (request.slices > 0 && request.sample_distance > 0)
-    throw_usage("--slices", "cannot be combined with --sample-distance");
+    throw_usage("slices", "cannot be combined with sample_distance");
   double d = 0;
   if (request.sample_distance > 0) {
     d = request.sample_distance;
@@ -173,7 +173,7 @@ double resolve_sample_distance(const Box& box, const glm::dvec3& voxel_spacing, 
   }
   const double diagonal = glm::length(box.extent());
   if (!(d > 0) || diagonal / d > kMaxSlicesAcrossDiagonal) {
-    const std::string flag = request.slices > 0 ? "--slices" : "--sample-distance";
+    const std::string flag = request.slices > 0 ? "slices" : "sample_distance";
     throw_usage(flag, "asks for more than " + std::to_string(int64_t(kMaxSlicesAcrossDiagonal)) +
                           " planes across the volume");
   }

@@ -24,7 +24,10 @@ Image with_background(const Image& image, const glm::vec3& background) {
   return out;
 }
 
-void write_png(const std::string& path, const Image& image, const glm::vec3& background) {
+namespace {
+
+// The displayed 8-bit RGB of `image` over `background` (SPEC 5).
+std::vector<uint8_t> png_bytes(const Image& image, const glm::vec3& background) {
   std::vector<uint8_t> bytes(size_t(image.width) * size_t(image.height) * 3);
   for (size_t i = 0; i < image.pixels.size(); ++i) {
     const glm::vec3 c = over_background(image.pixels[i], background);
@@ -33,8 +36,24 @@ void write_png(const std::string& path, const Image& image, const glm::vec3& bac
       bytes[3 * i + size_t(k)] = uint8_t(std::lround(v * 255.0f));
     }
   }
+  return bytes;
+}
+
+}  // namespace
+
+void write_png(const std::string& path, const Image& image, const glm::vec3& background) {
+  const std::vector<uint8_t> bytes = png_bytes(image, background);
   if (!stbi_write_png(path.c_str(), image.width, image.height, 3, bytes.data(), image.width * 3))
     throw_bad_input(path, "cannot write PNG");
+}
+
+std::string encode_png(const Image& image, const glm::vec3& background) {
+  const std::vector<uint8_t> bytes = png_bytes(image, background);
+  std::string file;
+  const auto append = [](void* out, void* data, int size) { static_cast<std::string*>(out)->append(static_cast<const char*>(data), size_t(size)); };
+  if (!stbi_write_png_to_func(append, &file, image.width, image.height, 3, bytes.data(), image.width * 3))
+    throw_bad_input("image", "cannot encode PNG");
+  return file;
 }
 
 Image read_png(const std::string& path) {

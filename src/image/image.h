@@ -35,6 +35,8 @@ Image with_background(const Image& image, const glm::vec3& background);
 
 // PNG: `pixel` clamped to [0, 1], 8 bits per channel, no gamma (SPEC 5).
 void write_png(const std::string& path, const Image& image, const glm::vec3& background);
+// The same PNG file's bytes, in memory (for a notebook to display).
+std::string encode_png(const Image& image, const glm::vec3& background);
 // Reads a PNG as straight 8-bit RGBA scaled to [0, 1] (alpha 1 where absent).
 Image read_png(const std::string& path);
 

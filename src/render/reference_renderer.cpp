@@ -13,7 +13,7 @@ ReferenceRenderer::~ReferenceRenderer() {
 
 FrameStats ReferenceRenderer::draw(const Camera& world_camera, const RenderParams& params) {
   if (!volume_ || !tf_) throw_gl("reference", "draw() before set_volume() and set_transfer_function()");
-  if (params.preintegrated) throw_usage("--preintegrated", "does not apply to the reference renderer");
+  if (params.preintegrated) throw_usage("preintegrated", "does not apply to the reference renderer");
   ReferenceParams reference;
   reference.shading = params.shading;
   reference.shading_params = params.shading_params;

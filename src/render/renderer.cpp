@@ -46,7 +46,7 @@ std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context)
     case RenderMode::splat: return std::make_unique<SplatRenderer>(context);
     case RenderMode::reference: return std::make_unique<ReferenceRenderer>(context);
   }
-  throw_usage("--mode", std::string(to_string(mode)) + " is not in this build");
+  throw_usage("mode", std::string(to_string(mode)) + " is not in this build");
 }
 
 }  // namespace lamina

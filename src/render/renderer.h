@@ -38,8 +38,8 @@ enum class FramebufferFormat { rgba32f, rgba16f, rgba8 };
 std::string_view to_string(FramebufferFormat format);
 FramebufferFormat parse_framebuffer_format(std::string_view text, const std::string& flag);
 
+// How to draw a frame; which renderer draws it is the renderer's own mode().
 struct RenderParams {
-  RenderMode mode = RenderMode::slice3d;
   // Sample distance (geometry/slicing.h, resolve_sample_distance): --slices N
   // planes across the box along the view, or --sample-distance D world
   // units; both 0: 2 slices per voxel.

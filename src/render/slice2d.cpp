@@ -22,7 +22,7 @@ RenderMode choose_mode(RenderMode requested, const Volume& volume, const Capabil
     *warning = volume.source + ": " + dims +
                (limit > 0 ? " exceeds the GL 3D texture limit of " + std::to_string(limit) + " per side"
                           : " needs 3D textures, which this GL context does not offer") +
-               "; rendering with --mode slice2d";
+               "; rendering with slice2d";
   }
   return RenderMode::slice2d;
 }
@@ -92,8 +92,8 @@ const TextureStack& Slice2dRenderer::gradient_stack(int axis) {
 FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams& params) {
   if (volume_.voxels.empty() || !transfer_.ready())
     throw_gl("slice2d", "draw() before set_volume() and set_transfer_function()");
-  if (params.preintegrated) throw_usage("--preintegrated", "is not available in slice2d");
-  if (params.shading && params.mip) throw_usage("--shading", "cannot be combined with --mip");
+  if (params.preintegrated) throw_usage("preintegrated", "is not available in slice2d");
+  if (params.shading && params.mip) throw_usage("shading", "cannot be combined with mip");
   context_.make_current();
 
   const Camera camera = camera_in_volume_frame(world_camera, volume_);

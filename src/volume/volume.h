@@ -18,6 +18,7 @@
 
 #include "geometry/box.h"
 #include "geometry/camera.h"
+#include "volume/voxel_buffer.h"
 
 namespace lamina {
 
@@ -44,7 +45,7 @@ struct Volume {
   double rescale_slope = 1.0;
   double rescale_intercept = 0.0;
   ValueRange stored_range;        // min/max of the stored values (before rescale)
-  std::vector<uint8_t> voxels;    // stored values, native byte order, x fastest then y then z
+  VoxelBuffer voxels;             // stored values, native byte order, x fastest then y then z
   std::string source;             // file path or phantom name, for messages
   std::vector<std::string> notes; // what the reader changed, e.g. "f64 converted to f32"
 

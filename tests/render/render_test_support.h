@@ -38,14 +38,19 @@ inline Camera view_camera(const Volume& volume, double azimuth, double elevation
   return make_volume_camera(volume, cp);
 }
 
-inline Image render_gl(Context& context, const Volume& volume, const TransferFunction& tf, const Camera& camera,
-                       const RenderParams& params = {}, FrameStats* stats = nullptr) {
-  auto renderer = make_renderer(params.mode, context);
+inline Image render_gl_mode(RenderMode mode, Context& context, const Volume& volume, const TransferFunction& tf,
+                            const Camera& camera, const RenderParams& params = {}, FrameStats* stats = nullptr) {
+  auto renderer = make_renderer(mode, context);
   renderer->set_volume(volume);
   renderer->set_transfer_function(tf);
   const FrameStats s = renderer->draw(camera, params);
   if (stats) *stats = s;
   return renderer->read_image();
+}
+
+inline Image render_gl(Context& context, const Volume& volume, const TransferFunction& tf, const Camera& camera,
+                       const RenderParams& params = {}, FrameStats* stats = nullptr) {
+  return render_gl_mode(RenderMode::slice3d, context, volume, tf, camera, params, stats);
 }
 
 // A transfer function of constant colour and constant opacity `alpha` per `unit_distance`.

@@ -17,11 +17,7 @@ namespace {
 
 const glm::dvec3 kColor(0.9, 0.55, 0.2);
 
-RenderParams slice2d_params() {
-  RenderParams params;
-  params.mode = RenderMode::slice2d;
-  return params;
-}
+RenderParams slice2d_params() { return {}; }
 
 struct BoxView {
   const char* name;
@@ -44,7 +40,7 @@ TEST_P(Slice2dBoxTest, MatchesTheExactChordOpacity) {
   const Camera camera = test::view_camera(volume, v.azimuth, v.elevation, 80, v.perspective, v.zoom);
   const TransferFunction tf = test::constant_tf(kColor, 0.03, 1.0);
   FrameStats stats;
-  const Image image = test::render_gl(test::shared_context(Backend::egl), volume, tf, camera, slice2d_params(), &stats);
+  const Image image = test::render_gl_mode(RenderMode::slice2d, test::shared_context(Backend::egl), volume, tf, camera, slice2d_params(), &stats);
   const Image expected = test::analytic_box_image(volume, camera, kColor, 0.03, 1.0);
   const ErrorMetrics e = compare_images(image, expected);
   std::cout << "slice2d box " << v.name << ": RMSE " << e.rmse << ", max " << e.max_abs << ", " << stats.slices
@@ -176,7 +172,7 @@ TEST(Slice2d, MipAndShadingMatchTheReference) {
   RenderParams params = slice2d_params();
   params.mip = true;
   params.sample_distance = 1.5 / 4;
-  ErrorMetrics e = compare_images(test::render_gl(context, volume, tf, camera, params),
+  ErrorMetrics e = compare_images(test::render_gl_mode(RenderMode::slice2d, context, volume, tf, camera, params),
                                   render_reference(volume, tf, camera, rp));
   std::cout << "slice2d MIP head at 4 slices/voxel: RMSE " << e.rmse << ", max " << e.max_abs << "\n";
   EXPECT_LE(e.rmse, 8e-3);
@@ -186,9 +182,9 @@ TEST(Slice2d, MipAndShadingMatchTheReference) {
   params = slice2d_params();
   params.shading = true;
   const Image reference = render_reference(volume, tf, camera, rp);
-  const Image image = test::render_gl(context, volume, tf, camera, params);
+  const Image image = test::render_gl_mode(RenderMode::slice2d, context, volume, tf, camera, params);
   e = compare_images(image, reference);
-  const double shading_effect = compare_images(test::render_gl(context, volume, tf, camera, slice2d_params()), reference).rmse;
+  const double shading_effect = compare_images(test::render_gl_mode(RenderMode::slice2d, context, volume, tf, camera, slice2d_params()), reference).rmse;
   std::cout << "slice2d shaded head: RMSE " << e.rmse << ", max " << e.max_abs << " (unshaded: " << shading_effect
             << ")\n";
   write_png(test::scratch_dir("slice2d-shaded") + "/slice2d.png", image, glm::vec3(0.0f));

@@ -23,11 +23,7 @@ namespace {
 
 const glm::dvec3 kColor(0.9, 0.55, 0.2);
 
-RenderParams splat_params() {
-  RenderParams params;
-  params.mode = RenderMode::splat;
-  return params;
-}
+RenderParams splat_params() { return {}; }
 
 Image render_splat(const Volume& volume, const TransferFunction& tf, const Camera& camera, bool sheets = true,
                    FrameStats* stats = nullptr) {

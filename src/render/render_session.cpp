@@ -1,0 +1,125 @@
+#include "render/render_session.h"
+
+#include <cmath>
+#include <mutex>
+
+#include "common/error.h"
+#include "render/slice2d.h"
+
+namespace lamina {
+
+namespace {
+
+// glad's function pointers are process-wide, so two contexts must not draw at once.
+std::mutex& gl_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+}  // namespace
+
+void check_frame_params(const FrameParams& p) {
+  const CameraParams& c = p.camera;
+  if (c.width < 1 || c.width > 16384) throw_usage("width", "expected 1..16384, got " + std::to_string(c.width));
+  if (c.height < 1 || c.height > 16384)
+    throw_usage("height", "expected 1..16384, got " + std::to_string(c.height));
+  if (!(c.zoom > 0) || !std::isfinite(c.zoom)) throw_usage("zoom", "must be finite and > 0");
+  if (!std::isfinite(c.azimuth) || !std::isfinite(c.elevation))
+    throw_usage("azimuth", "azimuth and elevation must be finite");
+  if (p.frames < 1) throw_usage("frames", "must be >= 1");
+  const RenderParams& r = p.render;
+  if (r.slices < 0) throw_usage("slices", "must be >= 1 (0: the default)");
+  if (!(r.sample_distance >= 0) || !std::isfinite(r.sample_distance))
+    throw_usage("sample_distance", "must be > 0 (0: the default)");
+  if (r.slices > 0 && r.sample_distance > 0)
+    throw_usage("slices", "give either slices or sample_distance, not both");
+  if (r.shading && r.mip) throw_usage("shading", "cannot be combined with mip");
+  if (r.preintegrated && r.mip) throw_usage("preintegrated", "cannot be combined with mip");
+  if (p.mode == RenderMode::slice2d && r.preintegrated) throw_usage("preintegrated", "is not available in slice2d");
+  if (p.mode == RenderMode::splat)
+    for (auto [on, name] : {std::pair{r.mip, "mip"}, {r.shading, "shading"}, {r.preintegrated, "preintegrated"}})
+      if (on) throw_usage(name, "is not available in splat mode");
+}
+
+Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, const FrameParams& params) {
+  check_frame_params(params);
+  const Camera camera = make_volume_camera(volume, params.camera);
+  ReferenceParams ref;
+  ref.shading = params.render.shading;
+  ref.shading_params = params.render.shading_params;
+  ref.mip = params.render.mip;
+  ref.step = params.render.sample_distance;
+  Frame frame;
+  frame.mode = RenderMode::reference;
+  std::vector<double> ms;
+  for (int f = 0; f < params.frames; ++f) {
+    const auto start = std::chrono::steady_clock::now();
+    frame.image = render_reference(volume, tf, camera, ref);
+    ms.push_back(milliseconds_since(start));
+  }
+  frame.frame_ms = summarize_times(std::move(ms));
+  frame.stats.sample_distance = ref.step > 0 ? ref.step : reference_step(volume, tf);
+  return frame;
+}
+
+RenderSession::RenderSession(std::optional<Backend> backend) {
+  std::lock_guard lock(gl_mutex());
+  context_ = create_offscreen_context(backend);
+}
+
+RenderSession::~RenderSession() {
+  std::lock_guard lock(gl_mutex());
+  held_.clear();  // the renderers delete their GL objects with the context still alive
+  context_.reset();
+}
+
+size_t RenderSession::volumes_held() const {
+  std::lock_guard lock(gl_mutex());
+  return held_.size();
+}
+
+void RenderSession::release_volumes() {
+  std::lock_guard lock(gl_mutex());
+  held_.clear();
+}
+
+void RenderSession::drop_expired() {
+  for (auto it = held_.begin(); it != held_.end();)
+    it = it->second.volume.expired() ? held_.erase(it) : std::next(it);
+}
+
+Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf,
+                            const FrameParams& params) {
+  if (!volume) throw_usage("volume", "no volume given");
+  if (params.mode == RenderMode::reference) return render_reference_frame(*volume, tf, params);
+  check_frame_params(params);
+  const Camera camera = make_volume_camera(*volume, params.camera);
+
+  std::lock_guard lock(gl_mutex());
+  context_->make_current();
+  drop_expired();
+  Frame frame;
+  frame.mode = choose_mode(params.mode, *volume, context_->capabilities(), &frame.warning);
+  Held& held = held_[volume.get()];
+  // A new volume at an address an expired one had is a different volume.
+  if (held.volume.lock() != volume) held = Held{volume, {}};
+  std::unique_ptr<VolumeRenderer>& renderer = held.renderers[frame.mode];
+  if (!renderer) {
+    auto made = make_renderer(frame.mode, *context_);
+    made->set_volume(*volume);
+    renderer = std::move(made);
+  }
+  renderer->set_transfer_function(tf);
+  std::vector<double> ms;
+  for (int f = 0; f < params.frames; ++f) {
+    const auto start = std::chrono::steady_clock::now();
+    frame.stats = renderer->draw(camera, params.render);
+    context_->finish();
+    ms.push_back(milliseconds_since(start));
+  }
+  frame.frame_ms = summarize_times(std::move(ms));
+  frame.image = renderer->read_image();
+  return frame;
+}
+
+}  // namespace lamina

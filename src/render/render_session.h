@@ -1,0 +1,86 @@
+// One frame the way `lamina render` makes it, for every program that renders:
+// the CLI, the Python module and programs linking the installed package.
+//
+//   RenderSession session;                        // EGL where it works, else OSMesa
+//   auto volume = std::make_shared<const Volume>(read_volume("head.nrrd"));
+//   const TransferFunction tf = resolve_transfer_function("ct-bone", *volume);
+//   FrameParams params;
+//   params.camera.azimuth = 30;
+//   params.render.shading = true;
+//   const Frame frame = session.render(volume, tf, params);   // frame.image: premultiplied RGBA
+//   write_png("head.png", frame.image, glm::vec3(0.0f));
+//
+// A session keeps its GL context and, for every volume it has drawn that is
+// still alive, the renderer holding its textures, so a second frame of the
+// same volume uploads nothing. Sessions may live on any threads; their GL work
+// is serialised (the GL loader's function table is one per process).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/timing.h"
+#include "geometry/camera.h"
+#include "gl/context.h"
+#include "render/renderer.h"
+
+namespace lamina {
+
+struct FrameParams {
+  RenderMode mode = RenderMode::slice3d;
+  CameraParams camera;
+  RenderParams render;
+  int frames = 1;  // timed frames; the image is the last one's
+};
+
+struct Frame {
+  Image image;             // premultiplied RGBA before the background, row 0 at the top
+  RenderMode mode = RenderMode::slice3d;  // what drew it: slice3d falls back to slice2d past the 3D texture limit
+  std::string warning;     // that fallback, in one line; empty otherwise
+  FrameStats stats;        // the last frame's work; the reference fills only sample_distance
+  TimeSummary frame_ms;    // each GL frame ends in glFinish
+};
+
+// Rejects parameters the mode cannot use, naming the parameter by its field
+// ("width: expected 1..16384", "mip: is not available in splat mode"); throws a usage error.
+void check_frame_params(const FrameParams& params);
+
+// The CPU reference (mode reference, no GL): shading, mip and
+// render.sample_distance (the step; 0 its converged default) apply.
+Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, const FrameParams& params);
+
+class RenderSession {
+ public:
+  // Throws a GL error when no context of `backend` (none: EGL, else OSMesa) can be made.
+  explicit RenderSession(std::optional<Backend> backend = std::nullopt);
+  ~RenderSession();
+  RenderSession(const RenderSession&) = delete;
+  RenderSession& operator=(const RenderSession&) = delete;
+
+  const Context& context() const { return *context_; }
+
+  // Renders `volume` (uploaded the first time this session sees it) with
+  // `tf`; mode reference renders on the CPU. Throws lamina::Error.
+  Frame render(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf, const FrameParams& params);
+
+  // Volumes whose renderers (textures) the session holds.
+  size_t volumes_held() const;
+  // Drops the renderers of every volume, keeping the context.
+  void release_volumes();
+
+ private:
+  struct Held {
+    std::weak_ptr<const Volume> volume;
+    std::map<RenderMode, std::unique_ptr<VolumeRenderer>> renderers;
+  };
+  void drop_expired();
+
+  std::unique_ptr<Context> context_;
+  std::map<const Volume*, Held> held_;
+};
+
+}  // namespace lamina
