@@ -8,13 +8,16 @@ project(lamina VERSION 0.1 LANGUAGES C CXX)
 #   lamina_geometry   box, camera, slice polygons, plane lattice      (no GL)
 #   lamina_reference  the CPU ground-truth renderer                   (no GL)
 #   lamina_gl         context backends, loader, RAII, embedded shaders
-#   lamina_render     slice3d, slice2d, splat on top of lamina_gl
-# Executables: lamina (src/cli), lamina-viewer (demos/viewer).
+#   lamina_render     slice3d, slice2d, splat on top of lamina_gl; RenderSession
+#   lamina_bench      the harness behind `lamina bench` (sweeps, peers, report)
+# Executables: lamina (src/cli), lamina-viewer (demos/viewer); the Python module (python/).
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries also go into shared objects (the Python module, users' plugins).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
@@ -25,6 +28,7 @@ option(LAMINA_GL "Build the GL layer, renderers and the lamina executable" ON)
 option(LAMINA_VIEWER "Build lamina-viewer (GLFW + Dear ImGui)" ON)
 option(LAMINA_TESTS "Build the tests" ON)
 option(LAMINA_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(LAMINA_PYTHON "Build the Python module (python/, pybind11)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(LAMINA_TESTS)
@@ -48,7 +52,7 @@ find_path(STB_INCLUDE_DIR stb_image_write.h PATHS /usr/include/stb REQUIRED)
 function(lamina_library name folder)
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${folder}/*.cpp)
   add_library(${name} STATIC ${sources})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
   target_include_directories(${name} SYSTEM PUBLIC ${GLM_INCLUDE_DIR})
   target_compile_definitions(${name} PUBLIC GLM_FORCE_XYZW_ONLY)
   target_link_libraries(${name} PUBLIC ${ARGN})
@@ -71,11 +75,22 @@ if(LAMINA_GL)
   pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
   lamina_library(lamina_gl gl lamina_common glad lamina_shaders PkgConfig::OSMESA PkgConfig::EGL ${CMAKE_DL_LIBS})
   lamina_library(lamina_render render lamina_gl lamina_core)
+  include(cmake/install.cmake)
+  lamina_library(lamina_bench bench lamina_render nlohmann_json::nlohmann_json)
 
+  # Flag parsing and the volume arguments (--raw-*, phantom:NAME): lamina's
+  # and lamina-viewer's, compiled once.
+  add_library(lamina_cli_options STATIC src/cli/args.cpp src/cli/volume_args.cpp)
+  target_link_libraries(lamina_cli_options PUBLIC lamina_volume)
   file(GLOB cli_sources CONFIGURE_DEPENDS src/cli/*.cpp)
+  list(REMOVE_ITEM cli_sources ${PROJECT_SOURCE_DIR}/src/cli/args.cpp ${PROJECT_SOURCE_DIR}/src/cli/volume_args.cpp)
   add_executable(lamina ${cli_sources})
-  target_link_libraries(lamina PRIVATE lamina_render nlohmann_json::nlohmann_json)
+  target_link_libraries(lamina PRIVATE lamina_render lamina_bench lamina_cli_options nlohmann_json::nlohmann_json)
   install(TARGETS lamina)
+
+  if(LAMINA_PYTHON)
+    add_subdirectory(python)
+  endif()
 
   if(LAMINA_VIEWER AND EXISTS ${PROJECT_SOURCE_DIR}/demos/viewer/CMakeLists.txt)
     add_subdirectory(demos/viewer)

@@ -16,6 +16,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/timing.h"
 #include "render/slice3d.h"
 #include "volume/phantoms.h"
 #include "volume/readers.h"
@@ -64,12 +65,7 @@ double timed_frame(Slice3dRenderer& renderer, const Camera& camera, const Render
   const auto start = std::chrono::steady_clock::now();
   renderer.draw(camera, params);
   context().finish();
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  return milliseconds_since(start);
 }
 
 // Frames without (`base`) and with (`with`) a feature, alternately. A
@@ -105,7 +101,7 @@ void compare(benchmark::State& state, const Volume& volume, const TransferFuncti
   state.counters["with_skipped"] = double(b.samples_skipped);
   state.counters["bricks_drawn"] = double(b.bricks_drawn);
   state.counters["bricks_total"] = double(b.bricks_total);
-  state.counters["slabs"] = double(b.slabs);
+  state.counters["slab_polygons"] = double(b.slab_polygons);
 }
 
 RenderParams skipping(bool skip, bool terminate, bool shading = false) {

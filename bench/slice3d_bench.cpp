@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "common/timing.h"
 #include "gl/context.h"
 #include "render/renderer.h"
 #include "volume/phantoms.h"
@@ -46,17 +47,12 @@ double timed_frame(Context& context, VolumeRenderer& renderer, const Camera& cam
   const auto start = std::chrono::steady_clock::now();
   renderer.draw(camera, params);
   context.finish();
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return milliseconds_since(start);
 }
 
 double samples_taken(VolumeRenderer& renderer, const Camera& camera, RenderParams params) {
   params.count_samples = true;
   return double(renderer.draw(camera, params).samples);
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
 void BM_Slice3dEngineVsFullScreenQuads(benchmark::State& state) {

@@ -11,4 +11,4 @@ add_custom_command(
   COMMENT "Embedding shaders"
   VERBATIM)
 add_library(lamina_shaders STATIC ${LAMINA_SHADER_CPP})
-target_include_directories(lamina_shaders PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(lamina_shaders PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)

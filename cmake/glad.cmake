@@ -14,6 +14,6 @@ add_custom_command(
   COMMENT "Generating the GL 4.5 core loader with glad"
   VERBATIM)
 add_library(glad STATIC ${GLAD_DIR}/src/gl.c)
-target_include_directories(glad SYSTEM PUBLIC ${GLAD_DIR}/include)
+target_include_directories(glad SYSTEM PUBLIC $<BUILD_INTERFACE:${GLAD_DIR}/include>)
 set_target_properties(glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(glad PRIVATE -w)

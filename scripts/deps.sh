@@ -7,6 +7,7 @@ packages=(
   libglfw3-dev libimgui-dev libglm-dev libstb-dev nlohmann-json3-dev libtinyxml2-dev zlib1g-dev
   libgtest-dev libbenchmark-dev clang libclang-rt-14-dev
   xvfb xauth gnuplot-nox
+  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -38,7 +38,7 @@ uniform vec3 u_eye;               // perspective centre of projection, volume fr
 uniform vec3 u_view;              // unit view direction (the rays of an orthographic camera)
 uniform vec3 u_normal;            // unit plane normal: the stack's axis, pointing away from the eye
 uniform bool u_perspective;
-uniform float u_spacing;          // d, between planes along u_normal
+uniform float u_sample_distance;  // d, between planes along u_normal
 uniform float u_first_plane;      // lattice indices of the nearest and farthest plane drawn
 uniform float u_last_plane;
 uniform vec2 u_value_map;         // data value = texel * x + y
@@ -90,7 +90,7 @@ void main() {
   // Distances along the normal from this plane back to the ray's start and on to its end.
   float before = max(-t0 * cos_theta, 0.0);
   float after = max(t1 * cos_theta, 0.0);
-  float d = u_spacing;
+  float d = u_sample_distance;
   bool has_previous = v_plane - 1.0 >= u_first_plane && before >= d;
   bool has_next = v_plane + 1.0 <= u_last_plane && after >= d;
   float ray_length = plane_stretch(before, after, has_previous, has_next, d) / cos_theta;

@@ -57,7 +57,7 @@ uniform vec3 u_pixel_right;   // image-plane step per pixel to the right
 uniform vec3 u_pixel_up;      // image-plane step per pixel up
 uniform vec3 u_normal;        // unit plane normal (the view direction)
 uniform bool u_perspective;
-uniform float u_spacing;      // d, between planes along u_normal
+uniform float u_sample_distance;  // d, between planes along u_normal
 uniform float u_first_plane;  // lattice indices of the nearest and farthest plane drawn
 uniform float u_last_plane;
 uniform vec2 u_value_map;     // data value = texel * x + y
@@ -74,8 +74,8 @@ uniform vec4 u_shading;             // ambient, diffuse, specular, shininess
 #endif
 
 #ifdef PREINTEGRATED
-uniform sampler2D u_preintegrated;  // x: front scalar, y: back scalar; premultiplied slab of thickness d
-uniform vec2 u_slab_map;            // its coordinate = data value * x + y
+uniform sampler2D u_preintegrated;  // x: front scalar, y: back scalar; premultiplied segment of length d
+uniform vec2 u_segment_map;            // its coordinate = data value * x + y
 #endif
 
 out vec4 frag_color;
@@ -100,7 +100,7 @@ void main() {
   vec3 dir = u_perspective ? normalize(u_forward + image_plane) : u_forward;
   float cos_theta = max(dot(dir, u_normal), 1e-6);
   float inverse_cos = 1.0 / cos_theta;  // ray length per unit along the normal
-  float d = u_spacing;
+  float d = u_sample_distance;
   float origin_offset = dot(u_normal, origin);
   vec3 safe = mix(dir, vec3(1e-30), lessThan(abs(dir), vec3(1e-30)));
   vec3 inverse_dir = 1.0 / safe;
@@ -133,7 +133,7 @@ void main() {
   if (chord.x >= chord.y) planes = 0;
   vec4 composite = vec4(0.0);
 #ifdef PREINTEGRATED
-  float carried = 0.0;       // the data value at the next plane, fetched as the back of this slab
+  float carried = 0.0;       // the data value at the next plane, fetched as the back of this segment
   bool has_carried = false;
 #endif
   for (int i = 0; i < planes; ++i) {
@@ -159,7 +159,7 @@ void main() {
 #endif
     vec4 entry = texture(u_transfer, value * u_table_map.x + u_table_map.y);
 #ifdef PREINTEGRATED
-    // The entry piece (first plane only) in front, then the slab to the next
+    // The entry piece (first plane only) in front, then the segment to the next
     // plane or, on the last plane, the exit piece.
     vec4 sample_color = vec4(0.0);
     if (!has_previous) {
@@ -173,7 +173,7 @@ void main() {
       // the one a fragment starting there fetches.
       float back = data_value(origin + (((plane + 1.0) * d - origin_offset) * inverse_cos) * dir);
       carried = back;
-      behind = texture(u_preintegrated, vec2(value, back) * u_slab_map.x + u_slab_map.y);
+      behind = texture(u_preintegrated, vec2(value, back) * u_segment_map.x + u_segment_map.y);
       // The table is for thickness d; a slanted perspective ray crosses
       // d / cos(theta): A' = 1 - (1 - A)^(1 / cos(theta)), colour scaled alike.
       if (u_perspective && behind.a > 0.0) {

@@ -2,7 +2,7 @@
 // A kernel's footprint at one pixel (splat.vert.glsl): its integral along the
 // pixel's ray, from the integrated-kernel table T(r, zeta) (footprint.h).
 //
-// SHEETS: the part inside the sheet's slab [Z0, Z1] of camera depth,
+// SHEETS: the part inside the sheet's depth interval [Z0, Z1] of camera depth,
 // T(r, zeta1) - T(r, zeta0), added to the sheet buffer as optical depth
 // (alpha) and colour times optical depth (rgb); splat_sheet.frag.glsl
 // composites the sheet. Otherwise the whole footprint, composited at once:
@@ -25,7 +25,7 @@ uniform float u_focal;
 uniform vec2 u_viewport;
 #endif
 #ifdef SHEETS
-uniform vec2 u_slab;           // camera depths Z0 < Z1 of the sheet's planes
+uniform vec2 u_sheet_depths;  // camera depths Z0 < Z1 of the sheet's planes
 #endif
 
 out vec4 frag_color;
@@ -45,8 +45,8 @@ void main() {
 #endif
 #ifdef SHEETS
   float mean = v_depth + dot(v_depth_slope, o);
-  float zeta0 = (u_slab.x - mean) / v_depth_sigma;
-  float zeta1 = (u_slab.y - mean) / v_depth_sigma;
+  float zeta0 = (u_sheet_depths.x - mean) / v_depth_sigma;
+  float zeta1 = (u_sheet_depths.y - mean) / v_depth_sigma;
   float part = texture(u_kernel, vec2(radial, zeta1 * u_depth_map.x + u_depth_map.y)).r -
                texture(u_kernel, vec2(radial, zeta0 * u_depth_map.x + u_depth_map.y)).r;
   float depth = v_weight * stretch * part;

@@ -33,6 +33,7 @@ if(LAMINA_GL)
   lamina_test(test_render render LABEL gl LIBS lamina_render)
   lamina_test(test_cli cli LABEL cli LIBS lamina_core)
   lamina_test(test_stress stress LABEL stress LIBS lamina_render)
+  lamina_test(test_bench bench LABEL core LIBS lamina_bench)
   if(TARGET lamina)
     foreach(t test_cli test_stress)
       if(TARGET ${t})
@@ -41,4 +42,17 @@ if(LAMINA_GL)
       endif()
     endforeach()
   endif()
+endif()
+
+# The installed package: a program outside the tree builds and renders with it.
+if(LAMINA_GL)
+  set(install_flags "")
+  if(LAMINA_SANITIZE)
+    set(install_flags "-fsanitize=address,undefined")
+  endif()
+  add_test(NAME install_package
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/install
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_package "-DFLAGS=${install_flags}"
+                   -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+  set_tests_properties(install_package PROPERTIES LABELS install TIMEOUT 600)
 endif()

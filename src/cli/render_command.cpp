@@ -146,7 +146,7 @@ int render_command(const std::vector<std::string>& args) {
     report["gl_version"] = session.context().gl_version();
     report["slices"] = stats.slices;
     report["work"] = {{"polygon_vertices", stats.polygon_vertices}, {"triangles", stats.triangles},
-                      {"slabs", stats.slabs},                   {"samples", stats.samples},
+                      {"slab_polygons", stats.slab_polygons},   {"samples", stats.samples},
                       {"draw_calls", stats.draw_calls},         {"bricks_drawn", stats.bricks_drawn},
                       {"bricks_total", stats.bricks_total},     {"fragments_shaded", stats.fragments_shaded},
                       {"samples_skipped", stats.samples_skipped}, {"splats", stats.splats}};
@@ -154,7 +154,6 @@ int render_command(const std::vector<std::string>& args) {
   report["mode"] = std::string(to_string(frame.mode));
   report["sample_distance"] = frame.stats.sample_distance;
   const Image& image = frame.image;
-  if (has_non_finite(image)) throw_gl(std::string(to_string(mode)), "the rendered image contains NaN or Inf");
   const double covered = covered_fraction(image);
   if (covered == 0)
     std::cerr << "lamina: warning: " << volume.source << ": the image is empty (is the transfer function '" << tf.name

@@ -56,6 +56,10 @@ class Context {
   // its backend (reloaded only when the previous current context used another one).
   virtual void make_current() = 0;
   virtual Backend backend() const = 0;
+  // Leaves the calling thread with no current context if this one is
+  // current there, so that another thread may make it current (EGL refuses
+  // a context current on another thread).
+  virtual void release_current() noexcept {}
 
   // Which display or device the backend chose, e.g. "device 0 (software)", "surfaceless".
   const std::string& platform() const { return platform_; }

@@ -130,6 +130,9 @@ class EglContext final : public Context {
     bind_loader();
   }
   Backend backend() const override { return Backend::egl; }
+  void release_current() noexcept override {
+    if (eglGetCurrentContext() == context_) eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  }
 
  private:
   bool try_display(PFNEGLGETPLATFORMDISPLAYEXTPROC get_platform_display, const Candidate& c, std::string& problem) {

@@ -40,6 +40,9 @@ class OsmesaContext final : public Context {
     bind_loader();
   }
   Backend backend() const override { return Backend::osmesa; }
+  void release_current() noexcept override {
+    if (OSMesaGetCurrentContext() == context_) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+  }
 
  private:
   void release() {

@@ -23,18 +23,11 @@
 
 #include "geometry/camera.h"
 #include "image/image.h"
+#include "transfer/shading.h"
 #include "transfer/transfer_function.h"
 #include "volume/volume.h"
 
 namespace lamina {
-
-// Blinn-Phong with a headlight (SPEC 3). Opacity is not changed by shading.
-struct ShadingParams {
-  double ambient = 0.3;
-  double diffuse = 0.7;
-  double specular = 0.2;
-  double shininess = 20;
-};
 
 struct ReferenceParams {
   double step = 0;          // world units; 0: the converged default (see reference.cpp)

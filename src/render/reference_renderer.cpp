@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "reference/reference.h"
 
 namespace lamina {
 

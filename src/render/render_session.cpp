@@ -4,7 +4,7 @@
 #include <mutex>
 
 #include "common/error.h"
-#include "render/slice2d.h"
+#include "reference/reference.h"
 
 namespace lamina {
 
@@ -14,6 +14,11 @@ namespace {
 std::mutex& gl_mutex() {
   static std::mutex mutex;
   return mutex;
+}
+
+// A frame with NaN or Inf is a renderer failure, never an image to show.
+void check_finite(const Frame& frame) {
+  if (has_non_finite(frame.image)) throw_gl(std::string(to_string(frame.mode)), "the rendered image contains NaN or Inf");
 }
 
 }  // namespace
@@ -59,12 +64,14 @@ Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, c
   }
   frame.frame_ms = summarize_times(std::move(ms));
   frame.stats.sample_distance = ref.step > 0 ? ref.step : reference_step(volume, tf);
+  check_finite(frame);
   return frame;
 }
 
 RenderSession::RenderSession(std::optional<Backend> backend) {
   std::lock_guard lock(gl_mutex());
   context_ = create_offscreen_context(backend);
+  context_->release_current();
 }
 
 RenderSession::~RenderSession() {
@@ -81,6 +88,7 @@ size_t RenderSession::volumes_held() const {
 void RenderSession::release_volumes() {
   std::lock_guard lock(gl_mutex());
   held_.clear();
+  context_->release_current();
 }
 
 void RenderSession::drop_expired() {
@@ -97,6 +105,11 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
 
   std::lock_guard lock(gl_mutex());
   context_->make_current();
+  // The next call may come from another thread, which needs the context free.
+  struct Release {
+    Context& context;
+    ~Release() { context.release_current(); }
+  } release{*context_};
   drop_expired();
   Frame frame;
   frame.mode = choose_mode(params.mode, *volume, context_->capabilities(), &frame.warning);
@@ -119,6 +132,7 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
   }
   frame.frame_ms = summarize_times(std::move(ms));
   frame.image = renderer->read_image();
+  check_finite(frame);
   return frame;
 }
 

@@ -12,8 +12,10 @@
 //
 // A session keeps its GL context and, for every volume it has drawn that is
 // still alive, the renderer holding its textures, so a second frame of the
-// same volume uploads nothing. Sessions may live on any threads; their GL work
-// is serialised (the GL loader's function table is one per process).
+// same volume uploads nothing. A session may be used from any thread, and
+// sessions on several threads at once: their GL work is serialised (the GL
+// loader's function table is one per process) and a session leaves no
+// context current between calls.
 #pragma once
 
 #include <map>

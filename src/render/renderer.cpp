@@ -39,6 +39,22 @@ FramebufferFormat parse_framebuffer_format(std::string_view text, const std::str
   throw_usage(flag, "unknown framebuffer format '" + std::string(text) + "' (rgba32f, rgba16f or rgba8)");
 }
 
+RenderMode choose_mode(RenderMode requested, const Volume& volume, const Capabilities& caps, std::string* warning) {
+  if (warning) warning->clear();
+  if (requested != RenderMode::slice3d) return requested;
+  const int limit = caps.max_3d_texture_size;
+  const glm::ivec3 d = volume.dims;
+  if (limit > 0 && d.x <= limit && d.y <= limit && d.z <= limit) return RenderMode::slice3d;
+  if (warning) {
+    const std::string dims = std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z);
+    *warning = volume.source + ": " + dims +
+               (limit > 0 ? " exceeds the GL 3D texture limit of " + std::to_string(limit) + " per side"
+                          : " needs 3D textures, which this GL context does not offer") +
+               "; rendering with slice2d";
+  }
+  return RenderMode::slice2d;
+}
+
 std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context) {
   switch (mode) {
     case RenderMode::slice3d: return std::make_unique<Slice3dRenderer>(context);

@@ -20,7 +20,7 @@
 #include "geometry/camera.h"
 #include "gl/context.h"
 #include "image/image.h"
-#include "reference/reference.h"
+#include "transfer/shading.h"
 #include "transfer/transfer_function.h"
 #include "volume/volume.h"
 
@@ -60,15 +60,15 @@ struct RenderParams {
   bool count_samples = false;
 };
 
-// What a frame did. slice3d fills sample_distance, slices, slabs,
-// polygon_vertices, triangles and draw_calls (slice2d all but slabs); the
+// What a frame did. slice3d fills sample_distance, slices, slab_polygons,
+// polygon_vertices, triangles and draw_calls (slice2d all but slab_polygons); the
 // brick and fragment counters belong to empty-space skipping and early
 // termination and stay 0 where a mode does not do them; splats is the splat
 // mode's count.
 struct FrameStats {
   double sample_distance = 0;      // world units between planes
   int64_t slices = 0;              // planes drawn
-  int64_t slabs = 0;               // slice3d: slab polygons (several planes of one box each)
+  int64_t slab_polygons = 0;       // slice3d: one per box and run of planes (geometry/slabs.h)
   int64_t polygon_vertices = 0;    // vertices of the slice (slab) polygons
   int64_t triangles = 0;           // after fan triangulation
   int64_t draw_calls = 0;
@@ -101,6 +101,12 @@ class VolumeRenderer {
   // the bottom as GL stores it), for a viewer that draws it on screen.
   virtual unsigned color_texture() const = 0;
 };
+
+// The mode to render `volume` with: `requested`, except that slice3d becomes
+// slice2d when 3D textures are unavailable or the volume exceeds their
+// limit; then `warning` (when given) says so in one line, else it is cleared.
+RenderMode choose_mode(RenderMode requested, const Volume& volume, const Capabilities& caps,
+                       std::string* warning = nullptr);
 
 // A renderer of `mode` drawing with `context` (which must outlive it).
 // Throws a usage error for a mode this build does not have.

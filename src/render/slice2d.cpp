@@ -11,22 +11,6 @@
 
 namespace lamina {
 
-RenderMode choose_mode(RenderMode requested, const Volume& volume, const Capabilities& caps, std::string* warning) {
-  if (warning) warning->clear();
-  if (requested != RenderMode::slice3d) return requested;
-  const int limit = caps.max_3d_texture_size;
-  const glm::ivec3 d = volume.dims;
-  if (limit > 0 && d.x <= limit && d.y <= limit && d.z <= limit) return RenderMode::slice3d;
-  if (warning) {
-    const std::string dims = std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z);
-    *warning = volume.source + ": " + dims +
-               (limit > 0 ? " exceeds the GL 3D texture limit of " + std::to_string(limit) + " per side"
-                          : " needs 3D textures, which this GL context does not offer") +
-               "; rendering with slice2d";
-  }
-  return RenderMode::slice2d;
-}
-
 int stack_axis(const glm::dvec3& forward) {
   const glm::dvec3 a = glm::abs(forward);
   if (a.x >= a.y && a.x >= a.z) return 0;
@@ -165,7 +149,7 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
     set_uniform(p, "u_view", frame.camera.forward);
     set_uniform(p, "u_normal", normal);
     set_uniform(p, "u_perspective", frame.camera.perspective ? 1 : 0);
-    set_uniform(p, "u_spacing", d);
+    set_uniform(p, "u_sample_distance", d);
     set_uniform(p, "u_first_plane", double(frame.lattice.first));
     set_uniform(p, "u_last_plane", double(frame.lattice.last));
     set_uniform(p, "u_value_map", glm::dvec2(stack.value_scale, stack.value_offset));

@@ -329,7 +329,7 @@ void Slice3dRenderer::update_preintegration(double sample_distance) {
   ++preintegration_builds_;
 }
 
-const std::vector<uint8_t>& Slice3dRenderer::classify_bricks(const Classification& key) {
+const std::vector<uint8_t>& Slice3dRenderer::classify_bricks(const BrickClassKey& key) {
   if (classified_for_ == key) return occupied_;
   // A post-classified sample at p shows only the values of p's brick; a
   // pre-integrated slab from p reaches into the next bricks along the ray and
@@ -390,7 +390,7 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
   layout.pixel_size = 2 * std::max(c.half_height / height, c.half_height * c.aspect() / width);
   layout.outer_margin = 1e-3 * std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
   if (skip) {
-    Classification key{transfer_generation_, params.preintegrated};
+    BrickClassKey key{transfer_generation_, params.preintegrated};
     if (params.preintegrated) {
       // The signs each ray direction's components can take: the corner rays bound them.
       glm::dvec3 lo(INFINITY), hi(-INFINITY);
@@ -423,7 +423,7 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
   }
   const SlabGeometry geometry = build_slabs(frame.box, boxes, frame.lattice, layout, front_to_back);
   stats.slices = geometry.planes();
-  stats.slabs = geometry.polygons;
+  stats.slab_polygons = geometry.polygons;
   stats.polygon_vertices = geometry.polygon_vertices;
   stats.triangles = int64_t(geometry.vertices.size() / 3);
 
@@ -566,7 +566,7 @@ void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_d
   set_uniform(p, "u_pixel_up", c.up * (2 * h / c.height));
   set_uniform(p, "u_normal", frame.lattice.normal);
   set_uniform(p, "u_perspective", c.perspective ? 1 : 0);
-  set_uniform(p, "u_spacing", float(sample_distance));
+  set_uniform(p, "u_sample_distance", float(sample_distance));
   set_uniform(p, "u_first_plane", float(frame.lattice.first));
   set_uniform(p, "u_last_plane", float(frame.lattice.last));
   set_uniform(p, "u_value_map", glm::dvec2(volume_texture_->value_scale, volume_texture_->value_offset));
@@ -590,7 +590,7 @@ void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_d
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_2D, preintegration_texture_.id());
     set_uniform(p, "u_preintegrated", 3);
-    set_uniform(p, "u_slab_map", table_coordinate_map(preintegration_source_.range, preintegration_source_.size()));
+    set_uniform(p, "u_segment_map", table_coordinate_map(preintegration_source_.range, preintegration_source_.size()));
   }
   glActiveTexture(GL_TEXTURE0);
   glDisable(GL_CULL_FACE);

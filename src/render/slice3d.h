@@ -101,14 +101,14 @@ class Slice3dRenderer final : public VolumeRenderer {
   void update_preintegration(double sample_distance);
   // Which bricks the transfer function leaves non-empty; a pre-integrated
   // slab also reaches the neighbours at offsets [reach_lo, reach_hi].
-  struct Classification {
+  struct BrickClassKey {
     int transfer_generation = -1;
     bool preintegrated = false;
     glm::ivec3 reach_lo{0};
     glm::ivec3 reach_hi{0};
-    bool operator==(const Classification&) const = default;
+    bool operator==(const BrickClassKey&) const = default;
   };
-  const std::vector<uint8_t>& classify_bricks(const Classification& key);
+  const std::vector<uint8_t>& classify_bricks(const BrickClassKey& key);
   void use_slice_program(const SliceFrame& frame, double sample_distance, const RenderParams& params);
   void bind_termination_target(int width, int height);
   void mark_terminated_pixels(const glm::ivec4& scissor);
@@ -128,7 +128,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   BrickGrid grid_;
   std::vector<BrickRange> ranges_;
   std::vector<uint8_t> occupied_;
-  std::optional<Classification> classified_for_;
+  std::optional<BrickClassKey> classified_for_;
 
   // Pre-integration: the table for one sample distance, its source table and texture.
   TransferTable preintegration_source_;

@@ -259,7 +259,7 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
       glBindFramebuffer(GL_FRAMEBUFFER, sheet_.framebuffer());
       glClear(GL_COLOR_BUFFER_BIT);
       glUseProgram(splat.id());
-      set_uniform(splat, "u_slab", glm::dvec2(k * d - eye_depth, (k + 1) * d - eye_depth));
+      set_uniform(splat, "u_sheet_depths", glm::dvec2(k * d - eye_depth, (k + 1) * d - eye_depth));
       // Extinction and extinction-weighted colour add up within a sheet.
       glBlendFunc(GL_ONE, GL_ONE);
       glBindVertexArray(quads_.id());

@@ -48,11 +48,11 @@ PreintegrationTable make_preintegration_table(const TransferTable& table, double
     tau_sum[size_t(e)] = tau_sum[size_t(e - 1)] + 0.5 * (a.w + b.w);
     color_sum[size_t(e)] = color_sum[size_t(e - 1)] + c0 * t0 + 0.5 * (c0 * dt + t0 * dc) + dc * dt / 3.0;
   }
-  // The slab as a homogeneous one with its mean extinction and its
+  // The segment as a homogeneous one with its mean extinction and its
   // extinction-weighted mean colour:
   //   A = 1 - exp(-d mean tau),  C = (int c tau / int tau) A,
-  // exact for a constant slab and for the slab's total absorption; it leaves
-  // out only where in the slab the colour sits (Engel et al.'s approximation
+  // exact for a constant segment and for its total absorption; it leaves
+  // out only where in the segment the colour sits (Engel et al.'s approximation
   // of self-attenuation).
   parallel_for(0, size, [&](int64_t back) {
     for (int front = 0; front < size; front++) {
@@ -81,8 +81,8 @@ PreintegrationTable make_preintegration_table_exact(const TransferTable& table, 
   const int size = pre.size;
   substeps = std::max(substeps, 1);
   const double dt = distance / substeps;
-  // Front to back through the slab, s going linearly from front to back:
-  // each substep is a thin homogeneous slab sampled at its middle,
+  // Front to back through the segment, s going linearly from front to back:
+  // each substep is a thin homogeneous piece sampled at its middle,
   // composited over what lies in front of it.
   parallel_for(0, size, [&](int64_t back) {
     for (int front = 0; front < size; front++) {

@@ -241,9 +241,9 @@ TEST(Slice3d, StateIsReusedAndRebuiltOnlyOnChange) {
   EXPECT_EQ(first.draw_calls, 1);
   // An axis view of the lone box: every slab is a rectangle, two triangles.
   const int64_t per_slab = Slice3dOptions{}.planes_per_slab;
-  EXPECT_EQ(first.slabs, (first.slices + per_slab - 1) / per_slab);
-  EXPECT_EQ(first.triangles, 2 * first.slabs);
-  EXPECT_EQ(first.polygon_vertices, 4 * first.slabs);
+  EXPECT_EQ(first.slab_polygons, (first.slices + per_slab - 1) / per_slab);
+  EXPECT_EQ(first.triangles, 2 * first.slab_polygons);
+  EXPECT_EQ(first.polygon_vertices, 4 * first.slab_polygons);
 }
 
 TEST(Slice3d, FailuresAreGlErrorsNotCrashes) {

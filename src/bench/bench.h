@@ -1,7 +1,8 @@
-// lamina bench: run time against error for every mode, the VTK peers beside
-// them, and the framebuffer precision study. The pieces live in
-// bench_command.cpp (the sweep), bench_peers.cpp (VTK), bench_report.cpp
-// (CSV, plots, summary) and bench_precision.cpp.
+// The benchmark harness behind `lamina bench`: run time against error for
+// every mode, the VTK peers beside them, and the framebuffer precision study.
+// The pieces: sweep.cpp (run_bench, merge_rounds), peers.cpp (VTK),
+// report.cpp (CSV, plots, target check, summary) and precision.cpp. The
+// command (src/cli/bench_command.cpp) only turns flags into BenchParams.
 #pragma once
 
 #include <cstdint>
@@ -9,11 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "common/timing.h"
 #include "image/image.h"
+#include "render/renderer.h"
 #include "transfer/transfer_function.h"
 #include "volume/volume.h"
 
-namespace lamina::cli {
+namespace lamina::bench {
 
 struct BenchView {
   double azimuth = 0;
@@ -45,13 +48,22 @@ struct BenchParams {
   glm::dvec3 background{0.0};              // for the displayed-image error and the peers
   bool peers = true;
   bool precision = true;
+  bool sweep = true;                       // false: the precision study alone
   std::string command_line;                // as given, for the summary
 };
 
-struct FrameTimes {
-  double median = 0, min = 0, max = 0;
+// Runs the sweep (unless only the precision study is asked for), writes
+// OUT/bench.csv, the plots, precision.csv and summary.md, and prints progress.
+void run_bench(const BenchParams& params);
+
+// A --modes entry: "slice3d+preintegrated" is slice3d with pre-integration.
+// Throws a usage error for an unknown mode or option, or the reference.
+struct ModeSpec {
+  std::string name;
+  RenderMode mode = RenderMode::slice3d;
+  bool preintegrated = false;
 };
-FrameTimes summarize_times(std::vector<double> ms);
+ModeSpec parse_mode_spec(const std::string& text);
 
 // One measured point of the sweep (lamina or a peer).
 struct BenchPoint {
@@ -64,7 +76,7 @@ struct BenchPoint {
   double sample_distance = 0;
   int64_t slices = 0;          // 0 for ray casters
   int frames = 0;
-  FrameTimes ms;
+  TimeSummary ms;
   // Against the reference, premultiplied RGBA before the background (SPEC 5);
   // absent for the peers, whose PNG holds no alpha.
   std::optional<ErrorMetrics> error;
@@ -176,4 +188,4 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
 // Single-quoted for /bin/sh.
 std::string shell_quote(const std::string& text);
 
-}  // namespace lamina::cli
+}  // namespace lamina::bench

@@ -11,10 +11,10 @@
 #include <sstream>
 #include <thread>
 
-#include "cli/bench.h"
+#include "bench/bench.h"
 #include "common/error.h"
 
-namespace lamina::cli {
+namespace lamina::bench {
 
 namespace fs = std::filesystem;
 
@@ -304,4 +304,4 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
   if (!s) throw_bad_input(path, "cannot write the summary");
 }
 
-}  // namespace lamina::cli
+}  // namespace lamina::bench

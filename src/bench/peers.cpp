@@ -21,12 +21,12 @@
 #include <set>
 #include <thread>
 
-#include "cli/bench.h"
+#include "bench/bench.h"
 #include "common/error.h"
 
 extern char** environ;
 
-namespace lamina::cli {
+namespace lamina::bench {
 
 namespace fs = std::filesystem;
 
@@ -267,4 +267,4 @@ void run_peers(const BenchParams& params, const BenchDataset& d, const BenchView
   }
 }
 
-}  // namespace lamina::cli
+}  // namespace lamina::bench

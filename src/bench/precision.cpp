@@ -6,12 +6,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "cli/bench.h"
+#include "bench/bench.h"
 #include "common/error.h"
 #include "render/renderer.h"
 #include "volume/phantoms.h"
 
-namespace lamina::cli {
+namespace lamina::bench {
 
 namespace {
 
@@ -92,4 +92,4 @@ void write_precision_csv(const std::string& path, const std::vector<PrecisionRow
   if (!out) throw_bad_input(path, "cannot write the precision table");
 }
 
-}  // namespace lamina::cli
+}  // namespace lamina::bench

@@ -1,0 +1,111 @@
+// The harness's bookkeeping, on hand-made points: rounds merged into one
+// point, the target check's verdict, the displayed-image error and the
+// --modes parser. (The sweep itself needs GL and minutes: `lamina bench --quick`.)
+#include <gtest/gtest.h>
+
+#include "bench/bench.h"
+#include "common/error.h"
+
+namespace lamina::bench {
+namespace {
+
+BenchPoint point(const std::string& mode, double spv, double median_ms, double displayed_rmse,
+                 const std::string& dataset = "engine", BenchView view = {30, 20}) {
+  BenchPoint p;
+  p.mode = mode;
+  p.dataset = dataset;
+  p.view = view;
+  p.samples_per_voxel = spv;
+  p.ms = {median_ms, median_ms * 0.9, median_ms * 1.2};
+  p.frames = 3;
+  p.displayed.rmse = displayed_rmse;
+  return p;
+}
+
+TEST(MergeRounds, OnePointPerSettingWithTheMedianOfTheRoundsMedians) {
+  std::vector<BenchPoint> rounds = {point("slice3d", 1, 10, 0.01), point("slice3d", 2, 20, 0.005),
+                                    point("slice3d", 1, 30, 0.01),  point("slice3d", 2, 21, 0.005),
+                                    point("slice3d", 1, 11, 0.01),  point("slice3d", 1, 12, 0.01, "head")};
+  const std::vector<BenchPoint> merged = merge_rounds(rounds);
+  ASSERT_EQ(merged.size(), 3u);
+  EXPECT_EQ(merged[0].ms.median, 11);        // median of 10, 30, 11
+  EXPECT_DOUBLE_EQ(merged[0].ms.min, 9);     // the smallest minimum (10 * 0.9)
+  EXPECT_DOUBLE_EQ(merged[0].ms.max, 36);    // the largest maximum (30 * 1.2)
+  EXPECT_EQ(merged[0].frames, 9);
+  EXPECT_EQ(merged[1].ms.median, 20.5);      // two rounds: the mean of the middle two
+  EXPECT_EQ(merged[2].dataset, "head");
+  EXPECT_EQ(merged[2].ms.median, 12);
+  // Merging merged points again changes nothing.
+  const std::vector<BenchPoint> again = merge_rounds(merged);
+  ASSERT_EQ(again.size(), merged.size());
+  for (size_t i = 0; i < again.size(); ++i) EXPECT_EQ(again[i].ms.median, merged[i].ms.median);
+}
+
+TEST(MergeRounds, ViewsAreDifferentSettings) {
+  const auto merged = merge_rounds({point("splat", 1, 5, 0.1, "engine", {0, 0}), point("splat", 1, 7, 0.1, "engine", {30, 20})});
+  EXPECT_EQ(merged.size(), 2u);
+}
+
+TEST(CheckTarget, APeerPointIsBeatenByALaminaPointAsAccurateInHalfTheTime) {
+  const std::vector<BenchPoint> points = {
+      point("slice3d", 1, 10, 0.010), point("slice3d", 2, 18, 0.004),
+      point("vtk-gpu", 1, 40, 0.012),         // beaten by spv 1 (10 <= 20, 0.010 <= 0.012)
+      point("vtk-fixedpoint", 2, 30, 0.005),  // 0.004 <= 0.005 but 18 > 15: not beaten
+  };
+  const std::vector<TargetCheck> checks = check_target(points);
+  ASSERT_EQ(checks.size(), 1u);
+  const TargetCheck& c = checks[0];
+  EXPECT_EQ(c.peer_points, 2);
+  EXPECT_EQ(c.peer_points_beaten, 1);
+  ASSERT_EQ(c.unbeaten.size(), 1u);
+  EXPECT_NE(c.unbeaten[0].find("vtk-fixedpoint"), std::string::npos);
+  EXPECT_EQ(c.best_peer_rmse, 0.005);
+  EXPECT_EQ(c.best_peer_ms, 30);
+  EXPECT_EQ(c.lamina_ms_at_best, 18);
+  EXPECT_NEAR(c.speedup_at_best(), 30.0 / 18.0, 1e-12);
+  EXPECT_FALSE(c.passed());
+}
+
+TEST(CheckTarget, PassesOnlyWhenEveryPeerPointIsBeatenAndThreeTimesFasterAtItsBest) {
+  std::vector<BenchPoint> points = {point("slice3d", 1, 5, 0.004), point("vtk-gpu", 1, 16, 0.005),
+                                    point("vtk-gpu", 2, 40, 0.0045)};
+  std::vector<TargetCheck> checks = check_target(points);
+  ASSERT_EQ(checks.size(), 1u);
+  EXPECT_TRUE(checks[0].all_beaten());
+  EXPECT_EQ(checks[0].speedup_at_best(), 8);
+  EXPECT_TRUE(checks[0].passed());
+  points[0].ms.median = 14;  // more than half of 16 ms: the first peer point is no longer beaten
+  checks = check_target(points);
+  EXPECT_FALSE(checks[0].all_beaten());
+  EXPECT_FALSE(checks[0].passed());
+  // A scene without peers has no check; one lamina point less accurate than every peer has no speed-up.
+  EXPECT_TRUE(check_target({point("slice3d", 1, 5, 0.004)}).empty());
+  checks = check_target({point("slice3d", 1, 1, 0.02), point("vtk-gpu", 1, 40, 0.01)});
+  EXPECT_EQ(checks[0].lamina_ms_at_best, 0);
+  EXPECT_EQ(checks[0].speedup_at_best(), 0);
+}
+
+TEST(DisplayedError, QuantisesTheTestImageOverTheBackground) {
+  Image image(2, 1), reference(2, 1);
+  image.pixels = {glm::vec4(0.5f, 0.25f, 0.0f, 0.5f), glm::vec4(0.0f)};
+  reference.pixels = image.pixels;
+  // Over white the first pixel shows (1, 0.75, 0.5); in 8 bits 0.5 becomes 128/255, the largest error.
+  const ErrorMetrics e = displayed_error(image, reference, glm::dvec3(1.0));
+  EXPECT_NEAR(e.max_abs, 128.0 / 255.0 - 0.5, 1e-7);
+  EXPECT_EQ(displayed_error(reference, reference, glm::dvec3(0.0)).max_abs, 0);
+}
+
+TEST(ModeSpec, ParsesModesAndThePreintegratedOption) {
+  EXPECT_EQ(parse_mode_spec("slice2d").mode, RenderMode::slice2d);
+  const ModeSpec p = parse_mode_spec("slice3d+preintegrated");
+  EXPECT_EQ(p.mode, RenderMode::slice3d);
+  EXPECT_TRUE(p.preintegrated);
+  EXPECT_EQ(p.name, "slice3d+preintegrated");
+  EXPECT_THROW(parse_mode_spec("reference"), Error);
+  EXPECT_THROW(parse_mode_spec("slice3d+fast"), Error);
+  EXPECT_THROW(parse_mode_spec("raycast"), Error);
+  EXPECT_EQ(view_label({30, -20}), "az30_el-20");
+}
+
+}  // namespace
+}  // namespace lamina::bench
