@@ -8,8 +8,10 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 file(GLOB viewer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 # The viewer takes the same volume arguments and flag syntax as `lamina`.
 add_executable(lamina-viewer ${viewer_sources})
+# The viewer's own shaders (panels, lines), registered at start-up; lamina's stay in lamina_shaders.
+lamina_embed_shaders(lamina_viewer_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders viewer_shaders)
 target_compile_definitions(lamina-viewer PRIVATE GLFW_INCLUDE_NONE)
-target_link_libraries(lamina-viewer PRIVATE lamina_render lamina_cli_options PkgConfig::IMGUI PkgConfig::GLFW3 ${CMAKE_DL_LIBS})
+target_link_libraries(lamina-viewer PRIVATE lamina_render lamina_cli_options lamina_viewer_shaders PkgConfig::IMGUI PkgConfig::GLFW3 ${CMAKE_DL_LIBS})
 install(TARGETS lamina-viewer)
 
 if(LAMINA_TESTS)

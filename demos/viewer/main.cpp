@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "gl/shaders.h"
 #include "viewer.h"
 
 namespace {
@@ -67,7 +68,12 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
 
 }  // namespace
 
+namespace lamina {
+const EmbeddedShader* viewer_shaders();  // demos/viewer/shaders/*.glsl, embedded by CMake
+}
+
 int main(int argc, char** argv) {
+  lamina::register_shaders(lamina::viewer_shaders());
   try {
     bool run = true;
     const lamina::ViewerOptions options = parse_options(std::vector<std::string>(argv + 1, argv + argc), run);

@@ -341,7 +341,12 @@ class Renderer {
     if (!session_) throw std::runtime_error("lamina.Renderer: the renderer is closed");
     return session_->context();
   }
-  size_t volumes_held() const { return session_ ? session_->volumes_held() : 0; }
+  size_t volumes_held() const {
+    if (!session_) return 0;
+    // The session's lock may be held by a render that needs the GIL to free a volume.
+    py::gil_scoped_release release;
+    return session_->volumes_held();
+  }
   py::dict last_stats() const { return last_stats_; }
 
  private:

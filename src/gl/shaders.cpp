@@ -1,14 +1,23 @@
 #include "gl/shaders.h"
 
+#include <algorithm>
+#include <vector>
+
 #include "common/error.h"
 
 namespace lamina {
 
 namespace {
 
+std::vector<const EmbeddedShader*>& tables() {
+  static std::vector<const EmbeddedShader*> all{embedded_shaders()};
+  return all;
+}
+
 std::string embedded_source(std::string_view name) {
-  for (const EmbeddedShader* s = embedded_shaders(); s->name; ++s)
-    if (name == s->name) return s->source;
+  for (const EmbeddedShader* table : tables())
+    for (const EmbeddedShader* s = table; s->name; ++s)
+      if (name == s->name) return s->source;
   throw_gl(std::string(name), "no such embedded shader");
 }
 
@@ -38,6 +47,10 @@ std::string resolve_includes(std::string_view name, const std::string& source, i
 }
 
 }  // namespace
+
+void register_shaders(const EmbeddedShader* table) {
+  if (std::find(tables().begin(), tables().end(), table) == tables().end()) tables().push_back(table);
+}
 
 std::string shader_source(std::string_view name) { return resolve_includes(name, embedded_source(name), 0); }
 

@@ -25,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/error.h"
 #include "common/timing.h"
 #include "geometry/camera.h"
 #include "gl/context.h"

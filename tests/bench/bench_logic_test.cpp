@@ -92,7 +92,9 @@ TEST(DisplayedError, QuantisesTheTestImageOverTheBackground) {
   // Over white the first pixel shows (1, 0.75, 0.5); in 8 bits 0.5 becomes 128/255, the largest error.
   const ErrorMetrics e = displayed_error(image, reference, glm::dvec3(1.0));
   EXPECT_NEAR(e.max_abs, 128.0 / 255.0 - 0.5, 1e-7);
-  EXPECT_EQ(displayed_error(reference, reference, glm::dvec3(0.0)).max_abs, 0);
+  // Values on the 8-bit grid survive the quantisation exactly.
+  Image on_grid(1, 1, glm::vec4(51 / 255.0f, 102 / 255.0f, 1.0f, 1.0f));
+  EXPECT_EQ(displayed_error(on_grid, on_grid, glm::dvec3(0.0)).max_abs, 0);
 }
 
 TEST(ModeSpec, ParsesModesAndThePreintegratedOption) {

@@ -17,6 +17,7 @@
 
 #include "common/error.h"
 #include "geometry/slicing.h"
+#include "reference/reference.h"
 #include "stress/stress_support.h"
 #include "support/test_support.h"
 #include "volume/readers.h"

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <random>
 
+#include "reference/reference.h"
 #include "render/renderer.h"
 #include "stress/stress_support.h"
 
