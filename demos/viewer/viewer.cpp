@@ -15,6 +15,7 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "common/timing.h"
 #include "gl/resources.h"
 #include "image/image.h"
 #include "transfer/auto_classify.h"
@@ -255,7 +256,7 @@ void Viewer::render_volume(const Rect& view, bool interactive) {
     const auto start = std::chrono::steady_clock::now();
     stats_ = renderer_->draw(view_camera(view), params);
     glFinish();
-    frame_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    frame_ms_ = milliseconds_since(start);
     frame_interactive_ = interactive;
     frame_valid_ = true;
     if (render_error_) error_.clear();
