@@ -12,7 +12,6 @@ add_library(lamina_mpi STATIC ${mpi_sources})
 target_include_directories(lamina_mpi SYSTEM PUBLIC ${ICET_INCLUDE_DIR})
 target_link_libraries(lamina_mpi PUBLIC lamina_distributed lamina_image MPI::MPI_CXX ${ICET_MPI_LIBRARY} ${ICET_CORE_LIBRARY})
 
-add_executable(lamina-mpi ${PROJECT_SOURCE_DIR}/src/distributed/mpi/render_mpi.cpp
-               ${PROJECT_SOURCE_DIR}/src/cli/args.cpp ${PROJECT_SOURCE_DIR}/src/cli/volume_args.cpp)
-target_link_libraries(lamina-mpi PRIVATE lamina_mpi lamina_render nlohmann_json::nlohmann_json)
+add_executable(lamina-mpi ${PROJECT_SOURCE_DIR}/src/distributed/mpi/render_mpi.cpp)
+target_link_libraries(lamina-mpi PRIVATE lamina_mpi lamina_render lamina_cli_options nlohmann_json::nlohmann_json)
 install(TARGETS lamina-mpi)

@@ -10,6 +10,7 @@ packages=(
   libopenmpi-dev openmpi-bin paraview-dev
   liblz4-dev liblzma-dev libbz2-dev python3-vtk9 teem-apps
   libgdcm-dev python3-pydicom
+  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do

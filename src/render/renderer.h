@@ -22,7 +22,7 @@
 #include "geometry/camera.h"
 #include "gl/context.h"
 #include "image/image.h"
-#include "reference/reference.h"
+#include "transfer/shading.h"
 #include "transfer/transfer_function.h"
 #include "volume/volume.h"
 
@@ -40,8 +40,8 @@ enum class FramebufferFormat { rgba32f, rgba16f, rgba8 };
 std::string_view to_string(FramebufferFormat format);
 FramebufferFormat parse_framebuffer_format(std::string_view text, const std::string& flag);
 
+// How to draw a frame; which renderer draws it is the renderer's own mode().
 struct RenderParams {
-  RenderMode mode = RenderMode::slice3d;
   // Sample distance (geometry/slicing.h, resolve_sample_distance): --slices N
   // planes across the box along the view, or --sample-distance D world
   // units; both 0: 2 slices per voxel.
@@ -68,15 +68,15 @@ struct RenderParams {
   std::optional<BrickBox> owned_bricks;
 };
 
-// What a frame did. slice3d fills sample_distance, slices, slabs,
-// polygon_vertices, triangles and draw_calls (slice2d all but slabs); the
+// What a frame did. slice3d fills sample_distance, slices, slab_polygons,
+// polygon_vertices, triangles and draw_calls (slice2d all but slab_polygons); the
 // brick and fragment counters belong to empty-space skipping and early
 // termination and stay 0 where a mode does not do them; splats is the splat
 // mode's count.
 struct FrameStats {
   double sample_distance = 0;      // world units between planes
   int64_t slices = 0;              // planes drawn
-  int64_t slabs = 0;               // slice3d: slab polygons (several planes of one box each)
+  int64_t slab_polygons = 0;       // slice3d: one per box and run of planes (geometry/slabs.h)
   int64_t polygon_vertices = 0;    // vertices of the slice (slab) polygons
   int64_t triangles = 0;           // after fan triangulation
   int64_t draw_calls = 0;
@@ -109,6 +109,12 @@ class VolumeRenderer {
   // the bottom as GL stores it), for a viewer that draws it on screen.
   virtual unsigned color_texture() const = 0;
 };
+
+// The mode to render `volume` with: `requested`, except that slice3d becomes
+// slice2d when 3D textures are unavailable or the volume exceeds their
+// limit; then `warning` (when given) says so in one line, else it is cleared.
+RenderMode choose_mode(RenderMode requested, const Volume& volume, const Capabilities& caps,
+                       std::string* warning = nullptr);
 
 // A renderer of `mode` drawing with `context` (which must outlive it).
 // Throws a usage error for a mode this build does not have.
