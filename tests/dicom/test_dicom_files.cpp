@@ -81,14 +81,19 @@ TEST(DicomFiles, SingleFilesInEveryTransferSyntaxGdcmDecodes) {
 }
 
 TEST(DicomFiles, CompressedScannerFilesDecode) {
-  // JPEG 2000 CT, JPEG extended 12-bit NM, deflate: no independent decoder here, so
-  // dims and ranges (pydicom's header values; CT numbers in HU).
+  // JPEG 2000 CT and JPEG extended 12-bit NM: pydicom cannot decode them here, so dims
+  // and ranges (CT numbers in HU); deflate against pydicom's values.
   LAMINA_REQUIRE_PYDICOM(j2k, "693_J2KI.dcm");
   const Volume v = read_dicom(j2k);
   EXPECT_EQ(v.dims, glm::ivec3(512, 512, 1));
   EXPECT_LT(data_range(v).min, -900);
   EXPECT_GT(data_range(v).max, 1000);
-  for (const char* name : {"JPGExtended.dcm", "JPEG2000.dcm", "image_dfl.dcm", "J2K_pixelrep_mismatch.dcm"}) {
+  LAMINA_REQUIRE_PYDICOM(deflate, "image_dfl.dcm");
+  const Volume d = read_dicom(deflate);
+  EXPECT_EQ(stored_sum(d, 0), 33322688);
+  EXPECT_EQ(stored_value(d, 2, 1, 0), 213);
+  EXPECT_EQ(stored_value(d, 200, 300, 0), 138);
+  for (const char* name : {"JPGExtended.dcm", "JPEG2000.dcm", "J2K_pixelrep_mismatch.dcm"}) {
     const std::string path = test::pydicom_file(name);
     if (path.empty()) continue;
     const Volume f = read_dicom(path);
@@ -115,6 +120,8 @@ TEST(DicomFiles, MultiFrameFiles) {
   const Volume s = read_dicom(seg);
   EXPECT_EQ(s.dims, glm::ivec3(512, 512, 1));
   EXPECT_EQ(stored_sum(s, 0), 36233);
+  LAMINA_REQUIRE_PYDICOM(seg_be, "liver_expb_1frame.dcm");
+  EXPECT_EQ(read_dicom(seg_be).voxels, s.voxels);
 }
 
 TEST(DicomFiles, ScannerFoldersThatAreNotOneVolume) {

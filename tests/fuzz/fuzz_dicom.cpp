@@ -64,7 +64,7 @@ bool parse_image(const std::string& line, lamina::DicomImage& image, int& bytes)
   image.slope = d[22];
   image.intercept = d[23];
   image.slice_spacing = d[24];
-  return count(t[25], 1 << 22, bytes) && bytes >= 0;
+  return count(t[25], 1 << 20, bytes) && bytes >= 0;
 }
 
 }  // namespace
@@ -101,7 +101,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return it->second;
   };
   lamina::DicomAssembleParams params;
-  params.max_bytes = uint64_t(64) << 20;
+  params.max_bytes = uint64_t(16) << 20;
   try {
     const std::vector<lamina::DicomSeries> series = lamina::group_dicom_series(images);
     const lamina::DicomSeries& chosen = lamina::choose_dicom_series(series, choice, "fuzz");
