@@ -320,3 +320,84 @@ TEST(Cli, TinyBenchWritesTheCsv) {
 
 }  // namespace
 }  // namespace lamina
+
+namespace lamina {
+namespace {
+
+// A VTK image (2 x 2 x 3 points) with point scalars, a point vector and cell
+// data, as a .vti, a .pvti of two pieces and a legacy .vtk: `lamina info`
+// lists the arrays, says which one it read, and gives its geometry.
+TEST(Cli, InfoListsTheArraysOfVtkFiles) {
+  const std::string cwd = test::scratch_dir("cli-vtk-arrays");
+  const auto vti = [](const std::string& extent, const std::string& density, const std::string& velocity,
+                      const std::string& cells) {
+    return "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+           "<ImageData WholeExtent=\"" + extent + "\" Origin=\"1 2 3\" Spacing=\"0.5 1 2\">\n<Piece Extent=\"" +
+           extent + "\">\n<PointData Scalars=\"density\">\n"
+           "<DataArray type=\"Float32\" Name=\"density\" format=\"ascii\">" + density + "</DataArray>\n"
+           "<DataArray type=\"Float32\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">" + velocity +
+           "</DataArray>\n</PointData>\n<CellData>\n<DataArray type=\"Int16\" Name=\"label\" format=\"ascii\">" + cells +
+           "</DataArray>\n</CellData>\n</Piece>\n</ImageData>\n</VTKFile>\n";
+  };
+  // `tuples` vectors, the first (3, 4, 0), the others zero.
+  const auto velocity = [](int tuples) {
+    std::string v = "3 4 0";
+    for (int n = 1; n < tuples; ++n) v += " 0 0 0";
+    return v;
+  };
+  std::ofstream(cwd + "/a.vti") << vti("0 1 0 1 0 2", "0 1 2 3 4 5 6 7 8 9 10 11", velocity(12), "7 9");
+  std::ofstream(cwd + "/p_0.vti") << vti("0 1 0 1 0 1", "0 1 2 3 4 5 6 7", velocity(8), "7");
+  std::ofstream(cwd + "/p_1.vti") << vti("0 1 0 1 1 2", "4 5 6 7 8 9 10 11", velocity(8).replace(0, 5, "0 0 0"), "9");
+  std::ofstream(cwd + "/p.pvti")
+      << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PImageData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+         "<PImageData WholeExtent=\"0 1 0 1 0 2\" GhostLevel=\"0\" Origin=\"1 2 3\" Spacing=\"0.5 1 2\">\n"
+         "<PPointData Scalars=\"density\"><PDataArray type=\"Float32\" Name=\"density\"/>"
+         "<PDataArray type=\"Float32\" Name=\"velocity\" NumberOfComponents=\"3\"/></PPointData>\n"
+         "<PCellData><PDataArray type=\"Int16\" Name=\"label\"/></PCellData>\n"
+         "<Piece Extent=\"0 1 0 1 0 1\" Source=\"p_0.vti\"/>\n<Piece Extent=\"0 1 0 1 1 2\" Source=\"p_1.vti\"/>\n"
+         "</PImageData>\n</VTKFile>\n";
+  std::ofstream(cwd + "/l.vtk") << "# vtk DataFile Version 3.0\nlamina\nASCII\nDATASET STRUCTURED_POINTS\n"
+                                   "DIMENSIONS 2 2 3\nSPACING 0.5 1 2\nORIGIN 1 2 3\nCELL_DATA 2\nSCALARS label short\n"
+                                   "LOOKUP_TABLE default\n7 9\nPOINT_DATA 12\nSCALARS density float\n"
+                                   "0 1 2 3 4 5 6 7 8 9 10 11\nVECTORS velocity float\n"
+                                << velocity(12) << "\n";
+  for (const std::string file : {"a.vti", "p.pvti", "l.vtk"}) {
+    SCOPED_TRACE(file);
+    const Outcome text = lamina("info " + file, cwd);
+    ASSERT_EQ(text.exit_code, 0) << text.err;
+    EXPECT_NE(text.out.find("array       'density' (point data, "), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("array       'velocity' (point data, "), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("3 components)"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("array       'label' (cell data, "), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("read        density\n"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("dims        2 x 2 x 3"), std::string::npos) << text.out;
+
+    const Outcome velocity = lamina("info --json --array velocity " + file, cwd);
+    ASSERT_EQ(velocity.exit_code, 0) << velocity.err;
+    const nlohmann::json v = nlohmann::json::parse(velocity.out);
+    EXPECT_EQ(v.at("array"), "velocity (magnitude)");
+    EXPECT_EQ(v.at("arrays").size(), 3u);
+    EXPECT_EQ(v.at("stored_range"), nlohmann::json({0.0, 5.0}));  // |(3, 4, 0)| = 5
+    EXPECT_EQ(v.at("origin"), nlohmann::json({0.75, 1.5, 2.0}));  // points' box, half a voxel out
+
+    // Cell data: one sample per cell, the box exactly the points' extent.
+    const Outcome cells = lamina("info --json --array label " + file, cwd);
+    ASSERT_EQ(cells.exit_code, 0) << cells.err;
+    const nlohmann::json c = nlohmann::json::parse(cells.out);
+    EXPECT_EQ(c.at("dims"), nlohmann::json({1, 1, 2}));
+    EXPECT_EQ(c.at("origin"), nlohmann::json({1.0, 2.0, 3.0}));
+    EXPECT_EQ(c.at("stored_range"), nlohmann::json({7.0, 9.0}));
+
+    const Outcome component = lamina("info --json --array velocity --component 1 " + file, cwd);
+    ASSERT_EQ(component.exit_code, 0) << component.err;
+    EXPECT_EQ(nlohmann::json::parse(component.out).at("stored_range"), nlohmann::json({0.0, 4.0}));
+    const Outcome missing = lamina("info --array pressure " + file, cwd);
+    EXPECT_EQ(missing.exit_code, 1);
+    EXPECT_NE(missing.err.find("no array named 'pressure'"), std::string::npos) << missing.err;
+  }
+  EXPECT_EQ(lamina("info --component -1 a.vti", cwd).exit_code, 2);
+  EXPECT_EQ(lamina("info --array density phantom:box", cwd).exit_code, 2);
+}
+
+}  // namespace
+}  // namespace lamina
