@@ -222,6 +222,8 @@ def vtk_cases(out):
     # Legacy .vtk: ASCII and BINARY, file versions 4.2 and 5.1.
     for n, (dtype, mode, version) in enumerate(itertools.product(TYPES, ["ascii", "binary"], [42, 51])):
         img, arrays, cell_dims = image(dtype, dims, spacing=(0.25, 0.5, 3.0), origin=(-4.0, 0.5, 2.0), seed=200 + n)
+        if version == 42:
+            img.GetPointData().SetActiveVectors("vectors")  # written as VECTORS, not as a FIELD array
         w = vtk.vtkStructuredPointsWriter()
         w.SetInputData(img)
         file = f"legacy_{dtype}_{mode}_{version}.vtk"
