@@ -66,6 +66,7 @@ PvtiLayout read_pvti_layout(std::string_view bytes, const std::string& source, c
   layout.origin = placement.origin;
   layout.spacing = placement.spacing;
   layout.direction = placement.direction;
+  layout.has_direction = image->Attribute("Direction") != nullptr;
   layout.whole_extent = whole;
 
   std::vector<ArrayEntry> arrays;
@@ -149,6 +150,10 @@ Volume read_pvti_region(const PvtiLayout& layout, const glm::ivec3& first, const
     }
     const Volume& part = read.volume;
     const std::string where = "piece " + quote(piece.path);
+    // Without a Direction in the .pvti, the pieces' own is the image's.
+    if (!layout.has_direction && !allocated)
+      place(volume, Placement{layout.origin, layout.spacing, part.direction},
+            first_sample_index(layout.whole_extent, layout.cell) + glm::dvec3(first));
     if (read.extent != piece.extent) throw_bad_input(source, where + " holds another Extent than the .pvti gives");
     if (read.cell != layout.cell) throw_bad_input(source, where + " holds its array as other data (point or cell)");
     for (const VolumeArray& a : part.arrays)

@@ -77,6 +77,7 @@ struct PvtiLayout {
   glm::dvec3 origin{0.0};
   glm::dvec3 spacing{1.0};
   glm::dmat3 direction{1.0};
+  bool has_direction = false;          // VTK 9.1 writes Direction in the piece files only
   std::array<int64_t, 6> whole_extent{};
   std::vector<PvtiPiece> pieces;
   std::vector<VolumeArray> arrays;

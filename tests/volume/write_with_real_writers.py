@@ -181,6 +181,8 @@ def vtk_cases(out):
             info.Set(vtk.vtkStreamingDemandDrivenPipeline.WHOLE_EXTENT(), self.img.GetExtent(), 6)
             info.Set(vtk.vtkDataObject.SPACING(), self.img.GetSpacing(), 3)
             info.Set(vtk.vtkDataObject.ORIGIN(), self.img.GetOrigin(), 3)
+            m = self.img.GetDirectionMatrix()
+            info.Set(vtk.vtkDataObject.DIRECTION(), [m.GetElement(r, c) for r in range(3) for c in range(3)], 9)
             info.Set(vtk.vtkAlgorithm.CAN_PRODUCE_SUB_EXTENT(), 1)
             return 1
 
@@ -200,7 +202,8 @@ def vtk_cases(out):
         if mode == "ascii" and comp != "none":
             continue
         start = (0, 3, -2) if n % 2 else (0, 0, 0)
-        img, arrays, cell_dims = image(dtype, pdims, start, seed=100 + n)
+        direction = rotation if n % 4 == 3 else np.eye(3)
+        img, arrays, cell_dims = image(dtype, pdims, start, direction=direction, seed=100 + n)
         w = vtk.vtkXMLPImageDataWriter()
         src = Source(img)
         w.SetInputConnection(src.GetOutputPort())
@@ -217,7 +220,7 @@ def vtk_cases(out):
         {"appended": w.SetDataModeToAppended, "binary": w.SetDataModeToBinary, "ascii": w.SetDataModeToAscii}[mode]()
         if not w.Write():
             raise SystemExit(f"vtkXMLPImageDataWriter failed on {file}")
-        expect_all(file, dtype, arrays, pdims, cell_dims, (0.5, 1.0, 2.0), (1.0, -2.0, 3.0), start)
+        expect_all(file, dtype, arrays, pdims, cell_dims, (0.5, 1.0, 2.0), (1.0, -2.0, 3.0), start, direction)
 
     # Legacy .vtk: ASCII and BINARY, file versions 4.2 and 5.1.
     for n, (dtype, mode, version) in enumerate(itertools.product(TYPES, ["ascii", "binary"], [42, 51])):
