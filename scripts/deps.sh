@@ -7,7 +7,7 @@ packages=(
   libglfw3-dev libimgui-dev libglm-dev libstb-dev nlohmann-json3-dev libtinyxml2-dev zlib1g-dev
   libgtest-dev libbenchmark-dev clang libclang-rt-14-dev
   xvfb xauth gnuplot-nox
-  liblz4-dev liblzma-dev libbz2-dev python3-vtk9 teem-apps
+  liblz4-dev liblzma-dev libbz2-dev python3-vtk9 python3-numpy teem-apps
 )
 missing=()
 for p in "${packages[@]}"; do
