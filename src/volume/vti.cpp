@@ -1,4 +1,4 @@
-// VTK XML ImageData (.vti), one piece, point data.
+// VTK XML ImageData (.vti), one piece: point or cell data, any compressor VTK writes.
 #include <algorithm>
 #include <bit>
 #include <cmath>
