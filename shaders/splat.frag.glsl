@@ -1,31 +1,20 @@
 #version 330 core
-// A kernel's footprint at one pixel (splat.vert.glsl): its integral along the
-// pixel's ray, from the integrated-kernel table T(r, zeta) (footprint.h).
-//
-// SHEETS: the part inside the sheet's slab [Z0, Z1] of camera depth,
-// T(r, zeta1) - T(r, zeta0), added to the sheet buffer as optical depth
-// (alpha) and colour times optical depth (rgb); splat_sheet.frag.glsl
-// composites the sheet. Otherwise the whole footprint, composited at once:
+// A Gaussian kernel's footprint at one pixel (splat.vert.glsl), for the
+// splat mode without sheet buffers: its integral along the pixel's ray, from
+// the integrated-kernel table T(r, zeta) (footprint.h), composited at once:
 // alpha = 1 - exp(-optical depth), premultiplied colour.
 
 in vec2 v_offset;
 flat in vec3 v_conic;
-flat in vec2 v_depth_slope;
-flat in float v_depth_sigma;
-flat in float v_depth;
 flat in float v_weight;
 flat in vec3 v_color;
 
 uniform sampler2D u_kernel;    // T(r, zeta): r along s, zeta along t
 uniform vec2 u_radial_map;     // table coordinate = r * x + y
-uniform vec2 u_depth_map;      // table coordinate = zeta * x + y
 uniform float u_radius;
 #ifdef PERSPECTIVE
 uniform float u_focal;
 uniform vec2 u_viewport;
-#endif
-#ifdef SHEETS
-uniform vec2 u_slab;           // camera depths Z0 < Z1 of the sheet's planes
 #endif
 
 out vec4 frag_color;
@@ -43,17 +32,7 @@ void main() {
   vec2 t = (gl_FragCoord.xy - 0.5 * u_viewport) / u_focal;
   stretch = sqrt(1.0 + dot(t, t));
 #endif
-#ifdef SHEETS
-  float mean = v_depth + dot(v_depth_slope, o);
-  float zeta0 = (u_slab.x - mean) / v_depth_sigma;
-  float zeta1 = (u_slab.y - mean) / v_depth_sigma;
-  float part = texture(u_kernel, vec2(radial, zeta1 * u_depth_map.x + u_depth_map.y)).r -
-               texture(u_kernel, vec2(radial, zeta0 * u_depth_map.x + u_depth_map.y)).r;
-  float depth = v_weight * stretch * part;
-  frag_color = vec4(v_color * depth, depth);
-#else
   float depth = v_weight * stretch * texture(u_kernel, vec2(radial, 1.0)).r;
   float alpha = opacity(depth);
   frag_color = vec4(v_color * alpha, alpha);
-#endif
 }

@@ -32,17 +32,12 @@ uniform float u_radius;        // the kernel's cut-off, Mahalanobis
 uniform float u_volume_scale;  // the voxel's volume / (2 pi)
 #else
 uniform vec3 u_conic;          // the shared footprint (screen_footprint)
-uniform vec2 u_depth_slope;
-uniform float u_depth_sigma;
 uniform float u_weight;
 uniform vec2 u_half_size;
 #endif
 
 out vec2 v_offset;              // pixels from the footprint's centre
 flat out vec3 v_conic;          // A^-1 as (xx, xy, yy)
-flat out vec2 v_depth_slope;    // A^-1 b
-flat out float v_depth_sigma;   // the depth profile's standard deviation
-flat out float v_depth;         // Z of the centre
 flat out float v_weight;        // extinction * volume |det J| / (2 pi sqrt(det A))
 flat out vec3 v_color;
 
@@ -56,23 +51,17 @@ void main() {
   mat3 J = mat3(vec3(f, 0.0, 0.0), vec3(0.0, f, 0.0), vec3(-f * x.x / x.z, -f * x.y / x.z, 1.0));
   mat3 V = J * u_covariance * transpose(J);
   mat2 A = mat2(V[0].xy, V[1].xy);
-  vec2 b = V[2].xy;
   float det_a = max(determinant(A), 1e-30);
   mat2 A_inv = mat2(A[1][1], -A[0][1], -A[1][0], A[0][0]) / det_a;
   v_conic = vec3(A_inv[0][0], A_inv[0][1], A_inv[1][1]);
-  v_depth_slope = A_inv * b;
-  v_depth_sigma = sqrt(max(V[2][2] - dot(b, v_depth_slope), 1e-6 * V[2][2]));
   v_weight = a_extinction * u_volume_scale * f * f / sqrt(det_a);
   half_size = u_radius * sqrt(vec2(A[0][0], A[1][1]));
 #else
   vec2 centre = 0.5 * u_viewport + u_focal * x.xy;
   v_conic = u_conic;
-  v_depth_slope = u_depth_slope;
-  v_depth_sigma = u_depth_sigma;
   v_weight = a_extinction * u_weight;
   half_size = u_half_size;
 #endif
-  v_depth = x.z;
   v_color = a_color;
 
   // The quad: the ellipse r <= R spans R sqrt(A_xx) by R sqrt(A_yy) pixels about its centre.

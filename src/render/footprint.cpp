@@ -82,4 +82,54 @@ std::vector<Splat> classify_splats(const Volume& volume, const std::vector<float
   return splats;
 }
 
+std::vector<FieldSplat> field_splats(const Volume& volume, const std::vector<float>& values,
+                                     const TransferTable& table) {
+  const OpacityPrefix prefix = make_opacity_prefix(table);
+  const glm::ivec3 n = volume.dims;
+  // Cell c along an axis spans voxels clamp(c - 1) and clamp(c), c in [0, n]:
+  // cells 0 and n are the half cells between the outermost samples and the
+  // faces, where the clamped field is constant along that axis.
+  const glm::ivec3 cells = n + 1;
+  const auto clamped = [](int c, int size) { return std::clamp(c, 0, size - 1); };
+  std::vector<uint8_t> visible(size_t(cells.x) * size_t(cells.y) * size_t(cells.z), 0);
+  for (int k = 0; k < cells.z; ++k)
+    for (int j = 0; j < cells.y; ++j)
+      for (int i = 0; i < cells.x; ++i) {
+        float lo = INFINITY, hi = -INFINITY;
+        for (int c = 0; c < 8; ++c) {
+          const float v = values[volume.index(clamped(i - 1 + (c & 1), n.x), clamped(j - 1 + ((c >> 1) & 1), n.y),
+                                              clamped(k - 1 + (c >> 2), n.z))];
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+        visible[(size_t(k) * size_t(cells.y) + size_t(j)) * size_t(cells.x) + size_t(i)] =
+            !is_transparent(prefix, lo, hi);
+      }
+  std::vector<FieldSplat> splats;
+  for (int k = 0; k < n.z; ++k)
+    for (int j = 0; j < n.y; ++j)
+      for (int i = 0; i < n.x; ++i) {
+        // Voxel i is a corner of cells i and i + 1.
+        bool any = false;
+        for (int c = 0; c < 8 && !any; ++c)
+          any = visible[(size_t(k + (c >> 2)) * size_t(cells.y) + size_t(j + ((c >> 1) & 1))) * size_t(cells.x) +
+                        size_t(i + (c & 1))];
+        if (!any) continue;
+        const uint32_t faces = uint32_t(i == 0) | uint32_t(i == n.x - 1) << 1 | uint32_t(j == 0) << 2 |
+                               uint32_t(j == n.y - 1) << 3 | uint32_t(k == 0) << 4 | uint32_t(k == n.z - 1) << 5;
+        splats.push_back({glm::vec3(i + 0.5f, j + 0.5f, k + 0.5f), values[volume.index(i, j, k)], faces});
+      }
+  return splats;
+}
+
+double field_kernel(const glm::dvec3& u, uint32_t faces) {
+  double w = 1;
+  for (int a = 0; a < 3; ++a) {
+    // Towards a face the voxel lies on, its kernel is 1 up to the face (half a voxel away) and 0 beyond.
+    const bool on_face = (faces >> (2 * a + (u[a] < 0 ? 0 : 1))) & 1u;
+    w *= on_face ? (std::abs(u[a]) <= 0.5 ? 1.0 : 0.0) : std::max(0.0, 1 - std::abs(u[a]));
+  }
+  return w;
+}
+
 }  // namespace lamina

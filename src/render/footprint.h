@@ -1,7 +1,20 @@
-// The reconstruction kernel of the splat mode and its integrated-kernel
-// table (GL-free, so it is tested on its own).
+// The reconstruction kernels of the splat mode (GL-free, so they are tested
+// on their own).
 //
-// Every voxel is a truncated 3D Gaussian: standard deviation kSplatSigma
+// With sheet buffers (the default, render/splat.h) every voxel is SPEC 1's
+// trilinear kernel, the tent prod_a max(0, 1 - |u_a|) in voxel units u from
+// its centre, flattened to 1 between its centre and a face of the box for the
+// voxels on that face and 0 beyond the face: the kernels then sum to 1
+// exactly inside the box and to 0 outside, and sum_i v_i h_i(p) is the
+// clamped trilinear field itself, so a sheet sampled through them and
+// classified afterwards is the reference's field in that plane. The splats
+// are the data values of the voxels at the corners of the cells (of the
+// clamped field, SPEC 1) that the transfer function does not make wholly
+// transparent: a point in such a cell receives all eight of its corners,
+// and a point whose kernels do not sum to 1 lies in a transparent cell.
+//
+// Composited whole (classic Westover, for comparison), every voxel is a
+// classified, truncated 3D Gaussian: standard deviation kSplatSigma
 // voxel spacings along each axis, cut off where its Mahalanobis radius
 // reaches kSplatRadius (an ellipsoid of radius 3 sigma = 1.95 voxels along
 // each axis), scaled so that it integrates to the voxel's volume
@@ -28,6 +41,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <cstdint>
 #include <vector>
 
 #include "transfer/transfer_table.h"
@@ -66,7 +80,25 @@ struct ScreenFootprint {
 };
 ScreenFootprint screen_footprint(const glm::dmat3& v, double det_j, double voxel_volume);
 
-// One voxel as a kernel: centre in the volume's frame, extinction and colour
+// One voxel as a trilinear kernel: its centre in voxel units (i + 0.5, j +
+// 0.5, k + 0.5), its data value, and the box faces it lies on: bit 2a for the
+// low face of axis a, bit 2a + 1 for the high one.
+struct FieldSplat {
+  glm::vec3 centre{0.0f};
+  float value = 0;
+  uint32_t faces = 0;
+};
+
+// The voxels at the corners of the cells whose range of data values the
+// table maps to a non-zero extinction anywhere, in voxel order.
+std::vector<FieldSplat> field_splats(const Volume& volume, const std::vector<float>& values,
+                                     const TransferTable& table);
+
+// The trilinear kernel of a voxel with face bits `faces` at offset u (voxel
+// units) from its centre: what the splat fragment shader evaluates.
+double field_kernel(const glm::dvec3& u, uint32_t faces);
+
+// One voxel as a Gaussian kernel: centre in the volume's frame, extinction and colour
 // classified by the transfer table (linearly between entries, as the GL
 // modes' 1D texture does).
 struct Splat {

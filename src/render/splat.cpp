@@ -23,13 +23,22 @@ constexpr int kTableDepth = 256;
 constexpr int kBucketsPerSheet = 4;
 
 // The instanced attributes of the bound vertex array read `instances` from its `first` kernel on.
-void point_instances(const Buffer& instances, GLsizeiptr first) {
+void point_gaussian_instances(const Buffer& instances, GLsizeiptr first) {
   glBindBuffer(GL_ARRAY_BUFFER, instances.id());
   const GLsizei stride = sizeof(Splat);
   const auto at = [&](size_t member) { return reinterpret_cast<const void*>(first * stride + GLsizeiptr(member)); };
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(Splat, position)));
   glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, stride, at(offsetof(Splat, extinction)));
   glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(Splat, color)));
+}
+
+void point_field_instances(const Buffer& instances, GLsizeiptr first) {
+  glBindBuffer(GL_ARRAY_BUFFER, instances.id());
+  const GLsizei stride = sizeof(FieldSplat);
+  const auto at = [&](size_t member) { return reinterpret_cast<const void*>(first * stride + GLsizeiptr(member)); };
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(FieldSplat, centre)));
+  glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, stride, at(offsetof(FieldSplat, value)));
+  glVertexAttribIPointer(2, 1, GL_UNSIGNED_INT, stride, at(offsetof(FieldSplat, faces)));
 }
 
 // The pixel rectangle (x, y, width, height) that `box`, grown by `margin`,
@@ -57,6 +66,86 @@ glm::ivec4 screen_rect(const Camera& c, const Box& box, double margin) {
   return {x0, y0, x1 - x0, y1 - y0};
 }
 
+
+// A kernel list in depth order: buckets of `bucket` world units of depth
+// z = dot(forward, p) on the plane lattice, farthest first.
+struct DepthBuckets {
+  double bucket = 0;
+  int64_t lo = INT64_MAX, hi = INT64_MIN;   // bucket indices; lo > hi: no kernel
+  std::vector<size_t> start;                // start[q]: the first kernel of bucket hi - q
+
+  bool empty() const { return lo > hi; }
+  // The first kernel of the buckets holding depths up to z.
+  size_t first_at(double z) const {
+    const int64_t b = std::clamp(int64_t(std::floor(z / bucket)), lo - 1, hi);
+    return start[size_t(hi - b)];
+  }
+};
+
+// Counting sort of `kernels` into `sorted` by depth(kernel), farthest bucket
+// first; kernels at depths up to `nearest` are left out.
+template <class Kernel, class Depth>
+DepthBuckets sort_by_depth(const std::vector<Kernel>& kernels, std::vector<Kernel>& sorted, Depth depth,
+                           double nearest, double bucket) {
+  DepthBuckets b;
+  b.bucket = bucket;
+  std::vector<int64_t> key(kernels.size());
+  for (size_t i = 0; i < kernels.size(); ++i) {
+    const double z = depth(kernels[i]);
+    if (z <= nearest) {
+      key[i] = INT64_MIN;
+      continue;
+    }
+    key[i] = int64_t(std::floor(z / bucket));
+    b.lo = std::min(b.lo, key[i]);
+    b.hi = std::max(b.hi, key[i]);
+  }
+  sorted.clear();
+  if (b.empty()) return b;
+  b.start.assign(size_t(b.hi - b.lo + 2), 0);
+  for (int64_t k : key)
+    if (k != INT64_MIN) ++b.start[size_t(b.hi - k) + 1];
+  for (size_t q = 1; q < b.start.size(); ++q) b.start[q] += b.start[q - 1];
+  sorted.resize(b.start.back());
+  std::vector<size_t> next(b.start.begin(), b.start.end() - 1);
+  for (size_t i = 0; i < kernels.size(); ++i)
+    if (key[i] != INT64_MIN) sorted[next[size_t(b.hi - key[i])]++] = kernels[i];
+  return b;
+}
+
+// A point at window position (x, y) and camera depth Z, in the volume frame:
+// origin + x dx + y dy with the three vectors affine in Z (orthographic: the
+// pixel's ray is parallel to forward; perspective: it leaves the eye).
+struct WindowMap {
+  glm::dvec3 origin, dx, dy;
+};
+WindowMap plane_at_depth(const Camera& c, double z) {
+  const double focal = 0.5 * c.height / c.half_height;
+  const glm::dvec3 to_pixel_x = c.right / focal, to_pixel_y = c.up / focal;
+  const glm::dvec3 corner = -0.5 * c.width * to_pixel_x - 0.5 * c.height * to_pixel_y;
+  if (c.perspective) return {c.eye + z * (c.forward + corner), z * to_pixel_x, z * to_pixel_y};
+  return {c.eye + corner + z * c.forward, to_pixel_x, to_pixel_y};
+}
+
+// The uniforms of the sheet compositing program that hold for the whole frame.
+void set_composite_uniforms(const Program& p, const Camera& c, const Box& box, double d,
+                            const TransferTexture& transfer) {
+  glUseProgram(p.id());
+  set_uniform(p, "u_sheet", 1);
+  set_uniform(p, "u_transfer", 2);
+  set_uniform(p, "u_table_map", transfer.coordinate_map());
+  set_uniform(p, "u_d", d);
+  set_uniform(p, "u_near", c.perspective ? 0.0 : -1e30);
+  set_uniform(p, "u_box_min", box.min);
+  set_uniform(p, "u_box_max", box.max);
+  // The ray P(Z) = A + Z B: A is the plane at depth 0, B its change per unit of depth.
+  const WindowMap at0 = plane_at_depth(c, 0), at1 = plane_at_depth(c, 1);
+  const glm::vec3 a[3] = {glm::vec3(at0.origin), glm::vec3(at0.dx), glm::vec3(at0.dy)};
+  const glm::vec3 b[3] = {glm::vec3(at1.origin - at0.origin), glm::vec3(at1.dx - at0.dx), glm::vec3(at1.dy - at0.dy)};
+  glUniform3fv(uniform_location(p, "u_ray_a"), 3, &a[0].x);
+  glUniform3fv(uniform_location(p, "u_ray_b"), 3, &b[0].x);
+}
+
 }  // namespace
 
 SplatRenderer::SplatRenderer(Context& context, const SplatParams& params) : context_(context), params_(params) {
@@ -71,13 +160,19 @@ SplatRenderer::SplatRenderer(Context& context, const SplatParams& params) : cont
 
   instances_ = create_buffer();
   quads_ = create_vertex_array();
+  field_quads_ = create_vertex_array();
   no_vertices_ = create_vertex_array();
-  glBindVertexArray(quads_.id());
-  for (GLuint a = 0; a < 3; ++a) {
-    glEnableVertexAttribArray(a);
-    glVertexAttribDivisor(a, 1);
+  for (const VertexArray* a : {&quads_, &field_quads_}) {
+    glBindVertexArray(a->id());
+    for (GLuint i = 0; i < 3; ++i) {
+      glEnableVertexAttribArray(i);
+      glVertexAttribDivisor(i, 1);
+    }
+    if (a == &quads_)
+      point_gaussian_instances(instances_, 0);
+    else
+      point_field_instances(instances_, 0);
   }
-  point_instances(instances_, 0);
   glBindVertexArray(0);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
   check_gl("setting up splat");
@@ -94,18 +189,26 @@ void SplatRenderer::set_volume(const Volume& volume) {
   values_ = data_values(volume);
   volume_ = volume;
   volume_.voxels = {};
-  if (tf_) {
-    table_ = make_transfer_table(*tf_, volume);
-    splats_ = classify_splats(volume_, values_, table_);
-  }
+  transfer_.invalidate();
+  if (tf_) classify_kernels();
 }
 
 void SplatRenderer::set_transfer_function(const TransferFunction& tf) {
   if (values_.empty()) throw_gl("splat", "set_transfer_function() before set_volume()");
   if (tf_ && same_transfer_function(*tf_, tf)) return;
-  table_ = make_transfer_table(tf, volume_);
-  splats_ = classify_splats(volume_, values_, table_);
   tf_ = tf;
+  classify_kernels();
+}
+
+void SplatRenderer::classify_kernels() {
+  context_.make_current();
+  table_ = make_transfer_table(*tf_, volume_);
+  if (params_.sheet_buffers) {
+    transfer_.update(*tf_, volume_, context_.capabilities());
+    field_ = field_splats(volume_, values_, table_);
+  } else {
+    splats_ = classify_splats(volume_, values_, table_);
+  }
 }
 
 FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& params) {
@@ -116,9 +219,34 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
   context_.make_current();
 
   const Camera c = camera_in_volume_frame(world_camera, volume_);
-  const Box box = volume_.local_box();
-  const double d = resolve_sample_distance(box, volume_.spacing, c.forward,
-                                           SamplingRequest{params.slices, params.sample_distance});
+  FrameStats stats;
+  stats.sample_distance = resolve_sample_distance(volume_.local_box(), volume_.spacing, c.forward,
+                                                  SamplingRequest{params.slices, params.sample_distance});
+  const Capabilities& caps = context_.capabilities();
+  // Both targets first: allocating one unbinds the active texture unit.
+  if (params_.sheet_buffers) sheet_.begin_frame(caps, c.width, c.height, FramebufferFormat::rgba32f);
+  target_.begin_frame(caps, c.width, c.height, params.framebuffer);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  if (params_.sheet_buffers)
+    draw_sheets(c, stats.sample_distance, stats);
+  else
+    draw_whole_kernels(c, stats.sample_distance, stats);
+  glBindVertexArray(0);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glDisable(GL_BLEND);
+  glDisable(GL_SCISSOR_TEST);
+  glUseProgram(0);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  check_gl("drawing splat");
+  return stats;
+}
+
+void SplatRenderer::draw_whole_kernels(const Camera& c, double d, FrameStats& stats) {
   // The kernel's covariance in camera axes (right, up, forward): W S W^T.
   const glm::dmat3 to_camera = glm::transpose(glm::dmat3(c.right, c.up, c.forward));
   glm::dmat3 spread(0.0);
@@ -126,66 +254,19 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
   const glm::dmat3 covariance = to_camera * spread * glm::transpose(to_camera);
   // How far a kernel reaches in depth: the ellipsoid's extent along the view.
   const double reach = kSplatRadius * std::sqrt(covariance[2][2]);
-  const double eye_depth = glm::dot(c.forward, c.eye);
-  const double nearest = c.perspective ? eye_depth + reach + 1e-2 * d : -INFINITY;
-
-  // Counting sort of the kernels by depth z = dot(forward, p) into buckets
-  // of the plane lattice (planes at k d), farthest first.
-  const double bucket = d / kBucketsPerSheet;
-  std::vector<int64_t> key(splats_.size());
-  int64_t lo = INT64_MAX, hi = INT64_MIN;
-  for (size_t i = 0; i < splats_.size(); ++i) {
-    const double z = glm::dot(c.forward, glm::dvec3(splats_[i].position));
-    if (z <= nearest) {
-      key[i] = INT64_MIN;
-      continue;
-    }
-    key[i] = int64_t(std::floor(z / bucket));
-    lo = std::min(lo, key[i]);
-    hi = std::max(hi, key[i]);
-  }
-  sorted_.clear();
-  // start[q]: the first kernel of bucket hi - q in sorted_.
-  std::vector<size_t> start;
-  if (lo <= hi) {
-    start.assign(size_t(hi - lo + 2), 0);
-    for (int64_t k : key)
-      if (k != INT64_MIN) ++start[size_t(hi - k) + 1];
-    for (size_t q = 1; q < start.size(); ++q) start[q] += start[q - 1];
-    sorted_.resize(start.back());
-    std::vector<size_t> next(start.begin(), start.end() - 1);
-    for (size_t i = 0; i < splats_.size(); ++i)
-      if (key[i] != INT64_MIN) sorted_[next[size_t(hi - key[i])]++] = splats_[i];
-    // Composited whole, kernels need their exact order: farthest centre first.
-    if (!params_.sheet_buffers) {
-      const glm::vec3 forward(c.forward);
-      for (size_t q = 0; q + 1 < start.size(); ++q)
-        std::sort(sorted_.begin() + ptrdiff_t(start[q]), sorted_.begin() + ptrdiff_t(start[q + 1]),
-                  [&](const Splat& a, const Splat& b) {
-                    return glm::dot(forward, a.position) > glm::dot(forward, b.position);
-                  });
-    }
-  }
-  FrameStats stats;
-  stats.sample_distance = d;
+  const double nearest = c.perspective ? glm::dot(c.forward, c.eye) + reach + 1e-2 * d : -INFINITY;
+  const glm::vec3 forward(c.forward);
+  const auto depth = [&](const Splat& s) { return double(glm::dot(forward, s.position)); };
+  const DepthBuckets buckets = sort_by_depth(splats_, sorted_, depth, nearest, d / kBucketsPerSheet);
+  // Composited whole, kernels need their exact order: farthest centre first.
+  for (size_t q = 0; q + 1 < buckets.start.size(); ++q)
+    std::sort(sorted_.begin() + ptrdiff_t(buckets.start[q]), sorted_.begin() + ptrdiff_t(buckets.start[q + 1]),
+              [&](const Splat& a, const Splat& b) { return depth(a) > depth(b); });
   stats.splats = int64_t(sorted_.size());
-
+  if (sorted_.empty()) return;
   stream_vertices(instances_, instance_bytes_, sorted_.data(), GLsizeiptr(sorted_.size() * sizeof(Splat)));
-  check_gl("uploading the splats");
-
-  const Capabilities& caps = context_.capabilities();
-  const bool sheets = params_.sheet_buffers;
-  // Both targets first: allocating one unbinds the active texture unit.
-  if (sheets) sheet_.begin_frame(caps, c.width, c.height, FramebufferFormat::rgba32f);
-  target_.begin_frame(caps, c.width, c.height, params.framebuffer);
-  if (sorted_.empty()) {
-    glBindBuffer(GL_ARRAY_BUFFER, 0);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    return stats;
-  }
 
   std::vector<std::string> defines;
-  if (sheets) defines.push_back("SHEETS");
   if (c.perspective) defines.push_back("PERSPECTIVE");
   const Program& splat = programs_.get({"splat.vert.glsl", "splat.frag.glsl", defines});
   // Pixels per world unit (orthographic) or per unit of X / Z (perspective).
@@ -207,85 +288,109 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
     const ScreenFootprint f =
         screen_footprint(jacobian * covariance * glm::transpose(jacobian), focal * focal, voxel_volume);
     set_uniform(splat, "u_conic", f.conic);
-    set_uniform(splat, "u_depth_slope", f.depth_slope);
-    set_uniform(splat, "u_depth_sigma", f.depth_sigma);
     set_uniform(splat, "u_weight", f.weight);
     set_uniform(splat, "u_half_size", f.half_size);
   }
-  // Entry i of the table at r_i = i R / (n - 1) has coordinate (i + 0.5) / n; likewise zeta_j = -R + 2 R j / (m - 1).
-  set_uniform(splat, "u_radial_map",
-              glm::dvec2((kTableRadial - 1.0) / (kTableRadial * R), 0.5 / kTableRadial));
-  set_uniform(splat, "u_depth_map",
-              glm::dvec2((kTableDepth - 1.0) / (kTableDepth * 2 * R), 0.5 / kTableDepth + 0.5 * (kTableDepth - 1.0) / kTableDepth));
+  // Entry i of the table at r_i = i R / (n - 1) has coordinate (i + 0.5) / n.
+  set_uniform(splat, "u_radial_map", glm::dvec2((kTableRadial - 1.0) / (kTableRadial * R), 0.5 / kTableRadial));
   set_uniform(splat, "u_kernel", 0);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, kernel_table_.id());
-  glDisable(GL_DEPTH_TEST);
-  glDisable(GL_CULL_FACE);
-  glEnable(GL_BLEND);
-  glBlendEquation(GL_FUNC_ADD);
+  // Each kernel whole, back to front: C = C_src + (1 - A_src) C_dst.
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   glBindVertexArray(quads_.id());
+  point_gaussian_instances(instances_, 0);
+  glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(sorted_.size()));
+  stats.draw_calls = 1;
+  stats.triangles = 2 * stats.splats;
+}
 
-  if (!sheets) {
-    // Each kernel whole, back to front: C = C_src + (1 - A_src) C_dst.
-    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    point_instances(instances_, 0);
-    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(sorted_.size()));
-    stats.draw_calls = 1;
-    stats.triangles = 2 * stats.splats;
-  } else {
-    const Program& composite = programs_.get({"fullscreen.vert.glsl", "splat_sheet.frag.glsl", {}});
-    glUseProgram(composite.id());
-    set_uniform(composite, "u_sheet", 1);
-    glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_2D, sheet_.color_texture());
-    // Sheets only touch the pixels the box's kernels can reach.
-    const glm::ivec4 rect = screen_rect(c, box, R * kSplatSigma * std::max({volume_.spacing.x, volume_.spacing.y,
-                                                                              volume_.spacing.z}));
-    glEnable(GL_SCISSOR_TEST);
-    glScissor(rect.x, rect.y, rect.z, rect.w);
-    // The first kernel of the buckets holding depths up to z (farthest first).
-    const auto first_at = [&](double z) {
-      const int64_t b = std::clamp(int64_t(std::floor(z / bucket)), lo - 1, hi);
-      return start[size_t(hi - b)];
-    };
-    const double z_far = double(hi + 1) * bucket + reach;
-    const double z_near = double(lo) * bucket - reach;
-    for (int64_t k = int64_t(std::floor(z_far / d)); k >= int64_t(std::floor(z_near / d)); --k) {
-      // Slab [k d, (k + 1) d]: the kernels whose centres lie within `reach` of it.
-      const size_t first = first_at((k + 1) * d + reach);
-      const size_t last = first_at(k * d - reach - bucket);
-      if (last <= first) continue;
-      glBindFramebuffer(GL_FRAMEBUFFER, sheet_.framebuffer());
-      glClear(GL_COLOR_BUFFER_BIT);
-      glUseProgram(splat.id());
-      set_uniform(splat, "u_slab", glm::dvec2(k * d - eye_depth, (k + 1) * d - eye_depth));
-      // Extinction and extinction-weighted colour add up within a sheet.
-      glBlendFunc(GL_ONE, GL_ONE);
-      glBindVertexArray(quads_.id());
-      point_instances(instances_, GLsizeiptr(first));
-      glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(last - first));
-      stats.triangles += 2 * int64_t(last - first);
-      glBindFramebuffer(GL_FRAMEBUFFER, target_.framebuffer());
-      glUseProgram(composite.id());
-      glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-      glBindVertexArray(no_vertices_.id());
-      glDrawArrays(GL_TRIANGLES, 0, 3);
-      stats.draw_calls += 2;
-      ++stats.slices;
-    }
-    glDisable(GL_SCISSOR_TEST);
-    glBindTexture(GL_TEXTURE_2D, 0);
-    glActiveTexture(GL_TEXTURE0);
+void SplatRenderer::draw_sheets(const Camera& c, double d, FrameStats& stats) {
+  // Voxel units -> camera axes, and half the kernels' support (+-1 voxel) along each camera axis.
+  const glm::dmat3 to_camera = glm::transpose(glm::dmat3(c.right, c.up, c.forward));
+  glm::dmat3 scale(1.0);
+  for (int a = 0; a < 3; ++a) scale[a][a] = volume_.spacing[a];
+  const glm::dmat3 voxel_to_camera = to_camera * scale;
+  glm::dvec3 reach(0.0);
+  for (int a = 0; a < 3; ++a) reach += glm::abs(voxel_to_camera[a]);
+  const double eye_depth = glm::dot(c.forward, c.eye);
+
+  const glm::vec3 forward_in_voxels(glm::dvec3(voxel_to_camera[0][2], voxel_to_camera[1][2], voxel_to_camera[2][2]));
+  const auto depth = [&](const FieldSplat& s) { return double(glm::dot(forward_in_voxels, s.centre)); };
+  const DepthBuckets buckets = sort_by_depth(field_, field_sorted_, depth, -INFINITY, d / kBucketsPerSheet);
+  stats.splats = int64_t(field_sorted_.size());
+  if (field_sorted_.empty()) return;
+  stream_vertices(instances_, instance_bytes_, field_sorted_.data(),
+                  GLsizeiptr(field_sorted_.size() * sizeof(FieldSplat)));
+  check_gl("uploading the splats");
+
+  const Box box = volume_.local_box();
+  const double focal = 0.5 * c.height / c.half_height;
+  const Program& splat = programs_.get({"splat_field.vert.glsl", "splat_field.frag.glsl", {}});
+  glUseProgram(splat.id());
+  set_uniform(splat, "u_voxel_to_camera", voxel_to_camera);
+  set_uniform(splat, "u_eye_in_camera", to_camera * c.eye);
+  set_uniform(splat, "u_reach", reach);
+  set_uniform(splat, "u_viewport", glm::dvec2(c.width, c.height));
+  const Program& composite = programs_.get({"fullscreen.vert.glsl", "splat_sheet.frag.glsl", {}});
+  set_composite_uniforms(composite, c, box, d, transfer_);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, sheet_.color_texture());
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_1D, transfer_.texture());
+  // Sheets only touch the pixels of the box's silhouette.
+  const glm::ivec4 rect = screen_rect(c, box, 0);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(rect.x, rect.y, rect.z, rect.w);
+
+  // The lattice planes k d that kernels reach, nearest first; with
+  // perspective, only those in front of the eye.
+  const int64_t k_near = int64_t(std::ceil((double(buckets.lo) * buckets.bucket - reach.z) / d));
+  const int64_t k_far = int64_t(std::floor((double(buckets.hi + 1) * buckets.bucket + reach.z) / d));
+  for (int64_t k = k_near; k <= k_far; ++k) {
+    const double z = double(k) * d - eye_depth;
+    if (c.perspective && z <= 1e-2 * d) continue;
+    // The kernels whose centres lie within the support's reach of the plane.
+    const size_t first = buckets.first_at(double(k) * d + reach.z);
+    const size_t last = buckets.first_at(double(k) * d - reach.z - buckets.bucket);
+    if (last <= first) continue;
+    splat_sheet(splat, c, z, focal, first, last, stats);
+    composite_sheet(composite, z, stats);
   }
-  glBindVertexArray(0);
-  glBindBuffer(GL_ARRAY_BUFFER, 0);
-  glBindTexture(GL_TEXTURE_2D, 0);
-  glDisable(GL_BLEND);
-  glUseProgram(0);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  check_gl("drawing splat");
-  return stats;
+}
+
+// Adds kernels [first, last) of this frame's list at the plane of camera depth z to the cleared sheet buffer.
+void SplatRenderer::splat_sheet(const Program& splat, const Camera& c, double z, double focal, size_t first,
+                                size_t last, FrameStats& stats) {
+  glBindFramebuffer(GL_FRAMEBUFFER, sheet_.framebuffer());
+  glClear(GL_COLOR_BUFFER_BIT);
+  glUseProgram(splat.id());
+  set_uniform(splat, "u_sheet_depth", z);
+  set_uniform(splat, "u_scale", c.perspective ? focal / z : focal);
+  const WindowMap plane = plane_at_depth(c, z);
+  const glm::dvec3 to_voxels = 1.0 / volume_.spacing;
+  set_uniform(splat, "u_plane_origin", plane.origin * to_voxels);
+  set_uniform(splat, "u_plane_dx", plane.dx * to_voxels);
+  set_uniform(splat, "u_plane_dy", plane.dy * to_voxels);
+  glBlendFunc(GL_ONE, GL_ONE);
+  glBindVertexArray(field_quads_.id());
+  point_field_instances(instances_, GLsizeiptr(first));
+  glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(last - first));
+  stats.triangles += 2 * int64_t(last - first);
+  ++stats.draw_calls;
+}
+
+// Classifies the sheet at camera depth z and composites it behind the image so far.
+void SplatRenderer::composite_sheet(const Program& composite, double z, FrameStats& stats) {
+  glBindFramebuffer(GL_FRAMEBUFFER, target_.framebuffer());
+  glUseProgram(composite.id());
+  set_uniform(composite, "u_sheet_depth", z);
+  // Front to back: C += (1 - A_dst) C_src.
+  glBlendFunc(GL_ONE_MINUS_DST_ALPHA, GL_ONE);
+  glBindVertexArray(no_vertices_.id());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  ++stats.draw_calls;
+  ++stats.slices;
 }
 
 Image SplatRenderer::read_image() {

@@ -1,31 +1,28 @@
-// splat: footprint splatting (Westover 1990) with elliptical (EWA) footprints
-// (Zwicker et al. 2001) and image-aligned sheet buffers (Mueller & Crawfis
-// 1998).
+// splat: footprint splatting (Westover 1990) with image-aligned sheet
+// buffers (Mueller & Crawfis 1998), post-classified (Mueller, Moeller and
+// Crawfis 1999, "Splatting without the blur").
 //
-// Every voxel whose classified extinction is not 0 is a truncated Gaussian
-// kernel (render/footprint.h); the list is built on the CPU from the voxels
-// and the transfer table, and rebuilt only when the transfer function
-// changes, so transparent voxels are never drawn. Each frame the kernels are
-// sorted by depth (a counting sort on the world-anchored plane lattice of
-// geometry/slicing.h) and drawn as instanced screen-aligned quads that cover
-// their ellipse: the kernel's covariance diag((sigma s)^2), rotated into the
-// camera and mapped with the Jacobian of the projection at its centre (the
-// local affine approximation of EWA, exact for an orthographic camera), gives
-// the footprint's 2D covariance in pixels and the depth profile along each
-// ray, which the fragment shader looks up in the integrated-kernel table.
+// With sheet buffers (the default) every voxel at a corner of a cell the
+// transfer function does not make transparent is SPEC 1's trilinear kernel
+// (render/footprint.h); the list is built on the CPU from the voxels and the
+// transfer table, and rebuilt only when the transfer function changes. Each
+// frame the kernels are sorted by depth (a counting sort on the
+// world-anchored plane lattice of geometry/slicing.h) and the sheets, the
+// lattice planes parallel to the image, are drawn front to back: every kernel
+// whose support the plane cuts adds its weight and weighted data value at the
+// plane's points to a float sheet buffer (an instanced quad per kernel around
+// the cut), which is then the clamped trilinear field in that plane, exactly,
+// inside the box and nothing outside it; the sheet is classified by the
+// transfer function, opacity-corrected for its stretch of each ray and
+// composited onto the image. The order within a sheet does not matter, so
+// nothing pops as the view turns.
 //
-// With sheet buffers (the default) the space is cut into slabs between the
-// lattice planes, parallel to the image: for each slab from back to front,
-// every kernel that reaches into it adds the part of its integral inside the
-// slab (extinction, and colour times extinction) to a float sheet buffer, and
-// the sheet is composited onto the image with alpha = 1 - exp(-D) and the
-// extinction-weighted mean colour. Without them, each kernel is composited
-// whole, in order of its centre's depth: kernels that overlap swap order as
-// the view turns, and colours pop.
-//
-// Kernels whose ellipsoid reaches closer than a hundredth of the sample
-// distance to a perspective eye are not drawn (their projection is singular);
-// a camera inside the volume sees everything beyond them.
+// Without them (classic Westover, for comparison) every non-transparent
+// voxel is a classified, truncated Gaussian with an elliptical (EWA)
+// footprint (Zwicker et al. 2001) composited whole, in order of its centre's
+// depth: kernels that overlap swap order as the view turns, and colours pop.
+// Gaussians whose ellipsoid reaches closer than a hundredth of the sample
+// distance to a perspective eye are not drawn (their projection is singular).
 #pragma once
 
 #include <map>
@@ -37,12 +34,13 @@
 #include "render/footprint.h"
 #include "render/render_target.h"
 #include "render/renderer.h"
+#include "render/transfer_texture.h"
 
 namespace lamina {
 
 struct SplatParams {
-  // Image-aligned sheet buffers; false composites each kernel whole, sorted
-  // by depth (classic Westover), for comparison.
+  // Image-aligned sheet buffers; false composites classified Gaussian kernels
+  // whole, sorted by depth (classic Westover), for comparison.
   bool sheet_buffers = true;
 };
 
@@ -61,8 +59,10 @@ class SplatRenderer final : public VolumeRenderer {
   Image read_image() override;
   unsigned color_texture() const override { return target_.color_texture(); }
 
-  // The kernels of the current transfer function (the voxels it does not make transparent).
-  int64_t kernel_count() const { return int64_t(splats_.size()); }
+  // The kernels of the current transfer function: with sheet buffers the
+  // corners of the cells it does not make transparent, without them the
+  // voxels it does not make transparent.
+  int64_t kernel_count() const { return int64_t(params_.sheet_buffers ? field_.size() : splats_.size()); }
 
  private:
   Context& context_;
@@ -71,16 +71,28 @@ class SplatRenderer final : public VolumeRenderer {
   std::vector<float> values_;     // data values, x fastest: the list is rebuilt from them
   std::optional<TransferFunction> tf_;
   TransferTable table_;
-  std::vector<Splat> splats_;
-  std::vector<Splat> sorted_;     // this frame's kernels, back to front
+  TransferTexture transfer_;
+  std::vector<FieldSplat> field_;          // sheet buffers: trilinear kernels
+  std::vector<FieldSplat> field_sorted_;   // this frame's, farthest first
+  std::vector<Splat> splats_;              // without: classified Gaussians
+  std::vector<Splat> sorted_;              // this frame's, farthest first
   Texture kernel_table_;
   RenderTarget target_;
   RenderTarget sheet_;
   Buffer instances_;
   GLsizeiptr instance_bytes_ = 0;
   VertexArray quads_;
+  VertexArray field_quads_;
   VertexArray no_vertices_;
   ProgramCache programs_;
+
+  // The steps of a frame.
+  void classify_kernels();
+  void draw_whole_kernels(const Camera& c, double d, FrameStats& stats);
+  void draw_sheets(const Camera& c, double d, FrameStats& stats);
+  void splat_sheet(const Program& splat, const Camera& c, double z, double focal, size_t first, size_t last,
+                   FrameStats& stats);
+  void composite_sheet(const Program& composite, double z, FrameStats& stats);
 };
 
 }  // namespace lamina

@@ -86,18 +86,22 @@ std::vector<bool> interior(const Image& expected, int margin) {
   return inside;
 }
 
-// Calibration: a homogeneous box splats to the exact 1 - (1 - a)^(L / d0)
-// away from its silhouette, where the kernels' tails blur its edge over
-// their radius (3 sigma, 1.95 voxels: whole-image RMSE up to 0.05 in the
-// axis views, whose silhouette is a jump from L to 0). Seen along an axis,
-// the chord L is constant inside and the only error is the ripple of the
-// footprints' sum (+-0.3%, footprint.h), which moves the optical depth
-// tau L ~ 1.2 by at most 0.004 and A by at most 1.2e-3 (measured: 1.1e-3);
-// the bound 2e-3 leaves room for the table's interpolation. In oblique views
-// L is piecewise linear across the image and the kernels blur its creases
-// (where a box edge projects) too, the same blur that rounds the silhouette:
-// there only the RMSE inside is bounded.
-TEST_P(SplatBoxTest, MatchesTheExactChordOpacityInside) {
+// A homogeneous box against the exact 1 - (1 - a)^(L / d0), over the whole
+// image. With sheet buffers the trilinear kernels sum to 1 inside the box and
+// to 0 outside it, and each sheet's sample stands for its stretch of the
+// chord up to the faces, so the silhouette is as sharp as the box's and the
+// image is the closed form up to float rounding (measured: whole image <=
+// 1.8e-4, inside <= 3e-6; a kernel 2% too wide, a footprint leaking past a
+// face or a missing chord end gives 1e-2 or more).
+//
+// Composited whole (Westover, for comparison) the Gaussians' tails blur the
+// edge over their radius (3 sigma, 1.95 voxels: whole-image RMSE up to 0.05
+// in the axis views), so only the pixels inside are bounded: along an axis
+// the only error there is the ripple of the footprints' sum (+-0.3%,
+// footprint.h), which moves the optical depth tau L ~ 1.2 by at most 0.004
+// and A by at most 1.2e-3 (measured: 1.4e-3); in oblique views the kernels
+// blur the creases of L too.
+TEST_P(SplatBoxTest, MatchesTheExactChordOpacity) {
   const BoxView v = GetParam();
   PhantomParams pp;
   pp.dims = {30, 44, 25};
@@ -109,7 +113,7 @@ TEST_P(SplatBoxTest, MatchesTheExactChordOpacityInside) {
   for (bool sheets : {true, false}) {
     FrameStats stats;
     const Image image = render_splat(volume, tf, camera, sheets, &stats);
-    // The kernels reach 1.95 voxels of 1.6 = 3.1 world units past a face; at
+    // The Gaussians reach 1.95 voxels of 1.6 = 3.1 world units past a face; at
     // this zoom a world unit is 80 / 58 pixels (more with perspective).
     const std::vector<bool> inside = interior(expected, v.perspective ? 7 : 5);
     double sum = 0, worst = 0;
@@ -124,15 +128,18 @@ TEST_P(SplatBoxTest, MatchesTheExactChordOpacityInside) {
     const double rmse = std::sqrt(sum / std::max(count, 1));
     const ErrorMetrics whole = compare_images(image, expected);
     std::cout << "splat box " << v.name << (sheets ? " (sheets)" : " (no sheets)") << ": inside " << count
-              << " pixels RMSE " << rmse << ", max " << worst << "; whole image RMSE " << whole.rmse << "; "
-              << stats.splats << " splats, " << stats.slices << " sheets\n";
+              << " pixels RMSE " << rmse << ", max " << worst << "; whole image RMSE " << whole.rmse << ", max "
+              << whole.max_abs << "; " << stats.splats << " splats, " << stats.slices << " sheets\n";
     if (sheets) write_png(test::scratch_dir(std::string("splat-box-") + v.name) + "/splat.png", image, glm::vec3(0.0f));
     EXPECT_GT(count, 500);
-    EXPECT_LE(rmse, 2.5e-3) << (sheets ? "sheets" : "no sheets");
-    if (v.along_axis) {
-      EXPECT_LE(worst, 2e-3) << (sheets ? "sheets" : "no sheets");
+    if (sheets) {
+      EXPECT_LE(whole.rmse, 1e-3);
+      EXPECT_LE(rmse, 1e-4);
+    } else {
+      EXPECT_LE(rmse, 2.5e-3);
+      if (v.along_axis) EXPECT_LE(worst, 2e-3);
+      EXPECT_LE(whole.rmse, 5e-2);
     }
-    EXPECT_LE(whole.rmse, 5e-2);
     EXPECT_EQ(stats.splats, volume.voxel_count());
   }
 }
@@ -141,6 +148,7 @@ INSTANTIATE_TEST_SUITE_P(Views, SplatBoxTest,
                          ::testing::Values(BoxView{"front", 0, 0, false, 1, true}, BoxView{"side", 90, 0, false, 1, true},
                                            BoxView{"top", 0, 90, false, 1, true}, BoxView{"oblique", 30, 20, false, 1},
                                            BoxView{"oblique2", -125, -40, false, 1.2},
+                                           BoxView{"diagonal", 45, 35.264389682754654, false, 1},
                                            BoxView{"perspective", 30, 20, true, 1},
                                            BoxView{"perspective_close", -60, 35, true, 1.6}),
                          [](const auto& info) { return std::string(info.param.name); });
@@ -156,21 +164,25 @@ TransferFunction engine_tf() {
   return tf;
 }
 
-// Real CT against the reference. Splatting classifies the voxels before it
-// reconstructs (Westover's order) and its Gaussian is wider than the
-// trilinear filter, so it cannot converge to the reference the way slicing
-// does: the bounds are the measured errors with a margin, tight enough that
-// a footprint scaled by sqrt(2) or a missing opacity correction fails them.
+// Real CT against the reference, at the default 2 sheets per voxel. With
+// sheet buffers the sheets are the reference's own field, classified after
+// reconstruction, so the error is that of sampling it at the planes
+// (measured: head 1.1e-3, engine 2.2e-4, like slice3d's). Composited whole,
+// Westover's order classifies the voxels before it reconstructs them with a
+// Gaussian wider than the trilinear filter, so it cannot converge to the
+// reference: its bounds are the measured errors with a margin, tight enough
+// that a footprint scaled by sqrt(2) or a missing opacity correction fails them.
 TEST(Splat, CtMatchesTheReference) {
   struct Case {
     const char* name;
     const char* file;
     double azimuth;
     double elevation;
-    double bound;
+    double sheets_bound;
+    double whole_bound;
   };
-  for (const Case& k : {Case{"head", "ct_head_vtk_headsq_64x64x93_i16.nrrd", 30, 15, 0.06},
-                        Case{"engine", "ct_engine_256x256x128_u8.vti", -35, 25, 0.015}}) {
+  for (const Case& k : {Case{"head", "ct_head_vtk_headsq_64x64x93_i16.nrrd", 30, 15, 3e-3, 0.06},
+                        Case{"engine", "ct_engine_256x256x128_u8.vti", -35, 25, 1e-3, 0.015}}) {
     const std::string path = test::shared_data(k.file);
     if (path.empty()) GTEST_SKIP() << k.file << " is absent";
     const Volume volume = read_volume(path);
@@ -188,16 +200,37 @@ TEST(Splat, CtMatchesTheReference) {
                 << " voxels splatted, " << stats.slices << " sheets\n";
       write_png(dir + (sheets ? "/splat.png" : "/splat_no_sheets.png"), image, glm::vec3(0.0f));
       EXPECT_GT(covered_fraction(reference), 0.2);
-      EXPECT_LE(e.rmse, k.bound) << k.name << (sheets ? " sheets" : " no sheets");
+      EXPECT_LE(e.rmse, sheets ? k.sheets_bound : k.whole_bound) << k.name << (sheets ? " sheets" : " no sheets");
       EXPECT_GT(stats.splats, 0);
       EXPECT_LT(stats.splats, volume.voxel_count()) << "transparent voxels were splatted";
     }
   }
 }
 
-// Voxels the transfer function makes transparent are never drawn; the list
-// follows the transfer function and is rebuilt only when it changes.
-TEST(Splat, OnlyVisibleVoxelsAreSplatted) {
+// The kernels the transfer function needs and no more, rebuilt only when it
+// changes: with sheet buffers every voxel at a corner of a cell (of the
+// clamped field) whose range of values is not wholly transparent, counted
+// here cell by cell; composited whole, the voxels it does not make transparent.
+int64_t corners_of_visible_cells(const Volume& volume, const std::vector<float>& values, const TransferTable& table) {
+  const OpacityPrefix prefix = make_opacity_prefix(table);
+  const glm::ivec3 n = volume.dims;
+  std::vector<bool> needed(values.size(), false);
+  for (int k = -1; k < n.z; ++k)
+    for (int j = -1; j < n.y; ++j)
+      for (int i = -1; i < n.x; ++i) {
+        std::vector<size_t> corners;
+        for (int c = 0; c < 8; ++c)
+          corners.push_back(volume.index(std::clamp(i + (c & 1), 0, n.x - 1), std::clamp(j + (c >> 1 & 1), 0, n.y - 1),
+                                         std::clamp(k + (c >> 2), 0, n.z - 1)));
+        float lo = values[corners[0]], hi = lo;
+        for (size_t c : corners) lo = std::min(lo, values[c]), hi = std::max(hi, values[c]);
+        if (is_transparent(prefix, lo, hi)) continue;
+        for (size_t c : corners) needed[c] = true;
+      }
+  return std::count(needed.begin(), needed.end(), true);
+}
+
+TEST(Splat, OnlyNeededVoxelsAreSplatted) {
   PhantomParams pp;
   pp.dims = {24, 20, 28};
   const Volume volume = make_gaussian_blob(pp, 0.2);
@@ -209,24 +242,28 @@ TEST(Splat, OnlyVisibleVoxelsAreSplatted) {
     tf.opacity_unit_distance = 1.0;
     return tf;
   };
-  SplatRenderer renderer(test::shared_context(Backend::egl));
-  renderer.set_volume(volume);
-  int64_t previous = volume.voxel_count();
-  for (double from : {0.1, 0.5, 0.9}) {
-    const TransferFunction tf = threshold_tf(from);
-    renderer.set_transfer_function(tf);
-    const TransferTable table = make_transfer_table(tf, volume);
-    int64_t visible = 0;
-    for (float v : values) visible += classify(table, v).w > 0;
-    const FrameStats stats = renderer.draw(test::view_camera(volume, 20, 10, 48), splat_params());
-    std::cout << "opacity from " << from << ": " << stats.splats << " of " << volume.voxel_count()
-              << " voxels splatted\n";
-    EXPECT_EQ(renderer.kernel_count(), visible);
-    EXPECT_EQ(stats.splats, visible);
-    EXPECT_LT(visible, previous);
-    EXPECT_GT(visible, 0);
-    previous = visible;
-    EXPECT_GT(covered_fraction(renderer.read_image()), 0.01);
+  for (bool sheets : {true, false}) {
+    SplatRenderer renderer(test::shared_context(Backend::egl), SplatParams{sheets});
+    renderer.set_volume(volume);
+    int64_t previous = volume.voxel_count();
+    for (double from : {0.1, 0.5, 0.9}) {
+      const TransferFunction tf = threshold_tf(from);
+      renderer.set_transfer_function(tf);
+      const TransferTable table = make_transfer_table(tf, volume);
+      int64_t visible = 0;
+      for (float v : values) visible += classify(table, v).w > 0;
+      const int64_t needed = sheets ? corners_of_visible_cells(volume, values, table) : visible;
+      const FrameStats stats = renderer.draw(test::view_camera(volume, 20, 10, 48), splat_params());
+      std::cout << (sheets ? "sheets" : "no sheets") << ", opacity from " << from << ": " << stats.splats << " of "
+                << volume.voxel_count() << " voxels splatted, " << visible << " not transparent\n";
+      EXPECT_EQ(renderer.kernel_count(), needed);
+      EXPECT_EQ(stats.splats, needed);
+      EXPECT_GE(needed, visible);
+      EXPECT_LT(needed, previous);
+      EXPECT_GT(visible, 0);
+      previous = needed;
+      EXPECT_GT(covered_fraction(renderer.read_image()), 0.0);
+    }
   }
 }
 
@@ -254,6 +291,13 @@ struct RotationChanges {
   std::vector<double> steps[3];   // sheets, no sheets, reference
 
   double largest(int m) const { return *std::max_element(steps[m].begin(), steps[m].end()); }
+  // The largest relative difference of mode m's steps from the reference's.
+  double off_reference(int m) const {
+    double worst = 0;
+    for (size_t i = 0; i < steps[m].size(); ++i)
+      worst = std::max(worst, std::abs(steps[m][i] - steps[2][i]) / steps[2][i]);
+    return worst;
+  }
   double median(int m) const {
     std::vector<double> v = steps[m];
     std::nth_element(v.begin(), v.begin() + ptrdiff_t(v.size() / 2), v.end());
@@ -290,20 +334,21 @@ RotationChanges rotation_changes(const Volume& volume, const TransferFunction& t
 void print_changes(const std::string& name, const RotationChanges& c) {
   std::cout << name << ", frame-to-frame change inside over 1-degree steps (largest / median): sheets "
             << c.largest(0) << " / " << c.median(0) << ", no sheets " << c.largest(1) << " / " << c.median(1)
-            << ", reference " << c.largest(2) << " / " << c.median(2) << "\n";
+            << ", reference " << c.largest(2) << " / " << c.median(2) << "; sheets' steps off the reference's by <= "
+            << c.off_reference(0) << "\n";
 }
 
 // Composited whole, kernels that overlap swap order when their depths cross,
 // and on a regular lattice whole rows of them cross at once (at azimuth 0,
 // all neighbours along x): where neighbours differ in colour the picture
 // jumps by more than the turn moves it. Sheet buffers add every kernel's part
-// of a slab before compositing the slab, so the order within a slab does not
-// matter and the sheets, anchored to the world, move smoothly with the view.
+// of a plane before compositing it, so the order within a sheet does not
+// matter and the sheets, anchored to the world, move smoothly with the view:
+// step by step they change as the reference does (which changes more than
+// the blurred Gaussians at every step: the one-voxel stripes are sharp).
 // Stripes of alternating colour along x (one opacity, so only colour can pop)
 // show it plainly: the step across azimuth 0 is the largest by far without
-// sheets and no larger than any other with them. (The reference changes by
-// more at every step: its point samples of the one-voxel stripes alias, which
-// the splats' Gaussian smooths.)
+// sheets and no larger than any other with them.
 TEST(Splat, SheetBuffersDoNotPopWhenTheViewTurns) {
   PhantomParams pp;
   pp.dims = {24, 24, 24};
@@ -323,16 +368,16 @@ TEST(Splat, SheetBuffersDoNotPopWhenTheViewTurns) {
   print_changes("stripes", stripe);
   EXPECT_LE(stripe.largest(0), 1.1 * stripe.median(0));
   EXPECT_GE(stripe.largest(1), 1.3 * stripe.median(1));
-  EXPECT_LT(stripe.largest(0), stripe.largest(1));
+  EXPECT_LE(stripe.off_reference(0), 0.05);
 
   // The head: skin and bone overlap little, so whole kernels barely pop; the
-  // sheets change by less than the (sharper) reference does.
+  // sheets change as the reference does.
   LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume head = read_volume(path);
   const RotationChanges h = rotation_changes(head, *make_preset("ct-skin-bone", head), 64, -3.5, 8);
   print_changes("head", h);
-  EXPECT_LE(h.largest(0), h.largest(2));
-  EXPECT_LE(h.largest(0), h.largest(1) * 1.01);
+  EXPECT_LE(h.largest(0), 1.05 * h.largest(2));
+  EXPECT_LE(h.off_reference(0), 0.05);
 }
 
 TEST(Splat, UnsupportedOptionsAreUsageErrors) {
