@@ -1,10 +1,13 @@
 #version 330 core
-// One voxel's trilinear kernel (render/footprint.h) in one sheet: a
-// screen-aligned quad around the part of its support, the box of +-1 voxel
-// about its centre, that the sheet's plane Z = u_sheet_depth cuts. Every
-// sheet is a plane of constant camera depth, so its points project with the
-// one scale f / Z (f without perspective): the quad bounds the exact
-// cross-section, with no affine approximation.
+// One voxel's trilinear kernel (render/footprint.h) in one sheet: a point
+// sprite (or, with QUADS, an instanced quad) around the part of its support,
+// the box of +-1 voxel about its centre, that the sheet's plane Z =
+// u_sheet_depth cuts. Every sheet is a plane of constant camera depth, so its
+// points project with the one scale f / Z (f without perspective): the
+// sprite bounds the exact cross-section, with no affine approximation. A
+// sprite is one vertex per kernel and sheet, which llvmpipe sets up as one
+// primitive, where a quad is four vertices and two triangles; QUADS serves
+// the sheets whose sprites would exceed GL_POINT_SIZE_RANGE.
 layout(location = 0) in vec3 a_centre;   // voxel units
 layout(location = 1) in float a_value;
 layout(location = 2) in uint a_faces;
@@ -14,26 +17,54 @@ uniform vec3 u_eye_in_camera;     // u_voxel_to_camera applied to the eye's voxe
 uniform vec3 u_reach;             // half the support's extent along each camera axis
 uniform float u_sheet_depth;      // camera depth Z of the sheet's plane
 uniform float u_scale;            // pixels per world unit in the sheet's plane
-uniform vec2 u_viewport;          // width, height in pixels
+uniform vec2 u_viewport;          // the image's width, height in pixels
+// The viewport reaches this many pixels past each edge of the image: GL drops
+// a point whose centre is outside the viewport, and a sprite reaches half its
+// size past its centre.
+uniform float u_guard;
 
 flat out vec3 v_centre;
 flat out float v_value;
 flat out uint v_faces;
 
+// The largest X (p = the camera X of the voxel axes) or Y over the support
+// cut at depth offset t, sum u_a p_a over |u_a| <= 1 with sum u_a q_a = t
+// (q = their depths): by duality the least of g(l) = sum |p_a - l q_a| + l t,
+// convex and piecewise linear, so attained where some p_a - l q_a is 0.
+float cut_extent(vec3 p, vec3 q, float t) {
+  float best = 1e30;
+  for (int a = 0; a < 3; ++a) {
+    if (abs(q[a]) < 1e-12) continue;
+    float l = p[a] / q[a];
+    vec3 r = abs(p - l * q);
+    best = min(best, r.x + r.y + r.z + l * t);
+  }
+  return best;
+}
+
 void main() {
   vec3 x = u_voxel_to_camera * a_centre - u_eye_in_camera;
-  // The plane's distance from the centre bounds the cross-section: in each
-  // image axis it reaches at most reach.xy, and less the farther the plane
-  // is (the support is convex and ends at depth offsets +-reach.z).
-  float t = abs(u_sheet_depth - x.z);
-  if (t >= u_reach.z) {
+  float t = u_sheet_depth - x.z;
+  if (abs(t) >= u_reach.z) {
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);   // outside the clip volume: nothing drawn
     return;
   }
   v_centre = a_centre;
   v_value = a_value;
   v_faces = a_faces;
+  // The cut's bounding rectangle, about the centre (by symmetry, its least X at t is minus the largest at -t).
+  mat3 m = transpose(u_voxel_to_camera);   // rows: the camera X, Y, Z of the three voxel axes
+  vec2 hi = vec2(cut_extent(m[0], m[2], t), cut_extent(m[1], m[2], t));
+  vec2 lo = -vec2(cut_extent(m[0], m[2], -t), cut_extent(m[1], m[2], -t));
+  vec2 pixel = 0.5 * u_viewport + u_scale * (x.xy + 0.5 * (lo + hi));
+  vec2 half_size = 0.5 * u_scale * (hi - lo);
+  // Half a pixel more each way: the rasteriser snaps to its subpixel grid, and
+  // a pixel lost at the edge would leave the weights there short of 1.
+#ifdef QUADS
   vec2 corner = vec2(float(gl_VertexID & 1), float(gl_VertexID >> 1)) * 2.0 - 1.0;
-  vec2 pixel = 0.5 * u_viewport + u_scale * (x.xy + corner * u_reach.xy);
-  gl_Position = vec4(pixel / u_viewport * 2.0 - 1.0, 0.0, 1.0);
+  pixel += corner * (half_size + 0.5);
+#else
+  gl_PointSize = 2.0 * max(half_size.x, half_size.y) + 1.0;
+#endif
+  gl_Position = vec4((pixel + u_guard) / (u_viewport + 2.0 * u_guard) * 2.0 - 1.0, 0.0, 1.0);
 }

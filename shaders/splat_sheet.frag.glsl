@@ -4,6 +4,9 @@
 // point in the sheet's plane. Where the weights sum to 1 the point lies in a
 // cell all of whose corners were splatted and sum w v is the clamped
 // trilinear field; elsewhere the cell is transparent (render/footprint.h).
+// The test allows 1% short of 1 (a kernel's fragment lost to the
+// rasteriser's snapping at its polygon's edge, where its weight is ~0) and
+// divides by the sum.
 // The sample stands for its ray's stretch from halfway to the previous plane
 // to halfway to the next, or to the box face where the ray enters or leaves
 // before that plane (as slice3d's plane_stretch does), so a homogeneous box
@@ -27,7 +30,7 @@ out vec4 frag_color;
 
 void main() {
   vec2 s = texelFetch(u_sheet, ivec2(gl_FragCoord.xy), 0).rg;
-  if (s.g < 0.999) discard;
+  if (s.g < 0.99) discard;
   vec4 entry = texture(u_transfer, (s.r / s.g) * u_table_map.x + u_table_map.y);
   if (entry.a <= 0.0) discard;
   vec2 p = gl_FragCoord.xy;

@@ -12,6 +12,15 @@
 
 namespace lamina {
 
+// The two ways of splatting a sheet's kernels (splat_sheet) and the limits that choose between them.
+struct SheetSplatting {
+  const Program* points = nullptr;
+  const Program* quads = nullptr;
+  double sprite_reach = 0;   // half the larger screen extent of a kernel's support, world units
+  double max_point_size = 1;
+  glm::ivec2 max_viewport{0};
+};
+
 namespace {
 
 // The integrated-kernel table's resolution: the sheets' parts telescope to
@@ -32,7 +41,7 @@ void point_gaussian_instances(const Buffer& instances, GLsizeiptr first) {
   glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(Splat, color)));
 }
 
-void point_field_instances(const Buffer& instances, GLsizeiptr first) {
+void point_field_kernels(const Buffer& instances, GLsizeiptr first) {
   glBindBuffer(GL_ARRAY_BUFFER, instances.id());
   const GLsizei stride = sizeof(FieldSplat);
   const auto at = [&](size_t member) { return reinterpret_cast<const void*>(first * stride + GLsizeiptr(member)); };
@@ -160,18 +169,20 @@ SplatRenderer::SplatRenderer(Context& context, const SplatParams& params) : cont
 
   instances_ = create_buffer();
   quads_ = create_vertex_array();
+  field_points_ = create_vertex_array();
   field_quads_ = create_vertex_array();
   no_vertices_ = create_vertex_array();
-  for (const VertexArray* a : {&quads_, &field_quads_}) {
+  // Gaussians: instanced quads; trilinear kernels: one point each, or instanced quads.
+  for (const VertexArray* a : {&quads_, &field_points_, &field_quads_}) {
     glBindVertexArray(a->id());
     for (GLuint i = 0; i < 3; ++i) {
       glEnableVertexAttribArray(i);
-      glVertexAttribDivisor(i, 1);
+      if (a != &field_points_) glVertexAttribDivisor(i, 1);
     }
     if (a == &quads_)
       point_gaussian_instances(instances_, 0);
     else
-      point_field_instances(instances_, 0);
+      point_field_kernels(instances_, 0);
   }
   glBindVertexArray(0);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
@@ -239,6 +250,7 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, 0);
   glDisable(GL_BLEND);
+  glDisable(GL_PROGRAM_POINT_SIZE);
   glDisable(GL_SCISSOR_TEST);
   glUseProgram(0);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -326,12 +338,24 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, FrameStats& stats) {
 
   const Box box = volume_.local_box();
   const double focal = 0.5 * c.height / c.half_height;
-  const Program& splat = programs_.get({"splat_field.vert.glsl", "splat_field.frag.glsl", {}});
-  glUseProgram(splat.id());
-  set_uniform(splat, "u_voxel_to_camera", voxel_to_camera);
-  set_uniform(splat, "u_eye_in_camera", to_camera * c.eye);
-  set_uniform(splat, "u_reach", reach);
-  set_uniform(splat, "u_viewport", glm::dvec2(c.width, c.height));
+  SheetSplatting splatting;
+  splatting.points = &programs_.get({"splat_field.vert.glsl", "splat_field.frag.glsl", {}});
+  splatting.quads = &programs_.get({"splat_field.vert.glsl", "splat_field.frag.glsl", {"QUADS"}});
+  for (const Program* p : {splatting.points, splatting.quads}) {
+    glUseProgram(p->id());
+    set_uniform(*p, "u_voxel_to_camera", voxel_to_camera);
+    set_uniform(*p, "u_eye_in_camera", to_camera * c.eye);
+    set_uniform(*p, "u_reach", reach);
+    set_uniform(*p, "u_viewport", glm::dvec2(c.width, c.height));
+  }
+  splatting.sprite_reach = std::max(reach.x, reach.y);
+  GLfloat point_sizes[2] = {1, 1};
+  glGetFloatv(GL_POINT_SIZE_RANGE, point_sizes);
+  GLint viewport_limit[2] = {0, 0};
+  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport_limit);
+  splatting.max_point_size = point_sizes[1];
+  splatting.max_viewport = glm::ivec2(viewport_limit[0], viewport_limit[1]);
+  glEnable(GL_PROGRAM_POINT_SIZE);
   const Program& composite = programs_.get({"fullscreen.vert.glsl", "splat_sheet.frag.glsl", {}});
   set_composite_uniforms(composite, c, box, d, transfer_);
   glActiveTexture(GL_TEXTURE1);
@@ -354,29 +378,46 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, FrameStats& stats) {
     const size_t first = buckets.first_at(double(k) * d + reach.z);
     const size_t last = buckets.first_at(double(k) * d - reach.z - buckets.bucket);
     if (last <= first) continue;
-    splat_sheet(splat, c, z, focal, first, last, stats);
+    splat_sheet(splatting, c, z, focal, first, last, stats);
     composite_sheet(composite, z, stats);
   }
 }
 
-// Adds kernels [first, last) of this frame's list at the plane of camera depth z to the cleared sheet buffer.
-void SplatRenderer::splat_sheet(const Program& splat, const Camera& c, double z, double focal, size_t first,
-                                size_t last, FrameStats& stats) {
+// Adds kernels [first, last) of this frame's list at the plane of camera
+// depth z to the cleared sheet buffer: as point sprites, with the viewport
+// grown by half a sprite past the image, or as quads where a sprite would be
+// too large.
+void SplatRenderer::splat_sheet(const SheetSplatting& splatting, const Camera& c, double z, double focal,
+                                size_t first, size_t last, FrameStats& stats) {
   glBindFramebuffer(GL_FRAMEBUFFER, sheet_.framebuffer());
   glClear(GL_COLOR_BUFFER_BIT);
+  const double scale = c.perspective ? focal / z : focal;
+  const double sprite = 2 * scale * splatting.sprite_reach + 1;
+  const int guard = int(std::ceil(0.5 * sprite)) + 1;
+  const bool points = sprite <= splatting.max_point_size && c.width + 2 * guard <= splatting.max_viewport.x &&
+                      c.height + 2 * guard <= splatting.max_viewport.y;
+  const Program& splat = points ? *splatting.points : *splatting.quads;
   glUseProgram(splat.id());
   set_uniform(splat, "u_sheet_depth", z);
-  set_uniform(splat, "u_scale", c.perspective ? focal / z : focal);
+  set_uniform(splat, "u_scale", scale);
+  set_uniform(splat, "u_guard", points ? double(guard) : 0.0);
   const WindowMap plane = plane_at_depth(c, z);
   const glm::dvec3 to_voxels = 1.0 / volume_.spacing;
   set_uniform(splat, "u_plane_origin", plane.origin * to_voxels);
   set_uniform(splat, "u_plane_dx", plane.dx * to_voxels);
   set_uniform(splat, "u_plane_dy", plane.dy * to_voxels);
   glBlendFunc(GL_ONE, GL_ONE);
-  glBindVertexArray(field_quads_.id());
-  point_field_instances(instances_, GLsizeiptr(first));
-  glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(last - first));
-  stats.triangles += 2 * int64_t(last - first);
+  if (points) {
+    glViewport(-guard, -guard, c.width + 2 * guard, c.height + 2 * guard);
+    glBindVertexArray(field_points_.id());
+    glDrawArrays(GL_POINTS, GLint(first), GLsizei(last - first));
+    glViewport(0, 0, c.width, c.height);
+  } else {
+    glBindVertexArray(field_quads_.id());
+    point_field_kernels(instances_, GLsizeiptr(first));
+    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(last - first));
+    stats.triangles += 2 * int64_t(last - first);
+  }
   ++stats.draw_calls;
 }
 

@@ -38,6 +38,8 @@
 
 namespace lamina {
 
+struct SheetSplatting;
+
 struct SplatParams {
   // Image-aligned sheet buffers; false composites classified Gaussian kernels
   // whole, sorted by depth (classic Westover), for comparison.
@@ -82,6 +84,7 @@ class SplatRenderer final : public VolumeRenderer {
   Buffer instances_;
   GLsizeiptr instance_bytes_ = 0;
   VertexArray quads_;
+  VertexArray field_points_;
   VertexArray field_quads_;
   VertexArray no_vertices_;
   ProgramCache programs_;
@@ -90,8 +93,8 @@ class SplatRenderer final : public VolumeRenderer {
   void classify_kernels();
   void draw_whole_kernels(const Camera& c, double d, FrameStats& stats);
   void draw_sheets(const Camera& c, double d, FrameStats& stats);
-  void splat_sheet(const Program& splat, const Camera& c, double z, double focal, size_t first, size_t last,
-                   FrameStats& stats);
+  void splat_sheet(const SheetSplatting& splatting, const Camera& c, double z, double focal, size_t first,
+                   size_t last, FrameStats& stats);
   void composite_sheet(const Program& composite, double z, FrameStats& stats);
 };
 
