@@ -22,6 +22,11 @@ uniform vec2 u_viewport;          // the image's width, height in pixels
 // a point whose centre is outside the viewport, and a sprite reaches half its
 // size past its centre.
 uniform float u_guard;
+// Early splat elimination: the least opacity so far per tile of u_tile
+// pixels (splat_occlusion.frag.glsl); u_tile 0: none.
+uniform sampler2D u_occlusion;
+uniform int u_tile;
+uniform float u_opaque;
 
 flat out vec3 v_centre;
 flat out float v_value;
@@ -58,6 +63,20 @@ void main() {
   vec2 lo = -vec2(cut_extent(m[0], m[2], -t), cut_extent(m[1], m[2], -t));
   vec2 pixel = 0.5 * u_viewport + u_scale * (x.xy + 0.5 * (lo + hi));
   vec2 half_size = 0.5 * u_scale * (hi - lo);
+  if (u_tile > 0) {
+    // The tiles of the cut (at most 2 x 2: the tile is at least a sprite's size).
+    ivec2 t0 = ivec2(floor((pixel - half_size - 0.5) / float(u_tile)));
+    ivec2 t1 = ivec2(floor((pixel + half_size + 0.5) / float(u_tile)));
+    ivec2 last = textureSize(u_occlusion, 0) - 1;
+    t0 = clamp(t0, ivec2(0), last);
+    t1 = clamp(t1, ivec2(0), last);
+    float least = min(min(texelFetch(u_occlusion, t0, 0).r, texelFetch(u_occlusion, ivec2(t1.x, t0.y), 0).r),
+                      min(texelFetch(u_occlusion, ivec2(t0.x, t1.y), 0).r, texelFetch(u_occlusion, t1, 0).r));
+    if (least >= u_opaque && all(lessThanEqual(t1 - t0, ivec2(1)))) {
+      gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
+      return;
+    }
+  }
   // Half a pixel more each way: the rasteriser snaps to its subpixel grid, and
   // a pixel lost at the edge would leave the weights there short of 1.
 #ifdef QUADS

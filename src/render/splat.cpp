@@ -8,6 +8,7 @@
 #include "common/error.h"
 #include "geometry/slicing.h"
 #include "render/transfer_texture.h"
+#include "render/slice3d.h"
 #include "render/uniforms.h"
 
 namespace lamina {
@@ -16,6 +17,8 @@ namespace lamina {
 struct SheetSplatting {
   const Program* points = nullptr;
   const Program* quads = nullptr;
+  const Program* occlusion = nullptr;   // builds the occlusion map; null: no early splat elimination
+  int tile = 0;                         // the occlusion map's tile, pixels
   double sprite_reach = 0;   // half the larger screen extent of a kernel's support, world units
   double max_point_size = 1;
   glm::ivec2 max_viewport{0};
@@ -30,6 +33,8 @@ constexpr int kTableDepth = 256;
 // Kernels are sorted into buckets of this fraction of the sheet thickness
 // (and, without sheets, by their exact depth within a bucket).
 constexpr int kBucketsPerSheet = 4;
+// Early splat elimination stops where a cut would span more than 2 x 2 tiles of this many pixels.
+constexpr int kLargestTile = 64;
 
 // The instanced attributes of the bound vertex array read `instances` from its `first` kernel on.
 void point_gaussian_instances(const Buffer& instances, GLsizeiptr first) {
@@ -242,7 +247,7 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
   glEnable(GL_BLEND);
   glBlendEquation(GL_FUNC_ADD);
   if (params_.sheet_buffers)
-    draw_sheets(c, stats.sample_distance, stats);
+    draw_sheets(c, stats.sample_distance, params.early_termination, stats);
   else
     draw_whole_kernels(c, stats.sample_distance, stats);
   glBindVertexArray(0);
@@ -317,7 +322,7 @@ void SplatRenderer::draw_whole_kernels(const Camera& c, double d, FrameStats& st
   stats.triangles = 2 * stats.splats;
 }
 
-void SplatRenderer::draw_sheets(const Camera& c, double d, FrameStats& stats) {
+void SplatRenderer::draw_sheets(const Camera& c, double d, bool early_termination, FrameStats& stats) {
   // Voxel units -> camera axes, and half the kernels' support (+-1 voxel) along each camera axis.
   const glm::dmat3 to_camera = glm::transpose(glm::dmat3(c.right, c.up, c.forward));
   glm::dmat3 scale(1.0);
@@ -336,51 +341,116 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, FrameStats& stats) {
                   GLsizeiptr(field_sorted_.size() * sizeof(FieldSplat)));
   check_gl("uploading the splats");
 
-  const Box box = volume_.local_box();
+  // The lattice planes k d that kernels reach, nearest first; with
+  // perspective, only those in front of the eye.
+  int64_t k_near = int64_t(std::ceil((double(buckets.lo) * buckets.bucket - reach.z) / d));
+  const int64_t k_far = int64_t(std::floor((double(buckets.hi + 1) * buckets.bucket + reach.z) / d));
+  if (c.perspective) k_near = std::max(k_near, int64_t(std::floor((eye_depth + 1e-2 * d) / d)) + 1);
+  if (k_near > k_far) return;
+
   const double focal = 0.5 * c.height / c.half_height;
   SheetSplatting splatting;
+  splatting.sprite_reach = std::max(reach.x, reach.y);
   splatting.points = &programs_.get({"splat_field.vert.glsl", "splat_field.frag.glsl", {}});
   splatting.quads = &programs_.get({"splat_field.vert.glsl", "splat_field.frag.glsl", {"QUADS"}});
-  for (const Program* p : {splatting.points, splatting.quads}) {
-    glUseProgram(p->id());
-    set_uniform(*p, "u_voxel_to_camera", voxel_to_camera);
-    set_uniform(*p, "u_eye_in_camera", to_camera * c.eye);
-    set_uniform(*p, "u_reach", reach);
-    set_uniform(*p, "u_viewport", glm::dvec2(c.width, c.height));
-  }
-  splatting.sprite_reach = std::max(reach.x, reach.y);
   GLfloat point_sizes[2] = {1, 1};
   glGetFloatv(GL_POINT_SIZE_RANGE, point_sizes);
   GLint viewport_limit[2] = {0, 0};
   glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport_limit);
   splatting.max_point_size = point_sizes[1];
   splatting.max_viewport = glm::ivec2(viewport_limit[0], viewport_limit[1]);
+  // Early splat elimination: tiles of a power of two pixels no smaller than
+  // the largest cut (at the nearest sheet), so that a cut spans at most 2 x 2 of them.
+  const double largest_scale = c.perspective ? focal / (double(k_near) * d - eye_depth) : focal;
+  splatting.tile = 8;
+  while (splatting.tile < 2 * largest_scale * splatting.sprite_reach + 2) splatting.tile *= 2;
+  if (early_termination && splatting.tile <= kLargestTile) {
+    splatting.occlusion = &programs_.get({"fullscreen.vert.glsl", "splat_occlusion.frag.glsl", {}});
+    begin_occlusion_map(c, splatting.tile);
+  }
+  for (const Program* p : {splatting.points, splatting.quads}) {
+    glUseProgram(p->id());
+    set_uniform(*p, "u_voxel_to_camera", voxel_to_camera);
+    set_uniform(*p, "u_eye_in_camera", to_camera * c.eye);
+    set_uniform(*p, "u_reach", reach);
+    set_uniform(*p, "u_viewport", glm::dvec2(c.width, c.height));
+    set_uniform(*p, "u_occlusion", 3);
+    set_uniform(*p, "u_tile", splatting.occlusion ? splatting.tile : 0);
+    set_uniform(*p, "u_opaque", 1.0 - kTerminationEpsilon);
+  }
   glEnable(GL_PROGRAM_POINT_SIZE);
+
+  const Box box = volume_.local_box();
   const Program& composite = programs_.get({"fullscreen.vert.glsl", "splat_sheet.frag.glsl", {}});
   set_composite_uniforms(composite, c, box, d, transfer_);
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_2D, sheet_.color_texture());
   glActiveTexture(GL_TEXTURE2);
   glBindTexture(GL_TEXTURE_1D, transfer_.texture());
+  glActiveTexture(GL_TEXTURE3);
+  glBindTexture(GL_TEXTURE_2D, occlusion_.id());
   // Sheets only touch the pixels of the box's silhouette.
   const glm::ivec4 rect = screen_rect(c, box, 0);
   glEnable(GL_SCISSOR_TEST);
   glScissor(rect.x, rect.y, rect.z, rect.w);
 
-  // The lattice planes k d that kernels reach, nearest first; with
-  // perspective, only those in front of the eye.
-  const int64_t k_near = int64_t(std::ceil((double(buckets.lo) * buckets.bucket - reach.z) / d));
-  const int64_t k_far = int64_t(std::floor((double(buckets.hi + 1) * buckets.bucket + reach.z) / d));
   for (int64_t k = k_near; k <= k_far; ++k) {
     const double z = double(k) * d - eye_depth;
-    if (c.perspective && z <= 1e-2 * d) continue;
     // The kernels whose centres lie within the support's reach of the plane.
     const size_t first = buckets.first_at(double(k) * d + reach.z);
     const size_t last = buckets.first_at(double(k) * d - reach.z - buckets.bucket);
     if (last <= first) continue;
     splat_sheet(splatting, c, z, focal, first, last, stats);
     composite_sheet(composite, z, stats);
+    if (splatting.occlusion) update_occlusion_map(*splatting.occlusion, c, splatting.tile, rect);
   }
+  glActiveTexture(GL_TEXTURE3);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_1D, 0);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, 0);
+}
+
+// The occlusion map for a frame of camera c: one R32F texel per tile of
+// `tile` pixels, all 0 (nothing is opaque yet).
+void SplatRenderer::begin_occlusion_map(const Camera& c, int tile) {
+  const glm::ivec2 size((c.width + tile - 1) / tile, (c.height + tile - 1) / tile);
+  if (!occlusion_ || size != occlusion_size_) {
+    occlusion_framebuffer_.reset();
+    occlusion_ = create_texture();
+    glBindTexture(GL_TEXTURE_2D, occlusion_.id());
+    set_texture_sampling(GL_TEXTURE_2D, GL_NEAREST);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, size.x, size.y, 0, GL_RED, GL_FLOAT, nullptr);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    check_gl("allocating the occlusion map");
+    occlusion_framebuffer_ = create_framebuffer(occlusion_, "occlusion map");
+    occlusion_size_ = size;
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, occlusion_framebuffer_.id());
+  glClearColor(0, 0, 0, 0);
+  glClear(GL_COLOR_BUFFER_BIT);
+}
+
+// The least opacity of the image so far over each tile that `rect` (the
+// sheets' scissor) touches.
+void SplatRenderer::update_occlusion_map(const Program& occlusion, const Camera& c, int tile, const glm::ivec4& rect) {
+  glBindFramebuffer(GL_FRAMEBUFFER, occlusion_framebuffer_.id());
+  glViewport(0, 0, occlusion_size_.x, occlusion_size_.y);
+  glScissor(rect.x / tile, rect.y / tile, (rect.x + rect.z + tile - 1) / tile - rect.x / tile,
+            (rect.y + rect.w + tile - 1) / tile - rect.y / tile);
+  glDisable(GL_BLEND);
+  glUseProgram(occlusion.id());
+  set_uniform(occlusion, "u_image", 4);
+  set_uniform(occlusion, "u_tile", tile);
+  glActiveTexture(GL_TEXTURE4);
+  glBindTexture(GL_TEXTURE_2D, target_.color_texture());
+  glBindVertexArray(no_vertices_.id());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glEnable(GL_BLEND);
+  glViewport(0, 0, c.width, c.height);
+  glScissor(rect.x, rect.y, rect.z, rect.w);
 }
 
 // Adds kernels [first, last) of this frame's list at the plane of camera

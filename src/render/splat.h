@@ -84,6 +84,9 @@ class SplatRenderer final : public VolumeRenderer {
   Buffer instances_;
   GLsizeiptr instance_bytes_ = 0;
   VertexArray quads_;
+  Texture occlusion_;
+  Framebuffer occlusion_framebuffer_;
+  glm::ivec2 occlusion_size_{0};
   VertexArray field_points_;
   VertexArray field_quads_;
   VertexArray no_vertices_;
@@ -92,7 +95,9 @@ class SplatRenderer final : public VolumeRenderer {
   // The steps of a frame.
   void classify_kernels();
   void draw_whole_kernels(const Camera& c, double d, FrameStats& stats);
-  void draw_sheets(const Camera& c, double d, FrameStats& stats);
+  void draw_sheets(const Camera& c, double d, bool early_termination, FrameStats& stats);
+  void begin_occlusion_map(const Camera& c, int tile);
+  void update_occlusion_map(const Program& occlusion, const Camera& c, int tile, const glm::ivec4& rect);
   void splat_sheet(const SheetSplatting& splatting, const Camera& c, double z, double focal, size_t first,
                    size_t last, FrameStats& stats);
   void composite_sheet(const Program& composite, double z, FrameStats& stats);
