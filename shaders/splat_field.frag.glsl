@@ -1,28 +1,39 @@
 #version 330 core
-// One voxel's trilinear kernel at this pixel's point in the sheet's plane
-// (render/footprint.h, field_kernel): adds w v (red) and w (green) to the
-// sheet buffer. The kernels sum to 1 inside the box and to 0 outside it, so
+// A block's eight trilinear kernels at this pixel's point p in the sheet's
+// plane (render/footprint.h, field_kernel): adds sum w v (red) and sum w
+// (green) to the sheet buffer. Each kernel is a product of per-axis weights:
+// the tent max(0, 1 - |u|) from its centre, but 1 up to the box's face and 0
+// beyond it for a voxel on that face, and 0 for a voxel past the volume. The
+// kernels of all voxels sum to 1 inside the box and to 0 outside it, so
 // nothing reaches past the faces; splat_sheet.frag.glsl classifies the sum.
-flat in vec3 v_centre;
-flat in float v_value;
-flat in uint v_faces;
+flat in vec3 v_origin;
+flat in vec4 v_values0;
+flat in vec4 v_values1;
 
 // The plane's point at window position (x, y), in voxel units: origin + x dx + y dy.
 uniform vec3 u_plane_origin;
 uniform vec3 u_plane_dx;
 uniform vec3 u_plane_dy;
+uniform vec3 u_dims;   // the volume's voxels per axis
 
 out vec4 frag_color;
 
-void main() {
-  vec3 u = u_plane_origin + gl_FragCoord.x * u_plane_dx + gl_FragCoord.y * u_plane_dy - v_centre;
+// The per-axis weights at p of the voxel with indices `index`.
+vec3 axis_weights(vec3 p, vec3 index) {
+  vec3 u = p - (index + 0.5);
   vec3 a = abs(u);
-  // Towards a face the voxel lies on: 1 up to the face, half a voxel away, 0 beyond it.
-  uvec3 side = uvec3(greaterThanEqual(u, vec3(0.0)));
-  uvec3 on_face = (uvec3(v_faces) >> (uvec3(0u, 2u, 4u) + side)) & 1u;
-  vec3 tent = max(vec3(1.0) - a, vec3(0.0));
-  vec3 flat_part = vec3(lessThanEqual(a, vec3(0.5)));
-  vec3 w3 = mix(tent, flat_part, vec3(on_face));
-  float w = w3.x * w3.y * w3.z;
-  frag_color = vec4(w * v_value, w, 0.0, 0.0);
+  vec3 on_face = max(vec3(equal(index, vec3(0.0))) * vec3(lessThan(u, vec3(0.0))),
+                     vec3(equal(index, u_dims - 1.0)) * vec3(greaterThanEqual(u, vec3(0.0))));
+  vec3 w = mix(max(vec3(1.0) - a, vec3(0.0)), vec3(lessThanEqual(a, vec3(0.5))), on_face);
+  return w * vec3(lessThan(index, u_dims));
+}
+
+void main() {
+  vec3 p = u_plane_origin + gl_FragCoord.x * u_plane_dx + gl_FragCoord.y * u_plane_dy;
+  vec3 w0 = axis_weights(p, v_origin), w1 = axis_weights(p, v_origin + 1.0);
+  // Entry dx + 2 dy of the block's values at one dz, and their weights in x and y.
+  vec4 wxy = vec4(w0.x * w0.y, w1.x * w0.y, w0.x * w1.y, w1.x * w1.y);
+  float value = dot(v_values0, wxy) * w0.z + dot(v_values1, wxy) * w1.z;
+  float weight = (w0.x + w1.x) * (w0.y + w1.y) * (w0.z + w1.z);
+  frag_color = vec4(value, weight, 0.0, 0.0);
 }

@@ -1,20 +1,21 @@
 #version 330 core
-// One voxel's trilinear kernel (render/footprint.h) in one sheet: a point
-// sprite (or, with QUADS, an instanced quad) around the part of its support,
-// the box of +-1 voxel about its centre, that the sheet's plane Z =
-// u_sheet_depth cuts. Every sheet is a plane of constant camera depth, so its
+// A block of eight voxels' trilinear kernels (render/footprint.h,
+// FieldBlock) in one sheet: a point sprite (or, with QUADS, an instanced
+// quad) around the part of their support, the box of +-1.5 voxels about the
+// block's centre, that the sheet's plane Z = u_sheet_depth cuts. Every sheet is a plane of constant camera depth, so its
 // points project with the one scale f / Z (f without perspective): the
 // sprite bounds the exact cross-section, with no affine approximation. A
 // sprite is one vertex per kernel and sheet, which llvmpipe sets up as one
 // primitive, where a quad is four vertices and two triangles; QUADS serves
 // the sheets whose sprites would exceed GL_POINT_SIZE_RANGE.
-layout(location = 0) in vec3 a_centre;   // voxel units
-layout(location = 1) in float a_value;
-layout(location = 2) in uint a_faces;
+layout(location = 0) in vec3 a_origin;   // the block's first voxel
+layout(location = 1) in vec4 a_values0;  // values at dz = 0, entry dx + 2 dy
+layout(location = 2) in vec4 a_values1;  // at dz = 1
 
 uniform mat3 u_voxel_to_camera;   // voxel units -> camera axes (right, up, forward), world units
 uniform vec3 u_eye_in_camera;     // u_voxel_to_camera applied to the eye's voxel coordinates
 uniform vec3 u_reach;             // half the support's extent along each camera axis
+uniform mat3 u_half_to_camera;    // u_voxel_to_camera times the support's half size (1.5 voxels)
 uniform float u_sheet_depth;      // camera depth Z of the sheet's plane
 uniform float u_scale;            // pixels per world unit in the sheet's plane
 uniform vec2 u_viewport;          // the image's width, height in pixels
@@ -28,9 +29,9 @@ uniform sampler2D u_occlusion;
 uniform int u_tile;
 uniform float u_opaque;
 
-flat out vec3 v_centre;
-flat out float v_value;
-flat out uint v_faces;
+flat out vec3 v_origin;
+flat out vec4 v_values0;
+flat out vec4 v_values1;
 
 // The largest X (p = the camera X of the voxel axes) or Y over the support
 // cut at depth offset t, sum u_a p_a over |u_a| <= 1 with sum u_a q_a = t
@@ -48,17 +49,17 @@ float cut_extent(vec3 p, vec3 q, float t) {
 }
 
 void main() {
-  vec3 x = u_voxel_to_camera * a_centre - u_eye_in_camera;
+  vec3 x = u_voxel_to_camera * (a_origin + 1.0) - u_eye_in_camera;
   float t = u_sheet_depth - x.z;
   if (abs(t) >= u_reach.z) {
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);   // outside the clip volume: nothing drawn
     return;
   }
-  v_centre = a_centre;
-  v_value = a_value;
-  v_faces = a_faces;
+  v_origin = a_origin;
+  v_values0 = a_values0;
+  v_values1 = a_values1;
   // The cut's bounding rectangle, about the centre (by symmetry, its least X at t is minus the largest at -t).
-  mat3 m = transpose(u_voxel_to_camera);   // rows: the camera X, Y, Z of the three voxel axes
+  mat3 m = transpose(u_half_to_camera);   // rows: the camera X, Y, Z of the support's three half axes
   vec2 hi = vec2(cut_extent(m[0], m[2], t), cut_extent(m[1], m[2], t));
   vec2 lo = -vec2(cut_extent(m[0], m[2], -t), cut_extent(m[1], m[2], -t));
   vec2 pixel = 0.5 * u_viewport + u_scale * (x.xy + 0.5 * (lo + hi));

@@ -82,7 +82,7 @@ std::vector<Splat> classify_splats(const Volume& volume, const std::vector<float
   return splats;
 }
 
-std::vector<FieldSplat> field_splats(const Volume& volume, const std::vector<float>& values,
+std::vector<FieldBlock> field_blocks(const Volume& volume, const std::vector<float>& values,
                                      const TransferTable& table) {
   const OpacityPrefix prefix = make_opacity_prefix(table);
   const glm::ivec3 n = volume.dims;
@@ -105,29 +105,49 @@ std::vector<FieldSplat> field_splats(const Volume& volume, const std::vector<flo
         visible[(size_t(k) * size_t(cells.y) + size_t(j)) * size_t(cells.x) + size_t(i)] =
             !is_transparent(prefix, lo, hi);
       }
-  std::vector<FieldSplat> splats;
-  for (int k = 0; k < n.z; ++k)
-    for (int j = 0; j < n.y; ++j)
-      for (int i = 0; i < n.x; ++i) {
-        // Voxel i is a corner of cells i and i + 1.
+  // Voxel i is a corner of cells i and i + 1: is any of its cells visible?
+  const auto needed = [&](int i, int j, int k) {
+    for (int c = 0; c < 8; ++c)
+      if (visible[(size_t(k + (c >> 2)) * size_t(cells.y) + size_t(j + ((c >> 1) & 1))) * size_t(cells.x) +
+                  size_t(i + (c & 1))])
+        return true;
+    return false;
+  };
+  std::vector<FieldBlock> blocks;
+  for (int k = 0; k < n.z; k += 2)
+    for (int j = 0; j < n.y; j += 2)
+      for (int i = 0; i < n.x; i += 2) {
+        FieldBlock b;
+        b.origin = glm::vec3(i, j, k);
         bool any = false;
-        for (int c = 0; c < 8 && !any; ++c)
-          any = visible[(size_t(k + (c >> 2)) * size_t(cells.y) + size_t(j + ((c >> 1) & 1))) * size_t(cells.x) +
-                        size_t(i + (c & 1))];
-        if (!any) continue;
-        const uint32_t faces = uint32_t(i == 0) | uint32_t(i == n.x - 1) << 1 | uint32_t(j == 0) << 2 |
-                               uint32_t(j == n.y - 1) << 3 | uint32_t(k == 0) << 4 | uint32_t(k == n.z - 1) << 5;
-        splats.push_back({glm::vec3(i + 0.5f, j + 0.5f, k + 0.5f), values[volume.index(i, j, k)], faces});
+        for (int c = 0; c < 8; ++c) {
+          const int x = i + (c & 1), y = j + ((c >> 1) & 1), z = k + (c >> 2);
+          if (x >= n.x || y >= n.y || z >= n.z) continue;
+          any = any || needed(x, y, z);
+          b.values[c >> 2][c & 3] = values[volume.index(x, y, z)];
+        }
+        if (any) blocks.push_back(b);
       }
-  return splats;
+  return blocks;
 }
 
-double field_kernel(const glm::dvec3& u, uint32_t faces) {
+int64_t block_kernels(const Volume& volume, const std::vector<FieldBlock>& blocks) {
+  int64_t count = 0;
+  for (const FieldBlock& b : blocks) {
+    const glm::ivec3 o(b.origin);
+    count += int64_t(std::min(2, volume.dims.x - o.x)) * std::min(2, volume.dims.y - o.y) * std::min(2, volume.dims.z - o.z);
+  }
+  return count;
+}
+
+double field_kernel(const glm::dvec3& p, const glm::ivec3& index, const glm::ivec3& dims) {
   double w = 1;
   for (int a = 0; a < 3; ++a) {
+    if (index[a] < 0 || index[a] >= dims[a]) return 0;
+    const double u = p[a] - (index[a] + 0.5);
     // Towards a face the voxel lies on, its kernel is 1 up to the face (half a voxel away) and 0 beyond.
-    const bool on_face = (faces >> (2 * a + (u[a] < 0 ? 0 : 1))) & 1u;
-    w *= on_face ? (std::abs(u[a]) <= 0.5 ? 1.0 : 0.0) : std::max(0.0, 1 - std::abs(u[a]));
+    const bool on_face = u < 0 ? index[a] == 0 : index[a] == dims[a] - 1;
+    w *= on_face ? (std::abs(u) <= 0.5 ? 1.0 : 0.0) : std::max(0.0, 1 - std::abs(u));
   }
   return w;
 }

@@ -10,8 +10,9 @@
 // classified afterwards is the reference's field in that plane. The splats
 // are the data values of the voxels at the corners of the cells (of the
 // clamped field, SPEC 1) that the transfer function does not make wholly
-// transparent: a point in such a cell receives all eight of its corners,
-// and a point whose kernels do not sum to 1 lies in a transparent cell.
+// transparent, eight to a splat (FieldBlock): a point in such a cell
+// receives all eight of its corners, and a point whose kernels do not sum to
+// 1 lies in a transparent cell.
 //
 // Composited whole (classic Westover, for comparison), every voxel is a
 // classified, truncated 3D Gaussian: standard deviation kSplatSigma
@@ -80,23 +81,29 @@ struct ScreenFootprint {
 };
 ScreenFootprint screen_footprint(const glm::dmat3& v, double det_j, double voxel_volume);
 
-// One voxel as a trilinear kernel: its centre in voxel units (i + 0.5, j +
-// 0.5, k + 0.5), its data value, and the box faces it lies on: bit 2a for the
-// low face of axis a, bit 2a + 1 for the high one.
-struct FieldSplat {
-  glm::vec3 centre{0.0f};
-  float value = 0;
-  uint32_t faces = 0;
+// Eight voxels' trilinear kernels drawn as one splat: the 2 x 2 x 2 block of
+// voxels from `origin` (voxel indices, even) and their data values, entry
+// dx + 2 dy of values[dz]; voxels past the volume's far faces (odd dims) have
+// no kernel. One splat per block draws and blends once where eight would.
+struct FieldBlock {
+  glm::vec3 origin{0.0f};
+  glm::vec4 values[2] = {glm::vec4(0.0f), glm::vec4(0.0f)};
 };
 
-// The voxels at the corners of the cells whose range of data values the
-// table maps to a non-zero extinction anywhere, in voxel order.
-std::vector<FieldSplat> field_splats(const Volume& volume, const std::vector<float>& values,
+// The blocks holding a voxel at a corner of a cell (of the clamped field,
+// SPEC 1) whose range of data values the table maps to a non-zero extinction
+// anywhere, in block order. Their other voxels come along with their true
+// values: an extra kernel completes more cells, never changes the field.
+std::vector<FieldBlock> field_blocks(const Volume& volume, const std::vector<float>& values,
                                      const TransferTable& table);
 
-// The trilinear kernel of a voxel with face bits `faces` at offset u (voxel
-// units) from its centre: what the splat fragment shader evaluates.
-double field_kernel(const glm::dvec3& u, uint32_t faces);
+// The number of voxels (kernels) in `blocks` of `volume`.
+int64_t block_kernels(const Volume& volume, const std::vector<FieldBlock>& blocks);
+
+// The trilinear kernel of voxel `index` of a volume of `dims` at point p
+// (voxel units: voxel i's centre is at i + 0.5): what the splat fragment
+// shader evaluates.
+double field_kernel(const glm::dvec3& p, const glm::ivec3& index, const glm::ivec3& dims);
 
 // One voxel as a Gaussian kernel: centre in the volume's frame, extinction and colour
 // classified by the transfer table (linearly between entries, as the GL

@@ -33,6 +33,8 @@ constexpr int kTableDepth = 256;
 // Kernels are sorted into buckets of this fraction of the sheet thickness
 // (and, without sheets, by their exact depth within a bucket).
 constexpr int kBucketsPerSheet = 4;
+// Half a block's support: its voxels' kernels reach 1.5 voxels from its centre.
+constexpr double kBlockSupport = 1.5;
 // Early splat elimination stops where a cut would span more than 2 x 2 tiles of this many pixels.
 constexpr int kLargestTile = 64;
 
@@ -46,13 +48,13 @@ void point_gaussian_instances(const Buffer& instances, GLsizeiptr first) {
   glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(Splat, color)));
 }
 
-void point_field_kernels(const Buffer& instances, GLsizeiptr first) {
+void point_field_blocks(const Buffer& instances, GLsizeiptr first) {
   glBindBuffer(GL_ARRAY_BUFFER, instances.id());
-  const GLsizei stride = sizeof(FieldSplat);
+  const GLsizei stride = sizeof(FieldBlock);
   const auto at = [&](size_t member) { return reinterpret_cast<const void*>(first * stride + GLsizeiptr(member)); };
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(FieldSplat, centre)));
-  glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, stride, at(offsetof(FieldSplat, value)));
-  glVertexAttribIPointer(2, 1, GL_UNSIGNED_INT, stride, at(offsetof(FieldSplat, faces)));
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(FieldBlock, origin)));
+  glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(FieldBlock, values)));
+  glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(FieldBlock, values) + sizeof(glm::vec4)));
 }
 
 // The pixel rectangle (x, y, width, height) that `box`, grown by `margin`,
@@ -187,7 +189,7 @@ SplatRenderer::SplatRenderer(Context& context, const SplatParams& params) : cont
     if (a == &quads_)
       point_gaussian_instances(instances_, 0);
     else
-      point_field_kernels(instances_, 0);
+      point_field_blocks(instances_, 0);
   }
   glBindVertexArray(0);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
@@ -221,7 +223,8 @@ void SplatRenderer::classify_kernels() {
   table_ = make_transfer_table(*tf_, volume_);
   if (params_.sheet_buffers) {
     transfer_.update(*tf_, volume_, context_.capabilities());
-    field_ = field_splats(volume_, values_, table_);
+    field_ = field_blocks(volume_, values_, table_);
+    field_kernels_ = block_kernels(volume_, field_);
   } else {
     splats_ = classify_splats(volume_, values_, table_);
   }
@@ -323,22 +326,23 @@ void SplatRenderer::draw_whole_kernels(const Camera& c, double d, FrameStats& st
 }
 
 void SplatRenderer::draw_sheets(const Camera& c, double d, bool early_termination, FrameStats& stats) {
-  // Voxel units -> camera axes, and half the kernels' support (+-1 voxel) along each camera axis.
+  // Voxel units -> camera axes, and half a block's support (+-1.5 voxels about its centre) along each camera axis.
   const glm::dmat3 to_camera = glm::transpose(glm::dmat3(c.right, c.up, c.forward));
   glm::dmat3 scale(1.0);
   for (int a = 0; a < 3; ++a) scale[a][a] = volume_.spacing[a];
   const glm::dmat3 voxel_to_camera = to_camera * scale;
+  const glm::dmat3 half_to_camera = voxel_to_camera * kBlockSupport;
   glm::dvec3 reach(0.0);
-  for (int a = 0; a < 3; ++a) reach += glm::abs(voxel_to_camera[a]);
+  for (int a = 0; a < 3; ++a) reach += glm::abs(half_to_camera[a]);
   const double eye_depth = glm::dot(c.forward, c.eye);
 
   const glm::vec3 forward_in_voxels(glm::dvec3(voxel_to_camera[0][2], voxel_to_camera[1][2], voxel_to_camera[2][2]));
-  const auto depth = [&](const FieldSplat& s) { return double(glm::dot(forward_in_voxels, s.centre)); };
+  const auto depth = [&](const FieldBlock& b) { return double(glm::dot(forward_in_voxels, b.origin + 1.0f)); };
   const DepthBuckets buckets = sort_by_depth(field_, field_sorted_, depth, -INFINITY, d / kBucketsPerSheet);
-  stats.splats = int64_t(field_sorted_.size());
+  stats.splats = field_kernels_;
   if (field_sorted_.empty()) return;
   stream_vertices(instances_, instance_bytes_, field_sorted_.data(),
-                  GLsizeiptr(field_sorted_.size() * sizeof(FieldSplat)));
+                  GLsizeiptr(field_sorted_.size() * sizeof(FieldBlock)));
   check_gl("uploading the splats");
 
   // The lattice planes k d that kernels reach, nearest first; with
@@ -373,6 +377,8 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, bool early_terminatio
     set_uniform(*p, "u_voxel_to_camera", voxel_to_camera);
     set_uniform(*p, "u_eye_in_camera", to_camera * c.eye);
     set_uniform(*p, "u_reach", reach);
+    set_uniform(*p, "u_half_to_camera", half_to_camera);
+    set_uniform(*p, "u_dims", glm::dvec3(volume_.dims));
     set_uniform(*p, "u_viewport", glm::dvec2(c.width, c.height));
     set_uniform(*p, "u_occlusion", 3);
     set_uniform(*p, "u_tile", splatting.occlusion ? splatting.tile : 0);
@@ -484,7 +490,7 @@ void SplatRenderer::splat_sheet(const SheetSplatting& splatting, const Camera& c
     glViewport(0, 0, c.width, c.height);
   } else {
     glBindVertexArray(field_quads_.id());
-    point_field_kernels(instances_, GLsizeiptr(first));
+    point_field_blocks(instances_, GLsizeiptr(first));
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(last - first));
     stats.triangles += 2 * int64_t(last - first);
   }

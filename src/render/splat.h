@@ -62,9 +62,9 @@ class SplatRenderer final : public VolumeRenderer {
   unsigned color_texture() const override { return target_.color_texture(); }
 
   // The kernels of the current transfer function: with sheet buffers the
-  // corners of the cells it does not make transparent, without them the
-  // voxels it does not make transparent.
-  int64_t kernel_count() const { return int64_t(params_.sheet_buffers ? field_.size() : splats_.size()); }
+  // voxels of the blocks holding a corner of a cell it does not make
+  // transparent, without them the voxels it does not make transparent.
+  int64_t kernel_count() const { return params_.sheet_buffers ? field_kernels_ : int64_t(splats_.size()); }
 
  private:
   Context& context_;
@@ -74,8 +74,9 @@ class SplatRenderer final : public VolumeRenderer {
   std::optional<TransferFunction> tf_;
   TransferTable table_;
   TransferTexture transfer_;
-  std::vector<FieldSplat> field_;          // sheet buffers: trilinear kernels
-  std::vector<FieldSplat> field_sorted_;   // this frame's, farthest first
+  std::vector<FieldBlock> field_;          // sheet buffers: trilinear kernels, eight to a block
+  std::vector<FieldBlock> field_sorted_;   // this frame's, farthest first
+  int64_t field_kernels_ = 0;              // the kernels in field_
   std::vector<Splat> splats_;              // without: classified Gaussians
   std::vector<Splat> sorted_;              // this frame's, farthest first
   Texture kernel_table_;

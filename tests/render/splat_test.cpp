@@ -62,6 +62,32 @@ TEST(SplatKernel, TableIntegratesToOne) {
   EXPECT_FLOAT_EQ(table.values[31 * 16], float(integrated_kernel(0, R)));
 }
 
+// The sheets' kernels are SPEC 1's clamped trilinear field: they sum to 1
+// inside the box and to 0 outside it, and the field of the voxels' own x
+// (v = i + 0.5) is x clamped to the outermost samples [0.5, n - 0.5].
+TEST(SplatKernel, TrilinearKernelsAreTheClampedField) {
+  const glm::ivec3 dims(3, 4, 1);
+  uint32_t state = 12345;
+  const auto uniform = [&](double lo, double hi) {
+    state = state * 1664525u + 1013904223u;
+    return lo + (hi - lo) * (state >> 8) / double(1 << 24);
+  };
+  for (int trial = 0; trial < 2000; ++trial) {
+    const glm::dvec3 p(uniform(-0.5, 3.5), uniform(-0.5, 4.5), uniform(-0.5, 1.5));
+    double weight = 0, field = 0;
+    for (int k = -1; k <= dims.z; ++k)
+      for (int j = -1; j <= dims.y; ++j)
+        for (int i = -1; i <= dims.x; ++i) {
+          const double w = field_kernel(p, {i, j, k}, dims);
+          weight += w;
+          field += w * (i + 0.5);
+        }
+    const bool inside = p.x >= 0 && p.y >= 0 && p.z >= 0 && p.x <= dims.x && p.y <= dims.y && p.z <= dims.z;
+    EXPECT_NEAR(weight, inside ? 1.0 : 0.0, 1e-12) << p.x << " " << p.y << " " << p.z;
+    if (inside) EXPECT_NEAR(field, std::clamp(p.x, 0.5, dims.x - 0.5), 1e-12);
+  }
+}
+
 struct BoxView {
   const char* name;
   double azimuth;
@@ -207,11 +233,12 @@ TEST(Splat, CtMatchesTheReference) {
   }
 }
 
-// The kernels the transfer function needs and no more, rebuilt only when it
-// changes: with sheet buffers every voxel at a corner of a cell (of the
-// clamped field) whose range of values is not wholly transparent, counted
-// here cell by cell; composited whole, the voxels it does not make transparent.
-int64_t corners_of_visible_cells(const Volume& volume, const std::vector<float>& values, const TransferTable& table) {
+// The kernels the transfer function needs, rebuilt only when it changes:
+// with sheet buffers every voxel at a corner of a cell (of the clamped field)
+// whose range of values is not wholly transparent, found here cell by cell,
+// and the rest of its 2 x 2 x 2 block; composited whole, the voxels it does
+// not make transparent.
+int64_t blocks_of_visible_cells(const Volume& volume, const std::vector<float>& values, const TransferTable& table) {
   const OpacityPrefix prefix = make_opacity_prefix(table);
   const glm::ivec3 n = volume.dims;
   std::vector<bool> needed(values.size(), false);
@@ -227,7 +254,18 @@ int64_t corners_of_visible_cells(const Volume& volume, const std::vector<float>&
         if (is_transparent(prefix, lo, hi)) continue;
         for (size_t c : corners) needed[c] = true;
       }
-  return std::count(needed.begin(), needed.end(), true);
+  int64_t kernels = 0;
+  for (int k = 0; k < n.z; ++k)
+    for (int j = 0; j < n.y; ++j)
+      for (int i = 0; i < n.x; ++i) {
+        bool block = false;
+        for (int c = 0; c < 8; ++c) {
+          const int x = (i & ~1) + (c & 1), y = (j & ~1) + (c >> 1 & 1), z = (k & ~1) + (c >> 2);
+          block = block || (x < n.x && y < n.y && z < n.z && needed[volume.index(x, y, z)]);
+        }
+        kernels += block;
+      }
+  return kernels;
 }
 
 TEST(Splat, OnlyNeededVoxelsAreSplatted) {
@@ -252,7 +290,7 @@ TEST(Splat, OnlyNeededVoxelsAreSplatted) {
       const TransferTable table = make_transfer_table(tf, volume);
       int64_t visible = 0;
       for (float v : values) visible += classify(table, v).w > 0;
-      const int64_t needed = sheets ? corners_of_visible_cells(volume, values, table) : visible;
+      const int64_t needed = sheets ? blocks_of_visible_cells(volume, values, table) : visible;
       const FrameStats stats = renderer.draw(test::view_camera(volume, 20, 10, 48), splat_params());
       std::cout << (sheets ? "sheets" : "no sheets") << ", opacity from " << from << ": " << stats.splats << " of "
                 << volume.voxel_count() << " voxels splatted, " << visible << " not transparent\n";
