@@ -139,6 +139,23 @@ std::string utc_now() {
   return text;
 }
 
+// Issue 16's check: splat against slice2d at the same samples per voxel (the
+// same sample distance), one line per pair.
+std::vector<std::string> splat_against_slice2d(const std::vector<BenchPoint>& points) {
+  std::vector<std::string> lines;
+  for (const BenchPoint& s : points) {
+    if (s.mode != "splat" || !s.error) continue;
+    for (const BenchPoint& t : points)
+      if (t.mode == "slice2d" && t.error && t.dataset == s.dataset && t.view.azimuth == s.view.azimuth &&
+          t.view.elevation == s.view.elevation && t.samples_per_voxel == s.samples_per_voxel)
+        lines.push_back(s.dataset + " " + view_label(s.view) + " spv " + number(s.samples_per_voxel) +
+                        ": splat RMSE " + number(s.error->rmse, "%.5f") + " in " + number(s.ms.median, "%.1f") +
+                        " ms, slice2d RMSE " + number(t.error->rmse, "%.5f") + " in " + number(t.ms.median, "%.1f") +
+                        " ms: " + (s.error->rmse <= t.error->rmse ? "no worse" : "worse"));
+  }
+  return lines;
+}
+
 }  // namespace
 
 void write_bench_csv(const std::string& path, const std::vector<BenchPoint>& points) {
@@ -282,6 +299,11 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
   if (!skips.empty()) {
     s << "## Skipped\n\n";
     for (const BenchSkip& k : skips) s << "- " << k.what << ": " << k.reason << "\n";
+    s << "\n";
+  }
+  if (const std::vector<std::string> splat = splat_against_slice2d(points); !splat.empty()) {
+    s << "## Splat against slice2d at the same sample distance\n\n";
+    for (const std::string& line : splat) s << "- " << line << "\n";
     s << "\n";
   }
   s << "## Against the VTK peers\n\n";

@@ -4,18 +4,22 @@
 //
 // With sheet buffers (the default) every voxel at a corner of a cell the
 // transfer function does not make transparent is SPEC 1's trilinear kernel
-// (render/footprint.h); the list is built on the CPU from the voxels and the
-// transfer table, and rebuilt only when the transfer function changes. Each
-// frame the kernels are sorted by depth (a counting sort on the
-// world-anchored plane lattice of geometry/slicing.h) and the sheets, the
-// lattice planes parallel to the image, are drawn front to back: every kernel
-// whose support the plane cuts adds its weight and weighted data value at the
-// plane's points to a float sheet buffer (an instanced quad per kernel around
-// the cut), which is then the clamped trilinear field in that plane, exactly,
-// inside the box and nothing outside it; the sheet is classified by the
-// transfer function, opacity-corrected for its stretch of each ray and
-// composited onto the image. The order within a sheet does not matter, so
-// nothing pops as the view turns.
+// (render/footprint.h), eight to a splat (a 2 x 2 x 2 block); the list is
+// built on the CPU from the voxels and the transfer table, and rebuilt only
+// when the transfer function changes. Each frame the blocks are sorted by
+// depth (a counting sort on the world-anchored plane lattice of
+// geometry/slicing.h) and the sheets, the lattice planes parallel to the
+// image, are drawn front to back: every block whose support the plane cuts
+// adds its kernels' weights and weighted data values at the plane's points to
+// a float sheet buffer (a point sprite around the exact cut), which is then
+// the clamped trilinear field in that plane, exactly, inside the box and
+// nothing outside it; the sheet is classified by the transfer function,
+// opacity-corrected for its stretch of each ray and composited onto the
+// image. The order within a sheet does not matter, so nothing pops as the
+// view turns. Blocks whose cut lies in tiles of the image that are already
+// opaque to within kTerminationEpsilon are not drawn (early splat
+// elimination, Mueller et al. 1999), unless RenderParams::early_termination
+// is off.
 //
 // Without them (classic Westover, for comparison) every non-transparent
 // voxel is a classified, truncated Gaussian with an elliptical (EWA)
