@@ -176,6 +176,8 @@ INSTANTIATE_TEST_SUITE_P(Views, SplatBoxTest,
                                            BoxView{"oblique2", -125, -40, false, 1.2},
                                            BoxView{"diagonal", 45, 35.264389682754654, false, 1},
                                            BoxView{"perspective", 30, 20, true, 1},
+                                           // Sprites past GL_POINT_SIZE_RANGE: quads.
+                                           BoxView{"zoomed_in", 30, 20, false, 40},
                                            BoxView{"perspective_close", -60, 35, true, 1.6}),
                          [](const auto& info) { return std::string(info.param.name); });
 
