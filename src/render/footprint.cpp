@@ -82,4 +82,74 @@ std::vector<Splat> classify_splats(const Volume& volume, const std::vector<float
   return splats;
 }
 
+std::vector<FieldBlock> field_blocks(const Volume& volume, const std::vector<float>& values,
+                                     const TransferTable& table) {
+  const OpacityPrefix prefix = make_opacity_prefix(table);
+  const glm::ivec3 n = volume.dims;
+  // Cell c along an axis spans voxels clamp(c - 1) and clamp(c), c in [0, n]:
+  // cells 0 and n are the half cells between the outermost samples and the
+  // faces, where the clamped field is constant along that axis.
+  const glm::ivec3 cells = n + 1;
+  const auto clamped = [](int c, int size) { return std::clamp(c, 0, size - 1); };
+  std::vector<uint8_t> visible(size_t(cells.x) * size_t(cells.y) * size_t(cells.z), 0);
+  for (int k = 0; k < cells.z; ++k)
+    for (int j = 0; j < cells.y; ++j)
+      for (int i = 0; i < cells.x; ++i) {
+        float lo = INFINITY, hi = -INFINITY;
+        for (int c = 0; c < 8; ++c) {
+          const float v = values[volume.index(clamped(i - 1 + (c & 1), n.x), clamped(j - 1 + ((c >> 1) & 1), n.y),
+                                              clamped(k - 1 + (c >> 2), n.z))];
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+        visible[(size_t(k) * size_t(cells.y) + size_t(j)) * size_t(cells.x) + size_t(i)] =
+            !is_transparent(prefix, lo, hi);
+      }
+  // Voxel i is a corner of cells i and i + 1: is any of its cells visible?
+  const auto needed = [&](int i, int j, int k) {
+    for (int c = 0; c < 8; ++c)
+      if (visible[(size_t(k + (c >> 2)) * size_t(cells.y) + size_t(j + ((c >> 1) & 1))) * size_t(cells.x) +
+                  size_t(i + (c & 1))])
+        return true;
+    return false;
+  };
+  std::vector<FieldBlock> blocks;
+  for (int k = 0; k < n.z; k += 2)
+    for (int j = 0; j < n.y; j += 2)
+      for (int i = 0; i < n.x; i += 2) {
+        FieldBlock b;
+        b.origin = glm::vec3(i, j, k);
+        bool any = false;
+        for (int c = 0; c < 8; ++c) {
+          const int x = i + (c & 1), y = j + ((c >> 1) & 1), z = k + (c >> 2);
+          if (x >= n.x || y >= n.y || z >= n.z) continue;
+          any = any || needed(x, y, z);
+          b.values[c >> 2][c & 3] = values[volume.index(x, y, z)];
+        }
+        if (any) blocks.push_back(b);
+      }
+  return blocks;
+}
+
+int64_t block_kernels(const Volume& volume, const std::vector<FieldBlock>& blocks) {
+  int64_t count = 0;
+  for (const FieldBlock& b : blocks) {
+    const glm::ivec3 o(b.origin);
+    count += int64_t(std::min(2, volume.dims.x - o.x)) * std::min(2, volume.dims.y - o.y) * std::min(2, volume.dims.z - o.z);
+  }
+  return count;
+}
+
+double field_kernel(const glm::dvec3& p, const glm::ivec3& index, const glm::ivec3& dims) {
+  double w = 1;
+  for (int a = 0; a < 3; ++a) {
+    if (index[a] < 0 || index[a] >= dims[a]) return 0;
+    const double u = p[a] - (index[a] + 0.5);
+    // Towards a face the voxel lies on, its kernel is 1 up to the face (half a voxel away) and 0 beyond.
+    const bool on_face = u < 0 ? index[a] == 0 : index[a] == dims[a] - 1;
+    w *= on_face ? (std::abs(u) <= 0.5 ? 1.0 : 0.0) : std::max(0.0, 1 - std::abs(u));
+  }
+  return w;
+}
+
 }  // namespace lamina

@@ -1,7 +1,21 @@
-// The reconstruction kernel of the splat mode and its integrated-kernel
-// table (GL-free, so it is tested on its own).
+// The reconstruction kernels of the splat mode (GL-free, so they are tested
+// on their own).
 //
-// Every voxel is a truncated 3D Gaussian: standard deviation kSplatSigma
+// With sheet buffers (the default, render/splat.h) every voxel is SPEC 1's
+// trilinear kernel, the tent prod_a max(0, 1 - |u_a|) in voxel units u from
+// its centre, flattened to 1 between its centre and a face of the box for the
+// voxels on that face and 0 beyond the face: the kernels then sum to 1
+// exactly inside the box and to 0 outside, and sum_i v_i h_i(p) is the
+// clamped trilinear field itself, so a sheet sampled through them and
+// classified afterwards is the reference's field in that plane. The splats
+// are the data values of the voxels at the corners of the cells (of the
+// clamped field, SPEC 1) that the transfer function does not make wholly
+// transparent, eight to a splat (FieldBlock): a point in such a cell
+// receives all eight of its corners, and a point whose kernels do not sum to
+// 1 lies in a transparent cell.
+//
+// Composited whole (classic Westover, for comparison), every voxel is a
+// classified, truncated 3D Gaussian: standard deviation kSplatSigma
 // voxel spacings along each axis, cut off where its Mahalanobis radius
 // reaches kSplatRadius (an ellipsoid of radius 3 sigma = 1.95 voxels along
 // each axis), scaled so that it integrates to the voxel's volume
@@ -28,6 +42,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <cstdint>
 #include <vector>
 
 #include "transfer/transfer_table.h"
@@ -66,7 +81,31 @@ struct ScreenFootprint {
 };
 ScreenFootprint screen_footprint(const glm::dmat3& v, double det_j, double voxel_volume);
 
-// One voxel as a kernel: centre in the volume's frame, extinction and colour
+// Eight voxels' trilinear kernels drawn as one splat: the 2 x 2 x 2 block of
+// voxels from `origin` (voxel indices, even) and their data values, entry
+// dx + 2 dy of values[dz]; voxels past the volume's far faces (odd dims) have
+// no kernel. One splat per block draws and blends once where eight would.
+struct FieldBlock {
+  glm::vec3 origin{0.0f};
+  glm::vec4 values[2] = {glm::vec4(0.0f), glm::vec4(0.0f)};
+};
+
+// The blocks holding a voxel at a corner of a cell (of the clamped field,
+// SPEC 1) whose range of data values the table maps to a non-zero extinction
+// anywhere, in block order. Their other voxels come along with their true
+// values: an extra kernel completes more cells, never changes the field.
+std::vector<FieldBlock> field_blocks(const Volume& volume, const std::vector<float>& values,
+                                     const TransferTable& table);
+
+// The number of voxels (kernels) in `blocks` of `volume`.
+int64_t block_kernels(const Volume& volume, const std::vector<FieldBlock>& blocks);
+
+// The trilinear kernel of voxel `index` of a volume of `dims` at point p
+// (voxel units: voxel i's centre is at i + 0.5): what the splat fragment
+// shader evaluates.
+double field_kernel(const glm::dvec3& p, const glm::ivec3& index, const glm::ivec3& dims);
+
+// One voxel as a Gaussian kernel: centre in the volume's frame, extinction and colour
 // classified by the transfer table (linearly between entries, as the GL
 // modes' 1D texture does).
 struct Splat {
