@@ -232,9 +232,9 @@ void SplatRenderer::classify_kernels() {
 
 FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& params) {
   if (values_.empty() || !tf_) throw_gl("splat", "draw() before set_volume() and set_transfer_function()");
-  if (params.mip) throw_usage("--mip", "is not available in splat mode");
-  if (params.shading) throw_usage("--shading", "is not available in splat mode");
-  if (params.preintegrated) throw_usage("--preintegrated", "is not available in splat mode");
+  if (params.mip) throw_usage("mip", "is not available in splat mode");
+  if (params.shading) throw_usage("shading", "is not available in splat mode");
+  if (params.preintegrated) throw_usage("preintegrated", "is not available in splat mode");
   context_.make_current();
 
   const Camera c = camera_in_volume_frame(world_camera, volume_);
