@@ -76,11 +76,15 @@ find_path(GDCM_INCLUDE_DIR gdcmReader.h PATH_SUFFIXES gdcm-3.0 REQUIRED)
 foreach(part MSFF DSED Common DICT)
   find_library(GDCM_${part}_LIBRARY gdcm${part} REQUIRED)
 endforeach()
+set(GDCM_LIBRARIES ${GDCM_MSFF_LIBRARY} ${GDCM_DSED_LIBRARY} ${GDCM_Common_LIBRARY} ${GDCM_DICT_LIBRARY})
+# By path rather than through a target of lamina's own, so the installed
+# package (cmake/install.cmake) carries them as plain library files.
+target_include_directories(lamina_volume SYSTEM PRIVATE ${GDCM_INCLUDE_DIR})
+target_link_libraries(lamina_volume PRIVATE ${GDCM_LIBRARIES})
+# For the DICOM tests, which call GDCM's writer.
 add_library(lamina_gdcm INTERFACE)
 target_include_directories(lamina_gdcm SYSTEM INTERFACE ${GDCM_INCLUDE_DIR})
-target_link_libraries(lamina_gdcm INTERFACE ${GDCM_MSFF_LIBRARY} ${GDCM_DSED_LIBRARY} ${GDCM_Common_LIBRARY}
-                                            ${GDCM_DICT_LIBRARY})
-target_link_libraries(lamina_volume PRIVATE lamina_gdcm)
+target_link_libraries(lamina_gdcm INTERFACE ${GDCM_LIBRARIES})
 lamina_library(lamina_transfer transfer lamina_volume nlohmann_json::nlohmann_json)
 lamina_library(lamina_geometry geometry lamina_common)
 lamina_library(lamina_reference reference lamina_volume lamina_transfer lamina_geometry lamina_image)

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <initializer_list>
 #include <memory>
 #include <utility>
@@ -41,6 +42,10 @@ class VoxelBuffer {
   }
   uint8_t operator[](size_t i) const { return data()[i]; }
   uint8_t& operator[](size_t i) { return data()[i]; }
+  // The same bytes, owned or viewed.
+  friend bool operator==(const VoxelBuffer& a, const VoxelBuffer& b) {
+    return a.size() == b.size() && (a.size() == 0 || std::memcmp(a.data(), b.data(), a.size()) == 0);
+  }
 
   void resize(size_t size) {
     own();
