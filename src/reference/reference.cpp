@@ -81,15 +81,17 @@ struct Lattice {
 // Ray parameters where a ray crosses the planes through the sample centres,
 // i.e. the faces of the trilinear cells, in increasing order from t_start.
 // Between two consecutive crossings the reconstructed field along the ray is
-// one cubic polynomial (a trilinear function restricted to a line).
+// one cubic polynomial (a trilinear function restricted to a line). With
+// offset 0 the planes are the voxels' own faces, between which the nearest
+// sample is one voxel.
 class CellWalker {
  public:
-  CellWalker(const Ray& ray, const glm::dvec3& spacing, double t_start) {
+  CellWalker(const Ray& ray, const glm::dvec3& spacing, double t_start, double offset = 0.5) : offset_(offset) {
     for (int a = 0; a < 3; ++a) {
       const double d = ray.direction[a];
       if (d == 0.0) continue;
-      // Plane k sits at (k + 0.5) * spacing; start from the first one ahead of the ray.
-      const double u = (ray.origin[a] + t_start * d) / spacing[a] - 0.5;
+      // Plane k sits at (k + offset) * spacing; start from the first one ahead of the ray.
+      const double u = (ray.origin[a] + t_start * d) / spacing[a] - offset;
       plane_[a] = d > 0 ? std::floor(u) + 1 : std::ceil(u) - 1;
       step_[a] = d > 0 ? 1.0 : -1.0;
       origin_[a] = ray.origin[a];
@@ -115,8 +117,9 @@ class CellWalker {
 
  private:
   // Computed from the plane index, not accumulated, so it does not drift.
-  double crossing(int a) const { return ((plane_[a] + 0.5) * spacing_[a] - origin_[a]) * inv_direction_[a]; }
+  double crossing(int a) const { return ((plane_[a] + offset_) * spacing_[a] - origin_[a]) * inv_direction_[a]; }
 
+  double offset_ = 0.5;
   bool active_[3] = {false, false, false};
   double plane_[3] = {0, 0, 0};
   double step_[3] = {0, 0, 0};
@@ -179,6 +182,15 @@ struct RenderContext {
   std::vector<ValueRange> transparent;  // transparent_runs(tf)
 
   double value_at(const glm::dvec3& p) const { return Lattice::blend<double>(values.data(), lattice.stencil(p)); }
+  // The nearest sample: the voxel whose box [i, i + 1) * spacing holds p.
+  double nearest_value_at(const glm::dvec3& p) const {
+    size_t index[3];
+    for (int a = 0; a < 3; ++a) {
+      const double u = std::floor(p[a] * lattice.inv_spacing[a]);
+      index[a] = size_t(std::clamp(u, 0.0, double(lattice.dims[a] - 1)));
+    }
+    return values[index[0] + size_t(lattice.dims.x) * (index[1] + size_t(lattice.dims.y) * index[2])];
+  }
   // The range of the field over the cell that contains p.
   ValueRange cell_range(const glm::dvec3& p) const { return Lattice::corner_range(values.data(), lattice.stencil(p)); }
   // True when a(x) = 0 for every x in r.
@@ -457,6 +469,52 @@ glm::dvec4 maximum_intensity(const RenderContext& ctx, const Ray& ray, const Ray
   return {color_at(*ctx.tf, m) * alpha, alpha};
 }
 
+// Categorical transfer functions (SPEC amendment 9): the field is the
+// nearest voxel's label, constant between voxel faces, so each piece of the
+// ray between two faces has one extinction and is integrated exactly; with
+// shading the colour still varies along it (the normal does), so the piece
+// is cut into quarter steps with the colour linear on each.
+glm::dvec4 label_emission_absorption(const RenderContext& ctx, const Ray& ray, const RayInterval& span) {
+  CellWalker walker(ray, ctx.spacing, span.t_enter, 0.0);
+  glm::dvec3 color{0.0};
+  double transmittance = 1.0;
+  for (double t0 = span.t_enter; t0 < span.t_exit && transmittance > kOpaque;) {
+    const double t1 = std::clamp(walker.peek(), t0, span.t_exit);
+    walker.advance_past(t1);
+    const double h = t1 - t0;
+    if (h <= 0) continue;
+    const double label = ctx.nearest_value_at(ray.at(0.5 * (t0 + t1)));
+    const double tau = extinction(opacity_at(*ctx.tf, label), ctx.unit_distance);
+    if (tau > 0) {
+      const int pieces = ctx.params.shading ? int(std::ceil(h / (0.25 * ctx.step))) : 1;
+      const double dt = h / pieces, x = tau * dt;
+      glm::dvec3 c0 = sample_color(ctx, label, ray.at(t0), ray.direction);
+      for (int i = 1; i <= pieces; ++i) {
+        const glm::dvec3 c1 = pieces == 1 ? c0 : sample_color(ctx, label, ray.at(t0 + i * dt), ray.direction);
+        color += transmittance * (c0 * -std::expm1(-x) + (c1 - c0) * linear_color_weight(x));
+        transmittance *= std::exp(-x);
+        c0 = c1;
+      }
+    }
+    t0 = t1;
+  }
+  return {color, 1.0 - transmittance};
+}
+
+// MIP of a label volume: the largest label a ray passes through.
+glm::dvec4 label_maximum(const RenderContext& ctx, const Ray& ray, const RayInterval& span) {
+  CellWalker walker(ray, ctx.spacing, span.t_enter, 0.0);
+  double m = -std::numeric_limits<double>::infinity();
+  for (double t0 = span.t_enter; t0 < span.t_exit;) {
+    const double t1 = std::clamp(walker.peek(), t0, span.t_exit);
+    walker.advance_past(t1);
+    if (t1 > t0) m = std::max(m, ctx.nearest_value_at(ray.at(0.5 * (t0 + t1))));
+    t0 = t1;
+  }
+  const double alpha = opacity_at(*ctx.tf, m);
+  return {color_at(*ctx.tf, m) * alpha, alpha};
+}
+
 double smallest_spacing(const Volume& volume) {
   return std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
 }
@@ -506,8 +564,12 @@ Image render_reference(const Volume& volume, const TransferFunction& tf, const C
           const Ray ray = camera_ray(local, x + 0.5, double(y) + 0.5);
           const auto span = intersect_ray_box(ray, ctx.box);
           if (!span) continue;
-          const glm::dvec4 c =
-              params.mip ? maximum_intensity(ctx, ray, *span) : EmissionAbsorption(ctx, ray).integrate(*span);
+          glm::dvec4 c;
+          if (tf.categorical) {
+            c = params.mip ? label_maximum(ctx, ray, *span) : label_emission_absorption(ctx, ray, *span);
+          } else {
+            c = params.mip ? maximum_intensity(ctx, ray, *span) : EmissionAbsorption(ctx, ray).integrate(*span);
+          }
           image.at(x, int(y)) = glm::vec4(c);
         }
       },

@@ -9,6 +9,8 @@
 // exact cubic), at the cubic's turning points and exactly where the field
 // crosses a transfer-function point, then each piece is integrated with
 // Simpson's rule on the extinction and halved adaptively (see reference.cpp).
+// A categorical transfer function is sampled from the nearest voxel instead,
+// so labels never blend; each voxel-to-voxel piece is then exact.
 // `step` sets the resolution of all of it: the longest piece, and an error
 // tolerance that falls with step^2.
 //

@@ -361,6 +361,8 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
     throw_gl("slice3d", "draw() before set_volume() and set_transfer_function()");
   if (params.shading && params.mip) throw_usage("--shading", "cannot be combined with --mip");
   if (params.preintegrated && params.mip) throw_usage("--preintegrated", "cannot be combined with --mip");
+  if (params.preintegrated && transfer_.transfer_function().categorical)
+    throw_usage("--preintegrated", "assumes values vary linearly between samples; labels of a categorical transfer function do not");
   context_.make_current();
 
   const Camera camera = camera_in_volume_frame(world_camera, volume_);
@@ -576,6 +578,9 @@ void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_d
   set_uniform(p, "u_transfer", 1);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_3D, volume_texture_->texture.id());
+  // Labels are sampled from the nearest voxel, so two labels never blend
+  // into a value between them (the reference does the same).
+  set_texture_sampling(GL_TEXTURE_3D, transfer_.transfer_function().categorical ? GL_NEAREST : GL_LINEAR);
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_1D, transfer_.texture());
   if (params.shading) {

@@ -14,7 +14,11 @@ bool same_transfer_function(const TransferFunction& a, const TransferFunction& b
   auto same_opacity = [](const OpacityPoint& p, const OpacityPoint& q) {
     return p.x == q.x && p.alpha == q.alpha && p.midpoint == q.midpoint && p.sharpness == q.sharpness;
   };
+  auto same_label = [](const Label& p, const Label& q) { return p.value == q.value && p.rgb == q.rgb; };
   return a.color_space == b.color_space && a.opacity_unit_distance == b.opacity_unit_distance &&
+         a.categorical == b.categorical &&
+         std::equal(a.labels.begin(), a.labels.end(), b.labels.begin(), b.labels.end(), same_label) &&
+         (!a.categorical || a.nan_color == b.nan_color) &&
          std::equal(a.colors.begin(), a.colors.end(), b.colors.begin(), b.colors.end(), same_color) &&
          std::equal(a.opacities.begin(), a.opacities.end(), b.opacities.begin(), b.opacities.end(), same_opacity);
 }
@@ -29,7 +33,8 @@ bool TransferTexture::update(const TransferFunction& tf, const Volume& volume, c
                                       std::to_string(caps.max_texture_size));
   if (!texture_) texture_ = create_texture();
   glBindTexture(GL_TEXTURE_1D, texture_.id());
-  set_texture_sampling(GL_TEXTURE_1D, GL_LINEAR);
+  // A categorical table holds one entry per label value: read exactly, never blended.
+  set_texture_sampling(GL_TEXTURE_1D, tf.categorical ? GL_NEAREST : GL_LINEAR);
   glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, table.size(), 0, GL_RGBA, GL_FLOAT, table.entries.data());
   glBindTexture(GL_TEXTURE_1D, 0);
   check_gl("uploading the transfer-function table");

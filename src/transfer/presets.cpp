@@ -14,8 +14,12 @@
 // - "default" is "ct-skin-bone" for CT data as above, else a cool-to-warm
 //   normalised ramp.
 // - "iso" is normalised too: a narrow opacity tent at mid-range.
+//
+// Preset files (ParaView's and lamina's) meet the volume in place_on_volume.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "common/error.h"
 #include "transfer/auto_classify.h"
@@ -143,19 +147,179 @@ std::optional<TransferFunction> make_preset(std::string_view name, const Volume&
   return std::nullopt;
 }
 
-TransferFunction resolve_transfer_function(const std::string& spec, const Volume& volume) {
-  if (spec.empty()) return *make_preset("default", volume);
+std::vector<OpacityPoint> default_opacity(double lo, double hi) {
+  return {{lo, 0.0, 0.5, 0.0}, {hi, 1.0, 0.5, 0.0}};
+}
+
+namespace {
+
+// The widest span of label values a categorical table holds, one entry per value.
+constexpr double kMaxLabelSpan = 16383;
+
+// A unit-wide axis for a constant volume, so points keep increasing x.
+ValueRange placement_range(const Volume& volume) {
+  const ValueRange range = data_range(volume);
+  return range.width() > 0 ? range : ValueRange{range.min, range.min + 1.0};
+}
+
+// ParaView's ApplyPreset with rescaling: the preset's points, first to last,
+// mapped linearly onto the range.
+void rescale_colors(std::vector<ColorPoint>& colors, const ValueRange& range) {
+  const double first = colors.front().x, last = colors.back().x;
+  for (ColorPoint& p : colors) {
+    p.x = last > first ? range.min + (p.x - first) * (range.width() / (last - first)) : range.min;
+  }
+  // The end points land exactly on the range.
+  if (last > first) {
+    colors.front().x = range.min;
+    colors.back().x = range.max;
+  }
+}
+
+}  // namespace
+
+std::vector<double> label_values(const Volume& volume, size_t limit) {
+  const ValueRange range = data_range(volume);
+  const std::vector<float> values = data_values(volume);
+  if (values.empty()) return {};
+  if (range.min != std::floor(range.min) || !(range.width() <= kMaxLabelSpan)) {
+    std::ostringstream out;
+    out << "a categorical transfer function needs integer labels spanning at most " << kMaxLabelSpan + 1
+        << " values; the data range is " << range.min << ".." << range.max;
+    throw_bad_input(volume.source, out.str());
+  }
+  std::vector<uint8_t> seen(size_t(range.width()) + 1, 0);
+  for (float v : values) {
+    if (double(v) != std::floor(double(v))) {
+      std::ostringstream out;
+      out << "value " << v << " is not an integer label (categorical transfer function)";
+      throw_bad_input(volume.source, out.str());
+    }
+    seen[size_t(double(v) - range.min)] = 1;
+  }
+  std::vector<double> labels;
+  for (size_t i = 0; i < seen.size(); i++) {
+    if (!seen[i]) continue;
+    if (labels.size() == limit) {
+      throw_bad_input(volume.source, "holds more than " + std::to_string(limit) + " distinct labels");
+    }
+    labels.push_back(range.min + double(i));
+  }
+  return labels;
+}
+
+TransferFunction place_on_volume(TransferFunction tf, const Volume& volume, const PlacementParams& params) {
+  const ValueRange range = placement_range(volume);
+  if (tf.categorical) {
+    // Also checks that the data are integer labels the renderers can classify.
+    const std::vector<double> values = label_values(volume, size_t(kMaxLabelSpan) + 1);
+    if (tf.indexed_colors.empty()) throw_bad_input(tf.name, "a categorical preset without colours");
+    // No "Annotations": every value in the volume is a label, in increasing
+    // order, as ParaView's "add active values" gives them.
+    if (tf.labels.empty()) {
+      for (size_t i = 0; i < values.size(); i++) {
+        std::ostringstream text;
+        text << values[i];
+        tf.labels.push_back({values[i], tf.indexed_colors[i % tf.indexed_colors.size()], text.str()});
+      }
+    }
+    if (!params.opacity.empty()) {
+      tf.opacities = params.opacity;
+    } else if (tf.opacities.empty()) {
+      tf.opacities = default_opacity(range.min, range.max);
+    }
+    return tf;
+  }
+  const bool color_map = tf.opacities.empty();
+  if (color_map && !params.absolute && !tf.colors.empty()) rescale_colors(tf.colors, range);
+  if (!params.opacity.empty()) {
+    tf.opacities = params.opacity;
+  } else if (color_map) {
+    tf.opacities = default_opacity(range.min, range.max);
+  }
+  return tf;
+}
+
+std::vector<OpacityPoint> parse_opacity_points(const std::string& text, const std::string& flag) {
+  std::vector<OpacityPoint> points;
+  std::stringstream items(text);
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    const size_t colon = item.find(':');
+    if (colon == std::string::npos) throw_usage(flag, "expected X:OPACITY pairs separated by commas, got " + quote(item));
+    auto number = [&](const std::string& part) {
+      size_t used = 0;
+      double v = 0;
+      try {
+        v = std::stod(part, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != part.size() || !std::isfinite(v)) throw_usage(flag, quote(part) + " is not a finite number");
+      return v;
+    };
+    const double x = number(item.substr(0, colon));
+    const double alpha = number(item.substr(colon + 1));
+    if (alpha < 0 || alpha > 1) throw_usage(flag, "opacity " + quote(item.substr(colon + 1)) + " is outside [0, 1]");
+    points.push_back({x, alpha, 0.5, 0.0});
+  }
+  if (points.empty()) throw_usage(flag, "no opacity points");
+  std::stable_sort(points.begin(), points.end(), [](const OpacityPoint& a, const OpacityPoint& b) { return a.x < b.x; });
+  return points;
+}
+
+namespace {
+
+// FILE or FILE:NAME: the whole spec when it is a file, else the shortest
+// prefix before a colon that is one (preset names hold spaces and brackets,
+// rarely colons; paths rarely do).
+std::optional<std::pair<std::string, std::string>> split_preset_spec(const std::string& spec) {
+  std::error_code error;
+  if (std::filesystem::is_regular_file(spec, error)) return std::pair{spec, std::string()};
+  for (size_t colon = spec.find(':'); colon != std::string::npos; colon = spec.find(':', colon + 1)) {
+    const std::string path = spec.substr(0, colon);
+    if (!path.empty() && std::filesystem::is_regular_file(path, error)) return std::pair{path, spec.substr(colon + 1)};
+  }
+  return std::nullopt;
+}
+
+TransferFunction load_preset_spec(const std::string& path, const std::string& name) {
+  const std::vector<TransferFunction> presets = load_preset_collection(path);
+  if (!name.empty()) return select_preset(presets, name, path);
+  if (presets.size() != 1) {
+    throw_bad_input(path, "holds " + std::to_string(presets.size()) +
+                              " presets; select one with FILE:NAME ('lamina presets " + path + "' lists them)");
+  }
+  return presets.front();
+}
+
+}  // namespace
+
+std::vector<OpacityPoint> resolve_opacity(const std::string& spec, const std::string& flag) {
+  if (spec.empty()) return {};
+  if (const auto file = split_preset_spec(spec)) {
+    const TransferFunction tf = load_preset_spec(file->first, file->second);
+    if (tf.opacities.empty()) throw_bad_input(file->first, "preset " + quote(tf.name) + " has no \"Points\" (opacity)");
+    return tf.opacities;
+  }
+  return parse_opacity_points(spec, flag);
+}
+
+TransferFunction resolve_transfer_function(const std::string& spec, const Volume& volume,
+                                           const PlacementParams& params) {
+  if (spec.empty()) return place_on_volume(*make_preset("default", volume), volume, params);
   if (spec == "auto") {
     TransferFunction tf = classify_automatically(make_histogram(volume)).transfer_function;
     tf.name = "auto";
-    return tf;
+    return place_on_volume(std::move(tf), volume, params);
   }
-  if (std::optional<TransferFunction> preset = make_preset(spec, volume)) return *preset;
-  std::error_code error;
-  if (std::filesystem::exists(spec, error)) return load_transfer_function(spec);
+  if (std::optional<TransferFunction> preset = make_preset(spec, volume)) return place_on_volume(*preset, volume, params);
+  if (const auto file = split_preset_spec(spec)) {
+    return place_on_volume(load_preset_spec(file->first, file->second), volume, params);
+  }
   std::string names;
   for (const std::string& n : preset_names()) names += (names.empty() ? "" : ", ") + n;
-  throw_bad_input(spec, "not a transfer-function file, \"auto\" or a preset (" + names + ")");
+  throw_bad_input(spec, "not a transfer-function file, FILE:NAME, \"auto\" or a preset (" + names + ")");
 }
 
 }  // namespace lamina

@@ -1,11 +1,15 @@
 #include "transfer/transfer_function.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include "common/error.h"
@@ -212,6 +216,149 @@ void wrap_hues(glm::dvec3& hsv1, glm::dvec3& hsv2) {
   }
 }
 
+// ---------------------------------------------------------------------------
+// VTK's LAB_CIEDE2000 colour space (vtkCIEDE2000): both end colours are
+// snapped to a 17^3 grid over the RGB cube, the shortest path between them
+// through the grid (each node joined to its 26 neighbours, an edge as long
+// as the CIEDE2000 difference of its two colours) is found with Dijkstra
+// from the second colour, and the path becomes a Lab-interpolated colour
+// function over its arc length in [0, 1], read as 8-bit colour.
+
+constexpr int kGrid = 17;
+using GridPosition = std::array<int, 3>;
+
+GridPosition grid_position(const glm::dvec3& rgb) {
+  return {int(rgb.x * (kGrid - 1) + 0.5), int(rgb.y * (kGrid - 1) + 0.5), int(rgb.z * (kGrid - 1) + 0.5)};
+}
+
+glm::dvec3 grid_rgb(const GridPosition& p) {
+  return glm::dvec3(p[0], p[1], p[2]) / double(kGrid - 1);
+}
+
+int grid_index(const GridPosition& p) { return p[0] + kGrid * (p[1] + kGrid * p[2]); }
+
+// CIEDE2000 colour difference (Sharma, Wu and Dalal 2005), k_L = k_C = k_H = 1.
+double ciede2000_difference(const glm::dvec3& lab1, const glm::dvec3& lab2) {
+  constexpr double pi = std::numbers::pi;
+  constexpr double deg = pi / 180.0;
+  const double pow25_7 = std::pow(25.0, 7.0);
+  const double c_mean = 0.5 * (std::hypot(lab1.y, lab1.z) + std::hypot(lab2.y, lab2.z));
+  const double g = 0.5 * (1.0 - std::sqrt(std::pow(c_mean, 7.0) / (std::pow(c_mean, 7.0) + pow25_7)));
+  const double a1 = (1.0 + g) * lab1.y, a2 = (1.0 + g) * lab2.y;
+  const double c1 = std::sqrt(a1 * a1 + lab1.z * lab1.z), c2 = std::sqrt(a2 * a2 + lab2.z * lab2.z);
+  auto hue = [&](double b, double a) {
+    if (b == 0.0 && a == 0.0) return 0.0;
+    const double h = std::atan2(b, a);
+    return h < 0.0 ? h + 2.0 * pi : h;
+  };
+  const double h1 = hue(lab1.z, a1), h2 = hue(lab2.z, a2);
+  const double dl = lab2.x - lab1.x;
+  const double dc = c2 - c1;
+  const double c_product = c1 * c2;
+  double dh = 0.0;
+  if (c_product != 0.0) {
+    dh = h2 - h1;
+    if (dh < -pi) {
+      dh += 2.0 * pi;
+    } else if (dh > pi) {
+      dh -= 2.0 * pi;
+    }
+  }
+  const double d_big_h = 2.0 * std::sqrt(c_product) * std::sin(0.5 * dh);
+  const double l_mean = 0.5 * (lab1.x + lab2.x);
+  const double c_prime_mean = 0.5 * (c1 + c2);
+  const double h_sum = h1 + h2;
+  double h_mean = h_sum;
+  if (c1 * c2 != 0.0) {
+    if (std::fabs(h1 - h2) <= pi) {
+      h_mean = 0.5 * h_sum;
+    } else {
+      h_mean = h_sum < 2.0 * pi ? 0.5 * (h_sum + 2.0 * pi) : 0.5 * (h_sum - 2.0 * pi);
+    }
+  }
+  const double t = 1.0 - 0.17 * std::cos(h_mean - 30.0 * deg) + 0.24 * std::cos(2.0 * h_mean) +
+                   0.32 * std::cos(3.0 * h_mean + 6.0 * deg) - 0.20 * std::cos(4.0 * h_mean - 63.0 * deg);
+  const double d_theta = 30.0 * deg * std::exp(-std::pow((h_mean - 275.0 * deg) / (25.0 * deg), 2.0));
+  const double r_c = 2.0 * std::sqrt(std::pow(c_prime_mean, 7.0) / (std::pow(c_prime_mean, 7.0) + pow25_7));
+  const double s_l = 1.0 + 0.015 * std::pow(l_mean - 50.0, 2.0) / std::sqrt(20.0 + std::pow(l_mean - 50.0, 2.0));
+  const double s_c = 1.0 + 0.045 * c_prime_mean;
+  const double s_h = 1.0 + 0.015 * c_prime_mean * t;
+  const double r_t = -std::sin(2.0 * d_theta) * r_c;
+  const double el = dl / s_l, ec = dc / s_c, eh = d_big_h / s_h;
+  return std::sqrt(std::pow(el, 2.0) + std::pow(ec, 2.0) + std::pow(eh, 2.0) + r_t * ec * eh);
+}
+
+// The shortest path's colours from `from` to `to` as a Lab colour function
+// of the arc-length fraction.
+TransferFunction ciede2000_path(const GridPosition& from, const GridPosition& to) {
+  constexpr int count = kGrid * kGrid * kGrid;
+  std::vector<double> distance(count, INFINITY);
+  std::vector<GridPosition> previous(count);
+  std::vector<glm::dvec3> lab(count);
+  for (int z = 0; z < kGrid; z++)
+    for (int y = 0; y < kGrid; y++)
+      for (int x = 0; x < kGrid; x++) lab[size_t(grid_index({x, y, z}))] = rgb_to_lab(grid_rgb({x, y, z}));
+  // Ordered by distance, then position, as VTK's std::set front: ties
+  // resolve the same way, so the path is VTK's.
+  std::set<std::pair<double, GridPosition>> front;
+  distance[size_t(grid_index(to))] = 0.0;
+  front.insert({0.0, to});
+  while (!front.empty()) {
+    const auto [d, p] = *front.begin();
+    front.erase(front.begin());
+    const glm::dvec3& lab_p = lab[size_t(grid_index(p))];
+    for (int z = std::max(p[2] - 1, 0); z <= std::min(p[2] + 1, kGrid - 1); z++) {
+      for (int y = std::max(p[1] - 1, 0); y <= std::min(p[1] + 1, kGrid - 1); y++) {
+        for (int x = std::max(p[0] - 1, 0); x <= std::min(p[0] + 1, kGrid - 1); x++) {
+          const GridPosition n{x, y, z};
+          if (n == p) continue;
+          const size_t i = size_t(grid_index(n));
+          const double through = d + ciede2000_difference(lab_p, lab[i]);
+          if (through < distance[i]) {
+            front.erase({distance[i], n});
+            distance[i] = through;
+            previous[i] = p;
+            front.insert({through, n});
+          }
+        }
+      }
+    }
+  }
+  TransferFunction path;
+  path.color_space = ColorSpace::lab;
+  const double length = distance[size_t(grid_index(from))];
+  for (GridPosition p = from;; p = previous[size_t(grid_index(p))]) {
+    path.colors.push_back({(length - distance[size_t(grid_index(p))]) / length, grid_rgb(p)});
+    if (p == to) break;
+  }
+  return path;
+}
+
+glm::dvec3 interpolate_ciede2000(double s, const glm::dvec3& rgb1, const glm::dvec3& rgb2) {
+  const GridPosition from = grid_position(rgb1), to = grid_position(rgb2);
+  glm::dvec3 rgb;
+  if (from == to) {
+    // A one-node path: VTK's function answers its only colour.
+    rgb = grid_rgb(from);
+  } else {
+    // One Dijkstra per pair of grid colours, shared by every thread and table.
+    static std::mutex mutex;
+    static std::map<std::pair<int, int>, TransferFunction> paths;
+    const std::pair<int, int> key{grid_index(from), grid_index(to)};
+    const TransferFunction* path = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      auto it = paths.find(key);
+      if (it == paths.end()) it = paths.emplace(key, ciede2000_path(from, to)).first;
+      path = &it->second;
+    }
+    rgb = color_at(*path, s);
+  }
+  // vtkColorTransferFunction::MapValue: 8-bit channels.
+  for (int c = 0; c < 3; c++) rgb[c] = double(static_cast<unsigned char>(rgb[c] * 255.0 + 0.5)) / 255.0;
+  return rgb;
+}
+
 glm::dvec3 interpolate_color(ColorSpace space, const Shaped& shaped, const glm::dvec3& rgb1, const glm::dvec3& rgb2) {
   // Per component: linear or Hermite in the shaped position.
   auto blend = [&](const glm::dvec3& a, const glm::dvec3& b) {
@@ -238,6 +385,16 @@ glm::dvec3 interpolate_color(ColorSpace space, const Shaped& shaped, const glm::
       // VTK has no Hermite form of the diverging map: it takes the shaped s as is.
       rgb = interpolate_diverging(shaped.s, rgb1, rgb2);
       break;
+    case ColorSpace::step:
+      // Between two points the colour is the second's, whatever the shape.
+      rgb = rgb2;
+      break;
+    case ColorSpace::ciede2000: {
+      // The path position: the shaped s, or its Hermite curve from 0 to 1.
+      const double s = shaped.shape == Shape::linear ? shaped.s : hermite(shaped, 0.0, 1.0);
+      rgb = interpolate_ciede2000(s, rgb1, rgb2);
+      break;
+    }
   }
   if (shaped.shape == Shape::hermite) rgb = glm::clamp(rgb, 0.0, 1.0);
   return rgb;
@@ -252,6 +409,8 @@ std::string_view color_space_name(ColorSpace space) {
     case ColorSpace::hsv: return "HSV";
     case ColorSpace::lab: return "Lab";
     case ColorSpace::diverging: return "Diverging";
+    case ColorSpace::step: return "Step";
+    case ColorSpace::ciede2000: return "CIELAB";
   }
   return "RGB";
 }
@@ -340,8 +499,12 @@ double opacity_at(const TransferFunction& tf, double x) {
 
 glm::dvec3 color_at(const TransferFunction& tf, double x) {
   const std::vector<ColorPoint>& points = tf.colors;
-  // VTK's NaN colour.
-  if (std::isnan(x)) return {0.5, 0.0, 0.0};
+  if (std::isnan(x)) return tf.nan_color;
+  if (tf.categorical) {
+    // vtkColorTransferFunction's indexed lookup: an exact label or the NaN colour.
+    const Label* label = find_label(tf, x);
+    return label ? label->rgb : tf.nan_color;
+  }
   if (points.empty()) return glm::dvec3(0.0);
   const size_t end = segment_end(points, x);
   if (end == points.size()) return points.back().rgb;
@@ -379,45 +542,94 @@ ValueRange defined_range(const TransferFunction& tf) {
   return {lo, hi};
 }
 
-TransferFunction parse_transfer_function(std::string_view json, const std::string& source) {
-  nlohmann::json document;
+const Label* find_label(const TransferFunction& tf, double x) {
+  const auto it = std::lower_bound(tf.labels.begin(), tf.labels.end(), x,
+                                   [](const Label& l, double value) { return l.value < value; });
+  return it != tf.labels.end() && it->value == x ? &*it : nullptr;
+}
+
+namespace {
+
+nlohmann::json parse_json(std::string_view json, const std::string& source) {
   try {
-    document = nlohmann::json::parse(json.begin(), json.end());
+    return nlohmann::json::parse(json.begin(), json.end());
   } catch (const nlohmann::json::exception& e) {
     throw_bad_input(source, "not valid JSON: " + json_problem(e));
   }
-  if (document.is_array()) {
-    if (document.size() != 1) {
-      throw_bad_input(source, "a preset list must hold exactly one preset, this one holds " +
-                                  std::to_string(document.size()));
-    }
-    nlohmann::json first = std::move(document[0]);
-    document = std::move(first);
-  }
-  if (!document.is_object()) throw_bad_input(source, "not a ParaView preset (expected a JSON object)");
+}
 
+ColorSpace parse_color_space(const nlohmann::json& space, const std::string& source) {
+  if (!space.is_string()) throw_bad_input(source, "\"ColorSpace\" is not a string");
+  const std::string name = lowercase(space.get<std::string>());
+  if (name == "rgb") return ColorSpace::rgb;
+  if (name == "hsv") return ColorSpace::hsv;
+  if (name == "lab") return ColorSpace::lab;
+  if (name == "diverging") return ColorSpace::diverging;
+  if (name == "step") return ColorSpace::step;
+  // ParaView writes "CIELAB"; its proxy and VTK call the same space these.
+  if (name == "cielab" || name == "lab/ciede2000" || name == "lab_ciede2000") return ColorSpace::ciede2000;
+  throw_bad_input(source, "unsupported \"ColorSpace\" " + quote(space.get<std::string>()) +
+                              " (RGB, HSV, Lab, Diverging, Step or CIELAB)");
+}
+
+glm::dvec3 parse_rgb(const std::vector<double>& v, size_t i, const std::string& what, const std::string& source) {
+  const glm::dvec3 rgb{v[i], v[i + 1], v[i + 2]};
+  for (int c = 0; c < 3; c++) check_unit(rgb[c], what + " colour", source);
+  return rgb;
+}
+
+// ParaView writes each annotation as a pair of strings: the value and its text.
+std::vector<Label> parse_annotations(const nlohmann::json& list, const std::string& source) {
+  if (!list.is_array()) throw_bad_input(source, "\"Annotations\" is not a list");
+  if (list.size() % 2 != 0) throw_bad_input(source, "\"Annotations\" does not hold value/text pairs");
+  std::vector<Label> labels;
+  for (size_t i = 0; i < list.size(); i += 2) {
+    const std::string which = "\"Annotations\" entry " + std::to_string(i / 2);
+    const nlohmann::json& value = list[i];
+    double x = 0;
+    if (value.is_number()) {
+      x = value.get<double>();
+    } else if (value.is_string()) {
+      const std::string text = value.get<std::string>();
+      size_t used = 0;
+      try {
+        x = std::stod(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != text.size()) throw_bad_input(source, which + " value " + quote(text) + " is not a number");
+    } else {
+      throw_bad_input(source, which + " value is not a number");
+    }
+    if (!std::isfinite(x)) throw_bad_input(source, which + " value is not finite");
+    if (!list[i + 1].is_string()) throw_bad_input(source, which + " text is not a string");
+    labels.push_back({x, glm::dvec3(0.0), list[i + 1].get<std::string>()});
+  }
+  return labels;
+}
+
+// Colour i % n to label i (vtkColorTransferFunction's indexed lookup), then
+// the labels sorted by value; a value given twice is an error.
+void colour_labels(TransferFunction& tf, const std::string& source) {
+  for (size_t i = 0; i < tf.labels.size(); i++) tf.labels[i].rgb = tf.indexed_colors[i % tf.indexed_colors.size()];
+  std::stable_sort(tf.labels.begin(), tf.labels.end(), [](const Label& a, const Label& b) { return a.value < b.value; });
+  for (size_t i = 1; i < tf.labels.size(); i++) {
+    if (tf.labels[i].value == tf.labels[i - 1].value) {
+      std::ostringstream out;
+      out << "label value " << tf.labels[i].value << " is annotated twice";
+      throw_bad_input(source, out.str());
+    }
+  }
+}
+
+TransferFunction parse_preset(const nlohmann::json& document, const std::string& source) {
+  if (!document.is_object()) throw_bad_input(source, "not a ParaView preset (expected a JSON object)");
   TransferFunction tf;
   if (document.contains("Name")) {
     if (!document["Name"].is_string()) throw_bad_input(source, "\"Name\" is not a string");
     tf.name = document["Name"].get<std::string>();
   }
-  if (document.contains("ColorSpace")) {
-    const nlohmann::json& space = document["ColorSpace"];
-    if (!space.is_string()) throw_bad_input(source, "\"ColorSpace\" is not a string");
-    const std::string name = lowercase(space.get<std::string>());
-    if (name == "rgb") {
-      tf.color_space = ColorSpace::rgb;
-    } else if (name == "hsv") {
-      tf.color_space = ColorSpace::hsv;
-    } else if (name == "lab") {
-      tf.color_space = ColorSpace::lab;
-    } else if (name == "diverging") {
-      tf.color_space = ColorSpace::diverging;
-    } else {
-      throw_bad_input(source, "unsupported \"ColorSpace\" " + quote(space.get<std::string>()) +
-                                  " (RGB, HSV, Lab or Diverging)");
-    }
-  }
+  if (document.contains("ColorSpace")) tf.color_space = parse_color_space(document["ColorSpace"], source);
   if (document.contains("OpacityUnitDistance")) {
     const nlohmann::json& d = document["OpacityUnitDistance"];
     if (!d.is_number() || !std::isfinite(d.get<double>()) || d.get<double>() <= 0.0) {
@@ -425,37 +637,53 @@ TransferFunction parse_transfer_function(std::string_view json, const std::strin
     }
     tf.opacity_unit_distance = d.get<double>();
   }
-
-  const std::vector<double> rgb_points = number_list(document, "RGBPoints", 4, source);
-  for (size_t i = 0; i < rgb_points.size(); i += 4) {
-    ColorPoint p;
-    p.x = rgb_points[i];
-    p.rgb = {rgb_points[i + 1], rgb_points[i + 2], rgb_points[i + 3]};
-    for (int c = 0; c < 3; c++) {
-      check_unit(p.rgb[c], "\"RGBPoints\" point " + std::to_string(i / 4) + " colour", source);
-    }
-    tf.colors.push_back(p);
+  if (document.contains("NanColor")) {
+    const std::vector<double> nan = number_list(document, "NanColor", 3, source);
+    if (nan.size() != 3) throw_bad_input(source, "\"NanColor\" must hold 3 numbers");
+    tf.nan_color = parse_rgb(nan, 0, "\"NanColor\"", source);
   }
-  check_sorted(tf.colors, "RGBPoints", source);
 
-  const std::vector<double> points = number_list(document, "Points", 4, source);
-  for (size_t i = 0; i < points.size(); i += 4) {
-    OpacityPoint p{points[i], points[i + 1], points[i + 2], points[i + 3]};
-    const std::string which = "\"Points\" point " + std::to_string(i / 4);
-    check_unit(p.alpha, which + " opacity", source);
-    if (!(p.midpoint > 0.0 && p.midpoint < 1.0)) {
-      std::ostringstream out;
-      out << which << " midpoint is " << p.midpoint << ", outside (0, 1)";
-      throw_bad_input(source, out.str());
+  if (document.contains("IndexedColors")) {
+    tf.categorical = true;
+    const std::vector<double> colors = number_list(document, "IndexedColors", 3, source);
+    for (size_t i = 0; i < colors.size(); i += 3) {
+      tf.indexed_colors.push_back(parse_rgb(colors, i, "\"IndexedColors\" entry " + std::to_string(i / 3), source));
     }
-    check_unit(p.sharpness, which + " sharpness", source);
-    tf.opacities.push_back(p);
+    if (document.contains("Annotations")) {
+      tf.labels = parse_annotations(document["Annotations"], source);
+      colour_labels(tf, source);
+    }
+  } else {
+    if (document.contains("Annotations")) throw_bad_input(source, "\"Annotations\" without \"IndexedColors\"");
+    if (!document.contains("RGBPoints")) throw_bad_input(source, "no \"RGBPoints\" list (nor \"IndexedColors\")");
+    const std::vector<double> rgb_points = number_list(document, "RGBPoints", 4, source);
+    for (size_t i = 0; i < rgb_points.size(); i += 4) {
+      tf.colors.push_back({rgb_points[i], parse_rgb(rgb_points, i + 1, "\"RGBPoints\" point " + std::to_string(i / 4), source)});
+    }
+    check_sorted(tf.colors, "RGBPoints", source);
   }
-  check_sorted(tf.opacities, "Points", source);
+
+  // Without "Points" a colour map: place_on_volume gives it an opacity.
+  if (document.contains("Points")) {
+    const std::vector<double> points = number_list(document, "Points", 4, source);
+    for (size_t i = 0; i < points.size(); i += 4) {
+      OpacityPoint p{points[i], points[i + 1], points[i + 2], points[i + 3]};
+      const std::string which = "\"Points\" point " + std::to_string(i / 4);
+      check_unit(p.alpha, which + " opacity", source);
+      if (!(p.midpoint > 0.0 && p.midpoint < 1.0)) {
+        std::ostringstream out;
+        out << which << " midpoint is " << p.midpoint << ", outside (0, 1)";
+        throw_bad_input(source, out.str());
+      }
+      check_unit(p.sharpness, which + " sharpness", source);
+      tf.opacities.push_back(p);
+    }
+    check_sorted(tf.opacities, "Points", source);
+  }
   return tf;
 }
 
-TransferFunction load_transfer_function(const std::string& path) {
+std::string read_file(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
     throw_bad_input(path, std::filesystem::exists(path, error) ? "not a regular file" : "no such file");
@@ -465,24 +693,110 @@ TransferFunction load_transfer_function(const std::string& path) {
   std::ostringstream text;
   text << file.rdbuf();
   if (file.bad()) throw_bad_input(path, "read failed");
-  return parse_transfer_function(text.str(), path);
+  return text.str();
+}
+
+}  // namespace
+
+TransferFunction parse_transfer_function(std::string_view json, const std::string& source) {
+  nlohmann::json document = parse_json(json, source);
+  if (document.is_array()) {
+    if (document.size() != 1) {
+      throw_bad_input(source, "a preset list must hold exactly one preset, this one holds " +
+                                  std::to_string(document.size()) + " (select one with FILE:NAME)");
+    }
+    nlohmann::json first = std::move(document[0]);
+    document = std::move(first);
+  }
+  return parse_preset(document, source);
+}
+
+TransferFunction load_transfer_function(const std::string& path) { return parse_transfer_function(read_file(path), path); }
+
+std::vector<TransferFunction> parse_preset_collection(std::string_view json, const std::string& source) {
+  const nlohmann::json document = parse_json(json, source);
+  if (document.is_object()) return {parse_preset(document, source)};
+  if (!document.is_array()) throw_bad_input(source, "not a ParaView preset file (expected a list of presets)");
+  if (document.empty()) throw_bad_input(source, "the preset list is empty");
+  std::vector<TransferFunction> presets;
+  presets.reserve(document.size());
+  for (size_t i = 0; i < document.size(); i++) {
+    std::string which = source + ": preset " + std::to_string(i);
+    const nlohmann::json& entry = document[i];
+    if (entry.is_object() && entry.contains("Name") && entry["Name"].is_string()) {
+      which += " " + quote(entry["Name"].get<std::string>());
+    }
+    presets.push_back(parse_preset(entry, which));
+  }
+  return presets;
+}
+
+std::vector<TransferFunction> load_preset_collection(const std::string& path) {
+  return parse_preset_collection(read_file(path), path);
+}
+
+TransferFunction select_preset(const std::vector<TransferFunction>& presets, std::string_view name,
+                               const std::string& source) {
+  for (const TransferFunction& tf : presets)
+    if (tf.name == name) return tf;
+  // A case-insensitive match, when there is exactly one, is what was meant.
+  const std::string wanted = lowercase(std::string(name));
+  const TransferFunction* folded = nullptr;
+  int matches = 0;
+  for (const TransferFunction& tf : presets) {
+    if (lowercase(tf.name) == wanted) {
+      folded = &tf;
+      matches++;
+    }
+  }
+  if (matches == 1) return *folded;
+  std::string similar;
+  int shown = 0;
+  for (const TransferFunction& tf : presets) {
+    if (shown < 3 && !wanted.empty() && lowercase(tf.name).find(wanted.substr(0, 3)) != std::string::npos) {
+      similar += (shown++ ? ", " : " (similar: ") + quote(tf.name);
+    }
+  }
+  if (shown) similar += ")";
+  throw_bad_input(source, "no preset named " + quote(name) + " among its " + std::to_string(presets.size()) +
+                              similar + "; 'lamina presets " + source + "' lists them");
 }
 
 std::string to_json(const TransferFunction& tf) {
-  nlohmann::json rgb_points = nlohmann::json::array();
-  for (const ColorPoint& p : tf.colors) {
-    for (double v : {p.x, p.rgb.x, p.rgb.y, p.rgb.z}) rgb_points.push_back(v);
+  nlohmann::json preset = {{"Name", tf.name}, {"ColorSpace", color_space_name(tf.color_space)}};
+  if (tf.categorical) {
+    nlohmann::json colors = nlohmann::json::array(), annotations = nlohmann::json::array();
+    // One colour per label in label order, so the file needs no modulo.
+    for (const Label& l : tf.labels) {
+      for (double v : {l.rgb.x, l.rgb.y, l.rgb.z}) colors.push_back(v);
+      std::ostringstream value;
+      value.precision(17);
+      value << l.value;
+      annotations.push_back(value.str());
+      annotations.push_back(l.annotation);
+    }
+    if (tf.labels.empty()) {
+      for (const glm::dvec3& c : tf.indexed_colors)
+        for (double v : {c.x, c.y, c.z}) colors.push_back(v);
+    } else {
+      preset["Annotations"] = annotations;
+    }
+    preset["IndexedColors"] = colors;
+  } else {
+    nlohmann::json rgb_points = nlohmann::json::array();
+    for (const ColorPoint& p : tf.colors) {
+      for (double v : {p.x, p.rgb.x, p.rgb.y, p.rgb.z}) rgb_points.push_back(v);
+    }
+    preset["RGBPoints"] = rgb_points;
   }
-  nlohmann::json points = nlohmann::json::array();
-  for (const OpacityPoint& p : tf.opacities) {
-    for (double v : {p.x, p.alpha, p.midpoint, p.sharpness}) points.push_back(v);
+  if (!tf.opacities.empty()) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const OpacityPoint& p : tf.opacities) {
+      for (double v : {p.x, p.alpha, p.midpoint, p.sharpness}) points.push_back(v);
+    }
+    preset["Points"] = points;
   }
-  nlohmann::json preset = {
-      {"Name", tf.name},
-      {"ColorSpace", color_space_name(tf.color_space)},
-      {"RGBPoints", rgb_points},
-      {"Points", points},
-  };
+  preset["NanColor"] = {tf.nan_color.x, tf.nan_color.y, tf.nan_color.z};
   if (tf.opacity_unit_distance) preset["OpacityUnitDistance"] = *tf.opacity_unit_distance;
   // ParaView writes preset files as a list of presets.
   return nlohmann::json::array({preset}).dump(2) + "\n";

@@ -46,6 +46,8 @@ double narrowest_feature(const std::vector<Point>& points, const ValueRange& ran
 }  // namespace
 
 int transfer_table_size(const TransferFunction& tf, const Volume& volume) {
+  // One entry per integer label value, read without filtering.
+  if (tf.categorical) return int(std::max(data_range(volume).width(), 0.0)) + 1;
   if (is_eight_bit(volume)) return 256;
   // Piecewise-linear table, so a linear segment is reproduced exactly; the
   // error sits at the kinks, where the table rounds a corner over one step.
@@ -79,7 +81,7 @@ TransferTable make_transfer_table(const TransferFunction& tf, const ValueRange& 
 }
 
 TransferTable make_transfer_table(const TransferFunction& tf, const Volume& volume) {
-  const ValueRange range = is_eight_bit(volume) ? eight_bit_range(volume) : data_range(volume);
+  const ValueRange range = is_eight_bit(volume) && !tf.categorical ? eight_bit_range(volume) : data_range(volume);
   return make_transfer_table(tf, range, transfer_table_size(tf, volume), opacity_unit_distance(tf, volume));
 }
 

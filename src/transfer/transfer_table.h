@@ -24,7 +24,10 @@ struct TransferTable {
 
 // Table size that follows the data: one entry per stored value for 8-bit data
 // (exact at every voxel value), else enough that the table step is finer than
-// the transfer function's narrowest feature, between 1024 and 16384.
+// the transfer function's narrowest feature, between 1024 and 16384. A
+// categorical transfer function gets one entry per integer value of the data
+// range (place_on_volume checked the labels are integers), to be read with
+// nearest filtering.
 int transfer_table_size(const TransferFunction& tf, const Volume& volume);
 
 TransferTable make_transfer_table(const TransferFunction& tf, const ValueRange& range, int size,

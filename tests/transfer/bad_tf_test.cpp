@@ -62,7 +62,11 @@ TEST(BadTransferFunctions, ProblemsAreNamed) {
                 .find("outside [0, 1]"), std::string::npos);
   EXPECT_NE(problem(R"({"RGBPoints": [0,0,0,0, 9,1,1,1], "Points": [0,0,0.5,0, 9,NaN,0.5,0]})")
                 .find("not valid JSON"), std::string::npos);
-  EXPECT_NE(problem(R"({"RGBPoints": [0,0,0,0, 9,1,1,1]})").find("no \"Points\""), std::string::npos);
+  EXPECT_NE(problem(R"({"Points": [0,0,0.5,0, 9,1,0.5,0]})").find("no \"RGBPoints\""), std::string::npos);
+  EXPECT_NE(problem(R"({"IndexedColors": [1,0,0], "Annotations": ["x", "a"]})").find("'x' is not a number"),
+            std::string::npos);
+  // A colour map without opacity is a preset ParaView ships, not an error.
+  EXPECT_EQ(problem(R"({"RGBPoints": [0,0,0,0, 9,1,1,1]})"), "accepted");
   // Equal x is a discontinuity, not an error.
   EXPECT_EQ(problem(R"({"RGBPoints": [0,0,0,0, 9,1,1,1], "Points": [0,0,0.5,0, 5,0,0.5,0, 5,1,0.5,0]})"),
             "accepted");
@@ -75,7 +79,7 @@ TEST(BadTransferFunctions, ColorSpaceWithANewlineIsQuotedOnOneLine) {
     parse_transfer_function("{\"ColorSpace\": \"L\\nb\", \"RGBPoints\": [0,0,0,0, 1,1,1,1]}", "t.json");
     ADD_FAILURE() << "accepted";
   } catch (const Error& e) {
-    EXPECT_EQ(std::string(e.what()), "t.json: unsupported \"ColorSpace\" 'L\\nb' (RGB, HSV, Lab or Diverging)");
+    EXPECT_EQ(std::string(e.what()), "t.json: unsupported \"ColorSpace\" 'L\\nb' (RGB, HSV, Lab, Diverging, Step or CIELAB)");
   }
 }
 
