@@ -7,6 +7,7 @@ packages=(
   libglfw3-dev libimgui-dev libglm-dev libstb-dev nlohmann-json3-dev libtinyxml2-dev zlib1g-dev
   libgtest-dev libbenchmark-dev clang libclang-rt-14-dev
   xvfb xauth gnuplot-nox
+  paraview
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -19,3 +20,5 @@ if ((${#missing[@]})); then
   apt-get -o DPkg::Lock::Timeout=1200 update -q >/dev/null
   apt-get -o DPkg::Lock::Timeout=1200 install -y -q --no-install-recommends "${missing[@]}" >/dev/null
 fi
+# ParaView's Python for the preset tests (python3-paraview conflicts with python3-vtk9).
+"$(dirname "$0")/install_paraview_python.sh"

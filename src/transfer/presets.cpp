@@ -162,17 +162,26 @@ ValueRange placement_range(const Volume& volume) {
   return range.width() > 0 ? range : ValueRange{range.min, range.min + 1.0};
 }
 
-// ParaView's ApplyPreset with rescaling: the preset's points, first to last,
-// mapped linearly onto the range.
+// ParaView's ApplyPreset with rescaling (vtkSMTransferFunctionProxy): the
+// points sorted by x with std::sort, normalised to [0, 1] by their first and
+// last x (unless they already span it), then scaled onto the range. The
+// unstable sort matters: it reorders points of equal x (four of "Muted
+// Blue-Green"'s sit at 0.5), and that order is the one ParaView shows.
+// Same arithmetic, same library sort, so the same points to the bit.
 void rescale_colors(std::vector<ColorPoint>& colors, const ValueRange& range) {
-  const double first = colors.front().x, last = colors.back().x;
-  for (ColorPoint& p : colors) {
-    p.x = last > first ? range.min + (p.x - first) * (range.width() / (last - first)) : range.min;
-  }
-  // The end points land exactly on the range.
-  if (last > first) {
+  if (colors.size() == 1) {
+    // ParaView spreads a single point over the whole range.
+    colors.push_back(colors.front());
     colors.front().x = range.min;
     colors.back().x = range.max;
+    return;
+  }
+  std::sort(colors.begin(), colors.end(), [](const ColorPoint& a, const ColorPoint& b) { return a.x < b.x; });
+  const double first = colors.front().x, last = colors.back().x;
+  const bool normalised = first == 0.0 && last == 1.0;
+  for (ColorPoint& p : colors) {
+    const double t = normalised ? p.x : last > first ? (p.x - first) / (last - first) : 0.0;
+    p.x = t * range.width() + range.min;
   }
 }
 

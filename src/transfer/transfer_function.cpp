@@ -359,7 +359,8 @@ glm::dvec3 interpolate_ciede2000(double s, const glm::dvec3& rgb1, const glm::dv
   return rgb;
 }
 
-glm::dvec3 interpolate_color(ColorSpace space, const Shaped& shaped, const glm::dvec3& rgb1, const glm::dvec3& rgb2) {
+glm::dvec3 interpolate_color(ColorSpace space, bool hsv_wrap, const Shaped& shaped, const glm::dvec3& rgb1,
+                             const glm::dvec3& rgb2) {
   // Per component: linear or Hermite in the shaped position.
   auto blend = [&](const glm::dvec3& a, const glm::dvec3& b) {
     if (shaped.shape == Shape::linear) return (1.0 - shaped.s) * a + shaped.s * b;
@@ -372,7 +373,7 @@ glm::dvec3 interpolate_color(ColorSpace space, const Shaped& shaped, const glm::
       break;
     case ColorSpace::hsv: {
       glm::dvec3 hsv1 = rgb_to_hsv(rgb1), hsv2 = rgb_to_hsv(rgb2);
-      wrap_hues(hsv1, hsv2);
+      if (hsv_wrap) wrap_hues(hsv1, hsv2);
       glm::dvec3 hsv = blend(hsv1, hsv2);
       if (hsv.x < 0.0) hsv.x += 1.0;
       rgb = hsv_to_rgb(hsv);
@@ -514,7 +515,7 @@ glm::dvec3 color_at(const TransferFunction& tf, double x) {
   const Shaped shaped = shape_segment(x, p1.x, p2.x, p1.midpoint, p1.sharpness);
   if (shaped.shape == Shape::step_low) return p1.rgb;
   if (shaped.shape == Shape::step_high) return p2.rgb;
-  return interpolate_color(tf.color_space, shaped, p1.rgb, p2.rgb);
+  return interpolate_color(tf.color_space, tf.hsv_wrap, shaped, p1.rgb, p2.rgb);
 }
 
 double opacity_unit_distance(const TransferFunction& tf, const Volume& volume) {
@@ -578,7 +579,7 @@ glm::dvec3 parse_rgb(const std::vector<double>& v, size_t i, const std::string& 
   return rgb;
 }
 
-// ParaView writes each annotation as a pair of strings: the value and its text.
+// ParaView writes each annotation as a pair: the value and its text.
 std::vector<Label> parse_annotations(const nlohmann::json& list, const std::string& source) {
   if (!list.is_array()) throw_bad_input(source, "\"Annotations\" is not a list");
   if (list.size() % 2 != 0) throw_bad_input(source, "\"Annotations\" does not hold value/text pairs");
@@ -602,8 +603,10 @@ std::vector<Label> parse_annotations(const nlohmann::json& list, const std::stri
       throw_bad_input(source, which + " value is not a number");
     }
     if (!std::isfinite(x)) throw_bad_input(source, which + " value is not finite");
-    if (!list[i + 1].is_string()) throw_bad_input(source, which + " text is not a string");
-    labels.push_back({x, glm::dvec3(0.0), list[i + 1].get<std::string>()});
+    // ParaView's own export writes numeric texts as numbers.
+    const nlohmann::json& text = list[i + 1];
+    if (!text.is_string() && !text.is_number()) throw_bad_input(source, which + " text is not a string");
+    labels.push_back({x, glm::dvec3(0.0), text.is_string() ? text.get<std::string>() : text.dump()});
   }
   return labels;
 }
@@ -630,6 +633,11 @@ TransferFunction parse_preset(const nlohmann::json& document, const std::string&
     tf.name = document["Name"].get<std::string>();
   }
   if (document.contains("ColorSpace")) tf.color_space = parse_color_space(document["ColorSpace"], source);
+  if (document.contains("HSVWrap")) {
+    const nlohmann::json& wrap = document["HSVWrap"];
+    if (!wrap.is_boolean() && !wrap.is_number_integer()) throw_bad_input(source, "\"HSVWrap\" is not true/false or 0/1");
+    tf.hsv_wrap = wrap.is_boolean() ? wrap.get<bool>() : wrap.get<int64_t>() != 0;
+  }
   if (document.contains("OpacityUnitDistance")) {
     const nlohmann::json& d = document["OpacityUnitDistance"];
     if (!d.is_number() || !std::isfinite(d.get<double>()) || d.get<double>() <= 0.0) {
@@ -797,6 +805,7 @@ std::string to_json(const TransferFunction& tf) {
     preset["Points"] = points;
   }
   preset["NanColor"] = {tf.nan_color.x, tf.nan_color.y, tf.nan_color.z};
+  if (tf.hsv_wrap) preset["HSVWrap"] = true;
   if (tf.opacity_unit_distance) preset["OpacityUnitDistance"] = *tf.opacity_unit_distance;
   // ParaView writes preset files as a list of presets.
   return nlohmann::json::array({preset}).dump(2) + "\n";

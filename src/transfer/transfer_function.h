@@ -63,6 +63,10 @@ struct TransferFunction {
   std::vector<ColorPoint> colors;       // sorted by x; empty for a categorical preset
   std::vector<OpacityPoint> opacities;  // sorted by x; empty: a colour map still to be placed
   ColorSpace color_space = ColorSpace::rgb;
+  // HSV the short way round the hue circle ("HSVWrap"). Off as in
+  // ParaView, whose presets mean HSV unwrapped ("Blue to Red Rainbow" runs
+  // through green); VTK's own object defaults to on.
+  bool hsv_wrap = false;
   std::optional<double> opacity_unit_distance;  // world units; absent: the volume's smallest spacing
   glm::dvec3 nan_color = kVtkNanColor;  // "NanColor": the colour of NaN and of values that are no label
   // Categorical ("IndexedColors"): the colours, and the labels once known

@@ -42,6 +42,9 @@ TEST(TransferFunction, ReproducesVtkVectors) {
     nlohmann::json preset = c;
     if (!preset.contains("RGBPoints")) preset["RGBPoints"] = {0, 1, 1, 1};
     if (!preset.contains("Points")) preset["Points"] = {0, 1, 0.5, 0};
+    // The vectors come from a bare vtkColorTransferFunction, whose HSVWrap
+    // defaults to on (ParaView's presets default to off).
+    if (!preset.contains("HSVWrap")) preset["HSVWrap"] = true;
     const TransferFunction tf = parse_transfer_function(preset.dump(), name);
     const std::vector<double> xs = c.at("x").get<std::vector<double>>();
     if (c.contains("opacity")) {
@@ -140,15 +143,23 @@ TEST(TransferFunction, RgbHalfway) {
   EXPECT_DOUBLE_EQ(c.z, 0.5);
 }
 
-TEST(TransferFunction, HsvTakesTheShortWayRound) {
+TEST(TransferFunction, HsvWrapTakesTheShortWayRound) {
   // Red (hue 0) to blue (hue 2/3): the short way passes magenta (hue 5/6), not green.
   TransferFunction tf;
   tf.color_space = ColorSpace::hsv;
+  tf.hsv_wrap = true;
   tf.colors = {{0, {1, 0, 0}}, {10, {0, 0, 1}}};
   const glm::dvec3 c = color_at(tf, 5);
   EXPECT_NEAR(c.x, 1.0, 1e-12);
   EXPECT_NEAR(c.y, 0.0, 1e-12);
   EXPECT_NEAR(c.z, 1.0, 1e-12);
+  // Unwrapped (ParaView's presets), the long way: halfway is green (hue 1/3).
+  tf.hsv_wrap = false;
+  const glm::dvec3 g = color_at(tf, 5);
+  EXPECT_NEAR(g.x, 0.0, 1e-12);
+  EXPECT_NEAR(g.y, 1.0, 1e-12);
+  EXPECT_NEAR(g.z, 0.0, 1e-12);
+  tf.hsv_wrap = true;
   // Red to green (hue 1/3): no wrap, halfway is yellow (hue 1/6).
   tf.colors = {{0, {1, 0, 0}}, {10, {0, 1, 0}}};
   const glm::dvec3 y = color_at(tf, 5);
