@@ -30,11 +30,15 @@ TransferFunction one_segment(double midpoint, double sharpness) {
   return tf;
 }
 
-TEST(TransferFunction, ReproducesVtkVectors) {
-  LAMINA_REQUIRE_SHARED(path, "tf_vectors.json");
-  const nlohmann::json vectors = nlohmann::json::parse(read_text(path));
+struct VectorCounts {
   int opacity_cases = 0, color_cases = 0, values = 0;
   double worst = 0;
+};
+
+// Every case of a conformance-vector file (the format of ../shared/data/tf_vectors.json).
+VectorCounts check_vectors(const std::string& path) {
+  const nlohmann::json vectors = nlohmann::json::parse(read_text(path));
+  VectorCounts n;
   for (const nlohmann::json& c : vectors.at("cases")) {
     const std::string name = c.at("name").get<std::string>();
     // Each case is a preset on its own; complete it with a flat partner list
@@ -48,34 +52,53 @@ TEST(TransferFunction, ReproducesVtkVectors) {
     const TransferFunction tf = parse_transfer_function(preset.dump(), name);
     const std::vector<double> xs = c.at("x").get<std::vector<double>>();
     if (c.contains("opacity")) {
-      opacity_cases++;
+      n.opacity_cases++;
       const std::vector<double> expected = c.at("opacity").get<std::vector<double>>();
-      ASSERT_EQ(xs.size(), expected.size()) << name;
-      for (size_t i = 0; i < xs.size(); i++) {
+      EXPECT_EQ(xs.size(), expected.size()) << name;
+      for (size_t i = 0; i < std::min(xs.size(), expected.size()); i++) {
         const double got = opacity_at(tf, xs[i]);
-        worst = std::max(worst, std::abs(got - expected[i]));
+        n.worst = std::max(n.worst, std::abs(got - expected[i]));
         EXPECT_NEAR(got, expected[i], 1e-6) << name << " at x = " << xs[i];
-        values++;
+        n.values++;
       }
     }
     if (c.contains("rgb")) {
-      color_cases++;
+      n.color_cases++;
       const std::vector<std::vector<double>> expected = c.at("rgb").get<std::vector<std::vector<double>>>();
-      ASSERT_EQ(xs.size(), expected.size()) << name;
-      for (size_t i = 0; i < xs.size(); i++) {
+      EXPECT_EQ(xs.size(), expected.size()) << name;
+      for (size_t i = 0; i < std::min(xs.size(), expected.size()); i++) {
         const glm::dvec3 got = color_at(tf, xs[i]);
         for (int k = 0; k < 3; k++) {
-          worst = std::max(worst, std::abs(got[k] - expected[i][k]));
+          n.worst = std::max(n.worst, std::abs(got[k] - expected[i][k]));
           EXPECT_NEAR(got[k], expected[i][k], 1e-6) << name << " channel " << k << " at x = " << xs[i];
-          values++;
+          n.values++;
         }
       }
     }
+    if (c.contains("nan_rgb")) {
+      const std::vector<double> expected = c.at("nan_rgb").get<std::vector<double>>();
+      const glm::dvec3 got = color_at(tf, std::nan(""));
+      for (int k = 0; k < 3; k++) EXPECT_EQ(got[k], expected[k]) << name << " NaN colour";
+      n.values += 3;
+    }
   }
+  return n;
+}
+
+TEST(TransferFunction, ReproducesVtkVectors) {
+  LAMINA_REQUIRE_SHARED(path, "tf_vectors.json");
+  const VectorCounts n = check_vectors(path);
   // The file holds opacity cases and colour cases in all four spaces.
-  EXPECT_GE(opacity_cases, 4);
-  EXPECT_GE(color_cases, 5);
-  std::cout << "tf_vectors.json: " << values << " values, max abs error " << worst << "\n";
+  EXPECT_GE(n.opacity_cases, 4);
+  EXPECT_GE(n.color_cases, 5);
+  std::cout << "tf_vectors.json: " << n.values << " values, max abs error " << n.worst << "\n";
+}
+
+TEST(TransferFunction, ReproducesParaViewsVtkForStepCielabAndUnwrappedHsv) {
+  // Written by tests/data/make_tf_vectors.py with ParaView 5.11's VTK.
+  const VectorCounts n = check_vectors(test::source_dir() + "/tests/data/tf_vectors_paraview.json");
+  EXPECT_EQ(n.color_cases, 8);
+  std::cout << "tf_vectors_paraview.json: " << n.values << " values, max abs error " << n.worst << "\n";
 }
 
 TEST(TransferFunction, LinearSegmentAndClamping) {
