@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli/args.h"
+#include "transfer/transfer_function.h"
 #include "volume/readers.h"
 
 namespace lamina::cli {
@@ -17,6 +18,16 @@ int info_command(const std::vector<std::string>& args);
 int compare_command(const std::vector<std::string>& args);
 int histogram_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
+int presets_command(const std::vector<std::string>& args);
+
+// --tf, --opacity and --tf-absolute (presets_command.cpp).
+struct TransferFunctionFlags {
+  std::string tf;
+  std::string opacity;
+  bool absolute = false;
+};
+void add_transfer_function_flags(FlagParser& parser, TransferFunctionFlags& flags);
+TransferFunction resolve_transfer_function_flags(const TransferFunctionFlags& flags, const Volume& volume);
 
 // --raw-dims / --raw-type / --raw-spacing / --raw-endian, shared by every
 // command that reads a volume.

@@ -64,12 +64,13 @@ std::string plot_script(const Volume& volume, const Histogram& histogram, const 
 }  // namespace
 
 int histogram_command(const std::vector<std::string>& args) {
-  std::string path, tf_spec, out = "lamina-histogram.png";
+  std::string path, out = "lamina-histogram.png";
+  TransferFunctionFlags tf_flags;
   int bins = 256;
   RawFlags raw;
   FlagParser parser("lamina histogram");
   parser.positional("VOLUME", &path, true, "volume file or phantom:NAME");
-  parser.option("tf", &tf_spec, "transfer function: a ParaView preset JSON file, a preset name, or auto");
+  add_transfer_function_flags(parser, tf_flags);
   parser.option("bins", &bins, "histogram bins (default 256)");
   parser.option("out", &out, "output PNG (default lamina-histogram.png)");
   add_raw_flags(parser, raw);
@@ -77,7 +78,7 @@ int histogram_command(const std::vector<std::string>& args) {
   if (bins < 2 || bins > 65536) throw_usage("--bins", "expected 2..65536");
 
   const Volume volume = load_volume_argument(path, raw_params(parser, raw));
-  const TransferFunction tf = resolve_transfer_function(tf_spec, volume);
+  const TransferFunction tf = resolve_transfer_function_flags(tf_flags, volume);
   const Histogram histogram = make_histogram(volume, {.bins = bins});
   const Classification classes = classify_automatically(make_histogram(volume));
 

@@ -17,6 +17,7 @@ constexpr const char* kUsage =
     "  compare A B       error metrics between two PFM/PNG images (one JSON line)\n"
     "  histogram VOLUME  plot the histogram with the transfer function over it\n"
     "  bench             run time against error for every mode\n"
+    "  presets FILE      the names of the presets a ParaView preset file holds\n"
     "Run 'lamina COMMAND --help' for a command's flags.\n";
 
 }  // namespace
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     if (command == "compare") return lamina::cli::compare_command(args);
     if (command == "histogram") return lamina::cli::histogram_command(args);
     if (command == "bench") return lamina::cli::bench_command(args);
+    if (command == "presets") return lamina::cli::presets_command(args);
     if (command == "--help" || command == "-h" || command == "help") {
       std::cout << kUsage;
       return 0;

@@ -21,7 +21,7 @@ namespace {
 
 struct RenderOptions {
   std::string volume_path;
-  std::string tf = "";
+  TransferFunctionFlags tf;
   std::string mode = "slice3d";
   int slices = 0;
   double sample_distance = 0;
@@ -67,7 +67,7 @@ int render_command(const std::vector<std::string>& args) {
   p.positional("VOLUME", &o.volume_path, false,
                "volume file (.nrrd .nhdr .nii .nii.gz .vti, or raw with --raw-*) or phantom:NAME; "
                "default: the demo scene (the Marschner-Lobb phantom, tf iso, shaded, azimuth 30, elevation 25)");
-  p.option("tf", &o.tf, "transfer function: ParaView preset JSON file, preset name, or auto");
+  add_transfer_function_flags(p, o.tf);
   p.option("mode", &o.mode, "slice3d (default), slice2d, splat or reference");
   p.option("slices", &o.slices, "N planes across the box's extent along the view direction");
   p.option("sample-distance", &o.sample_distance, "distance between planes in world units (default: 2 per voxel)");
@@ -121,13 +121,13 @@ int render_command(const std::vector<std::string>& args) {
   // phantom as a shaded iso-surface seen from above the corner, unless a
   // flag says otherwise.
   if (o.volume_path.empty() && !p.given("tf")) {
-    o.tf = "iso";
+    o.tf.tf = "iso";
     if (!p.given("azimuth")) o.camera.azimuth = 30;
     if (!p.given("elevation")) o.camera.elevation = 25;
     if (!p.given("mip")) params.shading = true;
   }
   const Volume volume = load_volume_argument(o.volume_path, raw_params(p, raw));
-  const TransferFunction tf = resolve_transfer_function(o.tf, volume);
+  const TransferFunction tf = resolve_transfer_function_flags(o.tf, volume);
   const Camera camera = make_volume_camera(volume, o.camera);
 
   nlohmann::json report = {{"mode", std::string(to_string(mode))},

@@ -404,7 +404,7 @@ glm::dvec3 interpolate_color(ColorSpace space, bool hsv_wrap, const Shaped& shap
 // ---------------------------------------------------------------------------
 // Parsing.
 
-std::string_view color_space_name(ColorSpace space) {
+std::string_view space_name(ColorSpace space) {
   switch (space) {
     case ColorSpace::rgb: return "RGB";
     case ColorSpace::hsv: return "HSV";
@@ -542,6 +542,8 @@ ValueRange defined_range(const TransferFunction& tf) {
   }
   return {lo, hi};
 }
+
+std::string_view color_space_name(ColorSpace space) { return space_name(space); }
 
 const Label* find_label(const TransferFunction& tf, double x) {
   const auto it = std::lower_bound(tf.labels.begin(), tf.labels.end(), x,
@@ -771,7 +773,7 @@ TransferFunction select_preset(const std::vector<TransferFunction>& presets, std
 }
 
 std::string to_json(const TransferFunction& tf) {
-  nlohmann::json preset = {{"Name", tf.name}, {"ColorSpace", color_space_name(tf.color_space)}};
+  nlohmann::json preset = {{"Name", tf.name}, {"ColorSpace", space_name(tf.color_space)}};
   if (tf.categorical) {
     nlohmann::json colors = nlohmann::json::array(), annotations = nlohmann::json::array();
     // One colour per label in label order, so the file needs no modulo.

@@ -91,6 +91,9 @@ double extinction(double alpha, double unit_distance);
 // The data values where the transfer function is defined: [first point, last point] over both lists.
 ValueRange defined_range(const TransferFunction& tf);
 
+// "RGB", "HSV", "Lab", "Diverging", "Step" or "CIELAB", as presets write it.
+std::string_view color_space_name(ColorSpace space);
+
 // Parses ParaView preset JSON (an object or a one-element array). `source`
 // names the file in error messages. Rejects NaN, unsorted points, alpha or
 // colour outside [0, 1], midpoint outside (0, 1), sharpness outside [0, 1].

@@ -1,0 +1,58 @@
+// lamina presets FILE: the presets a ParaView preset file holds, and the
+// transfer-function flags every command that renders shares.
+#include <iostream>
+
+#include "cli/commands.h"
+#include "common/error.h"
+#include "transfer/transfer_function.h"
+
+namespace lamina::cli {
+
+namespace {
+
+std::string_view kind(const TransferFunction& tf) {
+  if (tf.categorical) return "categorical";
+  return tf.opacities.empty() ? "colour map" : "transfer function";
+}
+
+}  // namespace
+
+void add_transfer_function_flags(FlagParser& parser, TransferFunctionFlags& flags) {
+  parser.option("tf", &flags.tf,
+                "transfer function: ParaView preset JSON file, FILE:NAME (one preset of a collection, "
+                "see 'lamina presets FILE'), preset name, or auto");
+  parser.option("opacity", &flags.opacity,
+                "opacity instead of the preset's (or, for a colour map, ParaView's default ramp over the data "
+                "range): X:A,X:A,... in data values (a categorical preset: LABEL:A,...), or a preset FILE[:NAME] "
+                "whose \"Points\" are used as they are");
+  parser.flag("tf-absolute", &flags.absolute,
+              "keep a colour map's own values instead of rescaling it to the data range as ParaView does");
+}
+
+TransferFunction resolve_transfer_function_flags(const TransferFunctionFlags& flags, const Volume& volume) {
+  PlacementParams params;
+  params.absolute = flags.absolute;
+  params.opacity = resolve_opacity(flags.opacity, "--opacity");
+  return resolve_transfer_function(flags.tf, volume, params);
+}
+
+int presets_command(const std::vector<std::string>& args) {
+  std::string path;
+  bool verbose = false;
+  FlagParser parser("lamina presets");
+  parser.positional("FILE", &path, true, "ParaView preset JSON file (a list of presets, or one)");
+  parser.flag("long", &verbose, "also print each preset's kind, colour space and point count, tab-separated");
+  if (!parser.parse(args)) return 0;
+  // One name a line, as --tf FILE:NAME takes it.
+  for (const TransferFunction& tf : load_preset_collection(path)) {
+    std::cout << escape_for_message(tf.name);
+    if (verbose) {
+      const size_t points = tf.categorical ? tf.indexed_colors.size() : tf.colors.size();
+      std::cout << "\t" << kind(tf) << "\t" << color_space_name(tf.color_space) << "\t" << points;
+    }
+    std::cout << "\n";
+  }
+  return 0;
+}
+
+}  // namespace lamina::cli
