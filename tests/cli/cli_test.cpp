@@ -320,3 +320,59 @@ TEST(Cli, TinyBenchWritesTheCsv) {
 
 }  // namespace
 }  // namespace lamina
+
+namespace lamina {
+namespace {
+
+// A ParaView-style preset collection: a Step colour map and a categorical preset.
+std::string write_collection(const std::string& dir) {
+  const std::string path = dir + "/collection.json";
+  std::ofstream(path) << R"([
+    {"Name": "Steps", "ColorSpace": "Step", "RGBPoints": [0, 1, 0, 0, 0.5, 0, 1, 0, 1, 0, 0, 1]},
+    {"Name": "Labels", "IndexedColors": [1, 0, 0, 0, 1, 0], "Annotations": ["0", "air", "1", "tissue", "2", "bone"]}
+  ])";
+  return path;
+}
+
+TEST(Cli, PresetCollectionsByName) {
+  const std::string dir = test::scratch_dir("cli-presets");
+  const std::string file = write_collection(dir);
+  const Outcome list = lamina("presets " + quoted(file));
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  EXPECT_EQ(list.out, "Steps\nLabels\n");
+  const Outcome step = lamina("render phantom:blob --width 32 --height 32 --tf " + quoted(file + ":Steps"), dir);
+  EXPECT_EQ(step.exit_code, 0) << step.err;
+  // Two presets and no name, or a name that is not there: one line naming the file.
+  for (const std::string& spec : {file, file + ":Nope"}) {
+    const Outcome bad = lamina("render phantom:blob --width 32 --height 32 --tf " + quoted(spec), dir);
+    EXPECT_EQ(bad.exit_code, 1) << bad.err;
+    EXPECT_EQ(bad.err_lines(), 1) << bad.err;
+    EXPECT_NE(bad.err.find(file + ": "), std::string::npos) << bad.err;
+  }
+  const Outcome opacity = lamina("render phantom:blob --tf " + quoted(file + ":Steps") + " --opacity 0:x", dir);
+  EXPECT_EQ(opacity.exit_code, 2) << opacity.err;
+  EXPECT_EQ(opacity.err_lines(), 1) << opacity.err;
+}
+
+TEST(Cli, CategoricalPresetsNeedIntegerLabelsAndALabelMode) {
+  const std::string dir = test::scratch_dir("cli-labels");
+  const std::string file = write_collection(dir);
+  // The blob phantom is float data, not labels.
+  const Outcome floats = lamina("render phantom:blob --width 32 --height 32 --tf " + quoted(file + ":Labels"), dir);
+  EXPECT_EQ(floats.exit_code, 1) << floats.err;
+  EXPECT_NE(floats.err.find("integer label"), std::string::npos) << floats.err;
+  // An 8^3 u8 label volume: slice3d classifies it, slice2d refuses in one line.
+  std::string labels(512, '\0');
+  for (size_t i = 0; i < labels.size(); i++) labels[i] = char(i % 8 < 4 ? 1 : 2);
+  std::ofstream(dir + "/labels.raw", std::ios::binary) << labels;
+  const std::string volume = quoted(dir + "/labels.raw") + " --raw-dims 8,8,8 --raw-type u8 --width 32 --height 32 --tf " +
+                             quoted(file + ":Labels");
+  const Outcome ok = lamina("render " + volume + " --opacity 1:0.3,2:1", dir);
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  const Outcome slice2d = lamina("render " + volume + " --mode slice2d", dir);
+  EXPECT_EQ(slice2d.exit_code, 2) << slice2d.err;
+  EXPECT_EQ(slice2d.err_lines(), 1) << slice2d.err;
+}
+
+}  // namespace
+}  // namespace lamina
