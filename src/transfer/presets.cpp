@@ -251,9 +251,10 @@ TransferFunction place_on_volume(TransferFunction tf, const Volume& volume, cons
 
 std::vector<OpacityPoint> parse_opacity_points(const std::string& text, const std::string& flag) {
   std::vector<OpacityPoint> points;
-  std::stringstream items(text);
-  std::string item;
-  while (std::getline(items, item, ',')) {
+  for (size_t start = 0; start <= text.size();) {
+    const size_t comma = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, comma - start);
+    start = comma + 1;
     const size_t colon = item.find(':');
     if (colon == std::string::npos) throw_usage(flag, "expected X:OPACITY pairs separated by commas, got " + quote(item));
     auto number = [&](const std::string& part) {
