@@ -288,16 +288,45 @@ double ciede2000_difference(const glm::dvec3& lab1, const glm::dvec3& lab2) {
   return std::sqrt(std::pow(el, 2.0) + std::pow(ec, 2.0) + std::pow(eh, 2.0) + r_t * ec * eh);
 }
 
+// The grid graph: each node's Lab colour and the CIEDE2000 length of every
+// edge to its neighbours, in VTK's visiting order (z, then y, then x) and
+// direction (from the node being expanded), computed once.
+struct ColorGrid {
+  static constexpr int kCount = kGrid * kGrid * kGrid;
+  struct Edge {
+    int to = 0;
+    double length = 0;
+  };
+  std::vector<GridPosition> position;
+  std::vector<std::vector<Edge>> edges;
+
+  ColorGrid() : position(kCount), edges(kCount) {
+    std::vector<glm::dvec3> lab(kCount);
+    for (int z = 0; z < kGrid; z++)
+      for (int y = 0; y < kGrid; y++)
+        for (int x = 0; x < kGrid; x++) {
+          const int i = grid_index({x, y, z});
+          position[size_t(i)] = {x, y, z};
+          lab[size_t(i)] = rgb_to_lab(grid_rgb({x, y, z}));
+        }
+    for (int i = 0; i < kCount; i++) {
+      const GridPosition& p = position[size_t(i)];
+      for (int z = std::max(p[2] - 1, 0); z <= std::min(p[2] + 1, kGrid - 1); z++)
+        for (int y = std::max(p[1] - 1, 0); y <= std::min(p[1] + 1, kGrid - 1); y++)
+          for (int x = std::max(p[0] - 1, 0); x <= std::min(p[0] + 1, kGrid - 1); x++) {
+            const int n = grid_index({x, y, z});
+            if (n != i) edges[size_t(i)].push_back({n, ciede2000_difference(lab[size_t(i)], lab[size_t(n)])});
+          }
+    }
+  }
+};
+
 // The shortest path's colours from `from` to `to` as a Lab colour function
 // of the arc-length fraction.
 TransferFunction ciede2000_path(const GridPosition& from, const GridPosition& to) {
-  constexpr int count = kGrid * kGrid * kGrid;
-  std::vector<double> distance(count, INFINITY);
-  std::vector<GridPosition> previous(count);
-  std::vector<glm::dvec3> lab(count);
-  for (int z = 0; z < kGrid; z++)
-    for (int y = 0; y < kGrid; y++)
-      for (int x = 0; x < kGrid; x++) lab[size_t(grid_index({x, y, z}))] = rgb_to_lab(grid_rgb({x, y, z}));
+  static const ColorGrid grid;
+  std::vector<double> distance(ColorGrid::kCount, INFINITY);
+  std::vector<int> previous(ColorGrid::kCount, -1);
   // Ordered by distance, then position, as VTK's std::set front: ties
   // resolve the same way, so the path is VTK's.
   std::set<std::pair<double, GridPosition>> front;
@@ -306,30 +335,23 @@ TransferFunction ciede2000_path(const GridPosition& from, const GridPosition& to
   while (!front.empty()) {
     const auto [d, p] = *front.begin();
     front.erase(front.begin());
-    const glm::dvec3& lab_p = lab[size_t(grid_index(p))];
-    for (int z = std::max(p[2] - 1, 0); z <= std::min(p[2] + 1, kGrid - 1); z++) {
-      for (int y = std::max(p[1] - 1, 0); y <= std::min(p[1] + 1, kGrid - 1); y++) {
-        for (int x = std::max(p[0] - 1, 0); x <= std::min(p[0] + 1, kGrid - 1); x++) {
-          const GridPosition n{x, y, z};
-          if (n == p) continue;
-          const size_t i = size_t(grid_index(n));
-          const double through = d + ciede2000_difference(lab_p, lab[i]);
-          if (through < distance[i]) {
-            front.erase({distance[i], n});
-            distance[i] = through;
-            previous[i] = p;
-            front.insert({through, n});
-          }
-        }
+    const int i = grid_index(p);
+    for (const ColorGrid::Edge& e : grid.edges[size_t(i)]) {
+      const double through = d + e.length;
+      if (through < distance[size_t(e.to)]) {
+        front.erase({distance[size_t(e.to)], grid.position[size_t(e.to)]});
+        distance[size_t(e.to)] = through;
+        previous[size_t(e.to)] = i;
+        front.insert({through, grid.position[size_t(e.to)]});
       }
     }
   }
   TransferFunction path;
   path.color_space = ColorSpace::lab;
   const double length = distance[size_t(grid_index(from))];
-  for (GridPosition p = from;; p = previous[size_t(grid_index(p))]) {
-    path.colors.push_back({(length - distance[size_t(grid_index(p))]) / length, grid_rgb(p)});
-    if (p == to) break;
+  for (int i = grid_index(from);; i = previous[size_t(i)]) {
+    path.colors.push_back({(length - distance[size_t(i)]) / length, grid_rgb(grid.position[size_t(i)])});
+    if (i == grid_index(to)) break;
   }
   return path;
 }
