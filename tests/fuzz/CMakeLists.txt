@@ -7,7 +7,7 @@ endif()
 
 set(LAMINA_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 # The libraries under test get coverage instrumentation and the sanitizers.
-foreach(lib lamina_common lamina_volume lamina_transfer)
+foreach(lib lamina_common lamina_volume lamina_transfer lamina_geometry lamina_reference)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${LAMINA_FUZZ_FLAGS})
 endforeach()
 
@@ -23,3 +23,5 @@ lamina_fuzzer(nifti lamina_volume)
 lamina_fuzzer(vti lamina_volume)
 lamina_fuzzer(raw lamina_volume)
 lamina_fuzzer(transfer_function lamina_transfer)
+lamina_fuzzer(preset_collection lamina_transfer)
+lamina_fuzzer(categorical lamina_reference)
