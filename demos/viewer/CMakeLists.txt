@@ -8,7 +8,8 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 file(GLOB viewer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 # The viewer takes the same volume arguments and flag syntax as `lamina`.
 add_executable(lamina-viewer ${viewer_sources} ${PROJECT_SOURCE_DIR}/src/cli/args.cpp
-                             ${PROJECT_SOURCE_DIR}/src/cli/volume_args.cpp)
+                             ${PROJECT_SOURCE_DIR}/src/cli/volume_args.cpp
+                             ${PROJECT_SOURCE_DIR}/src/cli/transfer_function_args.cpp)
 target_compile_definitions(lamina-viewer PRIVATE GLFW_INCLUDE_NONE)
 target_link_libraries(lamina-viewer PRIVATE lamina_render PkgConfig::IMGUI PkgConfig::GLFW3 ${CMAKE_DL_LIBS})
 install(TARGETS lamina-viewer)

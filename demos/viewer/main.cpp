@@ -23,7 +23,8 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   p.positional("VOLUME", &o.volume_path, false,
                "volume file (.nrrd .nhdr .nii .nii.gz .vti, or raw with --raw-*) or phantom:NAME; "
                "default: the built-in Marschner-Lobb phantom");
-  p.option("tf", &o.tf, "transfer function: ParaView preset JSON file, preset name, or auto");
+  cli::TransferFunctionFlags tf;
+  cli::add_transfer_function_flags(p, tf);
   p.option("mode", &mode, "slice3d (default), slice2d or splat");
   p.option("slices", [&](const std::string& v) { o.render.slices = cli::parse_int("--slices", v); },
            "N planes across the box's extent along the view direction");
@@ -62,6 +63,9 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   o.background = glm::vec3(background);
   o.show_planes = !no_planes;
   o.raw = cli::raw_params(p, raw);
+  o.tf = tf.tf;
+  o.placement.absolute = tf.absolute;
+  o.placement.opacity = resolve_opacity(tf.opacity, "--opacity");
   return o;
 }
 

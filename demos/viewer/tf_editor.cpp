@@ -67,6 +67,17 @@ int insert_sorted(Points& points, const Point& point) {
   return int(points.insert(at, point) - points.begin());
 }
 
+// The colour shown at a value: a categorical function's nearest label (its
+// own colour applies only at the label value itself), else c(x).
+glm::dvec3 shown_color(const TransferFunction& tf, double value) {
+  if (!tf.categorical || tf.labels.empty()) return color_at(tf, value);
+  const auto it = std::lower_bound(tf.labels.begin(), tf.labels.end(), value,
+                                   [](const Label& l, double x) { return l.value < x; });
+  if (it == tf.labels.begin()) return it->rgb;
+  if (it == tf.labels.end()) return tf.labels.back().rgb;
+  return value - std::prev(it)->value < it->value - value ? std::prev(it)->rgb : it->rgb;
+}
+
 void draw_histogram(ImDrawList* draw, const Histogram& histogram, const Axis& axis, float top, float height) {
   if (histogram.counts.empty()) return;
   const uint64_t peak = *std::max_element(histogram.counts.begin(), histogram.counts.end());
@@ -105,7 +116,6 @@ bool edit_transfer_function(TransferFunction& tf, const Histogram& histogram, Tf
   const Axis axis = make_axis(tf, histogram, origin.x, params.width);
   const auto alpha_y = [&](double alpha) { return curve_top + float(1.0 - alpha) * curve_height; };
   const auto opacity_position = [&](const OpacityPoint& p) { return ImVec2(axis.to_x(p.x), alpha_y(p.alpha)); };
-  const auto color_position = [&](const ColorPoint& p) { return ImVec2(axis.to_x(p.x), marker_top + 0.5f * kMarkerHeight); };
   const bool in_curve = mouse.y < bar_top;
 
   // Mouse: press takes or adds a point, drag moves it, right-click removes it.
@@ -118,6 +128,9 @@ bool edit_transfer_function(TransferFunction& tf, const Histogram& histogram, Tf
         state.dragged_opacity = insert_sorted(tf.opacities, OpacityPoint{value, alpha});
         changed = true;
       }
+    } else if (tf.categorical) {
+      // Labels are the volume's values: pick one to recolour, never move or add.
+      state.selected_color = pick(tf.labels, [&](const Label& l) { return ImVec2(axis.to_x(l.value), mouse.y); }, mouse);
     } else {
       state.dragged_color = pick(tf.colors, [&](const ColorPoint& p) { return ImVec2(axis.to_x(p.x), mouse.y); }, mouse);
       if (state.dragged_color < 0) {
@@ -134,7 +147,7 @@ bool edit_transfer_function(TransferFunction& tf, const Histogram& histogram, Tf
         tf.opacities.erase(tf.opacities.begin() + i);
         changed = true;
       }
-    } else {
+    } else if (!tf.categorical) {
       const int i = pick(tf.colors, [&](const ColorPoint& p) { return ImVec2(axis.to_x(p.x), mouse.y); }, mouse);
       if (i >= 0 && tf.colors.size() > 1) {
         tf.colors.erase(tf.colors.begin() + i);
@@ -146,7 +159,8 @@ bool edit_transfer_function(TransferFunction& tf, const Histogram& histogram, Tf
   if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) state.dragged_opacity = state.dragged_color = -1;
   if (state.dragged_opacity >= int(tf.opacities.size())) state.dragged_opacity = -1;
   if (state.dragged_color >= int(tf.colors.size())) state.dragged_color = -1;
-  if (state.selected_color >= int(tf.colors.size())) state.selected_color = -1;
+  const size_t color_count = tf.categorical ? tf.labels.size() : tf.colors.size();
+  if (state.selected_color >= int(color_count)) state.selected_color = -1;
   if (state.dragged_opacity >= 0) {
     OpacityPoint& p = tf.opacities[size_t(state.dragged_opacity)];
     const double x = clamp_between_neighbours(tf.opacities, state.dragged_opacity, axis.to_value(mouse.x), axis);
@@ -176,7 +190,7 @@ bool edit_transfer_function(TransferFunction& tf, const Histogram& histogram, Tf
     const double value = axis.to_value(x);
     const float y = alpha_y(opacity_at(tf, value));
     if (column < int(params.width))
-      draw->AddRectFilled(ImVec2(x, y), ImVec2(x + 1, curve_top + curve_height), to_color(color_at(tf, value), 0.45f));
+      draw->AddRectFilled(ImVec2(x, y), ImVec2(x + 1, curve_top + curve_height), to_color(shown_color(tf, value), 0.45f));
     curve.push_back(ImVec2(x, y));
   }
   draw_histogram(draw, histogram, axis, curve_top, curve_height);
@@ -188,18 +202,20 @@ bool edit_transfer_function(TransferFunction& tf, const Histogram& histogram, Tf
   for (size_t i = 0; i < tf.opacities.size(); ++i) {
     const ImVec2 p = opacity_position(tf.opacities[i]);
     const bool active = int(i) == state.dragged_opacity;
-    draw->AddCircleFilled(p, active ? 5.5f : 4.5f, to_color(color_at(tf, tf.opacities[i].x)));
+    draw->AddCircleFilled(p, active ? 5.5f : 4.5f, to_color(shown_color(tf, tf.opacities[i].x)));
     draw->AddCircle(p, active ? 5.5f : 4.5f, active ? IM_COL32(255, 230, 0, 255) : IM_COL32(255, 255, 255, 255));
   }
   for (int column = 0; column < int(params.width); ++column) {
     const float x = origin.x + float(column);
-    draw->AddRectFilled(ImVec2(x, bar_top), ImVec2(x + 1, bar_top + kBarHeight), to_color(color_at(tf, axis.to_value(x))));
+    draw->AddRectFilled(ImVec2(x, bar_top), ImVec2(x + 1, bar_top + kBarHeight), to_color(shown_color(tf, axis.to_value(x))));
   }
-  for (size_t i = 0; i < tf.colors.size(); ++i) {
-    const ImVec2 c = color_position(tf.colors[i]);
+  for (size_t i = 0; i < color_count; ++i) {
+    const double x = tf.categorical ? tf.labels[i].value : tf.colors[i].x;
+    const glm::dvec3& rgb = tf.categorical ? tf.labels[i].rgb : tf.colors[i].rgb;
+    const ImVec2 c(axis.to_x(x), marker_top + 0.5f * kMarkerHeight);
     const bool selected = int(i) == state.selected_color;
     const ImVec2 a(c.x, marker_top), b(c.x - 5, marker_top + kMarkerHeight), d(c.x + 5, marker_top + kMarkerHeight);
-    draw->AddTriangleFilled(a, b, d, to_color(tf.colors[i].rgb));
+    draw->AddTriangleFilled(a, b, d, to_color(rgb));
     draw->AddTriangle(a, b, d, selected ? IM_COL32(255, 230, 0, 255) : IM_COL32(255, 255, 255, 255), 1.0f);
   }
   draw->AddText(ImVec2(origin.x + 4, curve_top + 2), IM_COL32(200, 200, 200, 160), "log count");
@@ -215,12 +231,14 @@ bool edit_transfer_function(TransferFunction& tf, const Histogram& histogram, Tf
     ImGui::SetTooltip("value %.6g\nopacity %.3f", value, opacity_at(tf, value));
   }
   if (state.selected_color >= 0) {
-    ColorPoint& p = tf.colors[size_t(state.selected_color)];
-    float rgb[3] = {float(p.rgb.x), float(p.rgb.y), float(p.rgb.z)};
-    if (ImGui::ColorEdit3("colour point", rgb)) {
-      p.rgb = glm::dvec3(rgb[0], rgb[1], rgb[2]);
+    glm::dvec3& color = tf.categorical ? tf.labels[size_t(state.selected_color)].rgb
+                                       : tf.colors[size_t(state.selected_color)].rgb;
+    float rgb[3] = {float(color.x), float(color.y), float(color.z)};
+    if (ImGui::ColorEdit3(tf.categorical ? "label colour" : "colour point", rgb)) {
+      color = glm::dvec3(rgb[0], rgb[1], rgb[2]);
       changed = true;
     }
+    if (tf.categorical) ImGui::TextDisabled("%s", tf.labels[size_t(state.selected_color)].annotation.c_str());
   }
   return changed;
 }

@@ -2,7 +2,10 @@
 // opacity curve and its points drawn over it, and the colour bar with its
 // points below. Drag a point to move it; click where there is none to add
 // one; right-click a point to remove it; the selected colour point's colour
-// is edited with the picker under the bar.
+// is edited with the picker under the bar. A categorical function's bar
+// shows its labels, each a marker whose colour the picker edits (labels are
+// the volume's values: they do not move); its opacity is edited per label
+// value like any other.
 #pragma once
 
 #include <vector>

@@ -118,6 +118,7 @@ Viewer::Viewer(const ViewerOptions& options)
   imgui_ready_ = true;
 
   sampling_ = params_.slices > 0 ? 1 : params_.sample_distance > 0 ? 2 : 0;
+  placement_ = options.placement;
   load_volume(cli::load_volume_argument(options.volume_path, options.raw));
   apply_transfer_function(options.tf);
   switch_mode(mode_);
@@ -493,8 +494,23 @@ void Viewer::apply_transfer_function(const std::string& spec) {
     tf_ = std::move(c.transfer_function);
     tf_.name = "auto";
     boundaries_ = std::move(c.boundaries);
+  } else if (spec.ends_with(".json") && !spec.empty()) {
+    // A preset file of several presets (ParaView's own list): the first, and
+    // the names to choose from in the panel.
+    const std::vector<TransferFunction> presets = load_preset_collection(spec);
+    if (presets.size() > 1) {
+      collection_path_ = spec;
+      collection_names_.clear();
+      for (const TransferFunction& p : presets) collection_names_.push_back(p.name);
+      tf_ = place_on_volume(presets.front(), volume_, placement_);
+      tf_source_ = spec + ":" + presets.front().name;
+      tf_editor_ = {};
+      changed();
+      return;
+    }
+    tf_ = place_on_volume(presets.front(), volume_, placement_);
   } else {
-    tf_ = resolve_transfer_function(spec, volume_);
+    tf_ = resolve_transfer_function(spec, volume_, placement_);
   }
   tf_source_ = spec;
   tf_editor_ = {};
@@ -641,6 +657,24 @@ void Viewer::draw_controls(const Layout& layout) {
         if (ImGui::Selectable(name.c_str(), name == tf_source_)) apply_transfer_function(name);
       ImGui::EndCombo();
     }
+    if (!collection_names_.empty()) {
+      // One preset of the last multi-preset file, by name (as --tf FILE:NAME).
+      const std::string prefix = collection_path_ + ":";
+      const std::string current = tf_source_.starts_with(prefix) ? tf_source_.substr(prefix.size()) : "";
+      if (ImGui::BeginCombo("in file", current.c_str())) {
+        for (const std::string& name : collection_names_) {
+          if (ImGui::Selectable(name.c_str(), name == current)) {
+            try {
+              apply_transfer_function(prefix + name);
+            } catch (const Error& e) {
+              error_ = e.what();
+            }
+          }
+        }
+        ImGui::EndCombo();
+      }
+    }
+    if (tf_.categorical) ImGui::TextDisabled("categorical: %d labels, each voxel's own", int(tf_.labels.size()));
     TfEditorParams editor;
     editor.width = std::max(100.0f, ImGui::GetContentRegionAvail().x);
     editor.boundaries = boundaries_;
@@ -668,7 +702,7 @@ void Viewer::draw_controls(const Layout& layout) {
       }
     }
     ImGui::SameLine();
-    ImGui::TextDisabled("ParaView preset JSON");
+    ImGui::TextDisabled("ParaView preset JSON (FILE:NAME picks one of several)");
   }
   ImGui::TextDisabled("H or F1: keyboard and mouse help");
   ImGui::PopItemWidth();

@@ -28,7 +28,8 @@ namespace lamina {
 struct ViewerOptions {
   std::string volume_path;              // empty: the Marschner-Lobb phantom; "phantom:NAME" a phantom
   std::optional<RawParams> raw;
-  std::string tf;                       // --tf: file, preset or "auto"; empty: the volume's default
+  std::string tf;                       // --tf: file, FILE:NAME, preset or "auto"; empty: the volume's default
+  PlacementParams placement;            // --opacity and --tf-absolute: how presets meet the volume
   RenderMode mode = RenderMode::slice3d;
   RenderParams render;
   CameraParams camera{.width = 720, .height = 720};   // width x height: the 3D view's size
@@ -86,7 +87,10 @@ class Viewer {
   Volume volume_;
   Histogram histogram_;
   TransferFunction tf_;
-  std::string tf_source_;               // the preset, file or "auto" tf_ came from
+  std::string tf_source_;               // the preset, file, FILE:NAME or "auto" tf_ came from
+  PlacementParams placement_;
+  std::string collection_path_;         // the last preset file that held several presets, and their names
+  std::vector<std::string> collection_names_;
   std::vector<double> boundaries_;      // of the auto classification, shown in the editor
   TfEditorState tf_editor_;
   std::string tf_path_ = "transfer_function.json";

@@ -20,7 +20,7 @@ int histogram_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
 int presets_command(const std::vector<std::string>& args);
 
-// --tf, --opacity and --tf-absolute (presets_command.cpp).
+// --tf, --opacity and --tf-absolute (transfer_function_args.cpp).
 struct TransferFunctionFlags {
   std::string tf;
   std::string opacity;
