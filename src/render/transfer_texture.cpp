@@ -15,7 +15,7 @@ bool same_transfer_function(const TransferFunction& a, const TransferFunction& b
     return p.x == q.x && p.alpha == q.alpha && p.midpoint == q.midpoint && p.sharpness == q.sharpness;
   };
   auto same_label = [](const Label& p, const Label& q) { return p.value == q.value && p.rgb == q.rgb; };
-  return a.color_space == b.color_space && a.opacity_unit_distance == b.opacity_unit_distance &&
+  return a.color_space == b.color_space && a.hsv_wrap == b.hsv_wrap && a.opacity_unit_distance == b.opacity_unit_distance &&
          a.categorical == b.categorical &&
          std::equal(a.labels.begin(), a.labels.end(), b.labels.begin(), b.labels.end(), same_label) &&
          (!a.categorical || a.nan_color == b.nan_color) &&
