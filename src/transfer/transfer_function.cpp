@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -365,14 +366,19 @@ glm::dvec3 interpolate_ciede2000(double s, const glm::dvec3& rgb1, const glm::dv
   } else {
     // One Dijkstra per pair of grid colours, shared by every thread and table.
     static std::mutex mutex;
-    static std::map<std::pair<int, int>, TransferFunction> paths;
+    static std::map<std::pair<int, int>, std::shared_ptr<const TransferFunction>> paths;
     const std::pair<int, int> key{grid_index(from), grid_index(to)};
-    const TransferFunction* path = nullptr;
+    std::shared_ptr<const TransferFunction> path;
     {
       std::lock_guard<std::mutex> lock(mutex);
       auto it = paths.find(key);
-      if (it == paths.end()) it = paths.emplace(key, ciede2000_path(from, to)).first;
-      path = &it->second;
+      if (it == paths.end()) {
+        // A bound on the memory (presets use tens of pairs; arbitrary input
+        // could use millions); paths in use live on in their shared_ptr.
+        if (paths.size() >= 4096) paths.clear();
+        it = paths.emplace(key, std::make_shared<const TransferFunction>(ciede2000_path(from, to))).first;
+      }
+      path = it->second;
     }
     rgb = color_at(*path, s);
   }
