@@ -21,7 +21,9 @@ lamina::Volume small_volume() {
   return v;
 }
 
-bool unit(double v) { return v >= 0 && v <= 1; }
+// VTK's own HSV arithmetic lands a channel a few ulps past 1 (a hue exactly
+// on a sextant edge: (5/6 - 2/3) / (1/6)); lamina keeps VTK's values.
+bool unit(double v) { return v >= -1e-12 && v <= 1 + 1e-12; }
 
 void check_one_line(const lamina::Error& e, std::string_view prefix) {
   const std::string_view m = e.what();
