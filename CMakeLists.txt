@@ -104,10 +104,11 @@ if(LAMINA_GL)
 
   # Flag parsing and the volume arguments (--raw-*, phantom:NAME): lamina's
   # and lamina-viewer's, compiled once.
-  add_library(lamina_cli_options STATIC src/cli/args.cpp src/cli/volume_args.cpp)
+  add_library(lamina_cli_options STATIC src/cli/args.cpp src/cli/volume_args.cpp src/cli/transfer_function_args.cpp)
   target_link_libraries(lamina_cli_options PUBLIC lamina_volume)
   file(GLOB cli_sources CONFIGURE_DEPENDS src/cli/*.cpp)
-  list(REMOVE_ITEM cli_sources ${PROJECT_SOURCE_DIR}/src/cli/args.cpp ${PROJECT_SOURCE_DIR}/src/cli/volume_args.cpp)
+  list(REMOVE_ITEM cli_sources ${PROJECT_SOURCE_DIR}/src/cli/args.cpp ${PROJECT_SOURCE_DIR}/src/cli/volume_args.cpp
+       ${PROJECT_SOURCE_DIR}/src/cli/transfer_function_args.cpp)
   add_executable(lamina ${cli_sources})
   target_link_libraries(lamina PRIVATE lamina_render lamina_bench lamina_cli_options nlohmann_json::nlohmann_json)
   install(TARGETS lamina)

@@ -11,6 +11,7 @@ packages=(
   liblz4-dev liblzma-dev libbz2-dev python3-vtk9 teem-apps
   libgdcm-dev python3-pydicom
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest
+  paraview
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -23,3 +24,5 @@ if ((${#missing[@]})); then
   apt-get -o DPkg::Lock::Timeout=1200 update -q >/dev/null
   apt-get -o DPkg::Lock::Timeout=1200 install -y -q --no-install-recommends "${missing[@]}" >/dev/null
 fi
+# ParaView's Python for the preset tests (python3-paraview conflicts with python3-vtk9).
+"$(dirname "$0")/install_paraview_python.sh"
