@@ -24,7 +24,7 @@
 // two planes lies in the chord (capped at d/2), so a plane's share fades to 0
 // as it reaches the volume's surface, where a sample is a matter of rounding.
 //
-// Variants: COUNT_SAMPLES (adds the samples taken to a counter), TERMINATE
+// Variants: QUANTISE (see texture_coordinate), COUNT_SAMPLES (adds the samples taken to a counter), TERMINATE
 // (front to back: a ray ends within the slab once it is opaque), SHADING
 // (Blinn-Phong headlight on interpolated gradients), MIP (writes the largest
 // table coordinate for GL_MAX blending; mip_resolve.frag.glsl applies the
@@ -45,11 +45,13 @@ layout(std430, binding = 0) buffer SamplesTaken { uint samples_taken; };
 
 flat in vec4 v_box_lo;  // xyz: the box's lower corner, w: the slab's first plane
 flat in vec4 v_box_hi;  // xyz: the box's upper corner, w: the slab's last plane
+flat in vec3 v_texel_offset;  // added to a voxel coordinate: the texel coordinate in u_volume
 
 uniform sampler3D u_volume;
 uniform sampler1D u_transfer;
 uniform vec3 u_extent;        // the volume is [0, u_extent] in its frame
-uniform vec3 u_inverse_extent;  // 1 / u_extent: volume frame to texture coordinates
+uniform vec3 u_voxels_per_unit; // volume frame to voxel coordinates (sample i at i + 0.5)
+uniform vec3 u_inverse_texels;  // 1 / the texture's size in texels
 uniform vec3 u_eye;           // perspective centre of projection, or a point behind the volume (volume frame)
 uniform vec3 u_forward;       // unit view direction
 uniform vec3 u_pixel_origin;  // image-plane offset of window position (0, 0) from the view axis
@@ -82,8 +84,23 @@ out vec4 frag_color;
 
 #include "optical_depth.glsl"
 
+// The texture coordinate of point p. Boxes of the whole volume (offset 0)
+// and of a page (offset to its slot) must sample the same value: with
+// QUANTISE (8-bit textures, whose filtering weights have 8 fractional bits
+// on llvmpipe and on GPUs) the voxel coordinate is put in the middle of its
+// 1/256 step, so the float rounding of either texture coordinate cannot
+// move it to another step; wider formats filter in float, where that
+// rounding changes a value by about 1e-7 of a voxel step.
+vec3 texture_coordinate(vec3 p) {
+  vec3 v = p * u_voxels_per_unit;
+#ifdef QUANTISE
+  v = (floor(v * 256.0) + 0.5) / 256.0;
+#endif
+  return (v + v_texel_offset) * u_inverse_texels;
+}
+
 float data_value(vec3 p) {
-  return texture(u_volume, p * u_inverse_extent).r * u_value_map.x + u_value_map.y;
+  return texture(u_volume, texture_coordinate(p)).r * u_value_map.x + u_value_map.y;
 }
 
 // The ray's parameter interval inside the box [lo, hi] (empty when x > y).
@@ -193,7 +210,7 @@ void main() {
 #endif
 
 #ifdef SHADING
-    color = headlight(color, alpha, texture(u_gradient, p * u_inverse_extent).xyz, u_gradient_threshold,
+    color = headlight(color, alpha, texture(u_gradient, texture_coordinate(p)).xyz, u_gradient_threshold,
                       u_perspective ? -dir : -u_normal, u_shading);
 #endif
     composite += (1.0 - composite.a) * vec4(color, alpha);

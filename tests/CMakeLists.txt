@@ -28,6 +28,7 @@ lamina_test(test_geometry geometry LABEL core LIBS lamina_geometry lamina_volume
 lamina_test(test_volume volume LABEL core LIBS lamina_volume)
 lamina_test(test_transfer transfer LABEL core LIBS lamina_transfer)
 lamina_test(test_reference reference LABEL core LIBS lamina_reference)
+lamina_test(test_paging paging LABEL core LIBS lamina_paging)
 if(LAMINA_GL)
   lamina_test(test_gl gl LABEL gl LIBS lamina_gl)
   lamina_test(test_render render LABEL gl LIBS lamina_render)

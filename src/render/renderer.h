@@ -58,6 +58,11 @@ struct RenderParams {
   // slice3d: count the samples the shader takes into FrameStats::samples
   // (an atomic counter, GL 4.3; it costs time, so only tests and --json ask).
   bool count_samples = false;
+  // slice3d: texture memory its textures may take (--gpu-memory), 0: what
+  // the GL reports free, or on a GL whose textures are host memory
+  // (llvmpipe) a share of it (paging/budget.h). A volume beyond it, or
+  // beyond GL_MAX_3D_TEXTURE_SIZE, is paged (render/slice3d.h).
+  int64_t texture_budget_mb = 0;
 };
 
 // What a frame did. slice3d fills sample_distance, slices, slabs,
@@ -80,6 +85,14 @@ struct FrameStats {
   int64_t samples = 0;
   int64_t samples_skipped = 0;
   int64_t splats = 0;
+  // slice3d: bytes of its volume textures (one texture, or the page pool's,
+  // gradients included); with paging, the pages resident after the frame,
+  // those uploaded for it and the runs it was drawn in (1: every visible
+  // page fit the pool).
+  int64_t texture_bytes = 0;
+  int64_t pages_resident = 0;
+  int64_t pages_uploaded = 0;
+  int64_t page_runs = 0;
 };
 
 class VolumeRenderer {
@@ -89,6 +102,9 @@ class VolumeRenderer {
   virtual RenderMode mode() const = 0;
   // Uploads the volume (the renderer keeps what it needs; `volume` may go away).
   virtual void set_volume(const Volume& volume) = 0;
+  // The same for a volume the caller shares: a renderer that keeps the
+  // voxels (slice3d, to fill pages) keeps these instead of a copy.
+  virtual void share_volume(std::shared_ptr<const Volume> volume) { set_volume(*volume); }
   // Builds the transfer-function table for the current volume; a call with
   // an unchanged function does nothing. Call after set_volume.
   virtual void set_transfer_function(const TransferFunction& tf) = 0;

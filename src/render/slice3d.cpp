@@ -8,6 +8,9 @@
 #include "geometry/slabs.h"
 #include "render/mip_resolve.h"
 #include "render/uniforms.h"
+#include "paging/budget.h"
+#include "paging/page_fill.h"
+#include "paging/page_stream.h"
 #include "volume/gradient.h"
 
 namespace lamina {
@@ -17,38 +20,6 @@ namespace {
 // Entries of a pre-integration table: its memory is size^2, and 8-bit data
 // needs no more than its 256 stored values; wider data is resampled to this.
 constexpr int kPreintegrationTableSize = 1024;
-
-// The uploaded volume read back as a Volume with the same data values (the
-// texel formats are exact for every type but 32-bit integers above 2^24), so
-// gradients can be built on demand without keeping the voxels on the host.
-Volume download_volume(const Volume& geometry, const VolumeTexture& vt) {
-  Volume v = geometry;
-  GLenum type = GL_UNSIGNED_BYTE;
-  double texel_max = 255.0;
-  if (vt.internal_format == GL_R8) {
-    v.type = VoxelType::u8;
-  } else if (vt.internal_format == GL_R16) {
-    v.type = VoxelType::u16;
-    type = GL_UNSIGNED_SHORT;
-    texel_max = 65535.0;
-  } else {
-    v.type = VoxelType::f32;
-    type = GL_FLOAT;
-    texel_max = 1.0;
-  }
-  // data = texel * scale + offset, texel = stored / texel_max.
-  v.rescale_slope = vt.value_scale / texel_max;
-  v.rescale_intercept = vt.value_offset;
-  v.voxels.resize(size_t(v.voxel_count()) * voxel_size(v.type));
-  glBindTexture(GL_TEXTURE_3D, vt.texture.id());
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glGetTexImage(GL_TEXTURE_3D, 0, GL_RED, type, v.voxels.data());
-  glPixelStorei(GL_PACK_ALIGNMENT, 4);
-  glBindTexture(GL_TEXTURE_3D, 0);
-  check_gl("reading " + geometry.source + " back for its gradients");
-  update_stored_range(v);
-  return v;
-}
 
 // Texture coordinate of a data value x in a table of `size` entries over
 // `range`: x * map.x + map.y puts entry e at (e + 0.5) / size.
@@ -64,14 +35,16 @@ struct SlabVertex {
   glm::vec3 position;  // on the slab's first plane, volume frame
   glm::vec4 box_lo;    // the box's lower corner, the slab's first plane
   glm::vec4 box_hi;    // the box's upper corner, the slab's last plane
+  glm::vec3 texel_offset;  // voxel to texel coordinate in the texture holding the box
 };
-static_assert(sizeof(SlabVertex) == 11 * sizeof(float), "the vertex array reads 3 + 4 + 4 packed floats");
+static_assert(sizeof(SlabVertex) == 14 * sizeof(float), "the vertex array reads 3 + 4 + 4 + 3 packed floats");
 
 // The slab polygons of one frame as triangles, slab by slab in drawing order.
 struct SlabGeometry {
   std::vector<SlabVertex> vertices;
   std::vector<GLint> slab_start;     // first vertex of each slab of planes drawn, and the end
   std::vector<int64_t> slab_planes;  // planes in each of them
+  std::vector<int64_t> slab_index;   // which slab of the lattice each is
   int64_t polygons = 0;
   int64_t polygon_vertices = 0;
   int64_t slabs() const { return int64_t(slab_start.size()) - 1; }
@@ -110,12 +83,13 @@ std::vector<glm::dvec3> cover_polygon(const Box& box, const SliceLattice& lattic
 
 // Cuts the lattice into slabs and each slab into one polygon per box, boxes
 // in the given (front-to-back) order, reversed when drawing back to front.
-SlabGeometry build_slabs(const Box& volume_box, const std::vector<Box>& boxes, const SliceLattice& lattice,
+template <class Boxes>
+SlabGeometry build_slabs(const Box& volume_box, const Boxes& boxes, const SliceLattice& lattice,
                          const SlabLayout& layout, bool front_to_back) {
   std::vector<std::pair<int64_t, int64_t>> ranges(boxes.size());
   for (size_t b = 0; b < boxes.size(); ++b) {
     double lo = 0, hi = 0;
-    box_range_along(boxes[b], lattice.normal, lo, hi);
+    box_range_along(boxes[b].box, lattice.normal, lo, hi);
     ranges[b] = {int64_t(std::floor(lo / lattice.spacing)) - 1, int64_t(std::ceil(hi / lattice.spacing)) + 1};
   }
   const int64_t per_slab = std::max<int64_t>(layout.planes_per_slab, 1);
@@ -128,10 +102,10 @@ SlabGeometry build_slabs(const Box& volume_box, const std::vector<Box>& boxes, c
       const size_t b = front_to_back ? n : boxes.size() - 1 - n;
       const int64_t lo = std::max(first, ranges[b].first), hi = std::min(last, ranges[b].second);
       if (lo > hi) continue;
-      const std::vector<glm::dvec3> polygon = cover_polygon(boxes[b], lattice, lo, hi, layout);
+      const std::vector<glm::dvec3> polygon = cover_polygon(boxes[b].box, lattice, lo, hi, layout);
       if (polygon.empty()) continue;
       // A box face on the volume's face moves out, so samples on the volume's faces are inside some box.
-      glm::dvec3 box_lo = boxes[b].min, box_hi = boxes[b].max;
+      glm::dvec3 box_lo = boxes[b].box.min, box_hi = boxes[b].box.max;
       for (int a = 0; a < 3; ++a) {
         if (box_lo[a] <= volume_box.min[a]) box_lo[a] = volume_box.min[a] - layout.outer_margin;
         if (box_hi[a] >= volume_box.max[a]) box_hi[a] = volume_box.max[a] + layout.outer_margin;
@@ -140,7 +114,8 @@ SlabGeometry build_slabs(const Box& volume_box, const std::vector<Box>& boxes, c
       const glm::vec4 vlo{glm::vec3(box_lo), float(lo)}, vhi{glm::vec3(box_hi), float(hi)};
       std::vector<SlabVertex>& out = slab_vertices[size_t(i)];
       for (size_t v = 1; v + 1 < polygon.size(); ++v)
-        for (const glm::dvec3& p : {polygon[0], polygon[v], polygon[v + 1]}) out.push_back({glm::vec3(p), vlo, vhi});
+        for (const glm::dvec3& p : {polygon[0], polygon[v], polygon[v + 1]})
+          out.push_back({glm::vec3(p), vlo, vhi, boxes[b].texel_offset});
       ++polygons[size_t(i)];
       corners[size_t(i)] += int64_t(polygon.size());
     }
@@ -155,6 +130,7 @@ SlabGeometry build_slabs(const Box& volume_box, const std::vector<Box>& boxes, c
     const auto [first, last] = slab_planes(lattice, per_slab, i, slabs, front_to_back);
     geometry.slab_start.push_back(GLint(geometry.vertices.size()));
     geometry.slab_planes.push_back(last - first + 1);
+    geometry.slab_index.push_back(front_to_back ? i : slabs - 1 - i);
     geometry.vertices.insert(geometry.vertices.end(), v.begin(), v.end());
     geometry.polygons += polygons[size_t(i)];
     geometry.polygon_vertices += corners[size_t(i)];
@@ -263,7 +239,7 @@ Slice3dRenderer::Slice3dRenderer(Context& context, const Slice3dOptions& options
   options_.termination_interval = std::max(options_.termination_interval, 1);
   context_.make_current();
   vertex_buffer_ = create_buffer();
-  slice_vertices_ = create_interleaved_vertex_array(vertex_buffer_, {3, 4, 4});
+  slice_vertices_ = create_interleaved_vertex_array(vertex_buffer_, {3, 4, 4, 3});
   no_vertices_ = create_vertex_array();
   check_gl("setting up slice3d");
 }
@@ -274,15 +250,26 @@ Slice3dRenderer::~Slice3dRenderer() {
 }
 
 void Slice3dRenderer::set_volume(const Volume& volume) {
+  share_volume(std::make_shared<const Volume>(volume));
+}
+
+void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume) {
+  if (!volume) throw_gl("slice3d", "share_volume() without a volume");
+  const Volume& v = *volume;
+  if (v.voxels.size() != size_t(v.voxel_count()) * voxel_size(v.type))
+    throw_bad_input(v.source, "voxel buffer does not match its dimensions");
   context_.make_current();
-  VolumeTexture vt = upload_volume_texture(volume, context_.capabilities());
-  volume_ = volume;
+  source_ = std::move(volume);
+  volume_ = v;
   volume_.voxels = {};
-  volume_texture_ = std::move(vt);
+  // The textures are made on the first frame, when the budget and the mode are known.
+  volume_texture_.reset();
   gradient_.reset();
-  grid_ = make_brick_grid(volume.dims, volume.spacing, options_.brick_size);
-  ranges_ = brick_ranges(grid_, data_values(volume));
+  pool_.reset();
+  grid_ = make_brick_grid(v.dims, v.spacing, options_.brick_size);
+  ranges_ = volume_brick_ranges(grid_, v);
   classified_for_.reset();
+  gradient_threshold_ = gradient_threshold(v);
   std::optional<TransferFunction> tf;
   if (transfer_.ready()) tf = transfer_.transfer_function();
   transfer_.invalidate();
@@ -291,19 +278,9 @@ void Slice3dRenderer::set_volume(const Volume& volume) {
 }
 
 void Slice3dRenderer::set_transfer_function(const TransferFunction& tf) {
-  if (!volume_texture_) throw_gl("slice3d", "set_transfer_function() before set_volume()");
+  if (!source_) throw_gl("slice3d", "set_transfer_function() before set_volume()");
   context_.make_current();
   if (transfer_.update(tf, volume_, context_.capabilities())) ++transfer_generation_;
-}
-
-const Texture& Slice3dRenderer::gradient_texture() {
-  if (!gradient_) {
-    const Volume full = download_volume(volume_, *volume_texture_);
-    gradient_ = upload_gradient_texture(full, context_.capabilities());
-    gradient_threshold_ = gradient_threshold(full);
-    ++gradient_builds_;
-  }
-  return gradient_;
 }
 
 void Slice3dRenderer::update_preintegration(double sample_distance) {
@@ -356,43 +333,143 @@ const std::vector<uint8_t>& Slice3dRenderer::classify_bricks(const Classificatio
   return occupied_;
 }
 
+// What one frame draws, planned before any GL call.
+struct Slice3dRenderer::FramePlan {
+  Camera camera;             // in the volume's frame
+  double d = 0;              // sample distance
+  SliceFrame frame;
+  int width = 0;
+  int height = 0;
+  bool front_to_back = false;  // early termination: "under" front to back, else "over" back to front
+  bool skip = false;           // empty-space skipping
+  double widest = 1;           // 1 / cos of the widest ray's angle to the view
+  SlabLayout layout;
+};
+
+// A box drawn: rows of bricks (or the whole volume), each inside one page when paged.
+struct Slice3dRenderer::DrawBox {
+  Box box;
+  int64_t page = -1;             // -1: the one-texture path
+  glm::vec3 texel_offset{0.0f};  // the page's slot in the pool (page_layout.h)
+};
+
 FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams& params) {
-  if (!volume_texture_ || !transfer_.ready())
-    throw_gl("slice3d", "draw() before set_volume() and set_transfer_function()");
+  if (!source_ || !transfer_.ready()) throw_gl("slice3d", "draw() before set_volume() and set_transfer_function()");
   if (params.shading && params.mip) throw_usage("--shading", "cannot be combined with --mip");
   if (params.preintegrated && params.mip) throw_usage("--preintegrated", "cannot be combined with --mip");
   context_.make_current();
 
-  const Camera camera = camera_in_volume_frame(world_camera, volume_);
-  const double d = resolve_sample_distance(volume_.local_box(), volume_.spacing, camera.forward,
-                                           SamplingRequest{params.slices, params.sample_distance});
-  const SliceFrame frame = plan_slice_frame(volume_, world_camera, camera.forward, d);
-  const int width = world_camera.width, height = world_camera.height;
-  const bool front_to_back = params.early_termination && !params.mip;
-  if (params.preintegrated) update_preintegration(d);
+  const FramePlan plan = plan_frame(world_camera, params);
+  prepare_textures(plan, params);
+  FrameStats stats;
+  stats.sample_distance = plan.d;
+  std::vector<DrawBox> boxes = visible_boxes(plan, params, stats);
+  // One run of boxes, unless the visible pages do not fit the pool.
+  std::vector<size_t> runs{0, boxes.size()};
+  if (pool_) {
+    std::vector<int64_t> pages(boxes.size());
+    for (size_t b = 0; b < boxes.size(); ++b) pages[b] = boxes[b].page;
+    runs = cut_page_runs(pages, pool_->layout().capacity());
+  }
+  begin_compositing(plan, params);
+  const size_t count = runs.size() - 1;
+  for (size_t n = 0; n < count; ++n) {
+    // Runs in visibility order; back to front takes them from the back.
+    const size_t r = plan.front_to_back || params.mip ? n : count - 1 - n;
+    std::vector<DrawBox> run(boxes.begin() + ptrdiff_t(runs[r]), boxes.begin() + ptrdiff_t(runs[r + 1]));
+    place_pages(run, stats);
+    draw_run(plan, params, run, n + 1 == count, stats);
+  }
+  stats.page_runs = pool_ ? int64_t(count) : 0;
+  finish_compositing(plan, params, stats);
+  read_counters(plan, params, stats);
+  return stats;
+}
 
+Slice3dRenderer::FramePlan Slice3dRenderer::plan_frame(const Camera& world_camera, const RenderParams& params) const {
+  FramePlan plan;
+  plan.camera = camera_in_volume_frame(world_camera, volume_);
+  const Camera& camera = plan.camera;
+  plan.d = resolve_sample_distance(volume_.local_box(), volume_.spacing, camera.forward,
+                                   SamplingRequest{params.slices, params.sample_distance});
+  plan.frame = plan_slice_frame(volume_, world_camera, camera.forward, plan.d);
+  plan.width = world_camera.width;
+  plan.height = world_camera.height;
+  plan.front_to_back = params.early_termination && !params.mip;
   // A pre-integrated slab reaches d / cos(theta) beyond its plane; skipping
   // looks one brick ahead, so it needs the slab to fit in a brick.
-  const double widest = camera.perspective ? std::sqrt(1 + camera.half_height * camera.half_height *
-                                                               (1 + camera.aspect() * camera.aspect()))
-                                           : 1.0;
-  const double brick_side = options_.brick_size * std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
-  const bool skip = params.skip_empty_space && !params.mip && (!params.preintegrated || d * widest <= brick_side);
+  plan.widest = camera.perspective ? std::sqrt(1 + camera.half_height * camera.half_height *
+                                                       (1 + camera.aspect() * camera.aspect()))
+                                   : 1.0;
+  const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
+  const double brick_side = options_.brick_size * smallest;
+  plan.skip = params.skip_empty_space && !params.mip && (!params.preintegrated || plan.d * plan.widest <= brick_side);
+  const Camera& c = plan.frame.camera;
+  plan.layout.planes_per_slab = options_.planes_per_slab;
+  plan.layout.rays = ViewRays{plan.frame.lattice.normal, c.perspective, c.eye};
+  plan.layout.pixel_size = 2 * std::max(c.half_height / plan.height, c.half_height * c.aspect() / plan.width);
+  plan.layout.outer_margin = 1e-3 * smallest;
+  return plan;
+}
 
-  FrameStats stats;
-  stats.sample_distance = d;
+int64_t Slice3dRenderer::texture_budget(const RenderParams& params) const {
+  return texture_budget_bytes({params.texture_budget_mb, gl_free_texture_memory_kb(), physical_memory_bytes()});
+}
+
+bool Slice3dRenderer::fits_one_texture(const RenderParams& params) const {
+  if (options_.paging == Paging::always) return false;
+  const int limit = context_.capabilities().max_3d_texture_size;
+  if (glm::any(glm::greaterThan(volume_.dims, glm::ivec3(limit)))) return false;
+  const int64_t per_voxel = int64_t(texel_bytes(volume_.type)) + (params.shading ? 12 : 0);
+  return volume_.voxel_count() * per_voxel <= texture_budget(params);
+}
+
+void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams& params) {
+  if (params.preintegrated) update_preintegration(plan.d);
+  if (fits_one_texture(params)) {
+    pool_.reset();
+    if (!volume_texture_) volume_texture_ = upload_volume_texture(*source_, context_.capabilities());
+    if (params.shading && !gradient_) {
+      gradient_ = upload_gradient_texture(*source_, context_.capabilities());
+      ++gradient_builds_;
+    }
+    return;
+  }
+  volume_texture_.reset();
+  gradient_.reset();
+  // Ghost voxels: 1 for a trilinear sample inside the page; a pre-integrated
+  // sample also fetches the next plane's point, up to d / cos(theta) on.
+  const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
+  const int ghost = params.preintegrated ? int(std::floor(plan.d * plan.widest / smallest + 0.5)) + 1 : 1;
+  if (pool_ && pool_->layout().ghost >= ghost && (pool_->has_gradients() || !params.shading)) return;
+  pool_.reset();
+  PageLayoutParams lp;
+  lp.page_size = (std::max(options_.page_size, 1) + options_.brick_size - 1) / options_.brick_size * options_.brick_size;
+  lp.ghost = ghost;
+  lp.max_texture_side = context_.capabilities().max_3d_texture_size;
+  const int64_t side = lp.page_size + 2 * ghost;
+  const int64_t slot_bytes = side * side * side * (int64_t(texel_bytes(volume_.type)) + (params.shading ? 12 : 0));
+  lp.max_slots = std::max<int64_t>(texture_budget(params) / slot_bytes, 1);
+  if (options_.max_pages > 0) lp.max_slots = std::min(lp.max_slots, options_.max_pages);
+  pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp), params.shading);
+  if (params.shading) ++gradient_builds_;
+}
+
+std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const FramePlan& plan, const RenderParams& params,
+                                                                     FrameStats& stats) {
   stats.bricks_total = grid_.count();
-  std::vector<Box> boxes;
-  const Camera& c = frame.camera;
-  SlabLayout layout;
-  layout.planes_per_slab = options_.planes_per_slab;
-  layout.rays = ViewRays{frame.lattice.normal, c.perspective, c.eye};
-  layout.pixel_size = 2 * std::max(c.half_height / height, c.half_height * c.aspect() / width);
-  layout.outer_margin = 1e-3 * std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
-  if (skip) {
+  std::vector<DrawBox> boxes;
+  if (!plan.skip && !pool_) {
+    boxes.push_back({plan.frame.box});
+    stats.bricks_drawn = grid_.count();
+    return boxes;
+  }
+  std::vector<uint8_t> drawn(size_t(grid_.count()), 1);
+  if (plan.skip) {
     Classification key{transfer_generation_, params.preintegrated};
     if (params.preintegrated) {
       // The signs each ray direction's components can take: the corner rays bound them.
+      const Camera& camera = plan.camera;
       glm::dvec3 lo(INFINITY), hi(-INFINITY);
       const double h = camera.half_height, w = h * camera.aspect();
       for (int corner = 0; corner < 4; ++corner) {
@@ -405,33 +482,63 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
       key.reach_lo = glm::ivec3(glm::lessThan(lo, glm::dvec3(0.0))) * -1;
       key.reach_hi = glm::ivec3(glm::greaterThan(hi, glm::dvec3(0.0)));
     }
-    std::vector<uint8_t> drawn = classify_bricks(key);
-    for (int k = 0; k < grid_.bricks.z; ++k)
-      for (int j = 0; j < grid_.bricks.y; ++j)
-        for (int i = 0; i < grid_.bricks.x; ++i) {
-          uint8_t& b = drawn[size_t(grid_.index(i, j, k))];
-          if (b && !in_frustum(frame.view_projection, brick_box_bounds(grid_, {{i, j, k}, {i + 1, j + 1, k + 1}}))) b = 0;
-          stats.bricks_drawn += b;
-        }
-    const int axis = row_axis(c.right);
-    std::vector<BrickBox> rows = merge_brick_rows(grid_, drawn, axis);
-    sort_rows_front_to_back(grid_, rows, layout.rays, axis);
-    for (const BrickBox& row : rows) boxes.push_back(brick_box_bounds(grid_, row));
-  } else {
-    boxes.push_back(frame.box);
-    stats.bricks_drawn = grid_.count();
+    drawn = classify_bricks(key);
   }
-  const SlabGeometry geometry = build_slabs(frame.box, boxes, frame.lattice, layout, front_to_back);
-  stats.slices = geometry.planes();
-  stats.slabs = geometry.polygons;
-  stats.polygon_vertices = geometry.polygon_vertices;
-  stats.triangles = int64_t(geometry.vertices.size() / 3);
+  // Bricks outside the frustum show nothing, in every mode.
+  for (int k = 0; k < grid_.bricks.z; ++k)
+    for (int j = 0; j < grid_.bricks.y; ++j)
+      for (int i = 0; i < grid_.bricks.x; ++i) {
+        uint8_t& b = drawn[size_t(grid_.index(i, j, k))];
+        if (b && !in_frustum(plan.frame.view_projection, brick_box_bounds(grid_, {{i, j, k}, {i + 1, j + 1, k + 1}})))
+          b = 0;
+        stats.bricks_drawn += b;
+      }
+  const int axis = row_axis(plan.frame.camera.right);
+  std::vector<BrickBox> rows = merge_brick_rows(grid_, drawn, axis);
+  if (pool_) {
+    // Each box inside one page: rows cut where they cross a page boundary.
+    const int per_page = pool_->layout().page_size() / grid_.brick_size;
+    std::vector<BrickBox> cut;
+    for (const BrickBox& row : rows)
+      for (int lo = row.lo[axis]; lo < row.hi[axis];) {
+        BrickBox piece = row;
+        piece.lo[axis] = lo;
+        piece.hi[axis] = std::min(row.hi[axis], (lo / per_page + 1) * per_page);
+        lo = piece.hi[axis];
+        cut.push_back(piece);
+      }
+    rows = std::move(cut);
+  }
+  sort_rows_front_to_back(grid_, rows, plan.layout.rays, axis);
+  for (const BrickBox& row : rows) {
+    DrawBox box{brick_box_bounds(grid_, row)};
+    if (pool_) {
+      const int per_page = pool_->layout().page_size() / grid_.brick_size;
+      const glm::ivec3 page = row.lo / per_page;
+      box.page = pool_->layout().pages.index(page.x, page.y, page.z);
+    }
+    boxes.push_back(box);
+  }
+  return boxes;
+}
 
-  stream_vertices(vertex_buffer_, vertex_buffer_bytes_, geometry.vertices.data(),
-                  GLsizeiptr(geometry.vertices.size() * sizeof(SlabVertex)));
-  check_gl("uploading the slice polygons");
+void Slice3dRenderer::place_pages(std::vector<DrawBox>& run, FrameStats& stats) {
+  if (!pool_) return;
+  const int64_t uploads = pool_->uploads;
+  ++page_stamp_;
+  for (DrawBox& box : run) {
+    const int64_t slot = pool_->place(*source_, box.page, page_stamp_);
+    if (slot < 0) throw_gl("slice3d", "a run of boxes needs more pages than the pool holds");
+    box.texel_offset = glm::vec3(pool_->layout().texel_offset(box.page, slot));
+  }
+  stats.pages_uploaded += pool_->uploads - uploads;
+}
 
+void Slice3dRenderer::begin_compositing(const FramePlan& plan, const RenderParams& params) {
   const Capabilities& caps = context_.capabilities();
+  queries_ = 0;
+  const int64_t per_slab = std::max<int64_t>(plan.layout.planes_per_slab, 1);
+  slab_planes_drawn_.assign(size_t(std::max<int64_t>((plan.frame.lattice.count() + per_slab - 1) / per_slab, 0)), 0);
   if (params.count_samples) {
     if (!caps.at_least(4, 3)) throw_gl("slice3d", "counting samples needs GL 4.3 (shader storage buffers)");
     if (!sample_counter_) sample_counter_ = create_buffer();
@@ -441,48 +548,58 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sample_counter_.id());
     check_gl("setting up the sample counter");
   }
-  const GLsizei vertices = GLsizei(geometry.vertices.size());
-  size_t queries = 0;  // the slice draws' GL_SAMPLES_PASSED queries, read after the frame
-  auto begin_query = [&] { glBeginQuery(GL_SAMPLES_PASSED, samples_passed_.at(queries++)); };
   if (params.mip) {
-    maximum_.begin_frame(caps, width, height, FramebufferFormat::rgba32f);
-    if (vertices > 0) {
-      use_slice_program(frame, d, params);
-      glEnable(GL_BLEND);
-      glBlendEquation(GL_MAX);
-      begin_query();
-      glDrawArrays(GL_TRIANGLES, 0, vertices);
-      glEndQuery(GL_SAMPLES_PASSED);
-      ++stats.draw_calls;
-    }
-    target_.begin_frame(caps, width, height, params.framebuffer);
-    draw_mip_resolve(programs_.get({"fullscreen.vert.glsl", "mip_resolve.frag.glsl", {}}), maximum_.color_texture(),
-                     transfer_, no_vertices_);
+    maximum_.begin_frame(caps, plan.width, plan.height, FramebufferFormat::rgba32f);
+    return;
+  }
+  target_.begin_frame(caps, plan.width, plan.height, params.framebuffer);
+  if (plan.front_to_back) bind_termination_target(plan.width, plan.height);
+}
+
+void Slice3dRenderer::draw_run(const FramePlan& plan, const RenderParams& params, const std::vector<DrawBox>& run,
+                               bool last_run, FrameStats& stats) {
+  const SlabGeometry geometry = build_slabs(plan.frame.box, run, plan.frame.lattice, plan.layout, plan.front_to_back);
+  for (size_t g = 0; g < geometry.slab_index.size(); ++g)
+    slab_planes_drawn_[size_t(geometry.slab_index[g])] = geometry.slab_planes[g];
+  stats.slabs += geometry.polygons;
+  stats.polygon_vertices += geometry.polygon_vertices;
+  stats.triangles += int64_t(geometry.vertices.size() / 3);
+  const GLsizei vertices = GLsizei(geometry.vertices.size());
+  if (vertices == 0) return;
+  stream_vertices(vertex_buffer_, vertex_buffer_bytes_, geometry.vertices.data(),
+                  GLsizeiptr(geometry.vertices.size() * sizeof(SlabVertex)));
+  check_gl("uploading the slice polygons");
+  auto draw_range = [&](GLint first, GLsizei count) {
+    glBindVertexArray(slice_vertices_.id());
+    glBeginQuery(GL_SAMPLES_PASSED, samples_passed_.at(queries_++));
+    glDrawArrays(GL_TRIANGLES, first, count);
+    glEndQuery(GL_SAMPLES_PASSED);
     ++stats.draw_calls;
-  } else if (!front_to_back) {
-    target_.begin_frame(caps, width, height, params.framebuffer);
-    if (vertices > 0) {
-      use_slice_program(frame, d, params);
-      // Premultiplied back to front: C = C_src + (1 - A_src) C_dst, likewise A.
-      glEnable(GL_BLEND);
-      glBlendEquation(GL_FUNC_ADD);
-      glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-      begin_query();
-      glDrawArrays(GL_TRIANGLES, 0, vertices);
-      glEndQuery(GL_SAMPLES_PASSED);
-      ++stats.draw_calls;
-    }
+  };
+  use_slice_program(plan, params);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  if (params.mip) {
+    glBindFramebuffer(GL_FRAMEBUFFER, maximum_.framebuffer());
+    glViewport(0, 0, plan.width, plan.height);
+    glBlendEquation(GL_MAX);
+    draw_range(0, vertices);
+  } else if (!plan.front_to_back) {
+    glBindFramebuffer(GL_FRAMEBUFFER, target_.framebuffer());
+    glViewport(0, 0, plan.width, plan.height);
+    // Premultiplied back to front: C = C_src + (1 - A_src) C_dst, likewise A.
+    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    draw_range(0, vertices);
   } else {
-    target_.begin_frame(caps, width, height, params.framebuffer);
-    bind_termination_target(width, height);
-    const glm::ivec4 scissor = box_scissor(frame, width, height);
-    // A marking pass after every termination_interval planes (whole slabs).
+    const glm::ivec4 scissor = box_scissor(plan.frame, plan.width, plan.height);
+    // A marking pass after every termination_interval planes (whole slabs) and after each run but the last.
     const int64_t slabs = geometry.slabs();
     for (int64_t first = 0; first < slabs;) {
       int64_t last = first, planes = 0;
       while (last < slabs && (planes == 0 || planes + geometry.slab_planes[size_t(last)] <= options_.termination_interval))
         planes += geometry.slab_planes[size_t(last++)];
-      use_slice_program(frame, d, params);
+      use_slice_program(plan, params);
+      glBindFramebuffer(GL_FRAMEBUFFER, composite_framebuffer_.id());
       // Premultiplied front to back ("under"): C = C_dst + (1 - A_dst) C_src, likewise A.
       glEnable(GL_BLEND);
       glBlendEquation(GL_FUNC_ADD);
@@ -490,13 +607,9 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
       glEnable(GL_DEPTH_TEST);
       glDepthFunc(GL_LESS);
       glDepthMask(GL_FALSE);
-      glBindVertexArray(slice_vertices_.id());
-      begin_query();
-      glDrawArrays(GL_TRIANGLES, geometry.slab_start[size_t(first)],
-                   geometry.slab_start[size_t(last)] - geometry.slab_start[size_t(first)]);
-      glEndQuery(GL_SAMPLES_PASSED);
-      ++stats.draw_calls;
-      if (last < slabs) {
+      draw_range(geometry.slab_start[size_t(first)],
+                 geometry.slab_start[size_t(last)] - geometry.slab_start[size_t(first)]);
+      if (last < slabs || !last_run) {
         mark_terminated_pixels(scissor);
         ++stats.draw_calls;
       }
@@ -507,6 +620,15 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
   }
   glDisable(GL_BLEND);
   glBlendEquation(GL_FUNC_ADD);
+}
+
+void Slice3dRenderer::finish_compositing(const FramePlan& plan, const RenderParams& params, FrameStats& stats) {
+  if (params.mip) {
+    target_.begin_frame(context_.capabilities(), plan.width, plan.height, params.framebuffer);
+    draw_mip_resolve(programs_.get({"fullscreen.vert.glsl", "mip_resolve.frag.glsl", {}}), maximum_.color_texture(),
+                     transfer_, no_vertices_);
+    ++stats.draw_calls;
+  }
   glBindVertexArray(0);
   for (GLenum unit : {GL_TEXTURE3, GL_TEXTURE2, GL_TEXTURE1, GL_TEXTURE0}) {
     glActiveTexture(unit);
@@ -517,9 +639,19 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
   glUseProgram(0);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   check_gl("drawing slice3d");
+}
 
+void Slice3dRenderer::read_counters(const FramePlan& plan, const RenderParams& params, FrameStats& stats) {
+  for (int64_t planes : slab_planes_drawn_) stats.slices += planes;
+  if (pool_) {
+    stats.texture_bytes = pool_->texture_bytes();
+    stats.pages_resident = pool_->resident();
+  } else {
+    const int64_t voxels = volume_.voxel_count();
+    stats.texture_bytes = voxels * int64_t(texel_bytes(volume_.type)) + (gradient_ ? voxels * 12 : 0);
+  }
   int64_t shaded = 0;
-  for (size_t q = 0; q < queries; ++q) {
+  for (size_t q = 0; q < queries_; ++q) {
     GLint64 passed = 0;
     glGetQueryObjecti64v(samples_passed_.at(q), GL_QUERY_RESULT, &passed);
     shaded += passed;
@@ -534,31 +666,34 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
     check_gl("reading the sample counter");
     stats.samples = int64_t(taken);
-    if (skip || front_to_back)
-      stats.samples_skipped =
-          std::max<int64_t>(0, int64_t(std::llround(unskipped_samples(frame, width, height))) - stats.samples);
+    if (plan.skip || plan.front_to_back || pool_)
+      stats.samples_skipped = std::max<int64_t>(
+          0, int64_t(std::llround(unskipped_samples(plan.frame, plan.width, plan.height))) - stats.samples);
   }
-
-  return stats;
 }
 
-void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_distance, const RenderParams& params) {
+void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParams& params) {
+  const GLenum format = pool_ ? pool_->internal_format() : volume_texture_->internal_format;
   std::vector<std::string> defines;
   if (params.mip) defines.push_back("MIP");
   if (params.shading) defines.push_back("SHADING");
   if (params.preintegrated) defines.push_back("PREINTEGRATED");
   if (params.count_samples) defines.push_back("COUNT_SAMPLES");
+  if (format == GL_R8) defines.push_back("QUANTISE");
   const bool terminate = params.early_termination && !params.mip;
   if (terminate) defines.push_back("TERMINATE");
   const Program& p = programs_.get({"slice3d.vert.glsl", "slice3d.frag.glsl", defines});
   glUseProgram(p.id());
+  const SliceFrame& frame = plan.frame;
   const Camera& c = frame.camera;
   // Image-plane offsets per pixel: half extents h (tan of half the field of
   // view for perspective) and h * aspect, across height and width pixels.
   const double h = c.half_height, w = h * c.aspect();
+  const glm::dvec3 texels = pool_ ? glm::dvec3(pool_->layout().pool_texels()) : glm::dvec3(volume_.dims);
   set_uniform(p, "u_view_projection", frame.view_projection);
   set_uniform(p, "u_extent", frame.box.extent());
-  set_uniform(p, "u_inverse_extent", 1.0 / frame.box.extent());
+  set_uniform(p, "u_voxels_per_unit", glm::dvec3(volume_.dims) / frame.box.extent());
+  set_uniform(p, "u_inverse_texels", 1.0 / texels);
   set_uniform(p, "u_eye", c.eye);
   set_uniform(p, "u_forward", c.forward);
   set_uniform(p, "u_pixel_origin", -w * c.right - h * c.up);
@@ -566,22 +701,24 @@ void Slice3dRenderer::use_slice_program(const SliceFrame& frame, double sample_d
   set_uniform(p, "u_pixel_up", c.up * (2 * h / c.height));
   set_uniform(p, "u_normal", frame.lattice.normal);
   set_uniform(p, "u_perspective", c.perspective ? 1 : 0);
-  set_uniform(p, "u_spacing", float(sample_distance));
+  set_uniform(p, "u_spacing", float(plan.d));
   set_uniform(p, "u_first_plane", float(frame.lattice.first));
   set_uniform(p, "u_last_plane", float(frame.lattice.last));
-  set_uniform(p, "u_value_map", glm::dvec2(volume_texture_->value_scale, volume_texture_->value_offset));
+  const glm::dvec2 value_map = pool_ ? glm::dvec2(pool_->value_scale(), pool_->value_offset())
+                                     : glm::dvec2(volume_texture_->value_scale, volume_texture_->value_offset);
+  set_uniform(p, "u_value_map", value_map);
   set_uniform(p, "u_table_map", transfer_.coordinate_map());
   if (terminate) set_uniform(p, "u_terminal_opacity", float(1.0 - kTerminationEpsilon));
   set_uniform(p, "u_volume", 0);
   set_uniform(p, "u_transfer", 1);
   glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_3D, volume_texture_->texture.id());
+  glBindTexture(GL_TEXTURE_3D, pool_ ? pool_->values().id() : volume_texture_->texture.id());
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_1D, transfer_.texture());
   if (params.shading) {
     const ShadingParams& s = params.shading_params;
     glActiveTexture(GL_TEXTURE2);
-    glBindTexture(GL_TEXTURE_3D, gradient_texture().id());
+    glBindTexture(GL_TEXTURE_3D, pool_ ? pool_->gradients().id() : gradient_.id());
     set_uniform(p, "u_gradient", 2);
     set_uniform(p, "u_gradient_threshold", float(gradient_threshold_));
     set_uniform(p, "u_shading", glm::dvec4(s.ambient, s.diffuse, s.specular, s.shininess));

@@ -33,6 +33,22 @@
 //   again only when the transfer function or the sample distance changes),
 //   the transfer table only when the function changes.
 //
+// Volumes of any size (render/page_pool.h, paging/): a volume that fits one
+// 3D texture within the texture budget is one texture; any other (a side
+// past GL_MAX_3D_TEXTURE_SIZE, more bytes than the budget, or
+// Slice3dOptions::paging = always) is cut into pages held in a pool of
+// slots. Rows of bricks are then split at page boundaries, each box samples
+// its page's slot (through its texel offset), empty pages are never
+// uploaded and resident pages stay across frames (least recently used are
+// recycled first). When the visible pages do not fit the pool, the frame is
+// drawn as runs of boxes in visibility order, each run's pages uploaded
+// before it is drawn (paging/page_stream.h). Both paths take the same
+// samples with the same values, so they give the same image.
+//
+// A frame is a list of steps (draw): plan_frame, prepare_textures,
+// visible_boxes, then per run of pages place_pages and draw_run between
+// begin_compositing and finish_compositing, then read_counters.
+//
 // FrameStats: bricks_total is the grid's brick count, bricks_drawn those
 // drawn (all of them without skipping); slabs the slab polygons;
 // fragments_shaded the slab fragments that passed the depth test (a
@@ -44,11 +60,13 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "geometry/bricks.h"
 #include "gl/resources.h"
+#include "render/page_pool.h"
 #include "render/render_target.h"
 #include "render/renderer.h"
 #include "render/slice_frame.h"
@@ -63,10 +81,15 @@ namespace lamina {
 // a sixteenth of an 8-bit step.
 inline constexpr double kTerminationEpsilon = 1.0 / 4096.0;
 
+enum class Paging { automatic, always };
+
 struct Slice3dOptions {
   int brick_size = 8;               // voxels per brick side for empty-space skipping
   int planes_per_slab = 64;         // lattice planes one fragment composites (geometry/slabs.h)
   int termination_interval = 64;    // planes between early-termination passes (whole slabs)
+  Paging paging = Paging::automatic;  // automatic: pages only what does not fit one texture in the budget
+  int page_size = 64;               // voxels per page side, rounded up to a multiple of brick_size
+  int64_t max_pages = 0;            // pool slots at most (0: what the texture budget holds)
 };
 
 class Slice3dRenderer final : public VolumeRenderer {
@@ -75,7 +98,10 @@ class Slice3dRenderer final : public VolumeRenderer {
   ~Slice3dRenderer() override;
 
   RenderMode mode() const override { return RenderMode::slice3d; }
+  // Keeps a copy of the voxels (pages and gradients are filled from them);
+  // share_volume keeps the caller's instead.
   void set_volume(const Volume& volume) override;
+  void share_volume(std::shared_ptr<const Volume> volume) override;
   void set_transfer_function(const TransferFunction& tf) override;
   FrameStats draw(const Camera& world_camera, const RenderParams& params) override;
   Image read_image() override;
@@ -84,6 +110,8 @@ class Slice3dRenderer final : public VolumeRenderer {
   // How often each lazily built table was built (tests check nothing is rebuilt needlessly).
   int gradient_builds() const { return gradient_builds_; }
   int preintegration_builds() const { return preintegration_builds_; }
+  // Whether the last frame sampled the page pool rather than one texture.
+  bool paged() const { return bool(pool_); }
 
  private:
   // GL occlusion queries (GL_SAMPLES_PASSED), one per draw of a frame, read
@@ -97,7 +125,20 @@ class Slice3dRenderer final : public VolumeRenderer {
     GLuint at(size_t i);  // creates queries as needed
   };
 
-  const Texture& gradient_texture();
+  struct FramePlan;
+  struct DrawBox;
+  FramePlan plan_frame(const Camera& world_camera, const RenderParams& params) const;
+  void prepare_textures(const FramePlan& plan, const RenderParams& params);
+  std::vector<DrawBox> visible_boxes(const FramePlan& plan, const RenderParams& params, FrameStats& stats);
+  void begin_compositing(const FramePlan& plan, const RenderParams& params);
+  void place_pages(std::vector<DrawBox>& run, FrameStats& stats);
+  void draw_run(const FramePlan& plan, const RenderParams& params, const std::vector<DrawBox>& run, bool last_run,
+                FrameStats& stats);
+  void finish_compositing(const FramePlan& plan, const RenderParams& params, FrameStats& stats);
+  void read_counters(const FramePlan& plan, const RenderParams& params, FrameStats& stats);
+
+  bool fits_one_texture(const RenderParams& params) const;
+  int64_t texture_budget(const RenderParams& params) const;
   void update_preintegration(double sample_distance);
   // Which bricks the transfer function leaves non-empty; a pre-integrated
   // slab also reaches the neighbours at offsets [reach_lo, reach_hi].
@@ -109,15 +150,18 @@ class Slice3dRenderer final : public VolumeRenderer {
     bool operator==(const Classification&) const = default;
   };
   const std::vector<uint8_t>& classify_bricks(const Classification& key);
-  void use_slice_program(const SliceFrame& frame, double sample_distance, const RenderParams& params);
+  void use_slice_program(const FramePlan& plan, const RenderParams& params);
   void bind_termination_target(int width, int height);
   void mark_terminated_pixels(const glm::ivec4& scissor);
 
   Context& context_;
   Slice3dOptions options_;
-  Volume volume_;                     // the volume's geometry and type; voxels are not kept
-  std::optional<VolumeTexture> volume_texture_;
-  Texture gradient_;                  // built on the first shaded frame
+  std::shared_ptr<const Volume> source_;  // the voxels, which pages and gradients are filled from
+  Volume volume_;                     // the volume's geometry and type (no voxels)
+  std::optional<VolumeTexture> volume_texture_;  // the one-texture path
+  Texture gradient_;                  // its gradients, built on the first shaded frame
+  std::optional<PagePool> pool_;      // the paged path
+  uint64_t page_stamp_ = 0;           // the current run of pages (paging/page_table.h)
   double gradient_threshold_ = 0;
   int gradient_builds_ = 0;
   TransferTexture transfer_;
@@ -148,6 +192,8 @@ class Slice3dRenderer final : public VolumeRenderer {
   Buffer sample_counter_;             // RenderParams::count_samples
   Buffer vertex_buffer_;
   GLsizeiptr vertex_buffer_bytes_ = 0;
+  std::vector<int64_t> slab_planes_drawn_;  // per lattice slab: planes drawn this frame (FrameStats::slices)
+  size_t queries_ = 0;                // GL_SAMPLES_PASSED queries begun this frame
   VertexArray slice_vertices_;
   VertexArray no_vertices_;           // full-screen passes draw from gl_VertexID
   ProgramCache programs_;

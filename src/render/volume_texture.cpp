@@ -1,11 +1,12 @@
 #include "render/volume_texture.h"
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include "common/error.h"
-#include "volume/gradient.h"
+#include "paging/page_fill.h"
 
 namespace lamina {
 
@@ -44,20 +45,12 @@ std::vector<float> as_float(const Volume& volume) {
 
 }  // namespace
 
-VolumeTexels encode_volume_texels(const Volume& volume) {
-  if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
-    throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
+VolumeTexels volume_texel_format(const Volume& volume) {
   const double slope = volume.rescale_slope, intercept = volume.rescale_intercept;
   VolumeTexels t;
-  t.stored = volume.voxels.data();
-  auto use = [&t](const auto& values) {
-    t.converted.resize(values.size() * sizeof(values[0]));
-    std::memcpy(t.converted.data(), values.data(), t.converted.size());
-  };
   switch (volume.type) {
     case VoxelType::u8:
     case VoxelType::i8:
-      if (volume.type == VoxelType::i8) use(shifted_to_unsigned<int8_t, uint8_t>(volume, 128));
       t.internal_format = GL_R8;
       t.type = GL_UNSIGNED_BYTE;
       t.texel_bytes = 1;
@@ -66,7 +59,6 @@ VolumeTexels encode_volume_texels(const Volume& volume) {
       break;
     case VoxelType::u16:
     case VoxelType::i16:
-      if (volume.type == VoxelType::i16) use(shifted_to_unsigned<int16_t, uint16_t>(volume, 32768));
       t.internal_format = GL_R16;
       t.type = GL_UNSIGNED_SHORT;
       t.texel_bytes = 2;
@@ -76,8 +68,6 @@ VolumeTexels encode_volume_texels(const Volume& volume) {
     case VoxelType::u32:
     case VoxelType::i32:
     case VoxelType::f32:
-      if (volume.type == VoxelType::u32) use(as_float<uint32_t>(volume));
-      if (volume.type == VoxelType::i32) use(as_float<int32_t>(volume));
       t.internal_format = GL_R32F;
       t.type = GL_FLOAT;
       t.texel_bytes = 4;
@@ -88,20 +78,62 @@ VolumeTexels encode_volume_texels(const Volume& volume) {
   return t;
 }
 
+VolumeTexels encode_volume_texels(const Volume& volume) {
+  if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
+    throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
+  VolumeTexels t = volume_texel_format(volume);
+  t.stored = volume.voxels.data();
+  auto use = [&t](const auto& values) {
+    t.converted.resize(values.size() * sizeof(values[0]));
+    std::memcpy(t.converted.data(), values.data(), t.converted.size());
+  };
+  if (volume.type == VoxelType::i8) use(shifted_to_unsigned<int8_t, uint8_t>(volume, 128));
+  if (volume.type == VoxelType::i16) use(shifted_to_unsigned<int16_t, uint16_t>(volume, 32768));
+  if (volume.type == VoxelType::u32) use(as_float<uint32_t>(volume));
+  if (volume.type == VoxelType::i32) use(as_float<int32_t>(volume));
+  return t;
+}
+
+namespace {
+
+// Voxel z-layers per upload chunk: about 16 MiB of converted texels at a time.
+int chunk_layers(const Volume& volume, size_t bytes_per_voxel) {
+  const size_t layer = size_t(volume.dims.x) * size_t(volume.dims.y) * bytes_per_voxel;
+  return int(std::clamp<size_t>((size_t(16) << 20) / std::max<size_t>(layer, 1), 1, size_t(volume.dims.z)));
+}
+
+}  // namespace
+
 VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps) {
   check_fits(volume, caps);
-  const VolumeTexels texels = encode_volume_texels(volume);
+  if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
+    throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
+  const VolumeTexels format = volume_texel_format(volume);
   VolumeTexture vt;
   vt.dims = volume.dims;
-  vt.internal_format = texels.internal_format;
-  vt.value_scale = texels.value_scale;
-  vt.value_offset = texels.value_offset;
+  vt.internal_format = format.internal_format;
+  vt.value_scale = format.value_scale;
+  vt.value_offset = format.value_offset;
   vt.texture = create_texture();
   glBindTexture(GL_TEXTURE_3D, vt.texture.id());
   set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), volume.dims.x, volume.dims.y, volume.dims.z, 0, GL_RED,
-               texels.type, texels.data());
+  const bool as_stored = volume.type == VoxelType::u8 || volume.type == VoxelType::u16 || volume.type == VoxelType::f32;
+  const glm::ivec3 d = volume.dims;
+  if (as_stored) {
+    glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type,
+                 volume.voxels.data());
+  } else {
+    // Converted a chunk of layers at a time: no converted copy of the whole volume.
+    glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type, nullptr);
+    const int layers = chunk_layers(volume, format.texel_bytes);
+    std::vector<uint8_t> chunk(size_t(d.x) * d.y * size_t(layers) * format.texel_bytes);
+    for (int z = 0; z < d.z; z += layers) {
+      const int n = std::min(layers, d.z - z);
+      fill_block_texels(volume, {0, 0, z}, {d.x, d.y, n}, chunk.data());
+      glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RED, format.type, chunk.data());
+    }
+  }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glBindTexture(GL_TEXTURE_3D, 0);
   check_gl("uploading " + volume.source + " as a 3D texture");
@@ -110,13 +142,20 @@ VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& ca
 
 Texture upload_gradient_texture(const Volume& volume, const Capabilities& caps) {
   check_fits(volume, caps);
-  const std::vector<glm::vec3> gradients = central_difference_gradients(volume);
+  const glm::ivec3 d = volume.dims;
   Texture texture = create_texture();
   glBindTexture(GL_TEXTURE_3D, texture.id());
   set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-  glTexImage3D(GL_TEXTURE_3D, 0, GL_RGB32F, volume.dims.x, volume.dims.y, volume.dims.z, 0, GL_RGB, GL_FLOAT,
-               gradients.data());
+  glTexImage3D(GL_TEXTURE_3D, 0, GL_RGB32F, d.x, d.y, d.z, 0, GL_RGB, GL_FLOAT, nullptr);
+  // A chunk of layers at a time: neither the gradients nor a float copy of the whole volume on the host.
+  const int layers = chunk_layers(volume, sizeof(glm::vec3));
+  std::vector<glm::vec3> chunk(size_t(d.x) * d.y * size_t(layers));
+  for (int z = 0; z < d.z; z += layers) {
+    const int n = std::min(layers, d.z - z);
+    fill_block_gradients(volume, {0, 0, z}, {d.x, d.y, n}, chunk.data());
+    glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RGB, GL_FLOAT, chunk.data());
+  }
   glBindTexture(GL_TEXTURE_3D, 0);
   check_gl("uploading the gradients of " + volume.source);
   return texture;

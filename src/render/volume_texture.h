@@ -35,6 +35,8 @@ struct VolumeTexels {
 };
 // Throws a bad-input error when the voxel buffer does not match the dims.
 VolumeTexels encode_volume_texels(const Volume& volume);
+// The format alone (converted and stored stay empty).
+VolumeTexels volume_texel_format(const Volume& volume);
 
 struct VolumeTexture {
   Texture texture;             // GL_TEXTURE_3D, GL_LINEAR, CLAMP_TO_EDGE
@@ -45,11 +47,13 @@ struct VolumeTexture {
 };
 
 // Throws a GL error naming the volume when a side exceeds GL_MAX_3D_TEXTURE_SIZE
-// (the slice2d mode handles those) or the upload fails (out of memory).
+// (slice3d pages those) or the upload fails (out of memory). Types stored
+// in another form are converted a few layers at a time.
 VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps);
 
 // Central-difference gradients (volume/gradient.h) as an RGB32F 3D texture,
-// in data values per world unit in the volume's frame.
+// in data values per world unit in the volume's frame, computed a few
+// layers at a time.
 Texture upload_gradient_texture(const Volume& volume, const Capabilities& caps);
 
 }  // namespace lamina

@@ -1,0 +1,34 @@
+// What a page's slot holds, filled from the volume's voxels (GL-free), and
+// the brick value ranges for empty-space skipping found in one pass over the
+// voxels, without a float copy of the volume.
+#pragma once
+
+#include <cstdint>
+#include <glm/vec3.hpp>
+#include <vector>
+
+#include "geometry/bricks.h"
+#include "volume/volume.h"
+
+namespace lamina {
+
+// Bytes of one texel of a type's texture format (render/volume_texture.h):
+// u8 and i8 -> 1 (i8 shifted by 128), u16 and i16 -> 2 (i16 shifted by
+// 32768), u32, i32 and f32 -> 4 (float).
+size_t texel_bytes(VoxelType type);
+
+// The texels of the block of `size` voxels starting at voxel `lo` (which may
+// lie outside the volume: coordinates are clamped to it, as CLAMP_TO_EDGE
+// does), x fastest, encoded as texel_bytes(volume.type) each, into `out`
+// (size.x * size.y * size.z texels).
+void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::ivec3& size, uint8_t* out);
+
+// The central-difference gradients (volume/gradient.h, SPEC 3) of the same
+// block's voxels (clamped), bit for bit those of central_difference_gradients.
+void fill_block_gradients(const Volume& volume, const glm::ivec3& lo, const glm::ivec3& size, glm::vec3* out);
+
+// brick_ranges(grid, data_values(volume)) computed from the voxels directly:
+// the same ranges, without the 4 bytes per voxel of the float copy.
+std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume);
+
+}  // namespace lamina

@@ -1,0 +1,161 @@
+// The GL-free parts of paging: brick ranges in one pass, page contents,
+// layout, page table (LRU), streaming runs and budgets.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <set>
+
+#include "common/error.h"
+#include "paging/budget.h"
+#include "paging/page_fill.h"
+#include "paging/page_layout.h"
+#include "paging/page_stream.h"
+#include "paging/page_table.h"
+#include "volume/gradient.h"
+#include "volume/phantoms.h"
+
+namespace lamina {
+namespace {
+
+// A volume of random voxels of `type` with a rescale, `dims` not multiples of any brick size used.
+Volume random_volume(VoxelType type, const glm::ivec3& dims, uint32_t seed) {
+  Volume v;
+  v.dims = dims;
+  v.spacing = {0.7, 1.0, 1.3};
+  v.type = type;
+  v.rescale_slope = type == VoxelType::f32 ? 1.0 : 0.5;
+  v.rescale_intercept = type == VoxelType::f32 ? 0.0 : -3.0;
+  v.source = "random";
+  v.voxels.resize(size_t(v.voxel_count()) * voxel_size(type));
+  std::mt19937 rng(seed);
+  if (type == VoxelType::f32) {
+    std::uniform_real_distribution<float> u(-5.0f, 5.0f);
+    for (size_t i = 0; i < v.voxels.size(); i += 4) {
+      const float f = u(rng);
+      std::memcpy(&v.voxels[i], &f, 4);
+    }
+  } else {
+    for (uint8_t& b : v.voxels) b = uint8_t(rng());
+  }
+  update_stored_range(v);
+  return v;
+}
+
+TEST(VolumeBrickRanges, EqualTheRangesOfTheFloatCopy) {
+  for (VoxelType type : {VoxelType::u8, VoxelType::i8, VoxelType::u16, VoxelType::i16, VoxelType::i32, VoxelType::f32})
+    for (int brick : {1, 3, 8}) {
+      const Volume v = random_volume(type, {13, 7, 10}, uint32_t(brick) * 31u + uint32_t(type));
+      const BrickGrid grid = make_brick_grid(v.dims, v.spacing, brick);
+      const std::vector<BrickRange> a = volume_brick_ranges(grid, v), b = brick_ranges(grid, data_values(v));
+      ASSERT_EQ(a.size(), b.size());
+      for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].lo, b[i].lo) << to_string(type) << " brick " << brick << " #" << i;
+        EXPECT_EQ(a[i].hi, b[i].hi) << to_string(type) << " brick " << brick << " #" << i;
+      }
+    }
+}
+
+TEST(PageFill, TexelsAreTheClampedVoxelsEncoded) {
+  const Volume v = random_volume(VoxelType::i16, {9, 6, 5}, 7);
+  const glm::ivec3 lo{-2, 3, 1}, size{14, 5, 6};
+  std::vector<uint8_t> out(size_t(size.x) * size.y * size.z * 2);
+  fill_block_texels(v, lo, size, out.data());
+  for (int z = 0; z < size.z; ++z)
+    for (int y = 0; y < size.y; ++y)
+      for (int x = 0; x < size.x; ++x) {
+        const glm::ivec3 c = glm::clamp(lo + glm::ivec3(x, y, z), glm::ivec3(0), v.dims - 1);
+        uint16_t t;
+        std::memcpy(&t, &out[((size_t(z) * size.y + y) * size.x + x) * 2], 2);
+        EXPECT_EQ(double(t) - 32768.0, stored_value(v, c.x, c.y, c.z));
+      }
+}
+
+TEST(PageFill, GradientsAreThoseOfTheWholeVolume) {
+  const Volume v = random_volume(VoxelType::u8, {11, 8, 6}, 3);
+  const std::vector<glm::vec3> whole = central_difference_gradients(v);
+  const glm::ivec3 lo{5, -2, 2}, size{8, 12, 6};
+  std::vector<glm::vec3> out(size_t(size.x) * size.y * size.z);
+  fill_block_gradients(v, lo, size, out.data());
+  for (int z = 0; z < size.z; ++z)
+    for (int y = 0; y < size.y; ++y)
+      for (int x = 0; x < size.x; ++x) {
+        const glm::ivec3 c = glm::clamp(lo + glm::ivec3(x, y, z), glm::ivec3(0), v.dims - 1);
+        const glm::vec3 g = out[(size_t(z) * size.y + y) * size.x + x];
+        const glm::vec3 w = whole[v.index(c.x, c.y, c.z)];
+        EXPECT_EQ(g.x, w.x);
+        EXPECT_EQ(g.y, w.y);
+        EXPECT_EQ(g.z, w.z);
+      }
+}
+
+TEST(PageLayout, SlotsAreDisjointInsideTheTextureAndOffsetsMapVoxelsToTheirSlot) {
+  PageLayoutParams p;
+  p.page_size = 16;
+  p.ghost = 2;
+  p.max_slots = 11;
+  p.max_texture_side = 70;   // 3 slots of 20 texels per side at most
+  const PageLayout layout = make_page_layout({100, 33, 40}, glm::dvec3(1.0), p);
+  EXPECT_EQ(layout.slot_side, 20);
+  EXPECT_EQ(layout.pages.bricks, glm::ivec3(7, 3, 3));
+  EXPECT_LE(layout.capacity(), 11);
+  EXPECT_GE(layout.capacity(), 8);
+  EXPECT_LE(layout.pool_texels().x, 70);
+  std::set<std::tuple<int, int, int>> origins;
+  for (int64_t s = 0; s < layout.capacity(); ++s) {
+    const glm::ivec3 o = layout.slot_origin(s);
+    EXPECT_TRUE(glm::all(glm::lessThanEqual(o + layout.slot_side, layout.pool_texels())));
+    origins.insert({o.x, o.y, o.z});
+  }
+  EXPECT_EQ(int64_t(origins.size()), layout.capacity());
+  // Page (3, 1, 2), voxel (50, 20, 33), in slot 5: its texel is the slot's ghost-th texel plus its place in the page.
+  const int64_t page = layout.pages.index(3, 1, 2);
+  EXPECT_EQ(layout.page_lo(page), glm::ivec3(48, 16, 32));
+  const glm::ivec3 texel = glm::ivec3(50, 20, 33) + layout.texel_offset(page, 5);
+  EXPECT_EQ(texel, layout.slot_origin(5) + 2 + glm::ivec3(2, 4, 1));
+  p.max_texture_side = 19;
+  EXPECT_THROW(make_page_layout({100, 33, 40}, glm::dvec3(1.0), p), Error);
+}
+
+TEST(PageTable, KeepsResidentPagesAndRecyclesTheLeastRecentlyUsed) {
+  PageTable table(3);
+  auto place = [&](int64_t page, uint64_t stamp) { return table.place(page, stamp); };
+  EXPECT_TRUE(place(10, 1)->upload);
+  EXPECT_TRUE(place(11, 1)->upload);
+  EXPECT_TRUE(place(12, 2)->upload);
+  EXPECT_FALSE(place(10, 3)->upload);  // resident: no upload, now the most recent
+  const auto p = place(13, 4);         // evicts 11, the least recently used
+  ASSERT_TRUE(p);
+  EXPECT_TRUE(p->upload);
+  EXPECT_EQ(p->evicted, 11);
+  EXPECT_EQ(table.slot_of(11), -1);
+  EXPECT_EQ(table.slot_of(13), p->slot);
+  EXPECT_EQ(table.resident(), 3);
+  // Every slot placed in batch 5: a fourth page does not fit that batch.
+  EXPECT_TRUE(place(10, 5));
+  EXPECT_TRUE(place(12, 5));
+  EXPECT_TRUE(place(13, 5));
+  EXPECT_FALSE(place(14, 5));
+  EXPECT_TRUE(place(14, 6));
+  table.clear();
+  EXPECT_EQ(table.resident(), 0);
+  EXPECT_TRUE(place(10, 7)->upload);
+}
+
+TEST(PageStream, RunsNeverNeedMorePagesThanThePoolHolds) {
+  const std::vector<int64_t> pages{1, 1, 2, 3, 1, 4, 4, 2, 5};
+  EXPECT_EQ(cut_page_runs(pages, 3), (std::vector<size_t>{0, 5, 9}));
+  EXPECT_EQ(cut_page_runs(pages, 1), (std::vector<size_t>{0, 2, 3, 4, 5, 7, 8, 9}));
+  EXPECT_EQ(cut_page_runs(pages, 100), (std::vector<size_t>{0, 9}));
+  EXPECT_EQ(cut_page_runs({}, 4), (std::vector<size_t>{0}));
+}
+
+TEST(TextureBudget, RequestThenGlThenHostMemory) {
+  EXPECT_EQ(texture_budget_bytes({512, 4000000, 1}), int64_t(512) << 20);
+  EXPECT_EQ(texture_budget_bytes({0, 4000, 1}), 3000 * 1024);
+  EXPECT_EQ(texture_budget_bytes({0, 0, int64_t(8) << 30}), int64_t(2) << 30);
+  EXPECT_GT(physical_memory_bytes(), 0);
+}
+
+}  // namespace
+}  // namespace lamina
