@@ -24,9 +24,9 @@
 // two planes lies in the chord (capped at d/2), so a plane's share fades to 0
 // as it reaches the volume's surface, where a sample is a matter of rounding.
 //
-// Variants: QUANTISE (see texture_coordinate), COUNT_SAMPLES (adds the samples taken to a counter), TERMINATE
+// Variants: QUANTISE (see texel_coordinate), COUNT_SAMPLES (adds the samples taken to a counter), TERMINATE
 // (front to back: a ray ends within the slab once it is opaque), SHADING
-// (Blinn-Phong headlight on interpolated gradients), MIP (writes the largest
+// (Blinn-Phong headlight on the gradient, from six more samples), MIP (writes the largest
 // table coordinate for GL_MAX blending; mip_resolve.frag.glsl applies the
 // transfer function), PREINTEGRATED (each
 // plane stands for the slab to the next plane along its ray, looked up in
@@ -70,7 +70,8 @@ uniform float u_terminal_opacity;   // early ray termination: the rest of a ray 
 #endif
 
 #ifdef SHADING
-uniform sampler3D u_gradient;       // data values per world unit
+uniform vec3 u_inverse_2h;          // 1 / (2 spacing): central differences in data values per world unit
+uniform vec3 u_voxels;              // the volume's dims
 uniform float u_gradient_threshold; // below it there is no normal
 uniform vec4 u_shading;             // ambient, diffuse, specular, shininess
 #endif
@@ -84,24 +85,48 @@ out vec4 frag_color;
 
 #include "optical_depth.glsl"
 
-// The texture coordinate of point p. Boxes of the whole volume (offset 0)
-// and of a page (offset to its slot) must sample the same value: with
-// QUANTISE (8-bit textures, whose filtering weights have 8 fractional bits
-// on llvmpipe and on GPUs) the voxel coordinate is put in the middle of its
-// 1/256 step, so the float rounding of either texture coordinate cannot
-// move it to another step; wider formats filter in float, where that
-// rounding changes a value by about 1e-7 of a voxel step.
-vec3 texture_coordinate(vec3 p) {
+// The texel coordinate of point p in u_volume. Boxes of the whole volume
+// (offset 0) and of a page (offset to its slot) must sample the same value:
+// with QUANTISE (8-bit textures, whose filtering weights have 8 fractional
+// bits on llvmpipe and on GPUs) the voxel coordinate is put a quarter into
+// its 1/256 step, so the float rounding of either texture coordinate cannot
+// move it to another step, whether the hardware rounds or truncates; wider
+// formats filter in float, where that rounding changes a value by about
+// 1e-9 of a voxel step.
+vec3 texel_coordinate(vec3 p) {
   vec3 v = p * u_voxels_per_unit;
 #ifdef QUANTISE
-  v = (floor(v * 256.0) + 0.5) / 256.0;
+  v = (floor(v * 256.0) + 0.25) / 256.0;
 #endif
-  return (v + v_texel_offset) * u_inverse_texels;
+  return v + v_texel_offset;
 }
 
 float data_value(vec3 p) {
-  return texture(u_volume, texture_coordinate(p)).r * u_value_map.x + u_value_map.y;
+  return texture(u_volume, texel_coordinate(p) * u_inverse_texels).r * u_value_map.x + u_value_map.y;
 }
+
+#ifdef SHADING
+// SPEC 3's gradient: the trilinear interpolation of the voxels' clamped
+// central differences. Inside the outermost voxel centres that is exactly
+// the central difference of the trilinear field one voxel either side (the
+// same weights; CLAMP_TO_EDGE, or a page's two ghost voxels, clamp the
+// neighbours as SPEC 3 does); in the half voxel beyond them it is the
+// gradient at the centre, so the point is clamped there first.
+vec3 gradient(vec3 p) {
+  vec3 v = clamp(p * u_voxels_per_unit, vec3(0.5), u_voxels - 0.5);
+#ifdef QUANTISE
+  v = (floor(v * 256.0) + 0.25) / 256.0;
+#endif
+  vec3 c = v + v_texel_offset;
+  vec3 g;
+  for (int a = 0; a < 3; ++a) {
+    vec3 e = vec3(0.0);
+    e[a] = 1.0;
+    g[a] = texture(u_volume, (c + e) * u_inverse_texels).r - texture(u_volume, (c - e) * u_inverse_texels).r;
+  }
+  return g * u_value_map.x * u_inverse_2h;
+}
+#endif
 
 // The ray's parameter interval inside the box [lo, hi] (empty when x > y).
 vec2 ray_box(vec3 origin, vec3 inverse_dir, vec3 lo, vec3 hi) {
@@ -210,7 +235,7 @@ void main() {
 #endif
 
 #ifdef SHADING
-    color = headlight(color, alpha, texture(u_gradient, texture_coordinate(p)).xyz, u_gradient_threshold,
+    color = headlight(color, alpha, gradient(p), u_gradient_threshold,
                       u_perspective ? -dir : -u_normal, u_shading);
 #endif
     composite += (1.0 - composite.a) * vec4(color, alpha);

@@ -10,7 +10,9 @@
 #include "cli/commands.h"
 #include "common/error.h"
 #include "geometry/slicing.h"
+#include "paging/budget.h"
 #include "reference/reference.h"
+#include "render/page_pool.h"
 #include "render/renderer.h"
 #include "render/slice2d.h"
 #include "transfer/transfer_function.h"
@@ -38,6 +40,7 @@ struct RenderOptions {
   std::string backend = "auto";
   int frames = 1;
   bool json = false;
+  int gpu_memory_mb = 0;
 };
 
 struct FrameTimes {
@@ -89,6 +92,9 @@ int render_command(const std::vector<std::string>& args) {
   p.option("out-float", &o.out_float, "PFM (float RGB of the composited picture) to write");
   p.option("backend", &o.backend, "GL context: egl, osmesa or auto (default: EGL where it works, else OSMesa)");
   p.option("frames", &o.frames, "render N timed frames (default 1)");
+  p.option("gpu-memory", &o.gpu_memory_mb,
+           "texture memory in MB the volume may take (default: what the GL reports free, on llvmpipe a quarter "
+           "of RAM); slice3d pages a volume beyond it");
   p.flag("json", &o.json, "print one JSON line with the settings, GL renderer and frame times");
   add_raw_flags(p, raw);
   if (!p.parse(args)) return 0;
@@ -98,6 +104,7 @@ int render_command(const std::vector<std::string>& args) {
   if (o.camera.height < 1 || o.camera.height > 16384) throw_usage("--height", "expected 1..16384");
   if (!(o.camera.zoom > 0)) throw_usage("--zoom", "must be > 0");
   if (o.frames < 1) throw_usage("--frames", "must be >= 1");
+  if (o.gpu_memory_mb < 0) throw_usage("--gpu-memory", "must be >= 0");
   if (p.given("slices") && o.slices < 1) throw_usage("--slices", "must be >= 1");
   if (p.given("sample-distance") && !(o.sample_distance > 0)) throw_usage("--sample-distance", "must be > 0");
   if (p.given("slices") && p.given("sample-distance"))
@@ -115,6 +122,7 @@ int render_command(const std::vector<std::string>& args) {
   params.framebuffer = parse_framebuffer_format(o.framebuffer, "--framebuffer");
   params.skip_empty_space = params.early_termination = !o.no_skip;
   params.count_samples = o.count_samples;
+  params.texture_budget_mb = o.gpu_memory_mb;
   const std::optional<Backend> backend = parse_backend(o.backend, "--backend");
 
   // With no volume at all, the built-in demo scene: the Marschner-Lobb
@@ -126,7 +134,9 @@ int render_command(const std::vector<std::string>& args) {
     if (!p.given("elevation")) o.camera.elevation = 25;
     if (!p.given("mip")) params.shading = true;
   }
-  const Volume volume = load_volume_argument(o.volume_path, raw_params(p, raw));
+  // Shared with the renderer, which keeps the voxels to fill its pages from.
+  const auto shared = std::make_shared<const Volume>(load_volume_argument(o.volume_path, raw_params(p, raw)));
+  const Volume& volume = *shared;
   const TransferFunction tf = resolve_transfer_function(o.tf, volume);
   const Camera camera = make_volume_camera(volume, o.camera);
 
@@ -154,13 +164,11 @@ int render_command(const std::vector<std::string>& args) {
     report["slices"] = nullptr;
   } else {
     auto context = create_offscreen_context(backend);
-    // A volume past the 3D texture limit falls back to slice2d.
-    std::string warning;
-    params.mode = choose_mode(mode, volume, context->capabilities(), &warning);
-    if (!warning.empty()) std::cerr << "lamina: warning: " << warning << "\n";
-    report["mode"] = std::string(to_string(params.mode));
+    params.mode = mode;
+    check_mode_holds(mode, volume, context->capabilities(),
+                     texture_budget_bytes({o.gpu_memory_mb, gl_free_texture_memory_kb(), physical_memory_bytes()}));
     auto renderer = make_renderer(params.mode, *context);
-    renderer->set_volume(volume);
+    renderer->share_volume(shared);
     renderer->set_transfer_function(tf);
     FrameStats stats;
     for (int f = 0; f < o.frames; ++f) {
@@ -179,7 +187,9 @@ int render_command(const std::vector<std::string>& args) {
                       {"slabs", stats.slabs},                   {"samples", stats.samples},
                       {"draw_calls", stats.draw_calls},         {"bricks_drawn", stats.bricks_drawn},
                       {"bricks_total", stats.bricks_total},     {"fragments_shaded", stats.fragments_shaded},
-                      {"samples_skipped", stats.samples_skipped}, {"splats", stats.splats}};
+                      {"samples_skipped", stats.samples_skipped}, {"splats", stats.splats},
+                      {"texture_bytes", stats.texture_bytes},   {"pages_resident", stats.pages_resident},
+                      {"pages_uploaded", stats.pages_uploaded}, {"page_runs", stats.page_runs}};
   }
   if (has_non_finite(image)) throw_gl(std::string(to_string(mode)), "the rendered image contains NaN or Inf");
   const double covered = covered_fraction(image);

@@ -91,26 +91,6 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
     }
 }
 
-void fill_block_gradients(const Volume& volume, const glm::ivec3& lo, const glm::ivec3& size, glm::vec3* out) {
-  check_voxels(volume);
-  const glm::ivec3 n = volume.dims;
-  const DataValue s{volume};
-  // As central_difference_gradients: float data values, differences in double, the divisor 2 h.
-  const glm::dvec3 inv_2h = 0.5 / volume.spacing;
-  for (int z = 0; z < size.z; ++z)
-    for (int y = 0; y < size.y; ++y)
-      for (int x = 0; x < size.x; ++x) {
-        const int i = clamp_to(lo.x + x, n.x), j = clamp_to(lo.y + y, n.y), k = clamp_to(lo.z + z, n.z);
-        const int i0 = std::max(i - 1, 0), i1 = std::min(i + 1, n.x - 1);
-        const int j0 = std::max(j - 1, 0), j1 = std::min(j + 1, n.y - 1);
-        const int k0 = std::max(k - 1, 0), k1 = std::min(k + 1, n.z - 1);
-        out[(size_t(z) * size.y + y) * size.x + x] =
-            glm::vec3(float((double(s(volume.index(i1, j, k))) - s(volume.index(i0, j, k))) * inv_2h.x),
-                      float((double(s(volume.index(i, j1, k))) - s(volume.index(i, j0, k))) * inv_2h.y),
-                      float((double(s(volume.index(i, j, k1))) - s(volume.index(i, j, k0))) * inv_2h.z));
-      }
-}
-
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume) {
   std::vector<BrickRange> ranges(size_t(grid.count()));
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type) || grid.dims != volume.dims)

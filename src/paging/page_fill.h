@@ -23,10 +23,6 @@ size_t texel_bytes(VoxelType type);
 // (size.x * size.y * size.z texels).
 void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::ivec3& size, uint8_t* out);
 
-// The central-difference gradients (volume/gradient.h, SPEC 3) of the same
-// block's voxels (clamped), bit for bit those of central_difference_gradients.
-void fill_block_gradients(const Volume& volume, const glm::ivec3& lo, const glm::ivec3& size, glm::vec3* out);
-
 // brick_ranges(grid, data_values(volume)) computed from the voxels directly:
 // the same ranges, without the 4 bytes per voxel of the float copy.
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume);

@@ -11,14 +11,14 @@ namespace lamina {
 
 namespace {
 
-Texture allocate_pool_texture(const glm::ivec3& texels, GLenum internal_format, GLenum format, GLenum type,
-                              const std::string& what) {
+Texture allocate_pool_texture(const glm::ivec3& texels, GLenum internal_format, GLenum type) {
   Texture t = create_texture();
   glBindTexture(GL_TEXTURE_3D, t.id());
   set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
-  glTexImage3D(GL_TEXTURE_3D, 0, GLint(internal_format), texels.x, texels.y, texels.z, 0, format, type, nullptr);
+  glTexImage3D(GL_TEXTURE_3D, 0, GLint(internal_format), texels.x, texels.y, texels.z, 0, GL_RED, type, nullptr);
   glBindTexture(GL_TEXTURE_3D, 0);
-  check_gl("allocating the page pool's " + what);
+  check_gl("allocating the page pool (" + std::to_string(texels.x) + "x" + std::to_string(texels.y) + "x" +
+           std::to_string(texels.z) + " texels)");
   return t;
 }
 
@@ -44,7 +44,7 @@ int64_t gl_free_texture_memory_kb() {
   return std::max<int64_t>(kb[0], 0);
 }
 
-PagePool::PagePool(const Volume& volume, const PageLayout& layout, bool gradients)
+PagePool::PagePool(const Volume& volume, const PageLayout& layout)
     : layout_(layout), table_(layout.capacity()) {
   const VolumeTexels format = volume_texel_format(volume);
   internal_format_ = format.internal_format;
@@ -52,12 +52,11 @@ PagePool::PagePool(const Volume& volume, const PageLayout& layout, bool gradient
   texel_bytes_ = format.texel_bytes;
   value_scale_ = format.value_scale;
   value_offset_ = format.value_offset;
-  values_ = allocate_pool_texture(layout.pool_texels(), internal_format_, GL_RED, texel_type_, "values");
-  if (gradients) gradients_ = allocate_pool_texture(layout.pool_texels(), GL_RGB32F, GL_RGB, GL_FLOAT, "gradients");
+  values_ = allocate_pool_texture(layout.pool_texels(), internal_format_, texel_type_);
 }
 
 int64_t PagePool::texture_bytes() const {
-  return layout_.capacity() * layout_.slot_bytes(int64_t(texel_bytes_) + (gradients_ ? 12 : 0));
+  return layout_.capacity() * layout_.slot_bytes(int64_t(texel_bytes_));
 }
 
 int64_t PagePool::place(const Volume& volume, int64_t page, uint64_t stamp) {
@@ -79,12 +78,6 @@ void PagePool::fill(const Volume& volume, int64_t page, int64_t slot) {
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   glBindTexture(GL_TEXTURE_3D, values_.id());
   glTexSubImage3D(GL_TEXTURE_3D, 0, at.x, at.y, at.z, side, side, side, GL_RED, texel_type_, scratch_.data());
-  if (gradients_) {
-    gradient_scratch_.resize(texels);
-    fill_block_gradients(volume, lo, size, gradient_scratch_.data());
-    glBindTexture(GL_TEXTURE_3D, gradients_.id());
-    glTexSubImage3D(GL_TEXTURE_3D, 0, at.x, at.y, at.z, side, side, side, GL_RGB, GL_FLOAT, gradient_scratch_.data());
-  }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glBindTexture(GL_TEXTURE_3D, 0);
   check_gl("uploading a page of " + volume.source);

@@ -1,7 +1,6 @@
 // The page pool: paging/page_layout.h's slots as one 3D texture of the
-// volume's texel format (render/volume_texture.h), and, for shading, one of
-// RGB32F gradients with the same slots; paging/page_table.h decides which
-// page each slot holds. Slots are filled from the volume's voxels when a page
+// volume's texel format (render/volume_texture.h); paging/page_table.h
+// decides which page each slot holds. Slots are filled from the volume's voxels when a page
 // is placed that is not resident.
 #pragma once
 
@@ -23,12 +22,10 @@ int64_t gl_free_texture_memory_kb();
 class PagePool {
  public:
   // Allocates the textures (throws a GL error when they do not fit).
-  PagePool(const Volume& volume, const PageLayout& layout, bool gradients);
+  PagePool(const Volume& volume, const PageLayout& layout);
 
   const PageLayout& layout() const { return layout_; }
-  bool has_gradients() const { return bool(gradients_); }
   const Texture& values() const { return values_; }
-  const Texture& gradients() const { return gradients_; }
   double value_scale() const { return value_scale_; }
   double value_offset() const { return value_offset_; }
   GLenum internal_format() const { return internal_format_; }
@@ -47,14 +44,12 @@ class PagePool {
   PageLayout layout_;
   PageTable table_;
   Texture values_;
-  Texture gradients_;
   GLenum internal_format_ = 0;
   GLenum texel_type_ = 0;
   size_t texel_bytes_ = 0;
   double value_scale_ = 1;
   double value_offset_ = 0;
   std::vector<uint8_t> scratch_;
-  std::vector<glm::vec3> gradient_scratch_;
 };
 
 }  // namespace lamina

@@ -1,6 +1,9 @@
 #include "render/renderer.h"
 
+#include <algorithm>
+
 #include "common/error.h"
+#include "paging/page_fill.h"
 #include "render/reference_renderer.h"
 #include "render/slice2d.h"
 #include "render/slice3d.h"
@@ -37,6 +40,33 @@ FramebufferFormat parse_framebuffer_format(std::string_view text, const std::str
   for (FramebufferFormat f : {FramebufferFormat::rgba32f, FramebufferFormat::rgba16f, FramebufferFormat::rgba8})
     if (text == to_string(f)) return f;
   throw_usage(flag, "unknown framebuffer format '" + std::string(text) + "' (rgba32f, rgba16f or rgba8)");
+}
+
+void check_mode_holds(RenderMode mode, const Volume& volume, const Capabilities& caps, int64_t texture_budget) {
+  if (mode != RenderMode::slice2d && mode != RenderMode::splat) return;
+  const glm::ivec3 d = volume.dims;
+  const std::string size = std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z) + " " +
+                           std::string(to_string(volume.type));
+  const std::string name(to_string(mode));
+  auto mib = [](int64_t bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB"; };
+  const int64_t voxels = volume.voxel_count();
+  if (mode == RenderMode::slice2d) {
+    // Every view direction needs its stack, so every slice: the longest side must fit.
+    if (std::max({d.x, d.y, d.z}) > caps.max_texture_size)
+      throw_bad_input(volume.source, "slice2d cannot hold " + size + ": its slices exceed the GL 2D texture limit of " +
+                                         std::to_string(caps.max_texture_size) + " per side (use --mode slice3d)");
+    const int64_t bytes = 3 * voxels * int64_t(texel_bytes(volume.type));
+    if (bytes > texture_budget)
+      throw_bad_input(volume.source, "slice2d cannot hold " + size + ": its three slice stacks take " + mib(bytes) +
+                                         ", beyond the texture budget of " + mib(texture_budget) +
+                                         " (use --mode slice3d or --gpu-memory)");
+  } else {
+    const int64_t bytes = 4 * voxels;
+    if (bytes > texture_budget)
+      throw_bad_input(volume.source, "splat cannot hold " + size + ": its float copy takes " + mib(bytes) +
+                                         ", beyond the memory budget of " + mib(texture_budget) +
+                                         " (use --mode slice3d or --gpu-memory)");
+  }
 }
 
 std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context) {

@@ -118,6 +118,12 @@ class VolumeRenderer {
   virtual unsigned color_texture() const = 0;
 };
 
+// slice2d and splat hold the whole volume in texture (slice2d: three slice
+// stacks) or host memory (splat: a float per voxel); slice3d pages. Throws a
+// bad-input error naming the mode and the volume's size when `mode` cannot
+// hold `volume` within `texture_budget` bytes or the GL's 2D texture limit.
+void check_mode_holds(RenderMode mode, const Volume& volume, const Capabilities& caps, int64_t texture_budget);
+
 // A renderer of `mode` drawing with `context` (which must outlive it).
 // Throws a usage error for a mode this build does not have.
 std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context);

@@ -11,22 +11,6 @@
 
 namespace lamina {
 
-RenderMode choose_mode(RenderMode requested, const Volume& volume, const Capabilities& caps, std::string* warning) {
-  if (warning) warning->clear();
-  if (requested != RenderMode::slice3d) return requested;
-  const int limit = caps.max_3d_texture_size;
-  const glm::ivec3 d = volume.dims;
-  if (limit > 0 && d.x <= limit && d.y <= limit && d.z <= limit) return RenderMode::slice3d;
-  if (warning) {
-    const std::string dims = std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z);
-    *warning = volume.source + ": " + dims +
-               (limit > 0 ? " exceeds the GL 3D texture limit of " + std::to_string(limit) + " per side"
-                          : " needs 3D textures, which this GL context does not offer") +
-               "; rendering with --mode slice2d";
-  }
-  return RenderMode::slice2d;
-}
-
 int stack_axis(const glm::dvec3& forward) {
   const glm::dvec3 a = glm::abs(forward);
   if (a.x >= a.y && a.x >= a.z) return 0;

@@ -1,7 +1,7 @@
 // slice2d: axis-aligned slices through stacks of 2D textures (Cabral et al.
 // 1994's fallback, with Rezk-Salama et al. 2000's interpolated intermediate
 // slices), composited back to front. Needs no 3D texture, so it renders
-// volumes past GL_MAX_3D_TEXTURE_SIZE (choose_mode picks it for those).
+// volumes past GL_MAX_3D_TEXTURE_SIZE (slice3d pages those).
 //
 // Every frame: the axis with the largest component of the view direction in
 // the volume's frame picks the stack (render/texture_stack.h; each built the
@@ -28,12 +28,6 @@
 #include "render/transfer_texture.h"
 
 namespace lamina {
-
-// The mode to render `volume` with: `requested`, except that slice3d becomes
-// slice2d when 3D textures are unavailable or the volume exceeds their
-// limit; then `warning` (when given) says so in one line, else it is cleared.
-RenderMode choose_mode(RenderMode requested, const Volume& volume, const Capabilities& caps,
-                       std::string* warning = nullptr);
 
 // The stack for a view direction in the volume's frame: the axis of its
 // largest component (the lower axis on a tie).

@@ -264,7 +264,6 @@ void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume) {
   volume_.voxels = {};
   // The textures are made on the first frame, when the budget and the mode are known.
   volume_texture_.reset();
-  gradient_.reset();
   pool_.reset();
   grid_ = make_brick_grid(v.dims, v.spacing, options_.brick_size);
   ranges_ = volume_brick_ranges(grid_, v);
@@ -420,8 +419,7 @@ bool Slice3dRenderer::fits_one_texture(const RenderParams& params) const {
   if (options_.paging == Paging::always) return false;
   const int limit = context_.capabilities().max_3d_texture_size;
   if (glm::any(glm::greaterThan(volume_.dims, glm::ivec3(limit)))) return false;
-  const int64_t per_voxel = int64_t(texel_bytes(volume_.type)) + (params.shading ? 12 : 0);
-  return volume_.voxel_count() * per_voxel <= texture_budget(params);
+  return volume_.voxel_count() * int64_t(texel_bytes(volume_.type)) <= texture_budget(params);
 }
 
 void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams& params) {
@@ -429,30 +427,26 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   if (fits_one_texture(params)) {
     pool_.reset();
     if (!volume_texture_) volume_texture_ = upload_volume_texture(*source_, context_.capabilities());
-    if (params.shading && !gradient_) {
-      gradient_ = upload_gradient_texture(*source_, context_.capabilities());
-      ++gradient_builds_;
-    }
     return;
   }
   volume_texture_.reset();
-  gradient_.reset();
-  // Ghost voxels: 1 for a trilinear sample inside the page; a pre-integrated
-  // sample also fetches the next plane's point, up to d / cos(theta) on.
+  // Ghost voxels: 1 for a trilinear sample inside the page, 2 for its
+  // gradient (samples one voxel either side); a pre-integrated sample also
+  // fetches the next plane's point, up to d / cos(theta) on.
   const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
-  const int ghost = params.preintegrated ? int(std::floor(plan.d * plan.widest / smallest + 0.5)) + 1 : 1;
-  if (pool_ && pool_->layout().ghost >= ghost && (pool_->has_gradients() || !params.shading)) return;
+  int ghost = params.shading ? 2 : 1;
+  if (params.preintegrated) ghost = std::max(ghost, int(std::floor(plan.d * plan.widest / smallest + 0.5)) + 1);
+  if (pool_ && pool_->layout().ghost >= ghost) return;
   pool_.reset();
   PageLayoutParams lp;
   lp.page_size = (std::max(options_.page_size, 1) + options_.brick_size - 1) / options_.brick_size * options_.brick_size;
   lp.ghost = ghost;
   lp.max_texture_side = context_.capabilities().max_3d_texture_size;
   const int64_t side = lp.page_size + 2 * ghost;
-  const int64_t slot_bytes = side * side * side * (int64_t(texel_bytes(volume_.type)) + (params.shading ? 12 : 0));
+  const int64_t slot_bytes = side * side * side * int64_t(texel_bytes(volume_.type));
   lp.max_slots = std::max<int64_t>(texture_budget(params) / slot_bytes, 1);
   if (options_.max_pages > 0) lp.max_slots = std::min(lp.max_slots, options_.max_pages);
-  pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp), params.shading);
-  if (params.shading) ++gradient_builds_;
+  pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp));
 }
 
 std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const FramePlan& plan, const RenderParams& params,
@@ -648,7 +642,7 @@ void Slice3dRenderer::read_counters(const FramePlan& plan, const RenderParams& p
     stats.pages_resident = pool_->resident();
   } else {
     const int64_t voxels = volume_.voxel_count();
-    stats.texture_bytes = voxels * int64_t(texel_bytes(volume_.type)) + (gradient_ ? voxels * 12 : 0);
+    stats.texture_bytes = voxels * int64_t(texel_bytes(volume_.type));
   }
   int64_t shaded = 0;
   for (size_t q = 0; q < queries_; ++q) {
@@ -717,9 +711,8 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   glBindTexture(GL_TEXTURE_1D, transfer_.texture());
   if (params.shading) {
     const ShadingParams& s = params.shading_params;
-    glActiveTexture(GL_TEXTURE2);
-    glBindTexture(GL_TEXTURE_3D, pool_ ? pool_->gradients().id() : gradient_.id());
-    set_uniform(p, "u_gradient", 2);
+    set_uniform(p, "u_inverse_2h", 0.5 / volume_.spacing);
+    set_uniform(p, "u_voxels", glm::dvec3(volume_.dims));
     set_uniform(p, "u_gradient_threshold", float(gradient_threshold_));
     set_uniform(p, "u_shading", glm::dvec4(s.ambient, s.diffuse, s.specular, s.shininess));
   }

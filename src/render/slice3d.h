@@ -28,8 +28,9 @@
 //   a slab, a ray stops once the slab alone makes it that opaque. What a
 //   terminated pixel leaves out is at most (1 - A) <= epsilon per channel
 //   (premultiplied colour never exceeds opacity).
-// - Work a scene does not ask for: the gradient texture is built on the first
-//   shaded frame, the pre-integration table only for --preintegrated (and
+// - Work a scene does not ask for: the volume's texture (or page pool) is
+//   made on the first frame, gradients are central differences in the
+//   shader (no gradient texture), the pre-integration table only for --preintegrated (and
 //   again only when the transfer function or the sample distance changes),
 //   the transfer table only when the function changes.
 //
@@ -98,7 +99,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   ~Slice3dRenderer() override;
 
   RenderMode mode() const override { return RenderMode::slice3d; }
-  // Keeps a copy of the voxels (pages and gradients are filled from them);
+  // Keeps a copy of the voxels (pages are filled from them);
   // share_volume keeps the caller's instead.
   void set_volume(const Volume& volume) override;
   void share_volume(std::shared_ptr<const Volume> volume) override;
@@ -108,7 +109,6 @@ class Slice3dRenderer final : public VolumeRenderer {
   unsigned color_texture() const override { return target_.color_texture(); }
 
   // How often each lazily built table was built (tests check nothing is rebuilt needlessly).
-  int gradient_builds() const { return gradient_builds_; }
   int preintegration_builds() const { return preintegration_builds_; }
   // Whether the last frame sampled the page pool rather than one texture.
   bool paged() const { return bool(pool_); }
@@ -156,14 +156,12 @@ class Slice3dRenderer final : public VolumeRenderer {
 
   Context& context_;
   Slice3dOptions options_;
-  std::shared_ptr<const Volume> source_;  // the voxels, which pages and gradients are filled from
+  std::shared_ptr<const Volume> source_;  // the voxels, which textures and pages are filled from
   Volume volume_;                     // the volume's geometry and type (no voxels)
   std::optional<VolumeTexture> volume_texture_;  // the one-texture path
-  Texture gradient_;                  // its gradients, built on the first shaded frame
   std::optional<PagePool> pool_;      // the paged path
   uint64_t page_stamp_ = 0;           // the current run of pages (paging/page_table.h)
   double gradient_threshold_ = 0;
-  int gradient_builds_ = 0;
   TransferTexture transfer_;
   int transfer_generation_ = 0;       // counts transfer-table rebuilds: the key of what derives from it
 

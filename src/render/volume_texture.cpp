@@ -140,25 +140,4 @@ VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& ca
   return vt;
 }
 
-Texture upload_gradient_texture(const Volume& volume, const Capabilities& caps) {
-  check_fits(volume, caps);
-  const glm::ivec3 d = volume.dims;
-  Texture texture = create_texture();
-  glBindTexture(GL_TEXTURE_3D, texture.id());
-  set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-  glTexImage3D(GL_TEXTURE_3D, 0, GL_RGB32F, d.x, d.y, d.z, 0, GL_RGB, GL_FLOAT, nullptr);
-  // A chunk of layers at a time: neither the gradients nor a float copy of the whole volume on the host.
-  const int layers = chunk_layers(volume, sizeof(glm::vec3));
-  std::vector<glm::vec3> chunk(size_t(d.x) * d.y * size_t(layers));
-  for (int z = 0; z < d.z; z += layers) {
-    const int n = std::min(layers, d.z - z);
-    fill_block_gradients(volume, {0, 0, z}, {d.x, d.y, n}, chunk.data());
-    glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RGB, GL_FLOAT, chunk.data());
-  }
-  glBindTexture(GL_TEXTURE_3D, 0);
-  check_gl("uploading the gradients of " + volume.source);
-  return texture;
-}
-
 }  // namespace lamina

@@ -1,4 +1,4 @@
-// The volume and its gradients as 3D textures, in the data's own precision.
+// The volume as a 3D texture, in the data's own precision.
 //
 // Texel formats, chosen so every stored value is reproduced exactly and
 // linear filtering interpolates the stored values (SPEC 1, trilinear):
@@ -50,10 +50,5 @@ struct VolumeTexture {
 // (slice3d pages those) or the upload fails (out of memory). Types stored
 // in another form are converted a few layers at a time.
 VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps);
-
-// Central-difference gradients (volume/gradient.h) as an RGB32F 3D texture,
-// in data values per world unit in the volume's frame, computed a few
-// layers at a time.
-Texture upload_gradient_texture(const Volume& volume, const Capabilities& caps);
 
 }  // namespace lamina

@@ -224,37 +224,40 @@ void write_wide_raw(const std::string& path, int width, int rows) {
   for (int i = 0; i < width * rows; ++i) raw.put(char(i % 251));
 }
 
-// 4096 samples wide: beyond llvmpipe's 3D texture limit (2048), within its
-// 2D limit (16384): the slice2d fallback with one warning line (or, where
-// 3D textures that wide exist, a plain render). Zoomed so the 4-voxel-thin
-// slab covers pixels: an empty picture would add its own warning.
-TEST(Cli, VolumeBeyondThe3dTextureLimitFallsBackToSlice2d) {
+// 4096 samples wide: beyond llvmpipe's 3D texture limit (2048): slice3d
+// pages it, with no warning and no change of mode. Zoomed so the
+// 4-voxel-thin slab covers pixels: an empty picture would add its own warning.
+TEST(Cli, VolumeBeyondThe3dTextureLimitRendersInSlice3d) {
   const std::string cwd = test::scratch_dir("cli-wide");
   write_wide_raw(cwd + "/wide.raw", 4096, 4 * 4);
-  const Outcome r = lamina("render wide.raw --raw-dims 4096,4,4 --raw-type u8 --width 16 --height 16 --zoom 300", cwd);
+  const Outcome r =
+      lamina("render wide.raw --raw-dims 4096,4,4 --raw-type u8 --width 16 --height 16 --zoom 300 --json", cwd);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_LE(r.err_lines(), 1) << r.err;
-  if (r.err_lines() == 1) {
-    EXPECT_NE(r.err.find("wide.raw"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("slice2d"), std::string::npos) << r.err;
-  }
+  EXPECT_EQ(r.err_lines(), 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("mode"), "slice3d");
+  EXPECT_GT(j.at("work").at("pages_resident").get<int64_t>(), 0) << r.out;
   EXPECT_TRUE(fs::exists(cwd + "/lamina-wide.png"));
 }
 
-// 65536 samples wide, 256 KB: beyond every GL implementation's 3D and 2D
-// texture limits (GPUs stop at 16384 or 32768): exit code 3 and a last line
-// naming the file and the limit (after slice2d's fallback warning, if any).
-TEST(Cli, VolumeBeyondEveryTextureLimitIsAGlError) {
+// 65536 samples wide: beyond every GL implementation's 2D texture limit
+// (GPUs stop at 16384 or 32768). slice3d pages it; slice2d cannot hold its
+// slices and splat not its float copy (2 MiB) within 1 MB: exit code 1 and one line
+// naming the file, the mode and the size.
+TEST(Cli, InCoreModesSayWhatTheyCannotHold) {
   const std::string cwd = test::scratch_dir("cli-too-wide");
-  write_wide_raw(cwd + "/wide.raw", 65536, 2 * 2);
-  const Outcome r = lamina("render wide.raw --raw-dims 65536,2,2 --raw-type u8 --width 16 --height 16", cwd);
-  EXPECT_EQ(r.exit_code, 3) << r.err;
-  EXPECT_GE(r.err_lines(), 1);
-  EXPECT_LE(r.err_lines(), 2) << r.err;
-  const std::string last = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
-  EXPECT_NE(last.find("wide.raw"), std::string::npos) << r.err;
-  EXPECT_NE(last.find("texture limit"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(cwd + "/lamina-wide.png"));
+  write_wide_raw(cwd + "/wide.raw", 65536, 4 * 2);
+  const std::string render = "render wide.raw --raw-dims 65536,4,2 --raw-type u8 --width 16 --height 16 --zoom 1000";
+  const Outcome paged = lamina(render, cwd);
+  EXPECT_EQ(paged.exit_code, 0) << paged.err;
+  for (const std::string mode : {"slice2d", "splat"}) {
+    const Outcome r = lamina(render + " --mode " + mode + " --gpu-memory 1 --out " + mode + ".png", cwd);
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_EQ(r.err_lines(), 1) << r.err;
+    EXPECT_NE(r.err.find("wide.raw"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(mode + " cannot hold 65536x4x2 u8"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(cwd + "/" + mode + ".png"));
+  }
 }
 
 TEST(Cli, BenchHelp) {

@@ -12,7 +12,6 @@
 #include "paging/page_layout.h"
 #include "paging/page_stream.h"
 #include "paging/page_table.h"
-#include "volume/gradient.h"
 #include "volume/phantoms.h"
 
 namespace lamina {
@@ -68,24 +67,6 @@ TEST(PageFill, TexelsAreTheClampedVoxelsEncoded) {
         uint16_t t;
         std::memcpy(&t, &out[((size_t(z) * size.y + y) * size.x + x) * 2], 2);
         EXPECT_EQ(double(t) - 32768.0, stored_value(v, c.x, c.y, c.z));
-      }
-}
-
-TEST(PageFill, GradientsAreThoseOfTheWholeVolume) {
-  const Volume v = random_volume(VoxelType::u8, {11, 8, 6}, 3);
-  const std::vector<glm::vec3> whole = central_difference_gradients(v);
-  const glm::ivec3 lo{5, -2, 2}, size{8, 12, 6};
-  std::vector<glm::vec3> out(size_t(size.x) * size.y * size.z);
-  fill_block_gradients(v, lo, size, out.data());
-  for (int z = 0; z < size.z; ++z)
-    for (int y = 0; y < size.y; ++y)
-      for (int x = 0; x < size.x; ++x) {
-        const glm::ivec3 c = glm::clamp(lo + glm::ivec3(x, y, z), glm::ivec3(0), v.dims - 1);
-        const glm::vec3 g = out[(size_t(z) * size.y + y) * size.x + x];
-        const glm::vec3 w = whole[v.index(c.x, c.y, c.z)];
-        EXPECT_EQ(g.x, w.x);
-        EXPECT_EQ(g.y, w.y);
-        EXPECT_EQ(g.z, w.z);
       }
 }
 

@@ -238,42 +238,16 @@ TEST(Slice2d, StackChunksShareTheirBoundaryLayer) {
   EXPECT_EQ(stack_chunks(1, 4).size(), 1u);
 }
 
-TEST(ChooseMode, FallsBackToSlice2dPastThe3dTextureLimit) {
-  Volume volume;
-  volume.source = "big.nrrd";
-  volume.dims = {300, 40, 40};
-  Capabilities caps;
-  caps.max_3d_texture_size = 256;
-  std::string warning;
-  EXPECT_EQ(choose_mode(RenderMode::slice3d, volume, caps, &warning), RenderMode::slice2d);
-  std::cout << "warning: " << warning << "\n";
-  EXPECT_NE(warning.find("big.nrrd"), std::string::npos);
-  EXPECT_NE(warning.find("256"), std::string::npos);
-  EXPECT_EQ(warning.find('\n'), std::string::npos);
-  EXPECT_EQ(choose_mode(RenderMode::splat, volume, caps, &warning), RenderMode::splat);
-  EXPECT_TRUE(warning.empty());
-  caps.max_3d_texture_size = 300;
-  EXPECT_EQ(choose_mode(RenderMode::slice3d, volume, caps, &warning), RenderMode::slice3d);
-  EXPECT_TRUE(warning.empty());
-  caps.max_3d_texture_size = 0;   // no 3D textures
-  EXPECT_EQ(choose_mode(RenderMode::slice3d, volume, caps, &warning), RenderMode::slice2d);
-  EXPECT_FALSE(warning.empty());
-}
-
-// A volume longer than this context's 3D texture limit renders through
-// slice2d, its long stack split into chunks where the array-layer limit is
+// A volume longer than this context's 3D texture limit renders in slice2d
+// too, its long stack split into chunks where the array-layer limit is
 // smaller, and matches the reference from along and across the long axis.
-TEST(ChooseMode, AVolumePastTheLimitRendersWithSlice2d) {
+TEST(Slice2d, AVolumePastThe3dLimitRendersWithLongStacks) {
   Context& context = test::shared_context(Backend::egl);
   const Capabilities& caps = context.capabilities();
   PhantomParams pp;
   pp.dims = {caps.max_3d_texture_size + 52, 6, 7};
   pp.spacing = {8.0 / pp.dims.x, 1.0, 1.0};   // a box 8 x 6 x 7
   const Volume volume = make_gaussian_blob(pp, 0.3);
-  std::string warning;
-  const RenderMode mode = choose_mode(RenderMode::slice3d, volume, caps, &warning);
-  ASSERT_EQ(mode, RenderMode::slice2d);
-  std::cout << warning << "\n";
   TransferFunction tf;
   tf.colors = {ColorPoint{0.0, {0.2, 0.3, 0.9}}, ColorPoint{1.0, {1.0, 0.6, 0.2}}};
   tf.opacities = {OpacityPoint{0.0, 0.0}, OpacityPoint{1.0, 0.5}};

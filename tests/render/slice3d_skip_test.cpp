@@ -199,8 +199,8 @@ TEST(Skip, MipIgnoresTheSkippingFlags) {
   EXPECT_GT(covered_fraction(a.image), 0.3);
 }
 
-// No gradient texture without shading, no pre-integration table without
-// --preintegrated, and each rebuilt only when what it depends on changed.
+// No pre-integration table without --preintegrated, and it is rebuilt only
+// when what it depends on changed (gradients are computed in the shader).
 TEST(Skip, BuildsOnlyWhatTheFrameNeeds) {
   PhantomParams pp;
   pp.dims = {24, 24, 24};
@@ -212,12 +212,10 @@ TEST(Skip, BuildsOnlyWhatTheFrameNeeds) {
   const Camera camera = test::view_camera(volume, 10, 10, 32);
   RenderParams params;
   renderer.draw(camera, params);
-  EXPECT_EQ(renderer.gradient_builds(), 0);
   EXPECT_EQ(renderer.preintegration_builds(), 0);
   params.shading = true;
   renderer.draw(camera, params);
-  renderer.draw(camera, params);
-  EXPECT_EQ(renderer.gradient_builds(), 1);
+  EXPECT_EQ(renderer.preintegration_builds(), 0);
   params.preintegrated = true;
   renderer.draw(camera, params);
   renderer.draw(test::view_camera(volume, 50, 10, 32), params);  // same distance, other view
@@ -232,10 +230,6 @@ TEST(Skip, BuildsOnlyWhatTheFrameNeeds) {
   renderer.set_transfer_function(tf);
   renderer.draw(camera, params);
   EXPECT_EQ(renderer.preintegration_builds(), 3);
-  EXPECT_EQ(renderer.gradient_builds(), 1);
-  renderer.set_volume(volume);
-  renderer.draw(camera, params);
-  EXPECT_EQ(renderer.gradient_builds(), 2) << "a new volume needs new gradients";
 }
 
 }  // namespace

@@ -1,0 +1,164 @@
+// slice3d paging: a paged volume renders the image of the one-texture path
+// in every mode and view, through a pool of any size, and a volume past the
+// GL 3D-texture limit renders in slice3d and matches the reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "render/render_test_support.h"
+#include "render/slice3d.h"
+#include "volume/phantoms.h"
+
+namespace lamina {
+namespace {
+
+// The Marschner-Lobb phantom stored as u8, on dims no page size used divides.
+Volume u8_phantom(const glm::ivec3& dims) {
+  PhantomParams pp;
+  pp.dims = dims;
+  pp.spacing = {1.0, 0.9, 1.2};
+  const Volume f = make_marschner_lobb(pp);
+  Volume v = f;
+  v.type = VoxelType::u8;
+  v.voxels.resize(size_t(f.voxel_count()));
+  const std::vector<float> values = data_values(f);
+  const ValueRange r = data_range(f);
+  for (size_t i = 0; i < values.size(); ++i) v.voxels[i] = uint8_t(std::lround(255.0 * (values[i] - r.min) / r.width()));
+  update_stored_range(v);
+  return v;
+}
+
+// Never opaque enough for early termination (alpha stays below 1 - 1/4096),
+// so the images differ only by float rounding; a band of values transparent,
+// so some bricks and pages are empty.
+TransferFunction translucent_tf() {
+  TransferFunction tf;
+  tf.name = "translucent";
+  tf.colors = {ColorPoint{0, {0.2, 0.3, 0.9}}, ColorPoint{140, {0.9, 0.6, 0.2}}, ColorPoint{255, {1.0, 1.0, 0.8}}};
+  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{100, 0.0}, OpacityPoint{160, 0.08}, OpacityPoint{255, 0.15}};
+  tf.opacity_unit_distance = 1.0;
+  return tf;
+}
+
+struct View {
+  const char* name;
+  double azimuth, elevation;
+  bool perspective;
+  double zoom;
+};
+
+TEST(Paging, PagedAndOneTextureGiveTheSameImageInEveryModeAndView) {
+  Context& context = test::shared_context(Backend::egl);
+  const Volume volume = u8_phantom({45, 38, 29});
+  const TransferFunction tf = translucent_tf();
+  Slice3dOptions paged;
+  paged.paging = Paging::always;
+  paged.page_size = 16;  // 3 x 3 x 2 pages, the last ones partial
+  Slice3dOptions four = paged;
+  four.max_pages = 4;
+  Slice3dRenderer one(context), all(context, paged), small(context, four);
+  for (Slice3dRenderer* r : {&one, &all, &small}) {
+    r->set_volume(volume);
+    r->set_transfer_function(tf);
+  }
+  const View views[] = {{"axis", 0, 0, false, 1},       {"oblique", 30, 20, false, 1},
+                        {"diagonal", 45, 35.26, false, 1}, {"perspective", -60, 25, true, 1.5},
+                        {"inside", 20, 10, true, 6}};
+  struct Mode {
+    const char* name;
+    bool shading, preintegrated, mip;
+  };
+  const Mode modes[] = {{"post-classified", false, false, false},
+                        {"pre-integrated", false, true, false},
+                        {"shaded", true, false, false},
+                        {"MIP", false, false, true}};
+  double worst = 0;
+  for (const View& view : views)
+    for (const Mode& mode : modes) {
+      const Camera camera = test::view_camera(volume, view.azimuth, view.elevation, 56, view.perspective, view.zoom);
+      RenderParams params;
+      params.shading = mode.shading;
+      params.preintegrated = mode.preintegrated;
+      params.mip = mode.mip;
+      params.slices = 0;
+      one.draw(camera, params);
+      const Image reference = one.read_image();
+      const FrameStats all_stats = all.draw(camera, params);
+      const Image unlimited = all.read_image();
+      const FrameStats small_stats = small.draw(camera, params);
+      const Image streamed = small.read_image();
+      EXPECT_FALSE(one.paged());
+      EXPECT_TRUE(all.paged());
+      EXPECT_EQ(all_stats.page_runs, 1) << view.name << " " << mode.name;
+      EXPECT_LE(small_stats.pages_resident, 4);
+      float peak = 0;
+      for (const glm::vec4& p : reference.pixels) peak = std::max(peak, p.w);
+      if (!mode.mip) {
+        EXPECT_LT(peak, 1.0 - 1.0 / 4096) << "the premise: no pixel is terminated";
+      }
+      EXPECT_GT(covered_fraction(reference), 0.1) << view.name;
+      const double a = compare_images(unlimited, reference).max_abs;
+      const double b = compare_images(streamed, unlimited).max_abs;
+      std::cout << view.name << " " << mode.name << ": paged vs one texture max " << a << ", pool of 4 ("
+                << small_stats.page_runs << " runs, " << small_stats.pages_uploaded << " uploads) vs unlimited max "
+                << b << "\n";
+      EXPECT_LE(a, 1e-6) << view.name << " " << mode.name;
+      EXPECT_LE(b, 1e-6) << view.name << " " << mode.name;
+      worst = std::max({worst, a, b});
+    }
+  std::cout << "largest difference: " << worst << "\n";
+}
+
+TEST(Paging, ResidentPagesStayAcrossFramesAndEmptyPagesAreNeverUploaded) {
+  Context& context = test::shared_context(Backend::egl);
+  const Volume volume = u8_phantom({45, 38, 29});
+  Slice3dOptions paged;
+  paged.paging = Paging::always;
+  paged.page_size = 16;
+  Slice3dRenderer renderer(context, paged);
+  renderer.set_volume(volume);
+  // Opaque only above 250: few bricks, and so few pages, are not empty.
+  TransferFunction tf = translucent_tf();
+  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{250, 0.0}, OpacityPoint{255, 0.5}};
+  renderer.set_transfer_function(tf);
+  const Camera camera = test::view_camera(volume, 30, 20, 48);
+  const FrameStats first = renderer.draw(camera, {});
+  const FrameStats second = renderer.draw(camera, {});
+  std::cout << "pages: " << first.pages_uploaded << " uploaded of 18, then " << second.pages_uploaded << "\n";
+  EXPECT_GT(first.pages_uploaded, 0);
+  EXPECT_LT(first.pages_uploaded, 18);
+  EXPECT_EQ(first.pages_resident, first.pages_uploaded);
+  EXPECT_EQ(second.pages_uploaded, 0);
+}
+
+// Wider than llvmpipe's 2048 texels: slice3d pages it (no fallback to slice2d).
+TEST(Paging, AVolumePastTheTextureLimitRendersInSlice3d) {
+  Context& context = test::shared_context(Backend::egl);
+  PhantomParams pp;
+  pp.dims = {std::max(2100, context.capabilities().max_3d_texture_size + 52), 40, 30};
+  pp.spacing = {8.0 / pp.dims.x, 0.15, 0.2};   // a box 8 x 6 x 6
+  const Volume volume = make_gaussian_blob(pp, 0.3);
+  TransferFunction tf;
+  tf.colors = {ColorPoint{0.0, {0.2, 0.3, 0.9}}, ColorPoint{1.0, {1.0, 0.6, 0.2}}};
+  tf.opacities = {OpacityPoint{0.0, 0.0}, OpacityPoint{1.0, 0.5}};
+  tf.opacity_unit_distance = 1.0;
+  auto renderer = make_renderer(RenderMode::slice3d, context);
+  renderer->set_volume(volume);
+  renderer->set_transfer_function(tf);
+  for (double azimuth : {90.0, 20.0}) {
+    const Camera camera = test::view_camera(volume, azimuth, 10, 48);
+    RenderParams params;
+    params.sample_distance = 0.05;
+    const FrameStats stats = renderer->draw(camera, params);
+    const Image reference = render_reference(volume, tf, camera);
+    const ErrorMetrics e = compare_images(renderer->read_image(), reference);
+    std::cout << pp.dims.x << "x40x30 at azimuth " << azimuth << ": " << stats.pages_resident << " pages, "
+              << stats.page_runs << " runs, RMSE " << e.rmse << "\n";
+    EXPECT_GT(stats.pages_resident, 0);
+    EXPECT_GT(covered_fraction(reference), 0.2);
+    EXPECT_LE(e.rmse, 2e-3);
+  }
+}
+
+}  // namespace
+}  // namespace lamina
