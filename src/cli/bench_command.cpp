@@ -293,6 +293,7 @@ ErrorMetrics displayed_error(const Image& image, const Image& reference, const g
 }
 
 int bench_command(const std::vector<std::string>& args) {
+  if (std::find(args.begin(), args.end(), "--large") != args.end()) return bench_large_command(args);
   BenchParams b;
   bool quick = false, precision_only = false, no_peers = false, no_precision = false;
   std::string datasets, modes, densities, peer_densities;
@@ -326,6 +327,8 @@ int bench_command(const std::vector<std::string>& args) {
   p.option("peer", &b.peer_script, "VTK peer script (default ../shared/peers/vtk_peer.py)");
   p.flag("no-peers", &no_peers, "do not run the VTK peers");
   p.flag("no-precision", &no_precision, "leave out the framebuffer precision study");
+  bool large = false;
+  p.flag("large", &large, "instead: volumes of 100 MB to 8 GiB through slice3d's paging (bench --large --help)");
   if (!p.parse(args)) return 0;
 
   if (b.width < 1 || b.width > 16384) throw_usage("--width", "expected 1..16384");

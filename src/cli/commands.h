@@ -17,6 +17,7 @@ int info_command(const std::vector<std::string>& args);
 int compare_command(const std::vector<std::string>& args);
 int histogram_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
+int bench_large_command(const std::vector<std::string>& args);  // bench --large
 
 // --raw-dims / --raw-type / --raw-spacing / --raw-endian, shared by every
 // command that reads a volume.
