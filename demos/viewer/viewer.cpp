@@ -445,6 +445,12 @@ void Viewer::handle_drops() {
   }
 }
 
+// The renderer's view of volume_, not a copy: the viewer outlives its
+// renderer and shares every newly loaded volume with it at once.
+std::shared_ptr<const Volume> Viewer::shared_volume() const {
+  return std::shared_ptr<const Volume>(std::shared_ptr<const void>(), &volume_);
+}
+
 void Viewer::load_volume(Volume volume) {
   Histogram histogram = make_histogram(volume);
   context_.make_current();
@@ -453,7 +459,7 @@ void Viewer::load_volume(Volume volume) {
   histogram_ = std::move(histogram);
   if (renderer_) {
     try {
-      renderer_->set_volume(volume_);
+      renderer_->share_volume(shared_volume());
     } catch (const Error& e) {
       error_ = std::string(to_string(mode_)) + ": " + e.what();
       renderer_.reset();
@@ -475,7 +481,7 @@ void Viewer::switch_mode(RenderMode mode) {
   context_.make_current();
   try {
     auto renderer = make_renderer(mode, context_);
-    renderer->set_volume(volume_);
+    renderer->share_volume(shared_volume());
     renderer_ = std::move(renderer);
     mode_ = mode;
     error_.clear();

@@ -84,6 +84,7 @@ class Viewer {
   float framebuffer_scale_ = 1;
 
   Volume volume_;
+  std::shared_ptr<const Volume> shared_volume() const;
   Histogram histogram_;
   TransferFunction tf_;
   std::string tf_source_;               // the preset, file or "auto" tf_ came from

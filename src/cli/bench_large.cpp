@@ -180,6 +180,10 @@ int bench_large_command(const std::vector<std::string>& args) {
 
   std::cout << "| volume | shading | first image s | median frame ms | peak RSS MiB | volume MiB | texture MiB | "
                "pages resident | uploaded first / per frame | runs |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  // This executable, by its path: a shell started by popen would read its own /proc/self/exe.
+  char self[4096] = {0};
+  const ssize_t self_length = readlink("/proc/self/exe", self, sizeof(self) - 1);
+  if (self_length <= 0) throw_gl("bench --large", "cannot find this executable (/proc/self/exe)");
   std::string list = cases;
   for (size_t at = 0; at <= list.size();) {
     const size_t comma = std::min(list.find(',', at), list.size());
@@ -188,7 +192,7 @@ int bench_large_command(const std::vector<std::string>& args) {
     if (name.empty()) continue;
     find(name);
     for (bool shaded : {false, true}) {
-      std::string command = "/proc/self/exe bench --large --run '" + name + "' --frames " + std::to_string(frames);
+      std::string command = "'" + std::string(self) + "' bench --large --run '" + name + "' --frames " + std::to_string(frames);
       if (shaded) command += " --shading";
       if (gpu_memory_mb > 0) command += " --gpu-memory " + std::to_string(gpu_memory_mb);
       FILE* child = popen(command.c_str(), "r");

@@ -21,6 +21,22 @@ namespace {
 // needs no more than its 256 stored values; wider data is resampled to this.
 constexpr int kPreintegrationTableSize = 1024;
 
+// Everything of a volume but its voxels (copying them first would double the peak memory).
+Volume volume_geometry(const Volume& v) {
+  Volume g;
+  g.dims = v.dims;
+  g.spacing = v.spacing;
+  g.origin = v.origin;
+  g.direction = v.direction;
+  g.type = v.type;
+  g.rescale_slope = v.rescale_slope;
+  g.rescale_intercept = v.rescale_intercept;
+  g.stored_range = v.stored_range;
+  g.source = v.source;
+  g.notes = v.notes;
+  return g;
+}
+
 // Texture coordinate of a data value x in a table of `size` entries over
 // `range`: x * map.x + map.y puts entry e at (e + 0.5) / size.
 glm::dvec2 table_coordinate_map(const ValueRange& range, int size) {
@@ -260,8 +276,7 @@ void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume) {
     throw_bad_input(v.source, "voxel buffer does not match its dimensions");
   context_.make_current();
   source_ = std::move(volume);
-  volume_ = v;
-  volume_.voxels = {};
+  volume_ = volume_geometry(v);
   // The textures are made on the first frame, when the budget and the mode are known.
   volume_texture_.reset();
   pool_.reset();
