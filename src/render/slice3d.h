@@ -44,7 +44,9 @@
 // recycled first). When the visible pages do not fit the pool, the frame is
 // drawn as runs of boxes in visibility order, each run's pages uploaded
 // before it is drawn (paging/page_stream.h). Both paths take the same
-// samples with the same values, so they give the same image.
+// samples with the same values, so they give the same image, but for float
+// rounding and, where early termination ends rays, its epsilon (a row cut
+// at a page ends a ray's compositing within a slab at another sample).
 //
 // A frame is a list of steps (draw): plan_frame, prepare_textures,
 // visible_boxes, then per run of pages place_pages and draw_run between

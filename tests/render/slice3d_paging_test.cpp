@@ -131,6 +131,34 @@ TEST(Paging, ResidentPagesStayAcrossFramesAndEmptyPagesAreNeverUploaded) {
   EXPECT_EQ(second.pages_uploaded, 0);
 }
 
+// Where rays turn opaque, early termination may end them at other samples
+// once rows are cut at pages: the images differ by less than its epsilon.
+TEST(Paging, WithEarlyTerminationThePathsDifferByLessThanItsEpsilon) {
+  Context& context = test::shared_context(Backend::egl);
+  const Volume volume = u8_phantom({45, 38, 29});
+  TransferFunction tf = translucent_tf();
+  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{100, 0.0}, OpacityPoint{140, 0.9}, OpacityPoint{255, 1.0}};
+  Slice3dOptions paged;
+  paged.paging = Paging::always;
+  paged.page_size = 16;
+  paged.max_pages = 4;
+  Slice3dRenderer one(context), small(context, paged);
+  for (Slice3dRenderer* r : {&one, &small}) {
+    r->set_volume(volume);
+    r->set_transfer_function(tf);
+  }
+  const Camera camera = test::view_camera(volume, 30, 20, 56);
+  one.draw(camera, {});
+  small.draw(camera, {});
+  const Image a = one.read_image();
+  float peak = 0;
+  for (const glm::vec4& p : a.pixels) peak = std::max(peak, p.w);
+  EXPECT_GT(peak, 1.0 - kTerminationEpsilon) << "the premise: rays are terminated";
+  const double d = compare_images(small.read_image(), a).max_abs;
+  std::cout << "opaque: pool of 4 vs one texture max " << d << "\n";
+  EXPECT_LE(d, kTerminationEpsilon + 1e-5);
+}
+
 // Wider than llvmpipe's 2048 texels: slice3d pages it (no fallback to slice2d).
 TEST(Paging, AVolumePastTheTextureLimitRendersInSlice3d) {
   Context& context = test::shared_context(Backend::egl);
