@@ -267,7 +267,6 @@ py::dict frame_report(const Frame& frame, const FrameParams& params, const Volum
   d["frame_ms"] = py::dict(py::arg("median") = frame.frame_ms.median, py::arg("min") = frame.frame_ms.min,
                            py::arg("max") = frame.frame_ms.max);
   d["covered_fraction"] = covered_fraction(frame.image);
-  if (!frame.warning.empty()) d["warning"] = frame.warning;
   if (!context) {
     d["backend"] = "cpu";
     d["slices"] = py::none();
@@ -331,8 +330,6 @@ class Renderer {
       py::gil_scoped_release release;
       frame = session_->render(volume, function, params);
     }
-    if (!frame.warning.empty() && PyErr_WarnEx(PyExc_RuntimeWarning, frame.warning.c_str(), 2) != 0)
-      throw py::error_already_set();
     last_stats_ = frame_report(frame, params, *volume, function, params.mode == RenderMode::reference ? nullptr : &context);
     return image_array(std::move(frame.image));
   }

@@ -37,6 +37,7 @@ struct RenderOptions {
   std::string backend = "auto";
   int frames = 1;
   bool json = false;
+  int gpu_memory_mb = 0;
 };
 
 std::string default_output(const std::string& volume_path) {
@@ -79,6 +80,9 @@ int render_command(const std::vector<std::string>& args) {
   p.option("out-float", &o.out_float, "PFM (float RGB of the composited picture) to write");
   p.option("backend", &o.backend, "GL context: egl, osmesa or auto (default: EGL where it works, else OSMesa)");
   p.option("frames", &o.frames, "render N timed frames (default 1)");
+  p.option("gpu-memory", &o.gpu_memory_mb,
+           "texture memory in MB the volume may take (default: what the GL reports free, on llvmpipe a quarter "
+           "of RAM); slice3d pages a volume beyond it");
   p.flag("json", &o.json, "print one JSON line with the settings, GL renderer and frame times");
   add_raw_flags(p, raw);
   add_array_flags(p, array);
@@ -89,6 +93,7 @@ int render_command(const std::vector<std::string>& args) {
   if (o.camera.height < 1 || o.camera.height > 16384) throw_usage("--height", "expected 1..16384");
   if (!(o.camera.zoom > 0)) throw_usage("--zoom", "must be > 0");
   if (o.frames < 1) throw_usage("--frames", "must be >= 1");
+  if (o.gpu_memory_mb < 0) throw_usage("--gpu-memory", "must be >= 0");
   if (p.given("slices") && o.slices < 1) throw_usage("--slices", "must be >= 1");
   if (p.given("sample-distance") && !(o.sample_distance > 0)) throw_usage("--sample-distance", "must be > 0");
   if (p.given("slices") && p.given("sample-distance"))
@@ -107,6 +112,7 @@ int render_command(const std::vector<std::string>& args) {
   params.framebuffer = parse_framebuffer_format(o.framebuffer, "--framebuffer");
   params.skip_empty_space = params.early_termination = !o.no_skip;
   params.count_samples = o.count_samples;
+  params.texture_budget_mb = o.gpu_memory_mb;
   const std::optional<Backend> backend = parse_backend(o.backend, "--backend");
 
   // With no volume at all, the built-in demo scene: the Marschner-Lobb
@@ -118,7 +124,10 @@ int render_command(const std::vector<std::string>& args) {
     if (!p.given("elevation")) o.camera.elevation = 25;
     if (!p.given("mip")) params.shading = true;
   }
-  const Volume volume = load_volume_argument(o.volume_path, raw_params(p, raw), read_params(array, raw));
+  // Shared with the renderer, which keeps the voxels to fill its pages from.
+  const auto shared =
+      std::make_shared<const Volume>(load_volume_argument(o.volume_path, raw_params(p, raw), read_params(array, raw)));
+  const Volume& volume = *shared;
   const TransferFunction tf = resolve_transfer_function_flags(o.tf, volume);
 
   nlohmann::json report = {{"mode", std::string(to_string(mode))},
@@ -139,9 +148,7 @@ int render_command(const std::vector<std::string>& args) {
     report["slices"] = nullptr;
   } else {
     RenderSession session(backend);
-    frame = session.render(std::make_shared<const Volume>(volume), tf, frame_params);
-    // A volume past the 3D texture limit falls back to slice2d.
-    if (!frame.warning.empty()) std::cerr << "lamina: warning: " << frame.warning << "\n";
+    frame = session.render(shared, tf, frame_params);
     const FrameStats& stats = frame.stats;
     report["backend"] = std::string(to_string(session.context().backend()));
     report["gl_renderer"] = session.context().gl_renderer();
@@ -151,7 +158,9 @@ int render_command(const std::vector<std::string>& args) {
                       {"slab_polygons", stats.slab_polygons},   {"samples", stats.samples},
                       {"draw_calls", stats.draw_calls},         {"bricks_drawn", stats.bricks_drawn},
                       {"bricks_total", stats.bricks_total},     {"fragments_shaded", stats.fragments_shaded},
-                      {"samples_skipped", stats.samples_skipped}, {"splats", stats.splats}};
+                      {"samples_skipped", stats.samples_skipped}, {"splats", stats.splats},
+                      {"texture_bytes", stats.texture_bytes},   {"pages_resident", stats.pages_resident},
+                      {"pages_uploaded", stats.pages_uploaded}, {"page_runs", stats.page_runs}};
   }
   report["mode"] = std::string(to_string(frame.mode));
   report["sample_distance"] = frame.stats.sample_distance;

@@ -4,6 +4,8 @@
 #include <mutex>
 
 #include "common/error.h"
+#include "paging/budget.h"
+#include "render/page_pool.h"
 #include "reference/reference.h"
 
 namespace lamina {
@@ -112,14 +114,18 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
   } release{*context_};
   drop_expired();
   Frame frame;
-  frame.mode = choose_mode(params.mode, *volume, context_->capabilities(), &frame.warning);
+  frame.mode = params.mode;
+  // slice3d pages any volume; slice2d and splat hold it whole or refuse.
+  check_mode_holds(params.mode, *volume, context_->capabilities(),
+                   texture_budget_bytes({params.render.texture_budget_mb, gl_free_texture_memory_kb(),
+                                         physical_memory_bytes()}));
   Held& held = held_[volume.get()];
   // A new volume at an address an expired one had is a different volume.
   if (held.volume.lock() != volume) held = Held{volume, {}};
   std::unique_ptr<VolumeRenderer>& renderer = held.renderers[frame.mode];
   if (!renderer) {
     auto made = make_renderer(frame.mode, *context_);
-    made->set_volume(*volume);
+    made->share_volume(volume);  // slice3d fills its pages from the caller's voxels
     renderer = std::move(made);
   }
   renderer->set_transfer_function(tf);

@@ -42,8 +42,7 @@ struct FrameParams {
 
 struct Frame {
   Image image;             // premultiplied RGBA before the background, row 0 at the top
-  RenderMode mode = RenderMode::slice3d;  // what drew it: slice3d falls back to slice2d past the 3D texture limit
-  std::string warning;     // that fallback, in one line; empty otherwise
+  RenderMode mode = RenderMode::slice3d;  // what drew it
   FrameStats stats;        // the last frame's work; the reference fills only sample_distance
   TimeSummary frame_ms;    // each GL frame ends in glFinish
 };

@@ -1,6 +1,9 @@
 #include "render/renderer.h"
 
+#include <algorithm>
+
 #include "common/error.h"
+#include "paging/page_fill.h"
 #include "render/reference_renderer.h"
 #include "render/slice2d.h"
 #include "render/slice3d.h"
@@ -39,20 +42,31 @@ FramebufferFormat parse_framebuffer_format(std::string_view text, const std::str
   throw_usage(flag, "unknown framebuffer format '" + std::string(text) + "' (rgba32f, rgba16f or rgba8)");
 }
 
-RenderMode choose_mode(RenderMode requested, const Volume& volume, const Capabilities& caps, std::string* warning) {
-  if (warning) warning->clear();
-  if (requested != RenderMode::slice3d) return requested;
-  const int limit = caps.max_3d_texture_size;
+void check_mode_holds(RenderMode mode, const Volume& volume, const Capabilities& caps, int64_t texture_budget) {
+  if (mode != RenderMode::slice2d && mode != RenderMode::splat) return;
   const glm::ivec3 d = volume.dims;
-  if (limit > 0 && d.x <= limit && d.y <= limit && d.z <= limit) return RenderMode::slice3d;
-  if (warning) {
-    const std::string dims = std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z);
-    *warning = volume.source + ": " + dims +
-               (limit > 0 ? " exceeds the GL 3D texture limit of " + std::to_string(limit) + " per side"
-                          : " needs 3D textures, which this GL context does not offer") +
-               "; rendering with slice2d";
+  const std::string size = std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z) + " " +
+                           std::string(to_string(volume.type));
+  const std::string name(to_string(mode));
+  auto mib = [](int64_t bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB"; };
+  const int64_t voxels = volume.voxel_count();
+  if (mode == RenderMode::slice2d) {
+    // Every view direction needs its stack, so every slice: the longest side must fit.
+    if (std::max({d.x, d.y, d.z}) > caps.max_texture_size)
+      throw_bad_input(volume.source, "slice2d cannot hold " + size + ": its slices exceed the GL 2D texture limit of " +
+                                         std::to_string(caps.max_texture_size) + " per side (slice3d pages it)");
+    const int64_t bytes = 3 * voxels * int64_t(texel_bytes(volume.type));
+    if (bytes > texture_budget)
+      throw_bad_input(volume.source, "slice2d cannot hold " + size + ": its three slice stacks take " + mib(bytes) +
+                                         ", beyond the texture budget of " + mib(texture_budget) +
+                                         " (slice3d pages it, or raise the texture budget)");
+  } else {
+    const int64_t bytes = 4 * voxels;
+    if (bytes > texture_budget)
+      throw_bad_input(volume.source, "splat cannot hold " + size + ": its float copy takes " + mib(bytes) +
+                                         ", beyond the memory budget of " + mib(texture_budget) +
+                                         " (slice3d pages it, or raise the texture budget)");
   }
-  return RenderMode::slice2d;
 }
 
 std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context) {

@@ -66,6 +66,11 @@ struct RenderParams {
   // The camera, the plane lattice and the box where rays enter and leave
   // stay the whole volume's, so the ranks' pieces of a ray add up to it.
   std::optional<BrickBox> owned_bricks;
+  // slice3d: texture memory its textures may take (--gpu-memory), 0: what
+  // the GL reports free, or on a GL whose textures are host memory
+  // (llvmpipe) a share of it (paging/budget.h). A volume beyond it, or
+  // beyond GL_MAX_3D_TEXTURE_SIZE, is paged (render/slice3d.h).
+  int64_t texture_budget_mb = 0;
 };
 
 // What a frame did. slice3d fills sample_distance, slices, slab_polygons,
@@ -88,6 +93,14 @@ struct FrameStats {
   int64_t samples = 0;
   int64_t samples_skipped = 0;
   int64_t splats = 0;
+  // slice3d: bytes of its volume textures (one texture, or the page pool's,
+  // gradients included); with paging, the pages resident after the frame,
+  // those uploaded for it and the runs it was drawn in (1: every visible
+  // page fit the pool).
+  int64_t texture_bytes = 0;
+  int64_t pages_resident = 0;
+  int64_t pages_uploaded = 0;
+  int64_t page_runs = 0;
 };
 
 class VolumeRenderer {
@@ -97,6 +110,9 @@ class VolumeRenderer {
   virtual RenderMode mode() const = 0;
   // Uploads the volume (the renderer keeps what it needs; `volume` may go away).
   virtual void set_volume(const Volume& volume) = 0;
+  // The same for a volume the caller shares: a renderer that keeps the
+  // voxels (slice3d, to fill pages) keeps these instead of a copy.
+  virtual void share_volume(std::shared_ptr<const Volume> volume) { set_volume(*volume); }
   // Builds the transfer-function table for the current volume; a call with
   // an unchanged function does nothing. Call after set_volume.
   virtual void set_transfer_function(const TransferFunction& tf) = 0;
@@ -110,11 +126,11 @@ class VolumeRenderer {
   virtual unsigned color_texture() const = 0;
 };
 
-// The mode to render `volume` with: `requested`, except that slice3d becomes
-// slice2d when 3D textures are unavailable or the volume exceeds their
-// limit; then `warning` (when given) says so in one line, else it is cleared.
-RenderMode choose_mode(RenderMode requested, const Volume& volume, const Capabilities& caps,
-                       std::string* warning = nullptr);
+// slice2d and splat hold the whole volume in texture (slice2d: three slice
+// stacks) or host memory (splat: a float per voxel); slice3d pages. Throws a
+// bad-input error naming the mode and the volume's size when `mode` cannot
+// hold `volume` within `texture_budget` bytes or the GL's 2D texture limit.
+void check_mode_holds(RenderMode mode, const Volume& volume, const Capabilities& caps, int64_t texture_budget);
 
 // A renderer of `mode` drawing with `context` (which must outlive it).
 // Throws a usage error for a mode this build does not have.

@@ -1,7 +1,7 @@
 // slice2d: axis-aligned slices through stacks of 2D textures (Cabral et al.
 // 1994's fallback, with Rezk-Salama et al. 2000's interpolated intermediate
 // slices), composited back to front. Needs no 3D texture, so it renders
-// volumes past GL_MAX_3D_TEXTURE_SIZE (choose_mode, renderer.h, picks it for those).
+// volumes past GL_MAX_3D_TEXTURE_SIZE (slice3d pages those).
 //
 // Every frame: the axis with the largest component of the view direction in
 // the volume's frame picks the stack (render/texture_stack.h; each built the
