@@ -124,7 +124,8 @@ std::shared_ptr<Volume> volume_from_array(const py::array& input, const std::vec
 
 std::shared_ptr<Volume> load_volume(const std::string& path, const std::optional<std::vector<int>>& raw_dims,
                                     const std::optional<std::string>& raw_type, const std::vector<double>& raw_spacing,
-                                    bool raw_big_endian) {
+                                    bool raw_big_endian, const std::string& array, const py::object& component,
+                                    const py::object& series) {
   if (path.rfind("phantom:", 0) == 0) return std::make_shared<Volume>(make_phantom(path.substr(8)));
   std::optional<RawParams> raw;
   if (raw_dims || raw_type) {
@@ -136,8 +137,20 @@ std::shared_ptr<Volume> load_volume(const std::string& path, const std::optional
     raw->spacing = vec3_arg(raw_spacing, "raw_spacing", path);
     raw->big_endian = raw_big_endian;
   }
+  ReadParams params;
+  params.array = array;
+  if (!component.is_none()) {
+    if (py::isinstance<py::str>(component) && component.cast<std::string>() == "magnitude") {
+      params.component = kMagnitude;
+    } else if (py::isinstance<py::int_>(component) && component.cast<int>() >= 0) {
+      params.component = component.cast<int>();
+    } else {
+      throw_usage("component", "expected a component number >= 0 or 'magnitude'");
+    }
+  }
+  if (!series.is_none()) params.dicom_series = py::str(series).cast<std::string>();
   py::gil_scoped_release release;
-  return std::make_shared<Volume>(read_volume(path, raw));
+  return std::make_shared<Volume>(read_volume(path, raw, params));
 }
 
 // The voxels as a read-only (z, y, x) array over the Volume's memory.
@@ -442,8 +455,11 @@ Non-finite float values are rejected (lamina.Error).
 
   m.def("read_volume", &load_volume, py::arg("path"), py::arg("raw_dims") = py::none(),
         py::arg("raw_type") = py::none(), py::arg("raw_spacing") = std::vector<double>{1, 1, 1},
-        py::arg("raw_big_endian") = false,
-        "Reads .nrrd, .nhdr, .nii, .nii.gz, .vti, raw (with raw_dims and raw_type) or phantom:NAME.");
+        py::arg("raw_big_endian") = false, py::arg("array") = "", py::arg("component") = py::none(),
+        py::arg("series") = py::none(),
+        "Reads .nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti, .vtk, a DICOM folder or file, raw (with raw_dims and\n"
+        "raw_type) or phantom:NAME. array / component: which array of a VTK file (default: the active scalars;\n"
+        "a vector's magnitude unless component=N); series: which series of a DICOM folder (index or UID).");
   m.def("phantom_names", &phantom_names);
 
   py::class_<TransferFunction>(m, "TransferFunction", R"doc(
@@ -487,9 +503,28 @@ Presets, files and "auto": lamina.transfer_function(spec, volume).
            py::arg("path"))
       .def("__repr__", [](const TransferFunction& tf) { return "<lamina.TransferFunction " + tf.name + ">"; });
 
-  m.def("transfer_function", [](const std::string& spec, const Volume& volume) { return resolve_transfer_function(spec, volume); },
-        py::arg("spec"), py::arg("volume"),
-        "A preset name, a ParaView preset JSON file or 'auto', scaled to `volume`'s data (an empty spec: the default).");
+  m.def(
+      "transfer_function",
+      [](const std::string& spec, const Volume& volume, const py::object& opacity, bool absolute) {
+        PlacementParams placement;
+        placement.absolute = absolute;
+        if (py::isinstance<py::str>(opacity)) {
+          placement.opacity = resolve_opacity(opacity.cast<std::string>(), "opacity");
+        } else if (!opacity.is_none()) {
+          for (const auto& point : opacity.cast<std::vector<std::vector<double>>>()) {
+            if (point.size() != 2 && point.size() != 4)
+              throw_usage("opacity", "a point is (x, alpha) or (x, alpha, midpoint, sharpness)");
+            placement.opacity.push_back({point[0], point[1], point.size() == 4 ? point[2] : 0.5,
+                                         point.size() == 4 ? point[3] : 0.0});
+          }
+        }
+        return resolve_transfer_function(spec, volume, placement);
+      },
+      py::arg("spec"), py::arg("volume"), py::arg("opacity") = py::none(), py::arg("absolute") = false,
+      "A preset name, a ParaView preset JSON file (FILE:NAME picks one of a collection) or 'auto', placed on\n"
+      "`volume` as ParaView applies presets (an empty spec: the default). opacity: points [(x, alpha), ...] in\n"
+      "data values, or a spec 'X:A,...' / 'FILE[:NAME]' (its Points), replacing the preset's own or ParaView's\n"
+      "default ramp; absolute=True keeps a colour map's own x values.");
   m.def("load_transfer_function", &load_transfer_function, py::arg("path"));
   m.def("parse_transfer_function", &parse_transfer_function, py::arg("json"), py::arg("source") = "json");
   m.def("preset_names", &preset_names);

@@ -42,6 +42,10 @@ class VoxelBuffer {
   }
   uint8_t operator[](size_t i) const { return data()[i]; }
   uint8_t& operator[](size_t i) { return data()[i]; }
+  const uint8_t* begin() const { return data(); }
+  const uint8_t* end() const { return data() + size(); }
+  uint8_t* begin() { return data(); }
+  uint8_t* end() { return data() + size(); }
   // The same bytes, owned or viewed.
   friend bool operator==(const VoxelBuffer& a, const VoxelBuffer& b) {
     return a.size() == b.size() && (a.size() == 0 || std::memcmp(a.data(), b.data(), a.size()) == 0);
