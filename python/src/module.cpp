@@ -191,16 +191,6 @@ TransferFunction tf_from_points(const std::vector<std::vector<double>>& colors,
   return parse_transfer_function(preset.dump(), name);
 }
 
-std::string color_space_name(ColorSpace space) {
-  switch (space) {
-    case ColorSpace::rgb: return "RGB";
-    case ColorSpace::hsv: return "HSV";
-    case ColorSpace::lab: return "Lab";
-    case ColorSpace::diverging: return "Diverging";
-  }
-  return "RGB";
-}
-
 // What render() accepts as tf: a TransferFunction, a preset name / file / "auto", or None.
 TransferFunction tf_argument(const py::object& tf, const Volume& volume) {
   if (tf.is_none()) return resolve_transfer_function("", volume);
@@ -488,7 +478,7 @@ Presets, files and "auto": lamina.transfer_function(spec, volume).
                                  l.append(py::make_tuple(p.x, p.alpha, p.midpoint, p.sharpness));
                                return l;
                              })
-      .def_property_readonly("color_space", [](const TransferFunction& tf) { return color_space_name(tf.color_space); })
+      .def_property_readonly("color_space", [](const TransferFunction& tf) { return std::string(color_space_name(tf.color_space)); })
       .def_property_readonly("opacity_unit_distance",
                              [](const TransferFunction& tf) { return tf.opacity_unit_distance; })
       .def("opacity", [](const TransferFunction& tf, double x) { return opacity_at(tf, x); }, py::arg("x"))

@@ -574,7 +574,7 @@ void Slice3dRenderer::draw_run(const FramePlan& plan, const RenderParams& params
   const SlabGeometry geometry = build_slabs(plan.frame.box, run, plan.frame.lattice, plan.layout, plan.front_to_back);
   for (size_t g = 0; g < geometry.slab_index.size(); ++g)
     slab_planes_drawn_[size_t(geometry.slab_index[g])] = geometry.slab_planes[g];
-  stats.slabs += geometry.polygons;
+  stats.slab_polygons += geometry.polygons;
   stats.polygon_vertices += geometry.polygon_vertices;
   stats.triangles += int64_t(geometry.vertices.size() / 3);
   const GLsizei vertices = GLsizei(geometry.vertices.size());

@@ -55,6 +55,10 @@ class VoxelBuffer {
     own();
     owned_.resize(size);
   }
+  void push_back(uint8_t value) {
+    own();
+    owned_.push_back(value);
+  }
   void assign(size_t size, uint8_t value) {
     drop_view();
     owned_.assign(size, value);

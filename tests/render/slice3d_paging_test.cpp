@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "render/render_test_support.h"
+#include "reference/reference.h"
 #include "render/slice3d.h"
 #include "volume/phantoms.h"
 
