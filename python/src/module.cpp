@@ -291,6 +291,10 @@ py::dict frame_report(const Frame& frame, const FrameParams& params, const Volum
   work["fragments_shaded"] = s.fragments_shaded;
   work["samples_skipped"] = s.samples_skipped;
   work["splats"] = s.splats;
+  work["texture_bytes"] = s.texture_bytes;
+  work["pages_resident"] = s.pages_resident;
+  work["pages_uploaded"] = s.pages_uploaded;
+  work["page_runs"] = s.page_runs;
   d["work"] = work;
   return d;
 }

@@ -33,7 +33,7 @@ def test_bad_files_raise_the_cli_message(tmp_path):
     bad_tf = tmp_path / "tf.json"
     bad_tf.write_text('[{"Name": "x", "RGBPoints": [0, 1, 1, 1, -1, 0, 0, 0], "Points": [0, 0, 0.5, 0]}]')
     with pytest.raises(lamina.Error) as e:
-        lamina.load_transfer_function(str(bad_tf))
+        lamina.transfer_function(str(bad_tf), lamina.read_volume("phantom:blob"))
     assert str(e.value) == cli_message("render", "phantom:blob", "--tf", bad_tf, "--out", tmp_path / "x.png")
 
 

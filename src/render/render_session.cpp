@@ -94,8 +94,12 @@ void RenderSession::release_volumes() {
 }
 
 void RenderSession::drop_expired() {
-  for (auto it = held_.begin(); it != held_.end();)
-    it = it->second.volume.expired() ? held_.erase(it) : std::next(it);
+  // A volume is gone once the only references left are the renderers' own.
+  for (auto it = held_.begin(); it != held_.end();) {
+    long renderer_references = 0;
+    for (const auto& [mode, renderer] : it->second.renderers) renderer_references += renderer->holds_shared_volume();
+    it = it->second.volume.use_count() <= renderer_references ? held_.erase(it) : std::next(it);
+  }
 }
 
 Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf,

@@ -113,6 +113,10 @@ class VolumeRenderer {
   // The same for a volume the caller shares: a renderer that keeps the
   // voxels (slice3d, to fill pages) keeps these instead of a copy.
   virtual void share_volume(std::shared_ptr<const Volume> volume) { set_volume(*volume); }
+  // Whether the renderer holds a reference to the volume share_volume gave
+  // it (so an owner that keeps renderers per volume, RenderSession, can tell
+  // when nobody else does).
+  virtual bool holds_shared_volume() const { return false; }
   // Builds the transfer-function table for the current volume; a call with
   // an unchanged function does nothing. Call after set_volume.
   virtual void set_transfer_function(const TransferFunction& tf) = 0;

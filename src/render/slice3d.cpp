@@ -267,6 +267,7 @@ Slice3dRenderer::~Slice3dRenderer() {
 
 void Slice3dRenderer::set_volume(const Volume& volume) {
   share_volume(std::make_shared<const Volume>(volume));
+  source_is_copy_ = true;
 }
 
 void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume) {
@@ -276,6 +277,7 @@ void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume) {
     throw_bad_input(v.source, "voxel buffer does not match its dimensions");
   context_.make_current();
   source_ = std::move(volume);
+  source_is_copy_ = false;
   volume_ = volume_geometry(v);
   // The textures are made on the first frame, when the budget and the mode are known.
   volume_texture_.reset();

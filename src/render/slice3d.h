@@ -105,6 +105,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   // share_volume keeps the caller's instead.
   void set_volume(const Volume& volume) override;
   void share_volume(std::shared_ptr<const Volume> volume) override;
+  bool holds_shared_volume() const override { return source_ != nullptr && !source_is_copy_; }
   void set_transfer_function(const TransferFunction& tf) override;
   FrameStats draw(const Camera& world_camera, const RenderParams& params) override;
   Image read_image() override;
@@ -163,6 +164,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   Context& context_;
   Slice3dOptions options_;
   std::shared_ptr<const Volume> source_;  // the voxels, which textures and pages are filled from
+  bool source_is_copy_ = false;           // set_volume's own copy, not the caller's
   Volume volume_;                     // the volume's geometry and type (no voxels)
   std::optional<VolumeTexture> volume_texture_;  // the one-texture path
   std::optional<PagePool> pool_;      // the paged path

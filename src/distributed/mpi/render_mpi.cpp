@@ -204,7 +204,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
   const Rendered rendered = agreed(agreement, [&] {
     auto context = create_offscreen_context(parse_backend(o.backend, "--backend"));
     Slice3dRenderer renderer(*context, slice3d_options);
-    renderer.set_volume(*volume);
+    renderer.share_volume(volume);
     renderer.set_transfer_function(tf);
     const auto start = clock::now();
     Rendered r;
