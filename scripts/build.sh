@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # Configures and builds lamina into $LAMINA_BUILD_DIR (default build/).
-# Extra arguments are passed to cmake's configure step.
+# Extra arguments are passed to cmake's configure step. Compiles go through
+# ccache, with paths taken relative to the checkout, so a second clone or a
+# second build type reuses what an earlier build compiled.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${LAMINA_BUILD_DIR:-$root/build}
 "$root/scripts/deps.sh"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER_LAUNCHER=ccache \
+  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache "$@" >/dev/null
 cmake --build "$build" -j"$(nproc)"

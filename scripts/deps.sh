@@ -2,7 +2,7 @@
 # Installs the Debian packages lamina needs; quick no-op when all are present.
 set -euo pipefail
 packages=(
-  build-essential cmake pkg-config python3 python3-glad
+  build-essential cmake ccache pkg-config python3 python3-glad
   libosmesa6-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
   libglfw3-dev libimgui-dev libglm-dev libstb-dev nlohmann-json3-dev libtinyxml2-dev zlib1g-dev
   libgtest-dev libbenchmark-dev clang libclang-rt-14-dev
