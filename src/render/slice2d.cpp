@@ -46,7 +46,7 @@ void Slice2dRenderer::set_volume(const Volume& volume) {
 void Slice2dRenderer::set_transfer_function(const TransferFunction& tf) {
   if (volume_.voxels.empty()) throw_gl("slice2d", "set_transfer_function() before set_volume()");
   // Its layers are blended in the shader; labels must not be.
-  if (tf.categorical) throw_usage("--mode", "slice2d cannot classify labels (categorical transfer function): use slice3d or reference");
+  if (tf.categorical) throw_usage("mode", "slice2d cannot classify labels (categorical transfer function): use slice3d or reference");
   context_.make_current();
   transfer_.update(tf, volume_, context_.capabilities());
 }

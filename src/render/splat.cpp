@@ -214,7 +214,7 @@ void SplatRenderer::set_volume(const Volume& volume) {
 void SplatRenderer::set_transfer_function(const TransferFunction& tf) {
   if (values_.empty()) throw_gl("splat", "set_transfer_function() before set_volume()");
   // Its footprints blend neighbouring voxels' colours; labels must not be.
-  if (tf.categorical) throw_usage("--mode", "splat cannot classify labels (categorical transfer function): use slice3d or reference");
+  if (tf.categorical) throw_usage("mode", "splat cannot classify labels (categorical transfer function): use slice3d or reference");
   if (tf_ && same_transfer_function(*tf_, tf)) return;
   tf_ = tf;
   classify_kernels();

@@ -202,7 +202,7 @@ const DicomSeries& choose_dicom_series(const std::vector<DicomSeries>& series, c
     if (s.uid == choice) return s;
   const std::optional<int64_t> n = detail::parse_int(choice);
   if (n && *n >= 1 && uint64_t(*n) <= series.size()) return series[size_t(*n - 1)];
-  throw_usage("--series", quote(choice) + " is neither a series number from 1 to " + std::to_string(series.size()) +
+  throw_usage("series", quote(choice) + " is neither a series number from 1 to " + std::to_string(series.size()) +
                               " nor a SeriesInstanceUID in " + source);
 }
 
