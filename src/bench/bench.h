@@ -188,4 +188,33 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
 // Single-quoted for /bin/sh.
 std::string shell_quote(const std::string& text);
 
+// `lamina bench --large` (large.cpp): synthetic volumes beyond one texture
+// or the texture budget, generated in memory (never stored), each case run
+// in its own process so that its peak RSS is its own.
+struct LargeCase {
+  std::string name;
+  glm::ivec3 dims{0};
+  VoxelType type = VoxelType::u8;
+  int gpu_memory_mb = 0;  // 0: the default budget
+};
+const std::vector<LargeCase>& large_cases();
+// The case named `name`; a usage error naming --cases otherwise.
+const LargeCase& find_large_case(const std::string& name);
+// A spherical shell and an off-centre blob in [0, 1] (u8: 0..255).
+Volume synthetic_volume(const LargeCase& c);
+
+struct LargeRunParams {
+  bool shading = false;
+  int frames = 3;          // timed frames after the first
+  int gpu_memory_mb = 0;   // 0: the case's own budget
+};
+// One case in this process, 512x512 at 1 sample per voxel: time to the first
+// image (generation excluded), median frame, peak RSS (getrusage), texture
+// and page figures, as one JSON object.
+std::string run_large_case(const LargeCase& c, const LargeRunParams& params);
+// The README table: its header, and the row of one run's JSON (empty: the
+// run failed with `exit_code`).
+std::string large_table_header();
+std::string large_table_row(const std::string& name, bool shading, const std::string& json, int exit_code);
+
 }  // namespace lamina::bench
