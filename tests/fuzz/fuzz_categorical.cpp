@@ -5,6 +5,7 @@
 // opacities must stay in [0, 1].
 #include <cmath>
 #include <string_view>
+#include <vector>
 
 #include "common/error.h"
 #include "reference/reference.h"
@@ -16,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   lamina::Volume volume;
   volume.dims = {2, 2, 2};
   volume.type = lamina::VoxelType::u8;
-  volume.voxels.assign(data, data + 8);
+  volume.voxels = std::vector<uint8_t>(data, data + 8);
   volume.source = "fuzz.raw";
   lamina::update_stored_range(volume);
   const std::string_view json(reinterpret_cast<const char*>(data + 8), size - 8);
