@@ -331,9 +331,14 @@ double file_value(std::string_view bytes, size_t n, FileType type, bool swap) {
 
 void store_tuples(Volume& volume, std::string_view bytes, FileType file_type, bool big_endian, int components,
                   int component) {
-  if (components == 1) return store_voxels(volume, bytes, file_type, big_endian);
   const size_t count = size_t(volume.voxel_count());
   const size_t size = file_type.size();
+  // Every caller's length check, once more where the bytes are read.
+  if (bytes.size() / size / size_t(std::max(components, 1)) < count)
+    throw_bad_input(volume.source, "the data holds " + std::to_string(bytes.size()) + " bytes, " +
+                                       std::to_string(count) + " tuples of " + std::to_string(components) +
+                                       " components need more");
+  if (components == 1) return store_voxels(volume, bytes, file_type, big_endian);
   if (component >= 0) {
     std::string picked(count * size, '\0');
     for (size_t n = 0; n < count; ++n)
