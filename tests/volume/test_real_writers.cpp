@@ -102,7 +102,9 @@ void check_case(const std::string& dir, const nlohmann::json& c) {
         ASSERT_NEAR(got, want, tolerance * std::max(1.0, std::abs(want))) << "sample " << i << " " << j << " " << k;
     }
     const std::string extension = fs::path(file).extension().string();
-    if (extension == ".vti" || extension == ".pvti" || extension == ".vtk") EXPECT_FALSE(v.arrays.empty());
+    if (extension == ".vti" || extension == ".pvti" || extension == ".vtk") {
+      EXPECT_FALSE(v.arrays.empty());
+    }
   }
 }
 
