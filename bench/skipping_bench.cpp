@@ -2,7 +2,12 @@
 // 512 x 512 and 2 slices per voxel:
 //   - the aneurism (256^3, sparse vessels): empty-space skipping on vs off;
 //   - the engine with an opaque metal transfer function: early termination on vs off;
-//   - the engine shaded vs unshaded.
+//   - the engine shaded vs unshaded;
+//   - sample efficiency (issue 13): the default frame (skipping and
+//     termination) against skipping off on the engine, the head and the
+//     aneurism with their default transfer functions, in the view of
+//     `lamina bench` (azimuth 30, elevation 20); "efficiency" is the default
+//     frame's samples per millisecond over those of the frame without skipping.
 // Each benchmark draws the two sides' frames alternately, so the machine's
 // noise hits both alike, and reports each side's median frame time and the
 // median of the per-pair ratios; the work counters come from one more
@@ -11,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -18,6 +24,7 @@
 
 #include "common/timing.h"
 #include "render/slice3d.h"
+#include "transfer/transfer_function.h"
 #include "volume/phantoms.h"
 #include "volume/readers.h"
 
@@ -60,28 +67,41 @@ TransferFunction metal_tf() {
   return tf;
 }
 
+// Process CPU time (llvmpipe's threads included): steadier than wall time
+// on a loaded machine, so the counters report both.
+double cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+double last_cpu_ms = 0;  // of the last timed frame
 double timed_frame(Slice3dRenderer& renderer, const Camera& camera, const RenderParams& params) {
   context().finish();
+  const double cpu = cpu_ms();
   const auto start = std::chrono::steady_clock::now();
   renderer.draw(camera, params);
   context().finish();
+  last_cpu_ms = cpu_ms() - cpu;
   return milliseconds_since(start);
 }
 
 // Frames without (`base`) and with (`with`) a feature, alternately. A
 // speed-up reports base / with; a cost (shading) with / base.
 void compare(benchmark::State& state, const Volume& volume, const TransferFunction& tf, const RenderParams& base,
-             const RenderParams& with, bool cost = false) {
+             const RenderParams& with, bool cost = false, double azimuth = -35, double elevation = 25) {
   Slice3dRenderer renderer(context());
   renderer.set_volume(volume);
   renderer.set_transfer_function(tf);
-  const Camera camera =
-      make_volume_camera(volume, {.azimuth = -35, .elevation = 25, .perspective = false, .width = 512, .height = 512});
+  const Camera camera = make_volume_camera(
+      volume, {.azimuth = azimuth, .elevation = elevation, .perspective = false, .width = 512, .height = 512});
   timed_frame(renderer, camera, base);  // warm: programs, tables and buffers built once
   timed_frame(renderer, camera, with);
-  std::vector<double> base_ms, with_ms, ratio;
+  std::vector<double> base_ms, with_ms, ratio, base_cpu, with_cpu;
   for (auto _ : state) {
-    const double a = timed_frame(renderer, camera, base), b = timed_frame(renderer, camera, with);
+    const double a = timed_frame(renderer, camera, base);
+    base_cpu.push_back(last_cpu_ms);
+    const double b = timed_frame(renderer, camera, with);
+    with_cpu.push_back(last_cpu_ms);
     base_ms.push_back(a);
     with_ms.push_back(b);
     ratio.push_back(cost ? b / a : a / b);
@@ -102,6 +122,14 @@ void compare(benchmark::State& state, const Volume& volume, const TransferFuncti
   state.counters["bricks_drawn"] = double(b.bricks_drawn);
   state.counters["bricks_total"] = double(b.bricks_total);
   state.counters["slab_polygons"] = double(b.slab_polygons);
+  state.counters["fragments"] = double(b.fragments_shaded);
+  state.counters["base_fragments"] = double(a.fragments_shaded);
+  state.counters["base_cpu"] = median(base_cpu);
+  state.counters["with_cpu"] = median(with_cpu);
+  if (!cost && a.samples > 0 && b.samples > 0)
+    state.counters["cpu_efficiency"] = (double(b.samples) / median(with_cpu)) / (double(a.samples) / median(base_cpu));
+  if (!cost && a.samples > 0 && median(with_ms) > 0)
+    state.counters["efficiency"] = (double(b.samples) / median(with_ms)) / (double(a.samples) / median(base_ms));
 }
 
 RenderParams skipping(bool skip, bool terminate, bool shading = false) {
@@ -114,6 +142,16 @@ RenderParams skipping(bool skip, bool terminate, bool shading = false) {
 
 const Volume& aneurism() { return dataset("ct_aneurism_256x256x256_u8.vti", {256, 256, 256}); }
 const Volume& engine() { return dataset("ct_engine_256x256x128_u8.vti", {256, 256, 128}); }
+const Volume& head() { return dataset("ct_head_vtk_headsq_64x64x93_i16.nrrd", {64, 64, 93}); }
+
+// The default frame against skipping off, with the dataset's default transfer function.
+void efficiency(benchmark::State& s, const Volume& volume) {
+  compare(s, volume, resolve_transfer_function("default", volume), skipping(false, false), skipping(true, true), false,
+          30, 20);
+}
+void BM_EngineSampleEfficiency(benchmark::State& s) { efficiency(s, engine()); }
+void BM_HeadSampleEfficiency(benchmark::State& s) { efficiency(s, head()); }
+void BM_AneurismSampleEfficiency(benchmark::State& s) { efficiency(s, aneurism()); }
 
 void BM_AneurismSkipping(benchmark::State& s) {
   compare(s, aneurism(), vessel_tf(), skipping(false, false), skipping(true, false));
@@ -141,6 +179,9 @@ LAMINA_PAIR_BENCHMARK(BM_EngineMetalTermination);
 LAMINA_PAIR_BENCHMARK(BM_EngineMetalTerminationWithoutSkipping);
 LAMINA_PAIR_BENCHMARK(BM_EngineShadingCost);
 LAMINA_PAIR_BENCHMARK(BM_EngineShadingCostWithoutSkipping);
+LAMINA_PAIR_BENCHMARK(BM_EngineSampleEfficiency);
+LAMINA_PAIR_BENCHMARK(BM_HeadSampleEfficiency);
+LAMINA_PAIR_BENCHMARK(BM_AneurismSampleEfficiency);
 
 }  // namespace
 }  // namespace lamina
