@@ -96,6 +96,31 @@ struct BenchPoint {
 // (the images, hence the errors, are the same every round).
 std::vector<BenchPoint> merge_rounds(const std::vector<BenchPoint>& points);
 
+// Sample efficiency (issue 13): slice3d's default frame (empty-space
+// skipping and early termination) against the same shader with both off, at
+// the default sample distance (2 samples per voxel), the two frames
+// alternated; the samples are counted in one more, untimed, frame per side
+// (counting costs time). The rate is samples per millisecond; the target is
+// a default frame at >= 75% of the rate without skipping.
+struct EfficiencyPoint {
+  std::string dataset;
+  BenchView view;
+  double default_ms = 0;          // median frame time with skipping and termination
+  double unskipped_ms = 0;        // the same without either
+  int64_t default_samples = 0;
+  int64_t unskipped_samples = 0;
+  double efficiency() const {
+    return default_ms > 0 && unskipped_ms > 0 && unskipped_samples > 0
+               ? (double(default_samples) / default_ms) / (double(unskipped_samples) / unskipped_ms)
+               : 0;
+  }
+  bool passed() const { return efficiency() >= 0.75; }
+};
+// One point per dataset and view: the median of the rounds' median times.
+std::vector<EfficiencyPoint> merge_efficiency_rounds(const std::vector<EfficiencyPoint>& points);
+// The summary's table, one row per point with its PASS/FAIL.
+std::string efficiency_markdown(const std::vector<EfficiencyPoint>& points);
+
 // A mode or a setting that could not be measured, and why.
 struct BenchSkip {
   std::string what;
@@ -178,6 +203,7 @@ struct BenchSummary {
   std::string backend;
   std::vector<std::string> reference_times;   // "engine az30_el20: 17.6 s"
   std::string peers_note;                      // why the peers did not run, or empty
+  std::vector<EfficiencyPoint> efficiency;     // slice3d's sample efficiency per dataset and view
   double wall_seconds = 0;
 };
 std::string target_report(const std::vector<TargetCheck>& checks);

@@ -235,6 +235,44 @@ std::vector<TargetCheck> check_target(const std::vector<BenchPoint>& points) {
   return checks;
 }
 
+std::vector<EfficiencyPoint> merge_efficiency_rounds(const std::vector<EfficiencyPoint>& points) {
+  std::vector<EfficiencyPoint> merged;
+  std::vector<std::pair<std::vector<double>, std::vector<double>>> times;
+  for (const EfficiencyPoint& p : points) {
+    const auto it = std::find_if(merged.begin(), merged.end(), [&](const EfficiencyPoint& q) {
+      return q.dataset == p.dataset && q.view.azimuth == p.view.azimuth && q.view.elevation == p.view.elevation;
+    });
+    if (it == merged.end()) {
+      merged.push_back(p);
+      times.push_back({{p.default_ms}, {p.unskipped_ms}});
+      continue;
+    }
+    times[size_t(it - merged.begin())].first.push_back(p.default_ms);
+    times[size_t(it - merged.begin())].second.push_back(p.unskipped_ms);
+  }
+  for (size_t i = 0; i < merged.size(); ++i) {
+    merged[i].default_ms = summarize_times(times[i].first).median;
+    merged[i].unskipped_ms = summarize_times(times[i].second).median;
+  }
+  return merged;
+}
+
+std::string efficiency_markdown(const std::vector<EfficiencyPoint>& points) {
+  std::ostringstream s;
+  s << "| dataset | view | default ms | default samples | M samples/s | skipping off ms | samples | M samples/s | "
+       "efficiency | target 75% |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const EfficiencyPoint& p : points) {
+    auto rate = [](int64_t samples, double ms) { return ms > 0 ? double(samples) / ms * 1e-3 : 0.0; };
+    s << "| " << p.dataset << " | " << view_label(p.view) << " | " << number(p.default_ms, "%.1f") << " | "
+      << number(double(p.default_samples) * 1e-6, "%.2f") << " M | "
+      << number(rate(p.default_samples, p.default_ms), "%.1f") << " | " << number(p.unskipped_ms, "%.1f") << " | "
+      << number(double(p.unskipped_samples) * 1e-6, "%.2f") << " M | "
+      << number(rate(p.unskipped_samples, p.unskipped_ms), "%.1f") << " | "
+      << number(100 * p.efficiency(), "%.0f") << "% | " << (p.passed() ? "PASS" : "FAIL") << " |\n";
+  }
+  return s.str();
+}
+
 std::string target_report(const std::vector<TargetCheck>& checks) {
   std::ostringstream s;
   for (const TargetCheck& c : checks) {
@@ -305,6 +343,13 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
     s << "## Splat against slice2d at the same sample distance\n\n";
     for (const std::string& line : splat) s << "- " << line << "\n";
     s << "\n";
+  }
+  if (!summary.efficiency.empty()) {
+    s << "## Sample efficiency (slice3d)\n\n"
+         "The default frame (empty-space skipping and early termination) against the same shader with both off, "
+         "2 samples per voxel, the two frames alternated; samples counted in one more, untimed, frame per side. "
+         "Target: the default frame's samples per second >= 75% of those without skipping.\n\n"
+      << efficiency_markdown(summary.efficiency) << "\n";
   }
   s << "## Against the VTK peers\n\n";
   if (!checks.empty()) {

@@ -194,6 +194,40 @@ bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec
   return true;
 }
 
+// slice3d's sample efficiency on one dataset and view (EfficiencyPoint):
+// params.frames pairs of frames, default and skipping off alternately, then
+// one counted frame per side.
+EfficiencyPoint measure_efficiency(const BenchParams& params, const BenchDataset& d, VolumeRenderer& renderer,
+                                   Context& context, const Camera& camera, const BenchView& view) {
+  RenderParams with;
+  with.sample_distance = std::min({d.volume.spacing.x, d.volume.spacing.y, d.volume.spacing.z}) / 2;
+  RenderParams without = with;
+  without.skip_empty_space = false;
+  without.early_termination = false;
+  FrameStats stats;
+  timed_frame(context, renderer, camera, without, stats);  // warm-up: the variant's program
+  std::vector<double> with_ms, without_ms;
+  for (int f = 0; f < params.frames; ++f) {
+    with_ms.push_back(timed_frame(context, renderer, camera, with, stats));
+    without_ms.push_back(timed_frame(context, renderer, camera, without, stats));
+  }
+  EfficiencyPoint e;
+  e.dataset = d.name;
+  e.view = view;
+  e.default_ms = summarize_times(with_ms).median;
+  e.unskipped_ms = summarize_times(without_ms).median;
+  with.count_samples = without.count_samples = true;
+  e.default_samples = renderer.draw(camera, with).samples;
+  e.unskipped_samples = renderer.draw(camera, without).samples;
+  context.finish();
+  std::printf("%-22s %-9s %-10s default %8.2f ms %6.2f M samples, skipping off %8.2f ms %6.2f M: efficiency %.0f%%\n",
+              "slice3d efficiency", d.name.c_str(), view_label(view).c_str(), e.default_ms,
+              double(e.default_samples) * 1e-6, e.unskipped_ms, double(e.unskipped_samples) * 1e-6,
+              100 * e.efficiency());
+  std::fflush(stdout);
+  return e;
+}
+
 }  // namespace
 
 ModeSpec parse_mode_spec(const std::string& text) {
@@ -261,6 +295,7 @@ void run_bench(const BenchParams& b) {
   summary.params = &b;
   std::vector<BenchPoint> points;
   std::vector<BenchSkip> skips;
+  std::vector<EfficiencyPoint> efficiency;
   std::vector<std::string> plots;
   const std::string csv = (fs::path(b.out) / "bench.csv").string();
   if (b.sweep) {
@@ -311,10 +346,17 @@ void run_bench(const BenchParams& b) {
         for (int round = 0; round < b.rounds; ++round) {
           if (b.rounds > 1) std::cout << "round " << round + 1 << " of " << b.rounds << "\n";
           std::vector<BenchSkip> round_skips;
-          for (size_t m = 0; m < mode_specs.size(); ++m)
-            if (renderers[m] && measured[m])
-              measured[m] = bench_mode(b, *d, mode_specs[m], *renderers[m], *context, camera, view, reference, points,
-                                       round_skips);
+          for (size_t m = 0; m < mode_specs.size(); ++m) {
+            if (!renderers[m] || !measured[m]) continue;
+            measured[m] = bench_mode(b, *d, mode_specs[m], *renderers[m], *context, camera, view, reference, points,
+                                     round_skips);
+            if (!measured[m] || mode_specs[m].mode != RenderMode::slice3d || mode_specs[m].preintegrated) continue;
+            try {
+              efficiency.push_back(measure_efficiency(b, *d, *renderers[m], *context, camera, view));
+            } catch (const Error& e) {
+              round_skips.push_back({"slice3d sample efficiency on " + d->name, e.what()});
+            }
+          }
           if (display) run_peers(b, *d, view, reference, *display, points, round_skips);
           for (const BenchSkip& s : round_skips)
             if (std::none_of(skips.begin(), skips.end(), [&](const BenchSkip& k) { return k.what == s.what; }))
@@ -329,6 +371,8 @@ void run_bench(const BenchParams& b) {
     points = merge_rounds(points);
     write_bench_csv(csv, points);
     plots = plot_bench(b.out, points);
+    summary.efficiency = merge_efficiency_rounds(efficiency);
+    if (!summary.efficiency.empty()) std::cout << efficiency_markdown(summary.efficiency);
   }
   const std::vector<TargetCheck> checks = check_target(points);
   if (!checks.empty()) std::cout << target_report(checks);

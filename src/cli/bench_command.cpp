@@ -56,7 +56,7 @@ int bench_command(const std::vector<std::string>& args) {
   std::vector<bench::BenchView> views;
   FlagParser p("lamina bench");
   p.option("out", &b.out, "output folder for bench.csv, the plots, summary.md (default bench-results)");
-  p.flag("quick", &quick, "a reduced sweep (engine and head, one view, fewer densities): a few minutes");
+  p.flag("quick", &quick, "a reduced sweep (engine, head and aneurism, one view, fewer densities): minutes");
   p.flag("precision", &precision_only, "only the framebuffer precision study");
   p.option("datasets", &datasets,
            "comma-separated: engine, head, aneurism, mri, tooth, chest, heptane, hydrogen, ironprot, "
@@ -98,7 +98,7 @@ int bench_command(const std::vector<std::string>& args) {
   for (int k = 0; k < 3; ++k)
     if (b.background[k] < 0 || b.background[k] > 1) throw_usage("--background", "components must be in [0, 1]");
   parse_backend(b.backend, "--backend");
-  b.datasets = split(datasets.empty() ? (quick ? "engine,head" : "engine,head,aneurism,mri") : datasets, ',');
+  b.datasets = split(datasets.empty() ? (quick ? "engine,head,aneurism" : "engine,head,aneurism,mri") : datasets, ',');
   b.modes = split(modes.empty() ? "slice3d,slice3d+preintegrated,slice2d,splat" : modes, ',');
   b.densities = parse_positive_list("--densities", densities.empty() ? (quick ? "0.5,1,1.5,2,4" : "0.25,0.5,1,1.5,2,4")
                                                                       : densities);

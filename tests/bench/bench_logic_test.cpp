@@ -85,6 +85,42 @@ TEST(CheckTarget, PassesOnlyWhenEveryPeerPointIsBeatenAndThreeTimesFasterAtItsBe
   EXPECT_EQ(checks[0].speedup_at_best(), 0);
 }
 
+EfficiencyPoint efficiency_point(double default_ms, double unskipped_ms, const std::string& dataset = "engine") {
+  EfficiencyPoint e;
+  e.dataset = dataset;
+  e.view = {30, 20};
+  e.default_ms = default_ms;
+  e.unskipped_ms = unskipped_ms;
+  e.default_samples = 3'000'000;
+  e.unskipped_samples = 30'000'000;
+  return e;
+}
+
+TEST(SampleEfficiency, IsTheDefaultRateOverTheRateWithoutSkippingWithATargetOf75Percent) {
+  // 3 M samples in 40 ms against 30 M in 300 ms: 75 against 100 per ms.
+  EXPECT_NEAR(efficiency_point(40, 300).efficiency(), 0.75, 1e-12);
+  EXPECT_TRUE(efficiency_point(40, 300).passed());
+  EXPECT_FALSE(efficiency_point(41, 300).passed());
+  EXPECT_EQ(efficiency_point(40, 0).efficiency(), 0);
+  const std::string table = efficiency_markdown({efficiency_point(40, 300), efficiency_point(80, 300, "head")});
+  EXPECT_NE(table.find("| engine | az30_el20 | 40.0 | 3.00 M | 75.0 | 300.0 | 30.00 M | 100.0 | 75% | PASS |"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("| head | az30_el20 | 80.0 |"), std::string::npos);
+  EXPECT_NE(table.find("38% | FAIL |"), std::string::npos) << table;
+}
+
+TEST(SampleEfficiency, RoundsMergeIntoTheMedianOfTheirTimesPerDataset) {
+  const std::vector<EfficiencyPoint> merged = merge_efficiency_rounds(
+      {efficiency_point(40, 300), efficiency_point(90, 200, "head"), efficiency_point(60, 500),
+       efficiency_point(50, 400)});
+  ASSERT_EQ(merged.size(), 2u);
+  EXPECT_EQ(merged[0].dataset, "engine");
+  EXPECT_EQ(merged[0].default_ms, 50);
+  EXPECT_EQ(merged[0].unskipped_ms, 400);
+  EXPECT_EQ(merged[1].default_ms, 90);
+}
+
 TEST(DisplayedError, QuantisesTheTestImageOverTheBackground) {
   Image image(2, 1), reference(2, 1);
   image.pixels = {glm::vec4(0.5f, 0.25f, 0.0f, 0.5f), glm::vec4(0.0f)};
