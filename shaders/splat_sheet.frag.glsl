@@ -1,20 +1,27 @@
 #version 330 core
-// Classifies and composites one sheet (front to back): the sheet holds
-// sum w v (red) and sum w (green) of the trilinear kernels at this pixel's
-// point in the sheet's plane. Where the weights sum to 1 the point lies in a
-// cell all of whose corners were splatted and sum w v is the clamped
-// trilinear field; elsewhere the cell is transparent (render/footprint.h).
-// The test allows 1% short of 1 (a kernel's fragment lost to the
-// rasteriser's snapping at its polygon's edge, where its weight is ~0) and
-// divides by the sum.
-// The sample stands for its ray's stretch from halfway to the previous plane
-// to halfway to the next, or to the box face where the ray enters or leaves
-// before that plane (as slice3d's plane_stretch does), so a homogeneous box
-// adds up to its exact chord.
-uniform sampler2D u_sheet;
+// Classifies and composites (front to back) the slab of a ray between two
+// neighbouring sheets. Each sheet holds, at this pixel's point in its plane,
+// sum w v (red), sum w (green) and sum w' v (blue) of the trilinear kernels,
+// w' the weight's derivative along the ray per unit of camera depth. Where
+// the weights sum to 1 the point lies in a cell all of whose corners were
+// splatted, and red and blue are the clamped trilinear field and its slope
+// along the ray; elsewhere the cell is transparent (render/footprint.h). The
+// test allows 1% short of 1 (a kernel's fragment lost to the rasteriser's
+// snapping at its polygon's edge, where its weight is ~0) and divides by the sum.
+//
+// Where both sheets hold the field, the value between them is the cubic
+// Hermite curve through their values and slopes. Where only one does, its
+// tangent line stands for its half of the slab, or for the whole stretch to
+// the box face where the ray enters or leaves inside the slab (as slice3d's
+// plane_stretch does), so a homogeneous box adds up to its exact chord. The
+// stretch is integrated as kPieces homogeneous pieces. Against point samples
+// (each sheet's value for its half-slabs) this halves the error on the CT
+// engine and head at one sheet per voxel; README "Splat kernel and slabs".
+uniform sampler2D u_front;       // the sheet at camera depth u_sheet_depth - u_d
+uniform sampler2D u_back;        // the sheet at u_sheet_depth
 uniform sampler1D u_transfer;
 uniform vec2 u_table_map;        // table coordinate = value * x + y
-uniform float u_sheet_depth;     // camera depth Z of the sheet's plane
+uniform float u_sheet_depth;     // camera depth Z of the back sheet's plane
 uniform float u_d;               // the spacing of the planes in Z
 uniform float u_near;            // rays start at this depth (the eye with perspective)
 uniform vec3 u_box_min;          // the box, volume frame
@@ -28,11 +35,28 @@ out vec4 frag_color;
 
 #include "optical_depth.glsl"
 
+// Pieces per slab: 2 leave 10% more error on the engine, 8 no less than 4.
+const int kPieces = 4;
+
+// A homogeneous piece of value v and ray length `length`, premultiplied.
+vec4 piece(float v, float length) {
+  vec4 entry = texture(u_transfer, v * u_table_map.x + u_table_map.y);
+  float alpha = opacity(entry.a * length);
+  return vec4(entry.rgb * alpha, alpha);
+}
+
+// The Hermite curve at fraction s of the slab from its ends' values and slopes (per slab).
+float hermite(float vf, float mf, float vb, float mb, float s) {
+  float s2 = s * s, s3 = s2 * s;
+  return (2.0 * s3 - 3.0 * s2 + 1.0) * vf + (s3 - 2.0 * s2 + s) * mf + (3.0 * s2 - 2.0 * s3) * vb + (s3 - s2) * mb;
+}
+
 void main() {
-  vec2 s = texelFetch(u_sheet, ivec2(gl_FragCoord.xy), 0).rg;
-  if (s.g < 0.99) discard;
-  vec4 entry = texture(u_transfer, (s.r / s.g) * u_table_map.x + u_table_map.y);
-  if (entry.a <= 0.0) discard;
+  ivec2 pixel = ivec2(gl_FragCoord.xy);
+  vec4 f = texelFetch(u_front, pixel, 0);
+  vec4 k = texelFetch(u_back, pixel, 0);
+  bool has_front = f.g >= 0.99, has_back = k.g >= 0.99;
+  if (!has_front && !has_back) discard;
   vec2 p = gl_FragCoord.xy;
   vec3 a = u_ray_a[0] + p.x * u_ray_a[1] + p.y * u_ray_a[2];
   vec3 b = u_ray_b[0] + p.x * u_ray_b[1] + p.y * u_ray_b[2];
@@ -41,9 +65,21 @@ void main() {
   vec3 near3 = min(t0, t1), far3 = max(t0, t1);
   float z0 = max(max(max(near3.x, near3.y), near3.z), u_near);
   float z1 = min(min(far3.x, far3.y), far3.z);
-  float z = u_sheet_depth;
-  float lower = z - u_d < z0 ? z - z0 : 0.5 * u_d;
-  float upper = z + u_d > z1 ? z1 - z : 0.5 * u_d;
-  float alpha = opacity(entry.a * max(lower + upper, 0.0) * length(b));
-  frag_color = vec4(entry.rgb * alpha, alpha);
+  float back_z = u_sheet_depth, front_z = back_z - u_d;
+  // Values, and slopes per slab (d times per unit of depth).
+  float vf = f.r / f.g, mf = f.b / f.g * u_d, vb = k.r / k.g, mb = k.b / k.g * u_d;
+  // The depths [lo, hi] this slab composites.
+  float lo = front_z, hi = back_z;
+  if (!has_front) lo = front_z < z0 ? z0 : back_z - 0.5 * u_d;
+  if (!has_back) hi = back_z > z1 ? z1 : front_z + 0.5 * u_d;
+  lo = max(lo, z0);
+  hi = min(hi, z1);
+  float piece_length = max(hi - lo, 0.0) * length(b) / float(kPieces);
+  vec4 sum = vec4(0.0);
+  for (int i = 0; i < kPieces; ++i) {
+    float s = (mix(lo, hi, (float(i) + 0.5) / float(kPieces)) - front_z) / u_d;
+    float v = !has_front ? vb + mb * (s - 1.0) : !has_back ? vf + mf * s : hermite(vf, mf, vb, mb, s);
+    sum += (1.0 - sum.a) * piece(v, piece_length);
+  }
+  frag_color = sum;
 }

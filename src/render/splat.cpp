@@ -147,7 +147,6 @@ WindowMap plane_at_depth(const Camera& c, double z) {
 void set_composite_uniforms(const Program& p, const Camera& c, const Box& box, double d,
                             const TransferTexture& transfer) {
   glUseProgram(p.id());
-  set_uniform(p, "u_sheet", 1);
   set_uniform(p, "u_transfer", 2);
   set_uniform(p, "u_table_map", transfer.coordinate_map());
   set_uniform(p, "u_d", d);
@@ -245,7 +244,8 @@ FrameStats SplatRenderer::draw(const Camera& world_camera, const RenderParams& p
                                                   SamplingRequest{params.slices, params.sample_distance});
   const Capabilities& caps = context_.capabilities();
   // Both targets first: allocating one unbinds the active texture unit.
-  if (params_.sheet_buffers) sheet_.begin_frame(caps, c.width, c.height, FramebufferFormat::rgba32f);
+  if (params_.sheet_buffers)
+    for (RenderTarget& sheet : sheets_) sheet.begin_frame(caps, c.width, c.height, FramebufferFormat::rgba32f);
   target_.begin_frame(caps, c.width, c.height, params.framebuffer);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
@@ -374,6 +374,10 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, bool early_terminatio
     splatting.occlusion = &programs_.get({"fullscreen.vert.glsl", "splat_occlusion.frag.glsl", {}});
     begin_occlusion_map(c, splatting.tile);
   }
+  const WindowMap at0 = plane_at_depth(c, 0), at1 = plane_at_depth(c, 1);
+  const glm::dvec3 to_voxels = 1.0 / volume_.spacing;
+  const glm::vec3 ray_step[3] = {glm::vec3((at1.origin - at0.origin) * to_voxels), glm::vec3((at1.dx - at0.dx) * to_voxels),
+                                 glm::vec3((at1.dy - at0.dy) * to_voxels)};
   for (const Program* p : {splatting.points, splatting.quads}) {
     glUseProgram(p->id());
     set_uniform(*p, "u_voxel_to_camera", voxel_to_camera);
@@ -381,6 +385,7 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, bool early_terminatio
     set_uniform(*p, "u_reach", reach);
     set_uniform(*p, "u_half_to_camera", half_to_camera);
     set_uniform(*p, "u_dims", glm::dvec3(volume_.dims));
+    glUniform3fv(uniform_location(*p, "u_ray_step"), 3, &ray_step[0].x);
     set_uniform(*p, "u_viewport", glm::dvec2(c.width, c.height));
     set_uniform(*p, "u_occlusion", 3);
     set_uniform(*p, "u_tile", splatting.occlusion ? splatting.tile : 0);
@@ -392,7 +397,9 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, bool early_terminatio
   const Program& composite = programs_.get({"fullscreen.vert.glsl", "splat_sheet.frag.glsl", {}});
   set_composite_uniforms(composite, c, box, d, transfer_);
   glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_2D, sheet_.color_texture());
+  glBindTexture(GL_TEXTURE_2D, sheets_[0].color_texture());
+  glActiveTexture(GL_TEXTURE5);
+  glBindTexture(GL_TEXTURE_2D, sheets_[1].color_texture());
   glActiveTexture(GL_TEXTURE2);
   glBindTexture(GL_TEXTURE_1D, transfer_.texture());
   glActiveTexture(GL_TEXTURE3);
@@ -402,16 +409,29 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, bool early_terminatio
   glEnable(GL_SCISSOR_TEST);
   glScissor(rect.x, rect.y, rect.z, rect.w);
 
-  for (int64_t k = k_near; k <= k_far; ++k) {
+  // Each sheet is composited as the back of the slab in front of it; the
+  // sheets before the first and after the last are empty (cleared by begin_frame).
+  bool empty[2] = {true, true};
+  for (int64_t k = k_near; k <= k_far + 1; ++k) {
     const double z = double(k) * d - eye_depth;
     // The kernels whose centres lie within the support's reach of the plane.
-    const size_t first = buckets.first_at(double(k) * d + reach.z);
-    const size_t last = buckets.first_at(double(k) * d - reach.z - buckets.bucket);
-    if (last <= first) continue;
-    splat_sheet(splatting, c, z, focal, first, last, stats);
-    composite_sheet(composite, z, stats);
+    const size_t first = k > k_far ? 0 : buckets.first_at(double(k) * d + reach.z);
+    const size_t last = k > k_far ? 0 : buckets.first_at(double(k) * d - reach.z - buckets.bucket);
+    const bool front_empty = empty[(k - 1) & 1];
+    bool& back_empty = empty[k & 1];
+    if (last > first) {
+      splat_sheet(splatting, c, k, z, focal, first, last, stats);
+      back_empty = false;
+    } else if (!back_empty) {
+      clear_sheet(k);
+      back_empty = true;
+    }
+    if (front_empty && back_empty) continue;
+    composite_slab(composite, k, z, stats);
     if (splatting.occlusion) update_occlusion_map(*splatting.occlusion, c, splatting.tile, rect);
   }
+  glActiveTexture(GL_TEXTURE5);
+  glBindTexture(GL_TEXTURE_2D, 0);
   glActiveTexture(GL_TEXTURE3);
   glBindTexture(GL_TEXTURE_2D, 0);
   glActiveTexture(GL_TEXTURE2);
@@ -462,13 +482,12 @@ void SplatRenderer::update_occlusion_map(const Program& occlusion, const Camera&
 }
 
 // Adds kernels [first, last) of this frame's list at the plane of camera
-// depth z to the cleared sheet buffer: as point sprites, with the viewport
+// depth z to sheet k's buffer, cleared: as point sprites, with the viewport
 // grown by half a sprite past the image, or as quads where a sprite would be
 // too large.
-void SplatRenderer::splat_sheet(const SheetSplatting& splatting, const Camera& c, double z, double focal,
+void SplatRenderer::splat_sheet(const SheetSplatting& splatting, const Camera& c, int64_t k, double z, double focal,
                                 size_t first, size_t last, FrameStats& stats) {
-  glBindFramebuffer(GL_FRAMEBUFFER, sheet_.framebuffer());
-  glClear(GL_COLOR_BUFFER_BIT);
+  clear_sheet(k);
   const double scale = c.perspective ? focal / z : focal;
   const double sprite = 2 * scale * splatting.sprite_reach + 1;
   const int guard = int(std::ceil(0.5 * sprite)) + 1;
@@ -497,19 +516,27 @@ void SplatRenderer::splat_sheet(const SheetSplatting& splatting, const Camera& c
     stats.triangles += 2 * int64_t(last - first);
   }
   ++stats.draw_calls;
+  ++stats.slices;
 }
 
-// Classifies the sheet at camera depth z and composites it behind the image so far.
-void SplatRenderer::composite_sheet(const Program& composite, double z, FrameStats& stats) {
+void SplatRenderer::clear_sheet(int64_t k) {
+  glBindFramebuffer(GL_FRAMEBUFFER, sheets_[k & 1].framebuffer());
+  glClear(GL_COLOR_BUFFER_BIT);
+}
+
+// Classifies the slab between sheets k - 1 and k (at camera depth z) and
+// composites it behind the image so far.
+void SplatRenderer::composite_slab(const Program& composite, int64_t k, double z, FrameStats& stats) {
   glBindFramebuffer(GL_FRAMEBUFFER, target_.framebuffer());
   glUseProgram(composite.id());
   set_uniform(composite, "u_sheet_depth", z);
+  set_uniform(composite, "u_front", (k - 1) & 1 ? 5 : 1);
+  set_uniform(composite, "u_back", k & 1 ? 5 : 1);
   // Front to back: C += (1 - A_dst) C_src.
   glBlendFunc(GL_ONE_MINUS_DST_ALPHA, GL_ONE);
   glBindVertexArray(no_vertices_.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);
   ++stats.draw_calls;
-  ++stats.slices;
 }
 
 Image SplatRenderer::read_image() {

@@ -10,11 +10,15 @@
 // depth (a counting sort on the world-anchored plane lattice of
 // geometry/slicing.h) and the sheets, the lattice planes parallel to the
 // image, are drawn front to back: every block whose support the plane cuts
-// adds its kernels' weights and weighted data values at the plane's points to
-// a float sheet buffer (a point sprite around the exact cut), which is then
-// the clamped trilinear field in that plane, exactly, inside the box and
-// nothing outside it; the sheet is classified by the transfer function,
-// opacity-corrected for its stretch of each ray and composited onto the
+// adds its kernels' weights, weighted data values and weighted slopes along
+// the ray at the plane's points to a float sheet buffer (a point sprite
+// around the exact cut), which then holds the clamped trilinear field and its
+// derivative along each ray in that plane, exactly, inside the box and
+// nothing outside it. Two sheets are kept: the slab of each ray between
+// neighbouring sheets is the cubic Hermite curve through their values and
+// slopes (a sheet whose neighbour lies in a transparent cell or past the box
+// stands for its half of the slab with its tangent line), classified by the
+// transfer function in four pieces, opacity-corrected and composited onto the
 // image. The order within a sheet does not matter, so nothing pops as the
 // view turns. Blocks whose cut lies in tiles of the image that are already
 // opaque to within kTerminationEpsilon are not drawn (early splat
@@ -59,8 +63,8 @@ class SplatRenderer final : public VolumeRenderer {
   void set_volume(const Volume& volume) override;
   // Rebuilds the kernel list when `tf` differs from the last one.
   void set_transfer_function(const TransferFunction& tf) override;
-  // FrameStats: sample_distance is the sheet thickness, slices the sheets
-  // composited, splats the kernels drawn, triangles two per quad drawn.
+  // FrameStats: sample_distance is the sheet spacing, slices the sheets
+  // splatted, splats the kernels drawn, triangles two per quad drawn.
   FrameStats draw(const Camera& world_camera, const RenderParams& params) override;
   Image read_image() override;
   unsigned color_texture() const override { return target_.color_texture(); }
@@ -85,7 +89,7 @@ class SplatRenderer final : public VolumeRenderer {
   std::vector<Splat> sorted_;              // this frame's, farthest first
   Texture kernel_table_;
   RenderTarget target_;
-  RenderTarget sheet_;
+  RenderTarget sheets_[2];           // sheet k goes to sheets_[k & 1]; the slab between two is composited
   Buffer instances_;
   GLsizeiptr instance_bytes_ = 0;
   VertexArray quads_;
@@ -103,9 +107,10 @@ class SplatRenderer final : public VolumeRenderer {
   void draw_sheets(const Camera& c, double d, bool early_termination, FrameStats& stats);
   void begin_occlusion_map(const Camera& c, int tile);
   void update_occlusion_map(const Program& occlusion, const Camera& c, int tile, const glm::ivec4& rect);
-  void splat_sheet(const SheetSplatting& splatting, const Camera& c, double z, double focal, size_t first,
+  void splat_sheet(const SheetSplatting& splatting, const Camera& c, int64_t k, double z, double focal, size_t first,
                    size_t last, FrameStats& stats);
-  void composite_sheet(const Program& composite, double z, FrameStats& stats);
+  void clear_sheet(int64_t k);
+  void composite_slab(const Program& composite, int64_t k, double z, FrameStats& stats);
 };
 
 }  // namespace lamina
