@@ -12,47 +12,61 @@
 flat in vec3 v_origin;
 flat in vec4 v_values0;
 flat in vec4 v_values1;
+flat in vec3 v_first0;   // splat_field.vert.glsl: where the block's voxels lie on the box's faces
+flat in vec3 v_last0;
+flat in vec3 v_last1;
+flat in vec3 v_inside1;
+flat in int v_on_face;
 
 // The plane's point at window position (x, y), in voxel units: origin + x dx + y dy.
 uniform vec3 u_plane_origin;
 uniform vec3 u_plane_dx;
 uniform vec3 u_plane_dy;
-uniform vec3 u_dims;   // the volume's voxels per axis
 // The pixel's ray direction per unit of camera depth, voxel units: r0 + x r1 + y r2.
 uniform vec3 u_ray_step[3];
 
 out vec4 frag_color;
 
-// The per-axis weights at p of the voxel with indices `index`, and in
-// `slope` their derivatives along the axes.
-vec3 axis_weights(vec3 p, vec3 index, out vec3 slope) {
-  vec3 u = p - (index + 0.5);
+// The per-axis weights of a voxel at offset u from its centre, and in
+// `slope` their derivatives along the axes; `face` 1 where the voxel's
+// weight is flat (up to the box's face).
+vec3 axis_weights(vec3 u, vec3 face, out vec3 slope) {
   vec3 a = abs(u);
-  vec3 on_face = max(vec3(equal(index, vec3(0.0))) * vec3(lessThan(u, vec3(0.0))),
-                     vec3(equal(index, u_dims - 1.0)) * vec3(greaterThanEqual(u, vec3(0.0))));
-  vec3 inside = vec3(lessThan(index, u_dims));
-  vec3 tent = vec3(lessThan(a, vec3(1.0)));
-  slope = -sign(u) * tent * (1.0 - on_face) * inside;
-  vec3 w = mix(max(vec3(1.0) - a, vec3(0.0)), vec3(lessThanEqual(a, vec3(0.5))), on_face);
-  return w * inside;
+  slope = -sign(u) * vec3(lessThan(a, vec3(1.0))) * (1.0 - face);
+  return mix(max(vec3(1.0) - a, vec3(0.0)), vec3(lessThanEqual(a, vec3(0.5))), face);
 }
 
 void main() {
   vec2 xy = gl_FragCoord.xy;
   vec3 p = u_plane_origin + xy.x * u_plane_dx + xy.y * u_plane_dy;
   vec3 r = u_ray_step[0] + xy.x * u_ray_step[1] + xy.y * u_ray_step[2];
-  vec3 s0, s1;
-  vec3 w0 = axis_weights(p, v_origin, s0), w1 = axis_weights(p, v_origin + 1.0, s1);
-  // Derivatives along the ray.
-  s0 *= r;
-  s1 *= r;
-  // Entry dx + 2 dy of the block's values at one dz, and their weights in x and y.
-  vec4 wxy = vec4(w0.x * w0.y, w1.x * w0.y, w0.x * w1.y, w1.x * w1.y);
-  vec4 dxy = vec4(s0.x * w0.y + w0.x * s0.y, s1.x * w0.y + w1.x * s0.y, s0.x * w1.y + w0.x * s1.y,
-                  s1.x * w1.y + w1.x * s1.y);
-  float value = dot(v_values0, wxy) * w0.z + dot(v_values1, wxy) * w1.z;
-  float slope = dot(v_values0, dxy) * w0.z + dot(v_values0, wxy) * s0.z + dot(v_values1, dxy) * w1.z +
-                dot(v_values1, wxy) * s1.z;
+  vec3 u0 = p - (v_origin + 0.5), u1 = u0 - 1.0;
+  // Per axis, each voxel's weight w and its slope along the ray t.
+  vec3 w0, w1, t0, t1;
+  if (v_on_face != 0) {
+    vec3 face0 = max(v_first0 * vec3(lessThan(u0, vec3(0.0))), v_last0 * vec3(greaterThanEqual(u0, vec3(0.0))));
+    vec3 face1 = v_last1 * vec3(greaterThanEqual(u1, vec3(0.0)));
+    w0 = axis_weights(u0, face0, t0);
+    w1 = axis_weights(u1, face1, t1) * v_inside1;
+    t0 *= r;
+    t1 *= r * v_inside1;
+  } else {
+    // Most blocks: the tents alone, a branch taken alike by all of a block's fragments.
+    w0 = vec3(1.0) - abs(u0);
+    w1 = vec3(1.0) - abs(u1);
+    t0 = mix(mix(-r, r, lessThan(u0, vec3(0.0))), vec3(0.0), lessThanEqual(w0, vec3(0.0)));
+    t1 = mix(mix(-r, r, lessThan(u1, vec3(0.0))), vec3(0.0), lessThanEqual(w1, vec3(0.0)));
+    w0 = max(w0, vec3(0.0));
+    w1 = max(w1, vec3(0.0));
+  }
+  // The block's values, entry dx + 2 dy at dz = 0 and 1, and their slopes,
+  // interpolated in z, then y (pairs dx = 0, 1), then x.
+  vec4 vz = v_values0 * w0.z + v_values1 * w1.z;
+  vec4 tz = v_values0 * t0.z + v_values1 * t1.z;
+  vec2 vy = vz.xy * w0.y + vz.zw * w1.y;
+  vec2 ty = tz.xy * w0.y + tz.zw * w1.y + vz.xy * t0.y + vz.zw * t1.y;
+  float value = vy.x * w0.x + vy.y * w1.x;
+  float slope = ty.x * w0.x + ty.y * w1.x + vy.x * t0.x + vy.y * t1.x;
   float weight = (w0.x + w1.x) * (w0.y + w1.y) * (w0.z + w1.z);
   frag_color = vec4(value, weight, slope, 0.0);
 }

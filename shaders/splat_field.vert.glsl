@@ -29,9 +29,18 @@ uniform sampler2D u_occlusion;
 uniform int u_tile;
 uniform float u_opaque;
 
+uniform vec3 u_dims;              // the volume's voxels per axis
+
 flat out vec3 v_origin;
 flat out vec4 v_values0;
 flat out vec4 v_values1;
+// Per axis, 1 where the block's voxel 0 is the volume's first or last, where
+// its voxel 1 is the last, and where voxel 1 is inside the volume.
+flat out vec3 v_first0;
+flat out vec3 v_last0;
+flat out vec3 v_last1;
+flat out vec3 v_inside1;
+flat out int v_on_face;   // 1 where any of them holds: the block needs the flat weights
 
 // The largest X (p = the camera X of the voxel axes) or Y over the support
 // cut at depth offset t, sum u_a p_a over |u_a| <= 1 with sum u_a q_a = t
@@ -58,6 +67,11 @@ void main() {
   v_origin = a_origin;
   v_values0 = a_values0;
   v_values1 = a_values1;
+  v_first0 = vec3(equal(a_origin, vec3(0.0)));
+  v_last0 = vec3(equal(a_origin, u_dims - 1.0));
+  v_last1 = vec3(equal(a_origin + 1.0, u_dims - 1.0));
+  v_inside1 = vec3(lessThan(a_origin + 1.0, u_dims));
+  v_on_face = int(any(greaterThan(v_first0 + v_last0 + v_last1 + (1.0 - v_inside1), vec3(0.0))));
   // The cut's bounding rectangle, about the centre (by symmetry, its least X at t is minus the largest at -t).
   mat3 m = transpose(u_half_to_camera);   // rows: the camera X, Y, Z of the support's three half axes
   vec2 hi = vec2(cut_extent(m[0], m[2], t), cut_extent(m[1], m[2], t));

@@ -36,7 +36,7 @@ out vec4 frag_color;
 #include "optical_depth.glsl"
 
 // Pieces per slab: 2 leave 10% more error on the engine, 8 no less than 4.
-const int kPieces = 4;
+const int kPieces = 2;
 
 // A homogeneous piece of value v and ray length `length`, premultiplied.
 vec4 piece(float v, float length) {

@@ -41,7 +41,7 @@ struct BenchParams {
   // that a burst of load on a shared machine hits one round, not one mode.
   int rounds = 1;
   // A warm-up frame slower than this (0: no limit) gets only the frames that
-  // fit in 5x the budget, and the mode's denser settings are skipped.
+  // fit in 5x the budget, and the mode's denser settings beyond 1 per voxel are skipped.
   double frame_budget_ms = 0;
   std::string tf;                          // --tf for every dataset; empty: each dataset's own default
   std::string backend = "auto";

@@ -181,7 +181,9 @@ bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec
                 static_cast<long long>(p.slices), p.ms.median, p.error->rmse, p.error->psnr, p.error->max_abs);
     std::fflush(stdout);
     points.push_back(p);
-    if (over_budget && spv != params.densities.back()) {
+    // Up to 1 sample per voxel every setting is measured, slow or not: the
+    // summary sets splat against slice2d at 0.5 and 1 (issue 16).
+    if (over_budget && spv >= 1 && spv != params.densities.back()) {
       char what[160], why[160];
       std::snprintf(what, sizeof what, "%s on %s above %g per voxel", spec.name.c_str(), d.name.c_str(), spv);
       std::snprintf(why, sizeof why, "the warm-up frame at %g samples per voxel took %.0f ms, over the %.0f ms budget",

@@ -74,8 +74,8 @@ int bench_command(const std::vector<std::string>& args) {
            "sweeps of each view, one after the other; a point's time is the median of its rounds' medians "
            "(default 1; --quick: 3)");
   p.option("frame-budget-ms", &b.frame_budget_ms,
-           "a slower warm-up frame gets fewer timed frames and ends the mode's sweep (default 0: none; "
-           "--quick: 2000)");
+           "a slower warm-up frame gets fewer timed frames and, above 1 sample per voxel, ends the mode's sweep "
+           "(default 0: none; --quick: 2000)");
   p.option("tf", &b.tf, "transfer function for every dataset (default: each dataset's preset)");
   p.option("backend", &b.backend, "GL context: egl, osmesa or auto");
   p.option("background", &b.background, "background R,G,B for the displayed-image error and the peers (default 0,0,0)");

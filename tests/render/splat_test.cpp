@@ -231,6 +231,41 @@ TEST(Splat, CtMatchesTheReference) {
   }
 }
 
+// Issue 16: at the bench's sample distances (0.5 and 1 per voxel of the
+// smallest spacing), view and presets, the sheets are no less accurate than
+// slice2d at the same distance. Slice2d's planes cut every cell slab along
+// one axis at its middle; image-aligned sheets fall anywhere in the cells,
+// and taken as point samples they lost to it on the engine (0.0068 against
+// 0.0057 at 1 per voxel, 512 x 512); the Hermite slabs between sheets win.
+TEST(Splat, NoLessAccurateThanSlice2dAtTheSameSampleDistance) {
+  for (const char* file : {"ct_engine_256x256x128_u8.vti", "ct_head_vtk_headsq_64x64x93_i16.nrrd"}) {
+    const std::string path = test::shared_data(file);
+    if (path.empty()) GTEST_SKIP() << file << " is absent";
+    const Volume volume = read_volume(path);
+    const TransferFunction tf = resolve_transfer_function("default", volume);
+    const Camera camera = test::view_camera(volume, 30, 20, 128);
+    const Image reference = render_reference(volume, tf, camera);
+    Context& context = test::shared_context(Backend::egl);
+    auto splat = make_renderer(RenderMode::splat, context);
+    auto slice2d = make_renderer(RenderMode::slice2d, context);
+    for (VolumeRenderer* r : {splat.get(), slice2d.get()}) {
+      r->set_volume(volume);
+      r->set_transfer_function(tf);
+    }
+    const double spacing = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
+    for (double spv : {0.5, 1.0}) {
+      RenderParams params;
+      params.sample_distance = spacing / spv;
+      splat->draw(camera, params);
+      slice2d->draw(camera, params);
+      const double e_splat = compare_images(splat->read_image(), reference).rmse;
+      const double e_slice2d = compare_images(slice2d->read_image(), reference).rmse;
+      std::cout << file << " at " << spv << " per voxel: splat RMSE " << e_splat << ", slice2d " << e_slice2d << "\n";
+      EXPECT_LE(e_splat, e_slice2d) << file << " at " << spv << " per voxel";
+    }
+  }
+}
+
 // The kernels the transfer function needs, rebuilt only when it changes:
 // with sheet buffers every voxel at a corner of a cell (of the clamped field)
 // whose range of values is not wholly transparent, found here cell by cell,
