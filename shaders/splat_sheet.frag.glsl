@@ -15,8 +15,9 @@
 // the box face where the ray enters or leaves inside the slab (as slice3d's
 // plane_stretch does), so a homogeneous box adds up to its exact chord. The
 // stretch is integrated as kPieces homogeneous pieces. Against point samples
-// (each sheet's value for its half-slabs) this halves the error on the CT
-// engine and head at one sheet per voxel; README "Splat kernel and slabs".
+// (each sheet's value for its half-slabs) this cuts the error on the CT
+// engine and head at one sheet per voxel 2.5-3x (README, "Splat: kernel,
+// cut-off and slabs").
 uniform sampler2D u_front;       // the sheet at camera depth u_sheet_depth - u_d
 uniform sampler2D u_back;        // the sheet at u_sheet_depth
 uniform sampler1D u_transfer;
@@ -35,7 +36,8 @@ out vec4 frag_color;
 
 #include "optical_depth.glsl"
 
-// Pieces per slab: 2 leave 10% more error on the engine, 8 no less than 4.
+// Pieces per slab, each a transfer-function fetch: 4 have 10-20% less error
+// than 2 on the engine and head, 8 no less than 4.
 const int kPieces = 2;
 
 // A homogeneous piece of value v and ray length `length`, premultiplied.
@@ -58,22 +60,25 @@ void main() {
   bool has_front = f.g >= 0.99, has_back = k.g >= 0.99;
   if (!has_front && !has_back) discard;
   vec2 p = gl_FragCoord.xy;
-  vec3 a = u_ray_a[0] + p.x * u_ray_a[1] + p.y * u_ray_a[2];
   vec3 b = u_ray_b[0] + p.x * u_ray_b[1] + p.y * u_ray_b[2];
-  vec3 inv = 1.0 / b;   // +-inf along an axis the ray is parallel to: the slab test still holds
-  vec3 t0 = (u_box_min - a) * inv, t1 = (u_box_max - a) * inv;
-  vec3 near3 = min(t0, t1), far3 = max(t0, t1);
-  float z0 = max(max(max(near3.x, near3.y), near3.z), u_near);
-  float z1 = min(min(far3.x, far3.y), far3.z);
   float back_z = u_sheet_depth, front_z = back_z - u_d;
   // Values, and slopes per slab (d times per unit of depth).
   float vf = f.r / f.g, mf = f.b / f.g * u_d, vb = k.r / k.g, mb = k.b / k.g * u_d;
-  // The depths [lo, hi] this slab composites.
+  // The depths [lo, hi] this slab composites: all of it between two points
+  // in the box, else a half or the stretch to where the ray enters or leaves.
   float lo = front_z, hi = back_z;
-  if (!has_front) lo = front_z < z0 ? z0 : back_z - 0.5 * u_d;
-  if (!has_back) hi = back_z > z1 ? z1 : front_z + 0.5 * u_d;
-  lo = max(lo, z0);
-  hi = min(hi, z1);
+  if (!has_front || !has_back) {
+    vec3 a = u_ray_a[0] + p.x * u_ray_a[1] + p.y * u_ray_a[2];
+    vec3 inv = 1.0 / b;   // +-inf along an axis the ray is parallel to: the slab test still holds
+    vec3 t0 = (u_box_min - a) * inv, t1 = (u_box_max - a) * inv;
+    vec3 near3 = min(t0, t1), far3 = max(t0, t1);
+    float z0 = max(max(max(near3.x, near3.y), near3.z), u_near);
+    float z1 = min(min(far3.x, far3.y), far3.z);
+    if (!has_front) lo = front_z < z0 ? z0 : back_z - 0.5 * u_d;
+    if (!has_back) hi = back_z > z1 ? z1 : front_z + 0.5 * u_d;
+    lo = max(lo, z0);
+    hi = min(hi, z1);
+  }
   float piece_length = max(hi - lo, 0.0) * length(b) / float(kPieces);
   vec4 sum = vec4(0.0);
   for (int i = 0; i < kPieces; ++i) {

@@ -190,8 +190,9 @@ TransferFunction engine_tf() {
 
 // Real CT against the reference, at the default 2 sheets per voxel. With
 // sheet buffers the sheets are the reference's own field, classified after
-// reconstruction, so the error is that of sampling it at the planes
-// (measured: head 1.1e-3, engine 2.2e-4, like slice3d's). Composited whole,
+// reconstruction, so the error is that of the Hermite slabs between the
+// planes (measured: head 3.5e-4, engine 2.8e-4; point samples, as slice3d
+// takes them, were at 1.1e-3 and 2.2e-4). Composited whole,
 // Westover's order classifies the voxels before it reconstructs them with a
 // Gaussian wider than the trilinear filter, so it cannot converge to the
 // reference: its bounds are the measured errors with a margin, tight enough
@@ -205,7 +206,7 @@ TEST(Splat, CtMatchesTheReference) {
     double sheets_bound;
     double whole_bound;
   };
-  for (const Case& k : {Case{"head", "ct_head_vtk_headsq_64x64x93_i16.nrrd", 30, 15, 3e-3, 0.06},
+  for (const Case& k : {Case{"head", "ct_head_vtk_headsq_64x64x93_i16.nrrd", 30, 15, 7e-4, 0.06},
                         Case{"engine", "ct_engine_256x256x128_u8.vti", -35, 25, 1e-3, 0.015}}) {
     const std::string path = test::shared_data(k.file);
     if (path.empty()) GTEST_SKIP() << k.file << " is absent";
@@ -243,7 +244,7 @@ TEST(Splat, NoLessAccurateThanSlice2dAtTheSameSampleDistance) {
     if (path.empty()) GTEST_SKIP() << file << " is absent";
     const Volume volume = read_volume(path);
     const TransferFunction tf = resolve_transfer_function("default", volume);
-    const Camera camera = test::view_camera(volume, 30, 20, 128);
+    const Camera camera = test::view_camera(volume, 30, 20, 96);
     const Image reference = render_reference(volume, tf, camera);
     Context& context = test::shared_context(Backend::egl);
     auto splat = make_renderer(RenderMode::splat, context);
