@@ -18,7 +18,7 @@
 // neighbouring sheets is the cubic Hermite curve through their values and
 // slopes (a sheet whose neighbour lies in a transparent cell or past the box
 // stands for its half of the slab with its tangent line), classified by the
-// transfer function in four pieces, opacity-corrected and composited onto the
+// transfer function in two pieces, opacity-corrected and composited onto the
 // image. The order within a sheet does not matter, so nothing pops as the
 // view turns. Blocks whose cut lies in tiles of the image that are already
 // opaque to within kTerminationEpsilon are not drawn (early splat
