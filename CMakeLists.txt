@@ -89,7 +89,7 @@ lamina_library(lamina_transfer transfer lamina_volume nlohmann_json::nlohmann_js
 lamina_library(lamina_geometry geometry lamina_common)
 lamina_library(lamina_paging paging lamina_volume lamina_geometry)
 lamina_library(lamina_reference reference lamina_volume lamina_transfer lamina_geometry lamina_image)
-lamina_library(lamina_distributed distributed lamina_geometry)
+lamina_library(lamina_distributed distributed lamina_geometry lamina_paging)
 add_library(lamina_core INTERFACE)
 target_link_libraries(lamina_core INTERFACE lamina_image lamina_volume lamina_transfer lamina_geometry lamina_reference)
 
@@ -105,11 +105,12 @@ if(LAMINA_GL)
 
   # Flag parsing and the volume arguments (--raw-*, phantom:NAME): lamina's
   # and lamina-viewer's, compiled once.
-  add_library(lamina_cli_options STATIC src/cli/args.cpp src/cli/volume_args.cpp src/cli/transfer_function_args.cpp)
-  target_link_libraries(lamina_cli_options PUBLIC lamina_volume)
+  add_library(lamina_cli_options STATIC src/cli/args.cpp src/cli/volume_args.cpp src/cli/transfer_function_args.cpp
+              src/cli/scene_args.cpp)
+  target_link_libraries(lamina_cli_options PUBLIC lamina_volume lamina_render)
   file(GLOB cli_sources CONFIGURE_DEPENDS src/cli/*.cpp)
   list(REMOVE_ITEM cli_sources ${PROJECT_SOURCE_DIR}/src/cli/args.cpp ${PROJECT_SOURCE_DIR}/src/cli/volume_args.cpp
-       ${PROJECT_SOURCE_DIR}/src/cli/transfer_function_args.cpp)
+       ${PROJECT_SOURCE_DIR}/src/cli/transfer_function_args.cpp ${PROJECT_SOURCE_DIR}/src/cli/scene_args.cpp)
   add_executable(lamina ${cli_sources})
   target_link_libraries(lamina PRIVATE lamina_render lamina_bench lamina_cli_options nlohmann_json::nlohmann_json)
   install(TARGETS lamina)

@@ -24,7 +24,7 @@
 // two planes lies in the chord (capped at d/2), so a plane's share fades to 0
 // as it reaches the volume's surface, where a sample is a matter of rounding.
 //
-// Variants: QUANTISE (see texel_coordinate), COUNT_SAMPLES (adds the samples taken to a counter), TERMINATE
+// Variants: QUANTISE (see texel_coordinate), PART (see texture_point), COUNT_SAMPLES (adds the samples taken to a counter), TERMINATE
 // (front to back: a ray ends within the slab once it is opaque), SHADING
 // (Blinn-Phong headlight on the gradient, from six more samples), MIP (writes the largest
 // table coordinate for GL_MAX blending; mip_resolve.frag.glsl applies the
@@ -101,8 +101,30 @@ vec3 texel_coordinate(vec3 p) {
   return v + v_texel_offset;
 }
 
+#ifdef PART
+uniform vec3 u_whole_texels;          // the whole volume's size in texels
+uniform vec3 u_inverse_whole_texels;
+uniform vec3 u_part_first;            // the whole's texel that is the part's texel 0
+#endif
+
+// The texture coordinate of texel coordinate t. With PART (distributed
+// rendering, 16- and 32-bit data, whose filtering weights are floats) the
+// texture holds only a part of the volume and has power-of-two sides: the
+// point the whole volume's texture would filter at, t * (1 / size) * size
+// rounded as the GL rounds it, is moved to the part and scaled by a power of
+// two, both exact, so the part filters at exactly that point, with the same
+// texels and weights, and a rank's samples equal one process's.
+vec3 texture_point(vec3 t) {
+#ifdef PART
+  vec3 at = (t * u_inverse_whole_texels) * u_whole_texels;
+  return (at - u_part_first) * u_inverse_texels;
+#else
+  return t * u_inverse_texels;
+#endif
+}
+
 float data_value(vec3 p) {
-  return texture(u_volume, texel_coordinate(p) * u_inverse_texels).r * u_value_map.x + u_value_map.y;
+  return texture(u_volume, texture_point(texel_coordinate(p))).r * u_value_map.x + u_value_map.y;
 }
 
 #ifdef SHADING
@@ -122,7 +144,7 @@ vec3 gradient(vec3 p) {
   for (int a = 0; a < 3; ++a) {
     vec3 e = vec3(0.0);
     e[a] = 1.0;
-    g[a] = texture(u_volume, (c + e) * u_inverse_texels).r - texture(u_volume, (c - e) * u_inverse_texels).r;
+    g[a] = texture(u_volume, texture_point(c + e)).r - texture(u_volume, texture_point(c - e)).r;
   }
   return g * u_value_map.x * u_inverse_2h;
 }

@@ -33,7 +33,7 @@ lamina_test(test_dicom dicom LABEL core LIBS lamina_core lamina_gdcm nlohmann_js
 lamina_test(test_paging paging LABEL core LIBS lamina_paging)
 if(LAMINA_GL)
   lamina_test(test_gl gl LABEL gl LIBS lamina_gl)
-  lamina_test(test_render render LABEL gl LIBS lamina_render)
+  lamina_test(test_render render LABEL gl LIBS lamina_render lamina_distributed)
   lamina_test(test_cli cli LABEL cli LIBS lamina_core)
   lamina_test(test_stress stress LABEL stress LIBS lamina_render)
   lamina_test(test_bench bench LABEL core LIBS lamina_bench)
@@ -49,7 +49,7 @@ endif()
 
 # lamina-mpi under a real mpirun (-DLAMINA_MPI=ON).
 if(LAMINA_MPI AND TARGET lamina-mpi)
-  lamina_test(test_mpi mpi LABEL mpi LIBS lamina_image)
+  lamina_test(test_mpi mpi LABEL mpi LIBS lamina_image lamina_volume nlohmann_json::nlohmann_json)
   add_dependencies(test_mpi lamina lamina-mpi)
   target_compile_definitions(test_mpi PRIVATE LAMINA_EXE="$<TARGET_FILE:lamina>"
                              LAMINA_MPI_EXE="$<TARGET_FILE:lamina-mpi>" MPIEXEC="${MPIEXEC_EXECUTABLE}")

@@ -92,22 +92,41 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
 }
 
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume) {
-  std::vector<BrickRange> ranges(size_t(grid.count()));
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type) || grid.dims != volume.dims)
-    return ranges;
+    return std::vector<BrickRange>(size_t(grid.count()));
+  return brick_layer_ranges(grid, volume, 0, 0, grid.bricks.z);
+}
+
+SliceRange brick_layer_slices(const BrickGrid& grid, int layer_lo, int layer_hi) {
+  if (layer_hi <= layer_lo) return {};
+  return {std::max(layer_lo * grid.brick_size - 1, 0), std::min(layer_hi * grid.brick_size, grid.dims.z - 1)};
+}
+
+std::vector<BrickRange> brick_layer_ranges(const BrickGrid& grid, const Volume& slab, int first_slice, int layer_lo,
+                                           int layer_hi) {
+  layer_lo = std::clamp(layer_lo, 0, grid.bricks.z);
+  layer_hi = std::clamp(layer_hi, layer_lo, grid.bricks.z);
+  const int64_t per_layer = int64_t(grid.bricks.x) * grid.bricks.y;
+  std::vector<BrickRange> ranges(size_t(per_layer * (layer_hi - layer_lo)));
+  if (ranges.empty()) return ranges;
+  check_voxels(slab);
+  const SliceRange needed = brick_layer_slices(grid, layer_lo, layer_hi);
+  if (slab.dims.x != grid.dims.x || slab.dims.y != grid.dims.y || first_slice > needed.first ||
+      first_slice + slab.dims.z <= needed.last)
+    throw_bad_input(slab.source, "the slices read for the brick ranges do not hold the bricks' layers");
   const int b = grid.brick_size;
   const glm::ivec3 d = grid.dims;
-  const DataValue value{volume};
+  const DataValue value{slab};
   // One pass over the voxels, a z-layer of bricks at a time: each voxel row
   // of the layer (and the one-voxel border) updates the ranges of the bricks
   // it touches, so each voxel is converted about once, not once per brick.
-  parallel_for(0, grid.bricks.z, [&](int64_t bk) {
-    std::vector<BrickRange> layer(size_t(grid.bricks.x) * grid.bricks.y, BrickRange{INFINITY, -INFINITY});
+  parallel_for(layer_lo, layer_hi, [&](int64_t bk) {
+    std::vector<BrickRange> layer(size_t(per_layer), BrickRange{INFINITY, -INFINITY});
     std::vector<float> row(size_t(d.x));
     const int k_lo = std::max(int(bk) * b - 1, 0), k_hi = std::min((int(bk) + 1) * b, d.z - 1);
     for (int k = k_lo; k <= k_hi; ++k)
       for (int j = 0; j < d.y; ++j) {
-        const size_t base = volume.index(0, j, k);
+        const size_t base = slab.index(0, j, k - first_slice);
         for (int i = 0; i < d.x; ++i) row[size_t(i)] = value(base + size_t(i));
         // The bricks along y whose footprint [bj b - 1, (bj + 1) b] holds row j.
         for (int bj = std::max(j / b - 1, 0); bj <= std::min((j + 1) / b, grid.bricks.y - 1); ++bj) {
@@ -122,9 +141,7 @@ std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume&
           }
         }
       }
-    for (int bj = 0; bj < grid.bricks.y; ++bj)
-      for (int bi = 0; bi < grid.bricks.x; ++bi)
-        ranges[size_t(grid.index(bi, bj, int(bk)))] = layer[size_t(bi + grid.bricks.x * bj)];
+    std::copy(layer.begin(), layer.end(), ranges.begin() + ptrdiff_t(per_layer * (bk - layer_lo)));
   });
   return ranges;
 }

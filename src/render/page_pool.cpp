@@ -59,19 +59,19 @@ int64_t PagePool::texture_bytes() const {
   return layout_.capacity() * layout_.slot_bytes(int64_t(texel_bytes_));
 }
 
-int64_t PagePool::place(const Volume& volume, int64_t page, uint64_t stamp) {
+int64_t PagePool::place(const Volume& volume, int64_t page, uint64_t stamp, const glm::ivec3& first) {
   const auto placement = table_.place(page, stamp);
   if (!placement) return -1;
   if (placement->upload) {
-    fill(volume, page, placement->slot);
+    fill(volume, page, placement->slot, first);
     ++uploads;
   }
   return placement->slot;
 }
 
-void PagePool::fill(const Volume& volume, int64_t page, int64_t slot) {
+void PagePool::fill(const Volume& volume, int64_t page, int64_t slot, const glm::ivec3& first) {
   const int side = layout_.slot_side;
-  const glm::ivec3 lo = layout_.page_lo(page) - layout_.ghost, at = layout_.slot_origin(slot), size(side);
+  const glm::ivec3 lo = layout_.page_lo(page) - layout_.ghost - first, at = layout_.slot_origin(slot), size(side);
   const size_t texels = size_t(side) * side * side;
   scratch_.resize(texels * texel_bytes_);
   fill_block_texels(volume, lo, size, scratch_.data());

@@ -35,11 +35,14 @@ class PagePool {
   // The slot of `page` for the batch `stamp` (stamps start at 1 and grow),
   // filled from `volume` when the page was not resident; -1 when every slot
   // is already placed in this batch. `uploads` counts the slots filled.
-  int64_t place(const Volume& volume, int64_t page, uint64_t stamp);
+  // `volume` may be a part of the whole whose sample 0 is the whole's
+  // sample `first` (distributed rendering): texels beyond it are clamped to
+  // it, so the part must hold what the drawn boxes sample.
+  int64_t place(const Volume& volume, int64_t page, uint64_t stamp, const glm::ivec3& first = glm::ivec3(0));
   int64_t uploads = 0;
 
  private:
-  void fill(const Volume& volume, int64_t page, int64_t slot);
+  void fill(const Volume& volume, int64_t page, int64_t slot, const glm::ivec3& first);
 
   PageLayout layout_;
   PageTable table_;

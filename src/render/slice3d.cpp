@@ -21,22 +21,6 @@ namespace {
 // needs no more than its 256 stored values; wider data is resampled to this.
 constexpr int kPreintegrationTableSize = 1024;
 
-// Everything of a volume but its voxels (copying them first would double the peak memory).
-Volume volume_geometry(const Volume& v) {
-  Volume g;
-  g.dims = v.dims;
-  g.spacing = v.spacing;
-  g.origin = v.origin;
-  g.direction = v.direction;
-  g.type = v.type;
-  g.rescale_slope = v.rescale_slope;
-  g.rescale_intercept = v.rescale_intercept;
-  g.stored_range = v.stored_range;
-  g.source = v.source;
-  g.notes = v.notes;
-  return g;
-}
-
 // Texture coordinate of a data value x in a table of `size` entries over
 // `range`: x * map.x + map.y puts entry e at (e + 0.5) / size.
 glm::dvec2 table_coordinate_map(const ValueRange& range, int size) {
@@ -278,12 +262,41 @@ void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume) {
   context_.make_current();
   source_ = std::move(volume);
   source_is_copy_ = false;
-  volume_ = volume_geometry(v);
-  // The textures are made on the first frame, when the budget and the mode are known.
-  volume_texture_.reset();
-  pool_.reset();
+  partial_ = false;
+  source_first_ = glm::ivec3(0);
   grid_ = make_brick_grid(v.dims, v.spacing, options_.brick_size);
   ranges_ = volume_brick_ranges(grid_, v);
+  adopt_geometry(v);
+}
+
+void Slice3dRenderer::share_volume_part(VolumePart part) {
+  if (!part.samples) throw_gl("slice3d", "share_volume_part() without samples");
+  const Volume& s = *part.samples;
+  const Volume& whole = part.geometry;
+  if (s.voxels.size() != size_t(s.voxel_count()) * voxel_size(s.type))
+    throw_bad_input(s.source, "voxel buffer does not match its dimensions");
+  if (s.type != whole.type || glm::any(glm::lessThan(part.first, glm::ivec3(0))) ||
+      glm::any(glm::greaterThan(part.first + s.dims, whole.dims)))
+    throw_bad_input(whole.source, "the part of the volume is not inside it or holds another type");
+  const BrickGrid grid = make_brick_grid(whole.dims, whole.spacing, options_.brick_size);
+  if (part.ranges.size() != size_t(grid.count()))
+    throw_gl("slice3d", "the part's brick ranges do not match the volume's brick grid");
+  context_.make_current();
+  source_ = std::move(part.samples);
+  source_is_copy_ = false;
+  partial_ = true;
+  source_first_ = part.first;
+  grid_ = grid;
+  ranges_ = std::move(part.ranges);
+  adopt_geometry(whole);
+}
+
+// What follows the volume's geometry and value range: the textures are made
+// on the first frame, when the budget and the mode are known.
+void Slice3dRenderer::adopt_geometry(const Volume& v) {
+  volume_ = volume_geometry(v);
+  volume_texture_.reset();
+  pool_.reset();
   classified_for_.reset();
   gradient_threshold_ = gradient_threshold(v);
   std::optional<TransferFunction> tf;
@@ -404,21 +417,45 @@ FrameStats Slice3dRenderer::draw(const Camera& world_camera, const RenderParams&
   return stats;
 }
 
+namespace {
+
+double frame_sample_distance(const Volume& volume, const Camera& volume_camera, const RenderParams& params) {
+  return resolve_sample_distance(volume.local_box(), volume.spacing, volume_camera.forward,
+                                 SamplingRequest{params.slices, params.sample_distance});
+}
+
+// 1 / cos of the widest ray's angle to the view direction.
+double widest_ray(const Camera& camera) {
+  return camera.perspective ? std::sqrt(1 + camera.half_height * camera.half_height * (1 + camera.aspect() * camera.aspect()))
+                            : 1.0;
+}
+
+int ghost_voxels(const glm::dvec3& spacing, double d, double widest, const RenderParams& params) {
+  const double smallest = std::min({spacing.x, spacing.y, spacing.z});
+  int ghost = params.shading ? 2 : 1;
+  if (params.preintegrated) ghost = std::max(ghost, int(std::floor(d * widest / smallest + 0.5)) + 1);
+  return ghost;
+}
+
+}  // namespace
+
+int slice3d_ghost_voxels(const Volume& volume, const Camera& world_camera, const RenderParams& params) {
+  const Camera camera = camera_in_volume_frame(world_camera, volume);
+  return ghost_voxels(volume.spacing, frame_sample_distance(volume, camera, params), widest_ray(camera), params);
+}
+
 Slice3dRenderer::FramePlan Slice3dRenderer::plan_frame(const Camera& world_camera, const RenderParams& params) const {
   FramePlan plan;
   plan.camera = camera_in_volume_frame(world_camera, volume_);
   const Camera& camera = plan.camera;
-  plan.d = resolve_sample_distance(volume_.local_box(), volume_.spacing, camera.forward,
-                                   SamplingRequest{params.slices, params.sample_distance});
+  plan.d = frame_sample_distance(volume_, camera, params);
   plan.frame = plan_slice_frame(volume_, world_camera, camera.forward, plan.d);
   plan.width = world_camera.width;
   plan.height = world_camera.height;
   plan.front_to_back = params.early_termination && !params.mip;
   // A pre-integrated slab reaches d / cos(theta) beyond its plane; skipping
   // looks one brick ahead, so it needs the slab to fit in a brick.
-  plan.widest = camera.perspective ? std::sqrt(1 + camera.half_height * camera.half_height *
-                                                       (1 + camera.aspect() * camera.aspect()))
-                                   : 1.0;
+  plan.widest = widest_ray(camera);
   const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
   const double brick_side = options_.brick_size * smallest;
   plan.skip = params.skip_empty_space && !params.mip && (!params.preintegrated || plan.d * plan.widest <= brick_side);
@@ -434,27 +471,38 @@ int64_t Slice3dRenderer::texture_budget(const RenderParams& params) const {
   return texture_budget_bytes({params.texture_budget_mb, gl_free_texture_memory_kb(), physical_memory_bytes()});
 }
 
+// A part of 16- or 32-bit data, in one texture, filters through the PART
+// shader variant (shaders/slice3d.frag.glsl, texture_point), whose texture
+// has power-of-two sides; 8-bit textures filter with 8-bit weights, which the
+// QUANTISE variant already makes the same in a texture of any size.
+bool Slice3dRenderer::part_exact() const { return partial_ && texel_bytes(volume_.type) > 1; }
+
+glm::ivec3 Slice3dRenderer::texture_dims() const {
+  if (!part_exact()) return source_->dims;
+  glm::ivec3 d(1);
+  for (int a = 0; a < 3; ++a)
+    while (d[a] < source_->dims[a]) d[a] *= 2;
+  return d;
+}
+
 bool Slice3dRenderer::fits_one_texture(const RenderParams& params) const {
   if (options_.paging == Paging::always) return false;
   const int limit = context_.capabilities().max_3d_texture_size;
-  if (glm::any(glm::greaterThan(volume_.dims, glm::ivec3(limit)))) return false;
-  return volume_.voxel_count() * int64_t(texel_bytes(volume_.type)) <= texture_budget(params);
+  const glm::ivec3 d = texture_dims();
+  if (glm::any(glm::greaterThan(d, glm::ivec3(limit)))) return false;
+  return int64_t(d.x) * d.y * d.z * int64_t(texel_bytes(volume_.type)) <= texture_budget(params);
 }
 
 void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams& params) {
   if (params.preintegrated) update_preintegration(plan.d);
+  ghost_ = ghost_voxels(volume_.spacing, plan.d, plan.widest, params);
   if (fits_one_texture(params)) {
     pool_.reset();
-    if (!volume_texture_) volume_texture_ = upload_volume_texture(*source_, context_.capabilities());
+    if (!volume_texture_) volume_texture_ = upload_volume_texture(*source_, context_.capabilities(), texture_dims());
     return;
   }
   volume_texture_.reset();
-  // Ghost voxels: 1 for a trilinear sample inside the page, 2 for its
-  // gradient (samples one voxel either side); a pre-integrated sample also
-  // fetches the next plane's point, up to d / cos(theta) on.
-  const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
-  int ghost = params.shading ? 2 : 1;
-  if (params.preintegrated) ghost = std::max(ghost, int(std::floor(plan.d * plan.widest / smallest + 0.5)) + 1);
+  const int ghost = ghost_;
   if (pool_ && pool_->layout().ghost >= ghost) return;
   pool_.reset();
   PageLayoutParams lp;
@@ -472,6 +520,17 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
                                                                      FrameStats& stats) {
   stats.bricks_total = grid_.count();
   std::vector<DrawBox> boxes;
+  if (partial_) {
+    // The part must hold the owned bricks' voxels and the ghosts around them.
+    if (!params.owned_bricks) throw_gl("slice3d", "a part of a volume is drawn only with RenderParams::owned_bricks");
+    const BrickBox& owned = *params.owned_bricks;
+    if (brick_count(owned) > 0) {
+      const glm::ivec3 lo = glm::max(owned.lo * grid_.brick_size - ghost_, glm::ivec3(0));
+      const glm::ivec3 hi = glm::min(owned.hi * grid_.brick_size + ghost_, volume_.dims);
+      if (glm::any(glm::lessThan(lo, source_first_)) || glm::any(glm::greaterThan(hi, source_first_ + source_->dims)))
+        throw_gl("slice3d", "the part of the volume does not hold the owned bricks and their ghost voxels");
+    }
+  }
   if (!plan.skip && !pool_ && !params.owned_bricks) {
     boxes.push_back({plan.frame.box});
     stats.bricks_drawn = grid_.count();
@@ -527,6 +586,8 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
   sort_rows_front_to_back(grid_, rows, plan.layout.rays, axis);
   for (const BrickBox& row : rows) {
     DrawBox box{brick_box_bounds(grid_, row)};
+    // PART moves a texel coordinate of the whole into the part itself.
+    if (!part_exact()) box.texel_offset = glm::vec3(-source_first_);
     if (pool_) {
       const int per_page = pool_->layout().page_size() / grid_.brick_size;
       const glm::ivec3 page = row.lo / per_page;
@@ -542,7 +603,7 @@ void Slice3dRenderer::place_pages(std::vector<DrawBox>& run, FrameStats& stats) 
   const int64_t uploads = pool_->uploads;
   ++page_stamp_;
   for (DrawBox& box : run) {
-    const int64_t slot = pool_->place(*source_, box.page, page_stamp_);
+    const int64_t slot = pool_->place(*source_, box.page, page_stamp_, source_first_);
     if (slot < 0) throw_gl("slice3d", "a run of boxes needs more pages than the pool holds");
     box.texel_offset = glm::vec3(pool_->layout().texel_offset(box.page, slot));
   }
@@ -662,8 +723,8 @@ void Slice3dRenderer::read_counters(const FramePlan& plan, const RenderParams& p
     stats.texture_bytes = pool_->texture_bytes();
     stats.pages_resident = pool_->resident();
   } else {
-    const int64_t voxels = volume_.voxel_count();
-    stats.texture_bytes = voxels * int64_t(texel_bytes(volume_.type));
+    const glm::ivec3 d = volume_texture_->dims;
+    stats.texture_bytes = int64_t(d.x) * d.y * d.z * int64_t(texel_bytes(volume_.type));
   }
   int64_t shaded = 0;
   for (size_t q = 0; q < queries_; ++q) {
@@ -695,6 +756,8 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   if (params.preintegrated) defines.push_back("PREINTEGRATED");
   if (params.count_samples) defines.push_back("COUNT_SAMPLES");
   if (format == GL_R8) defines.push_back("QUANTISE");
+  const bool part = part_exact() && !pool_;
+  if (part) defines.push_back("PART");
   const bool terminate = params.early_termination && !params.mip;
   if (terminate) defines.push_back("TERMINATE");
   const Program& p = programs_.get({"slice3d.vert.glsl", "slice3d.frag.glsl", defines});
@@ -704,11 +767,16 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   // Image-plane offsets per pixel: half extents h (tan of half the field of
   // view for perspective) and h * aspect, across height and width pixels.
   const double h = c.half_height, w = h * c.aspect();
-  const glm::dvec3 texels = pool_ ? glm::dvec3(pool_->layout().pool_texels()) : glm::dvec3(volume_.dims);
+  const glm::dvec3 texels = pool_ ? glm::dvec3(pool_->layout().pool_texels()) : glm::dvec3(volume_texture_->dims);
   set_uniform(p, "u_view_projection", frame.view_projection);
   set_uniform(p, "u_extent", frame.box.extent());
   set_uniform(p, "u_voxels_per_unit", glm::dvec3(volume_.dims) / frame.box.extent());
   set_uniform(p, "u_inverse_texels", 1.0 / texels);
+  if (part) {
+    set_uniform(p, "u_whole_texels", glm::dvec3(volume_.dims));
+    set_uniform(p, "u_inverse_whole_texels", 1.0 / glm::dvec3(volume_.dims));
+    set_uniform(p, "u_part_first", glm::dvec3(source_first_));
+  }
   set_uniform(p, "u_eye", c.eye);
   set_uniform(p, "u_forward", c.forward);
   set_uniform(p, "u_pixel_origin", -w * c.right - h * c.up);

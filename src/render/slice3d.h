@@ -95,6 +95,26 @@ struct Slice3dOptions {
   int64_t max_pages = 0;            // pool slots at most (0: what the texture budget holds)
 };
 
+// Distributed rendering (src/distributed): a part of a volume. The renderer
+// keeps the whole volume's geometry, brick grid and brick ranges, so the
+// camera, plane lattice, classification and box where rays enter and leave
+// are the whole's, and samples only `samples`: the whole's samples [first,
+// first + samples->dims), which must hold the voxels of the owned bricks
+// (RenderParams::owned_bricks, required with a part) and
+// slice3d_ghost_voxels more on every side, clamped to the volume.
+struct VolumePart {
+  Volume geometry;                        // the whole volume (its voxels are not used); stored_range the whole's
+  std::shared_ptr<const Volume> samples;  // the part's samples, of the whole's type
+  glm::ivec3 first{0};
+  std::vector<BrickRange> ranges;         // the whole's brick ranges (volume_brick_ranges, brick_layer_ranges)
+};
+
+// The voxels a frame with these settings samples beyond the boxes it draws:
+// 1 for a trilinear sample, 2 for its gradient (one voxel either side); a
+// pre-integrated sample also fetches the next plane's point, up to
+// d / cos(theta) on. Pages carry this many ghost voxels; a VolumePart needs them.
+int slice3d_ghost_voxels(const Volume& volume, const Camera& world_camera, const RenderParams& params);
+
 class Slice3dRenderer final : public VolumeRenderer {
  public:
   explicit Slice3dRenderer(Context& context, const Slice3dOptions& options = {});
@@ -106,6 +126,8 @@ class Slice3dRenderer final : public VolumeRenderer {
   void set_volume(const Volume& volume) override;
   void share_volume(std::shared_ptr<const Volume> volume) override;
   bool holds_shared_volume() const override { return source_ != nullptr && !source_is_copy_; }
+  // Holds only `part.samples` of the volume (see VolumePart).
+  void share_volume_part(VolumePart part);
   void set_transfer_function(const TransferFunction& tf) override;
   FrameStats draw(const Camera& world_camera, const RenderParams& params) override;
   Image read_image() override;
@@ -144,6 +166,9 @@ class Slice3dRenderer final : public VolumeRenderer {
   void finish_compositing(const FramePlan& plan, const RenderParams& params, FrameStats& stats);
   void read_counters(const FramePlan& plan, const RenderParams& params, FrameStats& stats);
 
+  void adopt_geometry(const Volume& volume);
+  bool part_exact() const;
+  glm::ivec3 texture_dims() const;
   bool fits_one_texture(const RenderParams& params) const;
   int64_t texture_budget(const RenderParams& params) const;
   void update_preintegration(double sample_distance);
@@ -165,6 +190,9 @@ class Slice3dRenderer final : public VolumeRenderer {
   Slice3dOptions options_;
   std::shared_ptr<const Volume> source_;  // the voxels, which textures and pages are filled from
   bool source_is_copy_ = false;           // set_volume's own copy, not the caller's
+  bool partial_ = false;                  // source_ is a VolumePart's samples
+  glm::ivec3 source_first_{0};            // the whole's sample that is source_'s sample 0
+  int ghost_ = 1;                         // the ghost voxels the frame being drawn samples
   Volume volume_;                     // the volume's geometry and type (no voxels)
   std::optional<VolumeTexture> volume_texture_;  // the one-texture path
   std::optional<PagePool> pool_;      // the paged path

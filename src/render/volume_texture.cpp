@@ -104,13 +104,16 @@ int chunk_layers(const Volume& volume, size_t bytes_per_voxel) {
 
 }  // namespace
 
-VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps) {
+VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels) {
   check_fits(volume, caps);
+  const glm::ivec3 d = texels == glm::ivec3(0) ? volume.dims : glm::max(texels, volume.dims);
+  if (glm::any(glm::greaterThan(d, glm::ivec3(caps.max_3d_texture_size))))
+    throw_gl("uploading " + volume.source, "a padded texture side exceeds GL_MAX_3D_TEXTURE_SIZE");
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
     throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
   const VolumeTexels format = volume_texel_format(volume);
   VolumeTexture vt;
-  vt.dims = volume.dims;
+  vt.dims = d;
   vt.internal_format = format.internal_format;
   vt.value_scale = format.value_scale;
   vt.value_offset = format.value_offset;
@@ -118,15 +121,15 @@ VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& ca
   glBindTexture(GL_TEXTURE_3D, vt.texture.id());
   set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  const bool as_stored = volume.type == VoxelType::u8 || volume.type == VoxelType::u16 || volume.type == VoxelType::f32;
-  const glm::ivec3 d = volume.dims;
+  const bool as_stored = (volume.type == VoxelType::u8 || volume.type == VoxelType::u16 || volume.type == VoxelType::f32) &&
+                         d == volume.dims;
   if (as_stored) {
     glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type,
                  volume.voxels.data());
   } else {
     // Converted a chunk of layers at a time: no converted copy of the whole volume.
     glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type, nullptr);
-    const int layers = chunk_layers(volume, format.texel_bytes);
+    const int layers = std::min(chunk_layers(volume, format.texel_bytes), d.z);
     std::vector<uint8_t> chunk(size_t(d.x) * d.y * size_t(layers) * format.texel_bytes);
     for (int z = 0; z < d.z; z += layers) {
       const int n = std::min(layers, d.z - z);

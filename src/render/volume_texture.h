@@ -48,7 +48,10 @@ struct VolumeTexture {
 
 // Throws a GL error naming the volume when a side exceeds GL_MAX_3D_TEXTURE_SIZE
 // (slice3d pages those) or the upload fails (out of memory). Types stored
-// in another form are converted a few layers at a time.
-VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps);
+// in another form are converted a few layers at a time. `texels` (0: the
+// volume's dims) may be larger than the volume: the texels beyond it repeat
+// its last ones, as CLAMP_TO_EDGE would.
+VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps,
+                                    const glm::ivec3& texels = glm::ivec3(0));
 
 }  // namespace lamina

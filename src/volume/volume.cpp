@@ -187,4 +187,19 @@ std::string voxel_sha256(const Volume& volume) {
   return sha256_hex(std::string_view(reinterpret_cast<const char*>(volume.voxels.data()), volume.voxels.size()));
 }
 
+Volume volume_geometry(const Volume& v) {
+  Volume g;
+  g.dims = v.dims;
+  g.spacing = v.spacing;
+  g.origin = v.origin;
+  g.direction = v.direction;
+  g.type = v.type;
+  g.rescale_slope = v.rescale_slope;
+  g.rescale_intercept = v.rescale_intercept;
+  g.stored_range = v.stored_range;
+  g.source = v.source;
+  g.notes = v.notes;
+  return g;
+}
+
 }  // namespace lamina

@@ -104,4 +104,7 @@ Camera camera_in_volume_frame(const Camera& world_camera, const Volume& volume);
 // sha256 of the voxel bytes as stored (hex), the proof used by the reader tests.
 std::string voxel_sha256(const Volume& volume);
 
+// Everything of a volume but its voxels (copying them first would double the peak memory).
+Volume volume_geometry(const Volume& volume);
+
 }  // namespace lamina

@@ -21,39 +21,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string quoted(const std::string& text) {
-  std::string q = "'";
-  for (char c : text) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+const auto quoted = test::shell_quote;
+using Outcome = test::CommandOutcome;
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Outcome {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-  int err_lines() const { return int(std::count(err.begin(), err.end(), '\n')); }
-};
-
-// Runs `lamina ARGS` in `cwd` (default: a scratch folder), capturing stdout and stderr in files.
+// Runs `lamina ARGS` in `cwd` (default: a scratch folder).
 Outcome lamina(const std::string& args, const std::string& cwd = "") {
-  static int counter = 0;
-  const std::string dir = test::scratch_dir("cli-run-" + std::to_string(counter++));
-  const std::string where = cwd.empty() ? dir : cwd;
-  const std::string command = "cd " + quoted(where) + " && " + quoted(LAMINA_EXE) + " " + args + " > " +
-                              quoted(dir + "/out.txt") + " 2> " + quoted(dir + "/err.txt");
-  const int status = std::system(command.c_str());
-  Outcome r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_text(dir + "/out.txt");
-  r.err = read_text(dir + "/err.txt");
-  return r;
+  return test::run_command(quoted(LAMINA_EXE) + " " + args, cwd);
 }
 
 std::string bad_dir() { return test::source_dir() + "/tests/data/bad"; }

@@ -22,34 +22,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Outcome = test::CommandOutcome;
 
 Outcome lamina(const std::string& args) {
 #ifndef LAMINA_EXE
   (void)args;
   return {};
 #else
-  static int counter = 0;
-  const std::string dir = test::scratch_dir("dicom-cli-" + std::to_string(counter++));
-  const std::string command = std::string("'") + LAMINA_EXE + "' " + args + " > '" + dir + "/out.txt' 2> '" + dir +
-                              "/err.txt'";
-  const int status = std::system(command.c_str());
-  Outcome r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_text(dir + "/out.txt");
-  r.err = read_text(dir + "/err.txt");
-  return r;
+  return test::run_command(test::shell_quote(LAMINA_EXE) + " " + args);
 #endif
 }
 

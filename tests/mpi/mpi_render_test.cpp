@@ -1,47 +1,24 @@
 // lamina-mpi under a real mpirun: the IceT composite of N ranks equals the
 // single-process image (issue 12), and a failing rank ends every rank.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <cstdlib>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "image/image.h"
 #include "support/test_support.h"
+#include "volume/readers.h"
 
 namespace lamina {
 namespace {
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+const auto quoted = test::shell_quote;
+using Outcome = test::CommandOutcome;
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Outcome {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-// Runs a shell command line in a scratch folder, with a time limit so a
-// hanging rank fails the test instead of stalling the suite.
-Outcome run(const std::string& command_line) {
-  static int counter = 0;
-  const std::string dir = test::scratch_dir("mpi-run-" + std::to_string(counter++));
-  const std::string command = "cd " + quoted(dir) + " && timeout 300 " + command_line + " > " +
-                              quoted(dir + "/out.txt") + " 2> " + quoted(dir + "/err.txt");
-  const int status = std::system(command.c_str());
-  Outcome r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_text(dir + "/out.txt");
-  r.err = read_text(dir + "/err.txt");
-  return r;
-}
+// A time limit, so a hanging rank fails the test instead of stalling the suite.
+Outcome run(const std::string& command_line) { return test::run_command(command_line, "", 300); }
 
 // mpirun as root in CI, with more ranks than cores; -q keeps mpirun's own
 // notices out of stderr, so what is left there is lamina-mpi's.
@@ -57,6 +34,7 @@ struct Scene {
 
 struct Images {
   Image single, distributed;
+  nlohmann::json report;  // lamina-mpi's --json
 };
 
 // The same scene by `lamina render` in one process and by `lamina-mpi` on
@@ -69,11 +47,11 @@ Images render_both(const std::string& volume, const std::string& flags, int rank
                              quoted(dir + "/single.png") + " --out-float " + quoted(dir + "/single.pfm"));
   EXPECT_EQ(single.exit_code, 0) << single.err;
   const Outcome distributed =
-      run(mpirun(ranks) + quoted(LAMINA_MPI_EXE) + " render " + common + " " + distributed_flags + " --out " +
+      run(mpirun(ranks) + quoted(LAMINA_MPI_EXE) + " render " + common + " " + distributed_flags + " --json --out " +
           quoted(dir + "/mpi.png") + " --out-float " + quoted(dir + "/mpi.pfm"));
   EXPECT_EQ(distributed.exit_code, 0) << distributed.err;
   if (single.exit_code != 0 || distributed.exit_code != 0) return {};
-  return {read_pfm(dir + "/single.pfm"), read_pfm(dir + "/mpi.pfm")};
+  return {read_pfm(dir + "/single.pfm"), read_pfm(dir + "/mpi.pfm"), nlohmann::json::parse(distributed.out)};
 }
 
 double covered(const Image& image) {
@@ -151,6 +129,119 @@ TEST(MpiRender, TransparentRanksAndMoreRanksThanBricks) {
   EXPECT_GT(covered(images.single), 0.02);
   const ErrorMetrics e = compare_images(images.distributed, images.single, {.include_alpha = false});
   EXPECT_LE(e.max_abs, 1e-5);
+  // Each rank's texture holds its box and ghosts, not the volume.
+  const int64_t volume_bytes = images.report.at("volume_bytes");
+  for (const nlohmann::json& r : images.report.at("per_rank")) {
+    EXPECT_LT(r.at("texture_bytes").get<int64_t>(), volume_bytes / 2) << r.dump();
+    EXPECT_LT(r.at("box_bytes").get<int64_t>(), volume_bytes / 2) << r.dump();
+  }
+
+  // The non-empty block alone is 2 x 1 x 1 bricks: 5 of 7 ranks get none,
+  // read nothing for their box and hold no texture.
+  std::vector<uint8_t> block;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < 8; ++j)
+      for (int i = 16; i < 32; ++i) block.push_back(voxels[size_t(i + nx * (j + ny * k))]);
+  std::ofstream(dir + "/block.raw", std::ios::binary).write(reinterpret_cast<const char*>(block.data()),
+                                                            std::streamsize(block.size()));
+  const std::string block_flags = "--raw-dims 16,8,8 --raw-type u8 --tf " + quoted(dir + "/tf.json") +
+                                  " --azimuth 35 --elevation 25";
+  const Images few = render_both(dir + "/block.raw", block_flags, 7, "--no-skip", "--no-termination");
+  ASSERT_GT(few.single.width, 0);
+  EXPECT_GT(covered(few.single), 0.02);
+  EXPECT_LE(compare_images(few.distributed, few.single, {.include_alpha = false}).max_abs, 1e-5);
+  int without = 0;
+  for (const nlohmann::json& r : few.report.at("per_rank"))
+    if (r.at("bricks") == 0) {
+      ++without;
+      EXPECT_EQ(r.at("texture_bytes"), 0) << r.dump();
+      EXPECT_EQ(r.at("box_bytes"), 0) << r.dump();
+    }
+  EXPECT_EQ(without, 5);
+}
+
+// The head as a .pvti of 4 x 4 x 12 piece files (raw appended data), as
+// VTK's parallel writers leave a large volume: lamina-mpi reads each rank's
+// regions from the pieces they overlap only.
+std::string write_head_pvti(const std::string& head, const std::string& dir) {
+  const Volume v = read_volume(head);
+  const glm::ivec3 cuts(4, 4, 12);
+  std::ostringstream pieces;
+  for (int c = 0; c < cuts.z; ++c)
+    for (int b = 0; b < cuts.y; ++b)
+      for (int a = 0; a < cuts.x; ++a) {
+        const glm::ivec3 at(a, b, c), lo = at * v.dims / cuts, hi = (at + 1) * v.dims / cuts;
+        const std::string extent = std::to_string(lo.x) + " " + std::to_string(hi.x - 1) + " " + std::to_string(lo.y) +
+                                   " " + std::to_string(hi.y - 1) + " " + std::to_string(lo.z) + " " +
+                                   std::to_string(hi.z - 1);
+        const std::string name = "piece_" + std::to_string(a) + "_" + std::to_string(b) + "_" + std::to_string(c) + ".vti";
+        std::string data;
+        for (int k = lo.z; k < hi.z; ++k)
+          for (int j = lo.y; j < hi.y; ++j)
+            data.append(reinterpret_cast<const char*>(v.voxels.data()) + v.index(lo.x, j, k) * 2, size_t(hi.x - lo.x) * 2);
+        const uint64_t size = data.size();
+        std::ofstream out(dir + "/" + name, std::ios::binary);
+        out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+               "header_type=\"UInt64\">\n<ImageData WholeExtent=\"" << extent << "\" Origin=\"0 0 0\" Spacing=\""
+            << v.spacing.x << " " << v.spacing.y << " " << v.spacing.z << "\">\n<Piece Extent=\"" << extent
+            << "\">\n<PointData Scalars=\"ct\"><DataArray type=\"Int16\" Name=\"ct\" format=\"appended\" "
+               "offset=\"0\"/></PointData>\n</Piece>\n</ImageData>\n<AppendedData encoding=\"raw\">_";
+        out.write(reinterpret_cast<const char*>(&size), sizeof size);
+        out << data << "\n</AppendedData>\n</VTKFile>\n";
+        pieces << "<Piece Extent=\"" << extent << "\" Source=\"" << name << "\"/>\n";
+      }
+  const std::string path = dir + "/head.pvti";
+  std::ofstream(path) << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PImageData\" version=\"1.0\" "
+                         "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PImageData WholeExtent=\"0 "
+                      << v.dims.x - 1 << " 0 " << v.dims.y - 1 << " 0 " << v.dims.z - 1
+                      << "\" GhostLevel=\"0\" Origin=\"0 0 0\" Spacing=\"" << v.spacing.x << " " << v.spacing.y << " "
+                      << v.spacing.z << "\">\n<PPointData Scalars=\"ct\"><PDataArray type=\"Int16\" Name=\"ct\"/>"
+                         "</PPointData>\n" << pieces.str() << "</PImageData>\n</VTKFile>\n";
+  return path;
+}
+
+TEST(MpiRender, RanksReadOnlyTheirPiecesOfAPvti) {
+  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string dir = test::scratch_dir("mpi-pvti");
+  const std::string pvti = write_head_pvti(head, dir);
+  int64_t piece_bytes = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir))
+    if (f.path().extension() == ".vti") piece_bytes += int64_t(f.file_size());
+  const Images images = render_both(pvti, "--tf ct-skin-bone --shading --azimuth 30 --elevation 20", 4, "--no-skip",
+                                    "--no-termination");
+  ASSERT_GT(images.single.width, 0);
+  EXPECT_GT(covered(images.single), 0.05);
+  const ErrorMetrics e = compare_images(images.distributed, images.single, {.include_alpha = false});
+  EXPECT_LE(e.rmse, 1e-6);
+  EXPECT_LE(e.max_abs, 1e-5);
+  EXPECT_EQ(images.report.at("reading"), "pieces");
+  int64_t range_total = 0;
+  for (const nlohmann::json& r : images.report.at("per_rank")) {
+    const int64_t range = r.at("range_bytes"), box = r.at("box_bytes"), read = r.at("bytes_read");
+    EXPECT_EQ(read, range + box) << r.dump();
+    // A quarter of the volume and the pieces its borders and ghosts reach, never the whole.
+    EXPECT_LT(range, piece_bytes * 6 / 10) << r.dump();
+    EXPECT_LT(box, piece_bytes * 6 / 10) << r.dump();
+    EXPECT_GT(box, 0) << r.dump();
+    range_total += range;
+  }
+  // The range pass reads every piece, most once: a share's border slices add a layer of pieces.
+  EXPECT_GE(range_total, piece_bytes);
+  EXPECT_LT(range_total, piece_bytes * 7 / 4);
+}
+
+// With a texture budget below its box, a rank pages its box: the pages its
+// bricks touch, filled from its part of the volume.
+TEST(MpiRender, ARankBeyondItsBudgetPagesItsBox) {
+  LAMINA_REQUIRE_SHARED(engine, "ct_engine_256x256x128_u8.vti");
+  const std::string flags = "--tf " + quoted(test::source_dir() + "/examples/engine.json") +
+                            " --azimuth 30 --elevation 20 --gpu-memory 1";
+  const Images images = render_both(engine, flags, 2, "--no-skip", "--no-termination");
+  ASSERT_GT(images.single.width, 0);
+  const ErrorMetrics e = compare_images(images.distributed, images.single, {.include_alpha = false});
+  EXPECT_LE(e.rmse, 1e-6);
+  EXPECT_LE(e.max_abs, 1e-5);
+  for (const nlohmann::json& r : images.report.at("per_rank")) EXPECT_LE(r.at("texture_bytes"), 1 << 20) << r.dump();
 }
 
 // One rank cannot read its input (a truncated file given to rank 2 alone,
@@ -168,15 +259,17 @@ TEST(MpiRender, AFailingRankEndsEveryRankWithOneLine) {
   const Outcome r = run(mpirun(2) + quoted(LAMINA_MPI_EXE) + " render " + quoted(head) + tail + " : -np 1 " +
                         quoted(LAMINA_MPI_EXE) + " render " + quoted(dir + "/truncated.nrrd") + tail);
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err_lines(), 1) << r.err;
   EXPECT_NE(r.err.find("rank 2: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("truncated.nrrd: "), std::string::npos) << r.err;
 }
 
 TEST(MpiRender, UsageErrorsAreOneLine) {
-  const Outcome r = run(mpirun(2) + quoted(LAMINA_MPI_EXE) + " render phantom:blob --width 0");
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  for (const std::string flags : {"--width 0", "--tf auto", "--shading --mip"}) {
+    const Outcome r = run(mpirun(2) + quoted(LAMINA_MPI_EXE) + " render phantom:blob " + flags);
+    EXPECT_EQ(r.exit_code, 2) << flags << ": " << r.err;
+    EXPECT_EQ(r.err_lines(), 1) << flags << ": " << r.err;
+  }
 }
 
 }  // namespace

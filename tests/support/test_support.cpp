@@ -1,7 +1,12 @@
 #include "support/test_support.h"
 
+#include <sys/wait.h>
+
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 
@@ -32,6 +37,35 @@ std::string scratch_dir(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string shell_quote(const std::string& text) {
+  std::string q = "'";
+  for (char c : text) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+int CommandOutcome::err_lines() const { return int(std::count(err.begin(), err.end(), '\n')); }
+
+CommandOutcome run_command(const std::string& command_line, const std::string& cwd, int time_limit_s) {
+  static int counter = 0;
+  const std::string dir = scratch_dir("run-" + std::to_string(counter++));
+  const std::string limit = time_limit_s > 0 ? "timeout " + std::to_string(time_limit_s) + " " : "";
+  const std::string command = "cd " + shell_quote(cwd.empty() ? dir : cwd) + " && " + limit + command_line + " > " +
+                              shell_quote(dir + "/out.txt") + " 2> " + shell_quote(dir + "/err.txt");
+  const int status = std::system(command.c_str());
+  CommandOutcome r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(dir + "/out.txt");
+  r.err = read_text(dir + "/err.txt");
+  return r;
 }
 
 }  // namespace lamina::test

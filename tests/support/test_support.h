@@ -14,6 +14,25 @@ std::string source_dir();
 // A fresh, empty scratch directory for this test, private to this process.
 std::string scratch_dir(const std::string& name);
 
+// The text of a file ("" when it cannot be read).
+std::string read_text(const std::string& path);
+// `text` as one shell word.
+std::string shell_quote(const std::string& text);
+
+// What a command line did: its exit code (-1 when it did not exit, e.g.
+// killed by a signal) and what it wrote to stdout and stderr.
+struct CommandOutcome {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+  int err_lines() const;
+};
+// Runs `command_line` through the shell in `cwd` (default: a fresh scratch
+// folder), capturing stdout and stderr in files. With time_limit_s > 0 the
+// command is killed past it (timeout(1)), so a hang fails the test instead
+// of stalling the suite.
+CommandOutcome run_command(const std::string& command_line, const std::string& cwd = "", int time_limit_s = 0);
+
 }  // namespace lamina::test
 
 // Skips the current test with a clear message when a shared file is absent.

@@ -15,13 +15,6 @@
 namespace lamina {
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 // One opacity segment from 0 (alpha 0) to 100 (alpha 1) with the given shaping.
 TransferFunction one_segment(double midpoint, double sharpness) {
   TransferFunction tf;
@@ -37,7 +30,7 @@ struct VectorCounts {
 
 // Every case of a conformance-vector file (the format of ../shared/data/tf_vectors.json).
 VectorCounts check_vectors(const std::string& path) {
-  const nlohmann::json vectors = nlohmann::json::parse(read_text(path));
+  const nlohmann::json vectors = nlohmann::json::parse(test::read_text(path));
   VectorCounts n;
   for (const nlohmann::json& c : vectors.at("cases")) {
     const std::string name = c.at("name").get<std::string>();

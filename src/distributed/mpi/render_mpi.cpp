@@ -6,6 +6,16 @@
 //
 //   mpirun -np 4 lamina-mpi render head.nrrd --tf ct-bone --out head.png --json
 //
+// No rank reads or holds the whole volume (distributed/volume_parts.h): the
+// brick-range pass is split by z-layers of bricks and its ranges gathered on
+// every rank, which then all build the same decomposition; each rank reads
+// its box and the ghost voxels its frame samples beyond it, and its renderer
+// holds only those (Slice3dRenderer::share_volume_part). A .pvti is read by
+// region, from the piece files a region overlaps; other files through
+// read_volume, whose voxels may be a memory-mapped view of the file (then
+// touching a region reads only it) or, from a reader that decodes the whole
+// file, are dropped once the rank has copied its regions.
+//
 // Errors: a rank that fails reports to the others at the next agreement
 // point (after reading, after rendering), so no rank waits in a collective
 // for one that has gone; rank 0 prints one line naming the failing rank and
@@ -14,14 +24,18 @@
 
 #include <chrono>
 #include <cstring>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "cli/scene_args.h"
 #include "common/error.h"
 #include "distributed/decomposition.h"
 #include "distributed/mpi/compositor.h"
+#include "distributed/volume_parts.h"
+#include "paging/page_fill.h"
 #include "render/slice3d.h"
 #include "transfer/transfer_table.h"
 
@@ -30,21 +44,9 @@ namespace {
 
 struct MpiRenderOptions {
   std::string volume_path;
-  std::string tf;
-  int slices = 0;
-  double sample_distance = 0;
-  CameraParams camera;
-  bool shading = false;
-  bool mip = false;
-  bool preintegrated = false;
-  bool no_skip = false;
+  cli::SceneFlags scene;
   bool no_termination = false;
-  bool count_samples = false;
-  glm::dvec3 background{0.0};
-  std::string out = "lamina-mpi.png";
-  std::string out_float;
-  std::string backend = "auto";
-  bool json = false;
+  int gpu_memory_mb = 0;
 };
 
 struct Ranks {
@@ -95,12 +97,122 @@ auto agreed(Agreement& agreement, Step step) {
 
 // Which bricks the transfer function leaves non-empty, for balancing only
 // (each rank's renderer classifies exactly for itself).
-std::vector<uint8_t> occupied_bricks(const BrickGrid& grid, const Volume& volume, const TransferFunction& tf) {
-  const OpacityPrefix prefix = make_opacity_prefix(make_transfer_table(tf, volume));
-  const std::vector<BrickRange> ranges = brick_ranges(grid, data_values(volume));
+std::vector<uint8_t> occupied_bricks(const std::vector<BrickRange>& ranges, const Volume& geometry,
+                                     const TransferFunction& tf) {
+  const OpacityPrefix prefix = make_opacity_prefix(make_transfer_table(tf, geometry));
   std::vector<uint8_t> occupied(ranges.size());
   for (size_t b = 0; b < ranges.size(); ++b) occupied[b] = !is_transparent(prefix, ranges[b].lo, ranges[b].hi);
   return occupied;
+}
+
+// Where a rank's samples come from, and how many bytes of voxel data it has read.
+class VolumeSource {
+ public:
+  VolumeSource() = default;
+  VolumeSource(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& params)
+      : params_(params) {
+    std::string name = path;
+    for (char& c : name) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (!raw && name.ends_with(".pvti")) {
+      pvti_ = read_pvti_layout(read_bytes(path, nullptr), path, params);
+      dims_ = pvti_->dims;
+    } else {
+      whole_ = std::make_shared<const Volume>(cli::load_volume_argument(path, raw, params));
+      dims_ = whole_->dims;
+    }
+  }
+
+  const glm::ivec3& dims() const { return dims_; }
+  // "pieces": a .pvti read by region; "view": voxels mapped from the file;
+  // "whole": a reader that read and decoded the whole file.
+  std::string reading() const { return pvti_ ? "pieces" : whole_voxel_bytes_ || !whole_->voxels.is_view() ? "whole" : "view"; }
+  // The geometry of the whole (from a region read at sample 0 for a .pvti).
+  Volume geometry(const Volume* region_at_origin) const {
+    Volume g = volume_geometry(pvti_ ? *region_at_origin : *whole_);
+    g.dims = dims_;
+    return g;
+  }
+
+  // The samples of `region`; `bytes` counts the voxel data read for them.
+  Volume read(const VoxelRegion& region, int64_t& bytes) {
+    if (pvti_)
+      return read_pvti_region(*pvti_, region.first, region.dims, params_,
+                              [&](const std::string& piece) { return read_bytes(piece, &bytes); });
+    bytes += region.count() * int64_t(voxel_size(whole_->type));
+    return copy_region(*whole_, region);
+  }
+
+  // Once the rank has its regions: a whole volume its reader decoded is dropped.
+  void release() {
+    if (whole_ && !whole_->voxels.is_view()) {
+      whole_voxel_bytes_ = int64_t(whole_->voxels.size());
+      whole_.reset();
+    }
+  }
+  // The voxel bytes the reader itself read (the whole file's, when it decoded it all).
+  int64_t reader_bytes() const { return whole_voxel_bytes_; }
+
+ private:
+  static std::string read_bytes(const std::string& path, int64_t* bytes) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw_bad_input(path, "cannot be opened");
+    std::string data((std::istreambuf_iterator<char>(in)), {});
+    if (in.bad()) throw_bad_input(path, "cannot be read");
+    if (bytes) *bytes += int64_t(data.size());
+    return data;
+  }
+
+  ReadParams params_;
+  std::optional<PvtiLayout> pvti_;
+  std::shared_ptr<const Volume> whole_;
+  glm::ivec3 dims_{0};
+  int64_t whole_voxel_bytes_ = 0;
+};
+
+// The geometry rank 0 read, on every rank (a .pvti's type and axes come
+// from its pieces, so they are known only where a region was read).
+void broadcast_geometry(Volume& g) {
+  double packed[21];
+  packed[0] = double(g.type);
+  for (int a = 0; a < 3; ++a) {
+    packed[1 + a] = g.dims[a];
+    packed[4 + a] = g.spacing[a];
+    packed[7 + a] = g.origin[a];
+    for (int b = 0; b < 3; ++b) packed[10 + 3 * a + b] = g.direction[a][b];
+  }
+  packed[19] = g.rescale_slope;
+  packed[20] = g.rescale_intercept;
+  MPI_Bcast(packed, 21, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  g.type = VoxelType(int(packed[0]));
+  for (int a = 0; a < 3; ++a) {
+    g.dims[a] = int(packed[1 + a]);
+    g.spacing[a] = packed[4 + a];
+    g.origin[a] = packed[7 + a];
+    for (int b = 0; b < 3; ++b) g.direction[a][b] = packed[10 + 3 * a + b];
+  }
+  g.rescale_slope = packed[19];
+  g.rescale_intercept = packed[20];
+}
+
+// Every rank's share of the brick ranges, in rank order (= brick index
+// order, the shares being consecutive layers), and the stored range of all
+// the shares together: the whole volume's.
+std::vector<BrickRange> gather_ranges(const std::vector<BrickRange>& mine, ValueRange& stored, const Ranks& ranks) {
+  const int count = int(mine.size() * 2);
+  std::vector<int> counts(size_t(ranks.size)), offsets(size_t(ranks.size), 0);
+  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  for (int r = 1; r < ranks.size; ++r) offsets[size_t(r)] = offsets[size_t(r) - 1] + counts[size_t(r) - 1];
+  std::vector<float> local;
+  for (const BrickRange& b : mine) local.insert(local.end(), {b.lo, b.hi});
+  std::vector<float> all(size_t(offsets.back() + counts.back()));
+  MPI_Allgatherv(local.data(), count, MPI_FLOAT, all.data(), counts.data(), offsets.data(), MPI_FLOAT, MPI_COMM_WORLD);
+  std::vector<BrickRange> ranges(all.size() / 2);
+  for (size_t b = 0; b < ranges.size(); ++b) ranges[b] = {all[2 * b], all[2 * b + 1]};
+  double lo = stored.min, hi = stored.max;
+  MPI_Allreduce(MPI_IN_PLACE, &lo, 1, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &hi, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  stored = {lo, hi};
+  return ranges;
 }
 
 // The pixels the box (volume frame) can cover, with a pixel of margin for
@@ -132,68 +244,93 @@ std::vector<int> visibility_order(const Decomposition& d, const BrickGrid& grid,
 int render(const std::vector<std::string>& args, const Ranks& ranks) {
   MpiRenderOptions o;
   cli::RawFlags raw;
+  cli::ArrayFlags array;
   cli::FlagParser p("lamina-mpi render");
   p.positional("VOLUME", &o.volume_path, true, "volume file, as for lamina render, or phantom:NAME");
-  p.option("tf", &o.tf, "transfer function: ParaView preset JSON file, preset name, or auto");
-  p.option("slices", &o.slices, "N planes across the box's extent along the view direction");
-  p.option("sample-distance", &o.sample_distance, "distance between planes in world units (default: 2 per voxel)");
-  p.option("width", &o.camera.width, "image width in pixels (default 512)");
-  p.option("height", &o.camera.height, "image height in pixels (default 512)");
-  p.option("azimuth", &o.camera.azimuth, "degrees about +Y (SPEC 4)");
-  p.option("elevation", &o.camera.elevation, "degrees about the camera's right axis; positive looks down");
-  p.option("zoom", &o.camera.zoom, "zoom factor");
-  p.flag("perspective", &o.camera.perspective, "30-degree perspective instead of orthographic");
-  p.flag("shading", &o.shading, "gradient (Blinn-Phong headlight) shading");
-  p.flag("mip", &o.mip, "maximum intensity projection");
-  p.flag("preintegrated", &o.preintegrated, "pre-integrated transfer function");
-  p.flag("no-skip", &o.no_skip, "turn empty-space skipping and early ray termination off");
+  cli::add_scene_flags(p, o.scene,
+                       {.out = "PNG rank 0 writes (default lamina-mpi.png)",
+                        .count_samples = "count each rank's ray samples (--json reports them)",
+                        .json = "rank 0 prints one JSON line with per-rank render and composite times, bytes "
+                                "read and work"});
   p.flag("no-termination", &o.no_termination,
          "keep empty-space skipping, turn early ray termination off (each rank terminates on its own "
          "opacity, so with it the image may differ from one process's by up to 1/4096)");
-  p.flag("count-samples", &o.count_samples, "count each rank's ray samples (--json reports them)");
-  p.option("background", &o.background, "background R,G,B in [0,1] (default 0,0,0)");
-  p.option("out", &o.out, "PNG rank 0 writes (default lamina-mpi.png)");
-  p.option("out-float", &o.out_float, "PFM rank 0 writes");
-  p.option("backend", &o.backend, "GL context on every rank: egl, osmesa or auto");
-  p.flag("json", &o.json, "rank 0 prints one JSON line with per-rank render and composite times and work");
+  p.option("gpu-memory", &o.gpu_memory_mb,
+           "texture memory in MB each rank's textures may take, as for lamina render; a rank pages its box beyond it");
   cli::add_raw_flags(p, raw);
+  cli::add_array_flags(p, array);
   if (!p.parse(args)) return 0;
-  if (o.camera.width < 1 || o.camera.width > 16384) throw_usage("--width", "expected 1..16384");
-  if (o.camera.height < 1 || o.camera.height > 16384) throw_usage("--height", "expected 1..16384");
-  if (!(o.camera.zoom > 0)) throw_usage("--zoom", "must be > 0");
-  if (p.given("slices") && p.given("sample-distance"))
-    throw_usage("--slices", "give either --slices or --sample-distance, not both");
-  if (o.shading && o.mip) throw_usage("--shading", "cannot be combined with --mip");
-  if (o.preintegrated && o.mip) throw_usage("--preintegrated", "cannot be combined with --mip");
+  cli::SceneFlags& scene = o.scene;
+  cli::check_scene_flags(p, scene);
+  if (o.gpu_memory_mb < 0) throw_usage("--gpu-memory", "must be >= 0");
+  // Both read every voxel's value, which no rank holds.
+  if (scene.tf.tf == "auto") throw_usage("--tf", "auto needs every voxel's histogram; lamina-mpi takes a preset or a file");
+  if (scene.out.empty()) scene.out = "lamina-mpi.png";
+  const std::optional<Backend> backend = parse_backend(scene.backend, "--backend");
 
   Agreement agreement(ranks);
   using clock = std::chrono::steady_clock;
   const auto read_start = clock::now();
-  // Each rank reads the whole volume for now; paged bricks will let it read its box and ghosts only.
-  const auto volume = agreed(agreement, [&] {
-    return std::make_shared<Volume>(cli::load_volume_argument(o.volume_path, cli::raw_params(p, raw)));
-  });
-  const TransferFunction tf = agreed(agreement, [&] { return resolve_transfer_function(o.tf, *volume); });
-  const double read_ms = std::chrono::duration<double, std::milli>(clock::now() - read_start).count();
-
   const Slice3dOptions slice3d_options;
-  const BrickGrid grid = make_brick_grid(volume->dims, volume->spacing, slice3d_options.brick_size);
-  const Decomposition decomposition =
-      decompose_bricks(grid, occupied_bricks(grid, *volume, tf), {.ranks = ranks.size});
-  const BrickBox mine = decomposition.rank_boxes[size_t(ranks.rank)];
-  const Camera camera = make_volume_camera(*volume, o.camera);
-  const Camera volume_camera = camera_in_volume_frame(camera, *volume);
+  const ReadParams read_params = cli::read_params(array, raw);
 
-  RenderParams params;
-  params.slices = o.slices;
-  params.sample_distance = o.sample_distance;
-  params.shading = o.shading;
-  params.mip = o.mip;
-  params.preintegrated = o.preintegrated;
-  params.skip_empty_space = !o.no_skip;
-  params.early_termination = !o.no_skip && !o.no_termination;
-  params.count_samples = o.count_samples;
+  // The brick-range pass, split by z-layers of bricks.
+  struct Share {
+    VolumeSource source;
+    Volume region;  // the share's slices (rank 0: from sample 0)
+    std::vector<BrickRange> ranges;
+    int64_t bytes = 0;
+  };
+  Share share = agreed(agreement, [&] {
+    Share s;
+    s.source = VolumeSource(o.volume_path, raw_params(p, raw), read_params);
+    // Layers need only the dims; the spacing is the geometry's, known after.
+    const BrickGrid layers = make_brick_grid(s.source.dims(), glm::dvec3(1.0), slice3d_options.brick_size);
+    const LayerShare mine = brick_layer_share(layers, ranks.rank, ranks.size);
+    const VoxelRegion region = layer_share_region(layers, mine);
+    if (!region.empty()) {
+      s.region = s.source.read(region, s.bytes);
+      s.ranges = brick_layer_ranges(layers, s.region, region.first.z, mine.lo, mine.hi);
+    } else {
+      s.region.stored_range = {INFINITY, -INFINITY};
+    }
+    return s;
+  });
+  Volume geometry = share.source.geometry(&share.region);
+  broadcast_geometry(geometry);
+  geometry.stored_range = share.region.stored_range;
+  std::vector<BrickRange> ranges = gather_ranges(share.ranges, geometry.stored_range, ranks);
+  share.region = Volume{};
+  const BrickGrid grid = make_brick_grid(geometry.dims, geometry.spacing, slice3d_options.brick_size);
+  if (ranges.size() != size_t(grid.count())) throw_gl("lamina-mpi", "the ranks' brick ranges do not cover the grid");
+
+  const TransferFunction tf = agreed(agreement, [&] {
+    TransferFunction t = cli::resolve_transfer_function_flags(scene.tf, geometry);
+    if (t.categorical) throw_usage("--tf", "a categorical transfer function reads every label; lamina-mpi has none");
+    return t;
+  });
+  const Decomposition decomposition =
+      decompose_bricks(grid, occupied_bricks(ranges, geometry, tf), {.ranks = ranks.size});
+  const BrickBox mine = decomposition.rank_boxes[size_t(ranks.rank)];
+  const Camera camera = make_volume_camera(geometry, scene.camera);
+  const Camera volume_camera = camera_in_volume_frame(camera, geometry);
+
+  RenderParams params = cli::scene_render_params(scene);
+  params.early_termination = !scene.no_skip && !o.no_termination;
+  params.texture_budget_mb = o.gpu_memory_mb;
   params.owned_bricks = mine;
+
+  // The rank's box and the ghost voxels its frame samples beyond it.
+  const VoxelRegion part_region = owned_region(grid, mine, slice3d_ghost_voxels(geometry, camera, params));
+  int64_t box_bytes = 0;
+  const auto part = agreed(agreement, [&] {
+    std::shared_ptr<const Volume> samples;
+    if (!part_region.empty()) samples = std::make_shared<const Volume>(share.source.read(part_region, box_bytes));
+    share.source.release();
+    return samples;
+  });
+  const double read_ms = std::chrono::duration<double, std::milli>(clock::now() - read_start).count();
+  const int64_t bytes_read = share.source.reader_bytes() > 0 ? share.source.reader_bytes() : share.bytes + box_bytes;
 
   struct Rendered {
     Image colour, maximum;
@@ -202,17 +339,22 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
     std::string gl_renderer;
   };
   const Rendered rendered = agreed(agreement, [&] {
-    auto context = create_offscreen_context(parse_backend(o.backend, "--backend"));
+    Rendered r;
+    // A rank with no bricks has nothing to draw: its image is transparent.
+    if (!part) {
+      r.colour = r.maximum = Image(scene.camera.width, scene.camera.height);
+      return r;
+    }
+    auto context = create_offscreen_context(backend);
     Slice3dRenderer renderer(*context, slice3d_options);
-    renderer.share_volume(volume);
+    renderer.share_volume_part({geometry, part, part_region.first, ranges});
     renderer.set_transfer_function(tf);
     const auto start = clock::now();
-    Rendered r;
     r.stats = renderer.draw(camera, params);
     context->finish();
     r.render_ms = std::chrono::duration<double, std::milli>(clock::now() - start).count();
     r.colour = renderer.read_image();
-    if (o.mip) r.maximum = renderer.read_mip_maximum();
+    if (scene.mip) r.maximum = renderer.read_mip_maximum();
     r.gl_renderer = context->gl_renderer();
     return r;
   });
@@ -221,53 +363,61 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
   const PixelRect covered = brick_count(mine) > 0 ? covered_pixels(volume_camera, brick_box_bounds(grid, mine))
                                                   : PixelRect{};
   CompositeStats composite_stats;
-  const Image image = o.mip ? compositor.composite_maximum(rendered.colour, rendered.maximum, covered, &composite_stats)
-                            : compositor.composite_blend(rendered.colour, covered,
-                                                         visibility_order(decomposition, grid, volume_camera),
-                                                         &composite_stats);
+  const Image image = scene.mip
+                          ? compositor.composite_maximum(rendered.colour, rendered.maximum, covered, &composite_stats)
+                          : compositor.composite_blend(rendered.colour, covered,
+                                                       visibility_order(decomposition, grid, volume_camera),
+                                                       &composite_stats);
 
-  // Per-rank figures to rank 0: render ms, composite ms, read ms, voxel bytes held, samples, bricks.
-  const double mine_figures[7] = {rendered.render_ms,
-                                  composite_stats.composite_ms,
-                                  read_ms,
-                                  double(volume->voxels.size()),
-                                  double(rendered.stats.samples),
-                                  double(brick_count(mine)),
-                                  decomposition.rank_weights[size_t(ranks.rank)]};
-  std::vector<double> figures(size_t(ranks.size) * 7);
-  MPI_Gather(mine_figures, 7, MPI_DOUBLE, figures.data(), 7, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  // Per-rank figures to rank 0.
+  const std::vector<std::pair<const char*, double>> mine_figures = {
+      {"render_ms", rendered.render_ms},
+      {"composite_ms", composite_stats.composite_ms},
+      {"read_ms", read_ms},
+      {"bytes_read", double(bytes_read)},
+      {"range_bytes", double(share.bytes)},
+      {"box_bytes", double(box_bytes)},
+      {"texture_bytes", double(rendered.stats.texture_bytes)},
+      {"samples", double(rendered.stats.samples)},
+      {"bricks", double(brick_count(mine))},
+      {"work", decomposition.rank_weights[size_t(ranks.rank)]}};
+  const int n = int(mine_figures.size());
+  std::vector<double> local, figures(size_t(ranks.size) * size_t(n));
+  for (const auto& f : mine_figures) local.push_back(f.second);
+  MPI_Gather(local.data(), n, MPI_DOUBLE, figures.data(), n, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   if (ranks.rank != 0) return 0;
 
-  const glm::vec3 background(o.background);
-  write_png(o.out, image, background);
-  if (!o.out_float.empty()) write_pfm(o.out_float, image, background);
-  if (o.json) {
+  const glm::vec3 background(scene.background);
+  write_png(scene.out, image, background);
+  if (!scene.out_float.empty()) write_pfm(scene.out_float, image, background);
+  if (scene.json) {
     nlohmann::json per_rank = nlohmann::json::array();
     for (int r = 0; r < ranks.size; ++r) {
-      const double* f = figures.data() + size_t(r) * 7;
-      per_rank.push_back({{"rank", r},
-                          {"render_ms", f[0]},
-                          {"composite_ms", f[1]},
-                          {"read_ms", f[2]},
-                          {"bytes_read", int64_t(f[3])},
-                          {"samples", int64_t(f[4])},
-                          {"bricks", int64_t(f[5])},
-                          {"work", f[6]}});
+      nlohmann::json entry = {{"rank", r}};
+      for (int f = 0; f < n; ++f) {
+        const double v = figures[size_t(r) * size_t(n) + size_t(f)];
+        const std::string name = mine_figures[size_t(f)].first;
+        if (name.ends_with("_ms") || name == "work") entry[name] = v;
+        else entry[name] = int64_t(v);
+      }
+      per_rank.push_back(entry);
     }
     std::cout << nlohmann::json{{"ranks", ranks.size},
-                                {"mode", o.mip ? "slice3d-mip" : "slice3d"},
-                                {"volume", volume->source},
+                                {"mode", scene.mip ? "slice3d-mip" : "slice3d"},
+                                {"volume", geometry.source},
+                                {"reading", share.source.reading()},
+                                {"volume_bytes", geometry.voxel_count() * int64_t(voxel_size(geometry.type))},
                                 {"tf", tf.name},
-                                {"width", o.camera.width},
-                                {"height", o.camera.height},
+                                {"width", scene.camera.width},
+                                {"height", scene.camera.height},
                                 {"gl_renderer", rendered.gl_renderer},
                                 {"imbalance", imbalance(decomposition.rank_weights)},
                                 {"per_rank", per_rank},
-                                {"out", o.out}}
+                                {"out", scene.out}}
                      .dump()
               << "\n";
   } else {
-    std::cout << o.out << "\n";
+    std::cout << scene.out << "\n";
   }
   return 0;
 }

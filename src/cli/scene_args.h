@@ -1,0 +1,47 @@
+// The flags that describe one rendered picture, shared by `lamina render`
+// and `lamina-mpi render`: the camera, the sampling, the mode, skipping, the
+// transfer function and the outputs, with their checks.
+#pragma once
+
+#include <string>
+
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "geometry/camera.h"
+#include "render/renderer.h"
+
+namespace lamina::cli {
+
+struct SceneFlags {
+  TransferFunctionFlags tf;
+  CameraParams camera;
+  int slices = 0;
+  double sample_distance = 0;
+  bool shading = false;
+  bool mip = false;
+  bool preintegrated = false;
+  bool no_skip = false;
+  bool count_samples = false;
+  glm::dvec3 background{0.0};
+  std::string out;
+  std::string out_float;
+  std::string backend = "auto";
+  bool json = false;
+};
+
+// What differs between the commands' help texts.
+struct SceneFlagsHelp {
+  std::string out = "PNG to write";
+  std::string count_samples = "count the ray samples the shader takes (--json reports them; slows the frame)";
+  std::string json = "print one JSON line with the settings and the frame's figures";
+};
+
+void add_scene_flags(FlagParser& parser, SceneFlags& flags, const SceneFlagsHelp& help = {});
+// After parsing: usage errors naming the flag for values out of range and
+// combinations that do not go together.
+void check_scene_flags(const FlagParser& parser, const SceneFlags& flags);
+// The render parameters the flags give (--no-skip: neither skipping nor
+// early termination).
+RenderParams scene_render_params(const SceneFlags& flags);
+
+}  // namespace lamina::cli

@@ -1,0 +1,124 @@
+// slice3d on a part of a volume (distributed rendering): a renderer that
+// holds only a box of bricks and its ghost voxels draws that box exactly as
+// a renderer holding the whole volume does, for 8-, 16- and 32-bit data, in
+// every mode, and refuses a part that lacks what its frame samples.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/error.h"
+#include "distributed/volume_parts.h"
+#include "paging/page_fill.h"
+#include "render/render_test_support.h"
+#include "render/slice3d.h"
+#include "volume/phantoms.h"
+
+namespace lamina {
+namespace {
+
+// The Marschner-Lobb phantom stored as `type`.
+Volume phantom(VoxelType type) {
+  PhantomParams pp;
+  pp.dims = {37, 30, 27};
+  pp.spacing = {1.0, 0.9, 1.2};
+  const Volume f = make_marschner_lobb(pp);
+  if (type == VoxelType::f32) return f;
+  Volume v = f;
+  v.type = type;
+  v.voxels.resize(size_t(f.voxel_count()) * voxel_size(type));
+  const std::vector<float> values = data_values(f);
+  const ValueRange r = data_range(f);
+  for (size_t i = 0; i < values.size(); ++i) {
+    const double t = (values[i] - r.min) / r.width();
+    if (type == VoxelType::u8) v.voxels[i] = uint8_t(std::lround(255.0 * t));
+    else {
+      const int16_t s = int16_t(std::lround(-3000.0 + 6000.0 * t));
+      std::memcpy(v.voxels.data() + 2 * i, &s, 2);
+    }
+  }
+  update_stored_range(v);
+  return v;
+}
+
+TransferFunction translucent_tf(const Volume& v) {
+  const ValueRange r = data_range(v);
+  const auto at = [&](double t) { return r.min + t * r.width(); };
+  TransferFunction tf;
+  tf.name = "translucent";
+  tf.colors = {ColorPoint{at(0), {0.2, 0.3, 0.9}}, ColorPoint{at(0.55), {0.9, 0.6, 0.2}}, ColorPoint{at(1), {1, 1, 0.8}}};
+  tf.opacities = {OpacityPoint{at(0), 0.0}, OpacityPoint{at(0.4), 0.0}, OpacityPoint{at(0.62), 0.3},
+                  OpacityPoint{at(1), 0.5}};
+  tf.opacity_unit_distance = 1.0;
+  return tf;
+}
+
+TEST(VolumePart, APartDrawsItsBoxAsTheWholeVolumeDoes) {
+  Context& context = test::shared_context(Backend::egl);
+  struct Mode {
+    const char* name;
+    bool shading, preintegrated, mip;
+  };
+  const Mode modes[] = {{"post-classified", false, false, false},
+                        {"pre-integrated", false, true, false},
+                        {"shaded", true, false, false},
+                        {"MIP", false, false, true}};
+  for (VoxelType type : {VoxelType::u8, VoxelType::i16, VoxelType::f32}) {
+    const auto volume = std::make_shared<const Volume>(phantom(type));
+    const TransferFunction tf = translucent_tf(*volume);
+    Slice3dRenderer whole(context);
+    whole.share_volume(volume);
+    whole.set_transfer_function(tf);
+    const BrickGrid grid = make_brick_grid(volume->dims, volume->spacing, Slice3dOptions{}.brick_size);
+    // An inner box, its ghosts cut from the volume on every side but one.
+    const BrickBox box{{1, 1, 0}, {3, 3, 1}};
+    for (const Mode& mode : modes)
+      for (bool perspective : {false, true}) {
+        const Camera camera = test::view_camera(*volume, 35, 20, 64, perspective, perspective ? 1.5 : 1.0);
+        RenderParams params;
+        params.shading = mode.shading;
+        params.preintegrated = mode.preintegrated;
+        params.mip = mode.mip;
+        params.early_termination = false;
+        params.owned_bricks = box;
+        const FrameStats whole_stats = whole.draw(camera, params);
+        const Image expected = whole.read_image();
+
+        const VoxelRegion region = owned_region(grid, box, slice3d_ghost_voxels(*volume, camera, params));
+        Slice3dRenderer part(context);
+        part.share_volume_part({volume_geometry(*volume), std::make_shared<const Volume>(copy_region(*volume, region)),
+                                region.first, volume_brick_ranges(grid, *volume)});
+        part.set_transfer_function(tf);
+        const FrameStats part_stats = part.draw(camera, params);
+        const Image got = part.read_image();
+        const std::string what = std::string(to_string(type)) + " " + mode.name + (perspective ? " perspective" : "");
+        EXPECT_GT(covered_fraction(expected), 0.02) << what;
+        EXPECT_LE(compare_images(got, expected).max_abs, 1e-6) << what;
+        EXPECT_EQ(part_stats.bricks_drawn, whole_stats.bricks_drawn) << what;
+        // Its texture (power-of-two sides for 16 and 32 bits) holds the box and ghosts, not the volume.
+        EXPECT_LT(part_stats.texture_bytes, whole_stats.texture_bytes * 3 / 4) << what;
+      }
+  }
+}
+
+TEST(VolumePart, APartWithoutItsGhostsOrOwnedBricksIsRefused) {
+  Context& context = test::shared_context(Backend::egl);
+  const auto volume = std::make_shared<const Volume>(phantom(VoxelType::u8));
+  const BrickGrid grid = make_brick_grid(volume->dims, volume->spacing, Slice3dOptions{}.brick_size);
+  const BrickBox box{{1, 1, 0}, {4, 3, 2}};
+  const Camera camera = test::view_camera(*volume, 35, 20, 32, false, 1.0);
+  RenderParams params;
+  params.shading = true;  // two ghost voxels
+  const VoxelRegion thin = owned_region(grid, box, 1);
+  Slice3dRenderer part(context);
+  part.share_volume_part({volume_geometry(*volume), std::make_shared<const Volume>(copy_region(*volume, thin)),
+                          thin.first, volume_brick_ranges(grid, *volume)});
+  part.set_transfer_function(translucent_tf(*volume));
+  EXPECT_THROW(part.draw(camera, params), Error);  // no owned bricks
+  params.owned_bricks = box;
+  EXPECT_THROW(part.draw(camera, params), Error);  // one ghost voxel where shading needs two
+  params.shading = false;
+  EXPECT_NO_THROW(part.draw(camera, params));
+}
+
+}  // namespace
+}  // namespace lamina
