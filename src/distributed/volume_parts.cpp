@@ -4,21 +4,33 @@
 #include <cstring>
 
 #include "common/error.h"
-#include "paging/page_fill.h"
 
 namespace lamina {
 
 LayerShare brick_layer_share(const BrickGrid& grid, int rank, int ranks) {
   const int64_t layers = grid.bricks.z, n = std::max(ranks, 1);
-  // Boundaries ceil(r L / N): rank 0 gets ceil(L / N) >= 1 layers.
-  const auto boundary = [&](int64_t r) { return int((r * layers + n - 1) / n); };
+  const auto boundary = [&](int64_t r) { return int(r * layers / n); };
   return {boundary(rank), boundary(int64_t(rank) + 1)};
 }
 
 VoxelRegion layer_share_region(const BrickGrid& grid, const LayerShare& share) {
-  const SliceRange slices = brick_layer_slices(grid, share.lo, share.hi);
-  if (slices.count() <= 0) return {};
-  return {{0, 0, slices.first}, {grid.dims.x, grid.dims.y, slices.count()}};
+  const int lo = share.lo * grid.brick_size, hi = std::min(share.hi * grid.brick_size, grid.dims.z);
+  if (hi <= lo) return {};
+  return {{0, 0, lo}, {grid.dims.x, grid.dims.y, hi - lo}};
+}
+
+std::vector<size_t> pvti_piece_share(const std::vector<int64_t>& voxels, int rank, int ranks) {
+  int64_t total = 0;
+  for (int64_t v : voxels) total += v;
+  // A piece goes to the rank its middle sample falls to.
+  std::vector<size_t> mine;
+  int64_t before = 0;
+  for (size_t p = 0; p < voxels.size(); ++p) {
+    const int64_t middle = before + voxels[p] / 2;
+    if (total > 0 && middle * std::max(ranks, 1) / total == rank) mine.push_back(p);
+    before += voxels[p];
+  }
+  return mine;
 }
 
 VoxelRegion owned_region(const BrickGrid& grid, const BrickBox& box, int ghost) {

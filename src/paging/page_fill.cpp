@@ -94,56 +94,59 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume) {
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type) || grid.dims != volume.dims)
     return std::vector<BrickRange>(size_t(grid.count()));
-  return brick_layer_ranges(grid, volume, 0, 0, grid.bricks.z);
+  std::vector<BrickRange> ranges = empty_brick_ranges(grid);
+  add_to_brick_ranges(grid, volume, glm::ivec3(0), ranges);
+  return ranges;
 }
 
-SliceRange brick_layer_slices(const BrickGrid& grid, int layer_lo, int layer_hi) {
-  if (layer_hi <= layer_lo) return {};
-  return {std::max(layer_lo * grid.brick_size - 1, 0), std::min(layer_hi * grid.brick_size, grid.dims.z - 1)};
+std::vector<BrickRange> empty_brick_ranges(const BrickGrid& grid) {
+  return std::vector<BrickRange>(size_t(grid.count()), BrickRange{INFINITY, -INFINITY});
 }
 
-std::vector<BrickRange> brick_layer_ranges(const BrickGrid& grid, const Volume& slab, int first_slice, int layer_lo,
-                                           int layer_hi) {
-  layer_lo = std::clamp(layer_lo, 0, grid.bricks.z);
-  layer_hi = std::clamp(layer_hi, layer_lo, grid.bricks.z);
-  const int64_t per_layer = int64_t(grid.bricks.x) * grid.bricks.y;
-  std::vector<BrickRange> ranges(size_t(per_layer * (layer_hi - layer_lo)));
-  if (ranges.empty()) return ranges;
-  check_voxels(slab);
-  const SliceRange needed = brick_layer_slices(grid, layer_lo, layer_hi);
-  if (slab.dims.x != grid.dims.x || slab.dims.y != grid.dims.y || first_slice > needed.first ||
-      first_slice + slab.dims.z <= needed.last)
-    throw_bad_input(slab.source, "the slices read for the brick ranges do not hold the bricks' layers");
+void add_to_brick_ranges(const BrickGrid& grid, const Volume& region, const glm::ivec3& first,
+                         std::vector<BrickRange>& ranges) {
+  check_voxels(region);
+  const glm::ivec3 end = first + region.dims;
+  if (glm::any(glm::lessThan(first, glm::ivec3(0))) || glm::any(glm::greaterThan(end, grid.dims)) ||
+      ranges.size() != size_t(grid.count()))
+    throw_bad_input(region.source, "the region for the brick ranges is not inside the volume");
   const int b = grid.brick_size;
   const glm::ivec3 d = grid.dims;
-  const DataValue value{slab};
-  // One pass over the voxels, a z-layer of bricks at a time: each voxel row
-  // of the layer (and the one-voxel border) updates the ranges of the bricks
-  // it touches, so each voxel is converted about once, not once per brick.
-  parallel_for(layer_lo, layer_hi, [&](int64_t bk) {
-    std::vector<BrickRange> layer(size_t(per_layer), BrickRange{INFINITY, -INFINITY});
-    std::vector<float> row(size_t(d.x));
-    const int k_lo = std::max(int(bk) * b - 1, 0), k_hi = std::min((int(bk) + 1) * b, d.z - 1);
-    for (int k = k_lo; k <= k_hi; ++k)
-      for (int j = 0; j < d.y; ++j) {
-        const size_t base = slab.index(0, j, k - first_slice);
-        for (int i = 0; i < d.x; ++i) row[size_t(i)] = value(base + size_t(i));
-        // The bricks along y whose footprint [bj b - 1, (bj + 1) b] holds row j.
-        for (int bj = std::max(j / b - 1, 0); bj <= std::min((j + 1) / b, grid.bricks.y - 1); ++bj) {
-          if (j < bj * b - 1 || j > std::min((bj + 1) * b, d.y - 1)) continue;
-          for (int bi = 0; bi < grid.bricks.x; ++bi) {
-            const int lo = std::max(bi * b - 1, 0), hi = std::min((bi + 1) * b, d.x - 1);
-            BrickRange& r = layer[size_t(bi + grid.bricks.x * bj)];
-            for (int i = lo; i <= hi; ++i) {
-              r.lo = std::min(r.lo, row[size_t(i)]);
-              r.hi = std::max(r.hi, row[size_t(i)]);
+  const DataValue value{region};
+  // The bricks along an axis whose footprint [n b - 1, (n + 1) b] (clamped) meets [lo, hi).
+  const auto bricks_meeting = [&](int axis, int lo, int hi) {
+    return glm::ivec2(std::max((lo - 1) / b, 0), std::min(hi / b, grid.bricks[axis] - 1));
+  };
+  const auto footprint = [&](int axis, int n) {
+    return glm::ivec2(std::max(n * b - 1, 0), std::min((n + 1) * b, d[axis] - 1));
+  };
+  const glm::ivec2 layers = bricks_meeting(2, first.z, end.z);
+  // A z-layer of bricks at a time (tasks never share a brick): each voxel row
+  // of the region inside the layer's footprint updates the ranges of the
+  // bricks it touches, so each voxel is converted once or twice, not once per brick.
+  parallel_for(layers.x, layers.y + 1, [&](int64_t bk) {
+    const glm::ivec2 kz = footprint(2, int(bk));
+    const glm::ivec2 rows = bricks_meeting(1, first.y, end.y);
+    const glm::ivec2 columns = bricks_meeting(0, first.x, end.x);
+    std::vector<float> row(size_t(region.dims.x));
+    for (int k = std::max(kz.x, first.z); k <= std::min(kz.y, end.z - 1); ++k)
+      for (int j = first.y; j < end.y; ++j) {
+        const size_t base = region.index(0, j - first.y, k - first.z);
+        for (int i = 0; i < region.dims.x; ++i) row[size_t(i)] = value(base + size_t(i));
+        for (int bj = rows.x; bj <= rows.y; ++bj) {
+          const glm::ivec2 jy = footprint(1, bj);
+          if (j < jy.x || j > jy.y) continue;
+          for (int bi = columns.x; bi <= columns.y; ++bi) {
+            const glm::ivec2 ix = footprint(0, bi);
+            BrickRange& r = ranges[size_t(grid.index(bi, bj, int(bk)))];
+            for (int i = std::max(ix.x, first.x); i <= std::min(ix.y, end.x - 1); ++i) {
+              r.lo = std::min(r.lo, row[size_t(i - first.x)]);
+              r.hi = std::max(r.hi, row[size_t(i - first.x)]);
             }
           }
         }
       }
-    std::copy(layer.begin(), layer.end(), ranges.begin() + ptrdiff_t(per_layer * (bk - layer_lo)));
   });
-  return ranges;
 }
 
 }  // namespace lamina

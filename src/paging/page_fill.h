@@ -27,21 +27,14 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
 // the same ranges, without the 4 bytes per voxel of the float copy.
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume);
 
-// The voxel slices [first, last] along z that the bricks of z-layers
-// [layer_lo, layer_hi) reach: their own and one more on either side, clamped.
-struct SliceRange {
-  int first = 0;
-  int last = -1;
-  int count() const { return last - first + 1; }
-};
-SliceRange brick_layer_slices(const BrickGrid& grid, int layer_lo, int layer_hi);
-
-// The ranges of the bricks of z-layers [layer_lo, layer_hi) only, from
-// `slab`, which holds whole x-y slices of the volume from slice first_slice
-// on (at least brick_layer_slices of the layers): volume_brick_ranges' values
-// for those bricks, in BrickGrid::index order from layer_lo's first brick.
-// Distributed rendering splits the pass among ranks this way.
-std::vector<BrickRange> brick_layer_ranges(const BrickGrid& grid, const Volume& slab, int first_slice, int layer_lo,
-                                           int layer_hi);
+// Widens the range of every brick whose footprint (its voxels and one more
+// on every side) holds a voxel of `region`, the whole volume's samples
+// [first, first + region.dims), by those voxels. Started from
+// empty_brick_ranges and given regions that cover the volume (in any order,
+// overlapping or not), it ends with volume_brick_ranges' values: min and max
+// are exact. Distributed rendering splits the pass among ranks this way.
+std::vector<BrickRange> empty_brick_ranges(const BrickGrid& grid);
+void add_to_brick_ranges(const BrickGrid& grid, const Volume& region, const glm::ivec3& first,
+                         std::vector<BrickRange>& ranges);
 
 }  // namespace lamina

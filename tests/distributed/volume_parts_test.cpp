@@ -33,49 +33,73 @@ Volume ramp_volume(const glm::ivec3& dims) {
   return v;
 }
 
+void expect_ranges_equal(const std::vector<BrickRange>& got, const std::vector<BrickRange>& expected,
+                         const std::string& what) {
+  ASSERT_EQ(got.size(), expected.size()) << what;
+  for (size_t b = 0; b < expected.size(); ++b) {
+    EXPECT_EQ(got[b].lo, expected[b].lo) << what << ", brick " << b;
+    EXPECT_EQ(got[b].hi, expected[b].hi) << what << ", brick " << b;
+  }
+}
+
+// Each rank reads its layers' own slices, none twice; the ranges widened by
+// every share give the whole pass's ranges and the stored range.
 TEST(VolumeParts, LayerSharesGiveTheWholePassRanges) {
   for (const glm::ivec3 dims : {glm::ivec3(19, 11, 37), glm::ivec3(8, 8, 8), glm::ivec3(30, 5, 3)}) {
     const Volume v = ramp_volume(dims);
     const BrickGrid grid = make_brick_grid(v.dims, v.spacing, 4);
-    const std::vector<BrickRange> whole = volume_brick_ranges(grid, v);
     for (int ranks = 1; ranks <= 12; ++ranks) {
-      std::vector<BrickRange> gathered;
+      std::vector<BrickRange> ranges = empty_brick_ranges(grid);
       int next = 0;
+      int64_t read = 0;
       ValueRange stored{INFINITY, -INFINITY};
       for (int r = 0; r < ranks; ++r) {
         const LayerShare share = brick_layer_share(grid, r, ranks);
         EXPECT_EQ(share.lo, next);
-        if (r == 0) {
-          EXPECT_GT(share.hi, share.lo);
-        }
         next = share.hi;
         const VoxelRegion region = layer_share_region(grid, share);
-        if (region.empty()) {
-          EXPECT_EQ(share.lo, share.hi);
-          continue;
-        }
+        if (region.empty()) continue;
         const Volume slab = copy_region(v, region);
+        read += region.count();
         stored = {std::min(stored.min, slab.stored_range.min), std::max(stored.max, slab.stored_range.max)};
-        const std::vector<BrickRange> part = brick_layer_ranges(grid, slab, region.first.z, share.lo, share.hi);
-        gathered.insert(gathered.end(), part.begin(), part.end());
+        add_to_brick_ranges(grid, slab, region.first, ranges);
       }
       EXPECT_EQ(next, grid.bricks.z);
-      ASSERT_EQ(gathered.size(), whole.size()) << ranks << " ranks";
-      for (size_t b = 0; b < whole.size(); ++b) {
-        EXPECT_EQ(gathered[b].lo, whole[b].lo) << ranks << " ranks, brick " << b;
-        EXPECT_EQ(gathered[b].hi, whole[b].hi) << ranks << " ranks, brick " << b;
-      }
+      EXPECT_EQ(read, v.voxel_count());
+      expect_ranges_equal(ranges, volume_brick_ranges(grid, v), std::to_string(ranks) + " ranks");
       EXPECT_EQ(stored.min, v.stored_range.min);
       EXPECT_EQ(stored.max, v.stored_range.max);
     }
   }
 }
 
-TEST(VolumeParts, ASlabWithoutTheBordersIsRefused) {
-  const Volume v = ramp_volume({9, 9, 20});
-  const BrickGrid grid = make_brick_grid(v.dims, v.spacing, 4);
-  const Volume slab = copy_region(v, {{0, 0, 4}, {9, 9, 4}});  // layer 1's own slices, not the border
-  EXPECT_THROW(brick_layer_ranges(grid, slab, 4, 1, 2), Error);
+// Blocks in any order, overlapping like VTK's point pieces, as a .pvti's
+// piece files are shared out.
+TEST(VolumeParts, PieceSharesGiveTheWholePassRanges) {
+  const Volume v = ramp_volume({23, 17, 29});
+  const BrickGrid grid = make_brick_grid(v.dims, v.spacing, 8);
+  std::vector<VoxelRegion> pieces;
+  for (int z : {0, 9, 20})
+    for (int y : {0, 6})
+      for (int x : {0, 12}) {
+        const glm::ivec3 first(x, y, z), next(x ? 23 : 13, y ? 17 : 7, z == 0 ? 10 : z == 9 ? 21 : 29);
+        pieces.push_back({first, next - first});
+      }
+  std::vector<int64_t> voxels;
+  for (const VoxelRegion& p : pieces) voxels.push_back(p.count());
+  for (int ranks : {1, 3, 5, 16}) {
+    std::vector<BrickRange> ranges = empty_brick_ranges(grid);
+    size_t shared = 0;
+    for (int r = ranks - 1; r >= 0; --r)
+      for (size_t p : pvti_piece_share(voxels, r, ranks)) {
+        add_to_brick_ranges(grid, copy_region(v, pieces[p]), pieces[p].first, ranges);
+        ++shared;
+      }
+    EXPECT_EQ(shared, pieces.size());
+    expect_ranges_equal(ranges, volume_brick_ranges(grid, v), std::to_string(ranks) + " ranks");
+  }
+  std::vector<BrickRange> ranges = empty_brick_ranges(grid);
+  EXPECT_THROW(add_to_brick_ranges(grid, copy_region(v, pieces[0]), {20, 0, 0}, ranges), Error);  // past the volume
 }
 
 TEST(VolumeParts, OwnedRegionsHoldTheBoxAndItsGhostsClamped) {

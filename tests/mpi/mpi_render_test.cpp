@@ -219,15 +219,30 @@ TEST(MpiRender, RanksReadOnlyTheirPiecesOfAPvti) {
   for (const nlohmann::json& r : images.report.at("per_rank")) {
     const int64_t range = r.at("range_bytes"), box = r.at("box_bytes"), read = r.at("bytes_read");
     EXPECT_EQ(read, range + box) << r.dump();
-    // A quarter of the volume and the pieces its borders and ghosts reach, never the whole.
-    EXPECT_LT(range, piece_bytes * 6 / 10) << r.dump();
+    // About a quarter of the pieces for the range pass; the box and the pieces its ghosts reach.
+    EXPECT_LT(range, piece_bytes * 3 / 10) << r.dump();
     EXPECT_LT(box, piece_bytes * 6 / 10) << r.dump();
     EXPECT_GT(box, 0) << r.dump();
     range_total += range;
   }
-  // The range pass reads every piece, most once: a share's border slices add a layer of pieces.
+  // The range pass reads every piece once, and rank 0 the piece holding sample 0 for the geometry.
   EXPECT_GE(range_total, piece_bytes);
-  EXPECT_LT(range_total, piece_bytes * 7 / 4);
+  EXPECT_LT(range_total, piece_bytes * 11 / 10);
+}
+
+// A piece file that cannot be read makes the rank whose share holds it fail
+// while reading: every rank exits 1 and rank 0 prints one line naming it.
+TEST(MpiRender, ARankThatCannotReadAPieceEndsEveryRank) {
+  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string dir = test::scratch_dir("mpi-pvti-bad");
+  const std::string pvti = write_head_pvti(head, dir);
+  std::ofstream(dir + "/piece_2_3_9.vti", std::ios::trunc) << "<VTKFile type=\"ImageData\"";
+  const Outcome r = run(mpirun(4) + quoted(LAMINA_MPI_EXE) + " render " + quoted(pvti) +
+                        " --tf ct-skin-bone --width 32 --height 32 --out " + quoted(dir + "/x.png"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err_lines(), 1) << r.err;
+  EXPECT_NE(r.err.find("rank "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("piece_2_3_9.vti"), std::string::npos) << r.err;
 }
 
 // With a texture budget below its box, a rank pages its box: the pages its

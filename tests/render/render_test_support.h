@@ -38,6 +38,21 @@ inline Camera view_camera(const Volume& volume, double azimuth, double elevation
   return make_volume_camera(volume, cp);
 }
 
+// The four ways slice3d composites a ray, for tests that must hold in each.
+struct CompositingMode {
+  const char* name;
+  bool shading, preintegrated, mip;
+  void apply(RenderParams& params) const {
+    params.shading = shading;
+    params.preintegrated = preintegrated;
+    params.mip = mip;
+  }
+};
+inline constexpr CompositingMode kCompositingModes[] = {{"post-classified", false, false, false},
+                                                        {"pre-integrated", false, true, false},
+                                                        {"shaded", true, false, false},
+                                                        {"MIP", false, false, true}};
+
 inline Image render_gl_mode(RenderMode mode, Context& context, const Volume& volume, const TransferFunction& tf,
                             const Camera& camera, const RenderParams& params = {}, FrameStats* stats = nullptr) {
   auto renderer = make_renderer(mode, context);

@@ -65,22 +65,12 @@ TEST(Paging, PagedAndOneTextureGiveTheSameImageInEveryModeAndView) {
   const View views[] = {{"axis", 0, 0, false, 1},       {"oblique", 30, 20, false, 1},
                         {"diagonal", 45, 35.26, false, 1}, {"perspective", -60, 25, true, 1.5},
                         {"inside", 20, 10, true, 6}};
-  struct Mode {
-    const char* name;
-    bool shading, preintegrated, mip;
-  };
-  const Mode modes[] = {{"post-classified", false, false, false},
-                        {"pre-integrated", false, true, false},
-                        {"shaded", true, false, false},
-                        {"MIP", false, false, true}};
   double worst = 0;
   for (const View& view : views)
-    for (const Mode& mode : modes) {
+    for (const test::CompositingMode& mode : test::kCompositingModes) {
       const Camera camera = test::view_camera(volume, view.azimuth, view.elevation, 56, view.perspective, view.zoom);
       RenderParams params;
-      params.shading = mode.shading;
-      params.preintegrated = mode.preintegrated;
-      params.mip = mode.mip;
+      mode.apply(params);
       params.slices = 0;
       one.draw(camera, params);
       const Image reference = one.read_image();

@@ -54,14 +54,6 @@ TransferFunction translucent_tf(const Volume& v) {
 
 TEST(VolumePart, APartDrawsItsBoxAsTheWholeVolumeDoes) {
   Context& context = test::shared_context(Backend::egl);
-  struct Mode {
-    const char* name;
-    bool shading, preintegrated, mip;
-  };
-  const Mode modes[] = {{"post-classified", false, false, false},
-                        {"pre-integrated", false, true, false},
-                        {"shaded", true, false, false},
-                        {"MIP", false, false, true}};
   for (VoxelType type : {VoxelType::u8, VoxelType::i16, VoxelType::f32}) {
     const auto volume = std::make_shared<const Volume>(phantom(type));
     const TransferFunction tf = translucent_tf(*volume);
@@ -71,13 +63,11 @@ TEST(VolumePart, APartDrawsItsBoxAsTheWholeVolumeDoes) {
     const BrickGrid grid = make_brick_grid(volume->dims, volume->spacing, Slice3dOptions{}.brick_size);
     // An inner box, its ghosts cut from the volume on every side but one.
     const BrickBox box{{1, 1, 0}, {3, 3, 1}};
-    for (const Mode& mode : modes)
+    for (const test::CompositingMode& mode : test::kCompositingModes)
       for (bool perspective : {false, true}) {
         const Camera camera = test::view_camera(*volume, 35, 20, 64, perspective, perspective ? 1.5 : 1.0);
         RenderParams params;
-        params.shading = mode.shading;
-        params.preintegrated = mode.preintegrated;
-        params.mip = mode.mip;
+        mode.apply(params);
         params.early_termination = false;
         params.owned_bricks = box;
         const FrameStats whole_stats = whole.draw(camera, params);

@@ -126,18 +126,54 @@ class VolumeSource {
   // "pieces": a .pvti read by region; "view": voxels mapped from the file;
   // "whole": a reader that read and decoded the whole file.
   std::string reading() const { return pvti_ ? "pieces" : whole_voxel_bytes_ || !whole_->voxels.is_view() ? "whole" : "view"; }
-  // The geometry of the whole (from a region read at sample 0 for a .pvti).
-  Volume geometry(const Volume* region_at_origin) const {
-    Volume g = volume_geometry(pvti_ ? *region_at_origin : *whole_);
+  // The geometry of the whole: for a .pvti, `reader` reads it from the
+  // sample at 0 (the type and axes come from the pieces), the others take
+  // it from broadcast_geometry.
+  Volume geometry(bool reader, int64_t& bytes) const {
+    if (!pvti_) return volume_geometry(*whole_);
+    Volume g;
+    if (reader) g = volume_geometry(read_pvti_region(*pvti_, glm::ivec3(0), glm::ivec3(1), params_, counted(bytes)));
+    g.source = pvti_->source;
     g.dims = dims_;
     return g;
   }
 
+  // Reads this rank's share of the brick-range pass (its z-layers of bricks,
+  // or its piece files) and widens `ranges` and `stored` by its samples.
+  void add_range_share(const BrickGrid& grid, int rank, int ranks, std::vector<BrickRange>& ranges, ValueRange& stored,
+                       int64_t& bytes) const {
+    const auto add = [&](const Volume& part, const glm::ivec3& first) {
+      add_to_brick_ranges(grid, part, first, ranges);
+      stored = {std::min(stored.min, part.stored_range.min), std::max(stored.max, part.stored_range.max)};
+    };
+    if (pvti_) {
+      std::vector<int64_t> voxels;
+      for (const PvtiPiece& piece : pvti_->pieces) voxels.push_back(int64_t(piece.dims.x) * piece.dims.y * piece.dims.z);
+      for (size_t index : pvti_piece_share(voxels, rank, ranks)) {
+        const PvtiPiece& piece = pvti_->pieces[index];
+        const Volume part = read_vti_memory(read_bytes(piece.path, &bytes), piece.path, params_);
+        if (part.dims != piece.dims)
+          throw_bad_input(pvti_->source, "piece " + quote(piece.path) + " holds another Extent than the .pvti gives");
+        add(part, piece.first);
+      }
+      return;
+    }
+    const VoxelRegion region = layer_share_region(grid, brick_layer_share(grid, rank, ranks));
+    if (region.empty()) return;
+    // Whole x-y slices are contiguous: a view of them, no copy.
+    Volume slab = volume_geometry(*whole_);
+    slab.dims = region.dims;
+    const size_t size = voxel_size(whole_->type);
+    slab.voxels = VoxelBuffer::view(whole_->voxels.data() + whole_->index(0, 0, region.first.z) * size,
+                                    size_t(region.count()) * size, whole_);
+    update_stored_range(slab);
+    bytes += region.count() * int64_t(size);
+    add(slab, region.first);
+  }
+
   // The samples of `region`; `bytes` counts the voxel data read for them.
   Volume read(const VoxelRegion& region, int64_t& bytes) {
-    if (pvti_)
-      return read_pvti_region(*pvti_, region.first, region.dims, params_,
-                              [&](const std::string& piece) { return read_bytes(piece, &bytes); });
+    if (pvti_) return read_pvti_region(*pvti_, region.first, region.dims, params_, counted(bytes));
     bytes += region.count() * int64_t(voxel_size(whole_->type));
     return copy_region(*whole_, region);
   }
@@ -153,6 +189,9 @@ class VolumeSource {
   int64_t reader_bytes() const { return whole_voxel_bytes_; }
 
  private:
+  static PieceReader counted(int64_t& bytes) {
+    return [&bytes](const std::string& piece) { return read_bytes(piece, &bytes); };
+  }
   static std::string read_bytes(const std::string& path, int64_t* bytes) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw_bad_input(path, "cannot be opened");
@@ -194,25 +233,18 @@ void broadcast_geometry(Volume& g) {
   g.rescale_intercept = packed[20];
 }
 
-// Every rank's share of the brick ranges, in rank order (= brick index
-// order, the shares being consecutive layers), and the stored range of all
-// the shares together: the whole volume's.
-std::vector<BrickRange> gather_ranges(const std::vector<BrickRange>& mine, ValueRange& stored, const Ranks& ranks) {
-  const int count = int(mine.size() * 2);
-  std::vector<int> counts(size_t(ranks.size)), offsets(size_t(ranks.size), 0);
-  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
-  for (int r = 1; r < ranks.size; ++r) offsets[size_t(r)] = offsets[size_t(r) - 1] + counts[size_t(r) - 1];
-  std::vector<float> local;
-  for (const BrickRange& b : mine) local.insert(local.end(), {b.lo, b.hi});
-  std::vector<float> all(size_t(offsets.back() + counts.back()));
-  MPI_Allgatherv(local.data(), count, MPI_FLOAT, all.data(), counts.data(), offsets.data(), MPI_FLOAT, MPI_COMM_WORLD);
-  std::vector<BrickRange> ranges(all.size() / 2);
-  for (size_t b = 0; b < ranges.size(); ++b) ranges[b] = {all[2 * b], all[2 * b + 1]};
-  double lo = stored.min, hi = stored.max;
-  MPI_Allreduce(MPI_IN_PLACE, &lo, 1, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
-  MPI_Allreduce(MPI_IN_PLACE, &hi, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-  stored = {lo, hi};
-  return ranges;
+// The ranges and the stored range over every rank's share: the whole pass's.
+void reduce_ranges(std::vector<BrickRange>& ranges, ValueRange& stored) {
+  std::vector<float> lo(ranges.size()), hi(ranges.size());
+  for (size_t b = 0; b < ranges.size(); ++b) {
+    lo[b] = ranges[b].lo;
+    hi[b] = ranges[b].hi;
+  }
+  MPI_Allreduce(MPI_IN_PLACE, lo.data(), int(lo.size()), MPI_FLOAT, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, hi.data(), int(hi.size()), MPI_FLOAT, MPI_MAX, MPI_COMM_WORLD);
+  for (size_t b = 0; b < ranges.size(); ++b) ranges[b] = {lo[b], hi[b]};
+  MPI_Allreduce(MPI_IN_PLACE, &stored.min, 1, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &stored.max, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
 }
 
 // The pixels the box (volume frame) can cover, with a pixel of margin for
@@ -274,35 +306,31 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
   const Slice3dOptions slice3d_options;
   const ReadParams read_params = cli::read_params(array, raw);
 
-  // The brick-range pass, split by z-layers of bricks.
-  struct Share {
+  // The geometry (a .pvti's from a sample rank 0 reads), then the
+  // brick-range pass, each rank reading a share no other reads.
+  struct Opened {
     VolumeSource source;
-    Volume region;  // the share's slices (rank 0: from sample 0)
-    std::vector<BrickRange> ranges;
+    Volume geometry;
     int64_t bytes = 0;
   };
-  Share share = agreed(agreement, [&] {
-    Share s;
+  Opened opened = agreed(agreement, [&] {
+    Opened s;
     s.source = VolumeSource(o.volume_path, raw_params(p, raw), read_params);
-    // Layers need only the dims; the spacing is the geometry's, known after.
-    const BrickGrid layers = make_brick_grid(s.source.dims(), glm::dvec3(1.0), slice3d_options.brick_size);
-    const LayerShare mine = brick_layer_share(layers, ranks.rank, ranks.size);
-    const VoxelRegion region = layer_share_region(layers, mine);
-    if (!region.empty()) {
-      s.region = s.source.read(region, s.bytes);
-      s.ranges = brick_layer_ranges(layers, s.region, region.first.z, mine.lo, mine.hi);
-    } else {
-      s.region.stored_range = {INFINITY, -INFINITY};
-    }
+    s.geometry = s.source.geometry(ranks.rank == 0, s.bytes);
     return s;
   });
-  Volume geometry = share.source.geometry(&share.region);
+  VolumeSource& source = opened.source;
+  Volume& geometry = opened.geometry;
   broadcast_geometry(geometry);
-  geometry.stored_range = share.region.stored_range;
-  std::vector<BrickRange> ranges = gather_ranges(share.ranges, geometry.stored_range, ranks);
-  share.region = Volume{};
   const BrickGrid grid = make_brick_grid(geometry.dims, geometry.spacing, slice3d_options.brick_size);
-  if (ranges.size() != size_t(grid.count())) throw_gl("lamina-mpi", "the ranks' brick ranges do not cover the grid");
+  std::vector<BrickRange> ranges = empty_brick_ranges(grid);
+  geometry.stored_range = {INFINITY, -INFINITY};
+  int64_t range_bytes = opened.bytes;
+  agreed(agreement, [&] {
+    source.add_range_share(grid, ranks.rank, ranks.size, ranges, geometry.stored_range, range_bytes);
+    return 0;
+  });
+  reduce_ranges(ranges, geometry.stored_range);
 
   const TransferFunction tf = agreed(agreement, [&] {
     TransferFunction t = cli::resolve_transfer_function_flags(scene.tf, geometry);
@@ -325,12 +353,12 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
   int64_t box_bytes = 0;
   const auto part = agreed(agreement, [&] {
     std::shared_ptr<const Volume> samples;
-    if (!part_region.empty()) samples = std::make_shared<const Volume>(share.source.read(part_region, box_bytes));
-    share.source.release();
+    if (!part_region.empty()) samples = std::make_shared<const Volume>(source.read(part_region, box_bytes));
+    source.release();
     return samples;
   });
   const double read_ms = std::chrono::duration<double, std::milli>(clock::now() - read_start).count();
-  const int64_t bytes_read = share.source.reader_bytes() > 0 ? share.source.reader_bytes() : share.bytes + box_bytes;
+  const int64_t bytes_read = source.reader_bytes() > 0 ? source.reader_bytes() : range_bytes + box_bytes;
 
   struct Rendered {
     Image colour, maximum;
@@ -375,7 +403,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
       {"composite_ms", composite_stats.composite_ms},
       {"read_ms", read_ms},
       {"bytes_read", double(bytes_read)},
-      {"range_bytes", double(share.bytes)},
+      {"range_bytes", double(range_bytes)},
       {"box_bytes", double(box_bytes)},
       {"texture_bytes", double(rendered.stats.texture_bytes)},
       {"samples", double(rendered.stats.samples)},
@@ -405,7 +433,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
     std::cout << nlohmann::json{{"ranks", ranks.size},
                                 {"mode", scene.mip ? "slice3d-mip" : "slice3d"},
                                 {"volume", geometry.source},
-                                {"reading", share.source.reading()},
+                                {"reading", source.reading()},
                                 {"volume_bytes", geometry.voxel_count() * int64_t(voxel_size(geometry.type))},
                                 {"tf", tf.name},
                                 {"width", scene.camera.width},
