@@ -240,8 +240,13 @@ void reduce_ranges(std::vector<BrickRange>& ranges, ValueRange& stored) {
     lo[b] = ranges[b].lo;
     hi[b] = ranges[b].hi;
   }
-  MPI_Allreduce(MPI_IN_PLACE, lo.data(), int(lo.size()), MPI_FLOAT, MPI_MIN, MPI_COMM_WORLD);
-  MPI_Allreduce(MPI_IN_PLACE, hi.data(), int(hi.size()), MPI_FLOAT, MPI_MAX, MPI_COMM_WORLD);
+  // In chunks: MPI counts are ints, a grid may have more bricks.
+  constexpr size_t chunk = size_t(1) << 28;
+  for (size_t at = 0; at < lo.size(); at += chunk) {
+    const int n = int(std::min(chunk, lo.size() - at));
+    MPI_Allreduce(MPI_IN_PLACE, lo.data() + at, n, MPI_FLOAT, MPI_MIN, MPI_COMM_WORLD);
+    MPI_Allreduce(MPI_IN_PLACE, hi.data() + at, n, MPI_FLOAT, MPI_MAX, MPI_COMM_WORLD);
+  }
   for (size_t b = 0; b < ranges.size(); ++b) ranges[b] = {lo[b], hi[b]};
   MPI_Allreduce(MPI_IN_PLACE, &stored.min, 1, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
   MPI_Allreduce(MPI_IN_PLACE, &stored.max, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
