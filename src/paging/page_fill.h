@@ -27,4 +27,14 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
 // the same ranges, without the 4 bytes per voxel of the float copy.
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume);
 
+// Widens the range of every brick whose footprint (its voxels and one more
+// on every side) holds a voxel of `region`, the whole volume's samples
+// [first, first + region.dims), by those voxels. Started from
+// empty_brick_ranges and given regions that cover the volume (in any order,
+// overlapping or not), it ends with volume_brick_ranges' values: min and max
+// are exact. Distributed rendering splits the pass among ranks this way.
+std::vector<BrickRange> empty_brick_ranges(const BrickGrid& grid);
+void add_to_brick_ranges(const BrickGrid& grid, const Volume& region, const glm::ivec3& first,
+                         std::vector<BrickRange>& ranges);
+
 }  // namespace lamina
