@@ -439,7 +439,10 @@ Non-finite float values are rejected (lamina.Error).
       .def_property_readonly("source", [](const Volume& v) { return v.source; })
       .def_property_readonly("notes", [](const Volume& v) { return v.notes; })
       .def_property_readonly("shares_memory", [](const Volume& v) { return v.voxels.is_view(); },
-                             "True when the voxels are a numpy array's memory (no copy was made)")
+                             "True when the voxels are a numpy array's memory or a mapping of the file (no copy "
+                             "was made)")
+      .def_property_readonly("mapped", [](const Volume& v) { return v.voxels.mapping() != nullptr; },
+                             "True when the voxels are a read-only mapping of the file (or of its cache entry)")
       .def_property_readonly("array", &voxel_array, "the stored voxels, a read-only (z, y, x) array (no copy)")
       .def("voxel_sha256", &voxel_sha256, "sha256 of the stored voxel bytes (hex)")
       .def("__repr__", [](const Volume& v) {

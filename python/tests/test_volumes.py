@@ -47,6 +47,7 @@ def test_numpy_volume_equals_file_reader(tmp_path, dtype):
     assert volume.dtype == from_file.dtype == dtype
     assert volume.dims == from_file.dims == (7, 6, 5) and volume.shape == array.shape
     assert volume.voxel_sha256() == from_file.voxel_sha256()
+    assert from_file.mapped and from_file.shares_memory and not volume.mapped, "a raw NRRD is a view of its file"
     assert volume.data_range == from_file.data_range
     np.testing.assert_allclose(volume.spacing, from_file.spacing, rtol=1e-14)
     np.testing.assert_allclose(volume.origin, from_file.origin, atol=1e-12)

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -189,13 +190,17 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
 std::string shell_quote(const std::string& text);
 
 // `lamina bench --large` (large.cpp): synthetic volumes beyond one texture
-// or the texture budget, generated in memory (never stored), each case run
-// in its own process so that its peak RSS is its own.
+// or the texture budget, generated into temporary NRRD files (streamed to
+// disk a slice at a time, never built in memory, removed afterwards) and read
+// as a user's file is: mapped, or for gzip decoded once into the cache. Each
+// case runs in its own process so that its peak RSS is its own.
 struct LargeCase {
   std::string name;
   glm::ivec3 dims{0};
   VoxelType type = VoxelType::u8;
   int gpu_memory_mb = 0;  // 0: the default budget
+  int memory_mb = 0;      // host memory budget (--memory); 0: none
+  bool gzip = false;      // a gzip NRRD (read through the cache), else raw encoding (mapped)
 };
 const std::vector<LargeCase>& large_cases();
 // The case named `name`; a usage error naming --cases otherwise.
@@ -203,14 +208,29 @@ const LargeCase& find_large_case(const std::string& name);
 // A spherical shell and an off-centre blob in [0, 1] (u8: 0..255).
 Volume synthetic_volume(const LargeCase& c);
 
+// A temporary file, removed when this goes (also when a case fails).
+struct TemporaryPath {
+  std::string path;
+  explicit TemporaryPath(std::string p) : path(std::move(p)) {}
+  TemporaryPath(const TemporaryPath&) = delete;
+  TemporaryPath& operator=(const TemporaryPath&) = delete;
+  ~TemporaryPath();
+};
+// The case's volume written as a NRRD file (raw or gzip) under the temporary
+// folder ($TMPDIR or /tmp), one z-slice at a time.
+std::unique_ptr<TemporaryPath> write_synthetic_file(const LargeCase& c);
+
 struct LargeRunParams {
   bool shading = false;
   int frames = 3;          // timed frames after the first
   int gpu_memory_mb = 0;   // 0: the case's own budget
+  int memory_mb = 0;       // 0: the case's own budget
+  std::string file;        // the case's file (write_synthetic_file); "": written here and removed
 };
-// One case in this process, 512x512 at 1 sample per voxel: time to the first
-// image (generation excluded), median frame, peak RSS (getrusage), texture
-// and page figures, as one JSON object.
+// One case in this process, 512x512 at 1 sample per voxel: the time to open
+// the file (first and second open: for gzip, decoding into a fresh cache,
+// then mapping it), time to the first image after it, median frame, peak RSS
+// (getrusage), texture and page figures, as one JSON object.
 std::string run_large_case(const LargeCase& c, const LargeRunParams& params);
 // The README table: its header, and the row of one run's JSON (empty: the
 // run failed with `exit_code`).

@@ -1,11 +1,14 @@
 // lamina bench --large: the large-volume cases (bench.h).
 #include <sys/resource.h>
+#include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "bench/bench.h"
@@ -14,6 +17,7 @@
 #include "common/quote.h"
 #include "gl/context.h"
 #include "render/slice3d.h"
+#include "volume/readers.h"
 
 namespace lamina::bench {
 namespace {
@@ -56,7 +60,8 @@ const std::vector<LargeCase>& large_cases() {
       {"2304x2304x64-u8", {2304, 2304, 64}, VoxelType::u8},
       {"1024^3-u8", {1024, 1024, 1024}, VoxelType::u8},
       {"768^3-f32", {768, 768, 768}, VoxelType::f32},
-      {"2048^3-u8", {2048, 2048, 2048}, VoxelType::u8, 2048},
+      {"2048^3-u8", {2048, 2048, 2048}, VoxelType::u8, 2048, 4096},
+      {"1024^3-u8-gzip", {1024, 1024, 1024}, VoxelType::u8, 0, 0, true},
   };
   return cases;
 }
@@ -65,6 +70,75 @@ const LargeCase& find_large_case(const std::string& name) {
   for (const LargeCase& c : large_cases())
     if (c.name == name) return c;
   throw_usage("--cases", "unknown case " + quote(name));
+}
+
+namespace {
+
+// Row (j, k) of synthetic_volume, stored as the case's type: synthetic_value
+// evaluated only where the shell or the blob can reach (elsewhere it is
+// exactly 0), which makes billions of voxels cheap to generate.
+void synthetic_row(const LargeCase& c, int j, int k, uint8_t* out) {
+  const glm::dvec3 inv = 1.0 / glm::dvec3(c.dims);
+  const double y = (j + 0.5) * inv.y, z = (k + 0.5) * inv.z;
+  std::memset(out, 0, size_t(c.dims.x) * voxel_size(c.type));
+  // The voxels x where (x - cx)^2 < reach^2 - rest, widened by a voxel.
+  const auto span = [&](double cx, double reach, double rest, int& lo, int& hi) {
+    const double room = reach * reach - rest;
+    lo = 1, hi = 0;
+    if (room <= 0) return;
+    const double w = std::sqrt(room);
+    lo = std::max(0, int(std::floor((cx - w) * c.dims.x - 0.5)) - 1);
+    hi = std::min(c.dims.x - 1, int(std::ceil((cx + w) * c.dims.x - 0.5)) + 1);
+  };
+  int lo[2], hi[2];
+  span(0.5, 0.41, (y - 0.5) * (y - 0.5) + (z - 0.5) * (z - 0.5), lo[0], hi[0]);
+  span(0.62, 0.1, (y - 0.45) * (y - 0.45) + (z - 0.4) * (z - 0.4), lo[1], hi[1]);
+  for (int s = 0; s < 2; ++s)
+    for (int i = lo[s]; i <= hi[s]; ++i) {
+      const float f = synthetic_value(glm::dvec3((i + 0.5) * inv.x, y, z));
+      if (c.type == VoxelType::u8) {
+        out[i] = uint8_t(std::lround(f * 255.0f));
+      } else {
+        std::memcpy(out + size_t(i) * 4, &f, 4);
+      }
+    }
+}
+
+}  // namespace
+
+TemporaryPath::~TemporaryPath() {
+  std::error_code ec;
+  std::filesystem::remove_all(path, ec);
+}
+
+std::unique_ptr<TemporaryPath> write_synthetic_file(const LargeCase& c) {
+  std::error_code ec;
+  const std::filesystem::path folder = std::filesystem::temp_directory_path(ec);
+  std::string name = "lamina-large-" + std::to_string(getpid()) + "-" + c.name + ".nrrd";
+  std::replace(name.begin(), name.end(), '^', '_');
+  auto file = std::make_unique<TemporaryPath>(((ec ? std::filesystem::path("/tmp") : folder) / name).string());
+  const std::string header = "NRRD0004\n# lamina bench --large synthetic volume\ntype: " +
+                             std::string(c.type == VoxelType::u8 ? "uint8" : "float") + "\ndimension: 3\nsizes: " +
+                             std::to_string(c.dims.x) + " " + std::to_string(c.dims.y) + " " +
+                             std::to_string(c.dims.z) + "\nendian: little\nencoding: " + (c.gzip ? "gzip" : "raw") +
+                             "\n\n";
+  std::FILE* out = std::fopen(file->path.c_str(), "wb");
+  if (!out) throw_gl("bench --large", "cannot create " + quote(file->path));
+  bool ok = std::fwrite(header.data(), 1, header.size(), out) == header.size() && std::fflush(out) == 0;
+  // The gzip stream continues the same file after the header.
+  gzFile gz = c.gzip ? gzdopen(dup(fileno(out)), "ab1") : nullptr;
+  ok = ok && (gz || !c.gzip);
+  const size_t row = size_t(c.dims.x) * voxel_size(c.type);
+  std::vector<uint8_t> slice(row * size_t(c.dims.y));
+  for (int k = 0; k < c.dims.z && ok; ++k) {
+    parallel_for(0, c.dims.y, [&](int64_t j) { synthetic_row(c, int(j), k, slice.data() + size_t(j) * row); });
+    ok = gz ? gzwrite(gz, slice.data(), unsigned(slice.size())) == int(slice.size())
+            : std::fwrite(slice.data(), 1, slice.size(), out) == slice.size();
+  }
+  if (gz) ok = gzclose(gz) == Z_OK && ok;
+  ok = std::fclose(out) == 0 && ok;
+  if (!ok) throw_gl("bench --large", "cannot write " + quote(file->path) + " (is the disk full?)");
+  return file;
 }
 
 Volume synthetic_volume(const LargeCase& c) {
@@ -94,9 +168,24 @@ Volume synthetic_volume(const LargeCase& c) {
 std::string run_large_case(const LargeCase& c, const LargeRunParams& run) {
   const bool shading = run.shading;
   const int frames = run.frames, gpu_memory_mb = run.gpu_memory_mb;
+  const int memory_mb = run.memory_mb > 0 ? run.memory_mb : c.memory_mb;
   const auto start = std::chrono::steady_clock::now();
-  auto volume = std::make_shared<const Volume>(synthetic_volume(c));
+  std::unique_ptr<TemporaryPath> written;
+  if (run.file.empty()) written = write_synthetic_file(c);
+  const std::string path = run.file.empty() ? written->path : run.file;
   const double generated_s = seconds_since(start);
+  ReadParams read;
+  read.memory_mb = memory_mb;
+  // A fresh cache, so the first open decodes and the second maps what it wrote.
+  const TemporaryPath cache(path + "." + std::to_string(getpid()) + ".cache");
+  read.cache_dir = cache.path;
+  auto opened = std::chrono::steady_clock::now();
+  std::shared_ptr<const Volume> volume = std::make_shared<const Volume>(read_volume(path, std::nullopt, read));
+  const double open_first_s = seconds_since(opened);
+  volume.reset();
+  opened = std::chrono::steady_clock::now();
+  volume = std::make_shared<const Volume>(read_volume(path, std::nullopt, read));
+  const double open_second_s = seconds_since(opened);
   auto context = create_offscreen_context(std::nullopt);
   const auto open = std::chrono::steady_clock::now();
   Slice3dRenderer renderer(*context);
@@ -111,6 +200,11 @@ std::string run_large_case(const LargeCase& c, const LargeRunParams& run) {
   params.shading = shading;
   params.sample_distance = 1.0;  // 1 sample per voxel (spacing 1)
   params.texture_budget_mb = gpu_memory_mb > 0 ? gpu_memory_mb : c.gpu_memory_mb;
+  params.host_memory_mb = memory_mb;
+  const int64_t gl_kb = gl_free_texture_memory_kb();
+  check_host_memory(host_memory_needs(
+      RenderMode::slice3d, *volume, params, gl_kb == 0,
+      texture_budget_bytes({params.texture_budget_mb, gl_kb, physical_memory_bytes(), memory_mb})));
   FrameStats first = renderer.draw(camera, params);
   context->finish();
   const double first_image_s = seconds_since(open);
@@ -128,6 +222,10 @@ std::string run_large_case(const LargeCase& c, const LargeRunParams& run) {
   const nlohmann::json j = {{"case", c.name},
                             {"shading", shading},
                             {"generated_s", generated_s},
+                            {"open_first_s", open_first_s},
+                            {"open_second_s", open_second_s},
+                            {"mapped", volume->voxels.mapping() != nullptr},
+                            {"memory_mb", memory_mb},
                             {"first_image_s", first_image_s},
                             {"median_frame_ms", ms.empty() ? 0.0 : ms[ms.size() / 2]},
                             {"peak_rss_mib", double(usage.ru_maxrss) / 1024.0},
@@ -145,15 +243,15 @@ std::string run_large_case(const LargeCase& c, const LargeRunParams& run) {
 
 
 std::string large_table_header() {
-  return "| volume | shading | first image s | median frame ms | peak RSS MiB | volume MiB | texture MiB | "
-         "pages resident | uploaded first / per frame | runs |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  return "| volume | shading | open s, first / second | first image s | median frame ms | peak RSS MiB | volume MiB | "
+         "texture MiB | pages resident | uploaded first / per frame | runs |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
 }
 
 std::string large_table_row(const std::string& name, bool shading, const std::string& json, int exit_code) {
   const std::string head = "| " + name + " | " + (shading ? "yes" : "no") + " | ";
-  if (json.empty()) return head + "failed (exit " + std::to_string(exit_code) + ") | | | | | | | |\n";
+  if (json.empty()) return head + "failed (exit " + std::to_string(exit_code) + ") | | | | | | | | |\n";
   const nlohmann::json j = nlohmann::json::parse(json);
-  return head + fixed(j["first_image_s"], 1) + " | " + fixed(j["median_frame_ms"], 0) + " | " +
+  return head + fixed(j["open_first_s"], 2) + " / " + fixed(j["open_second_s"], 2) + " | " + fixed(j["first_image_s"], 1) + " | " + fixed(j["median_frame_ms"], 0) + " | " +
          fixed(j["peak_rss_mib"], 0) + " | " + fixed(j["volume_mib"], 0) + " | " + fixed(j["texture_mib"], 0) + " | " +
          (j["paged"].get<bool>() ? std::to_string(j["pages_resident"].get<int64_t>()) : std::string("one texture")) +
          " | " + std::to_string(j["pages_uploaded_first"].get<int64_t>()) + " / " +

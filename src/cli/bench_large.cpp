@@ -17,22 +17,27 @@
 namespace lamina::cli {
 
 int bench_large_command(const std::vector<std::string>& args) {
-  std::string cases = "2304x2304x64-u8,1024^3-u8,768^3-f32", run;
-  int frames = 3, gpu_memory_mb = 0;
+  std::string cases = "2304x2304x64-u8,1024^3-u8,768^3-f32,1024^3-u8-gzip", run, file;
+  int frames = 3, gpu_memory_mb = 0, memory_mb = 0;
   bool shading = false, large = true;
   FlagParser p("lamina bench --large");
   p.flag("large", &large, "the large-volume benchmark");
   p.option("cases", &cases,
-           "comma-separated: 2304x2304x64-u8, 1024^3-u8, 768^3-f32, 2048^3-u8 (default: all but 2048^3-u8, "
-           "which takes 8 GiB of RAM and the gpu budget 2048 MB)");
+           "comma-separated: 2304x2304x64-u8, 1024^3-u8, 768^3-f32, 1024^3-u8-gzip, 2048^3-u8 (default: all but "
+           "2048^3-u8, an 8 GiB temporary file rendered with --memory 4096 --gpu-memory 2048)");
   p.option("frames", &frames, "timed frames after the first (default 3)");
   p.option("gpu-memory", &gpu_memory_mb, "texture budget in MB for every case (default: each case's)");
+  p.option("memory", &memory_mb, "host memory budget in MB for every case (default: each case's)");
+  p.option("file", &file, "with --run: the case's file, already written (default: written and removed by the run)");
   p.option("run", &run, "run one case in this process (what the sweep starts)");
   p.flag("shading", &shading, "with --run: shaded");
   if (!p.parse(args)) return 0;
   if (frames < 1) throw_usage("--frames", "must be >= 1");
+  if (gpu_memory_mb < 0) throw_usage("--gpu-memory", "must be >= 0");
+  if (memory_mb < 0) throw_usage("--memory", "must be >= 0");
   if (!run.empty()) {
-    std::cout << bench::run_large_case(bench::find_large_case(run), {shading, frames, gpu_memory_mb}) << std::endl;
+    std::cout << bench::run_large_case(bench::find_large_case(run), {shading, frames, gpu_memory_mb, memory_mb, file})
+              << std::endl;
     return 0;
   }
 
@@ -47,7 +52,8 @@ int bench_large_command(const std::vector<std::string>& args) {
     const std::string name = list.substr(at, comma - at);
     at = comma + 1;
     if (name.empty()) continue;
-    bench::find_large_case(name);
+    // One file for both runs of the case, removed when they are done (or fail).
+    const auto written = bench::write_synthetic_file(bench::find_large_case(name));
     for (bool shaded : {false, true}) {
       std::string command = bench::shell_quote(self);
       command += " bench --large --run ";
@@ -55,6 +61,8 @@ int bench_large_command(const std::vector<std::string>& args) {
       command += " --frames " + std::to_string(frames);
       if (shaded) command += " --shading";
       if (gpu_memory_mb > 0) command += " --gpu-memory " + std::to_string(gpu_memory_mb);
+      if (memory_mb > 0) command += " --memory " + std::to_string(memory_mb);
+      command += " --file " + bench::shell_quote(written->path);
       FILE* child = popen(command.c_str(), "r");
       if (!child) throw_gl("bench --large", "cannot start " + quote(command));
       std::string out;

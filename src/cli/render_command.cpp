@@ -38,6 +38,7 @@ struct RenderOptions {
   int frames = 1;
   bool json = false;
   int gpu_memory_mb = 0;
+  int memory_mb = 0;
 };
 
 std::string default_output(const std::string& volume_path) {
@@ -83,6 +84,9 @@ int render_command(const std::vector<std::string>& args) {
   p.option("gpu-memory", &o.gpu_memory_mb,
            "texture memory in MB the volume may take (default: what the GL reports free, on llvmpipe a quarter "
            "of RAM); slice3d pages a volume beyond it");
+  p.option("memory", &o.memory_mb,
+           "host memory in MB lamina may take (default: no limit); files are mapped or decoded once into the "
+           "cache and their pages released as they are read (README: Large volumes)");
   p.flag("json", &o.json, "print one JSON line with the settings, GL renderer and frame times");
   add_raw_flags(p, raw);
   add_array_flags(p, array);
@@ -94,6 +98,7 @@ int render_command(const std::vector<std::string>& args) {
   if (!(o.camera.zoom > 0)) throw_usage("--zoom", "must be > 0");
   if (o.frames < 1) throw_usage("--frames", "must be >= 1");
   if (o.gpu_memory_mb < 0) throw_usage("--gpu-memory", "must be >= 0");
+  if (o.memory_mb < 0) throw_usage("--memory", "must be >= 0");
   if (p.given("slices") && o.slices < 1) throw_usage("--slices", "must be >= 1");
   if (p.given("sample-distance") && !(o.sample_distance > 0)) throw_usage("--sample-distance", "must be > 0");
   if (p.given("slices") && p.given("sample-distance"))
@@ -113,6 +118,7 @@ int render_command(const std::vector<std::string>& args) {
   params.skip_empty_space = params.early_termination = !o.no_skip;
   params.count_samples = o.count_samples;
   params.texture_budget_mb = o.gpu_memory_mb;
+  params.host_memory_mb = o.memory_mb;
   const std::optional<Backend> backend = parse_backend(o.backend, "--backend");
 
   // With no volume at all, the built-in demo scene: the Marschner-Lobb
@@ -125,8 +131,9 @@ int render_command(const std::vector<std::string>& args) {
     if (!p.given("mip")) params.shading = true;
   }
   // Shared with the renderer, which keeps the voxels to fill its pages from.
-  const auto shared =
-      std::make_shared<const Volume>(load_volume_argument(o.volume_path, raw_params(p, raw), read_params(array, raw)));
+  ReadParams read = read_params(array, raw);
+  read.memory_mb = o.memory_mb;
+  const auto shared = std::make_shared<const Volume>(load_volume_argument(o.volume_path, raw_params(p, raw), read));
   const Volume& volume = *shared;
   const TransferFunction tf = resolve_transfer_function_flags(o.tf, volume);
 
@@ -143,6 +150,7 @@ int render_command(const std::vector<std::string>& args) {
   frame_params.frames = o.frames;
   Frame frame;
   if (mode == RenderMode::reference) {
+    check_host_memory(host_memory_needs(mode, volume, params, false, 0));
     frame = render_reference_frame(volume, tf, frame_params);
     report["backend"] = "cpu";
     report["slices"] = nullptr;

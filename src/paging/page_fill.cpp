@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "volume/mapped_file.h"
 
 namespace lamina {
 
@@ -89,6 +90,8 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
         }
       }
     }
+  // A mapped volume's pages read: each row touches at least one 4 KiB page.
+  note_voxels_read(volume.voxels, uint64_t(size.y) * uint64_t(size.z) * std::max<uint64_t>(uint64_t(size.x) * vb, 4096));
 }
 
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume) {
@@ -105,7 +108,7 @@ std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume&
     std::vector<BrickRange> layer(size_t(grid.bricks.x) * grid.bricks.y, BrickRange{INFINITY, -INFINITY});
     std::vector<float> row(size_t(d.x));
     const int k_lo = std::max(int(bk) * b - 1, 0), k_hi = std::min((int(bk) + 1) * b, d.z - 1);
-    for (int k = k_lo; k <= k_hi; ++k)
+    for (int k = k_lo; k <= k_hi; ++k, note_voxels_read(volume.voxels, uint64_t(d.x) * d.y * voxel_size(volume.type)))
       for (int j = 0; j < d.y; ++j) {
         const size_t base = volume.index(0, j, k);
         for (int i = 0; i < d.x; ++i) row[size_t(i)] = value(base + size_t(i));

@@ -120,9 +120,11 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
   Frame frame;
   frame.mode = params.mode;
   // slice3d pages any volume; slice2d and splat hold it whole or refuse.
-  check_mode_holds(params.mode, *volume, context_->capabilities(),
-                   texture_budget_bytes({params.render.texture_budget_mb, gl_free_texture_memory_kb(),
-                                         physical_memory_bytes()}));
+  const int64_t gl_kb = gl_free_texture_memory_kb();
+  const int64_t texture_budget = texture_budget_bytes(
+      {params.render.texture_budget_mb, gl_kb, physical_memory_bytes(), params.render.host_memory_mb});
+  check_host_memory(host_memory_needs(params.mode, *volume, params.render, gl_kb == 0, texture_budget));
+  check_mode_holds(params.mode, *volume, context_->capabilities(), texture_budget);
   Held& held = held_[volume.get()];
   // A new volume at an address an expired one had is a different volume.
   if (held.volume.lock() != volume) held = Held{volume, {}};

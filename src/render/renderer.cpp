@@ -69,6 +69,26 @@ void check_mode_holds(RenderMode mode, const Volume& volume, const Capabilities&
   }
 }
 
+HostMemoryParams host_memory_needs(RenderMode mode, const Volume& volume, const RenderParams& params,
+                                   bool textures_in_host, int64_t texture_budget) {
+  HostMemoryParams needs;
+  needs.memory_mb = params.host_memory_mb;
+  needs.textures_in_host = textures_in_host;
+  needs.texture_bytes = texture_budget;
+  needs.gpu_memory_given = params.texture_budget_mb > 0;
+  const int64_t voxels = volume.voxel_count(), texel = int64_t(texel_bytes(volume.type));
+  needs.in_core_bytes = volume.voxels.mapping() ? 0 : int64_t(volume.voxels.size());
+  if (mode == RenderMode::slice3d) {
+    const int64_t side = 64 + 2 * 2;  // a page slot with the shading ghosts
+    needs.min_texture_bytes = side * side * side * texel;
+  } else if (mode == RenderMode::slice2d) {
+    if (textures_in_host) needs.in_core_bytes += 3 * voxels * texel;
+  } else {
+    needs.in_core_bytes += 4 * voxels;
+  }
+  return needs;
+}
+
 std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context) {
   switch (mode) {
     case RenderMode::slice3d: return std::make_unique<Slice3dRenderer>(context);

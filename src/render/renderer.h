@@ -22,6 +22,7 @@
 #include "geometry/camera.h"
 #include "gl/context.h"
 #include "image/image.h"
+#include "paging/budget.h"
 #include "transfer/shading.h"
 #include "transfer/transfer_function.h"
 #include "volume/volume.h"
@@ -71,6 +72,10 @@ struct RenderParams {
   // (llvmpipe) a share of it (paging/budget.h). A volume beyond it, or
   // beyond GL_MAX_3D_TEXTURE_SIZE, is paged (render/slice3d.h).
   int64_t texture_budget_mb = 0;
+  // Host memory budget in MB (--memory; 0: none): bounds the default texture
+  // budget where textures are host memory, and is checked against what the
+  // mode needs (paging/budget.h: check_host_memory).
+  int64_t host_memory_mb = 0;
 };
 
 // What a frame did. slice3d fills sample_distance, slices, slab_polygons,
@@ -135,6 +140,12 @@ class VolumeRenderer {
 // bad-input error naming the mode and the volume's size when `mode` cannot
 // hold `volume` within `texture_budget` bytes or the GL's 2D texture limit.
 void check_mode_holds(RenderMode mode, const Volume& volume, const Capabilities& caps, int64_t texture_budget);
+// What `mode` needs of the host memory budget for `volume`: its voxels
+// unless they are a mapping, slice2d's stacks and splat's and the
+// reference's float copy, and (where textures are host memory) slice3d's
+// least texture, one page slot.
+HostMemoryParams host_memory_needs(RenderMode mode, const Volume& volume, const RenderParams& params,
+                                   bool textures_in_host, int64_t texture_budget);
 
 // A renderer of `mode` drawing with `context` (which must outlive it).
 // Throws a usage error for a mode this build does not have.

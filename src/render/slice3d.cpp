@@ -431,7 +431,8 @@ Slice3dRenderer::FramePlan Slice3dRenderer::plan_frame(const Camera& world_camer
 }
 
 int64_t Slice3dRenderer::texture_budget(const RenderParams& params) const {
-  return texture_budget_bytes({params.texture_budget_mb, gl_free_texture_memory_kb(), physical_memory_bytes()});
+  return texture_budget_bytes(
+      {params.texture_budget_mb, gl_free_texture_memory_kb(), physical_memory_bytes(), params.host_memory_mb});
 }
 
 bool Slice3dRenderer::fits_one_texture(const RenderParams& params) const {

@@ -7,6 +7,7 @@
 
 #include "common/error.h"
 #include "paging/page_fill.h"
+#include "volume/mapped_file.h"
 
 namespace lamina {
 
@@ -120,18 +121,25 @@ VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& ca
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   const bool as_stored = volume.type == VoxelType::u8 || volume.type == VoxelType::u16 || volume.type == VoxelType::f32;
   const glm::ivec3 d = volume.dims;
-  if (as_stored) {
+  // A mapped volume is uploaded a chunk at a time too, so that the pages read can be released.
+  if (as_stored && !volume.voxels.mapping()) {
     glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type,
                  volume.voxels.data());
   } else {
     // Converted a chunk of layers at a time: no converted copy of the whole volume.
     glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type, nullptr);
     const int layers = chunk_layers(volume, format.texel_bytes);
-    std::vector<uint8_t> chunk(size_t(d.x) * d.y * size_t(layers) * format.texel_bytes);
+    std::vector<uint8_t> chunk(as_stored ? 0 : size_t(d.x) * d.y * size_t(layers) * format.texel_bytes);
     for (int z = 0; z < d.z; z += layers) {
       const int n = std::min(layers, d.z - z);
-      fill_block_texels(volume, {0, 0, z}, {d.x, d.y, n}, chunk.data());
-      glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RED, format.type, chunk.data());
+      const size_t layer = size_t(d.x) * size_t(d.y) * format.texel_bytes;
+      if (as_stored) {
+        glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RED, format.type, volume.voxels.data() + layer * size_t(z));
+        note_voxels_read(volume.voxels, layer * size_t(n));
+      } else {
+        fill_block_texels(volume, {0, 0, z}, {d.x, d.y, n}, chunk.data());
+        glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RED, format.type, chunk.data());
+      }
     }
   }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);

@@ -7,6 +7,7 @@
 
 #include "common/error.h"
 #include "volume/reader_support.h"
+#include "volume/voxel_cache.h"
 #include "volume/readers.h"
 
 namespace lamina {
@@ -142,9 +143,9 @@ glm::dmat3 quaternion_rotation(double b, double c, double d) {
   return r;
 }
 
-}  // namespace
-
-Volume read_nifti_memory(std::string_view bytes, const std::string& source, const ReadParams& params) {
+// `input`: the file `bytes` maps, for a path reader.
+Volume read_nifti_bytes(std::string_view bytes, const std::string& source, const ReadParams& params,
+                        const MappedInput* input) {
   const bool gzipped = bytes.size() >= 2 && uint8_t(bytes[0]) == 0x1f && uint8_t(bytes[1]) == 0x8b;
   std::string inflated;
   std::string_view file = bytes;
@@ -187,7 +188,7 @@ Volume read_nifti_memory(std::string_view bytes, const std::string& source, cons
     }
   }
   check_geometry(source, glm::i64vec3(h.dim[1], h.dim[2], h.dim[3]), spacing, type.f64 ? VoxelType::f32 : type.type,
-                 params.max_bytes);
+                 geometry_cap(params, input));
   volume.dims = glm::ivec3(h.dim[1], h.dim[2], h.dim[3]);
   set_axes(volume, axes);
   set_first_sample(volume, first_sample);
@@ -202,19 +203,44 @@ Volume read_nifti_memory(std::string_view bytes, const std::string& source, cons
                                 std::to_string(h.header_size) + ", " + std::to_string(params.max_bytes) + "]");
   const uint64_t offset = uint64_t(h.vox_offset);
   const uint64_t need = uint64_t(volume.voxel_count()) * type.size();
+  const uint64_t decoded = uint64_t(volume.voxel_count()) * voxel_size(type.f64 ? VoxelType::f32 : type.type);
+  const std::string reader = "nifti";
+  const auto short_data = [&](uint64_t available) {
+    throw_bad_input(source, "header promises " + std::to_string(need) + " bytes of voxels at offset " +
+                                std::to_string(offset) + ", " + (gzipped ? "gzip data holds " : "file holds ") +
+                                std::to_string(available));
+  };
+  if (gzipped && input && wants_cache(decoded, params)) {
+    // Streamed into the cache: never the whole volume in memory.
+    const bool cached = read_through_cache(volume, input->path, reader, type, h.big_endian, 1, -1, params,
+                                           [&](const ByteSink& sink) {
+                                             const uint64_t produced = inflate_stream(
+                                                 bytes, offset, need, source, "gzip data", sink, input->map.get());
+                                             if (produced < need) short_data(produced);
+                                           });
+    if (cached) return volume;
+  }
   if (gzipped) {
+    check_in_core(source, decoded, params);
     inflated = inflate_prefix(bytes, offset + need, source, "gzip data");
     file = inflated;
   }
   const uint64_t available = file.size() > offset ? file.size() - offset : 0;
-  if (available < need)
-    throw_bad_input(source, "header promises " + std::to_string(need) + " bytes of voxels at offset " +
-                                std::to_string(offset) + ", " + (gzipped ? "gzip data holds " : "file holds ") +
-                                std::to_string(available));
-  store_voxels(volume, file.substr(size_t(offset)), type, h.big_endian);
+  if (available < need) short_data(available);
+  store_file_voxels(volume, file.substr(size_t(offset), size_t(need)), type, h.big_endian, 1, -1, params,
+                    gzipped ? nullptr : input, reader);
   return volume;
 }
 
-Volume read_nifti(const std::string& path) { return read_nifti_memory(read_file_bytes(path), path); }
+}  // namespace
+
+Volume read_nifti_memory(std::string_view bytes, const std::string& source, const ReadParams& params) {
+  return read_nifti_bytes(bytes, source, params, nullptr);
+}
+
+Volume read_nifti(const std::string& path, const ReadParams& params) {
+  const MappedInput input = map_input(path, params);
+  return read_nifti_bytes(input.bytes(), path, params, &input);
+}
 
 }  // namespace lamina

@@ -9,6 +9,7 @@
 
 #include "common/error.h"
 #include "volume/reader_support.h"
+#include "volume/voxel_cache.h"
 #include "volume/readers.h"
 
 namespace lamina {
@@ -114,9 +115,9 @@ std::string decode_hex(std::string_view text, uint64_t need, const std::string& 
   return out;
 }
 
-}  // namespace
-
-Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const ReadParams& params) {
+// `input`: the file `bytes` maps, for a path reader (detached data files are mapped too).
+Volume read_nrrd_bytes(std::string_view bytes, const std::string& source, const ReadParams& params,
+                       const MappedInput* input) {
   if (bytes.substr(0, 7) != "NRRD000") throw_bad_input(source, "not a NRRD file (no NRRD000x magic)");
 
   // The header: "key: value" lines up to the first blank line (or the end, in a detached header).
@@ -200,7 +201,7 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
       axes[a][a] = *s;
     }
   }
-  check_geometry(source, dims, spacing, type.f64 ? VoxelType::f32 : type.type, params.max_bytes);
+  check_geometry(source, dims, spacing, type.f64 ? VoxelType::f32 : type.type, geometry_cap(params, input));
   volume.dims = glm::ivec3(dims);
   set_axes(volume, axes);
   set_first_sample(volume, field({"space origin"}) ? parse_vector(*field({"space origin"}), source, "space origin")
@@ -230,6 +231,11 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
     byte_skip = *n;
   }
   const uint64_t need = uint64_t(volume.voxel_count()) * type.size();
+  const uint64_t decoded_bytes = uint64_t(volume.voxel_count()) * voxel_size(type.f64 ? VoxelType::f32 : type.type);
+  const bool big_endian = ascii ? std::endian::native == std::endian::big : endian == "big";
+  // The cache key's reader part: the header's text, as a detached header's
+  // data file is keyed by the data file itself.
+  const std::string reader = "nrrd " + std::to_string(std::hash<std::string_view>()(bytes.substr(0, data_start)));
 
   // The data: after the header, or in the detached file(s) the header names.
   struct DataFile {
@@ -308,17 +314,34 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
   std::string joined;
   if (files.size() > 1) joined.reserve(size_t(need));
   std::string decoded;
+  // What is decoded in memory whatever the file: several data files joined, ascii, hex.
+  if (files.size() > 1 || ascii || hex) check_in_core(source, decoded_bytes, params);
   for (const DataFile& file : files) {
     std::string detached;
     std::string_view data;
     int64_t skip = byte_skip;
+    // The mapping `data` lies in, for a path reader reading one file.
+    MappedInput mapped;
+    const MappedInput* data_input = files.size() == 1 ? input : nullptr;
     if (file.path.empty()) {
       data = bytes.substr(std::min(data_start, bytes.size()));
     } else if (encoding == "raw" && line_skip == 0 && byte_skip >= 0) {
-      // Only the bytes needed, not the whole file.
-      detached = read_file_range(file.path, uint64_t(byte_skip), share);
-      data = detached;
+      // Only the bytes needed, not the whole file; its length is checked before it is mapped.
+      if (input && files.size() == 1) {
+        const uint64_t length = file_length(file.path);
+        const uint64_t available = length > uint64_t(byte_skip) ? length - uint64_t(byte_skip) : 0;
+        mapped = map_input_range(file.path, uint64_t(byte_skip), std::min(available, share), params);
+        data = mapped.bytes();
+        data_input = &mapped;
+      } else {
+        detached = read_file_range(file.path, uint64_t(byte_skip), share);
+        data = detached;
+      }
       skip = 0;
+    } else if (input && files.size() == 1) {
+      mapped = map_input(file.path, params);
+      data = mapped.bytes();
+      data_input = &mapped;
     } else {
       detached = read_file_bytes(file.path);
       data = detached;
@@ -334,7 +357,20 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
                                   (gzip ? std::string("gzip data") : bzip2 ? std::string("bzip2 data") : file.holder) +
                                   " holds " + std::to_string(holds));
     };
+    if (gzip && data_input && wants_cache(decoded_bytes, params)) {
+      // Streamed into the cache: never the whole volume in memory.
+      const MappedInput& in = *data_input;
+      uint64_t produced = 0;
+      const bool cached = read_through_cache(volume, in.path, reader, type, big_endian, 1, -1, params,
+                                             [&](const ByteSink& sink) {
+                                               produced = inflate_stream(data, uint64_t(skip), share, source,
+                                                                         "gzip data", sink, in.map.get());
+                                               if (produced < share) short_data(produced);
+                                             });
+      if (cached) return volume;
+    }
     if (gzip || bzip2) {
+      if (files.size() == 1) check_in_core(source, decoded_bytes, params);
       const uint64_t wanted = uint64_t(skip) + share;
       decoded = gzip ? inflate_prefix(data, wanted, source, "gzip data") : bunzip2_prefix(data, wanted, source, "bzip2 data");
       if (decoded.size() < wanted) short_data(decoded.size() < uint64_t(skip) ? 0 : decoded.size() - skip);
@@ -354,17 +390,28 @@ Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const
       if (data.size() < share) short_data(data.size());
     }
     if (files.size() == 1) {
-      store_voxels(volume, data, type, ascii ? std::endian::native == std::endian::big : endian == "big");
+      if (ascii || hex) {
+        store_voxels(volume, data, type, big_endian);
+      } else {
+        store_file_voxels(volume, data.substr(0, size_t(share)), type, big_endian, 1, -1, params, data_input, reader);
+      }
       return volume;
     }
     joined.append(data.substr(0, size_t(share)));
   }
-  store_voxels(volume, joined, type, ascii ? std::endian::native == std::endian::big : endian == "big");
+  store_voxels(volume, joined, type, big_endian);
   return volume;
 }
 
+}  // namespace
+
+Volume read_nrrd_memory(std::string_view bytes, const std::string& source, const ReadParams& params) {
+  return read_nrrd_bytes(bytes, source, params, nullptr);
+}
+
 Volume read_nrrd(const std::string& path, const ReadParams& params) {
-  return read_nrrd_memory(read_file_bytes(path), path, params);
+  const MappedInput input = map_input(path, params);
+  return read_nrrd_bytes(input.bytes(), path, params, &input);
 }
 
 }  // namespace lamina

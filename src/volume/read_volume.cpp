@@ -12,9 +12,9 @@ Volume read_volume(const std::string& path, const std::optional<RawParams>& raw,
   // The other formats hold one array: a choice of array is a mistake to report.
   if (!vtk && (!params.array.empty() || params.component != kMagnitude))
     throw_bad_input(path, "an array or component can be chosen in VTK files only (.vti, .pvti, .vtk)");
-  if (raw) return read_raw(path, *raw);
+  if (raw) return read_raw(path, *raw, params);
   if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return read_nrrd(path, params);
-  if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return read_nifti(path);
+  if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return read_nifti(path, params);
   if (name.ends_with(".vti")) return read_vti(path, params);
   if (name.ends_with(".pvti")) return read_pvti(path, params);
   if (name.ends_with(".vtk")) return read_vtk_legacy(path, params);

@@ -19,6 +19,7 @@
 #include <zlib.h>
 
 #include "common/error.h"
+#include "volume/voxel_cache.h"
 
 namespace fs = std::filesystem;
 
@@ -481,6 +482,213 @@ std::string lower(std::string_view text) {
   std::string s(text);
   for (char& c : s) c = char(std::tolower(uint8_t(c)));
   return s;
+}
+
+}  // namespace lamina::detail
+
+namespace lamina::detail {
+
+MappedInput map_input(const std::string& path, const ReadParams& params) {
+  check_regular_file(path);
+  const uint64_t size = file_length(path);
+  if (size == 0) return {path, nullptr};
+  return {path, map_file(path, 0, size, release_window_bytes(params.memory_mb))};
+}
+
+MappedInput map_input_range(const std::string& path, uint64_t offset, uint64_t length, const ReadParams& params) {
+  check_regular_file(path);
+  if (length == 0) return {path, nullptr};
+  return {path, map_file(path, offset, length, release_window_bytes(params.memory_mb))};
+}
+
+void store_file_voxels(Volume& volume, std::string_view data, FileType type, bool big_endian, int components,
+                       int component, const ReadParams& params, const MappedInput* input, const std::string& reader) {
+  if (view_voxels(volume, data, type, big_endian, components, input)) return;
+  const uint64_t count = uint64_t(volume.voxel_count());
+  const uint64_t need = count * type.size() * uint64_t(std::max(components, 1));
+  const bool magnitude = components > 1 && component < 0;
+  const uint64_t decoded = count * (type.f64 || magnitude ? 4 : type.size());
+  if (input && data.size() >= need && wants_cache(decoded, params) &&
+      read_through_cache(volume, input->path, reader, type, big_endian, components, component, params,
+                         [&](const ByteSink& sink) {
+                           constexpr uint64_t kPiece = uint64_t(16) << 20;
+                           for (uint64_t at = 0; at < need; at += kPiece) {
+                             const uint64_t n = std::min(kPiece, need - at);
+                             sink(data.substr(size_t(at), size_t(n)));
+                             if (input->map) input->map->note_read(n);
+                           }
+                         }))
+    return;
+  check_in_core(volume.source, decoded, params);
+  store_tuples(volume, data, type, big_endian, components, component);
+  if (input && input->map) input->map->release();
+}
+
+uint64_t in_core_cap(const ReadParams& params) {
+  if (params.memory_mb <= 0) return params.max_bytes;
+  return std::min<uint64_t>(params.max_bytes, uint64_t(params.memory_mb) << 20);
+}
+
+uint64_t geometry_cap(const ReadParams& params, const MappedInput* input) {
+  return input ? std::numeric_limits<uint64_t>::max() : in_core_cap(params);
+}
+
+void check_in_core(const std::string& source, uint64_t bytes, const ReadParams& params) {
+  const uint64_t cap = in_core_cap(params);
+  if (bytes <= cap) return;
+  const auto mib = [](uint64_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; };
+  throw_bad_input(source, "decoding its voxels in memory needs " + mib(bytes) + ", more than " +
+                              (params.memory_mb > 0 && cap == uint64_t(params.memory_mb) << 20
+                                   ? "the --memory budget of " + std::to_string(params.memory_mb) + " MB"
+                                   : "the limit of " + mib(cap)));
+}
+
+bool view_voxels(Volume& volume, std::string_view data, FileType type, bool big_endian, int components,
+                 const MappedInput* input) {
+  if (!input || components != 1 || type.f64) return false;
+  if (type.size() > 1 && big_endian != (std::endian::native == std::endian::big)) return false;
+  const std::string_view whole = input->bytes();
+  const uint64_t need = uint64_t(volume.voxel_count()) * type.size();
+  if (data.data() < whole.data() || data.data() + std::min<uint64_t>(data.size(), need) > whole.data() + whole.size() ||
+      data.size() < need)
+    return false;
+  volume.type = type.type;
+  volume.voxels = VoxelBuffer::mapped(reinterpret_cast<const uint8_t*>(data.data()), size_t(need), input->map);
+  update_stored_range(volume);
+  input->map->release();
+  return true;
+}
+
+VoxelConverter::VoxelConverter(std::string source, FileType type, bool big_endian, int components, int component)
+    : source_(std::move(source)),
+      type_(type),
+      swap_(big_endian != (std::endian::native == std::endian::big)),
+      components_(std::max(components, 1)),
+      component_(component) {
+  stored_ = type.f64 || (components_ > 1 && component_ < 0) ? VoxelType::f32 : type.type;
+}
+
+void VoxelConverter::convert(const uint8_t* tuple, uint8_t* out) {
+  const std::string_view bytes(reinterpret_cast<const char*>(tuple), type_.size() * size_t(components_));
+  const uint64_t n = count_;
+  double value = 0;
+  if (components_ > 1 && component_ < 0) {
+    double sum = 0;
+    for (size_t c = 0; c < size_t(components_); ++c) {
+      const double v = file_value(bytes, c, type_, swap_);
+      sum += v * v;
+    }
+    const double magnitude = std::sqrt(sum);
+    if (!std::isfinite(magnitude) || magnitude > double(std::numeric_limits<float>::max()))
+      throw_bad_input(source_, "the magnitude of tuple " + std::to_string(n) + " is not a finite f32");
+    const float f = float(magnitude);
+    std::memcpy(out, &f, 4);
+    value = f;
+  } else {
+    const size_t size = type_.size();
+    uint8_t raw[8];
+    std::memcpy(raw, tuple + (components_ > 1 ? size_t(component_) * size : 0), size);
+    if (swap_) std::reverse(raw, raw + size);
+    if (type_.f64) {
+      double d;
+      std::memcpy(&d, raw, 8);
+      if (!std::isfinite(d))
+        throw_bad_input(source_, "voxel " + std::to_string(n) + " is " + (std::isnan(d) ? "NaN" : "infinite") +
+                                     " (non-finite values are rejected)");
+      if (std::abs(d) > double(std::numeric_limits<float>::max()))
+        throw_bad_input(source_, "f64 voxel " + std::to_string(n) + " does not fit f32");
+      const float f = float(d);
+      std::memcpy(out, &f, 4);
+      value = f;
+    } else {
+      std::memcpy(out, raw, size);
+      value = file_value(std::string_view(reinterpret_cast<const char*>(raw), size), 0, type_, false);
+      if (stored_ == VoxelType::f32 && !std::isfinite(value))
+        throw_bad_input(source_, "voxel " + std::to_string(n) + " is " + (std::isnan(value) ? "NaN" : "infinite") +
+                                     " (non-finite values are rejected)");
+    }
+  }
+  lo_ = std::min(lo_, value);
+  hi_ = std::max(hi_, value);
+  ++count_;
+}
+
+void VoxelConverter::push(std::string_view bytes, const VoxelSink& out) {
+  const size_t tuple = type_.size() * size_t(components_), voxel = voxel_size(stored_);
+  constexpr size_t kBatch = size_t(1) << 20;  // voxels converted before they are handed on
+  batch_.resize(kBatch * voxel);
+  size_t filled = 0;
+  const auto flush = [&] {
+    if (filled > 0) out(batch_.data(), filled * voxel);
+    filled = 0;
+  };
+  if (!carry_.empty()) {
+    const size_t take = std::min(tuple - carry_.size(), bytes.size());
+    carry_.append(bytes.substr(0, take));
+    bytes.remove_prefix(take);
+    if (carry_.size() < tuple) return;
+    convert(reinterpret_cast<const uint8_t*>(carry_.data()), batch_.data());
+    filled = 1;
+    carry_.clear();
+  }
+  const size_t whole = bytes.size() / tuple;
+  for (size_t t = 0; t < whole; ++t) {
+    convert(reinterpret_cast<const uint8_t*>(bytes.data()) + t * tuple, batch_.data() + filled * voxel);
+    if (++filled == kBatch) flush();
+  }
+  flush();
+  carry_.assign(bytes.substr(whole * tuple));
+}
+
+}  // namespace lamina::detail
+
+namespace lamina::detail {
+
+uint64_t inflate_stream(std::string_view compressed, uint64_t skip, uint64_t wanted, const std::string& source,
+                        const std::string& what, const std::function<void(std::string_view)>& sink,
+                        const MappedRegion* map) {
+  z_stream z{};
+  if (inflateInit2(&z, 15 + 32) != Z_OK) throw_bad_input(source, "cannot start zlib");
+  struct End {
+    z_stream* z;
+    ~End() { inflateEnd(z); }
+  } end{&z};
+  constexpr uInt kChunk = uInt(4) << 20;
+  std::string out(kChunk, '\0');
+  const char* in = compressed.data();
+  uint64_t in_left = compressed.size(), produced = 0;  // produced counts bytes after the skip
+  while (produced < wanted) {
+    const uInt chunk_in = uInt(std::min<uint64_t>(in_left, kChunk));
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in));
+    z.avail_in = chunk_in;
+    z.next_out = reinterpret_cast<Bytef*>(out.data());
+    z.avail_out = kChunk;
+    const int status = inflate(&z, Z_NO_FLUSH);
+    const uInt used = chunk_in - z.avail_in;
+    in += used;
+    in_left -= used;
+    if (map) map->note_read(used);
+    // The decoded bytes of this call, less what remains of the skip, up to `wanted`.
+    std::string_view got(out.data(), kChunk - z.avail_out);
+    const uint64_t dropped = std::min<uint64_t>(skip, got.size());
+    skip -= dropped;
+    got.remove_prefix(size_t(dropped));
+    got = got.substr(0, size_t(std::min<uint64_t>(got.size(), wanted - produced)));
+    if (!got.empty()) sink(got);
+    produced += got.size();
+    if (status == Z_STREAM_END) {
+      if (in_left >= 2 && uint8_t(in[0]) == 0x1f && uint8_t(in[1]) == 0x8b) {
+        inflateReset(&z);
+        continue;
+      }
+      break;
+    }
+    if (status == Z_BUF_ERROR && in_left == 0) break;
+    if (status != Z_OK)
+      throw_bad_input(source, "corrupt " + what + " (zlib: " + quote(z.msg ? z.msg : "error " + std::to_string(status)) + ")");
+    if (in_left == 0 && z.avail_out != 0) break;
+  }
+  return produced;
 }
 
 }  // namespace lamina::detail

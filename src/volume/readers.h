@@ -26,7 +26,17 @@ inline constexpr int kMagnitude = -1;
 
 // What every reader may be asked to refuse, and which array to read.
 struct ReadParams {
-  uint64_t max_bytes = kMaxVolumeBytes;  // larger voxel data is rejected before allocation
+  // Voxel data a reader must hold in memory (decoded in memory, not mapped or
+  // cached) beyond this is rejected before allocation; with memory_mb set,
+  // the smaller of the two. Mapped and cached files are bounded by the disk.
+  uint64_t max_bytes = kMaxVolumeBytes;
+  // Host memory budget in MB (--memory; 0: none given), see volume/mapped_file.h.
+  int64_t memory_mb = 0;
+  // Voxels that need decoding (compression, byte order, f64) are decoded once
+  // into the cache and mapped when they take at least cache_min_bytes, or
+  // more than half of memory_mb (volume/voxel_cache.h); smaller ones in memory.
+  uint64_t cache_min_bytes = uint64_t(256) << 20;
+  std::string cache_dir;  // "": $LAMINA_CACHE_DIR, else $XDG_CACHE_HOME/lamina, else ~/.cache/lamina
   bool allow_data_files = true;          // false: a detached NRRD header's `data file` is an error (fuzzing)
   // VTK formats: the array to read ("": the Scalars attribute, else the first
   // one-component array, point data before cell data) and, for several
@@ -42,7 +52,7 @@ struct ReadParams {
 // both endians, sizes / spacings / space directions / space origin.
 Volume read_nrrd(const std::string& path, const ReadParams& params = {});
 // NIfTI-1 and NIfTI-2, .nii and .nii.gz; scl_slope/scl_inter; sform, else qform.
-Volume read_nifti(const std::string& path);
+Volume read_nifti(const std::string& path, const ReadParams& params = {});
 // VTK XML ImageData (.vti): ascii, binary (base64) and appended (raw, base64)
 // data, the zlib, LZ4 and LZMA compressors, UInt32/UInt64 headers,
 // Origin/Spacing/Direction, point or cell data, any number of components.
@@ -51,7 +61,7 @@ Volume read_vti(const std::string& path, const ReadParams& params = {});
 Volume read_pvti(const std::string& path, const ReadParams& params = {});
 // VTK's legacy format (.vtk), DATASET STRUCTURED_POINTS, ASCII or BINARY.
 Volume read_vtk_legacy(const std::string& path, const ReadParams& params = {});
-Volume read_raw(const std::string& path, const RawParams& params);
+Volume read_raw(const std::string& path, const RawParams& raw, const ReadParams& params = {});
 
 // The same readers on file contents already in memory; `source` names the
 // file in messages (a detached NRRD header's data file is found next to it).
@@ -92,6 +102,14 @@ using PieceReader = std::function<std::string(const std::string& path)>;
 Volume read_pvti_region(const PvtiLayout& layout, const glm::ivec3& first, const glm::ivec3& dims,
                         const ReadParams& params = {}, const PieceReader& read_piece = {});
 
+// The readers given a path map what they can: where the file's bytes are the
+// voxels lamina keeps (raw, NRRD raw encoding attached or detached, .nii, VTI
+// appended raw data without a compressor; native byte order, one component,
+// not f64), Volume::voxels is a view of a read-only mapping of the file, and
+// files that need decoding and are large are read through the cache (a
+// mapping too). Nothing is copied, so a process that reads only a box of such
+// a volume reads only that box from the disk (what lamina-mpi's ranks rely on).
+//
 // Picks the reader by extension (.nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti,
 // .vtk); `raw` set means the file is raw whatever its name. A folder or a
 // DICOM file is read as a DICOM series (volume/dicom.h), ReadParams::

@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "common/error.h"
+#include "volume/mapped_file.h"
 #include "volume/sha256.h"
 
 namespace lamina {
@@ -85,7 +86,9 @@ ValueRange range_of(const Volume& volume) {
   const size_t count = volume.voxels.size() / sizeof(T);
   if (count == 0) return {};
   T lo = load<T>(volume, 0), hi = lo;
+  constexpr size_t kWindow = (size_t(16) << 20) / sizeof(T);  // what a mapped volume releases at a time
   for (size_t i = 0; i < count; ++i) {
+    if (i % kWindow == kWindow - 1) note_voxels_read(volume.voxels, kWindow * sizeof(T));
     const T v = load<T>(volume, i);
     if constexpr (std::is_floating_point_v<T>) {
       if (!std::isfinite(v))

@@ -2,6 +2,10 @@
 // someone else owns (a numpy array, a memory-mapped file), kept alive by a
 // shared owner so that a Volume over it can be copied and stored freely.
 //
+// A view of a memory-mapped file (volume/mapped_file.h) also knows its
+// mapping, so that a pass over the voxels can release the pages it has read
+// (note_voxels_read) and keep the process's resident memory bounded.
+//
 // It has the few std::vector<uint8_t> operations lamina uses. Writing through
 // a view (the non-const data() or operator[]) first copies the bytes into
 // the buffer's own storage, so a view never modifies the memory it shows.
@@ -16,6 +20,8 @@
 #include <vector>
 
 namespace lamina {
+
+class MappedRegion;
 
 class VoxelBuffer {
  public:
@@ -32,7 +38,17 @@ class VoxelBuffer {
     return buffer;
   }
 
+  // The same over a read-only file mapping, which `mapping` owns (it unmaps).
+  static VoxelBuffer mapped(const uint8_t* data, size_t size, std::shared_ptr<const MappedRegion> mapping) {
+    const MappedRegion* region = mapping.get();
+    VoxelBuffer buffer = view(data, size, std::shared_ptr<const void>(std::move(mapping)));
+    buffer.mapping_ = region;
+    return buffer;
+  }
+
   bool is_view() const { return owner_ != nullptr; }
+  // The mapping this buffer views, or nullptr (own bytes, or another owner's memory).
+  const MappedRegion* mapping() const { return mapping_; }
   size_t size() const { return is_view() ? view_size_ : owned_.size(); }
   bool empty() const { return size() == 0; }
   const uint8_t* data() const { return is_view() ? view_ : owned_.data(); }
@@ -73,12 +89,14 @@ class VoxelBuffer {
   void drop_view() {
     view_ = nullptr;
     view_size_ = 0;
+    mapping_ = nullptr;
     owner_.reset();
   }
 
   std::vector<uint8_t> owned_;
   const uint8_t* view_ = nullptr;
   size_t view_size_ = 0;
+  const MappedRegion* mapping_ = nullptr;  // kept alive by owner_
   std::shared_ptr<const void> owner_;
 };
 

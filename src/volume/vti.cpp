@@ -3,6 +3,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <tinyxml2.h>
 #include <type_traits>
@@ -11,6 +12,7 @@
 #include "common/error.h"
 #include "volume/reader_support.h"
 #include "volume/readers.h"
+#include "volume/voxel_cache.h"
 #include "volume/vtk_arrays.h"
 
 namespace lamina {
@@ -38,9 +40,11 @@ uint64_t header_word(std::string_view bytes, size_t offset, const Layout& layout
   return v;
 }
 
-// An array's bytes in binary form (header + data, raw or zlib blocks):
-// returns exactly `need` bytes of data or throws.
-std::string decode_binary(std::string_view bytes, uint64_t need, const Layout& layout, const std::string& source) {
+// An array's bytes in binary form (header + data, raw or compressed blocks):
+// gives exactly `need` bytes of data to `sink`, a block at a time, or throws.
+// Compressed bytes read from `map` are counted against its release window.
+void decode_blocks(std::string_view bytes, uint64_t need, const Layout& layout, const std::string& source,
+                   const std::function<void(std::string_view)>& sink, const MappedRegion* map = nullptr) {
   const size_t h = layout.header_size;
   const auto too_short = [&](uint64_t wanted) {
     throw_bad_input(source, "DataArray holds " + std::to_string(bytes.size()) + " bytes, its header needs " +
@@ -53,7 +57,8 @@ std::string decode_binary(std::string_view bytes, uint64_t need, const Layout& l
       throw_bad_input(source, "DataArray header says " + std::to_string(n) + " bytes, the array needs " +
                                   std::to_string(need));
     if (bytes.size() - h < need) too_short(h + need);
-    return std::string(bytes.substr(h, size_t(need)));
+    sink(bytes.substr(h, size_t(need)));
+    return;
   }
   // Every vtk*DataCompressor: [nblocks, blocksize, lastblocksize, csize_0 .. csize_{n-1}], then the blocks.
   if (bytes.size() < 3 * h) too_short(3 * h);
@@ -80,8 +85,6 @@ std::string decode_binary(std::string_view bytes, uint64_t need, const Layout& l
     throw_bad_input(source, "compressed DataArray holds " + std::to_string(compressed_total) +
                                 " bytes, too few to decompress to " + std::to_string(need));
   const char* name = layout.compressor == Compressor::zlib ? "zlib" : layout.compressor == Compressor::lz4 ? "LZ4" : "xz";
-  std::string out;
-  if (layout.compressor != Compressor::lzma) out.reserve(size_t(need));
   uint64_t in_offset = (3 + blocks) * h;
   for (uint64_t b = 0; b < blocks; ++b) {
     const uint64_t csize = header_word(bytes, size_t((3 + b) * h), layout);
@@ -95,9 +98,17 @@ std::string decode_binary(std::string_view bytes, uint64_t need, const Layout& l
     if (block.size() != size)
       throw_bad_input(source, what + " holds " + std::to_string(block.size()) + " bytes, its header says " +
                                   std::to_string(size));
-    out += block;
+    sink(block);
+    if (map) map->note_read(csize);
     in_offset += csize;
   }
+}
+
+// decode_blocks into one string.
+std::string decode_binary(std::string_view bytes, uint64_t need, const Layout& layout, const std::string& source) {
+  std::string out;
+  if (layout.compressor != Compressor::lzma) out.reserve(size_t(need));
+  decode_blocks(bytes, need, layout, source, [&](std::string_view block) { out += block; });
   return out;
 }
 
@@ -109,10 +120,12 @@ const tinyxml2::XMLElement* child(const tinyxml2::XMLElement* parent, const char
 
 }  // namespace
 
-VtiPiece detail::read_vti_piece(std::string_view bytes, const std::string& source, const ReadParams& params) {
+VtiPiece detail::read_vti_piece(std::string_view bytes, const std::string& source, const ReadParams& params,
+                                const MappedInput* input) {
   // Appended raw data is binary, which no XML parser accepts: parse the XML
-  // up to <AppendedData>, and find the data after its '_' marker ourselves.
-  std::string xml_text(bytes);
+  // up to <AppendedData>, and find the data after its '_' marker ourselves
+  // (the XML alone is copied, never the data).
+  std::string xml_text;
   std::string_view appended;
   bool appended_base64 = false;
   bool has_appended = false;
@@ -136,6 +149,8 @@ VtiPiece detail::read_vti_piece(std::string_view bytes, const std::string& sourc
                                : appended.substr(0, appended.rfind("</AppendedData>"));
     has_appended = true;
     xml_text = std::string(bytes.substr(0, tag)) + "</VTKFile>";
+  } else {
+    xml_text = std::string(bytes);
   }
 
   tinyxml2::XMLDocument doc;
@@ -191,7 +206,7 @@ VtiPiece detail::read_vti_piece(std::string_view bytes, const std::string& sourc
   Volume& volume = out.volume;
   volume.source = source;
   check_geometry(source, sample_dims(extent, cell), placement.spacing, type.f64 ? VoxelType::f32 : type.type,
-                 params.max_bytes / uint64_t(info.components));
+                 geometry_cap(params, input) / uint64_t(info.components));
   volume.dims = glm::ivec3(sample_dims(extent, cell));
   place(volume, placement, first_sample_index(extent, cell));
   for (const ArrayEntry& a : arrays) volume.arrays.push_back(a.info);
@@ -200,6 +215,30 @@ VtiPiece detail::read_vti_piece(std::string_view bytes, const std::string& sourc
   const size_t count = size_t(volume.voxel_count()) * size_t(info.components);
   const uint64_t need = uint64_t(count) * type.size();
   const std::string_view format = array->Attribute("format") ? array->Attribute("format") : "";
+  const bool magnitude = info.components > 1 && params.component < 0;
+  const uint64_t decoded = uint64_t(volume.voxel_count()) * (type.f64 || magnitude ? 4 : type.size());
+  const std::string reader = "vti " + info.centering + " " + info.name + " " + std::to_string(params.component);
+  if (format == "appended" && has_appended && !appended_base64) {
+    const int64_t offset = array->Int64Attribute("offset", -1);
+    if (offset < 0 || uint64_t(offset) > appended.size())
+      throw_bad_input(source, "DataArray offset " + std::to_string(offset) + " is outside the " +
+                                  std::to_string(appended.size()) + " bytes of AppendedData");
+    const std::string_view start = appended.substr(size_t(offset));
+    if (layout.compressor == Compressor::none) {
+      // The header word and the length are checked before a byte of data is read.
+      std::string_view data;
+      decode_blocks(start, need, layout, source, [&](std::string_view d) { data = d; });
+      store_file_voxels(volume, data, type, layout.big_endian, info.components, params.component, params, input, reader);
+      return out;
+    }
+    if (input && wants_cache(decoded, params) &&
+        read_through_cache(volume, input->path, reader, type, layout.big_endian, info.components, params.component,
+                           params, [&](const ByteSink& sink) {
+                             decode_blocks(start, need, layout, source, sink, input->map.get());
+                           }))
+      return out;
+  }
+  check_in_core(source, decoded, params);
   std::string data;
   bool big_endian = layout.big_endian;
   if (format == "ascii") {
@@ -228,7 +267,8 @@ Volume read_vti_memory(std::string_view bytes, const std::string& source, const 
 }
 
 Volume read_vti(const std::string& path, const ReadParams& params) {
-  return read_vti_memory(read_file_bytes(path), path, params);
+  const MappedInput input = map_input(path, params);
+  return read_vti_piece(input.bytes(), path, params, &input).volume;
 }
 
 }  // namespace lamina

@@ -76,6 +76,9 @@ struct VtiPiece {
   Extent extent{};
   bool cell = false;
 };
-VtiPiece read_vti_piece(std::string_view bytes, const std::string& source, const ReadParams& params);
+// `input`: the file `bytes` maps, for a path reader (its appended raw data may
+// be viewed or cached, volume/reader_support.h).
+VtiPiece read_vti_piece(std::string_view bytes, const std::string& source, const ReadParams& params,
+                        const MappedInput* input = nullptr);
 
 }  // namespace lamina::detail

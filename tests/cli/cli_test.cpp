@@ -260,6 +260,37 @@ TEST(Cli, InCoreModesSayWhatTheyCannotHold) {
   }
 }
 
+// --memory: a budget the mode cannot work in, or below --gpu-memory where
+// textures are host memory (llvmpipe), is one line and exit code 1; a
+// workable one renders the same picture as no budget.
+TEST(Cli, MemoryBudget) {
+  const std::string cwd = test::scratch_dir("cli-memory");
+  write_wide_raw(cwd + "/v.raw", 64, 48 * 40);
+  const std::string render = "render v.raw --raw-dims 64,48,40 --raw-type u8 --width 32 --height 32 --tf ct-bone";
+  const Outcome small = lamina(render + " --memory 64 --out small.png", cwd);
+  EXPECT_EQ(small.exit_code, 1) << small.err;
+  EXPECT_EQ(small.err_lines(), 1) << small.err;
+  EXPECT_NE(small.err.find("--memory: 64 MB is too small: this needs at least"), std::string::npos) << small.err;
+  const Outcome over = lamina(render + " --memory 1000 --gpu-memory 2000 --out over.png --json", cwd);
+  if (over.exit_code == 0) {
+    EXPECT_EQ(nlohmann::json::parse(over.out).at("gl_renderer").get<std::string>().find("llvmpipe"), std::string::npos);
+  } else {
+    EXPECT_EQ(over.exit_code, 1) << over.err;
+    EXPECT_EQ(over.err_lines(), 1) << over.err;
+    EXPECT_NE(over.err.find("--memory: 1000 MB is less than --gpu-memory 2000 MB"), std::string::npos) << over.err;
+  }
+  const Outcome budget = lamina(render + " --memory 400 --out budget.png", cwd);
+  ASSERT_EQ(budget.exit_code, 0) << budget.err;
+  const Outcome free = lamina(render + " --out free.png", cwd);
+  ASSERT_EQ(free.exit_code, 0) << free.err;
+  const auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(cwd + "/budget.png"), bytes(cwd + "/free.png"));
+  EXPECT_FALSE(fs::exists(cwd + "/small.png"));
+}
+
 TEST(Cli, BenchHelp) {
   const Outcome r = lamina("bench --help");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -61,7 +61,7 @@ corrupt[12:20] = b"\xff" * 8
 write("nrrd_corrupt_gzip.nrrd", nrrd(with_field("encoding", "gzip"), bytes(corrupt)), "corrupt gzip data")
 write("nrrd_overflow_dims.nrrd", nrrd(with_field("sizes", "2147483647 2147483647 2147483647"), u16_ramp),
       "overflow a 64-bit byte count")
-write("nrrd_huge_dims.nrrd", nrrd(with_field("sizes", "100000 100000 100000"), u16_ramp), "more than the limit")
+write("nrrd_huge_dims.nrrd", nrrd(with_field("sizes", "100000 100000 100000"), u16_ramp), "header promises 2000000000000000 bytes of voxels, file holds 128")
 write("nrrd_dim_too_large.nrrd", nrrd(with_field("sizes", "4294967296 1 1"), u16_ramp), "is too large")
 write("nrrd_zero_dim.nrrd", nrrd(with_field("sizes", "0 4 4"), u16_ramp), "must all be positive")
 write("nrrd_negative_dim.nrrd", nrrd(with_field("sizes", "4 -4 4"), u16_ramp), "must all be positive")
@@ -176,7 +176,7 @@ def nifti2(dims=(4, 4, 4), datatype=512, bitpix=16, pixdim=(1, 1, 1, 1)):
 write("nifti_truncated.nii", nifti1() + u16_ramp[:100], "header promises 128 bytes of voxels at offset 352, file holds 100")
 write("nifti_truncated_header.nii", nifti1()[:200], "less than a NIfTI header")
 write("nifti2_truncated_header.nii", nifti2()[:400], "less than the 540-byte NIfTI-2 header")
-write("nifti_huge_dims.nii", nifti1(dims=(32767, 32767, 32767)) + u16_ramp, "more than the limit")
+write("nifti_huge_dims.nii", nifti1(dims=(32767, 32767, 32767)) + u16_ramp, "header promises 70362301923326 bytes of voxels at offset 352, file holds 128")
 write("nifti2_overflow_dims.nii", nifti2(dims=(2147483647, 2147483647, 2147483647)) + u16_ramp,
       "overflow a 64-bit byte count")
 write("nifti2_dim_too_large.nii", nifti2(dims=(1 << 40, 1, 1)) + u16_ramp, "is too large")
