@@ -466,7 +466,19 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   const int64_t slot_bytes = side * side * side * int64_t(texel_bytes(volume_.type));
   lp.max_slots = std::max<int64_t>(texture_budget(params) / slot_bytes, 1);
   if (options_.max_pages > 0) lp.max_slots = std::min(lp.max_slots, options_.max_pages);
-  pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp));
+  // A driver may refuse one texture that large though the budget allows it
+  // (llvmpipe stops near 2 GiB, its tiles' padding included): fewer slots
+  // until it takes them; the frame streams through a smaller pool.
+  while (true) {
+    try {
+      pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp));
+      return;
+    } catch (const Error& e) {
+      const int64_t slots = make_page_layout(volume_.dims, volume_.spacing, lp).capacity();
+      if (e.kind != ErrorKind::gl || slots <= 1) throw;
+      lp.max_slots = slots * 3 / 4;
+    }
+  }
 }
 
 std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const FramePlan& plan, const RenderParams& params,

@@ -613,6 +613,41 @@ void VoxelConverter::convert(const uint8_t* tuple, uint8_t* out) {
   ++count_;
 }
 
+namespace {
+
+template <typename T>
+void range_of_batch(const uint8_t* data, size_t n, uint64_t first, const std::string& source, double& lo, double& hi) {
+  T l = std::numeric_limits<T>::max(), h = std::numeric_limits<T>::lowest();
+  for (size_t i = 0; i < n; ++i) {
+    T v;
+    std::memcpy(&v, data + i * sizeof(T), sizeof(T));
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(v))
+        throw_bad_input(source, "voxel " + std::to_string(first + i) + " is " + (std::isnan(v) ? "NaN" : "infinite") +
+                                    " (non-finite values are rejected)");
+    }
+    l = std::min(l, v);
+    h = std::max(h, v);
+  }
+  lo = std::min(lo, double(l));
+  hi = std::max(hi, double(h));
+}
+
+}  // namespace
+
+void VoxelConverter::update_range(const uint8_t* voxels, size_t n) {
+  switch (stored_) {
+    case VoxelType::u8: range_of_batch<uint8_t>(voxels, n, count_, source_, lo_, hi_); break;
+    case VoxelType::i8: range_of_batch<int8_t>(voxels, n, count_, source_, lo_, hi_); break;
+    case VoxelType::u16: range_of_batch<uint16_t>(voxels, n, count_, source_, lo_, hi_); break;
+    case VoxelType::i16: range_of_batch<int16_t>(voxels, n, count_, source_, lo_, hi_); break;
+    case VoxelType::u32: range_of_batch<uint32_t>(voxels, n, count_, source_, lo_, hi_); break;
+    case VoxelType::i32: range_of_batch<int32_t>(voxels, n, count_, source_, lo_, hi_); break;
+    case VoxelType::f32: range_of_batch<float>(voxels, n, count_, source_, lo_, hi_); break;
+  }
+  count_ += n;
+}
+
 void VoxelConverter::push(std::string_view bytes, const VoxelSink& out) {
   const size_t tuple = type_.size() * size_t(components_), voxel = voxel_size(stored_);
   constexpr size_t kBatch = size_t(1) << 20;  // voxels converted before they are handed on
@@ -632,11 +667,23 @@ void VoxelConverter::push(std::string_view bytes, const VoxelSink& out) {
     carry_.clear();
   }
   const size_t whole = bytes.size() / tuple;
-  for (size_t t = 0; t < whole; ++t) {
-    convert(reinterpret_cast<const uint8_t*>(bytes.data()) + t * tuple, batch_.data() + filled * voxel);
-    if (++filled == kBatch) flush();
+  if (components_ == 1 && !type_.f64) {
+    // One value per voxel, stored as it is (perhaps byte-swapped): whole batches at a time.
+    flush();
+    for (size_t t = 0; t < whole; t += kBatch) {
+      const size_t n = std::min(kBatch, whole - t);
+      std::memcpy(batch_.data(), bytes.data() + t * tuple, n * voxel);
+      if (swap_ && voxel > 1) reverse_each(batch_.data(), n, voxel);
+      update_range(batch_.data(), n);
+      out(batch_.data(), n * voxel);
+    }
+  } else {
+    for (size_t t = 0; t < whole; ++t) {
+      convert(reinterpret_cast<const uint8_t*>(bytes.data()) + t * tuple, batch_.data() + filled * voxel);
+      if (++filled == kBatch) flush();
+    }
+    flush();
   }
-  flush();
   carry_.assign(bytes.substr(whole * tuple));
 }
 

@@ -133,6 +133,7 @@ class VoxelConverter {
 
  private:
   void convert(const uint8_t* tuple, uint8_t* out);
+  void update_range(const uint8_t* voxels, size_t n);  // and counts them
   std::string source_;
   FileType type_;
   bool swap_ = false;
