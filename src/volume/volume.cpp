@@ -86,17 +86,20 @@ ValueRange range_of(const Volume& volume) {
   const size_t count = volume.voxels.size() / sizeof(T);
   if (count == 0) return {};
   T lo = load<T>(volume, 0), hi = lo;
-  constexpr size_t kWindow = (size_t(16) << 20) / sizeof(T);  // what a mapped volume releases at a time
-  for (size_t i = 0; i < count; ++i) {
-    if (i % kWindow == kWindow - 1) note_voxels_read(volume.voxels, kWindow * sizeof(T));
-    const T v = load<T>(volume, i);
-    if constexpr (std::is_floating_point_v<T>) {
-      if (!std::isfinite(v))
-        throw_bad_input(volume.source, "voxel " + std::to_string(i) + " is " + (std::isnan(v) ? "NaN" : "infinite") +
-                                           " (non-finite values are rejected)");
+  constexpr size_t kWindow = (size_t(16) << 20) / sizeof(T);  // what a mapped volume reports read at a time
+  for (size_t start = 0; start < count; start += kWindow) {
+    const size_t end = std::min(count, start + kWindow);
+    for (size_t i = start; i < end; ++i) {
+      const T v = load<T>(volume, i);
+      if constexpr (std::is_floating_point_v<T>) {
+        if (!std::isfinite(v))
+          throw_bad_input(volume.source, "voxel " + std::to_string(i) + " is " + (std::isnan(v) ? "NaN" : "infinite") +
+                                             " (non-finite values are rejected)");
+      }
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
     }
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
+    note_voxels_read(volume.voxels, (end - start) * sizeof(T));
   }
   return {double(lo), double(hi)};
 }

@@ -138,5 +138,37 @@ TEST(TextureBudget, RequestThenGlThenHostMemory) {
   EXPECT_GT(physical_memory_bytes(), 0);
 }
 
+// --memory caps the default texture budget where textures are host memory
+// and is refused, naming itself and the sizes, when it cannot work.
+TEST(HostMemory, BudgetCapsTexturesAndIsRefusedWhenTooSmall) {
+  EXPECT_EQ(texture_budget_bytes({0, 0, int64_t(8) << 30, 1024}), int64_t(512) << 20);
+  EXPECT_EQ(texture_budget_bytes({0, 0, int64_t(8) << 30, 100000}), int64_t(2) << 30);
+  EXPECT_EQ(texture_budget_bytes({2048, 0, int64_t(8) << 30, 1024}), int64_t(2048) << 20);  // as asked
+  const auto problem = [](const HostMemoryParams& p) -> std::string {
+    try {
+      check_host_memory(p);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind, ErrorKind::bad_input);
+      return e.what();
+    }
+    return "";
+  };
+  HostMemoryParams p;
+  p.textures_in_host = true;
+  p.min_texture_bytes = int64_t(1) << 20;
+  EXPECT_EQ(problem(p), "");  // no budget: nothing to check
+  p.memory_mb = 4096;
+  p.texture_bytes = int64_t(2048) << 20;
+  p.gpu_memory_given = true;
+  EXPECT_EQ(problem(p), "");
+  p.texture_bytes = int64_t(5000) << 20;
+  EXPECT_NE(problem(p).find("--memory: 4096 MB is less than --gpu-memory 5000 MB"), std::string::npos);
+  p.textures_in_host = false;  // a GPU's own memory: no conflict
+  EXPECT_EQ(problem(p), "");
+  p.in_core_bytes = int64_t(4000) << 20;  // e.g. splat's float copy
+  EXPECT_NE(problem(p).find("--memory: 4096 MB is too small: this needs at least 4192 MB (4000 MB held in memory"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace lamina
