@@ -393,7 +393,9 @@ Volume read_nrrd_bytes(std::string_view bytes, const std::string& source, const 
       if (ascii || hex) {
         store_voxels(volume, data, type, big_endian);
       } else {
-        store_file_voxels(volume, data.substr(0, size_t(share)), type, big_endian, 1, -1, params, data_input, reader);
+        // Decompressed data is in memory already: it is stored, not cached.
+        store_file_voxels(volume, data.substr(0, size_t(share)), type, big_endian, 1, -1, params,
+                          gzip || bzip2 ? nullptr : data_input, reader);
       }
       return volume;
     }
