@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "volume/mapped_file.h"
 
 namespace lamina {
 
@@ -89,6 +90,8 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
         }
       }
     }
+  // A mapped volume's pages read: each row touches at least one 4 KiB page.
+  note_voxels_read(volume.voxels, uint64_t(size.y) * uint64_t(size.z) * std::max<uint64_t>(uint64_t(size.x) * vb, 4096));
 }
 
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume) {
@@ -129,7 +132,8 @@ void add_to_brick_ranges(const BrickGrid& grid, const Volume& region, const glm:
     const glm::ivec2 rows = bricks_meeting(1, first.y, end.y);
     const glm::ivec2 columns = bricks_meeting(0, first.x, end.x);
     std::vector<float> row(size_t(region.dims.x));
-    for (int k = std::max(kz.x, first.z); k <= std::min(kz.y, end.z - 1); ++k)
+    const uint64_t layer_bytes = uint64_t(region.dims.x) * uint64_t(region.dims.y) * voxel_size(region.type);
+    for (int k = std::max(kz.x, first.z); k <= std::min(kz.y, end.z - 1); ++k, note_voxels_read(region.voxels, layer_bytes))
       for (int j = first.y; j < end.y; ++j) {
         const size_t base = region.index(0, j - first.y, k - first.z);
         for (int i = 0; i < region.dims.x; ++i) row[size_t(i)] = value(base + size_t(i));
