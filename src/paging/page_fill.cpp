@@ -91,13 +91,15 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
     }
 }
 
-std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume) {
+std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume, const ProgressFn& progress) {
   std::vector<BrickRange> ranges(size_t(grid.count()));
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type) || grid.dims != volume.dims)
     return ranges;
   const int b = grid.brick_size;
   const glm::ivec3 d = grid.dims;
   const DataValue value{volume};
+  ProgressCounter counter(progress, "brick ranges", grid.bricks.z);
+  counter.start();
   // One pass over the voxels, a z-layer of bricks at a time: each voxel row
   // of the layer (and the one-voxel border) updates the ranges of the bricks
   // it touches, so each voxel is converted about once, not once per brick.
@@ -125,6 +127,7 @@ std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume&
     for (int bj = 0; bj < grid.bricks.y; ++bj)
       for (int bi = 0; bi < grid.bricks.x; ++bi)
         ranges[size_t(grid.index(bi, bj, int(bk)))] = layer[size_t(bi + grid.bricks.x * bj)];
+    counter.add(1);
   });
   return ranges;
 }

@@ -7,6 +7,7 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
+#include "common/progress.h"
 #include "geometry/bricks.h"
 #include "volume/volume.h"
 
@@ -25,6 +26,8 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
 
 // brick_ranges(grid, data_values(volume)) computed from the voxels directly:
 // the same ranges, without the 4 bytes per voxel of the float copy.
-std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume);
+// `progress` hears "brick ranges", by z-layers of bricks done.
+std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume,
+                                            const ProgressFn& progress = {});
 
 }  // namespace lamina

@@ -1,0 +1,144 @@
+#include "paging/coarse_level.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+#include "common/error.h"
+#include "common/parallel.h"
+
+namespace lamina {
+
+namespace {
+
+// One fine sample's weight in a coarse sample, along one axis.
+struct Tap {
+  int fine = 0;
+  double weight = 0;
+};
+
+// For each of `coarse` samples, the fine samples its cell overlaps and the
+// overlap (in fine voxels) over the cell's width.
+std::vector<std::vector<Tap>> axis_taps(int fine, int coarse) {
+  const double width = double(fine) / coarse;
+  std::vector<std::vector<Tap>> taps(static_cast<size_t>(coarse));
+  for (int c = 0; c < coarse; ++c) {
+    const double lo = c * width, hi = c + 1 == coarse ? double(fine) : (c + 1) * width;
+    for (int i = int(std::floor(lo)); i < int(std::ceil(hi)) && i < fine; ++i) {
+      const double overlap = std::min(hi, i + 1.0) - std::max(lo, double(i));
+      if (overlap > 1e-12) taps[size_t(c)].push_back({i, overlap / width});
+    }
+  }
+  return taps;
+}
+
+// Calls f with a value of the C++ type stored for `type`.
+template <class F>
+void with_stored_type(VoxelType type, F&& f) {
+  switch (type) {
+    case VoxelType::u8: f(uint8_t{}); break;
+    case VoxelType::i8: f(int8_t{}); break;
+    case VoxelType::u16: f(uint16_t{}); break;
+    case VoxelType::i16: f(int16_t{}); break;
+    case VoxelType::u32: f(uint32_t{}); break;
+    case VoxelType::i32: f(int32_t{}); break;
+    case VoxelType::f32: f(float{}); break;
+  }
+}
+
+template <class T>
+void load_row(const uint8_t* voxels, size_t first, int count, double* row) {
+  for (int i = 0; i < count; ++i) {
+    T v;
+    std::memcpy(&v, voxels + (first + size_t(i)) * sizeof(T), sizeof(T));
+    row[i] = double(v);
+  }
+}
+
+template <class T>
+void store_value(double x, uint8_t* out) {
+  T v;
+  if constexpr (std::is_integral_v<T>)
+    v = T(std::clamp(std::round(x), double(std::numeric_limits<T>::lowest()), double(std::numeric_limits<T>::max())));
+  else
+    v = T(x);
+  std::memcpy(out, &v, sizeof(T));
+}
+
+// Everything of the fine volume but its dims, spacing and voxels.
+Volume coarse_geometry(const Volume& fine, const glm::ivec3& dims) {
+  Volume c;
+  c.dims = dims;
+  c.spacing = fine.spacing * (glm::dvec3(fine.dims) / glm::dvec3(dims));
+  c.origin = fine.origin;
+  c.direction = fine.direction;
+  c.type = fine.type;
+  c.rescale_slope = fine.rescale_slope;
+  c.rescale_intercept = fine.rescale_intercept;
+  c.stored_range = fine.stored_range;
+  c.source = fine.source;
+  c.array = fine.array;
+  return c;
+}
+
+}  // namespace
+
+int coarse_level_factor(const glm::ivec3& dims) {
+  const int64_t voxels = int64_t(dims.x) * dims.y * dims.z;
+  if (voxels <= kCoarseLevelMinVoxels) return 1;
+  for (int f : {2, 4, 8}) {
+    const glm::ivec3 c = coarse_level_dims(dims, f);
+    if (int64_t(c.x) * c.y * c.z <= kCoarseLevelTargetVoxels) return f;
+  }
+  return 16;
+}
+
+glm::ivec3 coarse_level_dims(const glm::ivec3& dims, int factor) {
+  factor = std::max(factor, 1);
+  return (glm::max(dims, glm::ivec3(1)) + factor - 1) / factor;
+}
+
+Volume make_coarse_level(const Volume& volume, const CoarseLevelParams& params) {
+  if (params.factor < 2) throw_usage("factor", "a coarse level needs a factor of at least 2");
+  const size_t vb = voxel_size(volume.type);
+  if (volume.voxels.size() != size_t(volume.voxel_count()) * vb)
+    throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
+  const glm::ivec3 d = volume.dims, c = coarse_level_dims(d, params.factor);
+  Volume coarse = coarse_geometry(volume, c);
+  coarse.notes.push_back("coarse level: 1/" + std::to_string(params.factor) + " of " + std::to_string(d.x) + "x" +
+                         std::to_string(d.y) + "x" + std::to_string(d.z));
+  coarse.voxels.resize(size_t(coarse.voxel_count()) * vb);
+  const std::vector<std::vector<Tap>> tx = axis_taps(d.x, c.x), ty = axis_taps(d.y, c.y), tz = axis_taps(d.z, c.z);
+  const uint8_t* fine = volume.voxels.data();
+  uint8_t* out = coarse.voxels.data();
+  ProgressCounter progress(params.progress, "coarse level", c.z);
+  progress.start();
+  with_stored_type(volume.type, [&](auto type) {
+    using T = decltype(type);
+    // A coarse z-layer at a time: its fine layers (about `factor` of them)
+    // are read row by row, each row reduced along x at once.
+    parallel_for(0, c.z, [&](int64_t kc) {
+      std::vector<double> layer(size_t(c.x) * size_t(c.y), 0.0), row(size_t(d.x));
+      for (const Tap& z : tz[size_t(kc)])
+        for (int jc = 0; jc < c.y; ++jc)
+          for (const Tap& y : ty[size_t(jc)]) {
+            load_row<T>(fine, volume.index(0, y.fine, z.fine), d.x, row.data());
+            double* acc = layer.data() + size_t(jc) * size_t(c.x);
+            for (int ic = 0; ic < c.x; ++ic) {
+              double sum = 0;
+              for (const Tap& x : tx[size_t(ic)]) sum += x.weight * row[size_t(x.fine)];
+              acc[ic] += z.weight * y.weight * sum;
+            }
+          }
+      uint8_t* o = out + coarse.index(0, 0, kc) * sizeof(T);
+      for (size_t n = 0; n < layer.size(); ++n) store_value<T>(layer[n], o + n * sizeof(T));
+      progress.add(1);
+    });
+  });
+  return coarse;
+}
+
+}  // namespace lamina
