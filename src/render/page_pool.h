@@ -31,6 +31,7 @@ class PagePool {
   GLenum internal_format() const { return internal_format_; }
   int64_t texture_bytes() const;
   int64_t resident() const { return table_.resident(); }
+  bool holds(int64_t page) const { return table_.slot_of(page) >= 0; }
 
   // The slot of `page` for the batch `stamp` (stamps start at 1 and grow),
   // filled from `volume` when the page was not resident; -1 when every slot

@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "common/timing.h"
 #include "geometry/slabs.h"
 #include "render/mip_resolve.h"
 #include "render/uniforms.h"
@@ -270,7 +271,7 @@ void Slice3dRenderer::set_volume(const Volume& volume) {
   source_is_copy_ = true;
 }
 
-void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume) {
+void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume, std::vector<BrickRange> ranges) {
   if (!volume) throw_gl("slice3d", "share_volume() without a volume");
   const Volume& v = *volume;
   if (v.voxels.size() != size_t(v.voxel_count()) * voxel_size(v.type))
@@ -282,8 +283,11 @@ void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume) {
   // The textures are made on the first frame, when the budget and the mode are known.
   volume_texture_.reset();
   pool_.reset();
-  grid_ = make_brick_grid(v.dims, v.spacing, options_.brick_size);
-  ranges_ = volume_brick_ranges(grid_, v);
+  grid_ = brick_grid(v);
+  if (!ranges.empty() && ranges.size() != size_t(grid_.count()))
+    throw_usage("ranges", "holds " + std::to_string(ranges.size()) + " brick ranges, the volume has " +
+                              std::to_string(grid_.count()) + " bricks");
+  ranges_ = ranges.empty() ? volume_brick_ranges(grid_, v) : std::move(ranges);
   classified_for_.reset();
   gradient_threshold_ = gradient_threshold(v);
   std::optional<TransferFunction> tf;
@@ -445,7 +449,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   if (params.preintegrated) update_preintegration(plan.d);
   if (fits_one_texture(params)) {
     pool_.reset();
-    if (!volume_texture_) volume_texture_ = upload_volume_texture(*source_, context_.capabilities());
+    upload_texture_layers(INFINITY, std::chrono::steady_clock::now());
     return;
   }
   volume_texture_.reset();
@@ -466,6 +470,61 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   lp.max_slots = std::max<int64_t>(texture_budget(params) / slot_bytes, 1);
   if (options_.max_pages > 0) lp.max_slots = std::min(lp.max_slots, options_.max_pages);
   pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp));
+}
+
+// Allocates the one texture and fills z-layers until all are or the budget is spent; true when all are.
+bool Slice3dRenderer::upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start) {
+  if (!volume_texture_) {
+    volume_texture_ = allocate_volume_texture(*source_, context_.capabilities());
+    uploaded_layers_ = 0;
+  }
+  // At least one chunk a step, so any budget makes progress.
+  const int chunk = upload_chunk_layers(*source_), layers = volume_.dims.z;
+  for (bool first = true; uploaded_layers_ < layers && (first || milliseconds_since(start) < budget_ms); first = false) {
+    const int end = std::min(layers, uploaded_layers_ + chunk);
+    upload_volume_layers(*source_, *volume_texture_, uploaded_layers_, end);
+    uploaded_layers_ = end;
+  }
+  return uploaded_layers_ == layers;
+}
+
+double Slice3dRenderer::upload_step(const Camera& world_camera, const RenderParams& params, double budget_ms) {
+  if (!source_ || !transfer_.ready())
+    throw_gl("slice3d", "upload_step() before set_volume() and set_transfer_function()");
+  const auto start = std::chrono::steady_clock::now();
+  context_.make_current();
+  const FramePlan plan = plan_frame(world_camera, params);
+  if (fits_one_texture(params)) {
+    pool_.reset();
+    upload_texture_layers(budget_ms, start);
+    return double(uploaded_layers_) / double(std::max(volume_.dims.z, 1));
+  }
+  prepare_textures(plan, params);
+  return upload_visible_pages(plan, params, budget_ms, start);
+}
+
+// The frame's distinct pages in drawing order, as many as the pool holds:
+// those resident are kept for this step, the others uploaded while the
+// budget lasts (one at least). The fraction of them resident afterwards.
+double Slice3dRenderer::upload_visible_pages(const FramePlan& plan, const RenderParams& params, double budget_ms,
+                                             std::chrono::steady_clock::time_point start) {
+  FrameStats stats;
+  const std::vector<DrawBox> boxes = visible_boxes(plan, params, stats);
+  std::vector<uint8_t> seen(size_t(pool_->layout().pages.count()), 0);
+  const int64_t capacity = pool_->layout().capacity();
+  int64_t wanted = 0, resident = 0;
+  const int64_t uploads = pool_->uploads;
+  ++page_stamp_;
+  for (const DrawBox& box : boxes) {
+    if (seen[size_t(box.page)] || wanted == capacity) continue;
+    seen[size_t(box.page)] = 1;
+    ++wanted;
+    if (pool_->holds(box.page) || pool_->uploads == uploads || milliseconds_since(start) < budget_ms) {
+      pool_->place(*source_, box.page, page_stamp_);
+      ++resident;
+    }
+  }
+  return wanted == 0 ? 1.0 : double(resident) / double(wanted);
 }
 
 std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const FramePlan& plan, const RenderParams& params,

@@ -62,6 +62,7 @@
 // in pixels, exact but for the polygons' edges).
 #pragma once
 
+#include <chrono>
 #include <map>
 #include <memory>
 #include <optional>
@@ -104,7 +105,13 @@ class Slice3dRenderer final : public VolumeRenderer {
   // Keeps a copy of the voxels (pages are filled from them);
   // share_volume keeps the caller's instead.
   void set_volume(const Volume& volume) override;
-  void share_volume(std::shared_ptr<const Volume> volume) override;
+  void share_volume(std::shared_ptr<const Volume> volume) override { share_volume(std::move(volume), {}); }
+  // With the brick ranges already found (volume_brick_ranges over
+  // brick_grid(volume), e.g. on a loading thread); empty: found here.
+  void share_volume(std::shared_ptr<const Volume> volume, std::vector<BrickRange> ranges);
+  BrickGrid brick_grid(const Volume& volume) const {
+    return make_brick_grid(volume.dims, volume.spacing, options_.brick_size);
+  }
   bool holds_shared_volume() const override { return source_ != nullptr && !source_is_copy_; }
   void set_transfer_function(const TransferFunction& tf) override;
   FrameStats draw(const Camera& world_camera, const RenderParams& params) override;
@@ -114,6 +121,12 @@ class Slice3dRenderer final : public VolumeRenderer {
   // Distributed MIP composites these maxima (src/distributed).
   Image read_mip_maximum();
   unsigned color_texture() const override { return target_.color_texture(); }
+  // Uploads part of what a frame of `world_camera` with `params` needs (the
+  // one texture a chunk of z-layers at a time, or the view's visible pages
+  // until the pool is full) for about `budget_ms`, and returns the fraction
+  // of it now uploaded: at 1 that frame's draw() uploads nothing. A viewer
+  // calls it between frames so a large upload never freezes it.
+  double upload_step(const Camera& world_camera, const RenderParams& params, double budget_ms);
 
   // How often each lazily built table was built (tests check nothing is rebuilt needlessly).
   int preintegration_builds() const { return preintegration_builds_; }
@@ -136,6 +149,9 @@ class Slice3dRenderer final : public VolumeRenderer {
   struct DrawBox;
   FramePlan plan_frame(const Camera& world_camera, const RenderParams& params) const;
   void prepare_textures(const FramePlan& plan, const RenderParams& params);
+  bool upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start);
+  double upload_visible_pages(const FramePlan& plan, const RenderParams& params, double budget_ms,
+                              std::chrono::steady_clock::time_point start);
   std::vector<DrawBox> visible_boxes(const FramePlan& plan, const RenderParams& params, FrameStats& stats);
   void begin_compositing(const FramePlan& plan, const RenderParams& params);
   void place_pages(std::vector<DrawBox>& run, FrameStats& stats);
@@ -167,6 +183,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   bool source_is_copy_ = false;           // set_volume's own copy, not the caller's
   Volume volume_;                     // the volume's geometry and type (no voxels)
   std::optional<VolumeTexture> volume_texture_;  // the one-texture path
+  int uploaded_layers_ = 0;           // z-layers of volume_texture_ filled so far
   std::optional<PagePool> pool_;      // the paged path
   uint64_t page_stamp_ = 0;           // the current run of pages (paging/page_table.h)
   double gradient_threshold_ = 0;

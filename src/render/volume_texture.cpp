@@ -94,17 +94,12 @@ VolumeTexels encode_volume_texels(const Volume& volume) {
   return t;
 }
 
-namespace {
-
-// Voxel z-layers per upload chunk: about 16 MiB of converted texels at a time.
-int chunk_layers(const Volume& volume, size_t bytes_per_voxel) {
-  const size_t layer = size_t(volume.dims.x) * size_t(volume.dims.y) * bytes_per_voxel;
-  return int(std::clamp<size_t>((size_t(16) << 20) / std::max<size_t>(layer, 1), 1, size_t(volume.dims.z)));
+int upload_chunk_layers(const Volume& volume) {
+  const size_t layer = size_t(volume.dims.x) * size_t(volume.dims.y) * texel_bytes(volume.type);
+  return int(std::clamp<size_t>((size_t(16) << 20) / std::max<size_t>(layer, 1), 1, size_t(std::max(volume.dims.z, 1))));
 }
 
-}  // namespace
-
-VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps) {
+VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps) {
   check_fits(volume, caps);
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
     throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
@@ -117,19 +112,31 @@ VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& ca
   vt.texture = create_texture();
   glBindTexture(GL_TEXTURE_3D, vt.texture.id());
   set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
+  const glm::ivec3 d = volume.dims;
+  glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type, nullptr);
+  glBindTexture(GL_TEXTURE_3D, 0);
+  check_gl("allocating " + volume.source + " as a 3D texture");
+  return vt;
+}
+
+void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, int z_begin, int z_end) {
+  const VolumeTexels format = volume_texel_format(volume);
+  const glm::ivec3 d = volume.dims;
+  z_begin = std::clamp(z_begin, 0, d.z);
+  z_end = std::clamp(z_end, z_begin, d.z);
+  if (z_begin == z_end) return;
+  glBindTexture(GL_TEXTURE_3D, texture.texture.id());
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   const bool as_stored = volume.type == VoxelType::u8 || volume.type == VoxelType::u16 || volume.type == VoxelType::f32;
-  const glm::ivec3 d = volume.dims;
   if (as_stored) {
-    glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type,
-                 volume.voxels.data());
+    const uint8_t* first = volume.voxels.data() + volume.index(0, 0, z_begin) * format.texel_bytes;
+    glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z_begin, d.x, d.y, z_end - z_begin, GL_RED, format.type, first);
   } else {
     // Converted a chunk of layers at a time: no converted copy of the whole volume.
-    glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type, nullptr);
-    const int layers = chunk_layers(volume, format.texel_bytes);
+    const int layers = std::min(upload_chunk_layers(volume), z_end - z_begin);
     std::vector<uint8_t> chunk(size_t(d.x) * d.y * size_t(layers) * format.texel_bytes);
-    for (int z = 0; z < d.z; z += layers) {
-      const int n = std::min(layers, d.z - z);
+    for (int z = z_begin; z < z_end; z += layers) {
+      const int n = std::min(layers, z_end - z);
       fill_block_texels(volume, {0, 0, z}, {d.x, d.y, n}, chunk.data());
       glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RED, format.type, chunk.data());
     }
@@ -137,6 +144,11 @@ VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& ca
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glBindTexture(GL_TEXTURE_3D, 0);
   check_gl("uploading " + volume.source + " as a 3D texture");
+}
+
+VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps) {
+  VolumeTexture vt = allocate_volume_texture(volume, caps);
+  upload_volume_layers(volume, vt, 0, volume.dims.z);
   return vt;
 }
 

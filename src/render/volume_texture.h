@@ -51,4 +51,13 @@ struct VolumeTexture {
 // in another form are converted a few layers at a time.
 VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps);
 
+// The same in steps, so that a viewer can upload a large volume over several
+// frames: the texture without texels (the same checks), then z-layers
+// [z_begin, z_end) of it; upload_volume_layers(volume, t, 0, dims.z) after
+// allocate_volume_texture is upload_volume_texture.
+VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps);
+void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, int z_begin, int z_end);
+// Z-layers of about 16 MiB of texels: a step's worth of upload_volume_layers.
+int upload_chunk_layers(const Volume& volume);
+
 }  // namespace lamina
