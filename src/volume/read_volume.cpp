@@ -7,6 +7,7 @@
 namespace lamina {
 
 Volume read_volume(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& params) {
+  const detail::ReadProgressScope progress(params.progress);
   const std::string name = detail::lower(path);
   const bool vtk = name.ends_with(".vti") || name.ends_with(".pvti") || name.ends_with(".vtk");
   // The other formats hold one array: a choice of array is a mistake to report.

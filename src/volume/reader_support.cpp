@@ -33,6 +33,13 @@ void check_regular_file(const std::string& path) {
   if (!fs::is_regular_file(status)) throw_bad_input(path, "not a regular file");
 }
 
+thread_local const ProgressFn* read_progress = nullptr;
+
+const ProgressFn& current_read_progress() {
+  static const ProgressFn none;
+  return read_progress ? *read_progress : none;
+}
+
 uint64_t file_size_of(const std::string& path) {
   std::error_code ec;
   const uint64_t size = fs::file_size(path, ec);
@@ -41,6 +48,12 @@ uint64_t file_size_of(const std::string& path) {
 }
 
 }  // namespace
+
+ReadProgressScope::ReadProgressScope(const ProgressFn& progress) : previous_(read_progress) {
+  read_progress = progress ? &progress : nullptr;
+}
+
+ReadProgressScope::~ReadProgressScope() { read_progress = previous_; }
 
 std::string read_file_bytes(const std::string& path) {
   check_regular_file(path);
@@ -55,8 +68,16 @@ std::string read_file_range(const std::string& path, uint64_t offset, uint64_t l
   std::ifstream in(path, std::ios::binary);
   if (!in) throw_bad_input(path, "cannot open the file");
   in.seekg(std::streamoff(offset));
-  in.read(bytes.data(), std::streamsize(bytes.size()));
-  if (size_t(in.gcount()) != bytes.size()) throw_bad_input(path, "read error");
+  // In chunks of 16 MiB when someone follows the progress.
+  ProgressCounter progress(current_read_progress(), "reading", int64_t(bytes.size()));
+  progress.start();
+  const size_t chunk = read_progress ? size_t(16) << 20 : std::max<size_t>(bytes.size(), 1);
+  for (size_t at = 0; at < bytes.size(); at += chunk) {
+    const size_t n = std::min(chunk, bytes.size() - at);
+    in.read(bytes.data() + at, std::streamsize(n));
+    if (size_t(in.gcount()) != n) throw_bad_input(path, "read error");
+    progress.add(int64_t(n));
+  }
   return bytes;
 }
 
@@ -73,16 +94,21 @@ std::string inflate_prefix(std::string_view compressed, uint64_t wanted, const s
   uint64_t in_left = compressed.size();
   uint64_t produced = 0;
   int status = Z_OK;
+  ProgressCounter progress(current_read_progress(), "decompressing", int64_t(std::min<uint64_t>(wanted, INT64_MAX)));
+  progress.start();
   while (produced < wanted) {
     if (produced == out.size()) out.resize(size_t(std::min<uint64_t>(wanted, std::max<uint64_t>(out.size() * 2, 4096))));
     const uint64_t chunk_in = std::min<uint64_t>(in_left, std::numeric_limits<uInt>::max());
-    const uint64_t chunk_out = std::min<uint64_t>(out.size() - produced, std::numeric_limits<uInt>::max());
+    // 16 MiB a call when someone follows the progress.
+    const uint64_t call_out = read_progress ? uint64_t(16) << 20 : std::numeric_limits<uInt>::max();
+    const uint64_t chunk_out = std::min<uint64_t>(out.size() - produced, call_out);
     z.avail_in = uInt(chunk_in);
     z.next_out = reinterpret_cast<Bytef*>(out.data() + produced);
     z.avail_out = uInt(chunk_out);
     status = inflate(&z, Z_NO_FLUSH);
     in_left -= chunk_in - z.avail_in;
     produced += chunk_out - z.avail_out;
+    progress.add(int64_t(chunk_out - z.avail_out));
     if (status == Z_STREAM_END) {
       // Another gzip member may follow (concatenated .gz files).
       if (in_left >= 2 && uint8_t(*z.next_in) == 0x1f && uint8_t(z.next_in[1]) == 0x8b) {

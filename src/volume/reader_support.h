@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/progress.h"
 #include "common/quote.h"
 #include "volume/volume.h"
 
@@ -20,6 +21,20 @@ struct FileType {
   VoxelType type = VoxelType::u8;
   bool f64 = false;
   size_t size() const { return f64 ? 8 : voxel_size(type); }
+};
+
+// ReadParams::progress for the readers: while a scope lives, file reads on
+// its thread report "reading" by bytes read, and inflate "decompressing" by
+// bytes produced.
+class ReadProgressScope {
+ public:
+  explicit ReadProgressScope(const ProgressFn& progress);
+  ~ReadProgressScope();
+  ReadProgressScope(const ReadProgressScope&) = delete;
+  ReadProgressScope& operator=(const ReadProgressScope&) = delete;
+
+ private:
+  const ProgressFn* previous_;
 };
 
 // The whole file; throws when it is missing, not a regular file or unreadable.

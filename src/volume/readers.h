@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/progress.h"
 #include "volume/volume.h"
 
 namespace lamina {
@@ -36,6 +37,8 @@ struct ReadParams {
   // DICOM: the series to read from a folder holding several, by its index in
   // `lamina info`'s list or its SeriesInstanceUID ("": the only one).
   std::string dicom_series;
+  // Hears "reading" (bytes of the file read) and "decompressing" (bytes inflated).
+  ProgressFn progress;
 };
 
 // NRRD: attached (.nrrd) and detached (.nhdr) headers, raw and gzip encodings,
