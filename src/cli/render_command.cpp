@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/progress_line.h"
 #include "common/error.h"
 #include "geometry/slicing.h"
 #include "reference/reference.h"
@@ -124,9 +125,12 @@ int render_command(const std::vector<std::string>& args) {
     if (!p.given("elevation")) o.camera.elevation = 25;
     if (!p.given("mip")) params.shading = true;
   }
+  // Long phases (reading, brick ranges, uploading) show a line on a terminal's stderr.
+  ProgressLine progress(terminal_progress_params(o.json));
+  ReadParams read = read_params(array, raw);
+  read.progress = progress.function();
   // Shared with the renderer, which keeps the voxels to fill its pages from.
-  const auto shared =
-      std::make_shared<const Volume>(load_volume_argument(o.volume_path, raw_params(p, raw), read_params(array, raw)));
+  const auto shared = std::make_shared<const Volume>(load_volume_argument(o.volume_path, raw_params(p, raw), read));
   const Volume& volume = *shared;
   const TransferFunction tf = resolve_transfer_function_flags(o.tf, volume);
 
@@ -141,6 +145,7 @@ int render_command(const std::vector<std::string>& args) {
   frame_params.camera = o.camera;
   frame_params.render = params;
   frame_params.frames = o.frames;
+  frame_params.progress = progress.function();
   Frame frame;
   if (mode == RenderMode::reference) {
     frame = render_reference_frame(volume, tf, frame_params);

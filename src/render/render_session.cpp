@@ -5,7 +5,9 @@
 
 #include "common/error.h"
 #include "paging/budget.h"
+#include "paging/page_fill.h"
 #include "render/page_pool.h"
+#include "render/slice3d.h"
 #include "reference/reference.h"
 
 namespace lamina {
@@ -21,6 +23,37 @@ std::mutex& gl_mutex() {
 // A frame with NaN or Inf is a renderer failure, never an image to show.
 void check_finite(const Frame& frame) {
   if (has_non_finite(frame.image)) throw_gl(std::string(to_string(frame.mode)), "the rendered image contains NaN or Inf");
+}
+
+// A renderer of `volume`; slice3d fills its pages from the caller's voxels
+// and finds the brick ranges with progress.
+std::unique_ptr<VolumeRenderer> make_shared_renderer(RenderMode mode, Context& context,
+                                                     const std::shared_ptr<const Volume>& volume,
+                                                     const ProgressFn& progress) {
+  auto renderer = make_renderer(mode, context);
+  if (auto* slice3d = dynamic_cast<Slice3dRenderer*>(renderer.get()); slice3d && progress)
+    slice3d->share_volume(volume, volume_brick_ranges(slice3d->brick_grid(*volume), *volume, progress));
+  else
+    renderer->share_volume(volume);
+  return renderer;
+}
+
+// slice3d's upload in steps, so the first frame's upload is heard as it goes.
+void upload_with_progress(VolumeRenderer& renderer, const Camera& camera, const FrameParams& params) {
+  auto* slice3d = dynamic_cast<Slice3dRenderer*>(&renderer);
+  if (!slice3d) return;
+  constexpr int64_t kUnits = 1000;
+  ProgressCounter counter(params.progress, "uploading", kUnits);
+  counter.start();
+  // Every step uploads something until the fraction is 1; one that does not ends the loop (draw() finishes).
+  int64_t done = 0;
+  for (double last = -1, fraction = 0; fraction < 1 && fraction > last;) {
+    last = fraction;
+    fraction = slice3d->upload_step(camera, params.render, 100.0);
+    const int64_t now = std::min(kUnits, int64_t(std::floor(fraction * kUnits)));
+    if (now > done) counter.add(now - done);
+    done = std::max(done, now);
+  }
 }
 
 }  // namespace
@@ -127,12 +160,9 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
   // A new volume at an address an expired one had is a different volume.
   if (held.volume.lock() != volume) held = Held{volume, {}};
   std::unique_ptr<VolumeRenderer>& renderer = held.renderers[frame.mode];
-  if (!renderer) {
-    auto made = make_renderer(frame.mode, *context_);
-    made->share_volume(volume);  // slice3d fills its pages from the caller's voxels
-    renderer = std::move(made);
-  }
+  if (!renderer) renderer = make_shared_renderer(frame.mode, *context_, volume, params.progress);
   renderer->set_transfer_function(tf);
+  if (params.progress) upload_with_progress(*renderer, camera, params);
   std::vector<double> ms;
   for (int f = 0; f < params.frames; ++f) {
     const auto start = std::chrono::steady_clock::now();

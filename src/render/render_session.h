@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/progress.h"
 #include "common/timing.h"
 #include "geometry/camera.h"
 #include "gl/context.h"
@@ -38,6 +39,9 @@ struct FrameParams {
   CameraParams camera;
   RenderParams render;
   int frames = 1;  // timed frames; the image is the last one's
+  // Hears slice3d's first sight of a volume: "brick ranges" (z-layers of
+  // bricks) and "uploading" (the texture's layers or the view's pages).
+  ProgressFn progress;
 };
 
 struct Frame {
