@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "common/quote.h"
 #include "gl/shaders.h"
 #include "viewer.h"
 
@@ -45,12 +46,22 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   p.flag("help-overlay", &o.show_help, "start with the keyboard help shown");
   p.option("screenshot", &o.screenshot, "write the window to this PNG after --frames frames and exit");
   p.option("frames", &o.frames, "render N frames, then exit (default with --screenshot: 3)");
+  std::string coarse = "auto";
+  p.option("coarse", &coarse,
+           "slice3d's coarse level, drawn while dragging and uploading: auto (volumes above 256^3, by size), off, "
+           "or a factor 2, 4, 8 or 16");
+  p.flag("show-coarse", &o.show_coarse, "scripted frames (--frames) show the coarse level, not the full resolution");
   cli::add_raw_flags(p, raw);
   cli::add_array_flags(p, array);
   run = p.parse(args);
   if (!run) return o;
 
   o.mode = parse_render_mode(mode, "--mode");
+  if (coarse == "auto") o.coarse = 0;
+  else if (coarse == "off") o.coarse = 1;
+  else if (coarse == "2" || coarse == "4" || coarse == "8" || coarse == "16") o.coarse = std::stoi(coarse);
+  else throw_usage("--coarse", "expected auto, off, 2, 4, 8 or 16, got " + quote(coarse));
+  if (o.show_coarse && o.coarse == 1) throw_usage("--show-coarse", "needs a coarse level (not --coarse off)");
   if (o.mode == RenderMode::reference) throw_usage("--mode", "the viewer shows slice3d, slice2d or splat");
   if (o.camera.width < 16 || o.camera.width > 8192) throw_usage("--width", "expected 16..8192");
   if (o.camera.height < 48 || o.camera.height > 8192) throw_usage("--height", "expected 48..8192");

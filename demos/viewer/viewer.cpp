@@ -15,9 +15,11 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "common/quote.h"
 #include "common/timing.h"
 #include "gl/resources.h"
 #include "image/image.h"
+#include "render/coarse_render.h"
 #include "transfer/auto_classify.h"
 
 namespace lamina {
@@ -29,8 +31,15 @@ constexpr const char* kSliceNames[] = {"axial", "coronal", "sagittal"};
 constexpr const char* kAxisNames = "xyz";
 constexpr double kOrbitDegreesPerPixel = 0.4;
 constexpr double kZoomPerWheelStep = 1.15;
-// While dragging: a quarter of the slices (four times the sample distance).
+// While dragging, without a coarse level: a quarter of the slices (four times the sample distance).
 constexpr double kInteractiveFactor = 4;
+// The full-resolution upload a frame takes, idle and while dragging (ms).
+constexpr double kUploadBudgetMs = 40;
+constexpr double kDragUploadBudgetMs = 10;
+// Work that lasts longer than this shows a progress bar (s).
+constexpr double kProgressAfterSeconds = 0.5;
+// The slice panels hold a 3D texture of the volume up to this size, else of its coarse level.
+constexpr int64_t kPanelTextureBytes = int64_t(256) << 20;
 
 constexpr const char* kShortcuts[][2] = {
     {"left drag (3D)", "orbit"},
@@ -80,6 +89,22 @@ double default_sample_distance(const Volume& volume) {
   return 0.5 * std::min({s.x, s.y, s.z});
 }
 
+LoadRequest load_request(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& read,
+                         int coarse_factor) {
+  LoadRequest request;
+  request.path = path;
+  request.raw = raw;
+  request.read = read;
+  request.coarse_factor = coarse_factor;
+  request.brick_size = Slice3dOptions{}.brick_size;  // make_renderer's slice3d
+  return request;
+}
+
+bool panels_hold(const Volume& volume, const Capabilities& caps) {
+  const bool fits = !glm::any(glm::greaterThan(volume.dims, glm::ivec3(caps.max_3d_texture_size)));
+  return fits && volume.voxel_count() * int64_t(voxel_size(volume.type)) <= kPanelTextureBytes;
+}
+
 RenderParams interactive(RenderParams params, const Volume& volume) {
   if (params.slices > 0)
     params.slices = std::max<int64_t>(1, int64_t(double(params.slices) / kInteractiveFactor));
@@ -120,8 +145,15 @@ Viewer::Viewer(const ViewerOptions& options)
 
   sampling_ = params_.slices > 0 ? 1 : params_.sample_distance > 0 ? 2 : 0;
   placement_ = options.placement;
-  load_volume(cli::load_volume_argument(options.volume_path, options.raw, options.read));
-  apply_transfer_function(options.tf);
+  initial_tf_ = options.tf;
+  coarse_request_ = options.coarse;
+  show_coarse_ = options.show_coarse;
+  // The window is live meanwhile; a bad file ends the viewer when the load fails (poll_loader).
+  start_loading(options.volume_path, options.raw, options.read);
+}
+
+// The mode asked for, else slice3d with the reason shown.
+void Viewer::open_first_renderer() {
   switch_mode(mode_);
   if (!renderer_ && frames_ > 0) throw Error(ErrorKind::usage, error_);
   if (!renderer_) {
@@ -136,6 +168,7 @@ Viewer::Viewer(const ViewerOptions& options)
 
 Viewer::~Viewer() {
   context_.make_current();
+  coarse_renderer_.reset();
   renderer_.reset();
   painter_.reset();
   if (imgui_ready_) {
@@ -159,7 +192,14 @@ void Viewer::on_drop(GLFWwindow* window, int count, const char** paths) {
 int Viewer::run() {
   GLFWwindow* window = context_.window();
   if (frames_ > 0) {
-    // Scripted: every frame renders the volume; the last one is captured.
+    // Scripted: as a user would see it, the volume loads and uploads first
+    // (over the coarse level, where it has one); then every frame renders
+    // the volume, and the last one is captured.
+    while (!glfwWindowShouldClose(window) && (!has_volume_ || busy() || volume_dirty_)) {
+      glfwWaitEventsTimeout(0.01);
+      frame(false);
+      glfwSwapBuffers(window);
+    }
     for (int f = 0; f < frames_ && !glfwWindowShouldClose(window); ++f) {
       glfwPollEvents();
       frame(true);
@@ -178,16 +218,19 @@ int Viewer::run() {
     }
     if (render_error_) throw *render_error_;
     std::cout << "lamina-viewer: " << to_string(mode_) << ", " << stats_.slices << " slices, last frame "
-              << frame_ms_ << " ms (" << context_.gl_renderer() << ")\n";
+              << frame_ms_ << " ms (" << context_.gl_renderer() << ")"
+              << (frame_coarse_ ? ", coarse level 1/" + std::to_string(coarse_factor_) : std::string()) << "\n";
     return 0;
   }
   // Interactive: sleep until an event arrives, then draw a few frames so
   // ImGui's hover and activation states settle.
   int settle = 2;
   while (!glfwWindowShouldClose(window)) {
-    if (settle == 0 && !volume_dirty_) {
+    if (settle == 0 && !volume_dirty_ && !busy()) {
       glfwWaitEvents();
       settle = 2;
+    } else if (settle == 0 && !volume_dirty_ && !refining_) {
+      glfwWaitEventsTimeout(0.05);  // loading: the progress bar moves
     } else {
       glfwPollEvents();
     }
@@ -211,6 +254,7 @@ int Viewer::run() {
 
 void Viewer::frame(bool force_volume) {
   context_.make_current();
+  poll_loader();
   GLFWwindow* window = context_.window();
   int width = 0, height = 0, window_width = 0, window_height = 0;
   glfwGetFramebufferSize(window, &width, &height);
@@ -223,6 +267,13 @@ void Viewer::frame(bool force_volume) {
   ImGui::NewFrame();
   handle_drops();
   handle_keys();
+  if (!has_volume_) {
+    // The first volume is still loading: its progress alone.
+    draw_progress(layout);
+    ImGui::Render();
+    compose(layout);
+    return;
+  }
   handle_input(layout);
   // The volume first, so the controls show this frame's figures; what the
   // controls change is drawn by the next frame, which follows at once.
@@ -232,6 +283,8 @@ void Viewer::frame(bool force_volume) {
   // Releasing the mouse brings the full-quality frame back.
   if (interactive != last_interactive_) changed();
   last_interactive_ = interactive;
+  // Idle over the coarse level: upload on, and draw the full resolution once it is all there.
+  if (refining_ && !volume_dirty_ && has_view && fine_uploaded(view_camera(layout.view), kUploadBudgetMs)) changed();
   if (!has_view) {
     // Minimised: nothing to render until the view comes back at some size.
     volume_dirty_ = frame_valid_ = false;
@@ -242,6 +295,7 @@ void Viewer::frame(bool force_volume) {
   draw_controls(layout);
   draw_slice_labels(layout);
   if (show_help_) draw_help(layout);
+  draw_progress(layout);
   ImGui::Render();
   compose(layout);
 }
@@ -251,11 +305,14 @@ void Viewer::render_volume(const Rect& view, bool interactive) {
   frame_valid_ = false;
   rendered_size_ = {view.width, view.height};
   if (!renderer_) return;
-  const RenderParams params = interactive ? lamina::interactive(params_, volume_) : params_;
+  const Camera camera = view_camera(view);
   try {
     renderer_->set_transfer_function(tf_);
     const auto start = std::chrono::steady_clock::now();
-    stats_ = renderer_->draw(view_camera(view), params);
+    if (draws_coarse(camera, interactive))
+      draw_coarse(camera);
+    else
+      draw_fine(camera, interactive);
     glFinish();
     frame_ms_ = milliseconds_since(start);
     frame_interactive_ = interactive;
@@ -268,6 +325,86 @@ void Viewer::render_volume(const Rect& view, bool interactive) {
   }
 }
 
+// The coarse level stands in while dragging and until the full resolution is
+// uploaded for this view (slice3d only; a categorical function's labels do not average).
+bool Viewer::draws_coarse(const Camera& camera, bool interactive) {
+  if (!coarse_volume_ || mode_ != RenderMode::slice3d || tf_.categorical) return false;
+  if (show_coarse_) return true;
+  if (!shown_) {
+    // A new volume or mode: its coarse image first, then the upload (whose
+    // texture allocation, one GL call, can take seconds on llvmpipe).
+    refining_since_ = std::chrono::steady_clock::now();
+    refining_ = true;
+    upload_fraction_ = 0;
+    return true;
+  }
+  const bool uploaded = fine_uploaded(camera, interactive ? kDragUploadBudgetMs : kUploadBudgetMs);
+  return interactive || !uploaded;
+}
+
+// One upload step of the full resolution for `camera`; true when nothing is left.
+bool Viewer::fine_uploaded(const Camera& camera, double budget_ms) {
+  auto* slice3d = dynamic_cast<Slice3dRenderer*>(renderer_.get());
+  if (!slice3d) return true;
+  upload_fraction_ = slice3d->upload_step(camera, params_, budget_ms);
+  const bool done = upload_fraction_ >= 1;
+  if (!done && !refining_) refining_since_ = std::chrono::steady_clock::now();
+  refining_ = !done;
+  return done;
+}
+
+void Viewer::draw_coarse(const Camera& camera) {
+  if (!coarse_renderer_) {
+    coarse_renderer_ = std::make_unique<Slice3dRenderer>(context_);
+    coarse_renderer_->share_volume(coarse_volume_, coarse_ranges_);
+  }
+  // The same camera (the boxes are equal), transfer function and sampling rule (render/coarse_render.h).
+  coarse_renderer_->set_transfer_function(coarse_transfer_function(tf_, volume_));
+  stats_ = coarse_renderer_->draw(camera, params_);
+  shown_ = coarse_renderer_.get();
+  frame_coarse_ = true;
+}
+
+void Viewer::draw_fine(const Camera& camera, bool interactive) {
+  const bool quarter = interactive && !coarse_volume_;
+  stats_ = renderer_->draw(camera, quarter ? lamina::interactive(params_, volume_) : params_);
+  shown_ = renderer_.get();
+  frame_coarse_ = false;
+  refining_ = false;
+}
+
+void Viewer::draw_progress(const Layout& layout) {
+  std::string what;
+  double fraction = 0;
+  if (loader_.busy()) {
+    const LoadStatus status = loader_.status();
+    if (status.seconds < kProgressAfterSeconds) return;
+    what = status.phase + " " + (loader_.path().empty() ? std::string("phantom") : loader_.path());
+    fraction = status.fraction;
+  } else if (refining_) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - refining_since_).count() < kProgressAfterSeconds)
+      return;
+    what = "uploading the full resolution";
+    fraction = upload_fraction_;
+  } else {
+    return;
+  }
+  const float s = framebuffer_scale_;
+  const Rect& v = layout.view;
+  const float width = float(std::max(v.width, 200)) / s;
+  ImGui::SetNextWindowPos(ImVec2(float(v.x) / s, float(v.y + v.height) / s), ImGuiCond_Always, ImVec2(0, 1));
+  ImGui::SetNextWindowSize(ImVec2(width, 0), ImGuiCond_Always);
+  ImGui::SetNextWindowBgAlpha(0.85f);
+  ImGui::Begin("progress", nullptr,
+               ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoSavedSettings |
+                   ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoResize);
+  ImGui::TextUnformatted(what.c_str());
+  char label[32];
+  std::snprintf(label, sizeof label, "%.0f%%", 100 * fraction);
+  ImGui::ProgressBar(float(fraction), ImVec2(-1, 0), label);
+  ImGui::End();
+}
+
 void Viewer::compose(const Layout& layout) {
   int width = 0, height = 0;
   glfwGetFramebufferSize(context_.window(), &width, &height);
@@ -278,11 +415,11 @@ void Viewer::compose(const Layout& layout) {
   glViewport(0, 0, width, height);
   glClearColor(0.12f, 0.12f, 0.13f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
-  if (frame_valid_ && layout.view.width > 0) {
-    painter_->draw_image(renderer_->color_texture(), layout.view, background_, height);
+  if (frame_valid_ && shown_ && layout.view.width > 0) {
+    painter_->draw_image(shown_->color_texture(), layout.view, background_, height);
     if (show_planes_) painter_->draw_plane_outlines(volume_, view_camera(layout.view), crosshair_, layout.view, height);
   }
-  for (size_t k = 0; k < 3; ++k)
+  for (size_t k = 0; k < 3 && has_volume_; ++k)
     if (layout.slices[k].width > 2)
       painter_->draw_slice(slice_geometry(kSliceAxes[k], layout.slices[k], volume_.extent()), layout.slices[k],
                            crosshair_, window_level_, height);
@@ -391,6 +528,10 @@ void Viewer::handle_keys() {
   for (const KeyPress& k : keys) {
     // Shortcuts are plain keys; with Ctrl, Alt or Super held they belong to ImGui.
     if (k.mods & (GLFW_MOD_CONTROL | GLFW_MOD_ALT | GLFW_MOD_SUPER)) continue;
+    // Before the first volume arrives only quitting and screenshots mean anything.
+    const bool without_volume =
+        k.key == GLFW_KEY_Q || k.key == GLFW_KEY_ESCAPE || k.key == GLFW_KEY_S || k.key == GLFW_KEY_F12;
+    if (!has_volume_ && !without_volume) continue;
     switch (k.key) {
       case GLFW_KEY_H:
       case GLFW_KEY_F1: show_help_ = !show_help_; break;
@@ -433,11 +574,13 @@ void Viewer::handle_drops() {
   for (const std::string& path : drops) {
     try {
       if (path.ends_with(".json")) {
+        if (!has_volume_) throw_usage(path, "a transfer function needs a volume; drop it once the volume is open");
         apply_transfer_function(path);
+      } else if (loader_.busy()) {
+        throw_usage(path, "still opening " + quote(loader_.path()) + "; drop it again when that is done");
       } else {
-        load_volume(cli::load_volume_argument(path, std::nullopt));
-        glfwSetWindowTitle(context_.window(), ("lamina-viewer: " + path).c_str());
-        message_ = "opened " + path;
+        start_loading(path, std::nullopt, {});
+        message_ = "opening " + path;
         error_.clear();
       }
     } catch (const Error& e) {
@@ -453,37 +596,90 @@ std::shared_ptr<const Volume> Viewer::shared_volume() const {
   return std::shared_ptr<const Volume>(std::shared_ptr<const void>(), &volume_);
 }
 
-void Viewer::load_volume(Volume volume) {
-  Histogram histogram = make_histogram(volume);
+void Viewer::start_loading(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& read) {
+  loader_.start(load_request(path, raw, read, coarse_request_));
+}
+
+// A finished load becomes the volume shown; a failed one is fatal for the
+// volume named on the command line (one line, as `lamina` does) and shown
+// in the window for a dropped one.
+void Viewer::poll_loader() {
+  if (!loader_.busy()) return;
+  std::optional<LoadedVolume> loaded;
+  try {
+    loaded = loader_.take();
+  } catch (const std::exception& e) {
+    if (!has_volume_) throw;
+    error_ = e.what();
+    std::cerr << "lamina-viewer: " << e.what() << "\n";
+    return;
+  }
+  if (!loaded) return;
+  const bool dropped = has_volume_;
+  const std::string path = loader_.path();
+  install_volume(std::move(*loaded));
+  glfwSetWindowTitle(context_.window(), ("lamina-viewer: " + (path.empty() ? "marschner-lobb phantom" : path)).c_str());
+  if (dropped) message_ = "opened " + path;
+}
+
+void Viewer::install_volume(LoadedVolume loaded) {
+  const bool first = !has_volume_;
   context_.make_current();
-  painter_->set_volume(volume, context_.capabilities());
-  volume_ = std::move(volume);
-  histogram_ = std::move(histogram);
+  // Before anything changes: a volume the panels cannot hold leaves the old one shown.
+  const bool fine_panels = panels_hold(loaded.volume, context_.capabilities()) || !loaded.coarse;
+  painter_->set_volume(fine_panels ? loaded.volume : *loaded.coarse, context_.capabilities());
+  coarse_renderer_.reset();
+  shown_ = nullptr;
+  frame_valid_ = false;
+  refining_ = false;
+  volume_ = std::move(loaded.volume);
+  histogram_ = std::move(loaded.histogram);
+  ranges_ = std::move(loaded.ranges);
+  coarse_volume_ = loaded.coarse ? std::make_shared<const Volume>(std::move(*loaded.coarse)) : nullptr;
+  coarse_ranges_ = std::move(loaded.coarse_ranges);
+  coarse_factor_ = loaded.coarse_factor;
+  has_volume_ = true;
   if (renderer_) {
     try {
-      renderer_->share_volume(shared_volume());
+      share_volume_with(*renderer_);
     } catch (const Error& e) {
       error_ = std::string(to_string(mode_)) + ": " + e.what();
       renderer_.reset();
     }
   }
-  // The same preset or file again, the volume's default after an edit or a failure.
-  try {
-    apply_transfer_function(tf_source_ == "edited" ? "" : tf_source_);
-  } catch (const Error& e) {
-    error_ = e.what();
-    apply_transfer_function("");
+  if (first) {
+    apply_transfer_function(initial_tf_);
+  } else {
+    // The same preset or file again, the volume's default after an edit or a failure.
+    try {
+      apply_transfer_function(tf_source_ == "edited" ? "" : tf_source_);
+    } catch (const Error& e) {
+      error_ = e.what();
+      apply_transfer_function("");
+    }
   }
   crosshair_ = glm::dvec3(0.5);
   reset_window_level();
   reset_camera();
+  if (first) open_first_renderer();
+}
+
+// slice3d takes the brick ranges the loader found.
+void Viewer::share_volume_with(VolumeRenderer& renderer) {
+  if (auto* slice3d = dynamic_cast<Slice3dRenderer*>(&renderer))
+    slice3d->share_volume(shared_volume(), ranges_);
+  else
+    renderer.share_volume(shared_volume());
 }
 
 void Viewer::switch_mode(RenderMode mode) {
   context_.make_current();
   try {
     auto renderer = make_renderer(mode, context_);
-    renderer->share_volume(shared_volume());
+    share_volume_with(*renderer);
+    shown_ = nullptr;
+    frame_valid_ = false;
+    refining_ = false;
     renderer_ = std::move(renderer);
     mode_ = mode;
     error_.clear();
@@ -569,6 +765,9 @@ void Viewer::draw_controls(const Layout& layout) {
   ImGui::TextWrapped("%s", volume_.source.c_str());
   ImGui::Text("%d x %d x %d %s, values %.6g .. %.6g", volume_.dims.x, volume_.dims.y, volume_.dims.z,
               std::string(to_string(volume_.type)).c_str(), data_range(volume_).min, data_range(volume_).max);
+  if (coarse_volume_)
+    ImGui::TextDisabled("coarse level 1/%d: %d x %d x %d (dragging, uploading)", coarse_factor_, coarse_volume_->dims.x,
+                        coarse_volume_->dims.y, coarse_volume_->dims.z);
   if (!error_.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.4f, 0.35f, 1.0f));
     ImGui::TextWrapped("%s", error_.c_str());
@@ -628,8 +827,11 @@ void Viewer::draw_controls(const Layout& layout) {
     if (ImGui::Button("reset camera")) reset_camera();
 
     const int64_t samples = stats_.samples + stats_.samples_skipped;
+    const std::string level = frame_coarse_ ? " (coarse level 1/" + std::to_string(coarse_factor_) + ")"
+                              : frame_interactive_ && !coarse_volume_ ? " (dragging: 1/4)"
+                                                                      : "";
     ImGui::Text("frame %.1f ms, %lld slices, d %.4g%s", frame_ms_, static_cast<long long>(stats_.slices),
-                stats_.sample_distance, frame_interactive_ ? " (dragging: 1/4)" : "");
+                stats_.sample_distance, level.c_str());
     if (ImGui::Checkbox("count samples (slower)", &params_.count_samples)) changed();
     if (samples > 0)
       ImGui::Text("skipped %.1f%% of %lld samples", 100.0 * double(stats_.samples_skipped) / double(samples),
@@ -717,6 +919,7 @@ void Viewer::draw_controls(const Layout& layout) {
 }
 
 void Viewer::draw_slice_labels(const Layout& layout) {
+  if (!has_volume_) return;
   ImDrawList* draw = ImGui::GetBackgroundDrawList();
   const float s = framebuffer_scale_;
   for (size_t k = 0; k < 3; ++k) {

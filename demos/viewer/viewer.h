@@ -7,8 +7,19 @@
 // the viewer sleeps in glfwWaitEvents. While the camera or the transfer
 // function is being dragged the renderer draws a quarter of the slices,
 // and full quality again on release.
+//
+// Big volumes (README "Large volumes"): the file is read, and its histogram,
+// brick ranges and coarse level (paging/coarse_level.h) made, on a loading
+// thread (volume_loader.h) while the window stays live and shows a progress
+// bar. In slice3d the coarse level (a second Slice3dRenderer over the
+// downsampled copy, same camera, box and transfer function) is drawn while
+// the camera is dragged and while the full-resolution texture or pages are
+// still uploading, a step of about kUploadBudgetMs a frame
+// (Slice3dRenderer::upload_step); once the upload is done and the mouse is
+// released the full-resolution frame replaces it.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
@@ -19,9 +30,11 @@
 #include "layout.h"
 #include "panels.h"
 #include "render/renderer.h"
+#include "render/slice3d.h"
 #include "tf_editor.h"
 #include "volume/histogram.h"
 #include "volume/readers.h"
+#include "volume_loader.h"
 
 namespace lamina {
 
@@ -39,6 +52,8 @@ struct ViewerOptions {
   bool show_help = false;
   std::string screenshot;               // write the window here after `frames` frames, then exit
   int frames = 0;                       // > 0: render this many frames (volume included), then exit
+  int coarse = 0;                       // the coarse level's factor: 0 by size, 1 none, 2, 4, 8 or 16
+  bool show_coarse = false;             // scripted frames show the coarse level (tests its placement)
 };
 
 class Viewer {
@@ -59,16 +74,26 @@ class Viewer {
   };
 
   void frame(bool force_volume);
+  void poll_loader();
+  void start_loading(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& read);
+  void install_volume(LoadedVolume loaded);
+  void open_first_renderer();
+  bool busy() const { return loader_.busy() || refining_; }
   void handle_input(const Layout& layout);
   void handle_keys();
   void handle_drops();
   void draw_controls(const Layout& layout);
   void draw_help(const Layout& layout);
   void draw_slice_labels(const Layout& layout);
+  void draw_progress(const Layout& layout);
   void render_volume(const Rect& view, bool interactive);
+  bool draws_coarse(const Camera& camera, bool interactive);
+  bool fine_uploaded(const Camera& camera, double budget_ms);
+  void draw_coarse(const Camera& camera);
+  void draw_fine(const Camera& camera, bool interactive);
+  void share_volume_with(VolumeRenderer& renderer);
   void compose(const Layout& layout);
 
-  void load_volume(Volume volume);
   void switch_mode(RenderMode mode);
   void apply_transfer_function(const std::string& spec);
   void reset_camera();
@@ -85,8 +110,19 @@ class Viewer {
   bool imgui_ready_ = false;
   float framebuffer_scale_ = 1;
 
+  VolumeLoader loader_;
+  std::string initial_tf_;              // --tf, applied when the first volume arrives
+  int coarse_request_ = 0;              // --coarse
+  bool show_coarse_ = false;
+  bool has_volume_ = false;
+
   Volume volume_;
   std::shared_ptr<const Volume> shared_volume() const;
+  std::vector<BrickRange> ranges_;      // slice3d's brick ranges of volume_, found by the loader
+  std::shared_ptr<const Volume> coarse_volume_;  // null: this volume has no coarse level
+  std::vector<BrickRange> coarse_ranges_;
+  int coarse_factor_ = 1;
+  std::unique_ptr<Slice3dRenderer> coarse_renderer_;  // made on its first frame
   Histogram histogram_;
   TransferFunction tf_;
   std::string tf_source_;               // the preset, file, FILE:NAME or "auto" tf_ came from
@@ -99,6 +135,10 @@ class Viewer {
 
   RenderMode mode_ = RenderMode::slice3d;
   std::unique_ptr<VolumeRenderer> renderer_;
+  VolumeRenderer* shown_ = nullptr;     // the renderer (fine or coarse) whose frame the 3D view shows
+  bool refining_ = false;               // slice3d's full-resolution upload for this view is not done
+  double upload_fraction_ = 1;
+  std::chrono::steady_clock::time_point refining_since_;
   RenderParams params_;
   int sampling_ = 0;                    // 0: 2 per voxel, 1: slice count, 2: sample distance
   CameraParams camera_;
@@ -120,6 +160,7 @@ class Viewer {
   FrameStats stats_;
   double frame_ms_ = 0;
   bool frame_interactive_ = false;
+  bool frame_coarse_ = false;
 
   std::vector<KeyPress> keys_;
   std::vector<std::string> drops_;

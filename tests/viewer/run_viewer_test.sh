@@ -5,7 +5,8 @@
 # checks the 3D view of each screenshot (its top-left 320x320 pixels) against
 # the render: two views, one orthographic on black, one perspective, shaded,
 # auto-classified, over a coloured background, and one with a ParaView preset
-# picked by name from a collection, rescaled to the data, with an opacity.
+# picked by name from a collection, rescaled to the data, with an opacity;
+# and the coarse level of the blob phantom against its full-resolution render.
 #
 #   run_viewer_test.sh LAMINA_VIEWER LAMINA VIEWER_CHECK OUT_DIR
 set -euo pipefail
@@ -46,6 +47,19 @@ for v in 0 1 2; do
   # (a one-pixel shift of the head gives an RMSE near 0.03).
   "$check" "$out/viewer-$v.png" "$out/render-$v.png" 0 0 0.004 0.05
 done
+
+# The coarse level (drawn while dragging and while the full resolution
+# uploads) is the full-resolution image blurred, never moved: the blob
+# phantom at 1/2 against `lamina render` (measured RMSE 0.0020; half a coarse
+# voxel off costs about 0.01, see tests/render/coarse_level_render_test.cpp).
+DISPLAY=":$display" timeout 120 "$viewer" phantom:blob --azimuth 30 --elevation 20 --tf default --width 320 \
+  --height 320 --mode slice3d --no-planes --coarse 2 --show-coarse --screenshot "$out/viewer-coarse.png" --frames 3 \
+  >"$out/viewer-coarse.txt"
+cat "$out/viewer-coarse.txt"
+grep -q "coarse level 1/2" "$out/viewer-coarse.txt" || { echo "run_viewer_test: the coarse level was not drawn" >&2; exit 1; }
+timeout 120 "$lamina" render phantom:blob --azimuth 30 --elevation 20 --tf default --width 320 --height 320 \
+  --mode slice3d --out "$out/render-coarse.png" >/dev/null
+"$check" "$out/viewer-coarse.png" "$out/render-coarse.png" 0 0 0.005 0.05
 
 # A DICOM folder opens in the viewer as in `lamina render` (pydicom's CT series, where installed).
 dicom=/usr/lib/python3/dist-packages/pydicom/data/test_files/dicomdirtests/98892001/CT5N

@@ -1,0 +1,91 @@
+#include "volume_loader.h"
+
+#include "cli/commands.h"
+#include "paging/coarse_level.h"
+#include "paging/page_fill.h"
+
+namespace lamina {
+
+LoadedVolume load_volume(const LoadRequest& request, const ProgressFn& progress) {
+  LoadedVolume loaded;
+  ReadParams read = request.read;
+  read.progress = progress;
+  loaded.volume = cli::load_volume_argument(request.path, request.raw, read);
+  const Volume& v = loaded.volume;
+  // One pass without a finer account of its own.
+  if (progress) progress("histogram", 0);
+  loaded.histogram = make_histogram(v);
+  if (progress) progress("histogram", 1);
+  loaded.ranges = volume_brick_ranges(make_brick_grid(v.dims, v.spacing, request.brick_size), v, progress);
+  loaded.coarse_factor = request.coarse_factor == 0 ? coarse_level_factor(v.dims) : request.coarse_factor;
+  if (loaded.coarse_factor > 1) {
+    CoarseLevelParams params;
+    params.factor = loaded.coarse_factor;
+    params.progress = progress;
+    loaded.coarse = make_coarse_level(v, params);
+    const Volume& c = *loaded.coarse;
+    loaded.coarse_ranges = volume_brick_ranges(make_brick_grid(c.dims, c.spacing, request.brick_size), c);
+  }
+  return loaded;
+}
+
+VolumeLoader::~VolumeLoader() {
+  cancel_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+void VolumeLoader::start(LoadRequest request) {
+  if (thread_.joinable()) thread_.join();
+  path_ = request.path;
+  started_ = std::chrono::steady_clock::now();
+  {
+    std::lock_guard lock(mutex_);
+    status_ = {"reading", 0, 0};
+    finished_ = false;
+    result_.reset();
+    error_ = nullptr;
+  }
+  cancel_ = false;
+  thread_ = std::thread([this, request = std::move(request)] {
+    std::optional<LoadedVolume> result;
+    std::exception_ptr error;
+    try {
+      result = load_volume(request, [this](std::string_view phase, double fraction) { report(phase, fraction); });
+    } catch (const Cancelled&) {
+    } catch (...) {
+      error = std::current_exception();
+    }
+    std::lock_guard lock(mutex_);
+    result_ = std::move(result);
+    error_ = error;
+    finished_ = true;
+  });
+}
+
+void VolumeLoader::report(std::string_view phase, double fraction) {
+  if (cancel_) throw Cancelled{};
+  std::lock_guard lock(mutex_);
+  status_.phase = phase;
+  status_.fraction = fraction;
+}
+
+LoadStatus VolumeLoader::status() const {
+  std::lock_guard lock(mutex_);
+  LoadStatus s = status_;
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  return s;
+}
+
+std::optional<LoadedVolume> VolumeLoader::take() {
+  {
+    std::lock_guard lock(mutex_);
+    if (!finished_) return std::nullopt;
+  }
+  thread_.join();
+  std::optional<LoadedVolume> result = std::move(result_);
+  result_.reset();
+  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  return result;
+}
+
+}  // namespace lamina
