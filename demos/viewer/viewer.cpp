@@ -775,6 +775,15 @@ void Viewer::draw_controls(const Layout& layout) {
   }
   if (!message_.empty()) ImGui::TextDisabled("%s", message_.c_str());
 
+  draw_rendering_controls();
+  draw_slice_controls();
+  draw_transfer_function_controls();
+  ImGui::TextDisabled("H or F1: keyboard and mouse help");
+  ImGui::PopItemWidth();
+  ImGui::End();
+}
+
+void Viewer::draw_rendering_controls() {
   if (ImGui::CollapsingHeader("Rendering", ImGuiTreeNodeFlags_DefaultOpen)) {
     if (ImGui::BeginCombo("mode", std::string(to_string(mode_)).c_str())) {
       for (RenderMode m : kModes)
@@ -840,7 +849,9 @@ void Viewer::draw_controls(const Layout& layout) {
       ImGui::TextDisabled("skipped: %s", params_.count_samples ? "not counted by this mode" : "not counted");
     ImGui::TextDisabled("%s", context_.gl_renderer().c_str());
   }
+}
 
+void Viewer::draw_slice_controls() {
   if (ImGui::CollapsingHeader("Slices", ImGuiTreeNodeFlags_DefaultOpen)) {
     const ValueRange r = data_range(volume_);
     const float speed = float(std::max(r.width(), 1e-9) / 500);
@@ -856,7 +867,9 @@ void Viewer::draw_controls(const Layout& layout) {
     ImGui::Text("crosshair voxel %d, %d, %d: value %.6g", voxel.x, voxel.y, voxel.z,
                 data_value(volume_, voxel.x, voxel.y, voxel.z));
   }
+}
 
+void Viewer::draw_transfer_function_controls() {
   if (ImGui::CollapsingHeader("Transfer function", ImGuiTreeNodeFlags_DefaultOpen)) {
     const std::string shown = tf_source_.empty() ? tf_.name : tf_source_;
     if (ImGui::BeginCombo("preset", shown.c_str())) {
@@ -913,9 +926,6 @@ void Viewer::draw_controls(const Layout& layout) {
     ImGui::SameLine();
     ImGui::TextDisabled("ParaView preset JSON (FILE:NAME picks one of several)");
   }
-  ImGui::TextDisabled("H or F1: keyboard and mouse help");
-  ImGui::PopItemWidth();
-  ImGui::End();
 }
 
 void Viewer::draw_slice_labels(const Layout& layout) {

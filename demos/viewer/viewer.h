@@ -83,6 +83,9 @@ class Viewer {
   void handle_keys();
   void handle_drops();
   void draw_controls(const Layout& layout);
+  void draw_rendering_controls();
+  void draw_slice_controls();
+  void draw_transfer_function_controls();
   void draw_help(const Layout& layout);
   void draw_slice_labels(const Layout& layout);
   void draw_progress(const Layout& layout);
