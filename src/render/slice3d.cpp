@@ -472,8 +472,8 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp));
 }
 
-// Allocates the one texture and fills z-layers until all are or the budget is spent; true when all are.
-bool Slice3dRenderer::upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start) {
+// Allocates the one texture and fills z-layers until all are or the budget is spent.
+void Slice3dRenderer::upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start) {
   if (!volume_texture_) {
     volume_texture_ = allocate_volume_texture(*source_, context_.capabilities());
     uploaded_layers_ = 0;
@@ -485,7 +485,6 @@ bool Slice3dRenderer::upload_texture_layers(double budget_ms, std::chrono::stead
     upload_volume_layers(*source_, *volume_texture_, uploaded_layers_, end);
     uploaded_layers_ = end;
   }
-  return uploaded_layers_ == layers;
 }
 
 double Slice3dRenderer::upload_step(const Camera& world_camera, const RenderParams& params, double budget_ms) {

@@ -149,7 +149,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   struct DrawBox;
   FramePlan plan_frame(const Camera& world_camera, const RenderParams& params) const;
   void prepare_textures(const FramePlan& plan, const RenderParams& params);
-  bool upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start);
+  void upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start);
   double upload_visible_pages(const FramePlan& plan, const RenderParams& params, double budget_ms,
                               std::chrono::steady_clock::time_point start);
   std::vector<DrawBox> visible_boxes(const FramePlan& plan, const RenderParams& params, FrameStats& stats);
