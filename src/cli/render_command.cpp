@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/progress_line.h"
 #include "cli/scene_args.h"
 #include "common/error.h"
 #include "geometry/slicing.h"
@@ -86,8 +87,11 @@ int render_command(const std::vector<std::string>& args) {
     if (!p.given("elevation")) scene.camera.elevation = 25;
     if (!p.given("mip")) params.shading = true;
   }
-  // Shared with the renderer, which keeps the voxels to fill its pages from.
+  // Long phases (reading, brick ranges, uploading) show a line on a terminal's stderr.
+  ProgressLine progress(terminal_progress_params(scene.json));
   ReadParams read = read_params(array, raw);
+  read.progress = progress.function();
+  // Shared with the renderer, which keeps the voxels to fill its pages from.
   read.memory_mb = o.memory_mb;
   const auto shared = std::make_shared<const Volume>(load_volume_argument(o.volume_path, raw_params(p, raw), read));
   const Volume& volume = *shared;
@@ -104,6 +108,7 @@ int render_command(const std::vector<std::string>& args) {
   frame_params.camera = scene.camera;
   frame_params.render = params;
   frame_params.frames = o.frames;
+  frame_params.progress = progress.function();
   Frame frame;
   if (mode == RenderMode::reference) {
     check_host_memory(host_memory_needs(mode, volume, params, false, 0));

@@ -94,11 +94,11 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
   note_voxels_read(volume.voxels, uint64_t(size.y) * uint64_t(size.z) * std::max<uint64_t>(uint64_t(size.x) * vb, 4096));
 }
 
-std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume) {
+std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume, const ProgressFn& progress) {
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type) || grid.dims != volume.dims)
     return std::vector<BrickRange>(size_t(grid.count()));
   std::vector<BrickRange> ranges = empty_brick_ranges(grid);
-  add_to_brick_ranges(grid, volume, glm::ivec3(0), ranges);
+  add_to_brick_ranges(grid, volume, glm::ivec3(0), ranges, progress);
   return ranges;
 }
 
@@ -107,7 +107,7 @@ std::vector<BrickRange> empty_brick_ranges(const BrickGrid& grid) {
 }
 
 void add_to_brick_ranges(const BrickGrid& grid, const Volume& region, const glm::ivec3& first,
-                         std::vector<BrickRange>& ranges) {
+                         std::vector<BrickRange>& ranges, const ProgressFn& progress) {
   check_voxels(region);
   const glm::ivec3 end = first + region.dims;
   if (glm::any(glm::lessThan(first, glm::ivec3(0))) || glm::any(glm::greaterThan(end, grid.dims)) ||
@@ -124,6 +124,8 @@ void add_to_brick_ranges(const BrickGrid& grid, const Volume& region, const glm:
     return glm::ivec2(std::max(n * b - 1, 0), std::min((n + 1) * b, d[axis] - 1));
   };
   const glm::ivec2 layers = bricks_meeting(2, first.z, end.z);
+  ProgressCounter counter(progress, "brick ranges", layers.y - layers.x + 1);
+  counter.start();
   // A z-layer of bricks at a time (tasks never share a brick): each voxel row
   // of the region inside the layer's footprint updates the ranges of the
   // bricks it touches, so each voxel is converted once or twice, not once per brick.
@@ -150,6 +152,7 @@ void add_to_brick_ranges(const BrickGrid& grid, const Volume& region, const glm:
           }
         }
       }
+    counter.add(1);
   });
 }
 

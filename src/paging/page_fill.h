@@ -7,6 +7,7 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
+#include "common/progress.h"
 #include "geometry/bricks.h"
 #include "volume/volume.h"
 
@@ -25,7 +26,9 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
 
 // brick_ranges(grid, data_values(volume)) computed from the voxels directly:
 // the same ranges, without the 4 bytes per voxel of the float copy.
-std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume);
+// `progress` hears "brick ranges", by z-layers of bricks done.
+std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume,
+                                            const ProgressFn& progress = {});
 
 // Widens the range of every brick whose footprint (its voxels and one more
 // on every side) holds a voxel of `region`, the whole volume's samples
@@ -35,6 +38,6 @@ std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume&
 // are exact. Distributed rendering splits the pass among ranks this way.
 std::vector<BrickRange> empty_brick_ranges(const BrickGrid& grid);
 void add_to_brick_ranges(const BrickGrid& grid, const Volume& region, const glm::ivec3& first,
-                         std::vector<BrickRange>& ranges);
+                         std::vector<BrickRange>& ranges, const ProgressFn& progress = {});
 
 }  // namespace lamina

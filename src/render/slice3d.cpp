@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "common/timing.h"
 #include "geometry/slabs.h"
 #include "render/mip_resolve.h"
 #include "render/uniforms.h"
@@ -254,7 +255,7 @@ void Slice3dRenderer::set_volume(const Volume& volume) {
   source_is_copy_ = true;
 }
 
-void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume) {
+void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume, std::vector<BrickRange> ranges) {
   if (!volume) throw_gl("slice3d", "share_volume() without a volume");
   const Volume& v = *volume;
   if (v.voxels.size() != size_t(v.voxel_count()) * voxel_size(v.type))
@@ -264,8 +265,11 @@ void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume) {
   source_is_copy_ = false;
   partial_ = false;
   source_first_ = glm::ivec3(0);
-  grid_ = make_brick_grid(v.dims, v.spacing, options_.brick_size);
-  ranges_ = volume_brick_ranges(grid_, v);
+  grid_ = brick_grid(v);
+  if (!ranges.empty() && ranges.size() != size_t(grid_.count()))
+    throw_usage("ranges", "holds " + std::to_string(ranges.size()) + " brick ranges, the volume has " +
+                              std::to_string(grid_.count()) + " bricks");
+  ranges_ = ranges.empty() ? volume_brick_ranges(grid_, v) : std::move(ranges);
   adopt_geometry(v);
 }
 
@@ -278,7 +282,7 @@ void Slice3dRenderer::share_volume_part(VolumePart part) {
   if (s.type != whole.type || glm::any(glm::lessThan(part.first, glm::ivec3(0))) ||
       glm::any(glm::greaterThan(part.first + s.dims, whole.dims)))
     throw_bad_input(whole.source, "the part of the volume is not inside it or holds another type");
-  const BrickGrid grid = make_brick_grid(whole.dims, whole.spacing, options_.brick_size);
+  const BrickGrid grid = brick_grid(whole);
   if (part.ranges.size() != size_t(grid.count()))
     throw_gl("slice3d", "the part's brick ranges do not match the volume's brick grid");
   context_.make_current();
@@ -499,7 +503,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   ghost_ = ghost_voxels(volume_.spacing, plan.d, plan.widest, params);
   if (fits_one_texture(params)) {
     pool_.reset();
-    if (!volume_texture_) volume_texture_ = upload_volume_texture(*source_, context_.capabilities(), texture_dims());
+    upload_texture_layers(INFINITY, std::chrono::steady_clock::now());
     return;
   }
   volume_texture_.reset();
@@ -527,6 +531,60 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
       lp.max_slots = slots * 3 / 4;
     }
   }
+}
+
+// Allocates the one texture and fills z-layers until all are or the budget is spent.
+void Slice3dRenderer::upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start) {
+  if (!volume_texture_) {
+    volume_texture_ = allocate_volume_texture(*source_, context_.capabilities(), texture_dims());
+    uploaded_layers_ = 0;
+  }
+  // At least one chunk a step, so any budget makes progress.
+  const int chunk = upload_chunk_layers(*source_), layers = volume_texture_->dims.z;
+  for (bool first = true; uploaded_layers_ < layers && (first || milliseconds_since(start) < budget_ms); first = false) {
+    const int end = std::min(layers, uploaded_layers_ + chunk);
+    upload_volume_layers(*source_, *volume_texture_, uploaded_layers_, end);
+    uploaded_layers_ = end;
+  }
+}
+
+double Slice3dRenderer::upload_step(const Camera& world_camera, const RenderParams& params, double budget_ms) {
+  if (!source_ || !transfer_.ready())
+    throw_gl("slice3d", "upload_step() before set_volume() and set_transfer_function()");
+  const auto start = std::chrono::steady_clock::now();
+  context_.make_current();
+  const FramePlan plan = plan_frame(world_camera, params);
+  if (fits_one_texture(params)) {
+    pool_.reset();
+    upload_texture_layers(budget_ms, start);
+    return double(uploaded_layers_) / double(std::max(volume_texture_->dims.z, 1));
+  }
+  prepare_textures(plan, params);
+  return upload_visible_pages(plan, params, budget_ms, start);
+}
+
+// The frame's distinct pages in drawing order, as many as the pool holds:
+// those resident are kept for this step, the others uploaded while the
+// budget lasts (one at least). The fraction of them resident afterwards.
+double Slice3dRenderer::upload_visible_pages(const FramePlan& plan, const RenderParams& params, double budget_ms,
+                                             std::chrono::steady_clock::time_point start) {
+  FrameStats stats;
+  const std::vector<DrawBox> boxes = visible_boxes(plan, params, stats);
+  std::vector<uint8_t> seen(size_t(pool_->layout().pages.count()), 0);
+  const int64_t capacity = pool_->layout().capacity();
+  int64_t wanted = 0, resident = 0;
+  const int64_t uploads = pool_->uploads;
+  ++page_stamp_;
+  for (const DrawBox& box : boxes) {
+    if (seen[size_t(box.page)] || wanted == capacity) continue;
+    seen[size_t(box.page)] = 1;
+    ++wanted;
+    if (pool_->holds(box.page) || pool_->uploads == uploads || milliseconds_since(start) < budget_ms) {
+      pool_->place(*source_, box.page, page_stamp_);
+      ++resident;
+    }
+  }
+  return wanted == 0 ? 1.0 : double(resident) / double(wanted);
 }
 
 std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const FramePlan& plan, const RenderParams& params,

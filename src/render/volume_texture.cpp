@@ -95,17 +95,12 @@ VolumeTexels encode_volume_texels(const Volume& volume) {
   return t;
 }
 
-namespace {
-
-// Voxel z-layers per upload chunk: about 16 MiB of converted texels at a time.
-int chunk_layers(const Volume& volume, size_t bytes_per_voxel) {
-  const size_t layer = size_t(volume.dims.x) * size_t(volume.dims.y) * bytes_per_voxel;
-  return int(std::clamp<size_t>((size_t(16) << 20) / std::max<size_t>(layer, 1), 1, size_t(volume.dims.z)));
+int upload_chunk_layers(const Volume& volume) {
+  const size_t layer = size_t(volume.dims.x) * size_t(volume.dims.y) * texel_bytes(volume.type);
+  return int(std::clamp<size_t>((size_t(16) << 20) / std::max<size_t>(layer, 1), 1, size_t(std::max(volume.dims.z, 1))));
 }
 
-}  // namespace
-
-VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels) {
+VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels) {
   check_fits(volume, caps);
   const glm::ivec3 d = texels == glm::ivec3(0) ? volume.dims : glm::max(texels, volume.dims);
   if (glm::any(glm::greaterThan(d, glm::ivec3(caps.max_3d_texture_size))))
@@ -121,33 +116,47 @@ VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& ca
   vt.texture = create_texture();
   glBindTexture(GL_TEXTURE_3D, vt.texture.id());
   set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
+  glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type, nullptr);
+  glBindTexture(GL_TEXTURE_3D, 0);
+  check_gl("allocating " + volume.source + " as a 3D texture");
+  return vt;
+}
+
+void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, int z_begin, int z_end) {
+  const VolumeTexels format = volume_texel_format(volume);
+  const glm::ivec3 d = texture.dims;
+  z_begin = std::clamp(z_begin, 0, d.z);
+  z_end = std::clamp(z_end, z_begin, d.z);
+  if (z_begin == z_end) return;
+  glBindTexture(GL_TEXTURE_3D, texture.texture.id());
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  // Stored bytes go up as they are, unless the texture is padded past the volume.
   const bool as_stored = (volume.type == VoxelType::u8 || volume.type == VoxelType::u16 || volume.type == VoxelType::f32) &&
                          d == volume.dims;
-  // A mapped volume is uploaded a chunk at a time too, so that the pages read can be released.
-  if (as_stored && !volume.voxels.mapping()) {
-    glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type,
-                 volume.voxels.data());
-  } else {
-    // Converted a chunk of layers at a time: no converted copy of the whole volume.
-    glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type, nullptr);
-    const int layers = std::min(chunk_layers(volume, format.texel_bytes), d.z);
-    std::vector<uint8_t> chunk(as_stored ? 0 : size_t(d.x) * d.y * size_t(layers) * format.texel_bytes);
-    for (int z = 0; z < d.z; z += layers) {
-      const int n = std::min(layers, d.z - z);
+  const int layers = std::min(upload_chunk_layers(volume), z_end - z_begin);
+  std::vector<uint8_t> chunk(as_stored ? 0 : size_t(d.x) * d.y * size_t(layers) * format.texel_bytes);
+  // A chunk of layers at a time: no converted copy of the whole volume, and a
+  // mapped volume's pages can be released as they are read.
+  for (int z = z_begin; z < z_end; z += layers) {
+    const int n = std::min(layers, z_end - z);
+    if (as_stored) {
       const size_t layer = size_t(d.x) * size_t(d.y) * format.texel_bytes;
-      if (as_stored) {
-        glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RED, format.type, volume.voxels.data() + layer * size_t(z));
-        note_voxels_read(volume.voxels, layer * size_t(n));
-      } else {
-        fill_block_texels(volume, {0, 0, z}, {d.x, d.y, n}, chunk.data());
-        glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RED, format.type, chunk.data());
-      }
+      glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RED, format.type,
+                      volume.voxels.data() + layer * size_t(z));
+      note_voxels_read(volume.voxels, layer * size_t(n));
+    } else {
+      fill_block_texels(volume, {0, 0, z}, {d.x, d.y, n}, chunk.data());
+      glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RED, format.type, chunk.data());
     }
   }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glBindTexture(GL_TEXTURE_3D, 0);
   check_gl("uploading " + volume.source + " as a 3D texture");
+}
+
+VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels) {
+  VolumeTexture vt = allocate_volume_texture(volume, caps, texels);
+  upload_volume_layers(volume, vt, 0, vt.dims.z);
   return vt;
 }
 

@@ -54,4 +54,14 @@ struct VolumeTexture {
 VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps,
                                     const glm::ivec3& texels = glm::ivec3(0));
 
+// The same in steps, so that a viewer can upload a large volume over several
+// frames: the texture without texels (the same checks), then z-layers
+// [z_begin, z_end) of its texels; upload_volume_layers(volume, t, 0, t.dims.z)
+// after allocate_volume_texture is upload_volume_texture.
+VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps,
+                                      const glm::ivec3& texels = glm::ivec3(0));
+void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, int z_begin, int z_end);
+// Z-layers of about 16 MiB of texels: a step's worth of upload_volume_layers.
+int upload_chunk_layers(const Volume& volume);
+
 }  // namespace lamina

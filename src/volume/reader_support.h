@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/progress.h"
 #include "common/quote.h"
 #include "volume/mapped_file.h"
 #include "volume/readers.h"
@@ -25,6 +26,20 @@ struct FileType {
   VoxelType type = VoxelType::u8;
   bool f64 = false;
   size_t size() const { return f64 ? 8 : voxel_size(type); }
+};
+
+// ReadParams::progress for the readers: while a scope lives, file reads on
+// its thread report "reading" by bytes read, and inflate "decompressing" by
+// bytes produced.
+class ReadProgressScope {
+ public:
+  explicit ReadProgressScope(const ProgressFn& progress);
+  ~ReadProgressScope();
+  ReadProgressScope(const ReadProgressScope&) = delete;
+  ReadProgressScope& operator=(const ReadProgressScope&) = delete;
+
+ private:
+  const ProgressFn* previous_;
 };
 
 // The whole file; throws when it is missing, not a regular file or unreadable.
