@@ -580,7 +580,7 @@ bool view_voxels(Volume& volume, std::string_view data, FileType type, bool big_
     return false;
   volume.type = type.type;
   volume.voxels = VoxelBuffer::mapped(reinterpret_cast<const uint8_t*>(data.data()), size_t(need), input->map);
-  update_stored_range(volume);
+  update_stored_range(volume, current_read_progress());
   input->map->release();
   return true;
 }

@@ -82,9 +82,11 @@ double stored_at(const Volume& volume, size_t index) {
 }
 
 template <typename T>
-ValueRange range_of(const Volume& volume) {
+ValueRange range_of(const Volume& volume, const ProgressFn& progress) {
   const size_t count = volume.voxels.size() / sizeof(T);
   if (count == 0) return {};
+  ProgressCounter counter(progress, "reading", int64_t(count));
+  counter.start();
   T lo = load<T>(volume, 0), hi = lo;
   constexpr size_t kWindow = (size_t(16) << 20) / sizeof(T);  // what a mapped volume reports read at a time
   for (size_t start = 0; start < count; start += kWindow) {
@@ -100,6 +102,7 @@ ValueRange range_of(const Volume& volume) {
       hi = std::max(hi, v);
     }
     note_voxels_read(volume.voxels, (end - start) * sizeof(T));
+    counter.add(int64_t(end - start));
   }
   return {double(lo), double(hi)};
 }
@@ -131,15 +134,15 @@ std::vector<float> data_values(const Volume& volume) {
   return values;
 }
 
-void update_stored_range(Volume& volume) {
+void update_stored_range(Volume& volume, const ProgressFn& progress) {
   switch (volume.type) {
-    case VoxelType::u8: volume.stored_range = range_of<uint8_t>(volume); break;
-    case VoxelType::i8: volume.stored_range = range_of<int8_t>(volume); break;
-    case VoxelType::u16: volume.stored_range = range_of<uint16_t>(volume); break;
-    case VoxelType::i16: volume.stored_range = range_of<int16_t>(volume); break;
-    case VoxelType::u32: volume.stored_range = range_of<uint32_t>(volume); break;
-    case VoxelType::i32: volume.stored_range = range_of<int32_t>(volume); break;
-    case VoxelType::f32: volume.stored_range = range_of<float>(volume); break;
+    case VoxelType::u8: volume.stored_range = range_of<uint8_t>(volume, progress); break;
+    case VoxelType::i8: volume.stored_range = range_of<int8_t>(volume, progress); break;
+    case VoxelType::u16: volume.stored_range = range_of<uint16_t>(volume, progress); break;
+    case VoxelType::i16: volume.stored_range = range_of<int16_t>(volume, progress); break;
+    case VoxelType::u32: volume.stored_range = range_of<uint32_t>(volume, progress); break;
+    case VoxelType::i32: volume.stored_range = range_of<int32_t>(volume, progress); break;
+    case VoxelType::f32: volume.stored_range = range_of<float>(volume, progress); break;
   }
 }
 

@@ -16,6 +16,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/progress.h"
 #include "geometry/box.h"
 #include "geometry/camera.h"
 #include "volume/voxel_buffer.h"
@@ -79,7 +80,9 @@ std::vector<float> data_values(const Volume& volume);
 
 // Recomputes stored_range from the voxels; throws a bad-input error naming
 // volume.source when a float voxel is NaN or infinite (SPEC 1: rejected).
-void update_stored_range(Volume& volume);
+// For a mapped file this pass is where its bytes are first read, so
+// `progress` hears "reading" by voxels passed.
+void update_stored_range(Volume& volume, const ProgressFn& progress = {});
 
 // Checks what every reader must guarantee before voxels are allocated:
 // dims > 0, the voxel count and byte size do not overflow and stay below

@@ -122,6 +122,41 @@ TEST(Paging, ResidentPagesStayAcrossFramesAndEmptyPagesAreNeverUploaded) {
   EXPECT_EQ(second.pages_uploaded, 0);
 }
 
+// A pool a little smaller than the visible pages streams each frame in two
+// runs; the pages a run finds resident must survive the filling of its
+// missing ones, or recycling in drawing order evicts each page just before
+// it is needed and every frame uploads nearly all of them again.
+TEST(Paging, AFrameStreamedInRunsReuploadsOnlyWhatThePoolCannotHold) {
+  Context& context = test::shared_context(Backend::egl);
+  const Volume volume = u8_phantom({45, 38, 29});
+  const Camera camera = test::view_camera(volume, 30, 20, 48);
+  Slice3dOptions paged;
+  paged.paging = Paging::always;
+  paged.page_size = 16;
+  int64_t visible = 0;
+  {
+    Slice3dRenderer all(context, paged);
+    all.set_volume(volume);
+    all.set_transfer_function(translucent_tf());
+    visible = all.draw(camera, {}).pages_resident;
+  }
+  ASSERT_GE(visible, 8);
+  paged.max_pages = visible - 2;
+  Slice3dRenderer renderer(context, paged);
+  renderer.set_volume(volume);
+  renderer.set_transfer_function(translucent_tf());
+  const FrameStats first = renderer.draw(camera, {});
+  EXPECT_EQ(first.page_runs, 2);
+  EXPECT_EQ(first.pages_uploaded, visible);
+  for (int frame = 2; frame <= 4; ++frame) {
+    const FrameStats next = renderer.draw(camera, {});
+    std::cout << "frame " << frame << ": " << next.pages_uploaded << " of " << visible << " pages uploaded through "
+              << paged.max_pages << " slots\n";
+    // Each run refills at most the pages the other run took: 2 (visible - slots).
+    EXPECT_LE(next.pages_uploaded, 2 * (visible - paged.max_pages)) << "frame " << frame;
+  }
+}
+
 // Where rays turn opaque, early termination may end them at other samples
 // once rows are cut at pages: the images differ by less than its epsilon.
 TEST(Paging, WithEarlyTerminationThePathsDifferByLessThanItsEpsilon) {

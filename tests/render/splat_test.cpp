@@ -80,7 +80,9 @@ TEST(SplatKernel, TrilinearKernelsAreTheClampedField) {
         }
     const bool inside = p.x >= 0 && p.y >= 0 && p.z >= 0 && p.x <= dims.x && p.y <= dims.y && p.z <= dims.z;
     EXPECT_NEAR(weight, inside ? 1.0 : 0.0, 1e-12) << p.x << " " << p.y << " " << p.z;
-    if (inside) EXPECT_NEAR(field, std::clamp(p.x, 0.5, dims.x - 0.5), 1e-12);
+    if (inside) {
+      EXPECT_NEAR(field, std::clamp(p.x, 0.5, dims.x - 0.5), 1e-12);
+    }
   }
 }
 
@@ -159,7 +161,9 @@ TEST_P(SplatBoxTest, MatchesTheExactChordOpacity) {
       EXPECT_LE(rmse, 1e-4);
     } else {
       EXPECT_LE(rmse, 2.5e-3);
-      if (v.along_axis) EXPECT_LE(worst, 2e-3);
+      if (v.along_axis) {
+        EXPECT_LE(worst, 2e-3);
+      }
       EXPECT_LE(whole.rmse, 5e-2);
     }
     EXPECT_EQ(stats.splats, volume.voxel_count());

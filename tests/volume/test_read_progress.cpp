@@ -1,5 +1,6 @@
-// ReadParams::progress: reading a file reports its bytes read, and a gzip
-// NRRD its bytes inflated, from 0 to 1 without going back.
+// ReadParams::progress: reading a file reports its bytes read (for a mapped
+// file, the first pass over the map), and a gzip NRRD its bytes inflated
+// (from the mapped compressed bytes), from 0 to 1 without going back.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -41,6 +42,7 @@ TEST(ReadProgress, ARawFileReportsTheBytesReadInChunks) {
   const RawParams raw{{1024, 1024, 33}, VoxelType::u8, glm::dvec3(1.0), false};
   const Volume v = read_volume(path, raw, following(reports));
   EXPECT_EQ(v.voxels.size(), bytes.size());
+  EXPECT_TRUE(v.voxels.mapping());
   expect_zero_to_one(reports["reading"], 4);
 }
 
@@ -54,7 +56,6 @@ TEST(ReadProgress, AGzipNrrdReportsTheBytesInflated) {
   Reports reports;
   const Volume v = read_volume(path, std::nullopt, following(reports));
   EXPECT_EQ(v.dims.z, 8);
-  expect_zero_to_one(reports["reading"], 2);
   expect_zero_to_one(reports["decompressing"], 3);
   // Without a function nothing is reported, and the same volume is read.
   EXPECT_TRUE(read_volume(path).voxels == v.voxels);
