@@ -673,6 +673,13 @@ void Slice3dRenderer::place_pages(std::vector<DrawBox>& run, FrameStats& stats) 
   if (!pool_) return;
   const int64_t uploads = pool_->uploads;
   ++page_stamp_;
+  // The run's resident pages are claimed first, so that filling its missing
+  // ones recycles only slots the run does not use: in drawing order, with a
+  // frame larger than the pool, least-recently-used recycling would evict
+  // each page just before the run reaches it, and every frame would upload
+  // nearly all of its pages again.
+  for (const DrawBox& box : run)
+    if (pool_->holds(box.page)) pool_->place(*source_, box.page, page_stamp_, source_first_);
   for (DrawBox& box : run) {
     const int64_t slot = pool_->place(*source_, box.page, page_stamp_, source_first_);
     if (slot < 0) throw_gl("slice3d", "a run of boxes needs more pages than the pool holds");
