@@ -70,17 +70,9 @@ void store_value(double x, uint8_t* out) {
 
 // Everything of the fine volume but its dims, spacing and voxels.
 Volume coarse_geometry(const Volume& fine, const glm::ivec3& dims) {
-  Volume c;
+  Volume c = volume_geometry(fine);
   c.dims = dims;
   c.spacing = fine.spacing * (glm::dvec3(fine.dims) / glm::dvec3(dims));
-  c.origin = fine.origin;
-  c.direction = fine.direction;
-  c.type = fine.type;
-  c.rescale_slope = fine.rescale_slope;
-  c.rescale_intercept = fine.rescale_intercept;
-  c.stored_range = fine.stored_range;
-  c.source = fine.source;
-  c.array = fine.array;
   return c;
 }
 

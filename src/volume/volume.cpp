@@ -208,6 +208,8 @@ Volume volume_geometry(const Volume& v) {
   g.stored_range = v.stored_range;
   g.source = v.source;
   g.notes = v.notes;
+  g.arrays = v.arrays;
+  g.array = v.array;
   return g;
 }
 

@@ -10,31 +10,12 @@
 #include "common/error.h"
 #include "paging/coarse_level.h"
 #include "paging/page_fill.h"
+#include "paging/random_volume.h"
 
 namespace lamina {
 namespace {
 
-Volume random_volume(VoxelType type, const glm::ivec3& dims, uint32_t seed) {
-  Volume v;
-  v.dims = dims;
-  v.spacing = {0.7, 1.0, 1.3};
-  v.origin = {-4.0, 2.5, 10.0};
-  v.type = type;
-  v.source = "random";
-  v.voxels.resize(size_t(v.voxel_count()) * voxel_size(type));
-  std::mt19937 rng(seed);
-  if (type == VoxelType::f32) {
-    std::uniform_real_distribution<float> u(-5.0f, 5.0f);
-    for (size_t i = 0; i < v.voxels.size(); i += 4) {
-      const float f = u(rng);
-      std::memcpy(&v.voxels[i], &f, 4);
-    }
-  } else {
-    for (uint8_t& b : v.voxels) b = uint8_t(rng());
-  }
-  update_stored_range(v);
-  return v;
-}
+using test::random_volume;
 
 CoarseLevelParams with_factor(int factor) {
   CoarseLevelParams params;

@@ -23,7 +23,9 @@ void write_bytes(const std::string& path, const std::string& bytes) {
 }
 
 void expect_same_pages(const Volume& mapped, const Volume& memory, int page_size, bool must_map = true) {
-  if (must_map) ASSERT_NE(mapped.voxels.mapping(), nullptr) << mapped.source;
+  if (must_map) {
+    ASSERT_NE(mapped.voxels.mapping(), nullptr) << mapped.source;
+  }
   ASSERT_EQ(memory.voxels.mapping(), nullptr);
   ASSERT_EQ(mapped.dims, memory.dims);
   ASSERT_EQ(mapped.type, memory.type);

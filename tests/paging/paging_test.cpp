@@ -12,34 +12,13 @@
 #include "paging/page_layout.h"
 #include "paging/page_stream.h"
 #include "paging/page_table.h"
+#include "paging/random_volume.h"
 #include "volume/phantoms.h"
 
 namespace lamina {
 namespace {
 
-// A volume of random voxels of `type` with a rescale, `dims` not multiples of any brick size used.
-Volume random_volume(VoxelType type, const glm::ivec3& dims, uint32_t seed) {
-  Volume v;
-  v.dims = dims;
-  v.spacing = {0.7, 1.0, 1.3};
-  v.type = type;
-  v.rescale_slope = type == VoxelType::f32 ? 1.0 : 0.5;
-  v.rescale_intercept = type == VoxelType::f32 ? 0.0 : -3.0;
-  v.source = "random";
-  v.voxels.resize(size_t(v.voxel_count()) * voxel_size(type));
-  std::mt19937 rng(seed);
-  if (type == VoxelType::f32) {
-    std::uniform_real_distribution<float> u(-5.0f, 5.0f);
-    for (size_t i = 0; i < v.voxels.size(); i += 4) {
-      const float f = u(rng);
-      std::memcpy(&v.voxels[i], &f, 4);
-    }
-  } else {
-    for (uint8_t& b : v.voxels) b = uint8_t(rng());
-  }
-  update_stored_range(v);
-  return v;
-}
+using test::random_volume;
 
 TEST(VolumeBrickRanges, EqualTheRangesOfTheFloatCopy) {
   for (VoxelType type : {VoxelType::u8, VoxelType::i8, VoxelType::u16, VoxelType::i16, VoxelType::i32, VoxelType::f32})
