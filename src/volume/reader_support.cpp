@@ -517,14 +517,14 @@ namespace lamina::detail {
 MappedInput map_input(const std::string& path, const ReadParams& params) {
   check_regular_file(path);
   const uint64_t size = file_length(path);
-  if (size == 0) return {path, nullptr};
-  return {path, map_file(path, 0, size, release_window_bytes(params.memory_mb))};
+  if (size == 0) return {path, nullptr, params.find_stored_range};
+  return {path, map_file(path, 0, size, release_window_bytes(params.memory_mb)), params.find_stored_range};
 }
 
 MappedInput map_input_range(const std::string& path, uint64_t offset, uint64_t length, const ReadParams& params) {
   check_regular_file(path);
-  if (length == 0) return {path, nullptr};
-  return {path, map_file(path, offset, length, release_window_bytes(params.memory_mb))};
+  if (length == 0) return {path, nullptr, params.find_stored_range};
+  return {path, map_file(path, offset, length, release_window_bytes(params.memory_mb)), params.find_stored_range};
 }
 
 void store_file_voxels(Volume& volume, std::string_view data, FileType type, bool big_endian, int components,
@@ -580,7 +580,7 @@ bool view_voxels(Volume& volume, std::string_view data, FileType type, bool big_
     return false;
   volume.type = type.type;
   volume.voxels = VoxelBuffer::mapped(reinterpret_cast<const uint8_t*>(data.data()), size_t(need), input->map);
-  update_stored_range(volume, current_read_progress());
+  if (input->find_stored_range) update_stored_range(volume, current_read_progress());
   input->map->release();
   return true;
 }

@@ -103,6 +103,7 @@ void store_tuples(Volume& volume, std::string_view bytes, FileType file_type, bo
 struct MappedInput {
   std::string path;
   std::shared_ptr<const MappedRegion> map;  // null for an empty file
+  bool find_stored_range = true;            // ReadParams::find_stored_range
   std::string_view bytes() const {
     return map ? std::string_view(reinterpret_cast<const char*>(map->data()), size_t(map->size())) : std::string_view();
   }

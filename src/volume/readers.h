@@ -33,6 +33,10 @@ struct ReadParams {
   uint64_t max_bytes = kMaxVolumeBytes;
   // Host memory budget in MB (--memory; 0: none given), see volume/mapped_file.h.
   int64_t memory_mb = 0;
+  // false: a memory-mapped file's stored range is not found on opening
+  // (the one pass over all its voxels); the caller finds it from what it
+  // reads, as the ranks of a distributed run do from their shares.
+  bool find_stored_range = true;
   // Voxels that need decoding (compression, byte order, f64) are decoded once
   // into the cache and mapped when they take at least cache_min_bytes, or
   // more than half of memory_mb (volume/voxel_cache.h); smaller ones in memory.

@@ -230,6 +230,39 @@ TEST(MpiRender, RanksReadOnlyTheirPiecesOfAPvti) {
   EXPECT_LT(range_total, piece_bytes * 11 / 10);
 }
 
+// An uncompressed file is mapped on every rank: a rank reads its share of
+// the range pass and its box with ghosts, not the whole file, and never a
+// pass over all of it for the stored range.
+TEST(MpiRender, RanksReadOnlyTheirPartOfAMappedFile) {
+  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string dir = test::scratch_dir("mpi-mapped");
+  const Volume v = read_volume(head);
+  const std::string raw = dir + "/head_raw.nrrd";
+  {
+    std::ofstream out(raw, std::ios::binary);
+    out << "NRRD0004\ntype: int16\ndimension: 3\nsizes: 64 64 93\nspacings: 3.2 3.2 1.5\nendian: little\n"
+           "encoding: raw\n\n";
+    out.write(reinterpret_cast<const char*>(v.voxels.data()), std::streamsize(v.voxels.size()));
+  }
+  const Images images = render_both(raw, "--tf ct-skin-bone --shading --azimuth 30 --elevation 20", 4, "--no-skip",
+                                    "--no-termination");
+  ASSERT_GT(images.single.width, 0);
+  EXPECT_GT(covered(images.single), 0.05);
+  const ErrorMetrics e = compare_images(images.distributed, images.single, {.include_alpha = false});
+  EXPECT_LE(e.rmse, 1e-6);
+  EXPECT_LE(e.max_abs, 1e-5);
+  EXPECT_EQ(images.report.at("reading"), "view");
+  const int64_t whole = int64_t(v.voxels.size());
+  for (const nlohmann::json& r : images.report.at("per_rank")) {
+    const int64_t range = r.at("range_bytes"), box = r.at("box_bytes"), read = r.at("bytes_read");
+    EXPECT_EQ(read, range + box) << r.dump();
+    // A quarter of the z-layers for the range pass; a quarter of the box plus ghost layers.
+    EXPECT_LT(range, whole * 3 / 10) << r.dump();
+    EXPECT_LT(box, whole * 4 / 10) << r.dump();
+    EXPECT_GT(box, 0) << r.dump();
+  }
+}
+
 // A piece file that cannot be read makes the rank whose share holds it fail
 // while reading: every rank exits 1 and rank 0 prints one line naming it.
 TEST(MpiRender, ARankThatCannotReadAPieceEndsEveryRank) {

@@ -309,7 +309,9 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
   using clock = std::chrono::steady_clock;
   const auto read_start = clock::now();
   const Slice3dOptions slice3d_options;
-  const ReadParams read_params = cli::read_params(array, raw);
+  ReadParams read_params = cli::read_params(array, raw);
+  // The ranks find the stored range from their shares of the range pass.
+  read_params.find_stored_range = false;
 
   // The geometry (a .pvti's from a sample rank 0 reads), then the
   // brick-range pass, each rank reading a share no other reads.
