@@ -200,6 +200,30 @@ std::string write_head_pvti(const std::string& head, const std::string& dir) {
   return path;
 }
 
+// The shaded head on 4 ranks against one process, and each rank's reading
+// report: what it read is its range share plus its box, each under the given
+// fraction of `whole` bytes. Returns the per-rank reports.
+nlohmann::json render_head_reading_parts(const std::string& volume, const std::string& reading, int64_t whole,
+                                         double range_fraction, double box_fraction) {
+  const Images images = render_both(volume, "--tf ct-skin-bone --shading --azimuth 30 --elevation 20", 4, "--no-skip",
+                                    "--no-termination");
+  EXPECT_GT(images.single.width, 0);
+  if (images.single.width == 0) return nlohmann::json::array();
+  EXPECT_GT(covered(images.single), 0.05);
+  const ErrorMetrics e = compare_images(images.distributed, images.single, {.include_alpha = false});
+  EXPECT_LE(e.rmse, 1e-6);
+  EXPECT_LE(e.max_abs, 1e-5);
+  EXPECT_EQ(images.report.at("reading"), reading);
+  for (const nlohmann::json& r : images.report.at("per_rank")) {
+    const int64_t range = r.at("range_bytes"), box = r.at("box_bytes"), read = r.at("bytes_read");
+    EXPECT_EQ(read, range + box) << r.dump();
+    EXPECT_LT(double(range), double(whole) * range_fraction) << r.dump();
+    EXPECT_LT(double(box), double(whole) * box_fraction) << r.dump();
+    EXPECT_GT(box, 0) << r.dump();
+  }
+  return images.report.at("per_rank");
+}
+
 TEST(MpiRender, RanksReadOnlyTheirPiecesOfAPvti) {
   LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const std::string dir = test::scratch_dir("mpi-pvti");
@@ -207,24 +231,10 @@ TEST(MpiRender, RanksReadOnlyTheirPiecesOfAPvti) {
   int64_t piece_bytes = 0;
   for (const auto& f : std::filesystem::directory_iterator(dir))
     if (f.path().extension() == ".vti") piece_bytes += int64_t(f.file_size());
-  const Images images = render_both(pvti, "--tf ct-skin-bone --shading --azimuth 30 --elevation 20", 4, "--no-skip",
-                                    "--no-termination");
-  ASSERT_GT(images.single.width, 0);
-  EXPECT_GT(covered(images.single), 0.05);
-  const ErrorMetrics e = compare_images(images.distributed, images.single, {.include_alpha = false});
-  EXPECT_LE(e.rmse, 1e-6);
-  EXPECT_LE(e.max_abs, 1e-5);
-  EXPECT_EQ(images.report.at("reading"), "pieces");
+  // About a quarter of the pieces for the range pass; the box and the pieces its ghosts reach.
   int64_t range_total = 0;
-  for (const nlohmann::json& r : images.report.at("per_rank")) {
-    const int64_t range = r.at("range_bytes"), box = r.at("box_bytes"), read = r.at("bytes_read");
-    EXPECT_EQ(read, range + box) << r.dump();
-    // About a quarter of the pieces for the range pass; the box and the pieces its ghosts reach.
-    EXPECT_LT(range, piece_bytes * 3 / 10) << r.dump();
-    EXPECT_LT(box, piece_bytes * 6 / 10) << r.dump();
-    EXPECT_GT(box, 0) << r.dump();
-    range_total += range;
-  }
+  for (const nlohmann::json& r : render_head_reading_parts(pvti, "pieces", piece_bytes, 0.3, 0.6))
+    range_total += int64_t(r.at("range_bytes"));
   // The range pass reads every piece once, and rank 0 the piece holding sample 0 for the geometry.
   EXPECT_GE(range_total, piece_bytes);
   EXPECT_LT(range_total, piece_bytes * 11 / 10);
@@ -244,23 +254,8 @@ TEST(MpiRender, RanksReadOnlyTheirPartOfAMappedFile) {
            "encoding: raw\n\n";
     out.write(reinterpret_cast<const char*>(v.voxels.data()), std::streamsize(v.voxels.size()));
   }
-  const Images images = render_both(raw, "--tf ct-skin-bone --shading --azimuth 30 --elevation 20", 4, "--no-skip",
-                                    "--no-termination");
-  ASSERT_GT(images.single.width, 0);
-  EXPECT_GT(covered(images.single), 0.05);
-  const ErrorMetrics e = compare_images(images.distributed, images.single, {.include_alpha = false});
-  EXPECT_LE(e.rmse, 1e-6);
-  EXPECT_LE(e.max_abs, 1e-5);
-  EXPECT_EQ(images.report.at("reading"), "view");
-  const int64_t whole = int64_t(v.voxels.size());
-  for (const nlohmann::json& r : images.report.at("per_rank")) {
-    const int64_t range = r.at("range_bytes"), box = r.at("box_bytes"), read = r.at("bytes_read");
-    EXPECT_EQ(read, range + box) << r.dump();
-    // A quarter of the z-layers for the range pass; a quarter of the box plus ghost layers.
-    EXPECT_LT(range, whole * 3 / 10) << r.dump();
-    EXPECT_LT(box, whole * 4 / 10) << r.dump();
-    EXPECT_GT(box, 0) << r.dump();
-  }
+  // A quarter of the z-layers for the range pass; a quarter of the box plus ghost layers.
+  render_head_reading_parts(raw, "view", int64_t(v.voxels.size()), 0.3, 0.4);
 }
 
 // A piece file that cannot be read makes the rank whose share holds it fail
