@@ -23,8 +23,13 @@
 // Near the ray's ends the gap is split in proportion to how deep each of its
 // two planes lies in the chord (capped at d/2), so a plane's share fades to 0
 // as it reaches the volume's surface, where a sample is a matter of rounding.
+// Only the planes within 1.5 d of the ray's ends have such shares; the
+// others stand for d exactly and take the cheaper main loop.
 //
-// Variants: QUANTISE (see texel_coordinate), PART (see texture_point), COUNT_SAMPLES (adds the samples taken to a counter), TERMINATE
+// Variants: QUANTISE (see texel_coordinate), PART (see texture_point),
+// COUNT_SAMPLES (adds the samples taken to a counter), CORRECTED_TABLE
+// (orthographic: the main loop reads opacity and premultiplied colour for d
+// from a table instead of evaluating exp), TERMINATE
 // (front to back: a ray ends within the slab once it is opaque), SHADING
 // (Blinn-Phong headlight on the gradient, from six more samples), MIP (writes the largest
 // table coordinate for GL_MAX blending; mip_resolve.frag.glsl applies the
@@ -41,6 +46,10 @@
 // otherwise; terminated pixels must stay uncounted, as they stay unshaded.
 layout(early_fragment_tests) in;
 layout(std430, binding = 0) buffer SamplesTaken { uint samples_taken; };
+int taken = 0;  // this fragment's samples
+#define COUNT_SAMPLE ++taken
+#else
+#define COUNT_SAMPLE
 #endif
 
 flat in vec4 v_box_lo;  // xyz: the box's lower corner, w: the slab's first plane
@@ -74,6 +83,11 @@ uniform vec3 u_inverse_2h;          // 1 / (2 spacing): central differences in d
 uniform vec3 u_voxels;              // the volume's dims
 uniform float u_gradient_threshold; // below it there is no normal
 uniform vec4 u_shading;             // ambient, diffuse, specular, shininess
+#endif
+
+#ifdef CORRECTED_TABLE
+uniform sampler1D u_corrected;  // premultiplied colour and opacity of a stretch d (transfer/opacity_correction.h)
+uniform vec2 u_corrected_map;   // its coordinate = data value * x + y
 #endif
 
 #ifdef PREINTEGRATED
@@ -157,77 +171,124 @@ vec2 ray_box(vec3 origin, vec3 inverse_dir, vec3 lo, vec3 hi) {
   return vec2(max(max(tmin.x, tmin.y), tmin.z), min(min(tmax.x, tmax.y), tmax.z));
 }
 
+// The pixel's ray; it meets plane k where dot(n, origin + t dir) = k d.
+struct Ray {
+  vec3 origin;
+  vec3 dir;
+  float origin_offset;  // dot(n, origin)
+  float cos_theta;
+  float inverse_cos;    // ray length per unit along the normal
+  vec2 chord;           // the ray inside the volume: t in [chord.x, chord.y], from the eye on
+};
+
+float plane_t(Ray ray, float plane) { return (plane * u_sample_distance - ray.origin_offset) * ray.inverse_cos; }
+vec3 plane_point(Ray ray, float plane) { return ray.origin + plane_t(ray, plane) * ray.dir; }
+bool in_box(vec3 p) { return all(greaterThanEqual(p, v_box_lo.xyz)) && all(lessThan(p, v_box_hi.xyz)); }
+
+#ifndef MIP
+// A sample composited as plane_stretch says (near the ray's ends), or as
+// interior planes are when `interior` (the stretch is d there).
+vec4 classified_sample(Ray ray, float plane, bool interior) {
+  vec3 p = plane_point(ray, plane);
+  float value = data_value(p);
+#ifdef CORRECTED_TABLE
+  if (interior) {
+    // Premultiplied colour and opacity of a stretch d (orthographic rays).
+    vec4 s = texture(u_corrected, value * u_corrected_map.x + u_corrected_map.y);
+#ifdef SHADING
+    s.rgb = headlight(s.rgb, s.a, gradient(p), u_gradient_threshold, -u_normal, u_shading);
+#endif
+    return s;
+  }
+#endif
+  vec4 entry = texture(u_transfer, value * u_table_map.x + u_table_map.y);
+  float stretch = u_sample_distance;
+  if (!interior) {
+    float t = plane_t(ray, plane);
+    // Distances along the normal from this plane back to the ray's start and on to its end.
+    float before = max((t - ray.chord.x) * ray.cos_theta, 0.0);
+    float after = max((ray.chord.y - t) * ray.cos_theta, 0.0);
+    bool has_previous = plane - 1.0 >= u_first_plane && before >= u_sample_distance;
+    bool has_next = plane + 1.0 <= u_last_plane && after >= u_sample_distance;
+    stretch = plane_stretch(before, after, has_previous, has_next, u_sample_distance);
+  }
+  float alpha = opacity(entry.a * stretch * ray.inverse_cos);
+  vec3 color = entry.rgb * alpha;
+#ifdef SHADING
+  color = headlight(color, alpha, gradient(p), u_gradient_threshold, u_perspective ? -ray.dir : -u_normal, u_shading);
+#endif
+  return vec4(color, alpha);
+}
+#endif
+
 void main() {
-  // The pixel's ray; it meets plane k where dot(n, origin + t dir) = k d.
   vec3 image_plane = u_pixel_origin + gl_FragCoord.x * u_pixel_right + gl_FragCoord.y * u_pixel_up;
-  vec3 origin = u_perspective ? u_eye : u_eye + image_plane;
-  vec3 dir = u_perspective ? normalize(u_forward + image_plane) : u_forward;
-  float cos_theta = max(dot(dir, u_normal), 1e-6);
-  float inverse_cos = 1.0 / cos_theta;  // ray length per unit along the normal
+  Ray ray;
+  ray.origin = u_perspective ? u_eye : u_eye + image_plane;
+  ray.dir = u_perspective ? normalize(u_forward + image_plane) : u_forward;
+  ray.cos_theta = max(dot(ray.dir, u_normal), 1e-6);
+  ray.inverse_cos = 1.0 / ray.cos_theta;
   float d = u_sample_distance;
-  float origin_offset = dot(u_normal, origin);
-  vec3 safe = mix(dir, vec3(1e-30), lessThan(abs(dir), vec3(1e-30)));
+  ray.origin_offset = dot(u_normal, ray.origin);
+  vec3 safe = mix(ray.dir, vec3(1e-30), lessThan(abs(ray.dir), vec3(1e-30)));
   vec3 inverse_dir = 1.0 / safe;
 
   // The planes whose points on this ray can lie in the box, widened by
   // their float rounding (a sample lost here would be lost by both boxes
-  // that share a face); the box test below decides.
-  vec2 in_box = ray_box(origin, inverse_dir, v_box_lo.xyz, v_box_hi.xyz);
-  vec2 plane_range = (origin_offset + in_box * cos_theta) / d;
-  float slack = 1e-3 + 1e-6 * (abs(origin_offset) + max(abs(in_box.x), abs(in_box.y)) * cos_theta) / d;
+  // that share a face).
+  vec2 in_box_t = ray_box(ray.origin, inverse_dir, v_box_lo.xyz, v_box_hi.xyz);
+  vec2 plane_range = (ray.origin_offset + in_box_t * ray.cos_theta) / d;
+  float slack = 1e-3 + 1e-6 * (abs(ray.origin_offset) + max(abs(in_box_t.x), abs(in_box_t.y)) * ray.cos_theta) / d;
   float first = max(v_box_lo.w, ceil(plane_range.x - slack));
   float last = min(v_box_hi.w, floor(plane_range.y + slack));
-  int planes = in_box.x <= in_box.y ? int(clamp(last - first + 1.0, 0.0, v_box_hi.w - v_box_lo.w + 1.0)) : 0;
-  int taken = 0;  // samples inside the box
+  // Counted in ints, clamped to the slab: a float loop bound is unsafe in
+  // lanes that llvmpipe runs outside the polygon, whose values may be NaN.
+  int planes = in_box_t.x <= in_box_t.y ? int(clamp(last - first + 1.0, 0.0, v_box_hi.w - v_box_lo.w + 1.0)) : 0;
+  // The planes whose points do lie in the box are one run of them (each
+  // coordinate of a point moves one way as the plane index grows), so
+  // trimming the run's ends decides for all; the sample loops test nothing.
+  while (planes > 0 && !in_box(plane_point(ray, first))) {
+    first += 1.0;
+    --planes;
+  }
+  while (planes > 0 && !in_box(plane_point(ray, first + float(planes - 1)))) --planes;
 
 #ifdef MIP
   float maximum = -1e30;
   for (int i = 0; i < planes; ++i) {
-    float t = ((first + float(i)) * d - origin_offset) * inverse_cos;
-    vec3 p = origin + t * dir;
-    if (any(lessThan(p, v_box_lo.xyz)) || any(greaterThanEqual(p, v_box_hi.xyz))) continue;
-    maximum = max(maximum, data_value(p) * u_table_map.x + u_table_map.y);
-    ++taken;
+    COUNT_SAMPLE;
+    maximum = max(maximum, data_value(plane_point(ray, first + float(i))) * u_table_map.x + u_table_map.y);
   }
-  frag_color = taken > 0 ? vec4(maximum, 0.0, 0.0, 1.0) : vec4(0.0);
+  frag_color = planes > 0 ? vec4(maximum, 0.0, 0.0, 1.0) : vec4(0.0);
 #else
-  // The ray inside the volume: t in [chord.x, chord.y], from the eye on.
-  vec2 chord = ray_box(origin, inverse_dir, vec3(0.0), u_extent);
-  if (u_perspective) chord.x = max(chord.x, 0.0);
-  if (chord.x >= chord.y) planes = 0;
+  ray.chord = ray_box(ray.origin, inverse_dir, vec3(0.0), u_extent);
+  if (u_perspective) ray.chord.x = max(ray.chord.x, 0.0);
+  if (!(ray.chord.x < ray.chord.y)) planes = 0;
   vec4 composite = vec4(0.0);
+#ifdef TERMINATE
+  float opaque = u_terminal_opacity;  // early ray termination: the rest of a ray adds at most 1 - A
+#else
+  float opaque = 2.0;
+#endif
 #ifdef PREINTEGRATED
   float carried = 0.0;       // the data value at the next plane, fetched as the back of this segment
   bool has_carried = false;
-#endif
-  for (int i = 0; i < planes; ++i) {
+  for (int i = 0; i < planes && composite.a <= opaque; ++i) {
+    COUNT_SAMPLE;
     float plane = first + float(i);
-    float t = (plane * d - origin_offset) * inverse_cos;
-    vec3 p = origin + t * dir;
-    if (any(lessThan(p, v_box_lo.xyz)) || any(greaterThanEqual(p, v_box_hi.xyz))) {
-#ifdef PREINTEGRATED
-      has_carried = false;
-#endif
-      continue;
-    }
-    ++taken;
-    // Distances along the normal from this plane back to the ray's start and on to its end.
-    float before = max((t - chord.x) * cos_theta, 0.0);
-    float after = max((chord.y - t) * cos_theta, 0.0);
+    float t = plane_t(ray, plane);
+    vec3 p = ray.origin + t * ray.dir;
+    float before = max((t - ray.chord.x) * ray.cos_theta, 0.0);
+    float after = max((ray.chord.y - t) * ray.cos_theta, 0.0);
     bool has_previous = plane - 1.0 >= u_first_plane && before >= d;
     bool has_next = plane + 1.0 <= u_last_plane && after >= d;
-#ifdef PREINTEGRATED
     float value = has_carried ? carried : data_value(p);
-#else
-    float value = data_value(p);
-#endif
     vec4 entry = texture(u_transfer, value * u_table_map.x + u_table_map.y);
-#ifdef PREINTEGRATED
     // The entry piece (first plane only) in front, then the segment to the next
     // plane or, on the last plane, the exit piece.
     vec4 sample_color = vec4(0.0);
     if (!has_previous) {
-      float a = opacity(entry.a * before * inverse_cos);
+      float a = opacity(entry.a * before * ray.inverse_cos);
       sample_color = vec4(entry.rgb * a, a);
     }
     vec4 behind;
@@ -235,36 +296,52 @@ void main() {
     if (has_next) {
       // The next plane's point by the same formula as p, so the value is
       // the one a fragment starting there fetches.
-      float back = data_value(origin + (((plane + 1.0) * d - origin_offset) * inverse_cos) * dir);
+      float back = data_value(plane_point(ray, plane + 1.0));
       carried = back;
       behind = texture(u_preintegrated, vec2(value, back) * u_segment_map.x + u_segment_map.y);
       // The table is for thickness d; a slanted perspective ray crosses
       // d / cos(theta): A' = 1 - (1 - A)^(1 / cos(theta)), colour scaled alike.
       if (u_perspective && behind.a > 0.0) {
-        float a = 1.0 - pow(max(1.0 - behind.a, 0.0), inverse_cos);
+        float a = 1.0 - pow(max(1.0 - behind.a, 0.0), ray.inverse_cos);
         behind = vec4(behind.rgb * (a / behind.a), a);
       }
     } else {
-      float a = opacity(entry.a * after * inverse_cos);
+      float a = opacity(entry.a * after * ray.inverse_cos);
       behind = vec4(entry.rgb * a, a);
     }
     sample_color += (1.0 - sample_color.a) * behind;
-    vec3 color = sample_color.rgb;
-    float alpha = sample_color.a;
-#else
-    float alpha = opacity(entry.a * plane_stretch(before, after, has_previous, has_next, d) * inverse_cos);
-    vec3 color = entry.rgb * alpha;
-#endif
-
 #ifdef SHADING
-    color = headlight(color, alpha, gradient(p), u_gradient_threshold,
-                      u_perspective ? -dir : -u_normal, u_shading);
+    sample_color.rgb = headlight(sample_color.rgb, sample_color.a, gradient(p), u_gradient_threshold,
+                                 u_perspective ? -ray.dir : -u_normal, u_shading);
 #endif
-    composite += (1.0 - composite.a) * vec4(color, alpha);
-#ifdef TERMINATE
-    if (composite.a > u_terminal_opacity) break;
-#endif
+    composite += (1.0 - composite.a) * sample_color;
   }
+#else
+  // A plane stands for the stretch d when it and both neighbours lie 1.5 d
+  // or more inside the chord (plane_stretch); the planes before and after
+  // those, at most two at either end of a ray, take the general formula in
+  // their own loops, so the main loop computes no stretch.
+  float entry_plane = (ray.origin_offset + ray.chord.x * ray.cos_theta) / d;
+  float exit_plane = (ray.origin_offset + ray.chord.y * ray.cos_theta) / d;
+  float inner_first = max(ceil(entry_plane + 1.5), u_first_plane + 1.0);
+  float inner_last = min(floor(exit_plane - 1.5), u_last_plane - 1.0);
+  // Planes [0, lead) and [inner_end, planes) of the run take the general
+  // formula, which is also right for interior planes (NaN falls there).
+  int lead = int(clamp(inner_first - first, 0.0, float(planes)));
+  int inner_end = int(clamp(inner_last - first + 1.0, float(lead), float(planes)));
+  for (int i = 0; i < lead && composite.a <= opaque; ++i) {
+    COUNT_SAMPLE;
+    composite += (1.0 - composite.a) * classified_sample(ray, first + float(i), false);
+  }
+  for (int i = lead; i < inner_end && composite.a <= opaque; ++i) {
+    COUNT_SAMPLE;
+    composite += (1.0 - composite.a) * classified_sample(ray, first + float(i), true);
+  }
+  for (int i = inner_end; i < planes && composite.a <= opaque; ++i) {
+    COUNT_SAMPLE;
+    composite += (1.0 - composite.a) * classified_sample(ray, first + float(i), false);
+  }
+#endif
   frag_color = composite;
 #endif
 #ifdef COUNT_SAMPLES

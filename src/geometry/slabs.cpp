@@ -34,33 +34,6 @@ std::vector<glm::dvec2> convex_hull(std::vector<glm::dvec2> points) {
   return hull;
 }
 
-// Distance in cells along one axis from the eye's cell (or, for an eye at
-// infinity, the index counted along the direction) to cells [lo, hi).
-struct AxisRank {
-  bool perspective = false;
-  int eye_cell = 0;  // -1 below the grid, `cells` above it
-  double direction = 0;
-  int cells = 0;
-
-  int operator()(int lo, int hi) const {
-    if (perspective) return std::max({0, lo - eye_cell, eye_cell - (hi - 1)});
-    if (direction > 0) return lo;
-    if (direction < 0) return cells - hi;
-    return 0;
-  }
-};
-
-AxisRank axis_rank(const BrickGrid& grid, int axis, const ViewRays& rays) {
-  AxisRank r;
-  r.perspective = rays.perspective;
-  r.direction = rays.direction[axis];
-  r.cells = grid.bricks[axis];
-  int cell = -1;
-  while (cell < r.cells && grid.line(axis, cell + 1) <= rays.eye[axis]) ++cell;
-  r.eye_cell = cell;
-  return r;
-}
-
 }  // namespace
 
 std::vector<glm::dvec3> slab_cover_polygon(const Box& box, const SliceLattice& lattice, int64_t first, int64_t last,
@@ -97,45 +70,6 @@ std::vector<glm::dvec3> slab_cover_polygon(const Box& box, const SliceLattice& l
   std::vector<glm::dvec3> polygon;
   for (const glm::dvec2& h : convex_hull(std::move(flat))) polygon.push_back(h.x * u + h.y * v + front * n);
   return polygon;
-}
-
-std::vector<BrickBox> merge_brick_rows(const BrickGrid& grid, const std::vector<uint8_t>& occupied, int axis) {
-  std::vector<BrickBox> rows;
-  if (occupied.size() != size_t(grid.count()) || axis < 0 || axis > 2) return rows;
-  const int b = (axis + 1) % 3, c = (axis + 2) % 3;
-  auto is_occupied = [&](glm::ivec3 brick) { return occupied[size_t(grid.index(brick.x, brick.y, brick.z))] != 0; };
-  for (int k = 0; k < grid.bricks[c]; ++k)
-    for (int j = 0; j < grid.bricks[b]; ++j)
-      for (int i = 0; i < grid.bricks[axis];) {
-        glm::ivec3 brick;
-        brick[axis] = i;
-        brick[b] = j;
-        brick[c] = k;
-        if (!is_occupied(brick)) {
-          ++i;
-          continue;
-        }
-        BrickBox row{brick, brick + 1};
-        for (glm::ivec3 next = brick; ++next[axis] < grid.bricks[axis] && is_occupied(next);) row.hi[axis] = next[axis] + 1;
-        i = row.hi[axis];
-        rows.push_back(row);
-      }
-  return rows;
-}
-
-void sort_rows_front_to_back(const BrickGrid& grid, std::vector<BrickBox>& rows, const ViewRays& rays, int axis) {
-  const int b = (axis + 1) % 3, c = (axis + 2) % 3;
-  const AxisRank along = axis_rank(grid, axis, rays), across_b = axis_rank(grid, b, rays),
-                 across_c = axis_rank(grid, c, rays);
-  auto key = [&](const BrickBox& r) {
-    return std::make_pair(across_b(r.lo[b], r.hi[b]) + across_c(r.lo[c], r.hi[c]), along(r.lo[axis], r.hi[axis]));
-  };
-  std::stable_sort(rows.begin(), rows.end(), [&](const BrickBox& p, const BrickBox& q) { return key(p) < key(q); });
-}
-
-int row_axis(const glm::dvec3& image_right) {
-  const glm::dvec3 a = glm::abs(image_right);
-  return a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
 }
 
 }  // namespace lamina

@@ -7,11 +7,12 @@
 #include "common/parallel.h"
 #include "common/timing.h"
 #include "geometry/slabs.h"
-#include "render/mip_resolve.h"
-#include "render/uniforms.h"
 #include "paging/budget.h"
 #include "paging/page_fill.h"
 #include "paging/page_stream.h"
+#include "render/mip_resolve.h"
+#include "render/uniforms.h"
+#include "transfer/opacity_correction.h"
 #include "volume/gradient.h"
 
 namespace lamina {
@@ -302,6 +303,7 @@ void Slice3dRenderer::adopt_geometry(const Volume& v) {
   volume_texture_.reset();
   pool_.reset();
   classified_for_.reset();
+  tree_drawn_.reset();
   gradient_threshold_ = gradient_threshold(v);
   std::optional<TransferFunction> tf;
   if (transfer_.ready()) tf = transfer_.transfer_function();
@@ -314,6 +316,25 @@ void Slice3dRenderer::set_transfer_function(const TransferFunction& tf) {
   if (!source_) throw_gl("slice3d", "set_transfer_function() before set_volume()");
   context_.make_current();
   if (transfer_.update(tf, volume_, context_.capabilities())) ++transfer_generation_;
+}
+
+void Slice3dRenderer::update_corrected_table(double sample_distance) {
+  const std::pair<int, double> key{transfer_generation_, sample_distance};
+  if (corrected_for_ == key) return;
+  const bool categorical = transfer_.transfer_function().categorical;
+  CorrectedTableParams cp;
+  cp.length = sample_distance;
+  cp.refine = categorical ? 1 : cp.refine;
+  cp.max_size = context_.capabilities().max_texture_size;
+  const CorrectedTable table = make_corrected_table(transfer_.table(), cp);
+  if (!corrected_texture_) corrected_texture_ = create_texture();
+  glBindTexture(GL_TEXTURE_1D, corrected_texture_.id());
+  set_texture_sampling(GL_TEXTURE_1D, categorical ? GL_NEAREST : GL_LINEAR);
+  glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, table.size(), 0, GL_RGBA, GL_FLOAT, table.entries.data());
+  glBindTexture(GL_TEXTURE_1D, 0);
+  check_gl("uploading the opacity-corrected transfer table");
+  corrected_map_ = table_coordinate_map(table.range, table.size());
+  corrected_for_ = key;
 }
 
 void Slice3dRenderer::update_preintegration(double sample_distance) {
@@ -379,7 +400,7 @@ struct Slice3dRenderer::FramePlan {
   SlabLayout layout;
 };
 
-// A box drawn: rows of bricks (or the whole volume), each inside one page when paged.
+// A box drawn: a leaf of the brick tree (or the whole volume), inside one page when paged.
 struct Slice3dRenderer::DrawBox {
   Box box;
   int64_t page = -1;             // -1: the one-texture path
@@ -471,6 +492,12 @@ Slice3dRenderer::FramePlan Slice3dRenderer::plan_frame(const Camera& world_camer
   return plan;
 }
 
+// Orthographic frames composite their interior samples from the table
+// corrected for d; a perspective ray's stretch d / cos(theta) varies per pixel.
+bool Slice3dRenderer::uses_corrected_table(const FramePlan& plan, const RenderParams& params) {
+  return !plan.frame.camera.perspective && !params.mip && !params.preintegrated;
+}
+
 int64_t Slice3dRenderer::texture_budget(const RenderParams& params) const {
   return texture_budget_bytes(
       {params.texture_budget_mb, gl_free_texture_memory_kb(), physical_memory_bytes(), params.host_memory_mb});
@@ -500,6 +527,7 @@ bool Slice3dRenderer::fits_one_texture(const RenderParams& params) const {
 
 void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams& params) {
   if (params.preintegrated) update_preintegration(plan.d);
+  if (uses_corrected_table(plan, params)) update_corrected_table(plan.d);
   ghost_ = ghost_voxels(volume_.spacing, plan.d, plan.widest, params);
   if (fits_one_texture(params)) {
     pool_.reset();
@@ -638,30 +666,18 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
           b = 0;
         stats.bricks_drawn += b;
       }
-  const int axis = row_axis(plan.frame.camera.right);
-  std::vector<BrickBox> rows = merge_brick_rows(grid_, drawn, axis);
-  if (pool_) {
-    // Each box inside one page: rows cut where they cross a page boundary.
-    const int per_page = pool_->layout().page_size() / grid_.brick_size;
-    std::vector<BrickBox> cut;
-    for (const BrickBox& row : rows)
-      for (int lo = row.lo[axis]; lo < row.hi[axis];) {
-        BrickBox piece = row;
-        piece.lo[axis] = lo;
-        piece.hi[axis] = std::min(row.hi[axis], (lo / per_page + 1) * per_page);
-        lo = piece.hi[axis];
-        cut.push_back(piece);
-      }
-    rows = std::move(cut);
+  const int per_page = pool_ ? pool_->layout().page_size() / grid_.brick_size : 0;
+  if (!tree_drawn_ || drawn != *tree_drawn_ || per_page != tree_params_.page_bricks) {
+    tree_params_.page_bricks = per_page;
+    tree_ = build_brick_tree(grid_, drawn, tree_params_);
+    tree_drawn_ = std::move(drawn);
   }
-  sort_rows_front_to_back(grid_, rows, plan.layout.rays, axis);
-  for (const BrickBox& row : rows) {
-    DrawBox box{brick_box_bounds(grid_, row)};
+  for (const BrickBox& leaf : leaves_front_to_back(grid_, tree_, plan.layout.rays)) {
+    DrawBox box{brick_box_bounds(grid_, leaf)};
     // PART moves a texel coordinate of the whole into the part itself.
     if (!part_exact()) box.texel_offset = glm::vec3(-source_first_);
     if (pool_) {
-      const int per_page = pool_->layout().page_size() / grid_.brick_size;
-      const glm::ivec3 page = row.lo / per_page;
+      const glm::ivec3 page = leaf.lo / per_page;
       box.page = pool_->layout().pages.index(page.x, page.y, page.z);
     }
     boxes.push_back(box);
@@ -838,6 +854,8 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   if (part) defines.push_back("PART");
   const bool terminate = params.early_termination && !params.mip;
   if (terminate) defines.push_back("TERMINATE");
+  const bool corrected = uses_corrected_table(plan, params);
+  if (corrected) defines.push_back("CORRECTED_TABLE");
   const Program& p = programs_.get({"slice3d.vert.glsl", "slice3d.frag.glsl", defines});
   glUseProgram(p.id());
   const SliceFrame& frame = plan.frame;
@@ -885,6 +903,12 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
     set_uniform(p, "u_voxels", glm::dvec3(volume_.dims));
     set_uniform(p, "u_gradient_threshold", float(gradient_threshold_));
     set_uniform(p, "u_shading", glm::dvec4(s.ambient, s.diffuse, s.specular, s.shininess));
+  }
+  if (corrected) {
+    glActiveTexture(GL_TEXTURE2);
+    glBindTexture(GL_TEXTURE_1D, corrected_texture_.id());
+    set_uniform(p, "u_corrected", 2);
+    set_uniform(p, "u_corrected_map", corrected_map_);
   }
   if (params.preintegrated) {
     glActiveTexture(GL_TEXTURE3);

@@ -16,11 +16,16 @@
 // - Empty space: the volume is cut into bricks (geometry/bricks.h) whose
 //   value ranges are found once per volume; a brick whose range is
 //   transparent for the transfer function (OpacityPrefix, O(1)) or that lies
-//   outside the view frustum is not drawn. The rest are merged into rows
-//   along the axis nearest the image's horizontal (row_axis) and sorted
-//   front to back (sort_rows_front_to_back); every sample
+//   outside the view frustum is not drawn. The rest are merged into the
+//   boxes of a k-d tree (geometry/brick_tree.h, rebuilt only when the bricks
+//   drawn change) and drawn in its front-to-back order; every sample
 //   belongs to one box, so skipping changes which samples are taken only
 //   where they are transparent, and the image only by float rounding.
+// - Work per sample: a fragment finds the run of its planes inside its box
+//   once; the planes 1.5 d or more inside the ray's chord all stand for the
+//   stretch d, and in an orthographic frame they read their opacity from a
+//   table corrected for d (transfer/opacity_correction.h) instead of
+//   evaluating exp.
 // - Early ray termination: the slabs are composited front to back ("under")
 //   and every termination_interval planes a full-screen pass writes depth 0
 //   where the accumulated opacity exceeds 1 - kTerminationEpsilon; the depth
@@ -38,14 +43,14 @@
 // 3D texture within the texture budget is one texture; any other (a side
 // past GL_MAX_3D_TEXTURE_SIZE, more bytes than the budget, or
 // Slice3dOptions::paging = always) is cut into pages held in a pool of
-// slots. Rows of bricks are then split at page boundaries, each box samples
+// slots. Every box then lies in one page (the tree splits at page lines) and samples
 // its page's slot (through its texel offset), empty pages are never
 // uploaded and resident pages stay across frames (least recently used are
 // recycled first). When the visible pages do not fit the pool, the frame is
 // drawn as runs of boxes in visibility order, each run's pages uploaded
 // before it is drawn (paging/page_stream.h). Both paths take the same
 // samples with the same values, so they give the same image, but for float
-// rounding and, where early termination ends rays, its epsilon (a row cut
+// rounding and, where early termination ends rays, its epsilon (a box cut
 // at a page ends a ray's compositing within a slab at another sample).
 //
 // A frame is a list of steps (draw): plan_frame, prepare_textures,
@@ -68,6 +73,7 @@
 #include <optional>
 #include <string>
 
+#include "geometry/brick_tree.h"
 #include "geometry/bricks.h"
 #include "gl/resources.h"
 #include "render/page_pool.h"
@@ -188,6 +194,8 @@ class Slice3dRenderer final : public VolumeRenderer {
   bool fits_one_texture(const RenderParams& params) const;
   int64_t texture_budget(const RenderParams& params) const;
   void update_preintegration(double sample_distance);
+  static bool uses_corrected_table(const FramePlan& plan, const RenderParams& params);
+  void update_corrected_table(double sample_distance);
   // Which bricks the transfer function leaves non-empty; a pre-integrated
   // slab also reaches the neighbours at offsets [reach_lo, reach_hi].
   struct BrickClassKey {
@@ -224,6 +232,10 @@ class Slice3dRenderer final : public VolumeRenderer {
   std::vector<BrickRange> ranges_;
   std::vector<uint8_t> occupied_;
   std::optional<BrickClassKey> classified_for_;
+  // The boxes drawn: a tree over the bricks drawn, rebuilt when they change.
+  BrickTreeParams tree_params_;
+  std::optional<std::vector<uint8_t>> tree_drawn_;
+  BrickTree tree_;
 
   // Pre-integration: the table for one sample distance, its source table and texture.
   TransferTable preintegration_source_;
@@ -231,6 +243,11 @@ class Slice3dRenderer final : public VolumeRenderer {
   Texture preintegration_texture_;
   std::optional<std::pair<int, double>> preintegrated_for_;  // (transfer generation, distance)
   int preintegration_builds_ = 0;
+
+  // Orthographic frames: the transfer table corrected for one sample distance.
+  Texture corrected_texture_;
+  glm::dvec2 corrected_map_{0.0};
+  std::optional<std::pair<int, double>> corrected_for_;  // (transfer generation, distance)
 
   RenderTarget target_;
   RenderTarget maximum_;              // MIP: the maximum's table coordinate before the transfer function
