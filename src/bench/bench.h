@@ -208,6 +208,12 @@ struct BenchSummary {
   double wall_seconds = 0;
 };
 std::string target_report(const std::vector<TargetCheck>& checks);
+
+// Issue 13's splat target, one line per dataset it names (engine, head): the
+// fastest splat point at azimuth 30, elevation 20 with no more RGBA RMSE than
+// the issue's starting point, its speed-up against that point's time and
+// PASS at 5x or more.
+std::vector<std::string> splat_speedups(const std::vector<BenchPoint>& points);
 void write_summary(const std::string& path, const BenchSummary& summary, const std::vector<BenchPoint>& points,
                    const std::vector<BenchSkip>& skips, const std::vector<TargetCheck>& checks,
                    const std::vector<PrecisionRow>& precision, const std::vector<std::string>& plots);

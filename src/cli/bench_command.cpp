@@ -63,7 +63,7 @@ int bench_command(const std::vector<std::string>& args) {
            "phantom[:NAME] or a volume file (default engine,head,aneurism,mri)");
   p.option("modes", &modes, "comma-separated (default slice3d,slice3d+preintegrated,slice2d,splat)");
   p.option("densities", &densities,
-           "samples per voxel, comma-separated (default 0.25,0.5,1,1.5,2,4; --quick: 0.5,1,1.5,2,4)");
+           "samples per voxel, comma-separated (default and --quick: 0.25,0.5,0.75,1,1.25,1.5,2,4)");
   p.option("peer-densities", &peer_densities, "samples per voxel for the VTK peers (default 0.5,1,2,4)");
   p.option("view", [&](const std::string& v) { views.push_back(parse_view("--view", v)); },
            "AZ,EL: a view (azimuth, elevation in degrees); repeat for more (default 30,20 0,0 60,-30)");
@@ -100,7 +100,7 @@ int bench_command(const std::vector<std::string>& args) {
   parse_backend(b.backend, "--backend");
   b.datasets = split(datasets.empty() ? (quick ? "engine,head,aneurism" : "engine,head,aneurism,mri") : datasets, ',');
   b.modes = split(modes.empty() ? "slice3d,slice3d+preintegrated,slice2d,splat" : modes, ',');
-  b.densities = parse_positive_list("--densities", densities.empty() ? (quick ? "0.5,1,1.5,2,4" : "0.25,0.5,1,1.5,2,4")
+  b.densities = parse_positive_list("--densities", densities.empty() ? "0.25,0.5,0.75,1,1.25,1.5,2,4"
                                                                       : densities);
   std::sort(b.densities.begin(), b.densities.end());   // the budget rule skips denser settings
   b.peer_densities = parse_positive_list(
