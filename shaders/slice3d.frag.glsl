@@ -87,7 +87,7 @@ uniform vec4 u_shading;             // ambient, diffuse, specular, shininess
 
 #ifdef CORRECTED_TABLE
 uniform sampler1D u_corrected;  // premultiplied colour and opacity of a stretch d (transfer/opacity_correction.h)
-uniform vec2 u_corrected_map;   // its coordinate = data value * x + y
+uniform vec2 u_corrected_map;   // its coordinate = texel value (as u_volume returns it) * x + y
 #endif
 
 #ifdef PREINTEGRATED
@@ -179,7 +179,39 @@ struct Ray {
   float cos_theta;
   float inverse_cos;    // ray length per unit along the normal
   vec2 chord;           // the ray inside the volume: t in [chord.x, chord.y], from the eye on
+  vec3 line_origin;     // the ray in voxel (QUANTISE) or texture coordinates: line_origin + t line_dir
+  vec3 line_dir;
 };
+
+// The ray's line in the coordinates interior samples are read in. One
+// multiply-add per sample then gives what the point, its voxel and its
+// texture coordinates give (float rounding aside). The line depends only on
+// the ray and the box's texel offset, so the boxes of one texture take the
+// same samples; QUANTISE quantises the voxel coordinate as texel_coordinate
+// does, and PART finds the whole texture's coordinate first, as texture_point does.
+void set_texture_line(inout Ray ray) {
+  vec3 origin = ray.origin * u_voxels_per_unit, dir = ray.dir * u_voxels_per_unit;
+#if defined(QUANTISE)
+  ray.line_origin = origin;
+  ray.line_dir = dir;
+#elif defined(PART)
+  ray.line_origin = origin * u_inverse_whole_texels;
+  ray.line_dir = dir * u_inverse_whole_texels;
+#else
+  ray.line_origin = (origin + v_texel_offset) * u_inverse_texels;
+  ray.line_dir = dir * u_inverse_texels;
+#endif
+}
+
+float line_texel(Ray ray, float t) {
+  vec3 c = ray.line_origin + t * ray.line_dir;
+#if defined(QUANTISE)
+  c = ((floor(c * 256.0) + 0.25) / 256.0 + v_texel_offset) * u_inverse_texels;
+#elif defined(PART)
+  c = (c * u_whole_texels - u_part_first) * u_inverse_texels;
+#endif
+  return texture(u_volume, c).r;
+}
 
 float plane_t(Ray ray, float plane) { return (plane * u_sample_distance - ray.origin_offset) * ray.inverse_cos; }
 vec3 plane_point(Ray ray, float plane) { return ray.origin + plane_t(ray, plane) * ray.dir; }
@@ -189,18 +221,19 @@ bool in_box(vec3 p) { return all(greaterThanEqual(p, v_box_lo.xyz)) && all(lessT
 // A sample composited as plane_stretch says (near the ray's ends), or as
 // interior planes are when `interior` (the stretch is d there).
 vec4 classified_sample(Ray ray, float plane, bool interior) {
-  vec3 p = plane_point(ray, plane);
-  float value = data_value(p);
 #ifdef CORRECTED_TABLE
   if (interior) {
     // Premultiplied colour and opacity of a stretch d (orthographic rays).
-    vec4 s = texture(u_corrected, value * u_corrected_map.x + u_corrected_map.y);
+    float t = plane_t(ray, plane);
+    vec4 s = texture(u_corrected, line_texel(ray, t) * u_corrected_map.x + u_corrected_map.y);
 #ifdef SHADING
-    s.rgb = headlight(s.rgb, s.a, gradient(p), u_gradient_threshold, -u_normal, u_shading);
+    s.rgb = headlight(s.rgb, s.a, gradient(ray.origin + t * ray.dir), u_gradient_threshold, -u_normal, u_shading);
 #endif
     return s;
   }
 #endif
+  vec3 p = plane_point(ray, plane);
+  float value = data_value(p);
   vec4 entry = texture(u_transfer, value * u_table_map.x + u_table_map.y);
   float stretch = u_sample_distance;
   if (!interior) {
@@ -321,6 +354,7 @@ void main() {
   // or more inside the chord (plane_stretch); the planes before and after
   // those, at most two at either end of a ray, take the general formula in
   // their own loops, so the main loop computes no stretch.
+  set_texture_line(ray);
   float entry_plane = (ray.origin_offset + ray.chord.x * ray.cos_theta) / d;
   float exit_plane = (ray.origin_offset + ray.chord.y * ray.cos_theta) / d;
   float inner_first = max(ceil(entry_plane + 1.5), u_first_plane + 1.0);

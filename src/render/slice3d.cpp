@@ -908,7 +908,9 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
     glActiveTexture(GL_TEXTURE2);
     glBindTexture(GL_TEXTURE_1D, corrected_texture_.id());
     set_uniform(p, "u_corrected", 2);
-    set_uniform(p, "u_corrected_map", corrected_map_);
+    // Texel to data value to table coordinate, in one step.
+    set_uniform(p, "u_corrected_map", glm::dvec2(value_map.x * corrected_map_.x,
+                                                 value_map.y * corrected_map_.x + corrected_map_.y));
   }
   if (params.preintegrated) {
     glActiveTexture(GL_TEXTURE3);
