@@ -95,8 +95,8 @@ enum class Paging { automatic, always };
 
 struct Slice3dOptions {
   int brick_size = 8;               // voxels per brick side for empty-space skipping
-  int planes_per_slab = 64;         // lattice planes one fragment composites (geometry/slabs.h)
-  int termination_interval = 64;    // planes between early-termination passes (whole slabs)
+  int planes_per_slab = 128;        // lattice planes one fragment composites (geometry/slabs.h)
+  int termination_interval = 128;   // planes between early-termination passes (whole slabs)
   Paging paging = Paging::automatic;  // automatic: pages only what does not fit one texture in the budget
   int page_size = 64;               // voxels per page side, rounded up to a multiple of brick_size
   int64_t max_pages = 0;            // pool slots at most (0: what the texture budget holds)
