@@ -26,7 +26,7 @@
 // Only the planes within 1.5 d of the ray's ends have such shares; the
 // others stand for d exactly and take the cheaper main loop.
 //
-// Variants: QUANTISE (see texel_coordinate), PART (see texture_point),
+// Variants: QUANTISE (see voxel_texel), PART (see texture_point),
 // COUNT_SAMPLES (adds the samples taken to a counter), CORRECTED_TABLE
 // (orthographic: the main loop reads opacity and premultiplied colour for d
 // from a table instead of evaluating exp), TERMINATE
@@ -99,7 +99,7 @@ out vec4 frag_color;
 
 #include "optical_depth.glsl"
 
-// The texel coordinate of point p in u_volume. Boxes of the whole volume
+// The texel coordinate in u_volume of voxel coordinate v. Boxes of the whole volume
 // (offset 0) and of a page (offset to its slot) must sample the same value:
 // with QUANTISE (8-bit textures, whose filtering weights have 8 fractional
 // bits on llvmpipe and on GPUs) the voxel coordinate is put a quarter into
@@ -107,13 +107,15 @@ out vec4 frag_color;
 // move it to another step, whether the hardware rounds or truncates; wider
 // formats filter in float, where that rounding changes a value by about
 // 1e-9 of a voxel step.
-vec3 texel_coordinate(vec3 p) {
-  vec3 v = p * u_voxels_per_unit;
+vec3 voxel_texel(vec3 v) {
 #ifdef QUANTISE
   v = (floor(v * 256.0) + 0.25) / 256.0;
 #endif
   return v + v_texel_offset;
 }
+
+// The texel coordinate of point p (the volume's frame).
+vec3 texel_coordinate(vec3 p) { return voxel_texel(p * u_voxels_per_unit); }
 
 #ifdef PART
 uniform vec3 u_whole_texels;          // the whole volume's size in texels
@@ -149,11 +151,7 @@ float data_value(vec3 p) {
 // neighbours as SPEC 3 does); in the half voxel beyond them it is the
 // gradient at the centre, so the point is clamped there first.
 vec3 gradient(vec3 p) {
-  vec3 v = clamp(p * u_voxels_per_unit, vec3(0.5), u_voxels - 0.5);
-#ifdef QUANTISE
-  v = (floor(v * 256.0) + 0.25) / 256.0;
-#endif
-  vec3 c = v + v_texel_offset;
+  vec3 c = voxel_texel(clamp(p * u_voxels_per_unit, vec3(0.5), u_voxels - 0.5));
   vec3 g;
   for (int a = 0; a < 3; ++a) {
     vec3 e = vec3(0.0);
@@ -187,7 +185,7 @@ struct Ray {
 // multiply-add per sample then gives what the point, its voxel and its
 // texture coordinates give (float rounding aside). The line depends only on
 // the ray and the box's texel offset, so the boxes of one texture take the
-// same samples; QUANTISE quantises the voxel coordinate as texel_coordinate
+// same samples; QUANTISE quantises the voxel coordinate as voxel_texel
 // does, and PART finds the whole texture's coordinate first, as texture_point does.
 void set_texture_line(inout Ray ray) {
   vec3 origin = ray.origin * u_voxels_per_unit, dir = ray.dir * u_voxels_per_unit;
@@ -206,7 +204,7 @@ void set_texture_line(inout Ray ray) {
 float line_texel(Ray ray, float t) {
   vec3 c = ray.line_origin + t * ray.line_dir;
 #if defined(QUANTISE)
-  c = ((floor(c * 256.0) + 0.25) / 256.0 + v_texel_offset) * u_inverse_texels;
+  c = texture_point(voxel_texel(c));
 #elif defined(PART)
   c = (c * u_whole_texels - u_part_first) * u_inverse_texels;
 #endif
