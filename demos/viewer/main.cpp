@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/scene_args.h"
 #include "common/error.h"
 #include "common/quote.h"
 #include "gl/shaders.h"
@@ -18,7 +19,8 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   using namespace lamina;
   ViewerOptions o;
   std::string mode = "slice3d";
-  glm::dvec3 background(0.0);
+  cli::ViewFlags view;
+  view.camera = o.camera;
   bool no_planes = false;
   cli::RawFlags raw;
   cli::ArrayFlags array;
@@ -29,19 +31,9 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   cli::TransferFunctionFlags tf;
   cli::add_transfer_function_flags(p, tf);
   p.option("mode", &mode, "slice3d (default), slice2d or splat");
-  p.option("slices", [&](const std::string& v) { o.render.slices = cli::parse_int("--slices", v); },
-           "N planes across the box's extent along the view direction");
-  p.option("sample-distance", &o.render.sample_distance, "distance between planes in world units");
-  p.option("width", &o.camera.width, "3D view width in pixels (default 720)");
-  p.option("height", &o.camera.height, "3D view height in pixels (default 720)");
-  p.option("azimuth", &o.camera.azimuth, "degrees about +Y (SPEC 4)");
-  p.option("elevation", &o.camera.elevation, "degrees about the camera's right axis");
-  p.option("zoom", &o.camera.zoom, "zoom factor (default 1)");
-  p.flag("perspective", &o.camera.perspective, "30-degree perspective instead of orthographic");
-  p.flag("shading", &o.render.shading, "gradient (Blinn-Phong headlight) shading");
-  p.flag("mip", &o.render.mip, "maximum intensity projection");
-  p.flag("preintegrated", &o.render.preintegrated, "pre-integrated transfer function");
-  p.option("background", &background, "background R,G,B in [0,1] (default 0,0,0)");
+  cli::add_view_flags(p, view);
+  p.option("width", &view.camera.width, "3D view width in pixels (default 720)");
+  p.option("height", &view.camera.height, "3D view height in pixels (default 720)");
   p.flag("no-planes", &no_planes, "do not draw the slice planes in the 3D view");
   p.flag("help-overlay", &o.show_help, "start with the keyboard help shown");
   p.option("screenshot", &o.screenshot, "write the window to this PNG after --frames frames and exit");
@@ -63,18 +55,18 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   else throw_usage("--coarse", "expected auto, off, 2, 4, 8 or 16, got " + quote(coarse));
   if (o.show_coarse && o.coarse == 1) throw_usage("--show-coarse", "needs a coarse level (not --coarse off)");
   if (o.mode == RenderMode::reference) throw_usage("--mode", "the viewer shows slice3d, slice2d or splat");
-  if (o.camera.width < 16 || o.camera.width > 8192) throw_usage("--width", "expected 16..8192");
-  if (o.camera.height < 48 || o.camera.height > 8192) throw_usage("--height", "expected 48..8192");
-  if (!(o.camera.zoom > 0)) throw_usage("--zoom", "must be > 0");
+  if (view.camera.width < 16 || view.camera.width > 8192) throw_usage("--width", "expected 16..8192");
+  if (view.camera.height < 48 || view.camera.height > 8192) throw_usage("--height", "expected 48..8192");
+  cli::check_view_flags(p, view);
   if (p.given("frames") && o.frames < 1) throw_usage("--frames", "must be >= 1");
   if (!o.screenshot.empty() && o.frames == 0) o.frames = 3;
-  if (p.given("slices") && o.render.slices < 1) throw_usage("--slices", "must be >= 1");
-  if (p.given("sample-distance") && !(o.render.sample_distance > 0)) throw_usage("--sample-distance", "must be > 0");
-  if (p.given("slices") && p.given("sample-distance"))
-    throw_usage("--slices", "give either --slices or --sample-distance, not both");
-  for (int k = 0; k < 3; ++k)
-    if (background[k] < 0 || background[k] > 1) throw_usage("--background", "components must be in [0, 1]");
-  o.background = glm::vec3(background);
+  o.camera = view.camera;
+  o.render.slices = view.slices;
+  o.render.sample_distance = view.sample_distance;
+  o.render.shading = view.shading;
+  o.render.mip = view.mip;
+  o.render.preintegrated = view.preintegrated;
+  o.background = glm::vec3(view.background);
   o.show_planes = !no_planes;
   o.raw = cli::raw_params(p, raw);
   o.read = cli::read_params(array, raw);

@@ -83,8 +83,8 @@ int render_command(const std::vector<std::string>& args) {
   // flag says otherwise.
   if (o.volume_path.empty() && !p.given("tf")) {
     scene.tf.tf = "iso";
-    if (!p.given("azimuth")) scene.camera.azimuth = 30;
-    if (!p.given("elevation")) scene.camera.elevation = 25;
+    if (!p.given("azimuth")) scene.view.camera.azimuth = 30;
+    if (!p.given("elevation")) scene.view.camera.elevation = 25;
     if (!p.given("mip")) params.shading = true;
   }
   // Long phases (reading, brick ranges, uploading) show a line on a terminal's stderr.
@@ -100,12 +100,12 @@ int render_command(const std::vector<std::string>& args) {
   nlohmann::json report = {{"mode", std::string(to_string(mode))},
                            {"volume", volume.source},
                            {"tf", tf.name},
-                           {"width", scene.camera.width},
-                           {"height", scene.camera.height},
+                           {"width", scene.view.camera.width},
+                           {"height", scene.view.camera.height},
                            {"frames", o.frames}};
   FrameParams frame_params;
   frame_params.mode = mode;
-  frame_params.camera = scene.camera;
+  frame_params.camera = scene.view.camera;
   frame_params.render = params;
   frame_params.frames = o.frames;
   frame_params.progress = progress.function();
@@ -140,7 +140,7 @@ int render_command(const std::vector<std::string>& args) {
               << "' transparent over the data range " << data_range(volume).min << ".." << data_range(volume).max
               << "?)\n";
 
-  const glm::vec3 background(scene.background);
+  const glm::vec3 background(scene.view.background);
   const std::string out = scene.out.empty() ? default_output(o.volume_path) : scene.out;
   write_png(out, image, background);
   if (!scene.out_float.empty()) write_pfm(scene.out_float, image, background);

@@ -12,17 +12,28 @@
 
 namespace lamina::cli {
 
-struct SceneFlags {
-  TransferFunctionFlags tf;
+// The view and its sampling, which the viewer takes too: the camera's
+// angles, zoom and projection (its image size is each command's own, with
+// its own default and limits), the planes, the mode and the background.
+struct ViewFlags {
   CameraParams camera;
   int slices = 0;
   double sample_distance = 0;
   bool shading = false;
   bool mip = false;
   bool preintegrated = false;
+  glm::dvec3 background{0.0};
+};
+
+void add_view_flags(FlagParser& parser, ViewFlags& flags);
+// After parsing: usage errors naming the flag.
+void check_view_flags(const FlagParser& parser, const ViewFlags& flags);
+
+struct SceneFlags {
+  TransferFunctionFlags tf;
+  ViewFlags view;
   bool no_skip = false;
   bool count_samples = false;
-  glm::dvec3 background{0.0};
   std::string out;
   std::string out_float;
   std::string backend = "auto";

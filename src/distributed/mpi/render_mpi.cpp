@@ -347,7 +347,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
   const Decomposition decomposition =
       decompose_bricks(grid, occupied_bricks(ranges, geometry, tf), {.ranks = ranks.size});
   const BrickBox mine = decomposition.rank_boxes[size_t(ranks.rank)];
-  const Camera camera = make_volume_camera(geometry, scene.camera);
+  const Camera camera = make_volume_camera(geometry, scene.view.camera);
   const Camera volume_camera = camera_in_volume_frame(camera, geometry);
 
   RenderParams params = cli::scene_render_params(scene);
@@ -377,7 +377,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
     Rendered r;
     // A rank with no bricks has nothing to draw: its image is transparent.
     if (!part) {
-      r.colour = r.maximum = Image(scene.camera.width, scene.camera.height);
+      r.colour = r.maximum = Image(scene.view.camera.width, scene.view.camera.height);
       return r;
     }
     auto context = create_offscreen_context(backend);
@@ -389,7 +389,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
     context->finish();
     r.render_ms = std::chrono::duration<double, std::milli>(clock::now() - start).count();
     r.colour = renderer.read_image();
-    if (scene.mip) r.maximum = renderer.read_mip_maximum();
+    if (scene.view.mip) r.maximum = renderer.read_mip_maximum();
     r.gl_renderer = context->gl_renderer();
     return r;
   });
@@ -398,7 +398,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
   const PixelRect covered = brick_count(mine) > 0 ? covered_pixels(volume_camera, brick_box_bounds(grid, mine))
                                                   : PixelRect{};
   CompositeStats composite_stats;
-  const Image image = scene.mip
+  const Image image = scene.view.mip
                           ? compositor.composite_maximum(rendered.colour, rendered.maximum, covered, &composite_stats)
                           : compositor.composite_blend(rendered.colour, covered,
                                                        visibility_order(decomposition, grid, volume_camera),
@@ -422,7 +422,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
   MPI_Gather(local.data(), n, MPI_DOUBLE, figures.data(), n, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   if (ranks.rank != 0) return 0;
 
-  const glm::vec3 background(scene.background);
+  const glm::vec3 background(scene.view.background);
   write_png(scene.out, image, background);
   if (!scene.out_float.empty()) write_pfm(scene.out_float, image, background);
   if (scene.json) {
@@ -438,13 +438,13 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
       per_rank.push_back(entry);
     }
     std::cout << nlohmann::json{{"ranks", ranks.size},
-                                {"mode", scene.mip ? "slice3d-mip" : "slice3d"},
+                                {"mode", scene.view.mip ? "slice3d-mip" : "slice3d"},
                                 {"volume", geometry.source},
                                 {"reading", source.reading()},
                                 {"volume_bytes", geometry.voxel_count() * int64_t(voxel_size(geometry.type))},
                                 {"tf", tf.name},
-                                {"width", scene.camera.width},
-                                {"height", scene.camera.height},
+                                {"width", scene.view.camera.width},
+                                {"height", scene.view.camera.height},
                                 {"gl_renderer", rendered.gl_renderer},
                                 {"imbalance", imbalance(decomposition.rank_weights)},
                                 {"per_rank", per_rank},
