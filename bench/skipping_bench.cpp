@@ -7,7 +7,9 @@
 //     termination) against skipping off on the engine, the head and the
 //     aneurism with their default transfer functions, in the view of
 //     `lamina bench` (azimuth 30, elevation 20); "efficiency" is the default
-//     frame's samples per millisecond over those of the frame without skipping.
+//     frame's samples per millisecond over those of the frame without skipping;
+//   - 8-bit data held as R8 against widened to R16 (EightBitTexels), the
+//     default frame of the engine and the aneurism.
 // Each benchmark draws the two sides' frames alternately, so the machine's
 // noise hits both alike, and reports each side's median frame time and the
 // median of the per-pair ratios; the work counters come from one more
@@ -85,33 +87,41 @@ double timed_frame(Slice3dRenderer& renderer, const Camera& camera, const Render
   return milliseconds_since(start);
 }
 
+struct Side {
+  Slice3dRenderer& renderer;
+  RenderParams params;
+};
+
 // Frames without (`base`) and with (`with`) a feature, alternately. A
 // speed-up reports base / with; a cost (shading) with / base.
-void compare(benchmark::State& state, const Volume& volume, const TransferFunction& tf, const RenderParams& base,
-             const RenderParams& with, bool cost = false, double azimuth = -35, double elevation = 25) {
-  Slice3dRenderer renderer(context());
-  renderer.set_volume(volume);
-  renderer.set_transfer_function(tf);
+void compare_sides(benchmark::State& state, const Volume& volume, const TransferFunction& tf, const Side& base_side,
+                   const Side& with_side, bool cost, double azimuth, double elevation) {
+  const RenderParams &base = base_side.params, &with = with_side.params;
+  for (Slice3dRenderer* r : {&base_side.renderer, &with_side.renderer}) {
+    r->set_volume(volume);
+    r->set_transfer_function(tf);
+  }
   const Camera camera = make_volume_camera(
       volume, {.azimuth = azimuth, .elevation = elevation, .perspective = false, .width = 512, .height = 512});
-  timed_frame(renderer, camera, base);  // warm: programs, tables and buffers built once
-  timed_frame(renderer, camera, with);
+  timed_frame(base_side.renderer, camera, base);  // warm: programs, tables and buffers built once
+  timed_frame(with_side.renderer, camera, with);
   std::vector<double> base_ms, with_ms, ratio, base_cpu, with_cpu;
   for (auto _ : state) {
-    const double a = timed_frame(renderer, camera, base);
+    const double a = timed_frame(base_side.renderer, camera, base);
     base_cpu.push_back(last_cpu_ms);
-    const double b = timed_frame(renderer, camera, with);
+    const double b = timed_frame(with_side.renderer, camera, with);
     with_cpu.push_back(last_cpu_ms);
     base_ms.push_back(a);
     with_ms.push_back(b);
     ratio.push_back(cost ? b / a : a / b);
     state.SetIterationTime((a + b) * 1e-3);
   }
-  auto counted = [&](RenderParams params) {
+  auto counted = [&](const Side& side) {
+    RenderParams params = side.params;
     params.count_samples = true;
-    return renderer.draw(camera, params);
+    return side.renderer.draw(camera, params);
   };
-  const FrameStats a = counted(base), b = counted(with);
+  const FrameStats a = counted(base_side), b = counted(with_side);
   state.SetLabel(volume.source + ", tf " + tf.name + ", " + context().gl_renderer());
   state.counters["base_ms"] = median(base_ms);
   state.counters["with_ms"] = median(with_ms);
@@ -130,6 +140,13 @@ void compare(benchmark::State& state, const Volume& volume, const TransferFuncti
     state.counters["cpu_efficiency"] = (double(b.samples) / median(with_cpu)) / (double(a.samples) / median(base_cpu));
   if (!cost && a.samples > 0 && median(with_ms) > 0)
     state.counters["efficiency"] = (double(b.samples) / median(with_ms)) / (double(a.samples) / median(base_ms));
+}
+
+// The same with one renderer.
+void compare(benchmark::State& state, const Volume& volume, const TransferFunction& tf, const RenderParams& base,
+             const RenderParams& with, bool cost = false, double azimuth = -35, double elevation = 25) {
+  Slice3dRenderer renderer(context());
+  compare_sides(state, volume, tf, {renderer, base}, {renderer, with}, cost, azimuth, elevation);
 }
 
 RenderParams skipping(bool skip, bool terminate, bool shading = false) {
@@ -152,6 +169,15 @@ void efficiency(benchmark::State& s, const Volume& volume) {
 void BM_EngineSampleEfficiency(benchmark::State& s) { efficiency(s, engine()); }
 void BM_HeadSampleEfficiency(benchmark::State& s) { efficiency(s, head()); }
 void BM_AneurismSampleEfficiency(benchmark::State& s) { efficiency(s, aneurism()); }
+
+// The default frame, 8-bit data as R8 against widened to R16.
+void eight_bit_texels(benchmark::State& s, const Volume& volume) {
+  Slice3dRenderer r8(context(), {.eight_bit_texels = EightBitTexels::r8});
+  Slice3dRenderer r16(context(), {.eight_bit_texels = EightBitTexels::r16});
+  compare_sides(s, volume, resolve_transfer_function("default", volume), {r8, {}}, {r16, {}}, false, 30, 20);
+}
+void BM_EngineEightBitTexels(benchmark::State& s) { eight_bit_texels(s, engine()); }
+void BM_AneurismEightBitTexels(benchmark::State& s) { eight_bit_texels(s, aneurism()); }
 
 void BM_AneurismSkipping(benchmark::State& s) {
   compare(s, aneurism(), vessel_tf(), skipping(false, false), skipping(true, false));
@@ -182,6 +208,8 @@ LAMINA_PAIR_BENCHMARK(BM_EngineShadingCostWithoutSkipping);
 LAMINA_PAIR_BENCHMARK(BM_EngineSampleEfficiency);
 LAMINA_PAIR_BENCHMARK(BM_HeadSampleEfficiency);
 LAMINA_PAIR_BENCHMARK(BM_AneurismSampleEfficiency);
+LAMINA_PAIR_BENCHMARK(BM_EngineEightBitTexels);
+LAMINA_PAIR_BENCHMARK(BM_AneurismEightBitTexels);
 
 }  // namespace
 }  // namespace lamina

@@ -38,6 +38,7 @@ struct Capabilities {
   bool khr_debug = false;          // GL 4.3 or GL_KHR_debug: the debug message callback is installed
   bool rgba32f_renderable = false; // an RGBA32F colour attachment is framebuffer-complete
   bool rgba16f_renderable = false;
+  bool software_rasteriser = false; // Mesa's llvmpipe or softpipe: textures and shaders on the CPU
 
   bool at_least(int major, int minor) const { return gl_major > major || (gl_major == major && gl_minor >= minor); }
 };

@@ -44,19 +44,20 @@ int64_t gl_free_texture_memory_kb() {
   return std::max<int64_t>(kb[0], 0);
 }
 
-PagePool::PagePool(const Volume& volume, const PageLayout& layout)
+PagePool::PagePool(const Volume& volume, const PageLayout& layout, bool widen_8bit)
     : layout_(layout), table_(layout.capacity()) {
-  const VolumeTexels format = volume_texel_format(volume);
+  const VolumeTexels format = volume_texel_format(volume, widen_8bit);
   internal_format_ = format.internal_format;
   texel_type_ = format.type;
   texel_bytes_ = format.texel_bytes;
+  texture_texel_bytes_ = format.texture_texel_bytes;
   value_scale_ = format.value_scale;
   value_offset_ = format.value_offset;
   values_ = allocate_pool_texture(layout.pool_texels(), internal_format_, texel_type_);
 }
 
 int64_t PagePool::texture_bytes() const {
-  return layout_.capacity() * layout_.slot_bytes(int64_t(texel_bytes_));
+  return layout_.capacity() * layout_.slot_bytes(int64_t(texture_texel_bytes_));
 }
 
 int64_t PagePool::place(const Volume& volume, int64_t page, uint64_t stamp, const glm::ivec3& first) {

@@ -21,8 +21,9 @@ int64_t gl_free_texture_memory_kb();
 
 class PagePool {
  public:
-  // Allocates the textures (throws a GL error when they do not fit).
-  PagePool(const Volume& volume, const PageLayout& layout);
+  // Allocates the textures (throws a GL error when they do not fit);
+  // `widen_8bit`: volume_texel_format's.
+  PagePool(const Volume& volume, const PageLayout& layout, bool widen_8bit = false);
 
   const PageLayout& layout() const { return layout_; }
   const Texture& values() const { return values_; }
@@ -50,7 +51,8 @@ class PagePool {
   Texture values_;
   GLenum internal_format_ = 0;
   GLenum texel_type_ = 0;
-  size_t texel_bytes_ = 0;
+  size_t texel_bytes_ = 0;          // as uploaded
+  size_t texture_texel_bytes_ = 0;  // in texture memory
   double value_scale_ = 1;
   double value_offset_ = 0;
   std::vector<uint8_t> scratch_;

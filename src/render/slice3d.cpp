@@ -503,11 +503,38 @@ int64_t Slice3dRenderer::texture_budget(const RenderParams& params) const {
       {params.texture_budget_mb, gl_free_texture_memory_kb(), physical_memory_bytes(), params.host_memory_mb});
 }
 
-// A part of 16- or 32-bit data, in one texture, filters through the PART
-// shader variant (shaders/slice3d.frag.glsl, texture_point), whose texture
-// has power-of-two sides; 8-bit textures filter with 8-bit weights, which the
-// QUANTISE variant already makes the same in a texture of any size.
-bool Slice3dRenderer::part_exact() const { return partial_ && texel_bytes(volume_.type) > 1; }
+// A part in a texture of 16- or 32-bit texels (8-bit data widened
+// included), in one texture, filters through the PART shader variant
+// (shaders/slice3d.frag.glsl, texture_point), whose texture has power-of-two
+// sides; R8 textures filter with 8-bit weights, which the QUANTISE variant
+// already makes the same in a texture of any size.
+bool Slice3dRenderer::part_exact() const { return partial_ && texture_texel_bytes() > 1; }
+
+// Sets widened_ for this frame's textures; a change drops the textures held.
+void Slice3dRenderer::choose_eight_bit_texels(const RenderParams& params) {
+  bool widen = false;
+  if (texel_bytes(volume_.type) == 1) switch (options_.eight_bit_texels) {
+      case EightBitTexels::r8: break;
+      case EightBitTexels::r16: widen = true; break;
+      case EightBitTexels::automatic: {
+        // Decided on the whole volume (a part's renderer holds its geometry),
+        // so that every rank of a distributed frame decides as one process does.
+        const Capabilities& caps = context_.capabilities();
+        const glm::ivec3 d = volume_.dims;
+        const int64_t widened_bytes = 2 * int64_t(d.x) * d.y * d.z;
+        widen = caps.software_rasteriser && options_.paging != Paging::always &&
+                glm::all(glm::lessThanEqual(d, glm::ivec3(caps.max_3d_texture_size))) &&
+                widened_bytes <= std::min(kWidenedTextureBytes, texture_budget(params));
+        break;
+      }
+    }
+  if (widen == widened_) return;
+  volume_texture_.reset();
+  pool_.reset();
+  widened_ = widen;
+}
+
+int64_t Slice3dRenderer::texture_texel_bytes() const { return int64_t(texel_bytes(volume_.type)) * (widened_ ? 2 : 1); }
 
 glm::ivec3 Slice3dRenderer::texture_dims() const {
   if (!part_exact()) return source_->dims;
@@ -522,10 +549,11 @@ bool Slice3dRenderer::fits_one_texture(const RenderParams& params) const {
   const int limit = context_.capabilities().max_3d_texture_size;
   const glm::ivec3 d = texture_dims();
   if (glm::any(glm::greaterThan(d, glm::ivec3(limit)))) return false;
-  return int64_t(d.x) * d.y * d.z * int64_t(texel_bytes(volume_.type)) <= texture_budget(params);
+  return int64_t(d.x) * d.y * d.z * texture_texel_bytes() <= texture_budget(params);
 }
 
 void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams& params) {
+  choose_eight_bit_texels(params);
   if (params.preintegrated) update_preintegration(plan.d);
   if (uses_corrected_table(plan, params)) update_corrected_table(plan.d);
   ghost_ = ghost_voxels(volume_.spacing, plan.d, plan.widest, params);
@@ -543,7 +571,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   lp.ghost = ghost;
   lp.max_texture_side = context_.capabilities().max_3d_texture_size;
   const int64_t side = lp.page_size + 2 * ghost;
-  const int64_t slot_bytes = side * side * side * int64_t(texel_bytes(volume_.type));
+  const int64_t slot_bytes = side * side * side * texture_texel_bytes();
   lp.max_slots = std::max<int64_t>(texture_budget(params) / slot_bytes, 1);
   if (options_.max_pages > 0) lp.max_slots = std::min(lp.max_slots, options_.max_pages);
   // A driver may refuse one texture that large though the budget allows it
@@ -551,7 +579,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   // until it takes them; the frame streams through a smaller pool.
   while (true) {
     try {
-      pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp));
+      pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp), widened_);
       return;
     } catch (const Error& e) {
       const int64_t slots = make_page_layout(volume_.dims, volume_.spacing, lp).capacity();
@@ -564,7 +592,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
 // Allocates the one texture and fills z-layers until all are or the budget is spent.
 void Slice3dRenderer::upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start) {
   if (!volume_texture_) {
-    volume_texture_ = allocate_volume_texture(*source_, context_.capabilities(), texture_dims());
+    volume_texture_ = allocate_volume_texture(*source_, context_.capabilities(), texture_dims(), widened_);
     uploaded_layers_ = 0;
   }
   // At least one chunk a step, so any budget makes progress.
@@ -582,6 +610,7 @@ double Slice3dRenderer::upload_step(const Camera& world_camera, const RenderPara
   const auto start = std::chrono::steady_clock::now();
   context_.make_current();
   const FramePlan plan = plan_frame(world_camera, params);
+  choose_eight_bit_texels(params);
   if (fits_one_texture(params)) {
     pool_.reset();
     upload_texture_layers(budget_ms, start);
@@ -818,7 +847,7 @@ void Slice3dRenderer::read_counters(const FramePlan& plan, const RenderParams& p
     stats.pages_resident = pool_->resident();
   } else {
     const glm::ivec3 d = volume_texture_->dims;
-    stats.texture_bytes = int64_t(d.x) * d.y * d.z * int64_t(texel_bytes(volume_.type));
+    stats.texture_bytes = int64_t(d.x) * d.y * d.z * texture_texel_bytes();
   }
   int64_t shaded = 0;
   for (size_t q = 0; q < queries_; ++q) {

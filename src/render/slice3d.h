@@ -93,6 +93,26 @@ inline constexpr double kTerminationEpsilon = 1.0 / 4096.0;
 
 enum class Paging { automatic, always };
 
+// How slice3d holds 8-bit data in texture memory: as R8, or widened to R16
+// of the same values (render/volume_texture.h). llvmpipe filters R16 in
+// float, and its frames take 20-27% less time than with its 8-bit filter
+// and QUANTISE's rounding (README: Speed), for twice the texture memory;
+// GPUs filter 8-bit texels at full rate.
+enum class EightBitTexels {
+  // R16 on a software rasteriser (Capabilities::software_rasteriser) when
+  // the whole volume widened fits one texture in the budget and in
+  // kWidenedTextureBytes, else R8: pages stay R8, so that a paged frame
+  // samples exactly what one R8 texture does (QUANTISE), and a budget holds
+  // as many pages as before.
+  automatic,
+  r8,
+  r16,
+};
+
+// The largest widened texture `automatic` makes: a volume of 512^3 voxels.
+// Larger volumes gain the same fifth of a frame for more memory than that.
+inline constexpr int64_t kWidenedTextureBytes = int64_t(256) << 20;
+
 struct Slice3dOptions {
   int brick_size = 8;               // voxels per brick side for empty-space skipping
   int planes_per_slab = 128;        // lattice planes one fragment composites (geometry/slabs.h)
@@ -100,6 +120,7 @@ struct Slice3dOptions {
   Paging paging = Paging::automatic;  // automatic: pages only what does not fit one texture in the budget
   int page_size = 64;               // voxels per page side, rounded up to a multiple of brick_size
   int64_t max_pages = 0;            // pool slots at most (0: what the texture budget holds)
+  EightBitTexels eight_bit_texels = EightBitTexels::automatic;
 };
 
 // Distributed rendering (src/distributed): a part of a volume. The renderer
@@ -190,6 +211,8 @@ class Slice3dRenderer final : public VolumeRenderer {
 
   void adopt_geometry(const Volume& volume);
   bool part_exact() const;
+  void choose_eight_bit_texels(const RenderParams& params);
+  int64_t texture_texel_bytes() const;
   glm::ivec3 texture_dims() const;
   bool fits_one_texture(const RenderParams& params) const;
   int64_t texture_budget(const RenderParams& params) const;
@@ -234,6 +257,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   std::optional<BrickClassKey> classified_for_;
   // The boxes drawn: a tree over the bricks drawn, rebuilt when they change.
   BrickTreeParams tree_params_;
+  bool widened_ = false;  // 8-bit data held as R16 (EightBitTexels)
   std::optional<std::vector<uint8_t>> tree_drawn_;
   BrickTree tree_;
 

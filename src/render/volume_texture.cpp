@@ -46,15 +46,16 @@ std::vector<float> as_float(const Volume& volume) {
 
 }  // namespace
 
-VolumeTexels volume_texel_format(const Volume& volume) {
+VolumeTexels volume_texel_format(const Volume& volume, bool widen_8bit) {
   const double slope = volume.rescale_slope, intercept = volume.rescale_intercept;
   VolumeTexels t;
   switch (volume.type) {
     case VoxelType::u8:
     case VoxelType::i8:
-      t.internal_format = GL_R8;
+      t.internal_format = widen_8bit ? GL_R16 : GL_R8;
       t.type = GL_UNSIGNED_BYTE;
       t.texel_bytes = 1;
+      t.texture_texel_bytes = widen_8bit ? 2 : 1;
       t.value_scale = 255.0 * slope;
       t.value_offset = intercept - (volume.type == VoxelType::i8 ? 128.0 * slope : 0.0);
       break;
@@ -63,6 +64,7 @@ VolumeTexels volume_texel_format(const Volume& volume) {
       t.internal_format = GL_R16;
       t.type = GL_UNSIGNED_SHORT;
       t.texel_bytes = 2;
+      t.texture_texel_bytes = 2;
       t.value_scale = 65535.0 * slope;
       t.value_offset = intercept - (volume.type == VoxelType::i16 ? 32768.0 * slope : 0.0);
       break;
@@ -72,6 +74,7 @@ VolumeTexels volume_texel_format(const Volume& volume) {
       t.internal_format = GL_R32F;
       t.type = GL_FLOAT;
       t.texel_bytes = 4;
+      t.texture_texel_bytes = 4;
       t.value_scale = slope;
       t.value_offset = intercept;
       break;
@@ -100,14 +103,15 @@ int upload_chunk_layers(const Volume& volume) {
   return int(std::clamp<size_t>((size_t(16) << 20) / std::max<size_t>(layer, 1), 1, size_t(std::max(volume.dims.z, 1))));
 }
 
-VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels) {
+VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels,
+                                      bool widen_8bit) {
   check_fits(volume, caps);
   const glm::ivec3 d = texels == glm::ivec3(0) ? volume.dims : glm::max(texels, volume.dims);
   if (glm::any(glm::greaterThan(d, glm::ivec3(caps.max_3d_texture_size))))
     throw_gl("uploading " + volume.source, "a padded texture side exceeds GL_MAX_3D_TEXTURE_SIZE");
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
     throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
-  const VolumeTexels format = volume_texel_format(volume);
+  const VolumeTexels format = volume_texel_format(volume, widen_8bit);
   VolumeTexture vt;
   vt.dims = d;
   vt.internal_format = format.internal_format;
@@ -154,8 +158,9 @@ void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, in
   check_gl("uploading " + volume.source + " as a 3D texture");
 }
 
-VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels) {
-  VolumeTexture vt = allocate_volume_texture(volume, caps, texels);
+VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels,
+                                    bool widen_8bit) {
+  VolumeTexture vt = allocate_volume_texture(volume, caps, texels, widen_8bit);
   upload_volume_layers(volume, vt, 0, vt.dims.z);
   return vt;
 }

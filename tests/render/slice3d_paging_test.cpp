@@ -48,16 +48,18 @@ struct View {
   double zoom;
 };
 
+// R8 textures, which a paged 8-bit volume always takes (EightBitTexels).
 TEST(Paging, PagedAndOneTextureGiveTheSameImageInEveryModeAndView) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29});
   const TransferFunction tf = translucent_tf();
-  Slice3dOptions paged;
+  const Slice3dOptions single{.eight_bit_texels = EightBitTexels::r8};
+  Slice3dOptions paged = single;
   paged.paging = Paging::always;
   paged.page_size = 16;  // 3 x 3 x 2 pages, the last ones partial
   Slice3dOptions four = paged;
   four.max_pages = 4;
-  Slice3dRenderer one(context), all(context, paged), small(context, four);
+  Slice3dRenderer one(context, single), all(context, paged), small(context, four);
   for (Slice3dRenderer* r : {&one, &all, &small}) {
     r->set_volume(volume);
     r->set_transfer_function(tf);
@@ -164,11 +166,12 @@ TEST(Paging, WithEarlyTerminationThePathsDifferByLessThanItsEpsilon) {
   const Volume volume = u8_phantom({45, 38, 29});
   TransferFunction tf = translucent_tf();
   tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{100, 0.0}, OpacityPoint{140, 0.9}, OpacityPoint{255, 1.0}};
-  Slice3dOptions paged;
+  const Slice3dOptions single{.eight_bit_texels = EightBitTexels::r8};
+  Slice3dOptions paged = single;
   paged.paging = Paging::always;
   paged.page_size = 16;
   paged.max_pages = 4;
-  Slice3dRenderer one(context), small(context, paged);
+  Slice3dRenderer one(context, single), small(context, paged);
   for (Slice3dRenderer* r : {&one, &small}) {
     r->set_volume(volume);
     r->set_transfer_function(tf);
@@ -183,6 +186,50 @@ TEST(Paging, WithEarlyTerminationThePathsDifferByLessThanItsEpsilon) {
   const double d = compare_images(small.read_image(), a).max_abs;
   std::cout << "opaque: pool of 4 vs one texture max " << d << "\n";
   EXPECT_LE(d, kTerminationEpsilon + 1e-5);
+}
+
+// 8-bit data widened to R16 samples the same trilinear field with float
+// weights instead of 8-bit ones: within the 8-bit weights' rounding of the R8
+// image, no further from the reference, at twice the texture memory; on a
+// software rasteriser it is the default for a volume held in one texture,
+// and pages stay R8.
+TEST(Paging, EightBitDataWidenedToR16IsTheR8ImageWithFinerWeights) {
+  Context& context = test::shared_context(Backend::egl);
+  const Volume volume = u8_phantom({45, 38, 29});
+  const TransferFunction tf = translucent_tf();
+  Slice3dOptions paged{.paging = Paging::always, .page_size = 16};
+  Slice3dRenderer r8(context, {.eight_bit_texels = EightBitTexels::r8}),
+      r16(context, {.eight_bit_texels = EightBitTexels::r16}), automatic(context), automatic_paged(context, paged);
+  for (Slice3dRenderer* r : {&r8, &r16, &automatic, &automatic_paged}) {
+    r->set_volume(volume);
+    r->set_transfer_function(tf);
+  }
+  for (const test::CompositingMode& mode : test::kCompositingModes) {
+    const Camera camera = test::view_camera(volume, 30, 20, 56);
+    RenderParams params;
+    mode.apply(params);
+    const FrameStats narrow = r8.draw(camera, params), wide = r16.draw(camera, params);
+    EXPECT_EQ(wide.texture_bytes, 2 * narrow.texture_bytes);
+    EXPECT_EQ(narrow.texture_bytes, volume.voxel_count());
+    const FrameStats chosen = automatic.draw(camera, params);
+    automatic_paged.draw(camera, params);
+    const bool software = context.capabilities().software_rasteriser;
+    EXPECT_EQ(chosen.texture_bytes, software ? wide.texture_bytes : narrow.texture_bytes);
+    EXPECT_LE(compare_images(automatic_paged.read_image(), r8.read_image()).max_abs, 1e-6) << "pages stay R8";
+    ReferenceParams ref;
+    ref.shading = params.shading;
+    ref.mip = params.mip;
+    const Image reference = render_reference(volume, tf, camera, ref);
+    const ErrorMetrics narrow_error = compare_images(r8.read_image(), reference);
+    const ErrorMetrics wide_error = compare_images(r16.read_image(), reference);
+    const double apart = compare_images(r16.read_image(), r8.read_image()).max_abs;
+    std::cout << mode.name << ": R16 vs R8 max " << apart << "; RMSE against the reference R8 " << narrow_error.rmse
+              << ", R16 " << wide_error.rmse << "\n";
+    EXPECT_GT(apart, 0.0) << mode.name << ": the weights differ";
+    // Shading differences the samples: its gradients move most.
+    EXPECT_LE(apart, mode.shading ? 2.5e-2 : 4e-3) << mode.name;
+    EXPECT_LE(wide_error.rmse, narrow_error.rmse * 1.02) << mode.name;
+  }
 }
 
 // Wider than llvmpipe's 2048 texels: slice3d pages it (no fallback to slice2d).
