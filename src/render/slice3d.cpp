@@ -644,6 +644,24 @@ double Slice3dRenderer::upload_visible_pages(const FramePlan& plan, const Render
   return wanted == 0 ? 1.0 : double(resident) / double(wanted);
 }
 
+// BrickTreeParams::volume_cost for this frame. A ray crosses a brick in
+// brick_size * spv samples (spv: samples per voxel of the smallest spacing),
+// so in units of one brick face's fragments a brick's samples cost
+// brick_size * spv * (the cost of a sample / that of a fragment). On
+// llvmpipe a sample costs about 1/16 of a fragment: 1/12, 1/16, 1/24 and 1/32
+// alternated with the constant volume cost 1 this replaces (1/16 at 2 spv,
+// 1/8 at 1) on the engine, head and aneurism at 0.25-2 spv, 1/16 took 7-14%
+// less time on the aneurism at 0.5 and 0.75 spv (19% at 0.25, 0-15% at 1)
+// and was within noise (4%) on the engine and head. spv is rounded to a
+// power of sqrt(2), so that a sampling rate that changes a little every
+// frame rebuilds the tree only now and then.
+double Slice3dRenderer::leaf_volume_cost(const FramePlan& plan) const {
+  constexpr double kSampleCostPerFragment = 1.0 / 16;
+  const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
+  const double spv = std::exp2(std::round(2 * std::log2(smallest / plan.d)) / 2);
+  return kSampleCostPerFragment * options_.brick_size * spv;
+}
+
 std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const FramePlan& plan, const RenderParams& params,
                                                                      FrameStats& stats) {
   stats.bricks_total = grid_.count();
@@ -696,8 +714,11 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
         stats.bricks_drawn += b;
       }
   const int per_page = pool_ ? pool_->layout().page_size() / grid_.brick_size : 0;
-  if (!tree_drawn_ || drawn != *tree_drawn_ || per_page != tree_params_.page_bricks) {
+  const double volume_cost = leaf_volume_cost(plan);
+  if (!tree_drawn_ || drawn != *tree_drawn_ || per_page != tree_params_.page_bricks ||
+      volume_cost != tree_params_.volume_cost) {
     tree_params_.page_bricks = per_page;
+    tree_params_.volume_cost = volume_cost;
     tree_ = build_brick_tree(grid_, drawn, tree_params_);
     tree_drawn_ = std::move(drawn);
   }

@@ -212,6 +212,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   void adopt_geometry(const Volume& volume);
   bool part_exact() const;
   void choose_eight_bit_texels(const RenderParams& params);
+  double leaf_volume_cost(const FramePlan& plan) const;
   int64_t texture_texel_bytes() const;
   glm::ivec3 texture_dims() const;
   bool fits_one_texture(const RenderParams& params) const;
