@@ -193,7 +193,7 @@ std::vector<std::string> splat_speedups(const std::vector<BenchPoint>& points) {
     }
     const double speedup = b.ms / best->ms.median;
     lines.push_back(line + "now " + number(best->ms.median, "%.1f") + " ms at RMSE " + number(best->error->rmse, "%.5f") +
-                    " (spv " + number(best->samples_per_voxel) + "): " + number(speedup, "%.1f") + "x (target " +
+                    " (spv " + number(best->samples_per_voxel) + "): " + number(speedup, "%.2f") + "x (target " +
                     number(kSplatSpeedupTarget) + "x). " + (speedup >= kSplatSpeedupTarget ? "PASS" : "FAIL"));
   }
   return lines;
@@ -310,7 +310,7 @@ std::string efficiency_markdown(const std::vector<EfficiencyPoint>& points) {
       << number(rate(p.default_samples, p.default_ms), "%.1f") << " | " << number(p.unskipped_ms, "%.1f") << " | "
       << number(double(p.unskipped_samples) * 1e-6, "%.2f") << " M | "
       << number(rate(p.unskipped_samples, p.unskipped_ms), "%.1f") << " | "
-      << number(100 * p.efficiency(), "%.0f") << "% | " << (p.passed() ? "PASS" : "FAIL") << " |\n";
+      << number(100 * p.efficiency(), "%.1f") << "% | " << (p.passed() ? "PASS" : "FAIL") << " |\n";
   }
   return s.str();
 }

@@ -110,7 +110,7 @@ TEST(SplatSpeedup, TheFastestSplatAsAccurateAsTheStartAgainstItsTime) {
   const std::vector<std::string> lines = splat_speedups(points);
   ASSERT_EQ(lines.size(), 2u) << "the aneurism has no starting point";
   EXPECT_NE(lines[0].find("now 1000.0 ms"), std::string::npos) << lines[0];
-  EXPECT_NE(lines[0].find("5.1x"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("5.11x"), std::string::npos) << lines[0];
   EXPECT_NE(lines[0].find("PASS"), std::string::npos) << lines[0];
   EXPECT_NE(lines[1].find("no splat point is as accurate. FAIL"), std::string::npos) << lines[1];
 }
@@ -122,11 +122,11 @@ TEST(SampleEfficiency, IsTheDefaultRateOverTheRateWithoutSkippingWithATargetOf75
   EXPECT_FALSE(efficiency_point(41, 300).passed());
   EXPECT_EQ(efficiency_point(40, 0).efficiency(), 0);
   const std::string table = efficiency_markdown({efficiency_point(40, 300), efficiency_point(80, 300, "head")});
-  EXPECT_NE(table.find("| engine | az30_el20 | 40.0 | 3.00 M | 75.0 | 300.0 | 30.00 M | 100.0 | 75% | PASS |"),
+  EXPECT_NE(table.find("| engine | az30_el20 | 40.0 | 3.00 M | 75.0 | 300.0 | 30.00 M | 100.0 | 75.0% | PASS |"),
             std::string::npos)
       << table;
   EXPECT_NE(table.find("| head | az30_el20 | 80.0 |"), std::string::npos);
-  EXPECT_NE(table.find("38% | FAIL |"), std::string::npos) << table;
+  EXPECT_NE(table.find("37.5% | FAIL |"), std::string::npos) << table;
 }
 
 TEST(SampleEfficiency, RoundsMergeIntoTheMedianOfTheirTimesPerDataset) {
