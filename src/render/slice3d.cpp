@@ -513,21 +513,18 @@ bool Slice3dRenderer::part_exact() const { return partial_ && texture_texel_byte
 // Sets widened_ for this frame's textures; a change drops the textures held.
 void Slice3dRenderer::choose_eight_bit_texels(const RenderParams& params) {
   bool widen = false;
-  if (texel_bytes(volume_.type) == 1) switch (options_.eight_bit_texels) {
-      case EightBitTexels::r8: break;
-      case EightBitTexels::r16: widen = true; break;
-      case EightBitTexels::automatic: {
-        // Decided on the whole volume (a part's renderer holds its geometry),
-        // so that every rank of a distributed frame decides as one process does.
-        const Capabilities& caps = context_.capabilities();
-        const glm::ivec3 d = volume_.dims;
-        const int64_t widened_bytes = 2 * int64_t(d.x) * d.y * d.z;
-        widen = caps.software_rasteriser && options_.paging != Paging::always &&
-                glm::all(glm::lessThanEqual(d, glm::ivec3(caps.max_3d_texture_size))) &&
-                widened_bytes <= std::min(kWidenedTextureBytes, texture_budget(params));
-        break;
-      }
-    }
+  const bool eight_bit = texel_bytes(volume_.type) == 1;
+  if (eight_bit && options_.eight_bit_texels == EightBitTexels::r16) widen = true;
+  if (eight_bit && options_.eight_bit_texels == EightBitTexels::automatic) {
+    // Decided on the whole volume (a part's renderer holds its geometry),
+    // so that every rank of a distributed frame decides as one process does.
+    const Capabilities& caps = context_.capabilities();
+    const glm::ivec3 d = volume_.dims;
+    const int64_t widened_bytes = 2 * int64_t(d.x) * d.y * d.z;
+    widen = caps.software_rasteriser && options_.paging != Paging::always &&
+            glm::all(glm::lessThanEqual(d, glm::ivec3(caps.max_3d_texture_size))) &&
+            widened_bytes <= std::min(kWidenedTextureBytes, texture_budget(params));
+  }
   if (widen == widened_) return;
   volume_texture_.reset();
   pool_.reset();

@@ -95,15 +95,17 @@ enum class Paging { automatic, always };
 
 // How slice3d holds 8-bit data in texture memory: as R8, or widened to R16
 // of the same values (render/volume_texture.h). llvmpipe filters R16 in
-// float, and its frames take 20-27% less time than with its 8-bit filter
+// float, and its frames take 15-22% less time than with its 8-bit filter
 // and QUANTISE's rounding (README: Speed), for twice the texture memory;
 // GPUs filter 8-bit texels at full rate.
 enum class EightBitTexels {
   // R16 on a software rasteriser (Capabilities::software_rasteriser) when
   // the whole volume widened fits one texture in the budget and in
-  // kWidenedTextureBytes, else R8: pages stay R8, so that a paged frame
-  // samples exactly what one R8 texture does (QUANTISE), and a budget holds
-  // as many pages as before.
+  // kWidenedTextureBytes, else R8. A volume too large for that pages as
+  // R8, so that a paged frame samples exactly what one R8 texture does
+  // (QUANTISE) and a budget holds as many pages as before; only a
+  // distributed part whose padded texture misses its budget pages widened
+  // (float rounding, as 16-bit data pages).
   automatic,
   r8,
   r16,
