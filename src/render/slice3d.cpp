@@ -397,6 +397,7 @@ struct Slice3dRenderer::FramePlan {
   bool front_to_back = false;  // early termination: "under" front to back, else "over" back to front
   bool skip = false;           // empty-space skipping
   double widest = 1;           // 1 / cos of the widest ray's angle to the view
+  int64_t texture_budget = 0;  // bytes the volume's textures may take
   SlabLayout layout;
 };
 
@@ -489,6 +490,7 @@ Slice3dRenderer::FramePlan Slice3dRenderer::plan_frame(const Camera& world_camer
   plan.layout.rays = ViewRays{plan.frame.lattice.normal, c.perspective, c.eye};
   plan.layout.pixel_size = 2 * std::max(c.half_height / plan.height, c.half_height * c.aspect() / plan.width);
   plan.layout.outer_margin = 1e-3 * smallest;
+  plan.texture_budget = texture_budget(params);
   return plan;
 }
 
@@ -511,7 +513,7 @@ int64_t Slice3dRenderer::texture_budget(const RenderParams& params) const {
 bool Slice3dRenderer::part_exact() const { return partial_ && texture_texel_bytes() > 1; }
 
 // Sets widened_ for this frame's textures; a change drops the textures held.
-void Slice3dRenderer::choose_eight_bit_texels(const RenderParams& params) {
+void Slice3dRenderer::choose_eight_bit_texels(int64_t budget) {
   bool widen = false;
   const bool eight_bit = texel_bytes(volume_.type) == 1;
   if (eight_bit && options_.eight_bit_texels == EightBitTexels::r16) widen = true;
@@ -519,11 +521,10 @@ void Slice3dRenderer::choose_eight_bit_texels(const RenderParams& params) {
     // Decided on the whole volume (a part's renderer holds its geometry),
     // so that every rank of a distributed frame decides as one process does.
     const Capabilities& caps = context_.capabilities();
-    const glm::ivec3 d = volume_.dims;
-    const int64_t widened_bytes = 2 * int64_t(d.x) * d.y * d.z;
+    const int64_t widened_bytes = volume_.voxel_count() * int64_t(volume_texel_format(volume_, true).texture_texel_bytes);
     widen = caps.software_rasteriser && options_.paging != Paging::always &&
-            glm::all(glm::lessThanEqual(d, glm::ivec3(caps.max_3d_texture_size))) &&
-            widened_bytes <= std::min(kWidenedTextureBytes, texture_budget(params));
+            glm::all(glm::lessThanEqual(volume_.dims, glm::ivec3(caps.max_3d_texture_size))) &&
+            widened_bytes <= std::min(kWidenedTextureBytes, budget);
   }
   if (widen == widened_) return;
   volume_texture_.reset();
@@ -531,7 +532,9 @@ void Slice3dRenderer::choose_eight_bit_texels(const RenderParams& params) {
   widened_ = widen;
 }
 
-int64_t Slice3dRenderer::texture_texel_bytes() const { return int64_t(texel_bytes(volume_.type)) * (widened_ ? 2 : 1); }
+int64_t Slice3dRenderer::texture_texel_bytes() const {
+  return int64_t(volume_texel_format(volume_, widened_).texture_texel_bytes);
+}
 
 glm::ivec3 Slice3dRenderer::texture_dims() const {
   if (!part_exact()) return source_->dims;
@@ -541,20 +544,20 @@ glm::ivec3 Slice3dRenderer::texture_dims() const {
   return d;
 }
 
-bool Slice3dRenderer::fits_one_texture(const RenderParams& params) const {
+bool Slice3dRenderer::fits_one_texture(int64_t budget) const {
   if (options_.paging == Paging::always) return false;
   const int limit = context_.capabilities().max_3d_texture_size;
   const glm::ivec3 d = texture_dims();
   if (glm::any(glm::greaterThan(d, glm::ivec3(limit)))) return false;
-  return int64_t(d.x) * d.y * d.z * texture_texel_bytes() <= texture_budget(params);
+  return int64_t(d.x) * d.y * d.z * texture_texel_bytes() <= budget;
 }
 
 void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams& params) {
-  choose_eight_bit_texels(params);
+  choose_eight_bit_texels(plan.texture_budget);
   if (params.preintegrated) update_preintegration(plan.d);
   if (uses_corrected_table(plan, params)) update_corrected_table(plan.d);
   ghost_ = ghost_voxels(volume_.spacing, plan.d, plan.widest, params);
-  if (fits_one_texture(params)) {
+  if (fits_one_texture(plan.texture_budget)) {
     pool_.reset();
     upload_texture_layers(INFINITY, std::chrono::steady_clock::now());
     return;
@@ -569,7 +572,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   lp.max_texture_side = context_.capabilities().max_3d_texture_size;
   const int64_t side = lp.page_size + 2 * ghost;
   const int64_t slot_bytes = side * side * side * texture_texel_bytes();
-  lp.max_slots = std::max<int64_t>(texture_budget(params) / slot_bytes, 1);
+  lp.max_slots = std::max<int64_t>(plan.texture_budget / slot_bytes, 1);
   if (options_.max_pages > 0) lp.max_slots = std::min(lp.max_slots, options_.max_pages);
   // A driver may refuse one texture that large though the budget allows it
   // (llvmpipe stops near 2 GiB, its tiles' padding included): fewer slots
@@ -607,8 +610,8 @@ double Slice3dRenderer::upload_step(const Camera& world_camera, const RenderPara
   const auto start = std::chrono::steady_clock::now();
   context_.make_current();
   const FramePlan plan = plan_frame(world_camera, params);
-  choose_eight_bit_texels(params);
-  if (fits_one_texture(params)) {
+  choose_eight_bit_texels(plan.texture_budget);
+  if (fits_one_texture(plan.texture_budget)) {
     pool_.reset();
     upload_texture_layers(budget_ms, start);
     return double(uploaded_layers_) / double(std::max(volume_texture_->dims.z, 1));

@@ -213,11 +213,11 @@ class Slice3dRenderer final : public VolumeRenderer {
 
   void adopt_geometry(const Volume& volume);
   bool part_exact() const;
-  void choose_eight_bit_texels(const RenderParams& params);
+  void choose_eight_bit_texels(int64_t budget);
   double leaf_volume_cost(const FramePlan& plan) const;
   int64_t texture_texel_bytes() const;
   glm::ivec3 texture_dims() const;
-  bool fits_one_texture(const RenderParams& params) const;
+  bool fits_one_texture(int64_t budget) const;
   int64_t texture_budget(const RenderParams& params) const;
   void update_preintegration(double sample_distance);
   static bool uses_corrected_table(const FramePlan& plan, const RenderParams& params);
