@@ -80,8 +80,7 @@ HostMemoryParams host_memory_needs(RenderMode mode, const Volume& volume, const 
   needs.in_core_bytes = volume.voxels.mapping() ? 0 : int64_t(volume.voxels.size());
   if (mode == RenderMode::slice3d) {
     const int64_t side = 64 + 2 * 2;  // a page slot with the shading ghosts
-    // Textures in host memory are a software rasteriser's, which holds 8-bit data widened (EightBitTexels).
-    needs.min_texture_bytes = side * side * side * texel * (texel == 1 && textures_in_host ? 2 : 1);
+    needs.min_texture_bytes = side * side * side * texel;
   } else if (mode == RenderMode::slice2d) {
     if (textures_in_host) needs.in_core_bytes += 3 * voxels * texel;
   } else {
