@@ -58,10 +58,9 @@ class OccupancyCounts {
   }
 
  private:
-  uint32_t& at(int i, int j, int k) { return table_[size_t(i) + size_t(n_.x) * (size_t(j) + size_t(n_.y) * size_t(k))]; }
-  uint32_t get(int i, int j, int k) const {
-    return table_[size_t(i) + size_t(n_.x) * (size_t(j) + size_t(n_.y) * size_t(k))];
-  }
+  size_t index(int i, int j, int k) const { return size_t(i) + size_t(n_.x) * (size_t(j) + size_t(n_.y) * size_t(k)); }
+  uint32_t& at(int i, int j, int k) { return table_[index(i, j, k)]; }
+  uint32_t get(int i, int j, int k) const { return table_[index(i, j, k)]; }
 
   glm::ivec3 n_;
   std::vector<uint32_t> table_;
