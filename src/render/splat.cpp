@@ -82,6 +82,40 @@ glm::ivec4 screen_rect(const Camera& c, const Box& box, double margin) {
   return {x0, y0, x1 - x0, y1 - y0};
 }
 
+// (x, y, width, height) rectangles of pixels; a width or height of 0: none.
+bool is_empty(const glm::ivec4& r) { return r.z <= 0 || r.w <= 0; }
+glm::ivec4 rect_union(const glm::ivec4& a, const glm::ivec4& b) {
+  if (is_empty(a)) return b;
+  if (is_empty(b)) return a;
+  const glm::ivec2 lo = glm::min(glm::ivec2(a.x, a.y), glm::ivec2(b.x, b.y));
+  const glm::ivec2 hi = glm::max(glm::ivec2(a.x + a.z, a.y + a.w), glm::ivec2(b.x + b.z, b.y + b.w));
+  return {lo, hi - lo};
+}
+glm::ivec4 rect_intersection(const glm::ivec4& a, const glm::ivec4& b) {
+  const glm::ivec2 lo = glm::max(glm::ivec2(a.x, a.y), glm::ivec2(b.x, b.y));
+  const glm::ivec2 hi = glm::min(glm::ivec2(a.x + a.z, a.y + a.w), glm::ivec2(b.x + b.z, b.y + b.w));
+  return {lo, glm::max(hi - lo, glm::ivec2(0))};
+}
+
+// The pixels of camera c that the cuts of blocks [first, last) may cover in
+// a sheet of `scale` pixels per world unit: each block's centre (`block_xy`,
+// camera X and Y from the eye) +- the support's reach, as
+// splat_field.vert.glsl places the cut, and two pixels more for the
+// sprite's rounding and the float arithmetic. A sprite's fragments past its
+// cut add exactly 0, so a sheet holds non-zero values only in this rectangle.
+glm::ivec4 sheet_rect(const Camera& c, const std::vector<glm::vec2>& block_xy, size_t first, size_t last,
+                      double scale, const glm::dvec2& reach) {
+  if (last <= first) return glm::ivec4(0);
+  glm::dvec2 lo(INFINITY), hi(-INFINITY);
+  for (size_t i = first; i < last; ++i) {
+    lo = glm::min(lo, glm::dvec2(block_xy[i]));
+    hi = glm::max(hi, glm::dvec2(block_xy[i]));
+  }
+  const glm::dvec2 centre(0.5 * c.width, 0.5 * c.height);
+  const glm::dvec2 p0 = centre + scale * (lo - reach) - 2.0, p1 = centre + scale * (hi + reach) + 2.0;
+  const glm::ivec2 a(std::floor(p0.x), std::floor(p0.y)), b(std::ceil(p1.x), std::ceil(p1.y));
+  return rect_intersection({a, b - a}, {0, 0, c.width, c.height});
+}
 
 // A kernel list in depth order: buckets of `bucket` world units of depth
 // z = dot(forward, p) on the plane lattice, farthest first.
@@ -404,31 +438,33 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, bool early_terminatio
   glBindTexture(GL_TEXTURE_1D, transfer_.texture());
   glActiveTexture(GL_TEXTURE3);
   glBindTexture(GL_TEXTURE_2D, occlusion_.id());
-  // Sheets only touch the pixels of the box's silhouette.
-  const glm::ivec4 rect = screen_rect(c, box, 0);
+  // Sheets only touch the pixels of the box's silhouette, and each sheet
+  // only those of its blocks' cuts (sheet_rect): a sheet buffer is cleared,
+  // composited and read for the occlusion map only there.
+  const glm::ivec4 box_rect = screen_rect(c, box, 0);
   glEnable(GL_SCISSOR_TEST);
-  glScissor(rect.x, rect.y, rect.z, rect.w);
+  std::vector<glm::vec2> block_xy(field_sorted_.size());
+  const glm::dvec3 eye_in_camera = to_camera * c.eye;
+  for (size_t i = 0; i < field_sorted_.size(); ++i)
+    block_xy[i] = glm::vec2(glm::dvec2(voxel_to_camera * (glm::dvec3(field_sorted_[i].origin) + 1.0) - eye_in_camera));
 
   // Each sheet is composited as the back of the slab in front of it; the
   // sheets before the first and after the last are empty (cleared by begin_frame).
-  bool empty[2] = {true, true};
+  glm::ivec4 held[2] = {glm::ivec4(0), glm::ivec4(0)};   // where sheets_[i] may hold non-zero values
   for (int64_t k = k_near; k <= k_far + 1; ++k) {
     const double z = double(k) * d - eye_depth;
     // The kernels whose centres lie within the support's reach of the plane.
     const size_t first = k > k_far ? 0 : buckets.first_at(double(k) * d + reach.z);
     const size_t last = k > k_far ? 0 : buckets.first_at(double(k) * d - reach.z - buckets.bucket);
-    const bool front_empty = empty[(k - 1) & 1];
-    bool& back_empty = empty[k & 1];
-    if (last > first) {
-      splat_sheet(splatting, c, k, z, focal, first, last, stats);
-      back_empty = false;
-    } else if (!back_empty) {
-      clear_sheet(k);
-      back_empty = true;
-    }
-    if (front_empty && back_empty) continue;
-    composite_slab(composite, k, z, stats);
-    if (splatting.occlusion) update_occlusion_map(*splatting.occlusion, c, splatting.tile, rect);
+    const double scale = c.perspective ? focal / z : focal;
+    glm::ivec4& back = held[k & 1];
+    clear_sheet(k, back);
+    back = rect_intersection(sheet_rect(c, block_xy, first, last, scale, glm::dvec2(reach)), box_rect);
+    if (last > first) splat_sheet(splatting, c, k, z, scale, first, last, box_rect, stats);
+    const glm::ivec4 slab = rect_union(held[(k - 1) & 1], back);
+    if (is_empty(slab)) continue;
+    composite_slab(composite, k, z, slab, stats);
+    if (splatting.occlusion) update_occlusion_map(*splatting.occlusion, c, splatting.tile, slab);
   }
   glActiveTexture(GL_TEXTURE5);
   glBindTexture(GL_TEXTURE_2D, 0);
@@ -461,7 +497,7 @@ void SplatRenderer::begin_occlusion_map(const Camera& c, int tile) {
 }
 
 // The least opacity of the image so far over each tile that `rect` (the
-// sheets' scissor) touches.
+// pixels the last slab composited) touches.
 void SplatRenderer::update_occlusion_map(const Program& occlusion, const Camera& c, int tile, const glm::ivec4& rect) {
   glBindFramebuffer(GL_FRAMEBUFFER, occlusion_framebuffer_.id());
   glViewport(0, 0, occlusion_size_.x, occlusion_size_.y);
@@ -478,17 +514,16 @@ void SplatRenderer::update_occlusion_map(const Program& occlusion, const Camera&
   glBindTexture(GL_TEXTURE_2D, 0);
   glEnable(GL_BLEND);
   glViewport(0, 0, c.width, c.height);
-  glScissor(rect.x, rect.y, rect.z, rect.w);
 }
 
 // Adds kernels [first, last) of this frame's list at the plane of camera
-// depth z to sheet k's buffer, cleared: as point sprites, with the viewport
-// grown by half a sprite past the image, or as quads where a sprite would be
-// too large.
-void SplatRenderer::splat_sheet(const SheetSplatting& splatting, const Camera& c, int64_t k, double z, double focal,
-                                size_t first, size_t last, FrameStats& stats) {
-  clear_sheet(k);
-  const double scale = c.perspective ? focal / z : focal;
+// depth z (`scale` pixels per world unit there) to sheet k's buffer, inside
+// `scissor`: as point sprites, with the viewport grown by half a sprite past
+// the image, or as quads where a sprite would be too large.
+void SplatRenderer::splat_sheet(const SheetSplatting& splatting, const Camera& c, int64_t k, double z, double scale,
+                                size_t first, size_t last, const glm::ivec4& scissor, FrameStats& stats) {
+  glBindFramebuffer(GL_FRAMEBUFFER, sheets_[k & 1].framebuffer());
+  glScissor(scissor.x, scissor.y, scissor.z, scissor.w);
   const double sprite = 2 * scale * splatting.sprite_reach + 1;
   const int guard = int(std::ceil(0.5 * sprite)) + 1;
   const bool points = sprite <= splatting.max_point_size && c.width + 2 * guard <= splatting.max_viewport.x &&
@@ -519,15 +554,20 @@ void SplatRenderer::splat_sheet(const SheetSplatting& splatting, const Camera& c
   ++stats.slices;
 }
 
-void SplatRenderer::clear_sheet(int64_t k) {
+// Zeroes sheet k's buffer, which holds non-zero values only inside `held`.
+void SplatRenderer::clear_sheet(int64_t k, const glm::ivec4& held) {
+  if (is_empty(held)) return;
   glBindFramebuffer(GL_FRAMEBUFFER, sheets_[k & 1].framebuffer());
+  glScissor(held.x, held.y, held.z, held.w);
   glClear(GL_COLOR_BUFFER_BIT);
 }
 
-// Classifies the slab between sheets k - 1 and k (at camera depth z) and
-// composites it behind the image so far.
-void SplatRenderer::composite_slab(const Program& composite, int64_t k, double z, FrameStats& stats) {
+// Classifies the slab between sheets k - 1 and k (at camera depth z) in
+// the pixels `rect` and composites it behind the image so far.
+void SplatRenderer::composite_slab(const Program& composite, int64_t k, double z, const glm::ivec4& rect,
+                                   FrameStats& stats) {
   glBindFramebuffer(GL_FRAMEBUFFER, target_.framebuffer());
+  glScissor(rect.x, rect.y, rect.z, rect.w);
   glUseProgram(composite.id());
   set_uniform(composite, "u_sheet_depth", z);
   set_uniform(composite, "u_front", (k - 1) & 1 ? 5 : 1);

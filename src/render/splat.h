@@ -107,10 +107,10 @@ class SplatRenderer final : public VolumeRenderer {
   void draw_sheets(const Camera& c, double d, bool early_termination, FrameStats& stats);
   void begin_occlusion_map(const Camera& c, int tile);
   void update_occlusion_map(const Program& occlusion, const Camera& c, int tile, const glm::ivec4& rect);
-  void splat_sheet(const SheetSplatting& splatting, const Camera& c, int64_t k, double z, double focal, size_t first,
-                   size_t last, FrameStats& stats);
-  void clear_sheet(int64_t k);
-  void composite_slab(const Program& composite, int64_t k, double z, FrameStats& stats);
+  void splat_sheet(const SheetSplatting& splatting, const Camera& c, int64_t k, double z, double scale, size_t first,
+                   size_t last, const glm::ivec4& scissor, FrameStats& stats);
+  void clear_sheet(int64_t k, const glm::ivec4& held);
+  void composite_slab(const Program& composite, int64_t k, double z, const glm::ivec4& rect, FrameStats& stats);
 };
 
 }  // namespace lamina
