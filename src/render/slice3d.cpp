@@ -322,14 +322,23 @@ void Slice3dRenderer::update_corrected_table(double sample_distance) {
   const std::pair<int, double> key{transfer_generation_, sample_distance};
   if (corrected_for_ == key) return;
   const bool categorical = transfer_.transfer_function().categorical;
+  // Read without filtering where the table has kNearestRefine or more
+  // entries per transfer-table step: llvmpipe's linear filter of the table
+  // was 12-17% of an orthographic frame, and an entry then stands for values
+  // at most 1/32 of a step away (a step is at most a quarter of the
+  // narrowest feature, transfer_table_size), which moved no bench point's
+  // RMSE against the reference by more than 1e-6 (README: Speed). A table
+  // too long for that (16-bit data with fine features) is filtered.
+  constexpr int kNearestRefine = 16;
   CorrectedTableParams cp;
   cp.length = sample_distance;
-  cp.refine = categorical ? 1 : cp.refine;
+  cp.refine = categorical ? 1 : 2 * kNearestRefine;
   cp.max_size = context_.capabilities().max_texture_size;
   const CorrectedTable table = make_corrected_table(transfer_.table(), cp);
+  const bool nearest = categorical || table.refine >= kNearestRefine;
   if (!corrected_texture_) corrected_texture_ = create_texture();
   glBindTexture(GL_TEXTURE_1D, corrected_texture_.id());
-  set_texture_sampling(GL_TEXTURE_1D, categorical ? GL_NEAREST : GL_LINEAR);
+  set_texture_sampling(GL_TEXTURE_1D, nearest ? GL_NEAREST : GL_LINEAR);
   glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, table.size(), 0, GL_RGBA, GL_FLOAT, table.entries.data());
   glBindTexture(GL_TEXTURE_1D, 0);
   check_gl("uploading the opacity-corrected transfer table");

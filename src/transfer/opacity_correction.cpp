@@ -14,6 +14,7 @@ CorrectedTable make_corrected_table(const TransferTable& table, const CorrectedT
   const int steps = n - 1;
   int refine = std::max(params.refine, 1);
   if (steps > 0) refine = std::max(1, std::min(refine, (params.max_size - 1) / steps));
+  corrected.refine = refine;
   const int size = steps * refine + 1;
   corrected.entries.resize(size_t(size));
   for (int e = 0; e < size; ++e) {

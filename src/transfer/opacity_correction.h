@@ -8,7 +8,8 @@
 // entries per table step, from the table's own linear interpolation of
 // colour and extinction), since interpolating alpha linearly is not
 // interpolating tau: between two entries whose tau differs by dtau, the
-// linear alpha is off by at most (dtau L / refine)^2 / 8.
+// linear alpha is off by at most (dtau L / refine)^2 / 8. Read without
+// filtering, an entry stands for values up to half a refined step away.
 #pragma once
 
 #include <glm/vec4.hpp>
@@ -21,6 +22,7 @@ namespace lamina {
 struct CorrectedTable {
   ValueRange range;                // data values of the first and last entry, as the transfer table's
   double length = 0;               // the stretch L the opacities are for
+  int refine = 1;                  // entries per step of the transfer table
   std::vector<glm::vec4> entries;  // premultiplied rgb, a = opacity
   int size() const { return int(entries.size()); }
 };

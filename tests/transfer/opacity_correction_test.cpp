@@ -70,6 +70,32 @@ TEST(OpacityCorrection, LinearReadsBetweenEntriesStayWithinTheStatedBound) {
   }
 }
 
+// slice3d reads a table of 16 or more entries per step without filtering:
+// the nearest entry is half a refined step away at most, so its opacity is
+// off by at most that times the steepest slope of the table's opacity.
+TEST(OpacityCorrection, NearestReadsStayWithinHalfARefinedStep) {
+  const TransferTable table = steep_table();
+  for (int refine : {4, 16, 32}) {
+    CorrectedTableParams params;
+    params.length = 0.05;
+    params.refine = refine;
+    const CorrectedTable corrected = make_corrected_table(table, params);
+    // The opacity is steepest between entries 2 and 3 (dtau = -41.5), at tau = 0.5:
+    // |d alpha / du| = 41.5 L exp(-0.5 L).
+    const double slope = 41.5 * 0.05 * std::exp(-0.5 * 0.05);
+    const double bound = slope * 0.5 / refine;
+    double worst = 0;
+    for (int i = 0; i <= 3000; ++i) {
+      const double u = 3.0 * i / 3000;  // in transfer-table entries
+      // GL_NEAREST at coordinate (v + 0.5) / size: entry floor(v + 0.5).
+      const int e = std::min(int(std::floor(u * refine + 0.5)), corrected.size() - 1);
+      worst = std::max(worst, std::abs(corrected.entries[size_t(e)].w - exact_at(table, u, params.length).w));
+    }
+    EXPECT_LE(worst, bound) << "refine " << refine;
+    EXPECT_GT(worst, bound / 4) << "refine " << refine << ": the bound is far from the error it bounds";
+  }
+}
+
 TEST(OpacityCorrection, RefinementShrinksToTheSizeLimit) {
   TransferTable table;
   table.range = {0.0, 1.0};
@@ -78,6 +104,7 @@ TEST(OpacityCorrection, RefinementShrinksToTheSizeLimit) {
   params.refine = 8;
   params.max_size = 4096;
   EXPECT_EQ(make_corrected_table(table, params).size(), 4001);
+  EXPECT_EQ(make_corrected_table(table, params).refine, 4);
   table.entries.resize(1);
   EXPECT_EQ(make_corrected_table(table, params).size(), 1);
 }
