@@ -47,24 +47,41 @@ TEST(OpacityCorrection, EntriesArePremultipliedOpacitiesOfTheStretch) {
   EXPECT_NEAR(corrected.entries[8].y, 1.0 - std::exp(-2.0 * 0.05), 1e-7);
 }
 
+constexpr double kLength = 0.05;
+
+// The largest opacity error, over the table's whole range, of `read` (the
+// opacity a reader of `corrected` finds at fractional corrected entry v)
+// against the table's own value.
+template <class Read>
+double worst_read_error(const TransferTable& table, const CorrectedTable& corrected, Read read) {
+  double worst = 0;
+  for (int i = 0; i <= 3000; ++i) {
+    const double u = 3.0 * i / 3000;  // in transfer-table entries
+    worst = std::max(worst, std::abs(read(corrected, u * corrected.refine) - exact_at(table, u, kLength).w));
+  }
+  return worst;
+}
+
+CorrectedTable refined_table(const TransferTable& table, int refine) {
+  CorrectedTableParams params;
+  params.length = kLength;
+  params.refine = refine;
+  return make_corrected_table(table, params);
+}
+
 TEST(OpacityCorrection, LinearReadsBetweenEntriesStayWithinTheStatedBound) {
   const TransferTable table = steep_table();
+  const auto linear = [](const CorrectedTable& corrected, double v) {
+    const int e = std::min(int(v), corrected.size() - 2);
+    const double f = v - e;
+    return corrected.entries[size_t(e)].w * (1 - f) + corrected.entries[size_t(e + 1)].w * f;
+  };
   for (int refine : {1, 4, 16}) {
-    CorrectedTableParams params;
-    params.length = 0.05;
-    params.refine = refine;
-    const CorrectedTable corrected = make_corrected_table(table, params);
+    const CorrectedTable corrected = refined_table(table, refine);
+    ASSERT_EQ(corrected.refine, refine);
     // dtau = 40 between entries 1 and 2: (dtau L / refine)^2 / 8.
-    const double bound = std::pow(40.0 * 0.05 / refine, 2) / 8;
-    double worst = 0;
-    for (int i = 0; i <= 3000; ++i) {
-      const double u = 3.0 * i / 3000;  // in transfer-table entries
-      const double v = u * refine;      // in corrected entries
-      const int e = std::min(int(v), corrected.size() - 2);
-      const double f = v - e;
-      const double read = corrected.entries[size_t(e)].w * (1 - f) + corrected.entries[size_t(e + 1)].w * f;
-      worst = std::max(worst, std::abs(read - exact_at(table, u, params.length).w));
-    }
+    const double bound = std::pow(40.0 * kLength / refine, 2) / 8;
+    const double worst = worst_read_error(table, corrected, linear);
     EXPECT_LE(worst, bound) << "refine " << refine;
     EXPECT_GT(worst, bound / 20) << "refine " << refine << ": the bound is far from the error it bounds";
   }
@@ -75,22 +92,16 @@ TEST(OpacityCorrection, LinearReadsBetweenEntriesStayWithinTheStatedBound) {
 // off by at most that times the steepest slope of the table's opacity.
 TEST(OpacityCorrection, NearestReadsStayWithinHalfARefinedStep) {
   const TransferTable table = steep_table();
+  // GL_NEAREST at coordinate (v + 0.5) / size: entry floor(v + 0.5).
+  const auto nearest = [](const CorrectedTable& corrected, double v) {
+    return double(corrected.entries[size_t(std::min(int(std::floor(v + 0.5)), corrected.size() - 1))].w);
+  };
   for (int refine : {4, 16, 32}) {
-    CorrectedTableParams params;
-    params.length = 0.05;
-    params.refine = refine;
-    const CorrectedTable corrected = make_corrected_table(table, params);
+    const CorrectedTable corrected = refined_table(table, refine);
     // The opacity is steepest between entries 2 and 3 (dtau = -41.5), at tau = 0.5:
     // |d alpha / du| = 41.5 L exp(-0.5 L).
-    const double slope = 41.5 * 0.05 * std::exp(-0.5 * 0.05);
-    const double bound = slope * 0.5 / refine;
-    double worst = 0;
-    for (int i = 0; i <= 3000; ++i) {
-      const double u = 3.0 * i / 3000;  // in transfer-table entries
-      // GL_NEAREST at coordinate (v + 0.5) / size: entry floor(v + 0.5).
-      const int e = std::min(int(std::floor(u * refine + 0.5)), corrected.size() - 1);
-      worst = std::max(worst, std::abs(corrected.entries[size_t(e)].w - exact_at(table, u, params.length).w));
-    }
+    const double bound = 41.5 * kLength * std::exp(-0.5 * kLength) * 0.5 / refine;
+    const double worst = worst_read_error(table, corrected, nearest);
     EXPECT_LE(worst, bound) << "refine " << refine;
     EXPECT_GT(worst, bound / 4) << "refine " << refine << ": the bound is far from the error it bounds";
   }
