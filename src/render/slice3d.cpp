@@ -325,10 +325,11 @@ void Slice3dRenderer::update_corrected_table(double sample_distance) {
   // Read without filtering where the table has kNearestRefine or more
   // entries per transfer-table step: llvmpipe's linear filter of the table
   // was 12-17% of an orthographic frame, and an entry then stands for values
-  // at most 1/32 of a step away (a step is at most a quarter of the
-  // narrowest feature, transfer_table_size), which moved no bench point's
-  // RMSE against the reference by more than 1e-6 (README: Speed). A table
-  // too long for that (16-bit data with fine features) is filtered.
+  // at most 1/32 of a step away (a step is one 8-bit value, or at most a
+  // quarter of the transfer function's narrowest feature:
+  // transfer_table_size), which moved no bench point's RMSE against the
+  // reference by more than 1e-6 (README: Speed). A table too long for that
+  // (wide data with fine features) is filtered.
   constexpr int kNearestRefine = 16;
   CorrectedTableParams cp;
   cp.length = sample_distance;
