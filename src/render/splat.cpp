@@ -97,14 +97,15 @@ glm::ivec4 rect_intersection(const glm::ivec4& a, const glm::ivec4& b) {
   return {lo, glm::max(hi - lo, glm::ivec2(0))};
 }
 
-// The pixels of camera c that the cuts of blocks [first, last) may cover in
-// a sheet of `scale` pixels per world unit: each block's centre (`block_xy`,
-// camera X and Y from the eye) +- the support's reach, as
-// splat_field.vert.glsl places the cut, and two pixels more for the
-// sprite's rounding and the float arithmetic. A sprite's fragments past its
-// cut add exactly 0, so a sheet holds non-zero values only in this rectangle.
+// The pixels of `bounds` (where the sheet is drawn) that the cuts of blocks
+// [first, last) may cover in a sheet of camera c, `scale` pixels per world
+// unit: each block's centre (`block_xy`, camera X and Y from the eye) +- the
+// support's reach, as splat_field.vert.glsl places the cut, and two pixels
+// more for the sprite's rounding and the float arithmetic. A sprite's
+// fragments past its cut add exactly 0, so a sheet holds non-zero values
+// only in this rectangle.
 glm::ivec4 sheet_rect(const Camera& c, const std::vector<glm::vec2>& block_xy, size_t first, size_t last,
-                      double scale, const glm::dvec2& reach) {
+                      double scale, const glm::dvec2& reach, const glm::ivec4& bounds) {
   if (last <= first) return glm::ivec4(0);
   glm::dvec2 lo(INFINITY), hi(-INFINITY);
   for (size_t i = first; i < last; ++i) {
@@ -114,7 +115,7 @@ glm::ivec4 sheet_rect(const Camera& c, const std::vector<glm::vec2>& block_xy, s
   const glm::dvec2 centre(0.5 * c.width, 0.5 * c.height);
   const glm::dvec2 p0 = centre + scale * (lo - reach) - 2.0, p1 = centre + scale * (hi + reach) + 2.0;
   const glm::ivec2 a(std::floor(p0.x), std::floor(p0.y)), b(std::ceil(p1.x), std::ceil(p1.y));
-  return rect_intersection({a, b - a}, {0, 0, c.width, c.height});
+  return rect_intersection({a, b - a}, bounds);
 }
 
 // A kernel list in depth order: buckets of `bucket` world units of depth
@@ -459,7 +460,7 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, bool early_terminatio
     const double scale = c.perspective ? focal / z : focal;
     glm::ivec4& back = held[k & 1];
     clear_sheet(k, back);
-    back = rect_intersection(sheet_rect(c, block_xy, first, last, scale, glm::dvec2(reach)), box_rect);
+    back = sheet_rect(c, block_xy, first, last, scale, glm::dvec2(reach), box_rect);
     if (last > first) splat_sheet(splatting, c, k, z, scale, first, last, box_rect, stats);
     const glm::ivec4 slab = rect_union(held[(k - 1) & 1], back);
     if (is_empty(slab)) continue;
