@@ -10,7 +10,7 @@ set(GLAD_DIR ${CMAKE_BINARY_DIR}/glad)
 add_custom_command(
   OUTPUT ${GLAD_DIR}/src/gl.c ${GLAD_DIR}/include/glad/gl.h
   COMMAND ${LAMINA_SYSTEM_PYTHON} -m glad --quiet --reproducible --api gl:core=4.5
-          --extensions GL_KHR_debug,GL_ARB_debug_output --out-path ${GLAD_DIR} c
+          --extensions GL_KHR_debug,GL_ARB_debug_output,GL_EXT_shader_framebuffer_fetch --out-path ${GLAD_DIR} c
   COMMENT "Generating the GL 4.5 core loader with glad"
   VERBATIM)
 add_library(glad STATIC ${GLAD_DIR}/src/gl.c)

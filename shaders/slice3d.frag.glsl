@@ -30,7 +30,10 @@
 // COUNT_SAMPLES (adds the samples taken to a counter), CORRECTED_TABLE
 // (orthographic: the main loop reads opacity and premultiplied colour for d
 // from a table instead of evaluating exp), TERMINATE
-// (front to back: a ray ends within the slab once it is opaque), SHADING
+// (front to back: a ray ends within the slab once it is opaque),
+// FETCH_TERMINATION (with TERMINATE: the fragment reads its pixel's
+// composite of the boxes in front, composites under it itself, with
+// blending off, and ends the ray where the whole composite turns opaque), SHADING
 // (Blinn-Phong headlight on the gradient, from six more samples), MIP (writes the largest
 // table coordinate for GL_MAX blending; mip_resolve.frag.glsl applies the
 // transfer function), PREINTEGRATED (each
@@ -39,6 +42,9 @@
 // from the ray's entry to the first plane and from the last plane to its exit
 // are classified as above, from the sample at the plane).
 
+#ifdef FETCH_TERMINATION
+#extension GL_EXT_shader_framebuffer_fetch : require
+#endif
 #ifdef COUNT_SAMPLES
 #extension GL_ARB_shader_storage_buffer_object : require
 #extension GL_ARB_shader_image_load_store : require
@@ -95,7 +101,11 @@ uniform sampler2D u_preintegrated;  // x: front scalar, y: back scalar; premulti
 uniform vec2 u_segment_map;            // its coordinate = data value * x + y
 #endif
 
+#ifdef FETCH_TERMINATION
+inout vec4 frag_color;  // in: the composite of the boxes in front of this one
+#else
 out vec4 frag_color;
+#endif
 
 #include "optical_depth.glsl"
 
@@ -253,6 +263,10 @@ vec4 classified_sample(Ray ray, float plane, bool interior) {
 #endif
 
 void main() {
+#ifdef FETCH_TERMINATION
+  vec4 in_front = frag_color;
+  if (in_front.a > u_terminal_opacity) return;  // terminated: the pixel keeps its composite
+#endif
   vec3 image_plane = u_pixel_origin + gl_FragCoord.x * u_pixel_right + gl_FragCoord.y * u_pixel_up;
   Ray ray;
   ray.origin = u_perspective ? u_eye : u_eye + image_plane;
@@ -296,7 +310,11 @@ void main() {
   if (u_perspective) ray.chord.x = max(ray.chord.x, 0.0);
   if (!(ray.chord.x < ray.chord.y)) planes = 0;
   vec4 composite = vec4(0.0);
-#ifdef TERMINATE
+#if defined(FETCH_TERMINATION)
+  // The pixel's opacity behind this fragment is in_front.a + (1 - in_front.a) composite.a,
+  // past u_terminal_opacity where composite.a passes this.
+  float opaque = (u_terminal_opacity - in_front.a) / (1.0 - in_front.a);
+#elif defined(TERMINATE)
   float opaque = u_terminal_opacity;  // early ray termination: the rest of a ray adds at most 1 - A
 #else
   float opaque = 2.0;
@@ -374,7 +392,12 @@ void main() {
     composite += (1.0 - composite.a) * classified_sample(ray, first + float(i), false);
   }
 #endif
+#ifdef FETCH_TERMINATION
+  // "Under": C = C_front + (1 - A_front) C, likewise A (the blend of the other paths).
+  frag_color = in_front + (1.0 - in_front.a) * composite;
+#else
   frag_color = composite;
+#endif
 #endif
 #ifdef COUNT_SAMPLES
   if (taken > 0) atomicAdd(samples_taken, uint(taken));

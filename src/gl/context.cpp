@@ -145,6 +145,7 @@ void Context::initialize_gl(GlProcLoader loader) {
   caps.rgba32f_renderable = color_attachment_complete(GL_RGBA32F);
   caps.rgba16f_renderable = color_attachment_complete(GL_RGBA16F);
   caps.software_rasteriser = renderer_.find("llvmpipe") != std::string::npos || renderer_.find("softpipe") != std::string::npos;
+  caps.framebuffer_fetch = GLAD_GL_EXT_shader_framebuffer_fetch;
   debug_errors_.clear();
   check_gl("querying the context's capabilities");
 }

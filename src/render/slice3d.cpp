@@ -240,6 +240,12 @@ Slice3dRenderer::Slice3dRenderer(Context& context, const Slice3dOptions& options
   options_.planes_per_slab = std::max(options_.planes_per_slab, 1);
   options_.termination_interval = std::max(options_.termination_interval, 1);
   context_.make_current();
+  const Capabilities& caps = context_.capabilities();
+  if (options_.termination_test == TerminationTest::framebuffer_fetch && !caps.framebuffer_fetch)
+    throw_usage("termination_test", "framebuffer_fetch needs GL_EXT_shader_framebuffer_fetch, which " +
+                                        context_.gl_renderer() + " does not have");
+  fetch_termination_ = options_.termination_test == TerminationTest::framebuffer_fetch ||
+                       (options_.termination_test == TerminationTest::automatic && caps.framebuffer_fetch);
   vertex_buffer_ = create_buffer();
   slice_vertices_ = create_interleaved_vertex_array(vertex_buffer_, {3, 4, 4, 3});
   no_vertices_ = create_vertex_array();
@@ -405,6 +411,7 @@ struct Slice3dRenderer::FramePlan {
   int width = 0;
   int height = 0;
   bool front_to_back = false;  // early termination: "under" front to back, else "over" back to front
+  bool fetch_termination = false;  // front to back through framebuffer fetch (TerminationTest)
   bool skip = false;           // empty-space skipping
   double widest = 1;           // 1 / cos of the widest ray's angle to the view
   int64_t texture_budget = 0;  // bytes the volume's textures may take
@@ -489,6 +496,7 @@ Slice3dRenderer::FramePlan Slice3dRenderer::plan_frame(const Camera& world_camer
   plan.width = world_camera.width;
   plan.height = world_camera.height;
   plan.front_to_back = params.early_termination && !params.mip;
+  plan.fetch_termination = plan.front_to_back && fetch_termination_;
   // A pre-integrated slab reaches d / cos(theta) beyond its plane; skipping
   // looks one brick ahead, so it needs the slab to fit in a brick.
   plan.widest = widest_ray(camera);
@@ -496,7 +504,9 @@ Slice3dRenderer::FramePlan Slice3dRenderer::plan_frame(const Camera& world_camer
   const double brick_side = options_.brick_size * smallest;
   plan.skip = params.skip_empty_space && !params.mip && (!params.preintegrated || plan.d * plan.widest <= brick_side);
   const Camera& c = plan.frame.camera;
-  plan.layout.planes_per_slab = options_.planes_per_slab;
+  // A fragment that knows its pixel's opacity needs no slab boundaries to stop at.
+  plan.layout.planes_per_slab =
+      plan.fetch_termination ? std::max<int64_t>(plan.frame.lattice.count(), 1) : options_.planes_per_slab;
   plan.layout.rays = ViewRays{plan.frame.lattice.normal, c.perspective, c.eye};
   plan.layout.pixel_size = 2 * std::max(c.half_height / plan.height, c.half_height * c.aspect() / plan.width);
   plan.layout.outer_margin = 1e-3 * smallest;
@@ -783,7 +793,7 @@ void Slice3dRenderer::begin_compositing(const FramePlan& plan, const RenderParam
     return;
   }
   target_.begin_frame(caps, plan.width, plan.height, params.framebuffer);
-  if (plan.front_to_back) bind_termination_target(plan.width, plan.height);
+  if (plan.front_to_back && !plan.fetch_termination) bind_termination_target(plan.width, plan.height);
 }
 
 void Slice3dRenderer::draw_run(const FramePlan& plan, const RenderParams& params, const std::vector<DrawBox>& run,
@@ -819,6 +829,12 @@ void Slice3dRenderer::draw_run(const FramePlan& plan, const RenderParams& params
     glViewport(0, 0, plan.width, plan.height);
     // Premultiplied back to front: C = C_src + (1 - A_src) C_dst, likewise A.
     glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    draw_range(0, vertices);
+  } else if (plan.fetch_termination) {
+    glBindFramebuffer(GL_FRAMEBUFFER, target_.framebuffer());
+    glViewport(0, 0, plan.width, plan.height);
+    // The shader composites "under" the pixel it reads (FETCH_TERMINATION), so nothing is blended.
+    glDisable(GL_BLEND);
     draw_range(0, vertices);
   } else {
     const glm::ivec4 scissor = box_scissor(plan.frame, plan.width, plan.height);
@@ -914,6 +930,7 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   if (part) defines.push_back("PART");
   const bool terminate = params.early_termination && !params.mip;
   if (terminate) defines.push_back("TERMINATE");
+  if (plan.fetch_termination) defines.push_back("FETCH_TERMINATION");
   const bool corrected = uses_corrected_table(plan, params);
   if (corrected) defines.push_back("CORRECTED_TABLE");
   const Program& p = programs_.get({"slice3d.vert.glsl", "slice3d.frag.glsl", defines});

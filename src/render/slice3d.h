@@ -27,12 +27,13 @@
 //   table corrected for d (transfer/opacity_correction.h) instead of
 //   evaluating exp.
 // - Early ray termination: the slabs are composited front to back ("under")
-//   and every termination_interval planes a full-screen pass writes depth 0
-//   where the accumulated opacity exceeds 1 - kTerminationEpsilon; the depth
-//   test then rejects later fragments there before they are shaded; within
-//   a slab, a ray stops once the slab alone makes it that opaque. What a
-//   terminated pixel leaves out is at most (1 - A) <= epsilon per channel
-//   (premultiplied colour never exceeds opacity).
+//   and a ray stops where its pixel's opacity exceeds 1 - kTerminationEpsilon.
+//   How a fragment learns it is the TerminationTest: it reads its pixel
+//   (framebuffer fetch), or every termination_interval planes a full-screen
+//   pass writes depth 0 where the pixel is opaque and the depth test rejects
+//   later fragments there (depth marking). What a terminated pixel leaves
+//   out is at most (1 - A) <= epsilon per channel (premultiplied colour
+//   never exceeds opacity).
 // - Work a scene does not ask for: the volume's texture (or page pool) is
 //   made on the first frame, gradients are central differences in the
 //   shader (no gradient texture), the pre-integration table only for --preintegrated (and
@@ -50,8 +51,8 @@
 // drawn as runs of boxes in visibility order, each run's pages uploaded
 // before it is drawn (paging/page_stream.h). Both paths take the same
 // samples with the same values, so they give the same image, but for float
-// rounding and, where early termination ends rays, its epsilon (a box cut
-// at a page ends a ray's compositing within a slab at another sample).
+// rounding and, where depth marking ends rays, its epsilon (a box cut at a
+// page ends a ray's compositing within a slab at another sample).
 //
 // A frame is a list of steps (draw): plan_frame, prepare_textures,
 // visible_boxes, then per run of pages place_pages and draw_run between
@@ -115,10 +116,30 @@ enum class EightBitTexels {
 // Larger volumes gain the same fifth of a frame for more memory than that.
 inline constexpr int64_t kWidenedTextureBytes = int64_t(256) << 20;
 
+// How early ray termination stops the samples behind an opaque pixel.
+enum class TerminationTest {
+  // framebuffer_fetch where the context has GL_EXT_shader_framebuffer_fetch
+  // (Mesa's drivers, llvmpipe included), else depth_marking.
+  automatic,
+  // Each fragment reads its pixel's composite so far, composites "under" it
+  // in the shader and stops its ray at the opacity one ray through all the
+  // boxes stops at. No marking passes or depth buffer, and every box is one
+  // slab of all its planes: on llvmpipe at 0.5-2 samples per voxel, frames
+  // take 0.74-0.86x the time of depth_marking on the engine, 0.85-0.96x on
+  // the head and 0.86-0.90x on the aneurism (README: Speed).
+  framebuffer_fetch,
+  // Slabs of planes_per_slab planes blended "under"; every
+  // termination_interval planes a full-screen pass writes depth 0 where the
+  // pixel is opaque, and the depth test rejects later fragments there.
+  // Within a slab a ray stops once its box alone makes it that opaque.
+  depth_marking,
+};
+
 struct Slice3dOptions {
   int brick_size = 8;               // voxels per brick side for empty-space skipping
-  int planes_per_slab = 128;        // lattice planes one fragment composites (geometry/slabs.h)
-  int termination_interval = 128;   // planes between early-termination passes (whole slabs)
+  int planes_per_slab = 128;        // lattice planes one fragment composites (geometry/slabs.h); framebuffer_fetch: all
+  TerminationTest termination_test = TerminationTest::automatic;
+  int termination_interval = 128;   // depth_marking: planes between its passes (whole slabs)
   Paging paging = Paging::automatic;  // automatic: pages only what does not fit one texture in the budget
   int page_size = 64;               // voxels per page side, rounded up to a multiple of brick_size
   int64_t max_pages = 0;            // pool slots at most (0: what the texture budget holds)
@@ -238,6 +259,7 @@ class Slice3dRenderer final : public VolumeRenderer {
 
   Context& context_;
   Slice3dOptions options_;
+  bool fetch_termination_ = false;        // options_.termination_test resolved for the context
   std::shared_ptr<const Volume> source_;  // the voxels, which textures and pages are filled from
   bool source_is_copy_ = false;           // set_volume's own copy, not the caller's
   bool partial_ = false;                  // source_ is a VolumePart's samples

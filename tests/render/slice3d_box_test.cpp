@@ -66,9 +66,11 @@ TEST_P(BoxTest, MatchesTheExactChordOpacity) {
   EXPECT_GT(covered_fraction(expected), 0.2);
   EXPECT_LE(e.rmse, 1e-3);
   EXPECT_DOUBLE_EQ(stats.sample_distance, 0.35);   // 2 slices per voxel: the smallest spacing / 2
-  // Early termination draws the planes front to back in batches with a marking pass between them.
+  // Early termination draws the planes front to back: in one draw where a fragment reads its pixel, else in
+  // batches with a marking pass between them.
   const int64_t batches = (stats.slices + Slice3dOptions{}.termination_interval - 1) / Slice3dOptions{}.termination_interval;
-  EXPECT_EQ(stats.draw_calls, 2 * batches - 1);
+  const bool fetch = test::shared_context(Backend::egl).capabilities().framebuffer_fetch;
+  EXPECT_EQ(stats.draw_calls, fetch ? 1 : 2 * batches - 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(Views, BoxTest,

@@ -149,38 +149,86 @@ TEST(Skip, ReclassifiesWhenTheTransferFunctionChanges) {
   EXPECT_EQ(compare_images(render(*renderer, camera, with(true, true)).image, narrow.image).max_abs, 0.0);
 }
 
+const char* test_name(TerminationTest t) {
+  return t == TerminationTest::framebuffer_fetch ? "framebuffer fetch" : "depth marking";
+}
+
 // Front to back with termination against back to front without: the
 // neglected light is at most epsilon per channel (plus float rounding of
-// the other compositing order).
+// the other compositing order), whichever test finds the opaque pixels.
 TEST(Skip, EarlyTerminationStaysWithinEpsilon) {
   LAMINA_REQUIRE_SHARED(path, "ct_engine_256x256x128_u8.vti");
   const Volume volume = read_volume(path);
-  auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
-  renderer->set_volume(volume);
-  renderer->set_transfer_function(metal_tf());
+  Context& context = test::shared_context(Backend::egl);
+  for (TerminationTest test : {TerminationTest::framebuffer_fetch, TerminationTest::depth_marking}) {
+    if (test == TerminationTest::framebuffer_fetch && !context.capabilities().framebuffer_fetch) {
+      std::cout << "skipped framebuffer fetch: " << context.gl_renderer() << " lacks GL_EXT_shader_framebuffer_fetch\n";
+      continue;
+    }
+    Slice3dRenderer renderer(context, Slice3dOptions{.termination_test = test});
+    renderer.set_volume(volume);
+    renderer.set_transfer_function(metal_tf());
+    for (bool perspective : {false, true}) {
+      const Camera camera = test::view_camera(volume, -35, 25, 128, perspective);
+      const Frame all = render(renderer, camera, with(false, false));
+      const Frame terminated = render(renderer, camera, with(false, true));
+      const Frame both = render(renderer, camera, with(true, true));
+      const ErrorMetrics e = compare_images(terminated.image, all.image);
+      const ErrorMetrics b = compare_images(both.image, all.image);
+      std::cout << "engine metal" << (perspective ? " (perspective)" : "") << ", " << test_name(test)
+                << ": early termination shades " << terminated.stats.samples << " of " << all.stats.samples
+                << " samples (" << terminated.stats.fragments_shaded << " of " << all.stats.fragments_shaded
+                << " fragments), max difference " << e.max_abs << "; with skipping too " << both.stats.samples
+                << " samples, max difference " << b.max_abs << "\n";
+      write_png(test::scratch_dir(std::string("terminate") + (perspective ? "-perspective" : "")) + "/slice3d.png",
+                terminated.image, glm::vec3(0.0f));
+      EXPECT_GT(covered_fraction(all.image), 0.15);
+      EXPECT_LE(e.max_abs, kTerminationEpsilon + 1e-5);
+      EXPECT_LE(b.max_abs, kTerminationEpsilon + 1e-5);
+      EXPECT_GT(e.max_abs, 0.0) << "the front-to-back path was not taken";
+      EXPECT_LT(terminated.stats.samples, 0.8 * double(all.stats.samples));
+      EXPECT_LT(both.stats.samples, terminated.stats.samples);
+      EXPECT_GT(terminated.stats.samples_skipped, 0.2 * double(all.stats.samples));
+      if (test == TerminationTest::depth_marking) {
+        // Marking passes between slabs, and the depth test rejecting fragments after them.
+        EXPECT_LT(terminated.stats.fragments_shaded, all.stats.fragments_shaded);
+        EXPECT_GT(terminated.stats.draw_calls, 2);
+      } else {
+        EXPECT_EQ(terminated.stats.draw_calls, 1) << "one draw of one slab per box, no passes";
+      }
+    }
+  }
+}
+
+// With framebuffer fetch a fragment stops its ray where the composite of
+// all the boxes in front turns opaque, so the boxes of skipping end each ray
+// at the sample one box of the whole volume ends it at: the images agree
+// but for float rounding, and skipping takes fewer samples than depth
+// marking, whose fragments stop only where their own box is opaque.
+TEST(Skip, FramebufferFetchEndsRaysWhereOneBoxDoes) {
+  LAMINA_REQUIRE_SHARED(path, "ct_engine_256x256x128_u8.vti");
+  const Volume volume = read_volume(path);
+  Context& context = test::shared_context(Backend::egl);
+  if (!context.capabilities().framebuffer_fetch)
+    GTEST_SKIP() << context.gl_renderer() << " lacks GL_EXT_shader_framebuffer_fetch";
+  Slice3dRenderer fetch(context, Slice3dOptions{.termination_test = TerminationTest::framebuffer_fetch});
+  Slice3dRenderer marking(context, Slice3dOptions{.termination_test = TerminationTest::depth_marking});
+  for (Slice3dRenderer* r : {&fetch, &marking}) {
+    r->set_volume(volume);
+    r->set_transfer_function(metal_tf());
+  }
   for (bool perspective : {false, true}) {
-    const Camera camera = test::view_camera(volume, -35, 25, 128, perspective);
-    const Frame all = render(*renderer, camera, with(false, false));
-    const Frame terminated = render(*renderer, camera, with(false, true));
-    const Frame both = render(*renderer, camera, with(true, true));
-    const ErrorMetrics e = compare_images(terminated.image, all.image);
-    const ErrorMetrics b = compare_images(both.image, all.image);
-    std::cout << "engine metal" << (perspective ? " (perspective)" : "") << ": early termination shades "
-              << terminated.stats.samples << " of " << all.stats.samples << " samples ("
-              << terminated.stats.fragments_shaded << " of " << all.stats.fragments_shaded
-              << " fragments), max difference " << e.max_abs << "; with skipping too " << both.stats.samples
-              << " samples, max difference " << b.max_abs << "\n";
-    write_png(test::scratch_dir(std::string("terminate") + (perspective ? "-perspective" : "")) + "/slice3d.png",
-              terminated.image, glm::vec3(0.0f));
-    EXPECT_GT(covered_fraction(all.image), 0.15);
-    EXPECT_LE(e.max_abs, kTerminationEpsilon + 1e-5);
-    EXPECT_LE(b.max_abs, kTerminationEpsilon + 1e-5);
-    EXPECT_GT(e.max_abs, 0.0) << "the front-to-back path was not taken";
-    EXPECT_LT(terminated.stats.samples, 0.8 * double(all.stats.samples));
-    EXPECT_LT(both.stats.samples, terminated.stats.samples);
-    EXPECT_LT(terminated.stats.fragments_shaded, all.stats.fragments_shaded);
-    EXPECT_GT(terminated.stats.samples_skipped, 0.2 * double(all.stats.samples));
-    EXPECT_GT(terminated.stats.draw_calls, 2);
+    const Camera camera = test::view_camera(volume, 50, -20, 128, perspective);
+    const Frame one_box = render(fetch, camera, with(false, true));
+    const Frame boxes = render(fetch, camera, with(true, true));
+    const Frame marked = render(marking, camera, with(true, true));
+    const ErrorMetrics e = compare_images(boxes.image, one_box.image);
+    std::cout << "engine metal" << (perspective ? " (perspective)" : "") << ": " << boxes.stats.samples
+              << " samples in " << boxes.stats.slab_polygons << " boxes (" << marked.stats.samples
+              << " with depth marking), max difference to one box " << e.max_abs << ", p99 " << e.p99 << "\n";
+    EXPECT_GT(boxes.stats.slab_polygons, 10);
+    EXPECT_LE(e.max_abs, 1e-5);
+    EXPECT_LT(boxes.stats.samples, marked.stats.samples);
   }
 }
 
