@@ -46,15 +46,11 @@ struct SlabGeometry {
   std::vector<SlabVertex> vertices;
   std::vector<GLint> slab_start;     // first vertex of each slab of planes drawn, and the end
   std::vector<int64_t> slab_planes;  // planes in each of them
+  std::vector<int64_t> slab_planes_drawn;  // of those, the run some box is drawn on (FrameStats::slices)
   std::vector<int64_t> slab_index;   // which slab of the lattice each is
   int64_t polygons = 0;
   int64_t polygon_vertices = 0;
   int64_t slabs() const { return int64_t(slab_start.size()) - 1; }
-  int64_t planes() const {
-    int64_t n = 0;
-    for (int64_t p : slab_planes) n += p;
-    return n;
-  }
 };
 
 // How the slabs of a frame are cut and covered.
@@ -98,6 +94,8 @@ SlabGeometry build_slabs(const Box& volume_box, const Boxes& boxes, const SliceL
   const int64_t slabs = (lattice.count() + per_slab - 1) / per_slab;
   std::vector<std::vector<SlabVertex>> slab_vertices(size_t(std::max<int64_t>(slabs, 0)));
   std::vector<int64_t> polygons(slab_vertices.size(), 0), corners(slab_vertices.size(), 0);
+  // The planes some box of the slab is drawn on: [drawn_lo, drawn_hi].
+  std::vector<int64_t> drawn_lo(slab_vertices.size(), INT64_MAX), drawn_hi(slab_vertices.size(), INT64_MIN);
   parallel_for(0, slabs, [&](int64_t i) {
     const auto [first, last] = slab_planes(lattice, per_slab, i, slabs, front_to_back);
     for (size_t n = 0; n < boxes.size(); ++n) {
@@ -120,6 +118,8 @@ SlabGeometry build_slabs(const Box& volume_box, const Boxes& boxes, const SliceL
           out.push_back({glm::vec3(p), vlo, vhi, boxes[b].texel_offset});
       ++polygons[size_t(i)];
       corners[size_t(i)] += int64_t(polygon.size());
+      drawn_lo[size_t(i)] = std::min(drawn_lo[size_t(i)], lo);
+      drawn_hi[size_t(i)] = std::max(drawn_hi[size_t(i)], hi);
     }
   }, 0, 1);
   SlabGeometry geometry;
@@ -129,9 +129,10 @@ SlabGeometry build_slabs(const Box& volume_box, const Boxes& boxes, const SliceL
   for (int64_t i = 0; i < slabs; ++i) {
     const std::vector<SlabVertex>& v = slab_vertices[size_t(i)];
     if (v.empty()) continue;
-    const auto [first, last] = slab_planes(lattice, per_slab, i, slabs, front_to_back);
     geometry.slab_start.push_back(GLint(geometry.vertices.size()));
+    const auto [first, last] = slab_planes(lattice, per_slab, i, slabs, front_to_back);
     geometry.slab_planes.push_back(last - first + 1);
+    geometry.slab_planes_drawn.push_back(drawn_hi[size_t(i)] - drawn_lo[size_t(i)] + 1);
     geometry.slab_index.push_back(front_to_back ? i : slabs - 1 - i);
     geometry.vertices.insert(geometry.vertices.end(), v.begin(), v.end());
     geometry.polygons += polygons[size_t(i)];
@@ -800,7 +801,7 @@ void Slice3dRenderer::draw_run(const FramePlan& plan, const RenderParams& params
                                bool last_run, FrameStats& stats) {
   const SlabGeometry geometry = build_slabs(plan.frame.box, run, plan.frame.lattice, plan.layout, plan.front_to_back);
   for (size_t g = 0; g < geometry.slab_index.size(); ++g)
-    slab_planes_drawn_[size_t(geometry.slab_index[g])] = geometry.slab_planes[g];
+    slab_planes_drawn_[size_t(geometry.slab_index[g])] = geometry.slab_planes_drawn[g];
   stats.slab_polygons += geometry.polygons;
   stats.polygon_vertices += geometry.polygon_vertices;
   stats.triangles += int64_t(geometry.vertices.size() / 3);
