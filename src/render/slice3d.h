@@ -125,8 +125,8 @@ enum class TerminationTest {
   // in the shader and stops its ray at the opacity one ray through all the
   // boxes stops at. No marking passes or depth buffer, and every box is one
   // slab of all its planes: on llvmpipe at 0.5-2 samples per voxel, frames
-  // take 0.74-0.86x the time of depth_marking on the engine, 0.85-0.96x on
-  // the head and 0.86-0.90x on the aneurism (README: Speed).
+  // take 0.74-0.86x the time of depth_marking on the engine, 0.85-0.95x on
+  // the head and 0.87-0.90x on the aneurism (README: Speed).
   framebuffer_fetch,
   // Slabs of planes_per_slab planes blended "under"; every
   // termination_interval planes a full-screen pass writes depth 0 where the
