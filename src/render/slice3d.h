@@ -119,7 +119,7 @@ inline constexpr int64_t kWidenedTextureBytes = int64_t(256) << 20;
 // How early ray termination stops the samples behind an opaque pixel.
 enum class TerminationTest {
   // framebuffer_fetch where the context has GL_EXT_shader_framebuffer_fetch
-  // (Mesa's drivers, llvmpipe included), else depth_marking.
+  // (llvmpipe and some other Mesa drivers), else depth_marking.
   automatic,
   // Each fragment reads its pixel's composite so far, composites "under" it
   // in the shader and stops its ray at the opacity one ray through all the
