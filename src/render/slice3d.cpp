@@ -825,17 +825,16 @@ void Slice3dRenderer::draw_run(const FramePlan& plan, const RenderParams& params
     glViewport(0, 0, plan.width, plan.height);
     glBlendEquation(GL_MAX);
     draw_range(0, vertices);
-  } else if (!plan.front_to_back) {
+  } else if (!plan.front_to_back || plan.fetch_termination) {
     glBindFramebuffer(GL_FRAMEBUFFER, target_.framebuffer());
     glViewport(0, 0, plan.width, plan.height);
-    // Premultiplied back to front: C = C_src + (1 - A_src) C_dst, likewise A.
-    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    draw_range(0, vertices);
-  } else if (plan.fetch_termination) {
-    glBindFramebuffer(GL_FRAMEBUFFER, target_.framebuffer());
-    glViewport(0, 0, plan.width, plan.height);
-    // The shader composites "under" the pixel it reads (FETCH_TERMINATION), so nothing is blended.
-    glDisable(GL_BLEND);
+    if (plan.fetch_termination) {
+      // The shader composites "under" the pixel it reads (FETCH_TERMINATION), so nothing is blended.
+      glDisable(GL_BLEND);
+    } else {
+      // Premultiplied back to front: C = C_src + (1 - A_src) C_dst, likewise A.
+      glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    }
     draw_range(0, vertices);
   } else {
     const glm::ivec4 scissor = box_scissor(plan.frame, plan.width, plan.height);
