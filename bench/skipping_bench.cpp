@@ -8,8 +8,9 @@
 //     aneurism with their default transfer functions, in the view of
 //     `lamina bench` (azimuth 30, elevation 20); "efficiency" is the default
 //     frame's samples per millisecond over those of the frame without skipping;
-//   - 8-bit data held as R8 against widened to R16 (EightBitTexels), the
-//     default frame of the engine and the aneurism.
+//   - 8- and 16-bit data held in their own precision (R8, R16) against as
+//     floats (TexelFormat), the default frame of the engine, the aneurism
+//     and the head.
 // Each benchmark draws the two sides' frames alternately, so the machine's
 // noise hits both alike, and reports each side's median frame time and the
 // median of the per-pair ratios; the work counters come from one more
@@ -170,14 +171,15 @@ void BM_EngineSampleEfficiency(benchmark::State& s) { efficiency(s, engine()); }
 void BM_HeadSampleEfficiency(benchmark::State& s) { efficiency(s, head()); }
 void BM_AneurismSampleEfficiency(benchmark::State& s) { efficiency(s, aneurism()); }
 
-// The default frame, 8-bit data as R8 against widened to R16.
-void eight_bit_texels(benchmark::State& s, const Volume& volume) {
-  Slice3dRenderer r8(context(), {.eight_bit_texels = EightBitTexels::r8});
-  Slice3dRenderer r16(context(), {.eight_bit_texels = EightBitTexels::r16});
-  compare_sides(s, volume, resolve_transfer_function("default", volume), {r8, {}}, {r16, {}}, false, 30, 20);
+// The default frame, the data in its own precision against as floats.
+void texel_format(benchmark::State& s, const Volume& volume) {
+  Slice3dRenderer native(context(), {.texel_format = TexelFormat::native});
+  Slice3dRenderer floats(context(), {.texel_format = TexelFormat::float32});
+  compare_sides(s, volume, resolve_transfer_function("default", volume), {native, {}}, {floats, {}}, false, 30, 20);
 }
-void BM_EngineEightBitTexels(benchmark::State& s) { eight_bit_texels(s, engine()); }
-void BM_AneurismEightBitTexels(benchmark::State& s) { eight_bit_texels(s, aneurism()); }
+void BM_EngineTexelFormat(benchmark::State& s) { texel_format(s, engine()); }
+void BM_AneurismTexelFormat(benchmark::State& s) { texel_format(s, aneurism()); }
+void BM_HeadTexelFormat(benchmark::State& s) { texel_format(s, head()); }
 
 void BM_AneurismSkipping(benchmark::State& s) {
   compare(s, aneurism(), vessel_tf(), skipping(false, false), skipping(true, false));
@@ -208,8 +210,9 @@ LAMINA_PAIR_BENCHMARK(BM_EngineShadingCostWithoutSkipping);
 LAMINA_PAIR_BENCHMARK(BM_EngineSampleEfficiency);
 LAMINA_PAIR_BENCHMARK(BM_HeadSampleEfficiency);
 LAMINA_PAIR_BENCHMARK(BM_AneurismSampleEfficiency);
-LAMINA_PAIR_BENCHMARK(BM_EngineEightBitTexels);
-LAMINA_PAIR_BENCHMARK(BM_AneurismEightBitTexels);
+LAMINA_PAIR_BENCHMARK(BM_EngineTexelFormat);
+LAMINA_PAIR_BENCHMARK(BM_AneurismTexelFormat);
+LAMINA_PAIR_BENCHMARK(BM_HeadTexelFormat);
 
 }  // namespace
 }  // namespace lamina

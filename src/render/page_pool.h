@@ -22,8 +22,8 @@ int64_t gl_free_texture_memory_kb();
 class PagePool {
  public:
   // Allocates the textures (throws a GL error when they do not fit);
-  // `widen_8bit`: volume_texel_format's.
-  PagePool(const Volume& volume, const PageLayout& layout, bool widen_8bit = false);
+  // `float_texels`: volume_texel_format's.
+  PagePool(const Volume& volume, const PageLayout& layout, bool float_texels = false);
 
   const PageLayout& layout() const { return layout_; }
   const Texture& values() const { return values_; }

@@ -526,35 +526,34 @@ int64_t Slice3dRenderer::texture_budget(const RenderParams& params) const {
       {params.texture_budget_mb, gl_free_texture_memory_kb(), physical_memory_bytes(), params.host_memory_mb});
 }
 
-// A part in a texture of 16- or 32-bit texels (8-bit data widened
+// A part in a texture of 16- or 32-bit texels (8-bit data as floats
 // included), in one texture, filters through the PART shader variant
 // (shaders/slice3d.frag.glsl, texture_point), whose texture has power-of-two
 // sides; R8 textures filter with 8-bit weights, which the QUANTISE variant
 // already makes the same in a texture of any size.
 bool Slice3dRenderer::part_exact() const { return partial_ && texture_texel_bytes() > 1; }
 
-// Sets widened_ for this frame's textures; a change drops the textures held.
-void Slice3dRenderer::choose_eight_bit_texels(int64_t budget) {
-  bool widen = false;
-  const bool eight_bit = texel_bytes(volume_.type) == 1;
-  if (eight_bit && options_.eight_bit_texels == EightBitTexels::r16) widen = true;
-  if (eight_bit && options_.eight_bit_texels == EightBitTexels::automatic) {
+// Sets float_texels_ for this frame's textures; a change drops the textures held.
+void Slice3dRenderer::choose_texel_format(int64_t budget) {
+  const bool integer = volume_texel_format(volume_).internal_format != GL_R32F;
+  bool as_float = integer && options_.texel_format == TexelFormat::float32;
+  if (integer && options_.texel_format == TexelFormat::automatic) {
     // Decided on the whole volume (a part's renderer holds its geometry),
     // so that every rank of a distributed frame decides as one process does.
     const Capabilities& caps = context_.capabilities();
-    const int64_t widened_bytes = volume_.voxel_count() * int64_t(volume_texel_format(volume_, true).texture_texel_bytes);
-    widen = caps.software_rasteriser && options_.paging != Paging::always &&
-            glm::all(glm::lessThanEqual(volume_.dims, glm::ivec3(caps.max_3d_texture_size))) &&
-            widened_bytes <= std::min(kWidenedTextureBytes, budget);
+    const int64_t float_bytes = volume_.voxel_count() * int64_t(volume_texel_format(volume_, true).texture_texel_bytes);
+    as_float = caps.software_rasteriser && options_.paging != Paging::always &&
+               glm::all(glm::lessThanEqual(volume_.dims, glm::ivec3(caps.max_3d_texture_size))) &&
+               float_bytes <= std::min(kFloatTextureBytes, budget);
   }
-  if (widen == widened_) return;
+  if (as_float == float_texels_) return;
   volume_texture_.reset();
   pool_.reset();
-  widened_ = widen;
+  float_texels_ = as_float;
 }
 
 int64_t Slice3dRenderer::texture_texel_bytes() const {
-  return int64_t(volume_texel_format(volume_, widened_).texture_texel_bytes);
+  return int64_t(volume_texel_format(volume_, float_texels_).texture_texel_bytes);
 }
 
 glm::ivec3 Slice3dRenderer::texture_dims() const {
@@ -574,7 +573,7 @@ bool Slice3dRenderer::fits_one_texture(int64_t budget) const {
 }
 
 void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams& params) {
-  choose_eight_bit_texels(plan.texture_budget);
+  choose_texel_format(plan.texture_budget);
   if (params.preintegrated) update_preintegration(plan.d);
   if (uses_corrected_table(plan, params)) update_corrected_table(plan.d);
   ghost_ = ghost_voxels(volume_.spacing, plan.d, plan.widest, params);
@@ -600,7 +599,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   // until it takes them; the frame streams through a smaller pool.
   while (true) {
     try {
-      pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp), widened_);
+      pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp), float_texels_);
       return;
     } catch (const Error& e) {
       const int64_t slots = make_page_layout(volume_.dims, volume_.spacing, lp).capacity();
@@ -613,7 +612,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
 // Allocates the one texture and fills z-layers until all are or the budget is spent.
 void Slice3dRenderer::upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start) {
   if (!volume_texture_) {
-    volume_texture_ = allocate_volume_texture(*source_, context_.capabilities(), texture_dims(), widened_);
+    volume_texture_ = allocate_volume_texture(*source_, context_.capabilities(), texture_dims(), float_texels_);
     uploaded_layers_ = 0;
   }
   // At least one chunk a step, so any budget makes progress.
@@ -631,7 +630,7 @@ double Slice3dRenderer::upload_step(const Camera& world_camera, const RenderPara
   const auto start = std::chrono::steady_clock::now();
   context_.make_current();
   const FramePlan plan = plan_frame(world_camera, params);
-  choose_eight_bit_texels(plan.texture_budget);
+  choose_texel_format(plan.texture_budget);
   if (fits_one_texture(plan.texture_budget)) {
     pool_.reset();
     upload_texture_layers(budget_ms, start);

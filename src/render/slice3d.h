@@ -94,27 +94,28 @@ inline constexpr double kTerminationEpsilon = 1.0 / 4096.0;
 
 enum class Paging { automatic, always };
 
-// How slice3d holds 8-bit data in texture memory: as R8, or widened to R16
-// of the same values (render/volume_texture.h). llvmpipe filters R16 in
-// float, and its frames take 15-22% less time than with its 8-bit filter
-// and QUANTISE's rounding (README: Speed), for twice the texture memory;
-// GPUs filter 8-bit texels at full rate.
-enum class EightBitTexels {
-  // R16 on a software rasteriser (Capabilities::software_rasteriser) when
-  // the whole volume widened fits one texture in the budget and in
-  // kWidenedTextureBytes, else R8. A volume too large for that pages as
-  // R8, so that a paged frame samples exactly what one R8 texture does
-  // (QUANTISE) and a budget holds as many pages as before; only a
-  // distributed part whose padded texture misses its budget pages widened
-  // (float rounding, as 16-bit data pages).
+// How slice3d holds 8- and 16-bit data in texture memory: in its own
+// precision (R8, R16) or as R32F of the same texel values
+// (render/volume_texture.h). llvmpipe filters 32-bit floats fastest, R16
+// next (both with float weights) and R8 slowest (8-bit weights, and
+// QUANTISE's rounding in front): see README: Speed for the frame times.
+// Floats take 4 bytes a voxel; GPUs filter R8 and R16 at full rate.
+enum class TexelFormat {
+  // float32 on a software rasteriser (Capabilities::software_rasteriser)
+  // when the whole volume as floats fits one texture in the budget and in
+  // kFloatTextureBytes, else native. A volume too large for that pages in
+  // its own precision, so that a paged frame samples exactly what one
+  // native texture does (QUANTISE for R8) and a budget holds as many pages
+  // as before; only a distributed part whose padded texture misses its
+  // budget pages as floats (float rounding, as 16-bit data pages).
   automatic,
-  r8,
-  r16,
+  native,
+  float32,
 };
 
-// The largest widened texture `automatic` makes: a volume of 512^3 voxels.
-// Larger volumes gain the same fifth of a frame for more memory than that.
-inline constexpr int64_t kWidenedTextureBytes = int64_t(256) << 20;
+// The largest float texture `automatic` makes: a volume of 512^3 voxels.
+// Larger volumes gain the same share of a frame for more memory than that.
+inline constexpr int64_t kFloatTextureBytes = int64_t(512) << 20;
 
 // How early ray termination stops the samples behind an opaque pixel.
 enum class TerminationTest {
@@ -143,7 +144,7 @@ struct Slice3dOptions {
   Paging paging = Paging::automatic;  // automatic: pages only what does not fit one texture in the budget
   int page_size = 64;               // voxels per page side, rounded up to a multiple of brick_size
   int64_t max_pages = 0;            // pool slots at most (0: what the texture budget holds)
-  EightBitTexels eight_bit_texels = EightBitTexels::automatic;
+  TexelFormat texel_format = TexelFormat::automatic;
 };
 
 // Distributed rendering (src/distributed): a part of a volume. The renderer
@@ -234,7 +235,7 @@ class Slice3dRenderer final : public VolumeRenderer {
 
   void adopt_geometry(const Volume& volume);
   bool part_exact() const;
-  void choose_eight_bit_texels(int64_t budget);
+  void choose_texel_format(int64_t budget);
   double leaf_volume_cost(const FramePlan& plan) const;
   int64_t texture_texel_bytes() const;
   glm::ivec3 texture_dims() const;
@@ -282,7 +283,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   std::optional<BrickClassKey> classified_for_;
   // The boxes drawn: a tree over the bricks drawn, rebuilt when they change.
   BrickTreeParams tree_params_;
-  bool widened_ = false;  // 8-bit data held as R16 (EightBitTexels)
+  bool float_texels_ = false;  // 8- or 16-bit data held as R32F (TexelFormat)
   std::optional<std::vector<uint8_t>> tree_drawn_;
   BrickTree tree_;
 

@@ -46,25 +46,25 @@ std::vector<float> as_float(const Volume& volume) {
 
 }  // namespace
 
-VolumeTexels volume_texel_format(const Volume& volume, bool widen_8bit) {
+VolumeTexels volume_texel_format(const Volume& volume, bool float_texels) {
   const double slope = volume.rescale_slope, intercept = volume.rescale_intercept;
   VolumeTexels t;
   switch (volume.type) {
     case VoxelType::u8:
     case VoxelType::i8:
-      t.internal_format = widen_8bit ? GL_R16 : GL_R8;
+      t.internal_format = float_texels ? GL_R32F : GL_R8;
       t.type = GL_UNSIGNED_BYTE;
       t.texel_bytes = 1;
-      t.texture_texel_bytes = widen_8bit ? 2 : 1;
+      t.texture_texel_bytes = float_texels ? 4 : 1;
       t.value_scale = 255.0 * slope;
       t.value_offset = intercept - (volume.type == VoxelType::i8 ? 128.0 * slope : 0.0);
       break;
     case VoxelType::u16:
     case VoxelType::i16:
-      t.internal_format = GL_R16;
+      t.internal_format = float_texels ? GL_R32F : GL_R16;
       t.type = GL_UNSIGNED_SHORT;
       t.texel_bytes = 2;
-      t.texture_texel_bytes = 2;
+      t.texture_texel_bytes = float_texels ? 4 : 2;
       t.value_scale = 65535.0 * slope;
       t.value_offset = intercept - (volume.type == VoxelType::i16 ? 32768.0 * slope : 0.0);
       break;
@@ -104,14 +104,14 @@ int upload_chunk_layers(const Volume& volume) {
 }
 
 VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels,
-                                      bool widen_8bit) {
+                                      bool float_texels) {
   check_fits(volume, caps);
   const glm::ivec3 d = texels == glm::ivec3(0) ? volume.dims : glm::max(texels, volume.dims);
   if (glm::any(glm::greaterThan(d, glm::ivec3(caps.max_3d_texture_size))))
     throw_gl("uploading " + volume.source, "a padded texture side exceeds GL_MAX_3D_TEXTURE_SIZE");
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
     throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
-  const VolumeTexels format = volume_texel_format(volume, widen_8bit);
+  const VolumeTexels format = volume_texel_format(volume, float_texels);
   VolumeTexture vt;
   vt.dims = d;
   vt.internal_format = format.internal_format;
@@ -159,8 +159,8 @@ void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, in
 }
 
 VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels,
-                                    bool widen_8bit) {
-  VolumeTexture vt = allocate_volume_texture(volume, caps, texels, widen_8bit);
+                                    bool float_texels) {
+  VolumeTexture vt = allocate_volume_texture(volume, caps, texels, float_texels);
   upload_volume_layers(volume, vt, 0, vt.dims.z);
   return vt;
 }

@@ -9,9 +9,11 @@
 //   u32, i32, f32 -> R32F (32-bit integers above 2^24 are rounded to float)
 // and the texel maps back to the data value (after the file's rescale) as
 //   data = texel * value_scale + value_offset.
-// 8-bit data may also be held widened, as R16 of the same values (unorm: the
-// GL stores c * 257 = c / 255 * 65535 exactly). The bytes still go up as
-// bytes, and the GL widens them; the texture takes twice the memory.
+// 8- and 16-bit data may also be held as floats, R32F of the same texel
+// values (c / 255, c / 65535, rounded to float). The bytes still go up as
+// bytes or shorts, and the GL converts them; the texture takes 4 bytes a voxel.
+// 16-bit data filters to the same values either way (float weights), 8-bit
+// data with float weights instead of R8's 8-bit ones.
 #pragma once
 
 #include <cstdint>
@@ -39,9 +41,9 @@ struct VolumeTexels {
 };
 // Throws a bad-input error when the voxel buffer does not match the dims.
 VolumeTexels encode_volume_texels(const Volume& volume);
-// The format alone (converted and stored stay empty); with `widen_8bit`,
-// 8-bit data is held as R16.
-VolumeTexels volume_texel_format(const Volume& volume, bool widen_8bit = false);
+// The format alone (converted and stored stay empty); with `float_texels`,
+// integer data is held as R32F.
+VolumeTexels volume_texel_format(const Volume& volume, bool float_texels = false);
 
 struct VolumeTexture {
   Texture texture;             // GL_TEXTURE_3D, GL_LINEAR, CLAMP_TO_EDGE
@@ -55,16 +57,16 @@ struct VolumeTexture {
 // (slice3d pages those) or the upload fails (out of memory). Types stored
 // in another form are converted a few layers at a time. `texels` (0: the
 // volume's dims) may be larger than the volume: the texels beyond it repeat
-// its last ones, as CLAMP_TO_EDGE would. `widen_8bit`: see volume_texel_format.
+// its last ones, as CLAMP_TO_EDGE would. `float_texels`: see volume_texel_format.
 VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps,
-                                    const glm::ivec3& texels = glm::ivec3(0), bool widen_8bit = false);
+                                    const glm::ivec3& texels = glm::ivec3(0), bool float_texels = false);
 
 // The same in steps, so that a viewer can upload a large volume over several
 // frames: the texture without texels (the same checks), then z-layers
 // [z_begin, z_end) of its texels; upload_volume_layers(volume, t, 0, t.dims.z)
 // after allocate_volume_texture is upload_volume_texture.
 VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps,
-                                      const glm::ivec3& texels = glm::ivec3(0), bool widen_8bit = false);
+                                      const glm::ivec3& texels = glm::ivec3(0), bool float_texels = false);
 void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, int z_begin, int z_end);
 // Z-layers of about 16 MiB of texels: a step's worth of upload_volume_layers.
 int upload_chunk_layers(const Volume& volume);

@@ -132,11 +132,11 @@ TEST(MpiRender, TransparentRanksAndMoreRanksThanBricks) {
   // Each rank's texture holds its box and ghosts, not the volume.
   const int64_t volume_bytes = images.report.at("volume_bytes");
   for (const nlohmann::json& r : images.report.at("per_rank")) {
-    // Less than the whole volume's texture, 8-bit data widened to 2 bytes
-    // (EightBitTexels) where the part's sides are also padded to powers of
-    // two: at most 2x its box per side, 2 bytes a texel.
-    EXPECT_LT(r.at("texture_bytes").get<int64_t>(), 2 * volume_bytes) << r.dump();
-    EXPECT_LE(r.at("texture_bytes").get<int64_t>(), 2 * 8 * r.at("box_bytes").get<int64_t>()) << r.dump();
+    // Less than the whole volume's texture, 8-bit data held as floats
+    // (TexelFormat) where the part's sides are also padded to powers of
+    // two: at most 2x its box per side, 4 bytes a texel.
+    EXPECT_LT(r.at("texture_bytes").get<int64_t>(), 4 * volume_bytes) << r.dump();
+    EXPECT_LE(r.at("texture_bytes").get<int64_t>(), 4 * 8 * r.at("box_bytes").get<int64_t>()) << r.dump();
     EXPECT_LT(r.at("box_bytes").get<int64_t>(), volume_bytes / 2) << r.dump();
   }
 

@@ -13,18 +13,22 @@
 namespace lamina {
 namespace {
 
-// The Marschner-Lobb phantom stored as u8, on dims no page size used divides.
-Volume u8_phantom(const glm::ivec3& dims) {
+// The Marschner-Lobb phantom stored as u8 (or u16), on dims no page size used divides.
+Volume u8_phantom(const glm::ivec3& dims, VoxelType type = VoxelType::u8) {
   PhantomParams pp;
   pp.dims = dims;
   pp.spacing = {1.0, 0.9, 1.2};
   const Volume f = make_marschner_lobb(pp);
   Volume v = f;
-  v.type = VoxelType::u8;
-  v.voxels.resize(size_t(f.voxel_count()));
+  v.type = type;
+  v.voxels.resize(size_t(f.voxel_count()) * voxel_size(type));
   const std::vector<float> values = data_values(f);
   const ValueRange r = data_range(f);
-  for (size_t i = 0; i < values.size(); ++i) v.voxels[i] = uint8_t(std::lround(255.0 * (values[i] - r.min) / r.width()));
+  for (size_t i = 0; i < values.size(); ++i) {
+    const double unit = (values[i] - r.min) / r.width();
+    if (type == VoxelType::u8) v.voxels[i] = uint8_t(std::lround(255.0 * unit));
+    else reinterpret_cast<uint16_t*>(v.voxels.data())[i] = uint16_t(std::lround(65535.0 * unit));
+  }
   update_stored_range(v);
   return v;
 }
@@ -48,12 +52,12 @@ struct View {
   double zoom;
 };
 
-// R8 textures, which a paged 8-bit volume always takes (EightBitTexels).
+// R8 textures, which a paged 8-bit volume always takes (TexelFormat).
 TEST(Paging, PagedAndOneTextureGiveTheSameImageInEveryModeAndView) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29});
   const TransferFunction tf = translucent_tf();
-  const Slice3dOptions single{.eight_bit_texels = EightBitTexels::r8};
+  const Slice3dOptions single{.texel_format = TexelFormat::native};
   Slice3dOptions paged = single;
   paged.paging = Paging::always;
   paged.page_size = 16;  // 3 x 3 x 2 pages, the last ones partial
@@ -166,7 +170,7 @@ TEST(Paging, WithEarlyTerminationThePathsDifferByLessThanItsEpsilon) {
   const Volume volume = u8_phantom({45, 38, 29});
   TransferFunction tf = translucent_tf();
   tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{100, 0.0}, OpacityPoint{140, 0.9}, OpacityPoint{255, 1.0}};
-  const Slice3dOptions single{.eight_bit_texels = EightBitTexels::r8};
+  const Slice3dOptions single{.texel_format = TexelFormat::native};
   Slice3dOptions paged = single;
   paged.paging = Paging::always;
   paged.page_size = 16;
@@ -188,47 +192,99 @@ TEST(Paging, WithEarlyTerminationThePathsDifferByLessThanItsEpsilon) {
   EXPECT_LE(d, kTerminationEpsilon + 1e-5);
 }
 
-// 8-bit data widened to R16 samples the same trilinear field with float
+// One frame in each texel format a volume may take: its own (R8, R16),
+// floats, what `automatic` chooses in one texture, and paged.
+struct TexelFormatFrames {
+  FrameStats native, floats, automatic, paged;
+  Image native_image, floats_image, paged_image;
+};
+
+class TexelFormatRenderers {
+ public:
+  TexelFormatRenderers(Context& context, const Volume& volume, const TransferFunction& tf)
+      : native_(context, {.texel_format = TexelFormat::native}),
+        floats_(context, {.texel_format = TexelFormat::float32}),
+        automatic_(context),
+        paged_(context, {.paging = Paging::always, .page_size = 16}) {
+    for (Slice3dRenderer* r : {&native_, &floats_, &automatic_, &paged_}) {
+      r->set_volume(volume);
+      r->set_transfer_function(tf);
+    }
+  }
+
+  TexelFormatFrames draw(const Camera& camera, const test::CompositingMode& mode) {
+    RenderParams params;
+    mode.apply(params);
+    TexelFormatFrames f;
+    f.native = native_.draw(camera, params);
+    f.native_image = native_.read_image();
+    f.floats = floats_.draw(camera, params);
+    f.floats_image = floats_.read_image();
+    f.automatic = automatic_.draw(camera, params);
+    f.paged = paged_.draw(camera, params);
+    f.paged_image = paged_.read_image();
+    return f;
+  }
+
+ private:
+  Slice3dRenderer native_, floats_, automatic_, paged_;
+};
+
+// 8-bit data held as floats samples the same trilinear field with float
 // weights instead of 8-bit ones: within the 8-bit weights' rounding of the R8
-// image, no further from the reference, at twice the texture memory; on a
-// software rasteriser it is the default for a volume held in one texture,
-// and pages stay R8.
-TEST(Paging, EightBitDataWidenedToR16IsTheR8ImageWithFinerWeights) {
+// image, no further from the reference, at 4 bytes a voxel; on a software
+// rasteriser it is the default for a volume held in one texture, and pages
+// stay R8.
+TEST(Paging, EightBitDataAsFloatsIsTheR8ImageWithFinerWeights) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29});
   const TransferFunction tf = translucent_tf();
-  Slice3dOptions paged{.paging = Paging::always, .page_size = 16};
-  Slice3dRenderer r8(context, {.eight_bit_texels = EightBitTexels::r8}),
-      r16(context, {.eight_bit_texels = EightBitTexels::r16}), automatic(context), automatic_paged(context, paged);
-  for (Slice3dRenderer* r : {&r8, &r16, &automatic, &automatic_paged}) {
-    r->set_volume(volume);
-    r->set_transfer_function(tf);
-  }
+  TexelFormatRenderers renderers(context, volume, tf);
+  const bool software = context.capabilities().software_rasteriser;
   for (const test::CompositingMode& mode : test::kCompositingModes) {
     const Camera camera = test::view_camera(volume, 30, 20, 56);
-    RenderParams params;
-    mode.apply(params);
-    const FrameStats narrow = r8.draw(camera, params), wide = r16.draw(camera, params);
-    EXPECT_EQ(wide.texture_bytes, 2 * narrow.texture_bytes);
-    EXPECT_EQ(narrow.texture_bytes, volume.voxel_count());
-    const FrameStats chosen = automatic.draw(camera, params);
-    automatic_paged.draw(camera, params);
-    const bool software = context.capabilities().software_rasteriser;
-    EXPECT_EQ(chosen.texture_bytes, software ? wide.texture_bytes : narrow.texture_bytes);
-    EXPECT_LE(compare_images(automatic_paged.read_image(), r8.read_image()).max_abs, 1e-6) << "pages stay R8";
+    const TexelFormatFrames f = renderers.draw(camera, mode);
+    EXPECT_EQ(f.native.texture_bytes, volume.voxel_count());
+    EXPECT_EQ(f.floats.texture_bytes, 4 * f.native.texture_bytes);
+    EXPECT_EQ(f.automatic.texture_bytes, software ? f.floats.texture_bytes : f.native.texture_bytes);
+    EXPECT_LE(compare_images(f.paged_image, f.native_image).max_abs, 1e-6) << "pages stay R8";
     ReferenceParams ref;
-    ref.shading = params.shading;
-    ref.mip = params.mip;
+    ref.shading = mode.shading;
+    ref.mip = mode.mip;
     const Image reference = render_reference(volume, tf, camera, ref);
-    const ErrorMetrics narrow_error = compare_images(r8.read_image(), reference);
-    const ErrorMetrics wide_error = compare_images(r16.read_image(), reference);
-    const double apart = compare_images(r16.read_image(), r8.read_image()).max_abs;
-    std::cout << mode.name << ": R16 vs R8 max " << apart << "; RMSE against the reference R8 " << narrow_error.rmse
-              << ", R16 " << wide_error.rmse << "\n";
+    const ErrorMetrics narrow_error = compare_images(f.native_image, reference);
+    const ErrorMetrics wide_error = compare_images(f.floats_image, reference);
+    const double apart = compare_images(f.floats_image, f.native_image).max_abs;
+    std::cout << mode.name << ": R32F vs R8 max " << apart << "; RMSE against the reference R8 " << narrow_error.rmse
+              << ", R32F " << wide_error.rmse << "\n";
     EXPECT_GT(apart, 0.0) << mode.name << ": the weights differ";
     // Shading differences the samples: its gradients move most.
     EXPECT_LE(apart, mode.shading ? 2.5e-2 : 4e-3) << mode.name;
     EXPECT_LE(wide_error.rmse, narrow_error.rmse * 1.02) << mode.name;
+  }
+}
+
+// 16-bit data filters with float weights as R16 and as floats: the same
+// image either way (float rounding), at 4 bytes a voxel instead of 2; pages
+// stay R16, and differ from one texture by the float rounding of their
+// texture coordinates (measured up to 2.6e-5, shaded).
+TEST(Paging, SixteenBitDataAsFloatsIsTheR16Image) {
+  Context& context = test::shared_context(Backend::egl);
+  const Volume volume = u8_phantom({45, 38, 29}, VoxelType::u16);
+  TexelFormatRenderers renderers(context, volume, translucent_tf());
+  const bool software = context.capabilities().software_rasteriser;
+  for (const test::CompositingMode& mode : test::kCompositingModes) {
+    const Camera camera = test::view_camera(volume, 30, 20, 56);
+    const TexelFormatFrames f = renderers.draw(camera, mode);
+    EXPECT_EQ(f.native.texture_bytes, 2 * volume.voxel_count());
+    EXPECT_EQ(f.floats.texture_bytes, 2 * f.native.texture_bytes);
+    EXPECT_EQ(f.automatic.texture_bytes, software ? f.floats.texture_bytes : f.native.texture_bytes);
+    EXPECT_GT(f.paged.pages_resident, 0);
+    const double apart = compare_images(f.floats_image, f.native_image).max_abs;
+    const double paged_apart = compare_images(f.paged_image, f.native_image).max_abs;
+    std::cout << mode.name << ": R32F vs R16 max " << apart << ", paged (R16) vs R16 " << paged_apart << "\n";
+    EXPECT_LE(apart, 1e-6) << mode.name;
+    EXPECT_LE(paged_apart, 1e-4) << mode.name;
   }
 }
 
