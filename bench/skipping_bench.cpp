@@ -10,7 +10,10 @@
 //     frame's samples per millisecond over those of the frame without skipping;
 //   - 8- and 16-bit data held in their own precision (R8, R16) against as
 //     floats (TexelFormat), the default frame of the engine, the aneurism
-//     and the head.
+//     and the head;
+//   - the default frame with and without trimming the empty bricks at the
+//     ends of a fragment's run (Slice3dOptions::trim_empty_bricks), at 0.75
+//     and 2 samples per voxel (the benchmark's argument, in hundredths).
 // Each benchmark draws the two sides' frames alternately, so the machine's
 // noise hits both alike, and reports each side's median frame time and the
 // median of the per-pair ratios; the work counters come from one more
@@ -181,6 +184,19 @@ void BM_EngineTexelFormat(benchmark::State& s) { texel_format(s, engine()); }
 void BM_AneurismTexelFormat(benchmark::State& s) { texel_format(s, aneurism()); }
 void BM_HeadTexelFormat(benchmark::State& s) { texel_format(s, head()); }
 
+// The default frame without and with trimming, at s.range(0) / 100 samples per voxel.
+void trimming(benchmark::State& s, const Volume& volume) {
+  Slice3dRenderer whole(context(), {.trim_empty_bricks = false});
+  Slice3dRenderer trimmed(context());
+  RenderParams params;
+  params.sample_distance = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z}) * 100.0 / double(s.range(0));
+  compare_sides(s, volume, resolve_transfer_function("default", volume), {whole, params}, {trimmed, params}, false, 30,
+                20);
+}
+void BM_EngineTrimEmptyBricks(benchmark::State& s) { trimming(s, engine()); }
+void BM_AneurismTrimEmptyBricks(benchmark::State& s) { trimming(s, aneurism()); }
+void BM_HeadTrimEmptyBricks(benchmark::State& s) { trimming(s, head()); }
+
 void BM_AneurismSkipping(benchmark::State& s) {
   compare(s, aneurism(), vessel_tf(), skipping(false, false), skipping(true, false));
 }
@@ -213,6 +229,9 @@ LAMINA_PAIR_BENCHMARK(BM_AneurismSampleEfficiency);
 LAMINA_PAIR_BENCHMARK(BM_EngineTexelFormat);
 LAMINA_PAIR_BENCHMARK(BM_AneurismTexelFormat);
 LAMINA_PAIR_BENCHMARK(BM_HeadTexelFormat);
+LAMINA_PAIR_BENCHMARK(BM_EngineTrimEmptyBricks)->Arg(75)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_AneurismTrimEmptyBricks)->Arg(75)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_HeadTrimEmptyBricks)->Arg(75)->Arg(200);
 
 }  // namespace
 }  // namespace lamina

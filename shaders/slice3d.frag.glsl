@@ -40,7 +40,8 @@
 // plane stands for the slab to the next plane along its ray, looked up in
 // the pre-integration table by the scalars at both ends; the partial pieces
 // from the ray's entry to the first plane and from the last plane to its exit
-// are classified as above, from the sample at the plane).
+// are classified as above, from the sample at the plane), TRIM_EMPTY (drops
+// the planes at the run's ends that lie in empty bricks: trim_empty_ends).
 
 #ifdef FETCH_TERMINATION
 #extension GL_EXT_shader_framebuffer_fetch : require
@@ -77,6 +78,12 @@ uniform bool u_perspective;
 uniform float u_sample_distance;  // d, between planes along u_normal
 uniform float u_first_plane;  // lattice indices of the nearest and farthest plane drawn
 uniform float u_last_plane;
+
+#ifdef TRIM_EMPTY
+uniform usamplerBuffer u_occupancy;  // per brick (BrickGrid::index): 1 where it is drawn, 0 where it is empty
+uniform vec3 u_brick_scale;          // volume frame to brick coordinates
+uniform ivec3 u_bricks;              // the brick grid's size
+#endif
 uniform vec2 u_value_map;     // data value = texel * x + y
 uniform vec2 u_table_map;     // table coordinate = data value * x + y
 
@@ -222,6 +229,12 @@ float line_texel(Ray ray, float t) {
 }
 
 float plane_t(Ray ray, float plane) { return (plane * u_sample_distance - ray.origin_offset) * ray.inverse_cos; }
+// The lattice index (not rounded) of the plane through the ray's point at t,
+// and how far float rounding may have moved it.
+float plane_at(Ray ray, float t) { return (ray.origin_offset + t * ray.cos_theta) / u_sample_distance; }
+float plane_slack(Ray ray, float t) {
+  return 1e-3 + 1e-6 * (abs(ray.origin_offset) + abs(t) * ray.cos_theta) / u_sample_distance;
+}
 vec3 plane_point(Ray ray, float plane) { return ray.origin + plane_t(ray, plane) * ray.dir; }
 bool in_box(vec3 p) { return all(greaterThanEqual(p, v_box_lo.xyz)) && all(lessThan(p, v_box_hi.xyz)); }
 
@@ -262,6 +275,39 @@ vec4 classified_sample(Ray ray, float plane, bool interior) {
 }
 #endif
 
+#ifdef TRIM_EMPTY
+ivec3 brick_of(vec3 p) { return clamp(ivec3(floor(p * u_brick_scale)), ivec3(0), u_bricks - 1); }
+bool brick_empty(ivec3 b) { return texelFetch(u_occupancy, b.x + u_bricks.x * (b.y + u_bricks.y * b.z)).r == 0u; }
+
+// Drops the planes at either end of the run whose points lie in empty
+// bricks: their samples are transparent (a brick is empty when no value its
+// box can show has opacity), so the composite is the same. Each step drops
+// the end plane, whose point is in an empty brick, and the planes between
+// it and where the ray leaves (or, from the far end, enters) that brick, the
+// ray being inside the brick all the way, less the planes float rounding
+// may have put beyond.
+void trim_empty_ends(Ray ray, vec3 inverse_dir, inout float first, inout int planes) {
+  vec3 ahead = step(0.0, inverse_dir);  // 1 on the axes the ray moves up (as ray_box takes them)
+  while (planes > 0) {
+    ivec3 b = brick_of(plane_point(ray, first));
+    if (!brick_empty(b)) break;
+    vec3 leave = ((vec3(b) + ahead) / u_brick_scale - ray.origin) * inverse_dir;
+    float t = min(min(leave.x, leave.y), leave.z);
+    int dropped = int(clamp(ceil(plane_at(ray, t) - plane_slack(ray, t)) - first, 1.0, float(planes)));
+    first += float(dropped);
+    planes -= dropped;
+  }
+  while (planes > 0) {
+    float last = first + float(planes - 1);
+    ivec3 b = brick_of(plane_point(ray, last));
+    if (!brick_empty(b)) break;
+    vec3 enter = ((vec3(b) + 1.0 - ahead) / u_brick_scale - ray.origin) * inverse_dir;
+    float t = max(max(enter.x, enter.y), enter.z);
+    planes -= int(clamp(last - floor(plane_at(ray, t) + plane_slack(ray, t)), 1.0, float(planes)));
+  }
+}
+#endif
+
 void main() {
 #ifdef FETCH_TERMINATION
   vec4 in_front = frag_color;
@@ -283,7 +329,7 @@ void main() {
   // that share a face).
   vec2 in_box_t = ray_box(ray.origin, inverse_dir, v_box_lo.xyz, v_box_hi.xyz);
   vec2 plane_range = (ray.origin_offset + in_box_t * ray.cos_theta) / d;
-  float slack = 1e-3 + 1e-6 * (abs(ray.origin_offset) + max(abs(in_box_t.x), abs(in_box_t.y)) * ray.cos_theta) / d;
+  float slack = plane_slack(ray, max(abs(in_box_t.x), abs(in_box_t.y)));
   float first = max(v_box_lo.w, ceil(plane_range.x - slack));
   float last = min(v_box_hi.w, floor(plane_range.y + slack));
   // Counted in ints, clamped to the slab: a float loop bound is unsafe in
@@ -297,6 +343,9 @@ void main() {
     --planes;
   }
   while (planes > 0 && !in_box(plane_point(ray, first + float(planes - 1)))) --planes;
+#ifdef TRIM_EMPTY
+  trim_empty_ends(ray, inverse_dir, first, planes);
+#endif
 
 #ifdef MIP
   float maximum = -1e30;

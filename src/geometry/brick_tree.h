@@ -28,9 +28,9 @@ struct BrickTreeParams {
   // The cost of drawing a box of a x b x c bricks as one leaf, in units of
   // one brick face's fragments: box_cost + (ab + bc + ca) / 2 (a box's
   // projected area, averaged over view directions, is half its surface
-  // area) + volume_cost * abc (its samples, transparent or not). slice3d
-  // sets volume_cost from each frame's samples per voxel
-  // (Slice3dRenderer::leaf_volume_cost). The box cost is the fastest of 0.3,
+  // area) + volume_cost * abc (its samples, transparent or not; or, where
+  // the fragment drops a run's empty ends, what dropping them costs).
+  // slice3d sets volume_cost (Slice3dRenderer::leaf_volume_cost). The box cost is the fastest of 0.3,
   // 0.5, 1, 2 and exact leaves (1e9) on llvmpipe for the engine, head and
   // aneurism at 1 and 2 samples per voxel, 8-voxel bricks: exact leaves were
   // 10-25% slower, 0.5-2 within noise of 1.

@@ -124,6 +124,7 @@ void Context::initialize_gl(GlProcLoader loader) {
   Capabilities& caps = capabilities_;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &caps.max_texture_size);
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &caps.max_3d_texture_size);
+  glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &caps.max_texture_buffer_size);
   glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &caps.max_array_texture_layers);
   glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &caps.max_renderbuffer_size);
   GLint viewport[2] = {0, 0};

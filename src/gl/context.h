@@ -31,6 +31,7 @@ struct Capabilities {
   int gl_minor = 0;
   int max_texture_size = 0;       // 1D and 2D textures, per side
   int max_3d_texture_size = 0;    // per side
+  int max_texture_buffer_size = 0;  // texels of a buffer texture
   int max_array_texture_layers = 0;
   int max_renderbuffer_size = 0;
   int max_viewport_width = 0;

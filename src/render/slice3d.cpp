@@ -664,19 +664,22 @@ double Slice3dRenderer::upload_visible_pages(const FramePlan& plan, const Render
   return wanted == 0 ? 1.0 : double(resident) / double(wanted);
 }
 
-// BrickTreeParams::volume_cost for this frame. A ray crosses a brick in
+// BrickTreeParams::volume_cost for this frame: what an empty brick a leaf
+// takes in costs (the occupied ones are in some leaf whatever the tree).
+// Without trim_empty_bricks its samples are taken: a ray crosses it in
 // brick_size * spv samples (spv: samples per voxel of the smallest spacing),
-// so in units of one brick face's fragments a brick's samples cost
-// brick_size * spv * (the cost of a sample / that of a fragment). On
-// llvmpipe a sample costs about 1/16 of a fragment: 1/12, 1/16, 1/24 and 1/32
-// alternated with the constant volume cost 1 this replaces (1/16 at 2 spv,
-// 1/8 at 1) on the engine, head and aneurism at 0.25-2 spv, 1/16 took 7-14%
-// less time on the aneurism at 0.5 and 0.75 spv (19% at 0.25, 0-15% at 1)
-// and was within noise (4%) on the engine and head. spv is rounded to a
-// power of sqrt(2), so that a sampling rate that changes a little every
-// frame rebuilds the tree only now and then.
+// and on llvmpipe a sample costs about 1/16 of a brick face's fragments
+// (1/12, 1/16, 1/24 and 1/32 alternated on the engine, head and aneurism at
+// 0.25-2 spv); spv is rounded to a power of sqrt(2), so that a sampling rate
+// that changes a little every frame rebuilds the tree only now and then.
+// With it, the empty bricks at a run's ends cost a step of the walk that
+// drops them, whatever the rate, and the constant kTrimmedEmptyBrickCost
+// was the fastest of 0.2, 0.3, 0.5 and the rate's cost above (engine, head
+// and aneurism at 0.5-4 spv: README: Speed).
 double Slice3dRenderer::leaf_volume_cost(const FramePlan& plan) const {
+  constexpr double kTrimmedEmptyBrickCost = 0.3;
   constexpr double kSampleCostPerFragment = 1.0 / 16;
+  if (trims()) return kTrimmedEmptyBrickCost;
   const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
   const double spv = std::exp2(std::round(2 * std::log2(smallest / plan.d)) / 2);
   return kSampleCostPerFragment * options_.brick_size * spv;
@@ -741,6 +744,7 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
     tree_params_.volume_cost = volume_cost;
     tree_ = build_brick_tree(grid_, drawn, tree_params_);
     tree_drawn_ = std::move(drawn);
+    if (trims()) upload_occupancy();
   }
   for (const BrickBox& leaf : leaves_front_to_back(grid_, tree_, plan.layout.rays)) {
     DrawBox box{brick_box_bounds(grid_, leaf)};
@@ -753,6 +757,27 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
     boxes.push_back(box);
   }
   return boxes;
+}
+
+// Whether fragments drop the empty bricks at their runs' ends: asked for,
+// and the brick grid fits one buffer texture (any grid but one of more
+// than GL_MAX_TEXTURE_BUFFER_SIZE bricks, 2^27 on llvmpipe).
+bool Slice3dRenderer::trims() const {
+  return options_.trim_empty_bricks && grid_.count() <= int64_t(context_.capabilities().max_texture_buffer_size);
+}
+
+// The drawn bricks the tree was built from, one texel a brick, for the
+// shader's TRIM_EMPTY walk.
+void Slice3dRenderer::upload_occupancy() {
+  if (!occupancy_buffer_) occupancy_buffer_ = create_buffer();
+  if (!occupancy_texture_) occupancy_texture_ = create_texture();
+  glBindBuffer(GL_TEXTURE_BUFFER, occupancy_buffer_.id());
+  glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(tree_drawn_->size()), tree_drawn_->data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_TEXTURE_BUFFER, 0);
+  glBindTexture(GL_TEXTURE_BUFFER, occupancy_texture_.id());
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, occupancy_buffer_.id());
+  glBindTexture(GL_TEXTURE_BUFFER, 0);
+  check_gl("uploading the bricks' occupancy");
 }
 
 void Slice3dRenderer::place_pages(std::vector<DrawBox>& run, FrameStats& stats) {
@@ -932,6 +957,9 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   if (plan.fetch_termination) defines.push_back("FETCH_TERMINATION");
   const bool corrected = uses_corrected_table(plan, params);
   if (corrected) defines.push_back("CORRECTED_TABLE");
+  // Only skipping frames (never MIP's) have empty bricks in their boxes.
+  const bool trim = trims() && plan.skip;
+  if (trim) defines.push_back("TRIM_EMPTY");
   const Program& p = programs_.get({"slice3d.vert.glsl", "slice3d.frag.glsl", defines});
   glUseProgram(p.id());
   const SliceFrame& frame = plan.frame;
@@ -993,6 +1021,13 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
     glBindTexture(GL_TEXTURE_2D, preintegration_texture_.id());
     set_uniform(p, "u_preintegrated", 3);
     set_uniform(p, "u_segment_map", table_coordinate_map(preintegration_source_.range, preintegration_source_.size()));
+  }
+  if (trim) {
+    glActiveTexture(GL_TEXTURE4);
+    glBindTexture(GL_TEXTURE_BUFFER, occupancy_texture_.id());
+    set_uniform(p, "u_occupancy", 4);
+    set_uniform(p, "u_brick_scale", 1.0 / (double(grid_.brick_size) * volume_.spacing));
+    glUniform3i(uniform_location(p, "u_bricks"), grid_.bricks.x, grid_.bricks.y, grid_.bricks.z);
   }
   glActiveTexture(GL_TEXTURE0);
   glDisable(GL_CULL_FACE);

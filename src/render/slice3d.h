@@ -145,6 +145,11 @@ struct Slice3dOptions {
   int page_size = 64;               // voxels per page side, rounded up to a multiple of brick_size
   int64_t max_pages = 0;            // pool slots at most (0: what the texture budget holds)
   TexelFormat texel_format = TexelFormat::automatic;
+  // Empty-space skipping: each fragment also drops the planes at either end
+  // of its run through a box whose points lie in empty bricks (a box of the
+  // brick tree may hold some, geometry/brick_tree.h), walking the brick grid
+  // from both ends. The same image, fewer samples (README: Speed).
+  bool trim_empty_bricks = true;
 };
 
 // Distributed rendering (src/distributed): a part of a volume. The renderer
@@ -255,6 +260,8 @@ class Slice3dRenderer final : public VolumeRenderer {
   };
   const std::vector<uint8_t>& classify_bricks(const BrickClassKey& key);
   void use_slice_program(const FramePlan& plan, const RenderParams& params);
+  void upload_occupancy();
+  bool trims() const;
   void bind_termination_target(int width, int height);
   void mark_terminated_pixels(const glm::ivec4& scissor);
 
@@ -296,6 +303,8 @@ class Slice3dRenderer final : public VolumeRenderer {
 
   // Orthographic frames: the transfer table corrected for one sample distance.
   Texture corrected_texture_;
+  Buffer occupancy_buffer_;    // tree_drawn_, for trim_empty_bricks
+  Texture occupancy_texture_;  // the buffer as an R8UI buffer texture
   glm::dvec2 corrected_map_{0.0};
   std::optional<std::pair<int, double>> corrected_for_;  // (transfer generation, distance)
 

@@ -109,6 +109,41 @@ INSTANTIATE_TEST_SUITE_P(Views, SkipTest,
                                            SkipCase{"close", 60, -10, true, 2.5}),
                          [](const auto& info) { return std::string(info.param.name); });
 
+// A box of the brick tree may hold empty bricks; the planes at the ends of a
+// fragment's run that lie in them are dropped (trim_empty_bricks). Their
+// samples are transparent, so the image is the same (but for the float
+// rounding of grouping samples into other boxes: with trimming the tree
+// makes larger ones), in every compositing mode, with early termination
+// too, orthographic and perspective, and fewer samples are taken though the
+// boxes hold more empty bricks.
+TEST(Skip, TrimmingEmptyBricksChangesNoPixel) {
+  LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
+  const Volume volume = read_volume(path);
+  Context& context = test::shared_context(Backend::egl);
+  Slice3dRenderer trimmed(context), whole(context, Slice3dOptions{.trim_empty_bricks = false});
+  for (Slice3dRenderer* r : {&trimmed, &whole}) {
+    r->set_volume(volume);
+    r->set_transfer_function(vessel_tf());
+  }
+  for (bool perspective : {false, true})
+    for (const test::CompositingMode& mode : test::kCompositingModes) {
+      if (mode.mip) continue;  // MIP skips no brick
+      const Camera camera = test::view_camera(volume, 30, 20, 128, perspective);
+      RenderParams params = with(true, true);
+      mode.apply(params);
+      params.sample_distance = 4.0 / 3.0;  // 0.75 per voxel: large leaves, many empty bricks in them
+      const Frame a = render(trimmed, camera, params), b = render(whole, camera, params);
+      const ErrorMetrics e = compare_images(a.image, b.image);
+      std::cout << "aneurism " << mode.name << (perspective ? " (perspective)" : "") << ": " << a.stats.samples
+                << " samples trimmed, " << b.stats.samples << " without; max difference " << e.max_abs << "\n";
+      EXPECT_GT(covered_fraction(b.image), 0.02);
+      EXPECT_LE(e.max_abs, 1e-6) << mode.name;
+      // Pre-integration's bricks reach into their neighbours: fewer are empty.
+      EXPECT_LT(double(a.stats.samples), (mode.preintegrated ? 1.0 : 0.9) * double(b.stats.samples)) << mode.name;
+      EXPECT_LT(a.stats.slab_polygons, b.stats.slab_polygons) << mode.name << ": larger boxes";
+    }
+}
+
 TEST(Skip, FrustumCullingDropsBricksOutOfView) {
   LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
   const Volume volume = read_volume(path);
@@ -211,8 +246,11 @@ TEST(Skip, FramebufferFetchEndsRaysWhereOneBoxDoes) {
   Context& context = test::shared_context(Backend::egl);
   if (!context.capabilities().framebuffer_fetch)
     GTEST_SKIP() << context.gl_renderer() << " lacks GL_EXT_shader_framebuffer_fetch";
-  Slice3dRenderer fetch(context, Slice3dOptions{.termination_test = TerminationTest::framebuffer_fetch});
-  Slice3dRenderer marking(context, Slice3dOptions{.termination_test = TerminationTest::depth_marking});
+  // Without trimming, whose cheaper empty bricks let the tree make the metal one box.
+  Slice3dRenderer fetch(context, Slice3dOptions{.termination_test = TerminationTest::framebuffer_fetch,
+                                                .trim_empty_bricks = false});
+  Slice3dRenderer marking(context, Slice3dOptions{.termination_test = TerminationTest::depth_marking,
+                                                  .trim_empty_bricks = false});
   for (Slice3dRenderer* r : {&fetch, &marking}) {
     r->set_volume(volume);
     r->set_transfer_function(metal_tf());
