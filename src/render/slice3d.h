@@ -96,14 +96,16 @@ enum class Paging { automatic, always };
 
 // How slice3d holds 8- and 16-bit data in texture memory: in its own
 // precision (R8, R16) or as R32F of the same texel values
-// (render/volume_texture.h). llvmpipe filters 32-bit floats fastest, R16
-// next (both with float weights) and R8 slowest (8-bit weights, and
-// QUANTISE's rounding in front): see README: Speed for the frame times.
-// Floats take 4 bytes a voxel; GPUs filter R8 and R16 at full rate.
+// (render/volume_texture.h). On an Intel CPU llvmpipe filters 32-bit floats
+// fastest, R16 next (both with float weights) and R8 slowest (8-bit
+// weights, and QUANTISE's rounding in front); on an AMD EPYC an earlier
+// session measured R32F slower than R16 (README: Speed). Floats take 4
+// bytes a voxel; GPUs filter R8 and R16 at full rate.
 enum class TexelFormat {
-  // float32 on a software rasteriser (Capabilities::software_rasteriser)
-  // when the whole volume as floats fits one texture in the budget and in
-  // kFloatTextureBytes, else native. A volume too large for that pages in
+  // float32 on a software rasteriser on an Intel CPU
+  // (Capabilities::software_rasteriser, intel_cpu) when the whole volume as
+  // floats fits one texture in the budget and in kFloatTextureBytes, else
+  // native. A volume too large for that pages in
   // its own precision, so that a paged frame samples exactly what one
   // native texture does (QUANTISE for R8) and a budget holds as many pages
   // as before; only a distributed part whose padded texture misses its

@@ -233,20 +233,20 @@ class TexelFormatRenderers {
 // 8-bit data held as floats samples the same trilinear field with float
 // weights instead of 8-bit ones: within the 8-bit weights' rounding of the R8
 // image, no further from the reference, at 4 bytes a voxel; on a software
-// rasteriser it is the default for a volume held in one texture, and pages
-// stay R8.
+// rasteriser on an Intel CPU it is the default for a volume held in one
+// texture, and pages stay R8.
 TEST(Paging, EightBitDataAsFloatsIsTheR8ImageWithFinerWeights) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29});
   const TransferFunction tf = translucent_tf();
   TexelFormatRenderers renderers(context, volume, tf);
-  const bool software = context.capabilities().software_rasteriser;
+  const bool floats_by_default = context.capabilities().software_rasteriser && context.capabilities().intel_cpu;
   for (const test::CompositingMode& mode : test::kCompositingModes) {
     const Camera camera = test::view_camera(volume, 30, 20, 56);
     const TexelFormatFrames f = renderers.draw(camera, mode);
     EXPECT_EQ(f.native.texture_bytes, volume.voxel_count());
     EXPECT_EQ(f.floats.texture_bytes, 4 * f.native.texture_bytes);
-    EXPECT_EQ(f.automatic.texture_bytes, software ? f.floats.texture_bytes : f.native.texture_bytes);
+    EXPECT_EQ(f.automatic.texture_bytes, floats_by_default ? f.floats.texture_bytes : f.native.texture_bytes);
     EXPECT_LE(compare_images(f.paged_image, f.native_image).max_abs, 1e-6) << "pages stay R8";
     ReferenceParams ref;
     ref.shading = mode.shading;
@@ -272,13 +272,13 @@ TEST(Paging, SixteenBitDataAsFloatsIsTheR16Image) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29}, VoxelType::u16);
   TexelFormatRenderers renderers(context, volume, translucent_tf());
-  const bool software = context.capabilities().software_rasteriser;
+  const bool floats_by_default = context.capabilities().software_rasteriser && context.capabilities().intel_cpu;
   for (const test::CompositingMode& mode : test::kCompositingModes) {
     const Camera camera = test::view_camera(volume, 30, 20, 56);
     const TexelFormatFrames f = renderers.draw(camera, mode);
     EXPECT_EQ(f.native.texture_bytes, 2 * volume.voxel_count());
     EXPECT_EQ(f.floats.texture_bytes, 2 * f.native.texture_bytes);
-    EXPECT_EQ(f.automatic.texture_bytes, software ? f.floats.texture_bytes : f.native.texture_bytes);
+    EXPECT_EQ(f.automatic.texture_bytes, floats_by_default ? f.floats.texture_bytes : f.native.texture_bytes);
     EXPECT_GT(f.paged.pages_resident, 0);
     const double apart = compare_images(f.floats_image, f.native_image).max_abs;
     const double paged_apart = compare_images(f.paged_image, f.native_image).max_abs;
