@@ -78,12 +78,6 @@ uniform bool u_perspective;
 uniform float u_sample_distance;  // d, between planes along u_normal
 uniform float u_first_plane;  // lattice indices of the nearest and farthest plane drawn
 uniform float u_last_plane;
-
-#ifdef TRIM_EMPTY
-uniform usamplerBuffer u_occupancy;  // per brick (BrickGrid::index): 1 where it is drawn, 0 where it is empty
-uniform vec3 u_brick_scale;          // volume frame to brick coordinates
-uniform ivec3 u_bricks;              // the brick grid's size
-#endif
 uniform vec2 u_value_map;     // data value = texel * x + y
 uniform vec2 u_table_map;     // table coordinate = data value * x + y
 
@@ -106,6 +100,12 @@ uniform vec2 u_corrected_map;   // its coordinate = texel value (as u_volume ret
 #ifdef PREINTEGRATED
 uniform sampler2D u_preintegrated;  // x: front scalar, y: back scalar; premultiplied segment of length d
 uniform vec2 u_segment_map;            // its coordinate = data value * x + y
+#endif
+
+#ifdef TRIM_EMPTY
+uniform usamplerBuffer u_occupancy;  // per brick (BrickGrid::index): 1 where it is drawn, 0 where it is empty
+uniform vec3 u_brick_scale;          // volume frame to brick coordinates
+uniform ivec3 u_bricks;              // the brick grid's size
 #endif
 
 #ifdef FETCH_TERMINATION

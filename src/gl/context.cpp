@@ -2,11 +2,6 @@
 
 #include <glad/gl.h>
 
-#include <cstring>
-#if defined(__x86_64__) || defined(__i386__)
-#include <cpuid.h>
-#endif
-
 #include "common/error.h"
 #include "gl/resources.h"
 
@@ -20,21 +15,6 @@ GlProcLoader loaded_with = nullptr;
 Context* current = nullptr;
 
 constexpr size_t kMaxDebugErrors = 16;
-
-// CPUID's vendor string is "GenuineIntel".
-bool host_cpu_is_intel() {
-#if defined(__x86_64__) || defined(__i386__)
-  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
-  if (!__get_cpuid(0, &eax, &ebx, &ecx, &edx)) return false;
-  char vendor[13] = {};
-  std::memcpy(vendor, &ebx, 4);
-  std::memcpy(vendor + 4, &edx, 4);
-  std::memcpy(vendor + 8, &ecx, 4);
-  return std::strcmp(vendor, "GenuineIntel") == 0;
-#else
-  return false;
-#endif
-}
 
 bool color_attachment_complete(GLenum internal_format) {
   GLuint texture = 0, framebuffer = 0;
@@ -167,7 +147,6 @@ void Context::initialize_gl(GlProcLoader loader) {
   caps.rgba16f_renderable = color_attachment_complete(GL_RGBA16F);
   caps.software_rasteriser = renderer_.find("llvmpipe") != std::string::npos || renderer_.find("softpipe") != std::string::npos;
   caps.framebuffer_fetch = GLAD_GL_EXT_shader_framebuffer_fetch;
-  caps.intel_cpu = host_cpu_is_intel();
   debug_errors_.clear();
   check_gl("querying the context's capabilities");
 }

@@ -40,7 +40,6 @@ struct Capabilities {
   bool rgba32f_renderable = false; // an RGBA32F colour attachment is framebuffer-complete
   bool rgba16f_renderable = false;
   bool software_rasteriser = false; // Mesa's llvmpipe or softpipe: textures and shaders on the CPU
-  bool intel_cpu = false;            // the host is an Intel x86 CPU (how fast a software rasteriser's gathers are)
   bool framebuffer_fetch = false;   // GL_EXT_shader_framebuffer_fetch: a fragment reads its pixel, in draw order
 
   bool at_least(int major, int minor) const { return gl_major > major || (gl_major == major && gl_minor >= minor); }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/cpu.h"
 #include "common/error.h"
 #include "common/parallel.h"
 #include "common/timing.h"
@@ -542,7 +543,7 @@ void Slice3dRenderer::choose_texel_format(int64_t budget) {
     // so that every rank of a distributed frame decides as one process does.
     const Capabilities& caps = context_.capabilities();
     const int64_t float_bytes = volume_.voxel_count() * int64_t(volume_texel_format(volume_, true).texture_texel_bytes);
-    as_float = caps.software_rasteriser && caps.intel_cpu && options_.paging != Paging::always &&
+    as_float = caps.software_rasteriser && host_cpu_is_intel() && options_.paging != Paging::always &&
                glm::all(glm::lessThanEqual(volume_.dims, glm::ivec3(caps.max_3d_texture_size))) &&
                float_bytes <= std::min(kFloatTextureBytes, budget);
   }

@@ -103,7 +103,7 @@ enum class Paging { automatic, always };
 // bytes a voxel; GPUs filter R8 and R16 at full rate.
 enum class TexelFormat {
   // float32 on a software rasteriser on an Intel CPU
-  // (Capabilities::software_rasteriser, intel_cpu) when the whole volume as
+  // (Capabilities::software_rasteriser, host_cpu_is_intel) when the whole volume as
   // floats fits one texture in the budget and in kFloatTextureBytes, else
   // native. A volume too large for that pages in
   // its own precision, so that a paged frame samples exactly what one

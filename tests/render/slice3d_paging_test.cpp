@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "render/render_test_support.h"
+#include "common/cpu.h"
 #include "reference/reference.h"
 #include "render/slice3d.h"
 #include "volume/phantoms.h"
@@ -240,7 +241,7 @@ TEST(Paging, EightBitDataAsFloatsIsTheR8ImageWithFinerWeights) {
   const Volume volume = u8_phantom({45, 38, 29});
   const TransferFunction tf = translucent_tf();
   TexelFormatRenderers renderers(context, volume, tf);
-  const bool floats_by_default = context.capabilities().software_rasteriser && context.capabilities().intel_cpu;
+  const bool floats_by_default = context.capabilities().software_rasteriser && host_cpu_is_intel();
   for (const test::CompositingMode& mode : test::kCompositingModes) {
     const Camera camera = test::view_camera(volume, 30, 20, 56);
     const TexelFormatFrames f = renderers.draw(camera, mode);
@@ -272,7 +273,7 @@ TEST(Paging, SixteenBitDataAsFloatsIsTheR16Image) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29}, VoxelType::u16);
   TexelFormatRenderers renderers(context, volume, translucent_tf());
-  const bool floats_by_default = context.capabilities().software_rasteriser && context.capabilities().intel_cpu;
+  const bool floats_by_default = context.capabilities().software_rasteriser && host_cpu_is_intel();
   for (const test::CompositingMode& mode : test::kCompositingModes) {
     const Camera camera = test::view_camera(volume, 30, 20, 56);
     const TexelFormatFrames f = renderers.draw(camera, mode);
