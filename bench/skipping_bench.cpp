@@ -174,11 +174,20 @@ void BM_EngineSampleEfficiency(benchmark::State& s) { efficiency(s, engine()); }
 void BM_HeadSampleEfficiency(benchmark::State& s) { efficiency(s, head()); }
 void BM_AneurismSampleEfficiency(benchmark::State& s) { efficiency(s, aneurism()); }
 
+// The default frame at s.range(0) / 100 samples per voxel.
+RenderParams at_rate(const Volume& volume, int64_t hundredths) {
+  RenderParams params;
+  params.sample_distance = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z}) * 100.0 / double(hundredths);
+  return params;
+}
+
 // The default frame, the data in its own precision against as floats.
 void texel_format(benchmark::State& s, const Volume& volume) {
   Slice3dRenderer native(context(), {.texel_format = TexelFormat::native});
   Slice3dRenderer floats(context(), {.texel_format = TexelFormat::float32});
-  compare_sides(s, volume, resolve_transfer_function("default", volume), {native, {}}, {floats, {}}, false, 30, 20);
+  const RenderParams params = at_rate(volume, s.range(0));
+  compare_sides(s, volume, resolve_transfer_function("default", volume), {native, params}, {floats, params}, false, 30,
+                20);
 }
 void BM_EngineTexelFormat(benchmark::State& s) { texel_format(s, engine()); }
 void BM_AneurismTexelFormat(benchmark::State& s) { texel_format(s, aneurism()); }
@@ -188,11 +197,24 @@ void BM_HeadTexelFormat(benchmark::State& s) { texel_format(s, head()); }
 void trimming(benchmark::State& s, const Volume& volume) {
   Slice3dRenderer whole(context(), {.trim_empty_bricks = false});
   Slice3dRenderer trimmed(context());
-  RenderParams params;
-  params.sample_distance = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z}) * 100.0 / double(s.range(0));
+  const RenderParams params = at_rate(volume, s.range(0));
   compare_sides(s, volume, resolve_transfer_function("default", volume), {whole, params}, {trimmed, params}, false, 30,
                 20);
 }
+// The default frame with the texture in the volume's axis order against laid
+// out along the view (Slice3dOptions::view_aligned_texture), at s.range(0) / 100
+// samples per voxel.
+void texel_axes(benchmark::State& s, const Volume& volume) {
+  Slice3dRenderer volume_order(context(), {.view_aligned_texture = false});
+  Slice3dRenderer aligned(context());
+  const RenderParams params = at_rate(volume, s.range(0));
+  compare_sides(s, volume, resolve_transfer_function("default", volume), {volume_order, params}, {aligned, params},
+                false, 30, 20);
+}
+void BM_EngineViewAlignedTexture(benchmark::State& s) { texel_axes(s, engine()); }
+void BM_AneurismViewAlignedTexture(benchmark::State& s) { texel_axes(s, aneurism()); }
+void BM_HeadViewAlignedTexture(benchmark::State& s) { texel_axes(s, head()); }
+
 void BM_EngineTrimEmptyBricks(benchmark::State& s) { trimming(s, engine()); }
 void BM_AneurismTrimEmptyBricks(benchmark::State& s) { trimming(s, aneurism()); }
 void BM_HeadTrimEmptyBricks(benchmark::State& s) { trimming(s, head()); }
@@ -226,12 +248,15 @@ LAMINA_PAIR_BENCHMARK(BM_EngineShadingCostWithoutSkipping);
 LAMINA_PAIR_BENCHMARK(BM_EngineSampleEfficiency);
 LAMINA_PAIR_BENCHMARK(BM_HeadSampleEfficiency);
 LAMINA_PAIR_BENCHMARK(BM_AneurismSampleEfficiency);
-LAMINA_PAIR_BENCHMARK(BM_EngineTexelFormat);
-LAMINA_PAIR_BENCHMARK(BM_AneurismTexelFormat);
-LAMINA_PAIR_BENCHMARK(BM_HeadTexelFormat);
+LAMINA_PAIR_BENCHMARK(BM_EngineTexelFormat)->Arg(75)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_AneurismTexelFormat)->Arg(75)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_HeadTexelFormat)->Arg(75)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_EngineTrimEmptyBricks)->Arg(75)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_AneurismTrimEmptyBricks)->Arg(75)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_HeadTrimEmptyBricks)->Arg(75)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_EngineViewAlignedTexture)->Arg(50)->Arg(75)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_AneurismViewAlignedTexture)->Arg(50)->Arg(75)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_HeadViewAlignedTexture)->Arg(50)->Arg(75)->Arg(200);
 
 }  // namespace
 }  // namespace lamina

@@ -41,7 +41,9 @@
 // the pre-integration table by the scalars at both ends; the partial pieces
 // from the ray's entry to the first plane and from the last plane to its exit
 // are classified as above, from the sample at the plane), TRIM_EMPTY (drops
-// the planes at the run's ends that lie in empty bricks: trim_empty_ends).
+// the planes at the run's ends that lie in empty bricks: trim_empty_ends),
+// TEXEL_AXES (a swizzle: the texture holds the volume's axes in that order,
+// see volume_texel).
 
 #ifdef FETCH_TERMINATION
 #extension GL_EXT_shader_framebuffer_fetch : require
@@ -156,9 +158,18 @@ vec3 texture_point(vec3 t) {
 #endif
 }
 
-float data_value(vec3 p) {
-  return texture(u_volume, texture_point(texel_coordinate(p))).r * u_value_map.x + u_value_map.y;
+// The texel at texture coordinate c, given along the volume's axes. With
+// TEXEL_AXES the texture's x, y and z run along those volume axes
+// (render/volume_texture.h, TexelAxes).
+float volume_texel(vec3 c) {
+#ifdef TEXEL_AXES
+  return texture(u_volume, c.TEXEL_AXES).r;
+#else
+  return texture(u_volume, c).r;
+#endif
 }
+
+float data_value(vec3 p) { return volume_texel(texture_point(texel_coordinate(p))) * u_value_map.x + u_value_map.y; }
 
 #ifdef SHADING
 // SPEC 3's gradient: the trilinear interpolation of the voxels' clamped
@@ -173,7 +184,7 @@ vec3 gradient(vec3 p) {
   for (int a = 0; a < 3; ++a) {
     vec3 e = vec3(0.0);
     e[a] = 1.0;
-    g[a] = texture(u_volume, texture_point(c + e)).r - texture(u_volume, texture_point(c - e)).r;
+    g[a] = volume_texel(texture_point(c + e)) - volume_texel(texture_point(c - e));
   }
   return g * u_value_map.x * u_inverse_2h;
 }
@@ -225,7 +236,7 @@ float line_texel(Ray ray, float t) {
 #elif defined(PART)
   c = (c * u_whole_texels - u_part_first) * u_inverse_texels;
 #endif
-  return texture(u_volume, c).r;
+  return volume_texel(c);
 }
 
 float plane_t(Ray ray, float plane) { return (plane * u_sample_distance - ray.origin_offset) * ray.inverse_cos; }

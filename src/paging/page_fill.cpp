@@ -63,16 +63,24 @@ size_t texel_bytes(VoxelType type) {
   }
 }
 
-void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::ivec3& size, uint8_t* out) {
+void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::ivec3& size, uint8_t* out,
+                       const glm::ivec3& axes) {
   check_voxels(volume);
   const glm::ivec3 d = volume.dims;
   const size_t tb = texel_bytes(volume.type), vb = voxel_size(volume.type);
-  for (int z = 0; z < size.z; ++z)
-    for (int y = 0; y < size.y; ++y) {
-      const size_t row = volume.index(0, clamp_to(lo.y + y, d.y), clamp_to(lo.z + z, d.z));
-      uint8_t* o = out + (size_t(z) * size.y + y) * size_t(size.x) * tb;
-      for (int x = 0; x < size.x; ++x, o += tb) {
-        const size_t index = row + size_t(clamp_to(lo.x + x, d.x));
+  // Voxel steps along the volume's axes, as index offsets.
+  const glm::i64vec3 stride(1, d.x, int64_t(d.x) * d.y);
+  // Texels along the texture's axes, x fastest.
+  const glm::ivec3 n(size[axes[0]], size[axes[1]], size[axes[2]]);
+  const auto along = [&](int a, int i) { return clamp_to(lo[axes[a]] + i, d[axes[a]]) * stride[axes[a]]; };
+  // Threads only for an upload's layers, not for a page.
+  const int threads = int64_t(n.x) * n.y * n.z >= (int64_t(1) << 20) ? 0 : 1;
+  parallel_for(0, n.z, [&](int64_t k) {
+    for (int j = 0; j < n.y; ++j) {
+      const int64_t row = along(2, int(k)) + along(1, j);
+      uint8_t* o = out + (size_t(k) * size_t(n.y) + size_t(j)) * size_t(n.x) * tb;
+      for (int i = 0; i < n.x; ++i, o += tb) {
+        const size_t index = size_t(row + along(0, i));
         const uint8_t* p = volume.voxels.data() + index * vb;
         switch (volume.type) {
           case VoxelType::u8:
@@ -90,7 +98,9 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
         }
       }
     }
-  // A mapped volume's pages read: each row touches at least one 4 KiB page.
+  }, threads);
+  // A mapped volume's pages read: each row of the block along the volume's x
+  // touches at least one 4 KiB page, whichever order the texels are written in.
   note_voxels_read(volume.voxels, uint64_t(size.y) * uint64_t(size.z) * std::max<uint64_t>(uint64_t(size.x) * vb, 4096));
 }
 

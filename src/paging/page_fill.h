@@ -20,9 +20,12 @@ size_t texel_bytes(VoxelType type);
 
 // The texels of the block of `size` voxels starting at voxel `lo` (which may
 // lie outside the volume: coordinates are clamped to it, as CLAMP_TO_EDGE
-// does), x fastest, encoded as texel_bytes(volume.type) each, into `out`
-// (size.x * size.y * size.z texels).
-void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::ivec3& size, uint8_t* out);
+// does), encoded as texel_bytes(volume.type) each, into `out` (size.x *
+// size.y * size.z texels) in the order of a texture whose axis a runs along
+// the volume's axis axes[a]: volume axis axes[0] fastest, axes[2] slowest
+// (render/volume_texture.h, TexelAxes).
+void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::ivec3& size, uint8_t* out,
+                       const glm::ivec3& axes = {0, 1, 2});
 
 // brick_ranges(grid, data_values(volume)) computed from the voxels directly:
 // the same ranges, without the 4 bytes per voxel of the float copy.

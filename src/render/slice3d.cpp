@@ -573,6 +573,18 @@ bool Slice3dRenderer::fits_one_texture(int64_t budget) const {
   return int64_t(d.x) * d.y * d.z * texture_texel_bytes() <= budget;
 }
 
+void Slice3dRenderer::choose_texel_axes(const FramePlan& plan) {
+  TexelAxes axes = kVolumeOrder;
+  // R8 filters with 8-bit weights and rounds between its lerps, so their
+  // order could move a value by an 8-bit step: it keeps the volume's order.
+  const bool float_weights = volume_texel_format(volume_, float_texels_).internal_format != GL_R8;
+  if (options_.view_aligned_texture && context_.capabilities().software_rasteriser && float_weights)
+    axes = view_aligned_axes(plan.frame.lattice.normal * glm::dvec3(volume_.dims) / plan.frame.box.extent(), texel_axes_);
+  if (axes == texel_axes_) return;
+  volume_texture_.reset();
+  texel_axes_ = axes;
+}
+
 void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams& params) {
   choose_texel_format(plan.texture_budget);
   if (params.preintegrated) update_preintegration(plan.d);
@@ -580,6 +592,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   ghost_ = ghost_voxels(volume_.spacing, plan.d, plan.widest, params);
   if (fits_one_texture(plan.texture_budget)) {
     pool_.reset();
+    choose_texel_axes(plan);
     upload_texture_layers(INFINITY, std::chrono::steady_clock::now());
     return;
   }
@@ -610,14 +623,15 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   }
 }
 
-// Allocates the one texture and fills z-layers until all are or the budget is spent.
+// Allocates the one texture and fills its layers until all are or the budget is spent.
 void Slice3dRenderer::upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start) {
   if (!volume_texture_) {
-    volume_texture_ = allocate_volume_texture(*source_, context_.capabilities(), texture_dims(), float_texels_);
+    volume_texture_ =
+        allocate_volume_texture(*source_, context_.capabilities(), texture_dims(), float_texels_, texel_axes_);
     uploaded_layers_ = 0;
   }
   // At least one chunk a step, so any budget makes progress.
-  const int chunk = upload_chunk_layers(*source_), layers = volume_texture_->dims.z;
+  const int chunk = upload_chunk_layers(*source_, texel_axes_[2]), layers = volume_texture_->layers();
   for (bool first = true; uploaded_layers_ < layers && (first || milliseconds_since(start) < budget_ms); first = false) {
     const int end = std::min(layers, uploaded_layers_ + chunk);
     upload_volume_layers(*source_, *volume_texture_, uploaded_layers_, end);
@@ -634,8 +648,9 @@ double Slice3dRenderer::upload_step(const Camera& world_camera, const RenderPara
   choose_texel_format(plan.texture_budget);
   if (fits_one_texture(plan.texture_budget)) {
     pool_.reset();
+    choose_texel_axes(plan);
     upload_texture_layers(budget_ms, start);
-    return double(uploaded_layers_) / double(std::max(volume_texture_->dims.z, 1));
+    return double(uploaded_layers_) / double(std::max(volume_texture_->layers(), 1));
   }
   prepare_textures(plan, params);
   return upload_visible_pages(plan, params, budget_ms, start);
@@ -961,6 +976,11 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   // Only skipping frames (never MIP's) have empty bricks in their boxes.
   const bool trim = trims() && plan.skip;
   if (trim) defines.push_back("TRIM_EMPTY");
+  if (!pool_ && volume_texture_->axes != kVolumeOrder) {
+    const char* letters = "xyz";
+    const TexelAxes axes = volume_texture_->axes;
+    defines.push_back(std::string("TEXEL_AXES ") + letters[axes[0]] + letters[axes[1]] + letters[axes[2]]);
+  }
   const Program& p = programs_.get({"slice3d.vert.glsl", "slice3d.frag.glsl", defines});
   glUseProgram(p.id());
   const SliceFrame& frame = plan.frame;

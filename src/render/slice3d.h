@@ -152,6 +152,14 @@ struct Slice3dOptions {
   // brick tree may hold some, geometry/brick_tree.h), walking the brick grid
   // from both ends. The same image, fewer samples (README: Speed).
   bool trim_empty_bricks = true;
+  // On a software rasteriser, the one texture holds the volume's axes in the
+  // order that puts its texel rows along the axis the view's rays move along
+  // most (render/volume_texture.h, TexelAxes), laid out again when another
+  // axis takes the lead. The same samples (the filter's float rounding aside);
+  // a ray reads its successive samples from the cache lines it has just
+  // read (README: Speed). Pages and R8 textures (whose filter rounds between
+  // its lerps) keep the volume's order.
+  bool view_aligned_texture = true;
 };
 
 // Distributed rendering (src/distributed): a part of a volume. The renderer
@@ -202,7 +210,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   Image read_mip_maximum();
   unsigned color_texture() const override { return target_.color_texture(); }
   // Uploads part of what a frame of `world_camera` with `params` needs (the
-  // one texture a chunk of z-layers at a time, or the view's visible pages
+  // one texture a chunk of layers at a time, or the view's visible pages
   // until the pool is full) for about `budget_ms`, and returns the fraction
   // of it now uploaded: at 1 that frame's draw() uploads nothing. A viewer
   // calls it between frames so a large upload never freezes it.
@@ -212,6 +220,8 @@ class Slice3dRenderer final : public VolumeRenderer {
   int preintegration_builds() const { return preintegration_builds_; }
   // Whether the last frame sampled the page pool rather than one texture.
   bool paged() const { return bool(pool_); }
+  // The one texture's axes for the last frame (Slice3dOptions::view_aligned_texture).
+  TexelAxes texel_axes() const { return texel_axes_; }
 
  private:
   // GL occlusion queries (GL_SAMPLES_PASSED), one per draw of a frame, read
@@ -242,6 +252,8 @@ class Slice3dRenderer final : public VolumeRenderer {
 
   void adopt_geometry(const Volume& volume);
   bool part_exact() const;
+  // The one texture's axes for this frame's rays: laid out again, whole, when they change.
+  void choose_texel_axes(const FramePlan& plan);
   void choose_texel_format(int64_t budget);
   double leaf_volume_cost(const FramePlan& plan) const;
   int64_t texture_texel_bytes() const;
@@ -293,6 +305,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   // The boxes drawn: a tree over the bricks drawn, rebuilt when they change.
   BrickTreeParams tree_params_;
   bool float_texels_ = false;  // 8- or 16-bit data held as R32F (TexelFormat)
+  TexelAxes texel_axes_ = kVolumeOrder;  // of the one texture (Slice3dOptions::view_aligned_texture)
   std::optional<std::vector<uint8_t>> tree_drawn_;
   BrickTree tree_;
 

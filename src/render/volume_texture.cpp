@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <glm/common.hpp>
 #include <string>
 #include <vector>
 
@@ -98,13 +99,23 @@ VolumeTexels encode_volume_texels(const Volume& volume) {
   return t;
 }
 
-int upload_chunk_layers(const Volume& volume) {
-  const size_t layer = size_t(volume.dims.x) * size_t(volume.dims.y) * texel_bytes(volume.type);
-  return int(std::clamp<size_t>((size_t(16) << 20) / std::max<size_t>(layer, 1), 1, size_t(std::max(volume.dims.z, 1))));
+TexelAxes view_aligned_axes(const glm::dvec3& voxel_direction, const TexelAxes& current) {
+  const glm::dvec3 step = glm::abs(voxel_direction);
+  const double largest = std::max({step.x, step.y, step.z});
+  if (step[current[0]] >= 0.9 * largest) return current;
+  const int along = step.x == largest ? 0 : step.y == largest ? 1 : 2;
+  const int first = along == 0 ? 1 : 0, second = along == 2 ? 1 : 2;
+  return {along, first, second};
+}
+
+int upload_chunk_layers(const Volume& volume, int axis) {
+  const glm::ivec3 d = volume.dims;
+  const size_t layer = size_t(d.x) * size_t(d.y) * size_t(d.z) / size_t(std::max(d[axis], 1)) * texel_bytes(volume.type);
+  return int(std::clamp<size_t>((size_t(16) << 20) / std::max<size_t>(layer, 1), 1, size_t(std::max(d[axis], 1))));
 }
 
 VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels,
-                                      bool float_texels) {
+                                      bool float_texels, const TexelAxes& axes) {
   check_fits(volume, caps);
   const glm::ivec3 d = texels == glm::ivec3(0) ? volume.dims : glm::max(texels, volume.dims);
   if (glm::any(glm::greaterThan(d, glm::ivec3(caps.max_3d_texture_size))))
@@ -114,13 +125,15 @@ VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& 
   const VolumeTexels format = volume_texel_format(volume, float_texels);
   VolumeTexture vt;
   vt.dims = d;
+  vt.axes = axes;
   vt.internal_format = format.internal_format;
   vt.value_scale = format.value_scale;
   vt.value_offset = format.value_offset;
   vt.texture = create_texture();
   glBindTexture(GL_TEXTURE_3D, vt.texture.id());
   set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
-  glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d.x, d.y, d.z, 0, GL_RED, format.type, nullptr);
+  glTexImage3D(GL_TEXTURE_3D, 0, GLint(vt.internal_format), d[axes[0]], d[axes[1]], d[axes[2]], 0, GL_RED,
+               format.type, nullptr);
   glBindTexture(GL_TEXTURE_3D, 0);
   check_gl("allocating " + volume.source + " as a 3D texture");
   return vt;
@@ -128,17 +141,19 @@ VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& 
 
 void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, int z_begin, int z_end) {
   const VolumeTexels format = volume_texel_format(volume);
-  const glm::ivec3 d = texture.dims;
-  z_begin = std::clamp(z_begin, 0, d.z);
-  z_end = std::clamp(z_end, z_begin, d.z);
+  const glm::ivec3 d = texture.dims, axes = texture.axes;
+  z_begin = std::clamp(z_begin, 0, texture.layers());
+  z_end = std::clamp(z_end, z_begin, texture.layers());
   if (z_begin == z_end) return;
   glBindTexture(GL_TEXTURE_3D, texture.texture.id());
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  // Stored bytes go up as they are, unless the texture is padded past the volume.
+  // Stored bytes go up as they are, unless the texture is padded past the
+  // volume or holds its axes in another order.
   const bool as_stored = (volume.type == VoxelType::u8 || volume.type == VoxelType::u16 || volume.type == VoxelType::f32) &&
-                         d == volume.dims;
-  const int layers = std::min(upload_chunk_layers(volume), z_end - z_begin);
-  std::vector<uint8_t> chunk(as_stored ? 0 : size_t(d.x) * d.y * size_t(layers) * format.texel_bytes);
+                         d == volume.dims && axes == kVolumeOrder;
+  const int layers = std::min(upload_chunk_layers(volume, axes[2]), z_end - z_begin);
+  const glm::ivec3 size(d[axes[0]], d[axes[1]], layers);  // a chunk, along the texture's axes
+  std::vector<uint8_t> chunk(as_stored ? 0 : size_t(size.x) * size.y * size_t(size.z) * format.texel_bytes);
   // A chunk of layers at a time: no converted copy of the whole volume, and a
   // mapped volume's pages can be released as they are read.
   for (int z = z_begin; z < z_end; z += layers) {
@@ -149,8 +164,11 @@ void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, in
                       volume.voxels.data() + layer * size_t(z));
       note_voxels_read(volume.voxels, layer * size_t(n));
     } else {
-      fill_block_texels(volume, {0, 0, z}, {d.x, d.y, n}, chunk.data());
-      glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, d.x, d.y, n, GL_RED, format.type, chunk.data());
+      glm::ivec3 lo(0), block = d;
+      lo[axes[2]] = z;
+      block[axes[2]] = n;
+      fill_block_texels(volume, lo, block, chunk.data(), axes);
+      glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, size.x, size.y, n, GL_RED, format.type, chunk.data());
     }
   }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
@@ -161,7 +179,7 @@ void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, in
 VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels,
                                     bool float_texels) {
   VolumeTexture vt = allocate_volume_texture(volume, caps, texels, float_texels);
-  upload_volume_layers(volume, vt, 0, vt.dims.z);
+  upload_volume_layers(volume, vt, 0, vt.layers());
   return vt;
 }
 

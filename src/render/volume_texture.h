@@ -45,12 +45,32 @@ VolumeTexels encode_volume_texels(const Volume& volume);
 // integer data is held as R32F.
 VolumeTexels volume_texel_format(const Volume& volume, bool float_texels = false);
 
+// Which of the volume's axes each axis of its texture runs along: texture
+// axis a holds volume axis axes[a] ({0, 1, 2}: the volume's own order), so
+// the texel at texture coordinate (c[axes[0]], c[axes[1]], c[axes[2]]) is the
+// one at volume texel coordinate c. Why another order: a software rasteriser
+// (llvmpipe) keeps a texture in plain memory, texel rows along its x and
+// layers along its z, and a ray whose successive samples step along the rows
+// reads them from the cache lines (and the pages) it has already read
+// (view_aligned_axes).
+using TexelAxes = glm::ivec3;
+inline constexpr glm::ivec3 kVolumeOrder{0, 1, 2};
+
+// The axes for rays along `voxel_direction` (in voxels, per unit of ray): the
+// volume axis the rays move along most as the texture's x, the other two in
+// their own order. `current` stays while its x axis is within 10% of the
+// largest step, so that a view turning about 45 degrees does not lay the
+// texture out again at every frame.
+TexelAxes view_aligned_axes(const glm::dvec3& voxel_direction, const TexelAxes& current = kVolumeOrder);
+
 struct VolumeTexture {
   Texture texture;             // GL_TEXTURE_3D, GL_LINEAR, CLAMP_TO_EDGE
   GLenum internal_format = 0;
-  glm::ivec3 dims{0};
+  glm::ivec3 dims{0};          // texels along the volume's axes (the texture's size is dims[axes[a]])
+  TexelAxes axes = kVolumeOrder;
   double value_scale = 1;
   double value_offset = 0;
+  int layers() const { return dims[axes[2]]; }  // along the texture's z
 };
 
 // Throws a GL error naming the volume when a side exceeds GL_MAX_3D_TEXTURE_SIZE
@@ -62,13 +82,16 @@ VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& ca
                                     const glm::ivec3& texels = glm::ivec3(0), bool float_texels = false);
 
 // The same in steps, so that a viewer can upload a large volume over several
-// frames: the texture without texels (the same checks), then z-layers
-// [z_begin, z_end) of its texels; upload_volume_layers(volume, t, 0, t.dims.z)
-// after allocate_volume_texture is upload_volume_texture.
+// frames: the texture without texels (the same checks), then layers
+// [z_begin, z_end) of its texels (along the texture's z, volume axis
+// axes[2]); upload_volume_layers(volume, t, 0, t.layers()) after
+// allocate_volume_texture is upload_volume_texture.
 VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps,
-                                      const glm::ivec3& texels = glm::ivec3(0), bool float_texels = false);
+                                      const glm::ivec3& texels = glm::ivec3(0), bool float_texels = false,
+                                      const TexelAxes& axes = kVolumeOrder);
 void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, int z_begin, int z_end);
-// Z-layers of about 16 MiB of texels: a step's worth of upload_volume_layers.
-int upload_chunk_layers(const Volume& volume);
+// Layers of about 16 MiB of texels along volume axis `axis`: a step's worth
+// of upload_volume_layers.
+int upload_chunk_layers(const Volume& volume, int axis = 2);
 
 }  // namespace lamina

@@ -49,6 +49,30 @@ TEST(PageFill, TexelsAreTheClampedVoxelsEncoded) {
       }
 }
 
+// A texture holding the volume's axes in another order (TexelAxes): axis a
+// of the block's texels runs along volume axis axes[a].
+TEST(PageFill, TexelsFollowTheTexturesAxes) {
+  const Volume v = random_volume(VoxelType::u16, {9, 6, 5}, 11);
+  const glm::ivec3 lo{-1, 2, 0}, size{11, 4, 7};
+  for (const glm::ivec3 axes : {glm::ivec3(2, 0, 1), glm::ivec3(1, 0, 2), glm::ivec3(0, 2, 1)}) {
+    std::vector<uint8_t> out(size_t(size.x) * size.y * size.z * 2);
+    fill_block_texels(v, lo, size, out.data(), axes);
+    const glm::ivec3 n(size[axes[0]], size[axes[1]], size[axes[2]]);
+    for (int k = 0; k < n.z; ++k)
+      for (int j = 0; j < n.y; ++j)
+        for (int i = 0; i < n.x; ++i) {
+          glm::ivec3 c;
+          c[axes[0]] = i;
+          c[axes[1]] = j;
+          c[axes[2]] = k;
+          c = glm::clamp(lo + c, glm::ivec3(0), v.dims - 1);
+          uint16_t t;
+          std::memcpy(&t, &out[((size_t(k) * n.y + j) * n.x + i) * 2], 2);
+          ASSERT_EQ(double(t), stored_value(v, c.x, c.y, c.z));
+        }
+  }
+}
+
 TEST(PageLayout, SlotsAreDisjointInsideTheTextureAndOffsetsMapVoxelsToTheirSlot) {
   PageLayoutParams p;
   p.page_size = 16;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -10,6 +11,7 @@
 #include "gl/context.h"
 #include "image/image.h"
 #include "render/renderer.h"
+#include "volume/phantoms.h"
 #include "volume/volume.h"
 
 namespace lamina::test {
@@ -94,6 +96,49 @@ inline Image analytic_box_image(const Volume& volume, const Camera& world_camera
       image.at(x, y) = glm::vec4(glm::vec3(rgb * a), float(a));
     }
   return image;
+}
+
+// The Marschner-Lobb phantom on `dims` (uneven: no page or brick size used
+// divides them) with spacing (1, 0.9, 1.2), stored as `type`: f32 as
+// computed, u8, u16 and i16 quantised over [0, 255], [0, 65535] and
+// [-3000, 3000].
+inline Volume quantised_phantom(const glm::ivec3& dims, VoxelType type) {
+  PhantomParams pp;
+  pp.dims = dims;
+  pp.spacing = {1.0, 0.9, 1.2};
+  const Volume f = make_marschner_lobb(pp);
+  if (type == VoxelType::f32) return f;
+  Volume v = f;
+  v.type = type;
+  v.voxels.resize(size_t(f.voxel_count()) * voxel_size(type));
+  const std::vector<float> values = data_values(f);
+  const ValueRange r = data_range(f);
+  for (size_t i = 0; i < values.size(); ++i) {
+    const double unit = (values[i] - r.min) / r.width();
+    if (type == VoxelType::u8) {
+      v.voxels[i] = uint8_t(std::lround(255.0 * unit));
+    } else {
+      const uint16_t u = uint16_t(std::lround(65535.0 * unit));
+      const int16_t s = int16_t(std::lround(-3000.0 + 6000.0 * unit));
+      std::memcpy(v.voxels.data() + 2 * i, type == VoxelType::u16 ? static_cast<const void*>(&u) : &s, 2);
+    }
+  }
+  update_stored_range(v);
+  return v;
+}
+
+// Over the data range of `v`: transparent up to 40% of it (empty bricks),
+// then opacity rising to `mid` at 62% and `top` at the maximum.
+inline TransferFunction translucent_band_tf(const Volume& v, double mid, double top) {
+  const ValueRange r = data_range(v);
+  const auto at = [&](double t) { return r.min + t * r.width(); };
+  TransferFunction tf;
+  tf.name = "translucent";
+  tf.colors = {ColorPoint{at(0), {0.2, 0.3, 0.9}}, ColorPoint{at(0.55), {0.9, 0.6, 0.2}}, ColorPoint{at(1), {1, 1, 0.8}}};
+  tf.opacities = {OpacityPoint{at(0), 0.0}, OpacityPoint{at(0.4), 0.0}, OpacityPoint{at(0.62), mid},
+                  OpacityPoint{at(1), top}};
+  tf.opacity_unit_distance = 1.0;
+  return tf;
 }
 
 }  // namespace lamina::test

@@ -15,24 +15,7 @@ namespace lamina {
 namespace {
 
 // The Marschner-Lobb phantom stored as u8 (or u16), on dims no page size used divides.
-Volume u8_phantom(const glm::ivec3& dims, VoxelType type = VoxelType::u8) {
-  PhantomParams pp;
-  pp.dims = dims;
-  pp.spacing = {1.0, 0.9, 1.2};
-  const Volume f = make_marschner_lobb(pp);
-  Volume v = f;
-  v.type = type;
-  v.voxels.resize(size_t(f.voxel_count()) * voxel_size(type));
-  const std::vector<float> values = data_values(f);
-  const ValueRange r = data_range(f);
-  for (size_t i = 0; i < values.size(); ++i) {
-    const double unit = (values[i] - r.min) / r.width();
-    if (type == VoxelType::u8) v.voxels[i] = uint8_t(std::lround(255.0 * unit));
-    else reinterpret_cast<uint16_t*>(v.voxels.data())[i] = uint16_t(std::lround(65535.0 * unit));
-  }
-  update_stored_range(v);
-  return v;
-}
+Volume u8_phantom(const glm::ivec3& dims, VoxelType type = VoxelType::u8) { return test::quantised_phantom(dims, type); }
 
 // Never opaque enough for early termination (alpha stays below 1 - 1/4096),
 // so the images differ only by float rounding; a band of values transparent,

@@ -17,40 +17,9 @@ namespace lamina {
 namespace {
 
 // The Marschner-Lobb phantom stored as `type`.
-Volume phantom(VoxelType type) {
-  PhantomParams pp;
-  pp.dims = {37, 30, 27};
-  pp.spacing = {1.0, 0.9, 1.2};
-  const Volume f = make_marschner_lobb(pp);
-  if (type == VoxelType::f32) return f;
-  Volume v = f;
-  v.type = type;
-  v.voxels.resize(size_t(f.voxel_count()) * voxel_size(type));
-  const std::vector<float> values = data_values(f);
-  const ValueRange r = data_range(f);
-  for (size_t i = 0; i < values.size(); ++i) {
-    const double t = (values[i] - r.min) / r.width();
-    if (type == VoxelType::u8) v.voxels[i] = uint8_t(std::lround(255.0 * t));
-    else {
-      const int16_t s = int16_t(std::lround(-3000.0 + 6000.0 * t));
-      std::memcpy(v.voxels.data() + 2 * i, &s, 2);
-    }
-  }
-  update_stored_range(v);
-  return v;
-}
+Volume phantom(VoxelType type) { return test::quantised_phantom({37, 30, 27}, type); }
 
-TransferFunction translucent_tf(const Volume& v) {
-  const ValueRange r = data_range(v);
-  const auto at = [&](double t) { return r.min + t * r.width(); };
-  TransferFunction tf;
-  tf.name = "translucent";
-  tf.colors = {ColorPoint{at(0), {0.2, 0.3, 0.9}}, ColorPoint{at(0.55), {0.9, 0.6, 0.2}}, ColorPoint{at(1), {1, 1, 0.8}}};
-  tf.opacities = {OpacityPoint{at(0), 0.0}, OpacityPoint{at(0.4), 0.0}, OpacityPoint{at(0.62), 0.3},
-                  OpacityPoint{at(1), 0.5}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
-}
+TransferFunction translucent_tf(const Volume& v) { return test::translucent_band_tf(v, 0.3, 0.5); }
 
 TEST(VolumePart, APartDrawsItsBoxAsTheWholeVolumeDoes) {
   Context& context = test::shared_context(Backend::egl);
