@@ -10,10 +10,14 @@
 //     frame's samples per millisecond over those of the frame without skipping;
 //   - 8- and 16-bit data held in their own precision (R8, R16) against as
 //     floats (TexelFormat), the default frame of the engine, the aneurism
-//     and the head;
+//     and the head, at 0.75 and 2 samples per voxel;
 //   - the default frame with and without trimming the empty bricks at the
 //     ends of a fragment's run (Slice3dOptions::trim_empty_bricks), at 0.75
-//     and 2 samples per voxel (the benchmark's argument, in hundredths).
+//     and 2 samples per voxel (the benchmark's argument, in hundredths), and
+//     trimming in bricks only against in finer cells too (trim_cell_size),
+//     at 1.5, 2 and 4;
+//   - the texture in the volume's axis order against laid out along the
+//     view (view_aligned_texture), at 0.5, 0.75 and 2.
 // Each benchmark draws the two sides' frames alternately, so the machine's
 // noise hits both alike, and reports each side's median frame time and the
 // median of the per-pair ratios; the work counters come from one more
@@ -215,6 +219,19 @@ void BM_EngineViewAlignedTexture(benchmark::State& s) { texel_axes(s, engine());
 void BM_AneurismViewAlignedTexture(benchmark::State& s) { texel_axes(s, aneurism()); }
 void BM_HeadViewAlignedTexture(benchmark::State& s) { texel_axes(s, head()); }
 
+// The default frame trimming in bricks only against in 4-voxel cells too
+// (Slice3dOptions::trim_cell_size), at s.range(0) / 100 samples per voxel.
+void trim_cells(benchmark::State& s, const Volume& volume) {
+  Slice3dRenderer bricks(context(), {.trim_cell_size = 0});
+  Slice3dRenderer cells(context());
+  const RenderParams params = at_rate(volume, s.range(0));
+  compare_sides(s, volume, resolve_transfer_function("default", volume), {bricks, params}, {cells, params}, false, 30,
+                20);
+}
+void BM_EngineTrimEmptyCells(benchmark::State& s) { trim_cells(s, engine()); }
+void BM_AneurismTrimEmptyCells(benchmark::State& s) { trim_cells(s, aneurism()); }
+void BM_HeadTrimEmptyCells(benchmark::State& s) { trim_cells(s, head()); }
+
 void BM_EngineTrimEmptyBricks(benchmark::State& s) { trimming(s, engine()); }
 void BM_AneurismTrimEmptyBricks(benchmark::State& s) { trimming(s, aneurism()); }
 void BM_HeadTrimEmptyBricks(benchmark::State& s) { trimming(s, head()); }
@@ -254,6 +271,9 @@ LAMINA_PAIR_BENCHMARK(BM_HeadTexelFormat)->Arg(75)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_EngineTrimEmptyBricks)->Arg(75)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_AneurismTrimEmptyBricks)->Arg(75)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_HeadTrimEmptyBricks)->Arg(75)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_EngineTrimEmptyCells)->Arg(150)->Arg(200)->Arg(400);
+LAMINA_PAIR_BENCHMARK(BM_AneurismTrimEmptyCells)->Arg(150)->Arg(200)->Arg(400);
+LAMINA_PAIR_BENCHMARK(BM_HeadTrimEmptyCells)->Arg(150)->Arg(200)->Arg(400);
 LAMINA_PAIR_BENCHMARK(BM_EngineViewAlignedTexture)->Arg(50)->Arg(75)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_AneurismViewAlignedTexture)->Arg(50)->Arg(75)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_HeadViewAlignedTexture)->Arg(50)->Arg(75)->Arg(200);

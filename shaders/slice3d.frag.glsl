@@ -41,7 +41,8 @@
 // the pre-integration table by the scalars at both ends; the partial pieces
 // from the ray's entry to the first plane and from the last plane to its exit
 // are classified as above, from the sample at the plane), TRIM_EMPTY (drops
-// the planes at the run's ends that lie in empty bricks: trim_empty_ends),
+// the planes at the run's ends that lie in empty bricks: trim_empty_ends;
+// TRIM_CELLS then the planes in empty cells of a finer grid),
 // TEXEL_AXES (a swizzle: the texture holds the volume's axes in that order,
 // see volume_texel).
 
@@ -108,6 +109,12 @@ uniform vec2 u_segment_map;            // its coordinate = data value * x + y
 uniform usamplerBuffer u_occupancy;  // per brick (BrickGrid::index): 1 where it is drawn, 0 where it is empty
 uniform vec3 u_brick_scale;          // volume frame to brick coordinates
 uniform ivec3 u_bricks;              // the brick grid's size
+#endif
+
+#ifdef TRIM_CELLS
+uniform usamplerBuffer u_cells;  // per cell of the finer grid: 1 where it can show something in a drawn brick
+uniform vec3 u_cell_scale;       // volume frame to cell coordinates
+uniform ivec3 u_cell_grid;       // the cell grid's size
 #endif
 
 #ifdef FETCH_TERMINATION
@@ -287,22 +294,28 @@ vec4 classified_sample(Ray ray, float plane, bool interior) {
 #endif
 
 #ifdef TRIM_EMPTY
-ivec3 brick_of(vec3 p) { return clamp(ivec3(floor(p * u_brick_scale)), ivec3(0), u_bricks - 1); }
-bool brick_empty(ivec3 b) { return texelFetch(u_occupancy, b.x + u_bricks.x * (b.y + u_bricks.y * b.z)).r == 0u; }
+// A grid of blocks over the volume (the bricks, or TRIM_CELLS' finer cells)
+// with one occupancy texel a block: `scale` maps the volume frame to block
+// coordinates, `blocks` is the grid's size.
+ivec3 block_of(vec3 p, vec3 scale, ivec3 blocks) { return clamp(ivec3(floor(p * scale)), ivec3(0), blocks - 1); }
+bool block_empty(usamplerBuffer occupancy, ivec3 b, ivec3 blocks) {
+  return texelFetch(occupancy, b.x + blocks.x * (b.y + blocks.y * b.z)).r == 0u;
+}
 
 // Drops the planes at either end of the run whose points lie in empty
-// bricks: their samples are transparent (a brick is empty when no value its
+// blocks: their samples are transparent (a block is empty when no value its
 // box can show has opacity), so the composite is the same. Each step drops
-// the end plane, whose point is in an empty brick, and the planes between
-// it and where the ray leaves (or, from the far end, enters) that brick, the
-// ray being inside the brick all the way, less the planes float rounding
+// the end plane, whose point is in an empty block, and the planes between
+// it and where the ray leaves (or, from the far end, enters) that block, the
+// ray being inside the block all the way, less the planes float rounding
 // may have put beyond.
-void trim_empty_ends(Ray ray, vec3 inverse_dir, inout float first, inout int planes) {
+void trim_empty_ends(Ray ray, vec3 inverse_dir, usamplerBuffer occupancy, vec3 scale, ivec3 blocks,
+                     inout float first, inout int planes) {
   vec3 ahead = step(0.0, inverse_dir);  // 1 on the axes the ray moves up (as ray_box takes them)
   while (planes > 0) {
-    ivec3 b = brick_of(plane_point(ray, first));
-    if (!brick_empty(b)) break;
-    vec3 leave = ((vec3(b) + ahead) / u_brick_scale - ray.origin) * inverse_dir;
+    ivec3 b = block_of(plane_point(ray, first), scale, blocks);
+    if (!block_empty(occupancy, b, blocks)) break;
+    vec3 leave = ((vec3(b) + ahead) / scale - ray.origin) * inverse_dir;
     float t = min(min(leave.x, leave.y), leave.z);
     int dropped = int(clamp(ceil(plane_at(ray, t) - plane_slack(ray, t)) - first, 1.0, float(planes)));
     first += float(dropped);
@@ -310,9 +323,9 @@ void trim_empty_ends(Ray ray, vec3 inverse_dir, inout float first, inout int pla
   }
   while (planes > 0) {
     float last = first + float(planes - 1);
-    ivec3 b = brick_of(plane_point(ray, last));
-    if (!brick_empty(b)) break;
-    vec3 enter = ((vec3(b) + 1.0 - ahead) / u_brick_scale - ray.origin) * inverse_dir;
+    ivec3 b = block_of(plane_point(ray, last), scale, blocks);
+    if (!block_empty(occupancy, b, blocks)) break;
+    vec3 enter = ((vec3(b) + 1.0 - ahead) / scale - ray.origin) * inverse_dir;
     float t = max(max(enter.x, enter.y), enter.z);
     planes -= int(clamp(last - floor(plane_at(ray, t) + plane_slack(ray, t)), 1.0, float(planes)));
   }
@@ -355,7 +368,11 @@ void main() {
   }
   while (planes > 0 && !in_box(plane_point(ray, first + float(planes - 1)))) --planes;
 #ifdef TRIM_EMPTY
-  trim_empty_ends(ray, inverse_dir, first, planes);
+  trim_empty_ends(ray, inverse_dir, u_occupancy, u_brick_scale, u_bricks, first, planes);
+#endif
+#ifdef TRIM_CELLS
+  // Then into the first and the last drawn brick, a cell at a time.
+  trim_empty_ends(ray, inverse_dir, u_cells, u_cell_scale, u_cell_grid, first, planes);
 #endif
 
 #ifdef MIP

@@ -312,6 +312,7 @@ void Slice3dRenderer::adopt_geometry(const Volume& v) {
   pool_.reset();
   classified_for_.reset();
   tree_drawn_.reset();
+  cell_ranges_.clear();
   gradient_threshold_ = gradient_threshold(v);
   std::optional<TransferFunction> tf;
   if (transfer_.ready()) tf = transfer_.transfer_function();
@@ -378,21 +379,26 @@ void Slice3dRenderer::update_preintegration(double sample_distance) {
   ++preintegration_builds_;
 }
 
+namespace {
+
+// Whether no value in `r` shows through the table. The GPU finds a value's
+// table entry in float: at a value that falls on an entry it may blend in
+// the next entry with a weight of rounding size, so the range is widened by
+// half an entry before the query.
+bool transparent(const OpacityPrefix& p, const BrickRange& r) {
+  const double margin = 0.5 * p.range.width() / std::max<double>(double(p.nonzero_prefix.size()) - 2, 1.0);
+  return is_transparent(p, r.lo - margin, r.hi + margin);
+}
+
+}  // namespace
+
 const std::vector<uint8_t>& Slice3dRenderer::classify_bricks(const BrickClassKey& key) {
   if (classified_for_ == key) return occupied_;
   // A post-classified sample at p shows only the values of p's brick; a
   // pre-integrated slab from p reaches into the next bricks along the ray and
   // integrates every value between its ends, so it is empty only when the
   // table is transparent over the whole range of the bricks it can reach.
-  //
-  // The GPU finds a value's table entry in float: at a value that falls on an
-  // entry it may blend in the next entry with a weight of rounding size, so
-  // each range is widened by half an entry before the query.
   const OpacityPrefix prefix = make_opacity_prefix(transfer_.table());
-  auto transparent = [](const OpacityPrefix& p, const BrickRange& r) {
-    const double margin = 0.5 * p.range.width() / std::max<double>(double(p.nonzero_prefix.size()) - 2, 1.0);
-    return is_transparent(p, r.lo - margin, r.hi + margin);
-  };
   const std::vector<BrickRange> reached =
       key.preintegrated ? dilate_brick_ranges(grid_, ranges_, key.reach_lo, key.reach_hi) : std::vector<BrickRange>{};
   occupied_.assign(ranges_.size(), 0);
@@ -402,6 +408,7 @@ const std::vector<uint8_t>& Slice3dRenderer::classify_bricks(const BrickClassKey
     occupied_[b] = visible ? 1 : 0;
   }
   classified_for_ = key;
+  cells_uploaded_ = false;  // the cells follow the transfer function too
   return occupied_;
 }
 
@@ -761,7 +768,9 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
     tree_ = build_brick_tree(grid_, drawn, tree_params_);
     tree_drawn_ = std::move(drawn);
     if (trims()) upload_occupancy();
+    cells_uploaded_ = false;
   }
+  if (trims_cells(plan, params) && !cells_uploaded_) upload_cell_occupancy();
   for (const BrickBox& leaf : leaves_front_to_back(grid_, tree_, plan.layout.rays)) {
     DrawBox box{brick_box_bounds(grid_, leaf)};
     // PART moves a texel coordinate of the whole into the part itself.
@@ -794,6 +803,52 @@ void Slice3dRenderer::upload_occupancy() {
   glTexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, occupancy_buffer_.id());
   glBindTexture(GL_TEXTURE_BUFFER, 0);
   check_gl("uploading the bricks' occupancy");
+}
+
+// Whether the walk also trims in cells finer than bricks (trim_cell_size):
+// where a cell spans 6 planes or more. A step of the walk costs about what
+// a sample does; at 4-voxel cells on the engine, head and aneurism the walk
+// saved 6-20% of the frame from 1.5 samples per voxel on and cost 2-13% at
+// 1 and below (README: Speed).
+bool Slice3dRenderer::trims_cells(const FramePlan& plan, const RenderParams& params) const {
+  constexpr double kPlanesPerCell = 6;
+  const int cell = options_.trim_cell_size;
+  const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
+  if (!trims() || !plan.skip || cell <= 0 || cell >= grid_.brick_size || grid_.brick_size % cell != 0 || partial_ ||
+      params.preintegrated || cell * smallest < kPlanesPerCell * plan.d)
+    return false;
+  const glm::ivec3 cells = (volume_.dims + cell - 1) / cell;
+  return int64_t(cells.x) * cells.y * cells.z <= int64_t(context_.capabilities().max_texture_buffer_size);
+}
+
+// The cells that can show something and lie in a drawn brick of the tree,
+// one texel a cell, for the shader's TRIM_CELLS walk.
+void Slice3dRenderer::upload_cell_occupancy() {
+  if (cell_ranges_.empty() || cell_grid_.brick_size != options_.trim_cell_size) {
+    cell_grid_ = make_brick_grid(volume_.dims, volume_.spacing, options_.trim_cell_size);
+    cell_ranges_ = volume_brick_ranges(cell_grid_, *source_);
+  }
+  const OpacityPrefix prefix = make_opacity_prefix(transfer_.table());
+  std::vector<uint8_t> shows(cell_ranges_.size(), 0);
+  for (int k = 0; k < cell_grid_.bricks.z; ++k)
+    for (int j = 0; j < cell_grid_.bricks.y; ++j)
+      for (int i = 0; i < cell_grid_.bricks.x; ++i) {
+        const int64_t c = cell_grid_.index(i, j, k);
+        const int64_t brick = grid_.index(i * cell_grid_.brick_size / grid_.brick_size,
+                                          j * cell_grid_.brick_size / grid_.brick_size,
+                                          k * cell_grid_.brick_size / grid_.brick_size);
+        shows[size_t(c)] = (*tree_drawn_)[size_t(brick)] && !transparent(prefix, cell_ranges_[size_t(c)]) ? 1 : 0;
+      }
+  if (!cell_buffer_) cell_buffer_ = create_buffer();
+  if (!cell_texture_) cell_texture_ = create_texture();
+  glBindBuffer(GL_TEXTURE_BUFFER, cell_buffer_.id());
+  glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(shows.size()), shows.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_TEXTURE_BUFFER, 0);
+  glBindTexture(GL_TEXTURE_BUFFER, cell_texture_.id());
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, cell_buffer_.id());
+  glBindTexture(GL_TEXTURE_BUFFER, 0);
+  cells_uploaded_ = true;
+  check_gl("uploading the cells' occupancy");
 }
 
 void Slice3dRenderer::place_pages(std::vector<DrawBox>& run, FrameStats& stats) {
@@ -976,6 +1031,8 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   // Only skipping frames (never MIP's) have empty bricks in their boxes.
   const bool trim = trims() && plan.skip;
   if (trim) defines.push_back("TRIM_EMPTY");
+  const bool trim_cells = trim && trims_cells(plan, params);
+  if (trim_cells) defines.push_back("TRIM_CELLS");
   if (!pool_ && volume_texture_->axes != kVolumeOrder) {
     const char* letters = "xyz";
     const TexelAxes axes = volume_texture_->axes;
@@ -1049,6 +1106,13 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
     set_uniform(p, "u_occupancy", 4);
     set_uniform(p, "u_brick_scale", 1.0 / (double(grid_.brick_size) * volume_.spacing));
     glUniform3i(uniform_location(p, "u_bricks"), grid_.bricks.x, grid_.bricks.y, grid_.bricks.z);
+  }
+  if (trim_cells) {
+    glActiveTexture(GL_TEXTURE5);
+    glBindTexture(GL_TEXTURE_BUFFER, cell_texture_.id());
+    set_uniform(p, "u_cells", 5);
+    set_uniform(p, "u_cell_scale", 1.0 / (double(cell_grid_.brick_size) * volume_.spacing));
+    glUniform3i(uniform_location(p, "u_cell_grid"), cell_grid_.bricks.x, cell_grid_.bricks.y, cell_grid_.bricks.z);
   }
   glActiveTexture(GL_TEXTURE0);
   glDisable(GL_CULL_FACE);

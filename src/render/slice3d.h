@@ -152,6 +152,16 @@ struct Slice3dOptions {
   // brick tree may hold some, geometry/brick_tree.h), walking the brick grid
   // from both ends. The same image, fewer samples (README: Speed).
   bool trim_empty_bricks = true;
+  // With trim_empty_bricks, the walk goes on into the first drawn brick at
+  // either end in cells of trim_cell_size voxels a side, dropping the planes
+  // in cells no value of which shows (0, or brick_size and more: bricks
+  // only), where a cell spans 6 planes or more (1.5 samples per voxel at
+  // 4-voxel cells). Thin structures leave most of an occupied brick
+  // transparent: on the aneurism at 0.75 samples per voxel, 92% of the
+  // samples lay before the first or after the last visible one of their run
+  // (README: Speed). Not for pre-integration (its slabs reach past a cell)
+  // or a distributed part (the cells' ranges need the whole volume's voxels).
+  int trim_cell_size = 4;
   // On a software rasteriser, the one texture holds the volume's axes in the
   // order that puts its texel rows along the axis the view's rays move along
   // most (render/volume_texture.h, TexelAxes), laid out again when another
@@ -276,6 +286,8 @@ class Slice3dRenderer final : public VolumeRenderer {
   void use_slice_program(const FramePlan& plan, const RenderParams& params);
   void upload_occupancy();
   bool trims() const;
+  bool trims_cells(const FramePlan& plan, const RenderParams& params) const;
+  void upload_cell_occupancy();
   void bind_termination_target(int width, int height);
   void mark_terminated_pixels(const glm::ivec4& scissor);
 
@@ -320,6 +332,13 @@ class Slice3dRenderer final : public VolumeRenderer {
   Texture corrected_texture_;
   Buffer occupancy_buffer_;    // tree_drawn_, for trim_empty_bricks
   Texture occupancy_texture_;  // the buffer as an R8UI buffer texture
+  // trim_cell_size: the cells' value ranges (found on the first frame that
+  // trims with them) and, for tree_drawn_, which cells can show something.
+  BrickGrid cell_grid_;
+  std::vector<BrickRange> cell_ranges_;
+  Buffer cell_buffer_;
+  Texture cell_texture_;
+  bool cells_uploaded_ = false;  // for the current tree
   glm::dvec2 corrected_map_{0.0};
   std::optional<std::pair<int, double>> corrected_for_;  // (transfer generation, distance)
 

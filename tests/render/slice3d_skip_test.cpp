@@ -144,6 +144,38 @@ TEST(Skip, TrimmingEmptyBricksChangesNoPixel) {
     }
 }
 
+// From 1.5 samples per voxel the walk goes on in 4-voxel cells inside the
+// first and the last drawn brick of a run (Slice3dOptions::trim_cell_size):
+// the same image, far fewer samples on the aneurism's thin vessels.
+TEST(Skip, TrimmingEmptyCellsChangesNoPixel) {
+  LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
+  const Volume volume = read_volume(path);
+  Context& context = test::shared_context(Backend::egl);
+  Slice3dRenderer cells(context), bricks(context, Slice3dOptions{.trim_cell_size = 0});
+  for (Slice3dRenderer* r : {&cells, &bricks}) {
+    r->set_volume(volume);
+    r->set_transfer_function(vessel_tf());
+  }
+  for (bool perspective : {false, true})
+    for (const test::CompositingMode& mode : test::kCompositingModes) {
+      if (mode.mip || mode.preintegrated) continue;  // MIP skips no brick; pre-integration trims bricks only
+      const Camera camera = test::view_camera(volume, 30, 20, 128, perspective);
+      RenderParams params = with(true, true);
+      mode.apply(params);
+      params.sample_distance = 0.5;
+      const Frame a = render(cells, camera, params), b = render(bricks, camera, params);
+      const ErrorMetrics e = compare_images(a.image, b.image);
+      std::cout << "aneurism " << mode.name << (perspective ? " (perspective)" : "") << ": " << a.stats.samples
+                << " samples with cells, " << b.stats.samples << " with bricks; max difference " << e.max_abs << "\n";
+      EXPECT_GT(covered_fraction(b.image), 0.02);
+      EXPECT_LE(e.max_abs, 1e-6) << mode.name;
+      EXPECT_LT(double(a.stats.samples), 0.8 * double(b.stats.samples)) << mode.name;
+      // Below the rate where a cell spans 6 planes, bricks only: the same samples.
+      params.sample_distance = 1.0;
+      EXPECT_EQ(render(cells, camera, params).stats.samples, render(bricks, camera, params).stats.samples) << mode.name;
+    }
+}
+
 TEST(Skip, FrustumCullingDropsBricksOutOfView) {
   LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
   const Volume volume = read_volume(path);
