@@ -784,6 +784,39 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
   return boxes;
 }
 
+namespace {
+
+// One R8UI texel a block of a grid (BrickGrid::index), in the buffer texture
+// a TRIM walk reads.
+void upload_block_flags(const std::vector<uint8_t>& flags, Buffer& buffer, Texture& texture) {
+  if (!buffer) buffer = create_buffer();
+  if (!texture) texture = create_texture();
+  glBindBuffer(GL_TEXTURE_BUFFER, buffer.id());
+  glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(flags.size()), flags.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_TEXTURE_BUFFER, 0);
+  glBindTexture(GL_TEXTURE_BUFFER, texture.id());
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, buffer.id());
+  glBindTexture(GL_TEXTURE_BUFFER, 0);
+}
+
+// The uniforms of one grid a TRIM walk steps through: its flags, the scale
+// from the volume frame to block coordinates, its size.
+struct BlockGridUniforms {
+  const char* flags;
+  const char* scale;
+  const char* size;
+};
+void bind_block_grid(const Program& p, int unit, const Texture& flags, const BrickGrid& grid,
+                     const BlockGridUniforms& names) {
+  glActiveTexture(GLenum(GL_TEXTURE0 + unit));
+  glBindTexture(GL_TEXTURE_BUFFER, flags.id());
+  set_uniform(p, names.flags, unit);
+  set_uniform(p, names.scale, 1.0 / (double(grid.brick_size) * grid.spacing));
+  glUniform3i(uniform_location(p, names.size), grid.bricks.x, grid.bricks.y, grid.bricks.z);
+}
+
+}  // namespace
+
 // Whether fragments drop the empty bricks at their runs' ends: asked for,
 // and the brick grid fits one buffer texture (any grid but one of more
 // than GL_MAX_TEXTURE_BUFFER_SIZE bricks, 2^27 on llvmpipe).
@@ -794,14 +827,7 @@ bool Slice3dRenderer::trims() const {
 // The drawn bricks the tree was built from, one texel a brick, for the
 // shader's TRIM_EMPTY walk.
 void Slice3dRenderer::upload_occupancy() {
-  if (!occupancy_buffer_) occupancy_buffer_ = create_buffer();
-  if (!occupancy_texture_) occupancy_texture_ = create_texture();
-  glBindBuffer(GL_TEXTURE_BUFFER, occupancy_buffer_.id());
-  glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(tree_drawn_->size()), tree_drawn_->data(), GL_STATIC_DRAW);
-  glBindBuffer(GL_TEXTURE_BUFFER, 0);
-  glBindTexture(GL_TEXTURE_BUFFER, occupancy_texture_.id());
-  glTexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, occupancy_buffer_.id());
-  glBindTexture(GL_TEXTURE_BUFFER, 0);
+  upload_block_flags(*tree_drawn_, occupancy_buffer_, occupancy_texture_);
   check_gl("uploading the bricks' occupancy");
 }
 
@@ -839,14 +865,7 @@ void Slice3dRenderer::upload_cell_occupancy() {
                                           k * cell_grid_.brick_size / grid_.brick_size);
         shows[size_t(c)] = (*tree_drawn_)[size_t(brick)] && !transparent(prefix, cell_ranges_[size_t(c)]) ? 1 : 0;
       }
-  if (!cell_buffer_) cell_buffer_ = create_buffer();
-  if (!cell_texture_) cell_texture_ = create_texture();
-  glBindBuffer(GL_TEXTURE_BUFFER, cell_buffer_.id());
-  glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(shows.size()), shows.data(), GL_STATIC_DRAW);
-  glBindBuffer(GL_TEXTURE_BUFFER, 0);
-  glBindTexture(GL_TEXTURE_BUFFER, cell_texture_.id());
-  glTexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, cell_buffer_.id());
-  glBindTexture(GL_TEXTURE_BUFFER, 0);
+  upload_block_flags(shows, cell_buffer_, cell_texture_);
   cells_uploaded_ = true;
   check_gl("uploading the cells' occupancy");
 }
@@ -1100,20 +1119,8 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
     set_uniform(p, "u_preintegrated", 3);
     set_uniform(p, "u_segment_map", table_coordinate_map(preintegration_source_.range, preintegration_source_.size()));
   }
-  if (trim) {
-    glActiveTexture(GL_TEXTURE4);
-    glBindTexture(GL_TEXTURE_BUFFER, occupancy_texture_.id());
-    set_uniform(p, "u_occupancy", 4);
-    set_uniform(p, "u_brick_scale", 1.0 / (double(grid_.brick_size) * volume_.spacing));
-    glUniform3i(uniform_location(p, "u_bricks"), grid_.bricks.x, grid_.bricks.y, grid_.bricks.z);
-  }
-  if (trim_cells) {
-    glActiveTexture(GL_TEXTURE5);
-    glBindTexture(GL_TEXTURE_BUFFER, cell_texture_.id());
-    set_uniform(p, "u_cells", 5);
-    set_uniform(p, "u_cell_scale", 1.0 / (double(cell_grid_.brick_size) * volume_.spacing));
-    glUniform3i(uniform_location(p, "u_cell_grid"), cell_grid_.bricks.x, cell_grid_.bricks.y, cell_grid_.bricks.z);
-  }
+  if (trim) bind_block_grid(p, 4, occupancy_texture_, grid_, {"u_occupancy", "u_brick_scale", "u_bricks"});
+  if (trim_cells) bind_block_grid(p, 5, cell_texture_, cell_grid_, {"u_cells", "u_cell_scale", "u_cell_grid"});
   glActiveTexture(GL_TEXTURE0);
   glDisable(GL_CULL_FACE);
   glBindVertexArray(slice_vertices_.id());
