@@ -855,7 +855,7 @@ void Slice3dRenderer::upload_cell_occupancy() {
     cell_ranges_ = volume_brick_ranges(cell_grid_, *source_);
   }
   const OpacityPrefix prefix = make_opacity_prefix(transfer_.table());
-  std::vector<uint8_t> shows(cell_ranges_.size(), 0);
+  std::vector<uint8_t> shows(cell_ranges_.size(), 0), cell_in_drawn(cell_ranges_.size(), 0);
   for (int k = 0; k < cell_grid_.bricks.z; ++k)
     for (int j = 0; j < cell_grid_.bricks.y; ++j)
       for (int i = 0; i < cell_grid_.bricks.x; ++i) {
@@ -863,8 +863,21 @@ void Slice3dRenderer::upload_cell_occupancy() {
         const int64_t brick = grid_.index(i * cell_grid_.brick_size / grid_.brick_size,
                                           j * cell_grid_.brick_size / grid_.brick_size,
                                           k * cell_grid_.brick_size / grid_.brick_size);
-        shows[size_t(c)] = (*tree_drawn_)[size_t(brick)] && !transparent(prefix, cell_ranges_[size_t(c)]) ? 1 : 0;
+        cell_in_drawn[size_t(c)] = (*tree_drawn_)[size_t(brick)];
+        shows[size_t(c)] = cell_in_drawn[size_t(c)] && !transparent(prefix, cell_ranges_[size_t(c)]) ? 1 : 0;
       }
+  // Cells pay where drawn bricks are largely transparent (thin structures):
+  // 50% of the aneurism's drawn cells show, and the walk took its frames at
+  // 1.5 / 2 / 4 spv to 0.90x / 0.80x / 0.86x; 78-100% show on the engine,
+  // head, tooth, chest, an MRI head and a simulation, and on the engine the
+  // walk bought 0.97-1.0x at 2-4 spv for a lower sample rate (README: Speed).
+  constexpr double kMostCellsShowing = 2.0 / 3.0;
+  int64_t in_drawn = 0, showing = 0;
+  for (int64_t c = 0; c < cell_grid_.count(); ++c) {
+    in_drawn += cell_in_drawn[size_t(c)];
+    showing += shows[size_t(c)];
+  }
+  cells_sparse_ = double(showing) <= kMostCellsShowing * double(in_drawn);
   upload_block_flags(shows, cell_buffer_, cell_texture_);
   cells_uploaded_ = true;
   check_gl("uploading the cells' occupancy");
@@ -1050,7 +1063,7 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   // Only skipping frames (never MIP's) have empty bricks in their boxes.
   const bool trim = trims() && plan.skip;
   if (trim) defines.push_back("TRIM_EMPTY");
-  const bool trim_cells = trim && trims_cells(plan, params);
+  const bool trim_cells = trim && trims_cells(plan, params) && cells_sparse_;
   if (trim_cells) defines.push_back("TRIM_CELLS");
   if (!pool_ && volume_texture_->axes != kVolumeOrder) {
     const char* letters = "xyz";

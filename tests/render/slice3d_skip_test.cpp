@@ -176,6 +176,24 @@ TEST(Skip, TrimmingEmptyCellsChangesNoPixel) {
     }
 }
 
+// Where most of the drawn bricks' cells show (the engine's solid parts), the
+// walk keeps to bricks: the same samples as trimming in bricks only.
+TEST(Skip, DenseBricksKeepTheBrickWalk) {
+  LAMINA_REQUIRE_SHARED(path, "ct_engine_256x256x128_u8.vti");
+  const Volume volume = read_volume(path);
+  Context& context = test::shared_context(Backend::egl);
+  Slice3dRenderer cells(context), bricks(context, Slice3dOptions{.trim_cell_size = 0});
+  const TransferFunction tf = resolve_transfer_function("default", volume);
+  for (Slice3dRenderer* r : {&cells, &bricks}) {
+    r->set_volume(volume);
+    r->set_transfer_function(tf);
+  }
+  const Camera camera = test::view_camera(volume, 30, 20, 96);
+  RenderParams params = with(true, true);
+  params.sample_distance = 0.5;
+  EXPECT_EQ(render(cells, camera, params).stats.samples, render(bricks, camera, params).stats.samples);
+}
+
 TEST(Skip, FrustumCullingDropsBricksOutOfView) {
   LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
   const Volume volume = read_volume(path);
