@@ -832,16 +832,18 @@ void Slice3dRenderer::upload_occupancy() {
 }
 
 // Whether the walk also trims in cells finer than bricks (trim_cell_size):
-// where a cell spans 6 planes or more. A step of the walk costs about what
-// a sample does; at 4-voxel cells on the engine, head and aneurism the walk
-// saved 6-20% of the frame from 1.5 samples per voxel on and cost 2-13% at
-// 1 and below (README: Speed).
+// where a cell spans 6 planes or more, in a volume held in one texture. A
+// step of the walk costs about what a sample does: with 4-voxel cells the
+// aneurism's frames took 0.86-0.92x the time at 1.5-4 samples per voxel,
+// and up to 1.10x (the engine's 1.13x) at 0.5-1 (README: Speed). A paged
+// volume would need the ranges of cells 64 to a brick, an eighth of an
+// 8-bit volume's bytes.
 bool Slice3dRenderer::trims_cells(const FramePlan& plan, const RenderParams& params) const {
   constexpr double kPlanesPerCell = 6;
   const int cell = options_.trim_cell_size;
   const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
   if (!trims() || !plan.skip || cell <= 0 || cell >= grid_.brick_size || grid_.brick_size % cell != 0 || partial_ ||
-      params.preintegrated || cell * smallest < kPlanesPerCell * plan.d)
+      pool_ || params.preintegrated || cell * smallest < kPlanesPerCell * plan.d)
     return false;
   const glm::ivec3 cells = (volume_.dims + cell - 1) / cell;
   return int64_t(cells.x) * cells.y * cells.z <= int64_t(context_.capabilities().max_texture_buffer_size);

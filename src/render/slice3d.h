@@ -160,8 +160,9 @@ struct Slice3dOptions {
   // nothing. Thin structures leave most of an occupied brick transparent:
   // on the aneurism at 0.75 samples per voxel, 92% of the samples lay
   // before the first or after the last visible one of their run (README:
-  // Speed). Not for pre-integration (its slabs reach past a cell)
-  // or a distributed part (the cells' ranges need the whole volume's voxels).
+  // Speed). Not for pre-integration (its slabs reach past a cell), a paged
+  // volume or a distributed part (the cells' ranges need the whole volume's
+  // voxels).
   int trim_cell_size = 4;
   // On a software rasteriser, the one texture holds the volume's axes in the
   // order that puts its texel rows along the axis the view's rays move along
