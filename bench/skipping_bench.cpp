@@ -185,53 +185,42 @@ RenderParams at_rate(const Volume& volume, int64_t hundredths) {
   return params;
 }
 
-// The default frame, the data in its own precision against as floats.
-void texel_format(benchmark::State& s, const Volume& volume) {
-  Slice3dRenderer native(context(), {.texel_format = TexelFormat::native});
-  Slice3dRenderer floats(context(), {.texel_format = TexelFormat::float32});
+// The default frame of a renderer with `base` against one with `with`, at
+// s.range(0) / 100 samples per voxel.
+void compare_options(benchmark::State& s, const Volume& volume, const Slice3dOptions& base,
+                     const Slice3dOptions& with) {
+  Slice3dRenderer a(context(), base), b(context(), with);
   const RenderParams params = at_rate(volume, s.range(0));
-  compare_sides(s, volume, resolve_transfer_function("default", volume), {native, params}, {floats, params}, false, 30,
-                20);
+  compare_sides(s, volume, resolve_transfer_function("default", volume), {a, params}, {b, params}, false, 30, 20);
+}
+
+// The data in its own precision against as floats.
+void texel_format(benchmark::State& s, const Volume& volume) {
+  compare_options(s, volume, {.texel_format = TexelFormat::native}, {.texel_format = TexelFormat::float32});
 }
 void BM_EngineTexelFormat(benchmark::State& s) { texel_format(s, engine()); }
 void BM_AneurismTexelFormat(benchmark::State& s) { texel_format(s, aneurism()); }
 void BM_HeadTexelFormat(benchmark::State& s) { texel_format(s, head()); }
 
-// The default frame without and with trimming, at s.range(0) / 100 samples per voxel.
-void trimming(benchmark::State& s, const Volume& volume) {
-  Slice3dRenderer whole(context(), {.trim_empty_bricks = false});
-  Slice3dRenderer trimmed(context());
-  const RenderParams params = at_rate(volume, s.range(0));
-  compare_sides(s, volume, resolve_transfer_function("default", volume), {whole, params}, {trimmed, params}, false, 30,
-                20);
-}
-// The default frame with the texture in the volume's axis order against laid
-// out along the view (Slice3dOptions::view_aligned_texture), at s.range(0) / 100
-// samples per voxel.
+// The texture in the volume's axis order against laid out along the view
+// (Slice3dOptions::view_aligned_texture).
 void texel_axes(benchmark::State& s, const Volume& volume) {
-  Slice3dRenderer volume_order(context(), {.view_aligned_texture = false});
-  Slice3dRenderer aligned(context());
-  const RenderParams params = at_rate(volume, s.range(0));
-  compare_sides(s, volume, resolve_transfer_function("default", volume), {volume_order, params}, {aligned, params},
-                false, 30, 20);
+  compare_options(s, volume, {.view_aligned_texture = false}, {});
 }
 void BM_EngineViewAlignedTexture(benchmark::State& s) { texel_axes(s, engine()); }
 void BM_AneurismViewAlignedTexture(benchmark::State& s) { texel_axes(s, aneurism()); }
 void BM_HeadViewAlignedTexture(benchmark::State& s) { texel_axes(s, head()); }
 
-// The default frame trimming in bricks only against in 4-voxel cells too
-// (Slice3dOptions::trim_cell_size), at s.range(0) / 100 samples per voxel.
-void trim_cells(benchmark::State& s, const Volume& volume) {
-  Slice3dRenderer bricks(context(), {.trim_cell_size = 0});
-  Slice3dRenderer cells(context());
-  const RenderParams params = at_rate(volume, s.range(0));
-  compare_sides(s, volume, resolve_transfer_function("default", volume), {bricks, params}, {cells, params}, false, 30,
-                20);
-}
+// Trimming in bricks only against in 4-voxel cells too (Slice3dOptions::trim_cell_size).
+void trim_cells(benchmark::State& s, const Volume& volume) { compare_options(s, volume, {.trim_cell_size = 0}, {}); }
 void BM_EngineTrimEmptyCells(benchmark::State& s) { trim_cells(s, engine()); }
 void BM_AneurismTrimEmptyCells(benchmark::State& s) { trim_cells(s, aneurism()); }
 void BM_HeadTrimEmptyCells(benchmark::State& s) { trim_cells(s, head()); }
 
+// Without and with trimming.
+void trimming(benchmark::State& s, const Volume& volume) {
+  compare_options(s, volume, {.trim_empty_bricks = false}, {});
+}
 void BM_EngineTrimEmptyBricks(benchmark::State& s) { trimming(s, engine()); }
 void BM_AneurismTrimEmptyBricks(benchmark::State& s) { trimming(s, aneurism()); }
 void BM_HeadTrimEmptyBricks(benchmark::State& s) { trimming(s, head()); }

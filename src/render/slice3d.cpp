@@ -852,21 +852,22 @@ bool Slice3dRenderer::trims_cells(const FramePlan& plan, const RenderParams& par
 // The cells that can show something and lie in a drawn brick of the tree,
 // one texel a cell, for the shader's TRIM_CELLS walk.
 void Slice3dRenderer::upload_cell_occupancy() {
-  if (cell_ranges_.empty() || cell_grid_.brick_size != options_.trim_cell_size) {
+  if (cell_ranges_.empty()) {
     cell_grid_ = make_brick_grid(volume_.dims, volume_.spacing, options_.trim_cell_size);
     cell_ranges_ = volume_brick_ranges(cell_grid_, *source_);
   }
   const OpacityPrefix prefix = make_opacity_prefix(transfer_.table());
-  std::vector<uint8_t> shows(cell_ranges_.size(), 0), cell_in_drawn(cell_ranges_.size(), 0);
+  const int cell = cell_grid_.brick_size, brick = grid_.brick_size;
+  std::vector<uint8_t> shows(cell_ranges_.size(), 0);
+  int64_t in_drawn = 0, showing = 0;
   for (int k = 0; k < cell_grid_.bricks.z; ++k)
     for (int j = 0; j < cell_grid_.bricks.y; ++j)
       for (int i = 0; i < cell_grid_.bricks.x; ++i) {
+        if (!(*tree_drawn_)[size_t(grid_.index(i * cell / brick, j * cell / brick, k * cell / brick))]) continue;
         const int64_t c = cell_grid_.index(i, j, k);
-        const int64_t brick = grid_.index(i * cell_grid_.brick_size / grid_.brick_size,
-                                          j * cell_grid_.brick_size / grid_.brick_size,
-                                          k * cell_grid_.brick_size / grid_.brick_size);
-        cell_in_drawn[size_t(c)] = (*tree_drawn_)[size_t(brick)];
-        shows[size_t(c)] = cell_in_drawn[size_t(c)] && !transparent(prefix, cell_ranges_[size_t(c)]) ? 1 : 0;
+        shows[size_t(c)] = transparent(prefix, cell_ranges_[size_t(c)]) ? 0 : 1;
+        ++in_drawn;
+        showing += shows[size_t(c)];
       }
   // Cells pay where drawn bricks are largely transparent (thin structures):
   // 50% of the aneurism's drawn cells show, and the walk took its frames at
@@ -874,11 +875,6 @@ void Slice3dRenderer::upload_cell_occupancy() {
   // head, tooth, chest, an MRI head and a simulation, and on the engine the
   // walk bought 0.97-1.0x at 2-4 spv for a lower sample rate (README: Speed).
   constexpr double kMostCellsShowing = 2.0 / 3.0;
-  int64_t in_drawn = 0, showing = 0;
-  for (int64_t c = 0; c < cell_grid_.count(); ++c) {
-    in_drawn += cell_in_drawn[size_t(c)];
-    showing += shows[size_t(c)];
-  }
   cells_sparse_ = double(showing) <= kMostCellsShowing * double(in_drawn);
   upload_block_flags(shows, cell_buffer_, cell_texture_);
   cells_uploaded_ = true;

@@ -53,6 +53,25 @@ Frame render(VolumeRenderer& renderer, const Camera& camera, const RenderParams&
   return f;
 }
 
+// Gives every renderer the volume and the transfer function.
+void load(std::initializer_list<Slice3dRenderer*> renderers, const Volume& volume, const TransferFunction& tf) {
+  for (Slice3dRenderer* r : renderers) {
+    r->set_volume(volume);
+    r->set_transfer_function(tf);
+  }
+}
+
+// The largest difference of two frames of the same view, printed with the
+// samples each took; the view must show something.
+double max_difference(const std::string& what, const Frame& a, const std::string& a_side, const Frame& b,
+                      const std::string& b_side) {
+  const double apart = compare_images(a.image, b.image).max_abs;
+  std::cout << what << ": " << a.stats.samples << " samples " << a_side << ", " << b.stats.samples << " " << b_side
+            << "; max difference " << apart << "\n";
+  EXPECT_GT(covered_fraction(b.image), 0.02) << what;
+  return apart;
+}
+
 struct SkipCase {
   const char* name;
   double azimuth, elevation;
@@ -121,10 +140,7 @@ TEST(Skip, TrimmingEmptyBricksChangesNoPixel) {
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
   Slice3dRenderer trimmed(context), whole(context, Slice3dOptions{.trim_empty_bricks = false});
-  for (Slice3dRenderer* r : {&trimmed, &whole}) {
-    r->set_volume(volume);
-    r->set_transfer_function(vessel_tf());
-  }
+  load({&trimmed, &whole}, volume, vessel_tf());
   for (bool perspective : {false, true})
     for (const test::CompositingMode& mode : test::kCompositingModes) {
       if (mode.mip) continue;  // MIP skips no brick
@@ -133,11 +149,8 @@ TEST(Skip, TrimmingEmptyBricksChangesNoPixel) {
       mode.apply(params);
       params.sample_distance = 4.0 / 3.0;  // 0.75 per voxel: large leaves, many empty bricks in them
       const Frame a = render(trimmed, camera, params), b = render(whole, camera, params);
-      const ErrorMetrics e = compare_images(a.image, b.image);
-      std::cout << "aneurism " << mode.name << (perspective ? " (perspective)" : "") << ": " << a.stats.samples
-                << " samples trimmed, " << b.stats.samples << " without; max difference " << e.max_abs << "\n";
-      EXPECT_GT(covered_fraction(b.image), 0.02);
-      EXPECT_LE(e.max_abs, 1e-6) << mode.name;
+      const std::string what = std::string("aneurism ") + mode.name + (perspective ? " (perspective)" : "");
+      EXPECT_LE(max_difference(what, a, "trimmed", b, "without"), 1e-6) << mode.name;
       // Pre-integration's bricks reach into their neighbours: fewer are empty.
       EXPECT_LT(double(a.stats.samples), (mode.preintegrated ? 1.0 : 0.9) * double(b.stats.samples)) << mode.name;
       EXPECT_LT(a.stats.slab_polygons, b.stats.slab_polygons) << mode.name << ": larger boxes";
@@ -152,10 +165,7 @@ TEST(Skip, TrimmingEmptyCellsChangesNoPixel) {
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
   Slice3dRenderer cells(context), bricks(context, Slice3dOptions{.trim_cell_size = 0});
-  for (Slice3dRenderer* r : {&cells, &bricks}) {
-    r->set_volume(volume);
-    r->set_transfer_function(vessel_tf());
-  }
+  load({&cells, &bricks}, volume, vessel_tf());
   for (bool perspective : {false, true})
     for (const test::CompositingMode& mode : test::kCompositingModes) {
       if (mode.mip || mode.preintegrated) continue;  // MIP skips no brick; pre-integration trims bricks only
@@ -164,11 +174,8 @@ TEST(Skip, TrimmingEmptyCellsChangesNoPixel) {
       mode.apply(params);
       params.sample_distance = 0.5;
       const Frame a = render(cells, camera, params), b = render(bricks, camera, params);
-      const ErrorMetrics e = compare_images(a.image, b.image);
-      std::cout << "aneurism " << mode.name << (perspective ? " (perspective)" : "") << ": " << a.stats.samples
-                << " samples with cells, " << b.stats.samples << " with bricks; max difference " << e.max_abs << "\n";
-      EXPECT_GT(covered_fraction(b.image), 0.02);
-      EXPECT_LE(e.max_abs, 1e-6) << mode.name;
+      const std::string what = std::string("aneurism ") + mode.name + (perspective ? " (perspective)" : "");
+      EXPECT_LE(max_difference(what, a, "with cells", b, "with bricks"), 1e-6) << mode.name;
       EXPECT_LT(double(a.stats.samples), 0.8 * double(b.stats.samples)) << mode.name;
       // Below the rate where a cell spans 6 planes, bricks only: the same samples.
       params.sample_distance = 1.0;
@@ -183,11 +190,7 @@ TEST(Skip, DenseBricksKeepTheBrickWalk) {
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
   Slice3dRenderer cells(context), bricks(context, Slice3dOptions{.trim_cell_size = 0});
-  const TransferFunction tf = resolve_transfer_function("default", volume);
-  for (Slice3dRenderer* r : {&cells, &bricks}) {
-    r->set_volume(volume);
-    r->set_transfer_function(tf);
-  }
+  load({&cells, &bricks}, volume, resolve_transfer_function("default", volume));
   const Camera camera = test::view_camera(volume, 30, 20, 96);
   RenderParams params = with(true, true);
   params.sample_distance = 0.5;
