@@ -106,13 +106,13 @@ uniform vec2 u_segment_map;            // its coordinate = data value * x + y
 #endif
 
 #ifdef TRIM_EMPTY
-uniform usamplerBuffer u_occupancy;  // per brick (BrickGrid::index): 1 where it is drawn, 0 where it is empty
+uniform usamplerBuffer u_occupancy;  // per brick (BrickGrid::index): 0 where it is drawn, else its empty reach
 uniform vec3 u_brick_scale;          // volume frame to brick coordinates
 uniform ivec3 u_bricks;              // the brick grid's size
 #endif
 
 #ifdef TRIM_CELLS
-uniform usamplerBuffer u_cells;  // per cell of the finer grid: 1 where it can show something in a drawn brick
+uniform usamplerBuffer u_cells;  // per cell of the finer grid: 0 where it can show something in a drawn brick, else its empty reach
 uniform vec3 u_cell_scale;       // volume frame to cell coordinates
 uniform ivec3 u_cell_grid;       // the cell grid's size
 #endif
@@ -295,39 +295,55 @@ vec4 classified_sample(Ray ray, float plane, bool interior) {
 
 #ifdef TRIM_EMPTY
 // A grid of blocks over the volume (the bricks, or TRIM_CELLS' finer cells)
-// with one occupancy texel a block: `scale` maps the volume frame to block
-// coordinates, `blocks` is the grid's size.
-ivec3 block_of(vec3 p, vec3 scale, ivec3 blocks) { return clamp(ivec3(floor(p * scale)), ivec3(0), blocks - 1); }
-bool block_empty(usamplerBuffer occupancy, ivec3 b, ivec3 blocks) {
-  return texelFetch(occupancy, b.x + blocks.x * (b.y + blocks.y * b.z)).r == 0u;
+// with one texel a block, its empty reach r (geometry/bricks.h,
+// empty_reach): 0 where the block is drawn, else every block within r - 1 of
+// it is empty. `scale` maps the volume frame to block coordinates, `blocks`
+// is the grid's size.
+float empty_reach(usamplerBuffer occupancy, ivec3 b, ivec3 blocks) {
+  return float(texelFetch(occupancy, b.x + blocks.x * (b.y + blocks.y * b.z)).r);
 }
 
 // Drops the planes at either end of the run whose points lie in empty
 // blocks: their samples are transparent (a block is empty when no value its
 // box can show has opacity), so the composite is the same. Each step drops
-// the end plane, whose point is in an empty block, and the planes between
-// it and where the ray leaves (or, from the far end, enters) that block, the
-// ray being inside the block all the way, less the planes float rounding
-// may have put beyond.
-void trim_empty_ends(Ray ray, vec3 inverse_dir, usamplerBuffer occupancy, vec3 scale, ivec3 blocks,
-                     inout float first, inout int planes) {
-  vec3 ahead = step(0.0, inverse_dir);  // 1 on the axes the ray moves up (as ray_box takes them)
+// the end plane, whose point is in an empty block b of reach r, and the
+// planes before the ray leaves (or, from the far end, after it enters) the
+// cube of empty blocks b - (r - 1) .. b + (r - 1).
+//
+// The walk follows the ray's plane points in block coordinates, q(k) = at0
+// + k per_plane for plane k, one multiply-add a point: rounded apart from
+// plane_point by far less than a voxel, which cannot matter, because a
+// block's range holds every value within a voxel of its faces
+// (geometry/bricks.h), so a point that rounding moves across a face into an
+// empty block is transparent all the same.
+void trim_empty_ends(Ray ray, usamplerBuffer occupancy, vec3 scale, ivec3 blocks, inout float first,
+                     inout int planes) {
+  vec3 at0 = (ray.origin - ray.origin_offset * ray.inverse_cos * ray.dir) * scale;
+  vec3 per_plane = (u_sample_distance * ray.inverse_cos) * ray.dir * scale;
+  vec3 ahead = step(0.0, per_plane);  // 1 on the axes the ray moves up
+  vec3 planes_per_block = 1.0 / mix(per_plane, vec3(1e-30), lessThan(abs(per_plane), vec3(1e-30)));
+  ivec3 last_block = blocks - 1;
   while (planes > 0) {
-    ivec3 b = block_of(plane_point(ray, first), scale, blocks);
-    if (!block_empty(occupancy, b, blocks)) break;
-    vec3 leave = ((vec3(b) + ahead) / scale - ray.origin) * inverse_dir;
-    float t = min(min(leave.x, leave.y), leave.z);
-    int dropped = int(clamp(ceil(plane_at(ray, t) - plane_slack(ray, t)) - first, 1.0, float(planes)));
+    ivec3 b = clamp(ivec3(floor(at0 + first * per_plane)), ivec3(0), last_block);
+    float r = empty_reach(occupancy, b, blocks);
+    if (r == 0.0) break;
+    // The plane where the ray leaves the cube: its far faces are b + r where
+    // the ray moves up an axis and b - (r - 1) where it moves down.
+    vec3 leave = (vec3(b) + ahead * (2.0 * r - 1.0) - (r - 1.0) - at0) * planes_per_block;
+    float k = min(min(leave.x, leave.y), leave.z);
+    int dropped = int(clamp(ceil(k - 1e-3) - first, 1.0, float(planes)));
     first += float(dropped);
     planes -= dropped;
   }
   while (planes > 0) {
     float last = first + float(planes - 1);
-    ivec3 b = block_of(plane_point(ray, last), scale, blocks);
-    if (!block_empty(occupancy, b, blocks)) break;
-    vec3 enter = ((vec3(b) + 1.0 - ahead) / scale - ray.origin) * inverse_dir;
-    float t = max(max(enter.x, enter.y), enter.z);
-    planes -= int(clamp(last - floor(plane_at(ray, t) + plane_slack(ray, t)), 1.0, float(planes)));
+    ivec3 b = clamp(ivec3(floor(at0 + last * per_plane)), ivec3(0), last_block);
+    float r = empty_reach(occupancy, b, blocks);
+    if (r == 0.0) break;
+    // Where it enters: the near faces, b - (r - 1) moving up, b + r moving down.
+    vec3 enter = (vec3(b) + (1.0 - ahead) * (2.0 * r - 1.0) - (r - 1.0) - at0) * planes_per_block;
+    float k = max(max(enter.x, enter.y), enter.z);
+    planes -= int(clamp(last - floor(k + 1e-3), 1.0, float(planes)));
   }
 }
 #endif
@@ -368,11 +384,11 @@ void main() {
   }
   while (planes > 0 && !in_box(plane_point(ray, first + float(planes - 1)))) --planes;
 #ifdef TRIM_EMPTY
-  trim_empty_ends(ray, inverse_dir, u_occupancy, u_brick_scale, u_bricks, first, planes);
+  trim_empty_ends(ray, u_occupancy, u_brick_scale, u_bricks, first, planes);
 #endif
 #ifdef TRIM_CELLS
   // Then into the first and the last drawn brick, a cell at a time.
-  trim_empty_ends(ray, inverse_dir, u_cells, u_cell_scale, u_cell_grid, first, planes);
+  trim_empty_ends(ray, u_cells, u_cell_scale, u_cell_grid, first, planes);
 #endif
 
 #ifdef MIP

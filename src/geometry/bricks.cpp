@@ -11,6 +11,39 @@ double BrickGrid::line(int axis, int i) const {
   return double(std::min(int64_t(i) * brick_size, int64_t(dims[axis]))) * spacing[axis];
 }
 
+// The chessboard distance transform in two raster sweeps (Rosenfeld and
+// Pfaltz 1966): forward, each block takes the least of its 13 neighbours
+// already visited plus 1; backward, the same from the other 13. Unit steps
+// to all 26 neighbours make the result exact for the chessboard metric.
+std::vector<uint8_t> empty_reach(const BrickGrid& grid, const std::vector<uint8_t>& flags) {
+  const glm::ivec3 n = grid.bricks;
+  std::vector<uint8_t> reach(size_t(grid.count()));
+  for (size_t i = 0; i < reach.size(); ++i) reach[i] = i < flags.size() && flags[i] ? 0 : kMostEmptyReach;
+  const auto sweep = [&](int sign) {
+    const int x0 = sign > 0 ? 0 : n.x - 1, y0 = sign > 0 ? 0 : n.y - 1, z0 = sign > 0 ? 0 : n.z - 1;
+    for (int k = z0; k >= 0 && k < n.z; k += sign)
+      for (int j = y0; j >= 0 && j < n.y; j += sign)
+        for (int i = x0; i >= 0 && i < n.x; i += sign) {
+          uint8_t& r = reach[size_t(grid.index(i, j, k))];
+          if (r == 0) continue;
+          int least = r;
+          // The neighbours visited before this block: a step back along z, or
+          // along y in its layer, or along x in its row.
+          for (int dk = -1; dk <= 0; ++dk)
+            for (int dj = -1; dj <= (dk < 0 ? 1 : 0); ++dj)
+              for (int di = -1; di <= (dk < 0 || dj < 0 ? 1 : -1); ++di) {
+                const int a = i + sign * di, b = j + sign * dj, c = k + sign * dk;
+                if (a < 0 || b < 0 || c < 0 || a >= n.x || b >= n.y || c >= n.z) continue;
+                least = std::min(least, reach[size_t(grid.index(a, b, c))] + 1);
+              }
+          r = uint8_t(std::min(least, kMostEmptyReach));
+        }
+  };
+  sweep(1);
+  sweep(-1);
+  return reach;
+}
+
 BrickGrid make_brick_grid(const glm::ivec3& dims, const glm::dvec3& spacing, int brick_size) {
   BrickGrid grid;
   grid.dims = glm::max(dims, glm::ivec3(0));

@@ -51,6 +51,16 @@ std::vector<BrickRange> brick_ranges(const BrickGrid& grid, const std::vector<fl
 std::vector<BrickRange> dilate_brick_ranges(const BrickGrid& grid, const std::vector<BrickRange>& ranges,
                                             const glm::ivec3& reach_lo, const glm::ivec3& reach_hi);
 
+// How far empty space reaches around each block of `grid` (flags: one per
+// block, BrickGrid::index; non-zero where the block is drawn), for a ray that
+// leaps through it (distance-field skipping, Sramek and Kaufman 2000): 0 for
+// a drawn block; r >= 1 for an empty one, r its chessboard distance to the
+// nearest drawn block (at most kMostEmptyReach), so every block within r - 1
+// of it, the cube of 2 r - 1 blocks about it, is empty. Blocks past the grid
+// count as empty.
+constexpr int kMostEmptyReach = 255;
+std::vector<uint8_t> empty_reach(const BrickGrid& grid, const std::vector<uint8_t>& flags);
+
 // A box of whole bricks: [lo, hi) in brick indices.
 struct BrickBox {
   glm::ivec3 lo{0};

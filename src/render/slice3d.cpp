@@ -786,13 +786,15 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
 
 namespace {
 
-// One R8UI texel a block of a grid (BrickGrid::index), in the buffer texture
-// a TRIM walk reads.
-void upload_block_flags(const std::vector<uint8_t>& flags, Buffer& buffer, Texture& texture) {
+// One R8UI texel a block of a grid (BrickGrid::index), the block's empty
+// reach from its flags (non-zero: drawn), in the buffer texture a TRIM walk
+// reads: the walk leaps over the empty cube about an empty block.
+void upload_block_reach(const BrickGrid& grid, const std::vector<uint8_t>& flags, Buffer& buffer, Texture& texture) {
+  const std::vector<uint8_t> reach = empty_reach(grid, flags);
   if (!buffer) buffer = create_buffer();
   if (!texture) texture = create_texture();
   glBindBuffer(GL_TEXTURE_BUFFER, buffer.id());
-  glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(flags.size()), flags.data(), GL_STATIC_DRAW);
+  glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(reach.size()), reach.data(), GL_STATIC_DRAW);
   glBindBuffer(GL_TEXTURE_BUFFER, 0);
   glBindTexture(GL_TEXTURE_BUFFER, texture.id());
   glTexBuffer(GL_TEXTURE_BUFFER, GL_R8UI, buffer.id());
@@ -827,19 +829,18 @@ bool Slice3dRenderer::trims() const {
 // The drawn bricks the tree was built from, one texel a brick, for the
 // shader's TRIM_EMPTY walk.
 void Slice3dRenderer::upload_occupancy() {
-  upload_block_flags(*tree_drawn_, occupancy_buffer_, occupancy_texture_);
+  upload_block_reach(grid_, *tree_drawn_, occupancy_buffer_, occupancy_texture_);
   check_gl("uploading the bricks' occupancy");
 }
 
 // Whether the walk also trims in cells finer than bricks (trim_cell_size):
-// where a cell spans 6 planes or more, in a volume held in one texture. A
-// step of the walk costs about what a sample does: with 4-voxel cells the
-// aneurism's frames took 0.86-0.92x the time at 1.5-4 samples per voxel,
-// and up to 1.10x (the engine's 1.13x) at 0.5-1 (README: Speed). A paged
-// volume would need the ranges of cells 64 to a brick, an eighth of an
-// 8-bit volume's bytes.
+// where a cell spans 2 planes or more, in a volume held in one texture. A
+// step of the walk costs a few samples' arithmetic: with 4-voxel cells the
+// aneurism's frames took 0.95 / 0.93 / 0.91 / 0.84x the time at 0.5 / 0.75
+// / 1 / 2 samples per voxel (README: Speed). A paged volume would need the
+// ranges of cells 64 to a brick, an eighth of an 8-bit volume's bytes.
 bool Slice3dRenderer::trims_cells(const FramePlan& plan, const RenderParams& params) const {
-  constexpr double kPlanesPerCell = 6;
+  constexpr double kPlanesPerCell = 2;
   const int cell = options_.trim_cell_size;
   const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
   if (!trims() || !plan.skip || cell <= 0 || cell >= grid_.brick_size || grid_.brick_size % cell != 0 || partial_ ||
@@ -876,7 +877,7 @@ void Slice3dRenderer::upload_cell_occupancy() {
   // walk bought 0.97-1.0x at 2-4 spv for a lower sample rate (README: Speed).
   constexpr double kMostCellsShowing = 2.0 / 3.0;
   cells_sparse_ = double(showing) <= kMostCellsShowing * double(in_drawn);
-  upload_block_flags(shows, cell_buffer_, cell_texture_);
+  upload_block_reach(cell_grid_, shows, cell_buffer_, cell_texture_);
   cells_uploaded_ = true;
   check_gl("uploading the cells' occupancy");
 }

@@ -150,12 +150,14 @@ struct Slice3dOptions {
   // Empty-space skipping: each fragment also drops the planes at either end
   // of its run through a box whose points lie in empty bricks (a box of the
   // brick tree may hold some, geometry/brick_tree.h), walking the brick grid
-  // from both ends. The same image, fewer samples (README: Speed).
+  // from both ends and leaping over the empty space about an empty brick
+  // (geometry/bricks.h, empty_reach). The same image, fewer samples (README:
+  // Speed).
   bool trim_empty_bricks = true;
   // With trim_empty_bricks, the walk goes on into the first drawn brick at
   // either end in cells of trim_cell_size voxels a side, dropping the planes
   // in cells no value of which shows (0, or brick_size and more: bricks
-  // only), where a cell spans 6 planes or more (1.5 samples per voxel at
+  // only), where a cell spans 2 planes or more (0.5 samples per voxel at
   // 4-voxel cells) and a third or more of the drawn bricks' cells show
   // nothing. Thin structures leave most of an occupied brick transparent:
   // on the aneurism at 0.75 samples per voxel, 92% of the samples lay

@@ -1,5 +1,6 @@
 // Bricks for empty-space skipping (geometry/bricks.h): the grid covers the
-// volume, and the value ranges cover every trilinear sample, no wider.
+// volume, the value ranges cover every trilinear sample, no wider, and the
+// empty reach is the chessboard distance to the nearest drawn block.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -95,6 +96,50 @@ TEST(Bricks, RangesHoldEveryTrilinearSampleInTheBrick) {
           EXPECT_EQ(wide[size_t(grid.index(i, j, k))].hi, expected.hi);
         }
   }
+}
+
+// The chessboard distance from block b to the nearest flagged block, by brute force.
+int nearest_flagged(const BrickGrid& grid, const std::vector<uint8_t>& flags, const glm::ivec3& b) {
+  int best = kMostEmptyReach;
+  for (int k = 0; k < grid.bricks.z; ++k)
+    for (int j = 0; j < grid.bricks.y; ++j)
+      for (int i = 0; i < grid.bricks.x; ++i)
+        if (flags[size_t(grid.index(i, j, k))]) {
+          const glm::ivec3 d = glm::abs(glm::ivec3(i, j, k) - b);
+          best = std::min(best, std::max({d.x, d.y, d.z}));
+        }
+  return best;
+}
+
+TEST(Bricks, EmptyReachIsTheChessboardDistanceToTheNearestDrawnBlock) {
+  std::mt19937 rng(7);
+  for (const double density : {0.002, 0.02, 0.2}) {
+    const BrickGrid grid = make_brick_grid({23 * 4, 17 * 4, 11 * 4}, glm::dvec3(1.0), 4);
+    std::vector<uint8_t> flags(size_t(grid.count()), 0);
+    std::bernoulli_distribution drawn(density);
+    for (uint8_t& f : flags) f = drawn(rng) ? 1 : 0;
+    const std::vector<uint8_t> reach = empty_reach(grid, flags);
+    ASSERT_EQ(reach.size(), flags.size());
+    int wrong = 0, largest = 0;
+    for (int k = 0; k < grid.bricks.z; ++k)
+      for (int j = 0; j < grid.bricks.y; ++j)
+        for (int i = 0; i < grid.bricks.x; ++i) {
+          const int r = reach[size_t(grid.index(i, j, k))];
+          wrong += r != nearest_flagged(grid, flags, {i, j, k});
+          largest = std::max(largest, r);
+        }
+    EXPECT_EQ(wrong, 0) << "density " << density;
+    EXPECT_GT(largest, 1) << "density " << density << ": some empty space reaches past one block";
+  }
+}
+
+TEST(Bricks, EmptyReachWithoutDrawnBlocksIsTheLargest) {
+  const BrickGrid grid = make_brick_grid({40, 8, 8}, glm::dvec3(1.0), 8);
+  const std::vector<uint8_t> reach = empty_reach(grid, std::vector<uint8_t>(size_t(grid.count()), 0));
+  for (uint8_t r : reach) EXPECT_EQ(r, kMostEmptyReach);
+  std::vector<uint8_t> one(size_t(grid.count()), 0);
+  one[2] = 1;
+  EXPECT_EQ(empty_reach(grid, one), (std::vector<uint8_t>{2, 1, 0, 1, 2}));
 }
 
 }  // namespace

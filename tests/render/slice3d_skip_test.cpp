@@ -3,6 +3,8 @@
 // function at once, and a frame builds nothing it does not need.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "render/render_test_support.h"
 #include "render/slice3d.h"
 #include "support/test_support.h"
@@ -172,13 +174,17 @@ TEST(Skip, TrimmingEmptyCellsChangesNoPixel) {
       const Camera camera = test::view_camera(volume, 30, 20, 128, perspective);
       RenderParams params = with(true, true);
       mode.apply(params);
-      params.sample_distance = 0.5;
-      const Frame a = render(cells, camera, params), b = render(bricks, camera, params);
-      const std::string what = std::string("aneurism ") + mode.name + (perspective ? " (perspective)" : "");
-      EXPECT_LE(max_difference(what, a, "with cells", b, "with bricks"), 1e-6) << mode.name;
-      EXPECT_LT(double(a.stats.samples), 0.8 * double(b.stats.samples)) << mode.name;
-      // Below the rate where a cell spans 6 planes, bricks only: the same samples.
-      params.sample_distance = 1.0;
+      for (double d : {0.5, 1.75}) {
+        params.sample_distance = d;
+        const Frame a = render(cells, camera, params), b = render(bricks, camera, params);
+        char distance[32];
+        std::snprintf(distance, sizeof distance, ", d %g", d);
+        const std::string what = std::string("aneurism ") + mode.name + (perspective ? " (perspective)" : "") + distance;
+        EXPECT_LE(max_difference(what, a, "with cells", b, "with bricks"), 1e-6) << what;
+        EXPECT_LT(double(a.stats.samples), 0.8 * double(b.stats.samples)) << what;
+      }
+      // Below the rate where a cell spans 2 planes, bricks only: the same samples.
+      params.sample_distance = 2.5;
       EXPECT_EQ(render(cells, camera, params).stats.samples, render(bricks, camera, params).stats.samples) << mode.name;
     }
 }
