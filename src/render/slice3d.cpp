@@ -696,11 +696,12 @@ double Slice3dRenderer::upload_visible_pages(const FramePlan& plan, const Render
 // 0.25-2 spv); spv is rounded to a power of sqrt(2), so that a sampling rate
 // that changes a little every frame rebuilds the tree only now and then.
 // With it, the empty bricks at a run's ends cost a step of the walk that
-// drops them, whatever the rate, and the constant kTrimmedEmptyBrickCost
-// was the fastest of 0.2, 0.3, 0.5 and the rate's cost above (engine, head
-// and aneurism at 0.5-4 spv: README: Speed).
+// drops them, whatever the rate, and one step leaps over many: the constant
+// kTrimmedEmptyBrickCost was the fastest of 0, 0.02, 0.05, 0.1, 0.15, 0.3
+// and 0.6 (engine, head and aneurism at 0.75 and 2 spv; the aneurism's 143
+// boxes became 35, its fragments 167 k -> 116 k: README: Speed).
 double Slice3dRenderer::leaf_volume_cost(const FramePlan& plan) const {
-  constexpr double kTrimmedEmptyBrickCost = 0.3;
+  constexpr double kTrimmedEmptyBrickCost = 0.05;
   constexpr double kSampleCostPerFragment = 1.0 / 16;
   if (trims()) return kTrimmedEmptyBrickCost;
   const double smallest = std::min({volume_.spacing.x, volume_.spacing.y, volume_.spacing.z});
