@@ -42,7 +42,7 @@
 // from the ray's entry to the first plane and from the last plane to its exit
 // are classified as above, from the sample at the plane), TRIM_EMPTY (drops
 // the planes at the run's ends that lie in empty bricks: trim_empty_ends;
-// TRIM_CELLS then the planes in empty cells of a finer grid),
+// TRIM_CELLS instead those in empty cells of a finer grid),
 // TEXEL_AXES (a swizzle: the texture holds the volume's axes in that order,
 // see volume_texel).
 
@@ -105,7 +105,7 @@ uniform sampler2D u_preintegrated;  // x: front scalar, y: back scalar; premulti
 uniform vec2 u_segment_map;            // its coordinate = data value * x + y
 #endif
 
-#ifdef TRIM_EMPTY
+#if defined(TRIM_EMPTY) && !defined(TRIM_CELLS)
 uniform usamplerBuffer u_occupancy;  // per brick (BrickGrid::index): 0 where it is drawn, else its empty reach
 uniform vec3 u_brick_scale;          // volume frame to brick coordinates
 uniform ivec3 u_bricks;              // the brick grid's size
@@ -383,12 +383,11 @@ void main() {
     --planes;
   }
   while (planes > 0 && !in_box(plane_point(ray, first + float(planes - 1)))) --planes;
-#ifdef TRIM_EMPTY
-  trim_empty_ends(ray, u_occupancy, u_brick_scale, u_bricks, first, planes);
-#endif
-#ifdef TRIM_CELLS
-  // Then into the first and the last drawn brick, a cell at a time.
+#if defined(TRIM_CELLS)
+  // Cells of empty bricks are empty cells: one walk in cells trims both.
   trim_empty_ends(ray, u_cells, u_cell_scale, u_cell_grid, first, planes);
+#elif defined(TRIM_EMPTY)
+  trim_empty_ends(ray, u_occupancy, u_brick_scale, u_bricks, first, planes);
 #endif
 
 #ifdef MIP

@@ -1132,8 +1132,10 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
     set_uniform(p, "u_preintegrated", 3);
     set_uniform(p, "u_segment_map", table_coordinate_map(preintegration_source_.range, preintegration_source_.size()));
   }
-  if (trim) bind_block_grid(p, 4, occupancy_texture_, grid_, {"u_occupancy", "u_brick_scale", "u_bricks"});
-  if (trim_cells) bind_block_grid(p, 5, cell_texture_, cell_grid_, {"u_cells", "u_cell_scale", "u_cell_grid"});
+  if (trim_cells)
+    bind_block_grid(p, 5, cell_texture_, cell_grid_, {"u_cells", "u_cell_scale", "u_cell_grid"});
+  else if (trim)
+    bind_block_grid(p, 4, occupancy_texture_, grid_, {"u_occupancy", "u_brick_scale", "u_bricks"});
   glActiveTexture(GL_TEXTURE0);
   glDisable(GL_CULL_FACE);
   glBindVertexArray(slice_vertices_.id());

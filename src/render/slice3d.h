@@ -154,10 +154,10 @@ struct Slice3dOptions {
   // (geometry/bricks.h, empty_reach). The same image, fewer samples (README:
   // Speed).
   bool trim_empty_bricks = true;
-  // With trim_empty_bricks, the walk goes on into the first drawn brick at
-  // either end in cells of trim_cell_size voxels a side, dropping the planes
-  // in cells no value of which shows (0, or brick_size and more: bricks
-  // only), where a cell spans 2 planes or more (0.5 samples per voxel at
+  // With trim_empty_bricks, the walk steps in cells of trim_cell_size
+  // voxels a side instead of bricks, dropping the planes in cells no value
+  // of which shows (a cell of an empty brick shows nothing; 0, or
+  // brick_size and more: bricks only), where a cell spans 2 planes or more (0.5 samples per voxel at
   // 4-voxel cells) and a third or more of the drawn bricks' cells show
   // nothing. Thin structures leave most of an occupied brick transparent:
   // on the aneurism at 0.75 samples per voxel, 92% of the samples lay
