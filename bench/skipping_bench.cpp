@@ -10,12 +10,12 @@
 //     frame's samples per millisecond over those of the frame without skipping;
 //   - 8- and 16-bit data held in their own precision (R8, R16) against as
 //     floats (TexelFormat), the default frame of the engine, the aneurism
-//     and the head, at 0.75 and 2 samples per voxel;
+//     and the head, and 8-bit data against widened to R16, at 0.5, 0.75, 1
+//     and 2 samples per voxel (the benchmark's argument, in hundredths);
 //   - the default frame with and without trimming the empty bricks at the
 //     ends of a fragment's run (Slice3dOptions::trim_empty_bricks), at 0.75
-//     and 2 samples per voxel (the benchmark's argument, in hundredths), and
-//     trimming in bricks only against in finer cells too (trim_cell_size),
-//     at 1.5, 2 and 4;
+//     and 2 samples per voxel, and trimming in bricks only against in finer
+//     cells (trim_cell_size), at 0.5, 0.75, 1 and 2;
 //   - the texture in the volume's axis order against laid out along the
 //     view (view_aligned_texture), at 0.5, 0.75 and 2.
 // Each benchmark draws the two sides' frames alternately, so the machine's
@@ -202,6 +202,13 @@ void BM_EngineTexelFormat(benchmark::State& s) { texel_format(s, engine()); }
 void BM_AneurismTexelFormat(benchmark::State& s) { texel_format(s, aneurism()); }
 void BM_HeadTexelFormat(benchmark::State& s) { texel_format(s, head()); }
 
+// 8-bit data in its own precision against widened to R16.
+void texel_widened(benchmark::State& s, const Volume& volume) {
+  compare_options(s, volume, {.texel_format = TexelFormat::native}, {.texel_format = TexelFormat::r16});
+}
+void BM_EngineTexelWidened(benchmark::State& s) { texel_widened(s, engine()); }
+void BM_AneurismTexelWidened(benchmark::State& s) { texel_widened(s, aneurism()); }
+
 // The texture in the volume's axis order against laid out along the view
 // (Slice3dOptions::view_aligned_texture).
 void texel_axes(benchmark::State& s, const Volume& volume) {
@@ -254,9 +261,11 @@ LAMINA_PAIR_BENCHMARK(BM_EngineShadingCostWithoutSkipping);
 LAMINA_PAIR_BENCHMARK(BM_EngineSampleEfficiency);
 LAMINA_PAIR_BENCHMARK(BM_HeadSampleEfficiency);
 LAMINA_PAIR_BENCHMARK(BM_AneurismSampleEfficiency);
-LAMINA_PAIR_BENCHMARK(BM_EngineTexelFormat)->Arg(75)->Arg(200);
-LAMINA_PAIR_BENCHMARK(BM_AneurismTexelFormat)->Arg(75)->Arg(200);
-LAMINA_PAIR_BENCHMARK(BM_HeadTexelFormat)->Arg(75)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_EngineTexelFormat)->Arg(50)->Arg(75)->Arg(100)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_AneurismTexelFormat)->Arg(50)->Arg(75)->Arg(100)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_HeadTexelFormat)->Arg(50)->Arg(75)->Arg(100)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_EngineTexelWidened)->Arg(50)->Arg(75)->Arg(100)->Arg(200);
+LAMINA_PAIR_BENCHMARK(BM_AneurismTexelWidened)->Arg(50)->Arg(75)->Arg(100)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_EngineTrimEmptyBricks)->Arg(75)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_AneurismTrimEmptyBricks)->Arg(75)->Arg(200);
 LAMINA_PAIR_BENCHMARK(BM_HeadTrimEmptyBricks)->Arg(75)->Arg(200);

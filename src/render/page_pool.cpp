@@ -44,9 +44,9 @@ int64_t gl_free_texture_memory_kb() {
   return std::max<int64_t>(kb[0], 0);
 }
 
-PagePool::PagePool(const Volume& volume, const PageLayout& layout, bool float_texels)
+PagePool::PagePool(const Volume& volume, const PageLayout& layout, TexelStorage storage)
     : layout_(layout), table_(layout.capacity()) {
-  const VolumeTexels format = volume_texel_format(volume, float_texels);
+  const VolumeTexels format = volume_texel_format(volume, storage);
   internal_format_ = format.internal_format;
   texel_type_ = format.type;
   texel_bytes_ = format.texel_bytes;

@@ -11,6 +11,7 @@
 #include "gl/resources.h"
 #include "paging/page_layout.h"
 #include "paging/page_table.h"
+#include "render/volume_texture.h"
 #include "volume/volume.h"
 
 namespace lamina {
@@ -22,8 +23,8 @@ int64_t gl_free_texture_memory_kb();
 class PagePool {
  public:
   // Allocates the textures (throws a GL error when they do not fit);
-  // `float_texels`: volume_texel_format's.
-  PagePool(const Volume& volume, const PageLayout& layout, bool float_texels = false);
+  // `storage`: volume_texel_format's.
+  PagePool(const Volume& volume, const PageLayout& layout, TexelStorage storage = TexelStorage::native);
 
   const PageLayout& layout() const { return layout_; }
   const Texture& values() const { return values_; }

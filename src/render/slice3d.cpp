@@ -541,27 +541,34 @@ int64_t Slice3dRenderer::texture_budget(const RenderParams& params) const {
 // already makes the same in a texture of any size.
 bool Slice3dRenderer::part_exact() const { return partial_ && texture_texel_bytes() > 1; }
 
-// Sets float_texels_ for this frame's textures; a change drops the textures held.
+// Sets texel_storage_ for this frame's textures; a change drops the textures held.
 void Slice3dRenderer::choose_texel_format(int64_t budget) {
-  const bool integer = volume_texel_format(volume_).internal_format != GL_R32F;
-  bool as_float = integer && options_.texel_format == TexelFormat::float32;
-  if (integer && options_.texel_format == TexelFormat::automatic) {
-    // Decided on the whole volume (a part's renderer holds its geometry),
-    // so that every rank of a distributed frame decides as one process does.
-    const Capabilities& caps = context_.capabilities();
-    const int64_t float_bytes = volume_.voxel_count() * int64_t(volume_texel_format(volume_, true).texture_texel_bytes);
-    as_float = caps.software_rasteriser && host_cpu_is_intel() && options_.paging != Paging::always &&
-               glm::all(glm::lessThanEqual(volume_.dims, glm::ivec3(caps.max_3d_texture_size))) &&
-               float_bytes <= std::min(kFloatTextureBytes, budget);
+  TexelStorage storage = TexelStorage::native;
+  switch (options_.texel_format) {
+    case TexelFormat::automatic: {
+      // Decided on the whole volume (a part's renderer holds its geometry),
+      // so that every rank of a distributed frame decides as one process does.
+      const Capabilities& caps = context_.capabilities();
+      const TexelStorage wide = host_cpu_is_intel() ? TexelStorage::r32f : TexelStorage::r16;
+      const int64_t wide_bytes = volume_.voxel_count() * int64_t(volume_texel_format(volume_, wide).texture_texel_bytes);
+      if (caps.software_rasteriser && options_.paging != Paging::always &&
+          glm::all(glm::lessThanEqual(volume_.dims, glm::ivec3(caps.max_3d_texture_size))) &&
+          wide_bytes <= std::min(kWidenedTextureBytes, budget))
+        storage = wide;
+      break;
+    }
+    case TexelFormat::native: break;
+    case TexelFormat::r16: storage = TexelStorage::r16; break;
+    case TexelFormat::float32: storage = TexelStorage::r32f; break;
   }
-  if (as_float == float_texels_) return;
+  if (storage == texel_storage_) return;
   volume_texture_.reset();
   pool_.reset();
-  float_texels_ = as_float;
+  texel_storage_ = storage;
 }
 
 int64_t Slice3dRenderer::texture_texel_bytes() const {
-  return int64_t(volume_texel_format(volume_, float_texels_).texture_texel_bytes);
+  return int64_t(volume_texel_format(volume_, texel_storage_).texture_texel_bytes);
 }
 
 glm::ivec3 Slice3dRenderer::texture_dims() const {
@@ -584,7 +591,7 @@ void Slice3dRenderer::choose_texel_axes(const FramePlan& plan) {
   TexelAxes axes = kVolumeOrder;
   // R8 filters with 8-bit weights and rounds between its lerps, so their
   // order could move a value by an 8-bit step: it keeps the volume's order.
-  const bool float_weights = volume_texel_format(volume_, float_texels_).internal_format != GL_R8;
+  const bool float_weights = volume_texel_format(volume_, texel_storage_).internal_format != GL_R8;
   if (options_.view_aligned_texture && context_.capabilities().software_rasteriser && float_weights)
     axes = view_aligned_axes(plan.frame.lattice.normal * glm::dvec3(volume_.dims) / plan.frame.box.extent(), texel_axes_);
   if (axes == texel_axes_) return;
@@ -620,7 +627,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   // until it takes them; the frame streams through a smaller pool.
   while (true) {
     try {
-      pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp), float_texels_);
+      pool_.emplace(volume_, make_page_layout(volume_.dims, volume_.spacing, lp), texel_storage_);
       return;
     } catch (const Error& e) {
       const int64_t slots = make_page_layout(volume_.dims, volume_.spacing, lp).capacity();
@@ -634,7 +641,7 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
 void Slice3dRenderer::upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start) {
   if (!volume_texture_) {
     volume_texture_ =
-        allocate_volume_texture(*source_, context_.capabilities(), texture_dims(), float_texels_, texel_axes_);
+        allocate_volume_texture(*source_, context_.capabilities(), texture_dims(), texel_storage_, texel_axes_);
     uploaded_layers_ = 0;
   }
   // At least one chunk a step, so any budget makes progress.

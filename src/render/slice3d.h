@@ -95,29 +95,32 @@ inline constexpr double kTerminationEpsilon = 1.0 / 4096.0;
 enum class Paging { automatic, always };
 
 // How slice3d holds 8- and 16-bit data in texture memory: in its own
-// precision (R8, R16) or as R32F of the same texel values
-// (render/volume_texture.h). On an Intel CPU llvmpipe filters 32-bit floats
-// fastest, R16 next (both with float weights) and R8 slowest (8-bit
-// weights, and QUANTISE's rounding in front); on an AMD EPYC an earlier
-// session measured R32F slower than R16 (README: Speed). Floats take 4
-// bytes a voxel; GPUs filter R8 and R16 at full rate.
+// precision (R8, R16), with 8-bit data widened to R16, or as R32F of the
+// same texel values (render/volume_texture.h, TexelStorage). llvmpipe
+// filters R8 slowest (8-bit weights, and QUANTISE's rounding in front); on
+// an Intel Xeon R32F fastest, then R16; on an AMD EPYC 8-bit data as R16
+// takes 0.74-0.84x the time of R8 at 0.5-2 samples per voxel, as R32F
+// 0.82-1.06x (README: Speed). Wider texels take 2 or 4 bytes a voxel; GPUs
+// filter R8 and R16 at full rate.
 enum class TexelFormat {
-  // float32 on a software rasteriser on an Intel CPU
-  // (Capabilities::software_rasteriser, host_cpu_is_intel) when the whole volume as
-  // floats fits one texture in the budget and in kFloatTextureBytes, else
-  // native. A volume too large for that pages in
-  // its own precision, so that a paged frame samples exactly what one
-  // native texture does (QUANTISE for R8) and a budget holds as many pages
-  // as before; only a distributed part whose padded texture misses its
-  // budget pages as floats (float rounding, as 16-bit data pages).
+  // On a software rasteriser (Capabilities::software_rasteriser), when the
+  // whole volume fits one texture in the budget and in kWidenedTextureBytes
+  // so widened: float32 on an Intel CPU (host_cpu_is_intel), else r16; in
+  // every other case native. A volume too large for that pages in its own
+  // precision, so that a paged frame samples exactly what one native texture
+  // does (QUANTISE for R8) and a budget holds as many pages as before; only
+  // a distributed part whose padded texture misses its budget pages widened
+  // (float rounding, as 16-bit data pages).
   automatic,
   native,
+  r16,      // 8-bit data as R16; 16-bit data stays R16
   float32,
 };
 
-// The largest float texture `automatic` makes: a volume of 512^3 voxels.
-// Larger volumes gain the same share of a frame for more memory than that.
-inline constexpr int64_t kFloatTextureBytes = int64_t(512) << 20;
+// The largest texture `automatic` widens integer data into: a volume of
+// 512^3 voxels as floats. Larger volumes gain the same share of a frame for
+// more memory than that.
+inline constexpr int64_t kWidenedTextureBytes = int64_t(512) << 20;
 
 // How early ray termination stops the samples behind an opaque pixel.
 enum class TerminationTest {
@@ -320,7 +323,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   std::optional<BrickClassKey> classified_for_;
   // The boxes drawn: a tree over the bricks drawn, rebuilt when they change.
   BrickTreeParams tree_params_;
-  bool float_texels_ = false;  // 8- or 16-bit data held as R32F (TexelFormat)
+  TexelStorage texel_storage_ = TexelStorage::native;  // of 8- or 16-bit data (TexelFormat)
   TexelAxes texel_axes_ = kVolumeOrder;  // of the one texture (Slice3dOptions::view_aligned_texture)
   std::optional<std::vector<uint8_t>> tree_drawn_;
   BrickTree tree_;

@@ -47,16 +47,18 @@ std::vector<float> as_float(const Volume& volume) {
 
 }  // namespace
 
-VolumeTexels volume_texel_format(const Volume& volume, bool float_texels) {
+VolumeTexels volume_texel_format(const Volume& volume, TexelStorage storage) {
+  const bool float_texels = storage == TexelStorage::r32f;
   const double slope = volume.rescale_slope, intercept = volume.rescale_intercept;
   VolumeTexels t;
   switch (volume.type) {
     case VoxelType::u8:
     case VoxelType::i8:
-      t.internal_format = float_texels ? GL_R32F : GL_R8;
+      // Widened, GL converts each byte c to the 16-bit c * 257: the same normalised value.
+      t.internal_format = float_texels ? GL_R32F : storage == TexelStorage::r16 ? GL_R16 : GL_R8;
       t.type = GL_UNSIGNED_BYTE;
       t.texel_bytes = 1;
-      t.texture_texel_bytes = float_texels ? 4 : 1;
+      t.texture_texel_bytes = float_texels ? 4 : storage == TexelStorage::r16 ? 2 : 1;
       t.value_scale = 255.0 * slope;
       t.value_offset = intercept - (volume.type == VoxelType::i8 ? 128.0 * slope : 0.0);
       break;
@@ -115,14 +117,14 @@ int upload_chunk_layers(const Volume& volume, int axis) {
 }
 
 VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels,
-                                      bool float_texels, const TexelAxes& axes) {
+                                      TexelStorage storage, const TexelAxes& axes) {
   check_fits(volume, caps);
   const glm::ivec3 d = texels == glm::ivec3(0) ? volume.dims : glm::max(texels, volume.dims);
   if (glm::any(glm::greaterThan(d, glm::ivec3(caps.max_3d_texture_size))))
     throw_gl("uploading " + volume.source, "a padded texture side exceeds GL_MAX_3D_TEXTURE_SIZE");
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
     throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
-  const VolumeTexels format = volume_texel_format(volume, float_texels);
+  const VolumeTexels format = volume_texel_format(volume, storage);
   VolumeTexture vt;
   vt.dims = d;
   vt.axes = axes;
@@ -177,8 +179,8 @@ void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, in
 }
 
 VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels,
-                                    bool float_texels) {
-  VolumeTexture vt = allocate_volume_texture(volume, caps, texels, float_texels);
+                                    TexelStorage storage) {
+  VolumeTexture vt = allocate_volume_texture(volume, caps, texels, storage);
   upload_volume_layers(volume, vt, 0, vt.layers());
   return vt;
 }

@@ -41,9 +41,15 @@ struct VolumeTexels {
 };
 // Throws a bad-input error when the voxel buffer does not match the dims.
 VolumeTexels encode_volume_texels(const Volume& volume);
-// The format alone (converted and stored stay empty); with `float_texels`,
-// integer data is held as R32F.
-VolumeTexels volume_texel_format(const Volume& volume, bool float_texels = false);
+
+// How integer data is held in texture memory: in its own precision (R8,
+// R16), with 8-bit data widened to R16, or as R32F. The texels filter to the
+// same data values but for rounding: llvmpipe filters R8 with 8-bit weights,
+// R16 and R32F with float ones (render/slice3d.h, TexelFormat). Float data
+// is R32F in every storage.
+enum class TexelStorage { native, r16, r32f };
+// The format alone (converted and stored stay empty).
+VolumeTexels volume_texel_format(const Volume& volume, TexelStorage storage = TexelStorage::native);
 
 // Which of the volume's axes each axis of its texture runs along: texture
 // axis a holds volume axis axes[a] ({0, 1, 2}: the volume's own order), so
@@ -77,9 +83,10 @@ struct VolumeTexture {
 // (slice3d pages those) or the upload fails (out of memory). Types stored
 // in another form are converted a few layers at a time. `texels` (0: the
 // volume's dims) may be larger than the volume: the texels beyond it repeat
-// its last ones, as CLAMP_TO_EDGE would. `float_texels`: see volume_texel_format.
+// its last ones, as CLAMP_TO_EDGE would.
 VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& caps,
-                                    const glm::ivec3& texels = glm::ivec3(0), bool float_texels = false);
+                                    const glm::ivec3& texels = glm::ivec3(0),
+                                    TexelStorage storage = TexelStorage::native);
 
 // The same in steps, so that a viewer can upload a large volume over several
 // frames: the texture without texels (the same checks), then layers
@@ -87,8 +94,8 @@ VolumeTexture upload_volume_texture(const Volume& volume, const Capabilities& ca
 // axes[2]); upload_volume_layers(volume, t, 0, t.layers()) after
 // allocate_volume_texture is upload_volume_texture.
 VolumeTexture allocate_volume_texture(const Volume& volume, const Capabilities& caps,
-                                      const glm::ivec3& texels = glm::ivec3(0), bool float_texels = false,
-                                      const TexelAxes& axes = kVolumeOrder);
+                                      const glm::ivec3& texels = glm::ivec3(0),
+                                      TexelStorage storage = TexelStorage::native, const TexelAxes& axes = kVolumeOrder);
 void upload_volume_layers(const Volume& volume, const VolumeTexture& texture, int z_begin, int z_end);
 // Layers of about 16 MiB of texels along volume axis `axis`: a step's worth
 // of upload_volume_layers.

@@ -179,18 +179,19 @@ TEST(Paging, WithEarlyTerminationThePathsDifferByLessThanItsEpsilon) {
 // One frame in each texel format a volume may take: its own (R8, R16),
 // floats, what `automatic` chooses in one texture, and paged.
 struct TexelFormatFrames {
-  FrameStats native, floats, automatic, paged;
-  Image native_image, floats_image, paged_image;
+  FrameStats native, widened, floats, automatic, paged;
+  Image native_image, widened_image, floats_image, paged_image;
 };
 
 class TexelFormatRenderers {
  public:
   TexelFormatRenderers(Context& context, const Volume& volume, const TransferFunction& tf)
       : native_(context, {.texel_format = TexelFormat::native}),
+        widened_(context, {.texel_format = TexelFormat::r16}),
         floats_(context, {.texel_format = TexelFormat::float32}),
         automatic_(context),
         paged_(context, {.paging = Paging::always, .page_size = 16}) {
-    for (Slice3dRenderer* r : {&native_, &floats_, &automatic_, &paged_}) {
+    for (Slice3dRenderer* r : {&native_, &widened_, &floats_, &automatic_, &paged_}) {
       r->set_volume(volume);
       r->set_transfer_function(tf);
     }
@@ -202,6 +203,8 @@ class TexelFormatRenderers {
     TexelFormatFrames f;
     f.native = native_.draw(camera, params);
     f.native_image = native_.read_image();
+    f.widened = widened_.draw(camera, params);
+    f.widened_image = widened_.read_image();
     f.floats = floats_.draw(camera, params);
     f.floats_image = floats_.read_image();
     f.automatic = automatic_.draw(camera, params);
@@ -211,26 +214,35 @@ class TexelFormatRenderers {
   }
 
  private:
-  Slice3dRenderer native_, floats_, automatic_, paged_;
+  Slice3dRenderer native_, widened_, floats_, automatic_, paged_;
 };
 
-// 8-bit data held as floats samples the same trilinear field with float
-// weights instead of 8-bit ones: within the 8-bit weights' rounding of the R8
-// image, no further from the reference, at 4 bytes a voxel; on a software
-// rasteriser on an Intel CPU it is the default for a volume held in one
-// texture, and pages stay R8.
-TEST(Paging, EightBitDataAsFloatsIsTheR8ImageWithFinerWeights) {
+// 8-bit data held as floats or widened to R16 samples the same trilinear
+// field with float weights instead of 8-bit ones: within the 8-bit weights'
+// rounding of the R8 image, no further from the reference, at 4 or 2 bytes a
+// voxel, and R16 gives the floats' image (but for float rounding); on a software
+// rasteriser one of them is the default for a volume held in one texture
+// (floats on an Intel CPU), and pages stay R8.
+TEST(Paging, EightBitDataWidenedIsTheR8ImageWithFinerWeights) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29});
   const TransferFunction tf = translucent_tf();
   TexelFormatRenderers renderers(context, volume, tf);
-  const bool floats_by_default = context.capabilities().software_rasteriser && host_cpu_is_intel();
+  const bool software = context.capabilities().software_rasteriser;
   for (const test::CompositingMode& mode : test::kCompositingModes) {
     const Camera camera = test::view_camera(volume, 30, 20, 56);
     const TexelFormatFrames f = renderers.draw(camera, mode);
     EXPECT_EQ(f.native.texture_bytes, volume.voxel_count());
+    EXPECT_EQ(f.widened.texture_bytes, 2 * f.native.texture_bytes);
     EXPECT_EQ(f.floats.texture_bytes, 4 * f.native.texture_bytes);
-    EXPECT_EQ(f.automatic.texture_bytes, floats_by_default ? f.floats.texture_bytes : f.native.texture_bytes);
+    EXPECT_EQ(f.automatic.texture_bytes, !software            ? f.native.texture_bytes
+                                         : host_cpu_is_intel() ? f.floats.texture_bytes
+                                                               : f.widened.texture_bytes);
+    const double widened_apart = compare_images(f.widened_image, f.floats_image).max_abs;
+    std::cout << mode.name << ": R16 vs R32F max " << widened_apart << "\n";
+    // The same values but for float rounding (c * 257 / 65535 against c /
+    // 255), which the corrected table magnifies: measured up to 8.2e-6.
+    EXPECT_LE(widened_apart, 5e-5) << mode.name;
     EXPECT_LE(compare_images(f.paged_image, f.native_image).max_abs, 1e-6) << "pages stay R8";
     ReferenceParams ref;
     ref.shading = mode.shading;
@@ -261,6 +273,8 @@ TEST(Paging, SixteenBitDataAsFloatsIsTheR16Image) {
     const Camera camera = test::view_camera(volume, 30, 20, 56);
     const TexelFormatFrames f = renderers.draw(camera, mode);
     EXPECT_EQ(f.native.texture_bytes, 2 * volume.voxel_count());
+    EXPECT_EQ(f.widened.texture_bytes, f.native.texture_bytes) << "16-bit data is R16 already";
+    EXPECT_EQ(compare_images(f.widened_image, f.native_image).max_abs, 0.0) << mode.name;
     EXPECT_EQ(f.floats.texture_bytes, 2 * f.native.texture_bytes);
     EXPECT_EQ(f.automatic.texture_bytes, floats_by_default ? f.floats.texture_bytes : f.native.texture_bytes);
     EXPECT_GT(f.paged.pages_resident, 0);

@@ -47,11 +47,14 @@ TEST(Slice3dTexelAxes, AnyOrderSamplesTheImageOfTheVolumesOrder) {
   for (const VoxelType type : {VoxelType::u8, VoxelType::u16, VoxelType::f32}) {
     const Volume volume = phantom(type);
     const TransferFunction tf = translucent_tf(volume);
-    for (const TexelFormat format : {TexelFormat::native, TexelFormat::float32}) {
+    for (const TexelFormat format : {TexelFormat::native, TexelFormat::r16, TexelFormat::float32}) {
+      if (type != VoxelType::u8 && format == TexelFormat::r16) continue;  // the same as native
       if (type == VoxelType::f32 && format == TexelFormat::native) continue;
       // R8 (8-bit weights, rounded between the filter's lerps) keeps the volume's order.
-      const bool aligns =
-          software && volume_texel_format(volume, format == TexelFormat::float32).internal_format != GL_R8;
+      const TexelStorage storage = format == TexelFormat::float32 ? TexelStorage::r32f
+                                   : format == TexelFormat::r16   ? TexelStorage::r16
+                                                                  : TexelStorage::native;
+      const bool aligns = software && volume_texel_format(volume, storage).internal_format != GL_R8;
       Slice3dRenderer volume_order(context, {.texel_format = format, .view_aligned_texture = false});
       Slice3dRenderer aligned(context, {.texel_format = format});
       for (Slice3dRenderer* r : {&volume_order, &aligned}) {
@@ -69,7 +72,10 @@ TEST(Slice3dTexelAxes, AnyOrderSamplesTheImageOfTheVolumesOrder) {
           EXPECT_EQ(aligned.texel_axes(), aligns ? view.axes : kVolumeOrder) << view.name;
           const ErrorMetrics e = compare_images(aligned.read_image(), volume_order.read_image());
           const std::string what = std::string(to_string(type)) +
-                                   (format == TexelFormat::float32 ? " as floats, " : ", ") + view.name + ", " +
+                                   (format == TexelFormat::float32 ? " as floats, "
+                                    : format == TexelFormat::r16   ? " as R16, "
+                                                                   : ", ") +
+                                   view.name + ", " +
                                    mode.name;
           std::cout << what << ": max " << e.max_abs << "\n";
           // The filter's lerps run along other axes first: float rounding,
