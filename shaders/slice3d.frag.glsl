@@ -312,19 +312,22 @@ float empty_reach(usamplerBuffer occupancy, ivec3 b, ivec3 blocks) {
 //
 // The walk follows the ray's plane points in block coordinates, q(k) = at0
 // + k per_plane for plane k, one multiply-add a point: rounded apart from
-// plane_point by far less than a voxel, which cannot matter, because a
-// block's range holds every value within a voxel of its faces
-// (geometry/bricks.h), so a point that rounding moves across a face into an
-// empty block is transparent all the same.
+// plane_point by far less than half a voxel, and kept to the box's blocks.
+// That cannot matter: an empty block's range holds every value within half
+// a voxel of its faces (geometry/bricks.h), so a point that rounding moves
+// across a face into an empty block of the box is transparent all the same.
 void trim_empty_ends(Ray ray, usamplerBuffer occupancy, vec3 scale, ivec3 blocks, inout float first,
                      inout int planes) {
   vec3 at0 = (ray.origin - ray.origin_offset * ray.inverse_cos * ray.dir) * scale;
   vec3 per_plane = (u_sample_distance * ray.inverse_cos) * ray.dir * scale;
   vec3 ahead = step(0.0, per_plane);  // 1 on the axes the ray moves up
   vec3 planes_per_block = 1.0 / mix(per_plane, vec3(1e-30), lessThan(abs(per_plane), vec3(1e-30)));
-  ivec3 last_block = blocks - 1;
+  // The box's blocks (its faces lie on block faces, its outer ones a little
+  // beyond, the volume's last blocks may be partial).
+  ivec3 first_block = clamp(ivec3(floor(v_box_lo.xyz * scale + 1e-3)), ivec3(0), blocks - 1);
+  ivec3 last_block = clamp(ivec3(ceil(v_box_hi.xyz * scale - 1e-3)) - 1, first_block, blocks - 1);
   while (planes > 0) {
-    ivec3 b = clamp(ivec3(floor(at0 + first * per_plane)), ivec3(0), last_block);
+    ivec3 b = clamp(ivec3(floor(at0 + first * per_plane)), first_block, last_block);
     float r = empty_reach(occupancy, b, blocks);
     if (r == 0.0) break;
     // The plane where the ray leaves the cube: its far faces are b + r where
@@ -337,7 +340,7 @@ void trim_empty_ends(Ray ray, usamplerBuffer occupancy, vec3 scale, ivec3 blocks
   }
   while (planes > 0) {
     float last = first + float(planes - 1);
-    ivec3 b = clamp(ivec3(floor(at0 + last * per_plane)), ivec3(0), last_block);
+    ivec3 b = clamp(ivec3(floor(at0 + last * per_plane)), first_block, last_block);
     float r = empty_reach(occupancy, b, blocks);
     if (r == 0.0) break;
     // Where it enters: the near faces, b - (r - 1) moving up, b + r moving down.
