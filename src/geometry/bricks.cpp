@@ -14,33 +14,45 @@ double BrickGrid::line(int axis, int i) const {
 // The chessboard distance transform in two raster sweeps (Rosenfeld and
 // Pfaltz 1966): forward, each block takes the least of its 13 neighbours
 // already visited plus 1; backward, the same from the other 13. Unit steps
-// to all 26 neighbours make the result exact for the chessboard metric.
+// to all 26 neighbours make the result exact for the chessboard metric. The
+// sweeps run over a copy with a border of empty blocks, so that no
+// neighbour needs a bounds check.
 std::vector<uint8_t> empty_reach(const BrickGrid& grid, const std::vector<uint8_t>& flags) {
   const glm::ivec3 n = grid.bricks;
   std::vector<uint8_t> reach(size_t(grid.count()));
-  for (size_t i = 0; i < reach.size(); ++i) reach[i] = i < flags.size() && flags[i] ? 0 : kMostEmptyReach;
-  const auto sweep = [&](int sign) {
-    const int x0 = sign > 0 ? 0 : n.x - 1, y0 = sign > 0 ? 0 : n.y - 1, z0 = sign > 0 ? 0 : n.z - 1;
-    for (int k = z0; k >= 0 && k < n.z; k += sign)
-      for (int j = y0; j >= 0 && j < n.y; j += sign)
-        for (int i = x0; i >= 0 && i < n.x; i += sign) {
-          uint8_t& r = reach[size_t(grid.index(i, j, k))];
-          if (r == 0) continue;
-          int least = r;
-          // The neighbours visited before this block: a step back along z, or
-          // along y in its layer, or along x in its row.
-          for (int dk = -1; dk <= 0; ++dk)
-            for (int dj = -1; dj <= (dk < 0 ? 1 : 0); ++dj)
-              for (int di = -1; di <= (dk < 0 || dj < 0 ? 1 : -1); ++di) {
-                const int a = i + sign * di, b = j + sign * dj, c = k + sign * dk;
-                if (a < 0 || b < 0 || c < 0 || a >= n.x || b >= n.y || c >= n.z) continue;
-                least = std::min(least, reach[size_t(grid.index(a, b, c))] + 1);
-              }
-          r = uint8_t(std::min(least, kMostEmptyReach));
-        }
+  const auto drawn = [&](size_t i) { return i < flags.size() && flags[i] != 0; };
+  if (grid.count() > kMostReachBlocks) {
+    for (size_t i = 0; i < reach.size(); ++i) reach[i] = drawn(i) ? 0 : 1;
+    return reach;
+  }
+  const int64_t row = n.x + 2, layer = row * (n.y + 2);
+  const auto padded = [&](int i, int j, int k) { return size_t((i + 1) + row * (j + 1) + layer * (k + 1)); };
+  std::vector<int> d(size_t(layer * (n.z + 2)), kMostEmptyReach);
+  for (int k = 0; k < n.z; ++k)
+    for (int j = 0; j < n.y; ++j)
+      for (int i = 0; i < n.x; ++i)
+        if (drawn(size_t(grid.index(i, j, k)))) d[padded(i, j, k)] = 0;
+  // The neighbours visited before a block in the forward sweep: a step back
+  // along z, or along y in its layer, or along x in its row.
+  std::vector<int64_t> before;
+  for (int dk = -1; dk <= 0; ++dk)
+    for (int dj = -1; dj <= (dk < 0 ? 1 : 0); ++dj)
+      for (int di = -1; di <= (dk < 0 || dj < 0 ? 1 : -1); ++di) before.push_back(di + row * dj + layer * dk);
+  const auto relax = [&](size_t at, int64_t sign) {
+    int& r = d[at];
+    if (r == 0) return;
+    for (int64_t o : before) r = std::min(r, d[size_t(int64_t(at) + sign * o)] + 1);
+    r = std::min(r, kMostEmptyReach);
   };
-  sweep(1);
-  sweep(-1);
+  for (int k = 0; k < n.z; ++k)
+    for (int j = 0; j < n.y; ++j)
+      for (int i = 0; i < n.x; ++i) relax(padded(i, j, k), 1);
+  for (int k = n.z - 1; k >= 0; --k)
+    for (int j = n.y - 1; j >= 0; --j)
+      for (int i = n.x - 1; i >= 0; --i) relax(padded(i, j, k), -1);
+  for (int k = 0; k < n.z; ++k)
+    for (int j = 0; j < n.y; ++j)
+      for (int i = 0; i < n.x; ++i) reach[size_t(grid.index(i, j, k))] = uint8_t(d[padded(i, j, k)]);
   return reach;
 }
 

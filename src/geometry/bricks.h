@@ -57,8 +57,12 @@ std::vector<BrickRange> dilate_brick_ranges(const BrickGrid& grid, const std::ve
 // a drawn block; r >= 1 for an empty one, r its chessboard distance to the
 // nearest drawn block (at most kMostEmptyReach), so every block within r - 1
 // of it, the cube of 2 r - 1 blocks about it, is empty. Blocks past the grid
-// count as empty.
+// count as empty. A grid of more than kMostReachBlocks blocks gets r = 1 for
+// every empty block (a walk block by block): the transform takes about 30 ns
+// a block (66 ms for 2^21), and slice3d rebuilds it whenever the bricks
+// drawn change.
 constexpr int kMostEmptyReach = 255;
+constexpr int64_t kMostReachBlocks = int64_t(1) << 21;
 std::vector<uint8_t> empty_reach(const BrickGrid& grid, const std::vector<uint8_t>& flags);
 
 // A box of whole bricks: [lo, hi) in brick indices.

@@ -3,6 +3,7 @@
 // empty reach is the chessboard distance to the nearest drawn block.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -140,6 +141,17 @@ TEST(Bricks, EmptyReachWithoutDrawnBlocksIsTheLargest) {
   std::vector<uint8_t> one(size_t(grid.count()), 0);
   one[2] = 1;
   EXPECT_EQ(empty_reach(grid, one), (std::vector<uint8_t>{2, 1, 0, 1, 2}));
+}
+
+// Past kMostReachBlocks the walk goes block by block: every empty block reaches 1.
+TEST(Bricks, EmptyReachOfAVeryLargeGridIsOneBlock) {
+  const BrickGrid grid = make_brick_grid({2049, 1024, 1}, glm::dvec3(1.0), 1);
+  ASSERT_GT(grid.count(), kMostReachBlocks);
+  std::vector<uint8_t> flags(size_t(grid.count()), 0);
+  flags[12345] = 1;
+  const std::vector<uint8_t> reach = empty_reach(grid, flags);
+  EXPECT_EQ(reach[12345], 0);
+  EXPECT_EQ(std::count(reach.begin(), reach.end(), uint8_t(1)), grid.count() - 1);
 }
 
 }  // namespace
