@@ -171,8 +171,9 @@ constexpr double kSplatSpeedupTarget = 5;
 
 // Per baseline dataset: the fastest splat point of the same view with no more
 // error, and its speed-up against the baseline (target 5x). The baseline was
-// timed in another run on this noisy machine, so the ratio is rougher than
-// the in-run ratios against VTK.
+// timed in another run, on another machine, so the ratio is rougher than the
+// in-run ratios against VTK; scripts/splat_baseline.sh times both sides in
+// one run.
 std::vector<std::string> splat_speedups(const std::vector<BenchPoint>& points) {
   std::vector<std::string> lines;
   for (const SplatBaseline& b : kSplatBaselines) {
@@ -388,7 +389,8 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
   }
   if (const std::vector<std::string> speedups = splat_speedups(points); !speedups.empty()) {
     s << "## Splat speed-up (issue 13)\n\nThe fastest splat point with no more error than issue 13's starting "
-         "point, azimuth 30, elevation 20.\n\n";
+         "point, azimuth 30, elevation 20, against that point's time in the bench of commit 2560ef4 (another "
+         "run, on an Intel Xeon). scripts/splat_baseline.sh builds 2560ef4 and times both in one run.\n\n";
     for (const std::string& line : speedups) s << "- " << line << "\n";
     s << "\n";
   }
