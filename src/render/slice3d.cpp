@@ -868,23 +868,13 @@ void Slice3dRenderer::upload_cell_occupancy() {
   const OpacityPrefix prefix = make_opacity_prefix(transfer_.table());
   const int cell = cell_grid_.brick_size, brick = grid_.brick_size;
   std::vector<uint8_t> shows(cell_ranges_.size(), 0);
-  int64_t in_drawn = 0, showing = 0;
   for (int k = 0; k < cell_grid_.bricks.z; ++k)
     for (int j = 0; j < cell_grid_.bricks.y; ++j)
       for (int i = 0; i < cell_grid_.bricks.x; ++i) {
         if (!(*tree_drawn_)[size_t(grid_.index(i * cell / brick, j * cell / brick, k * cell / brick))]) continue;
         const int64_t c = cell_grid_.index(i, j, k);
         shows[size_t(c)] = transparent(prefix, cell_ranges_[size_t(c)]) ? 0 : 1;
-        ++in_drawn;
-        showing += shows[size_t(c)];
       }
-  // Cells pay where drawn bricks are largely transparent (thin structures):
-  // 50% of the aneurism's drawn cells show, and the walk took its frames at
-  // 1.5 / 2 / 4 spv to 0.90x / 0.80x / 0.86x; 78-100% show on the engine,
-  // head, tooth, chest, an MRI head and a simulation, and on the engine the
-  // walk bought 0.97-1.0x at 2-4 spv for a lower sample rate (README: Speed).
-  constexpr double kMostCellsShowing = 2.0 / 3.0;
-  cells_sparse_ = double(showing) <= kMostCellsShowing * double(in_drawn);
   upload_block_reach(cell_grid_, shows, cell_buffer_, cell_texture_);
   cells_uploaded_ = true;
   check_gl("uploading the cells' occupancy");
@@ -1070,7 +1060,7 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   // Only skipping frames (never MIP's) have empty bricks in their boxes.
   const bool trim = trims() && plan.skip;
   if (trim) defines.push_back("TRIM_EMPTY");
-  const bool trim_cells = trim && trims_cells(plan, params) && cells_sparse_;
+  const bool trim_cells = trim && trims_cells(plan, params);
   if (trim_cells) defines.push_back("TRIM_CELLS");
   if (!pool_ && volume_texture_->axes != kVolumeOrder) {
     const char* letters = "xyz";

@@ -160,12 +160,12 @@ struct Slice3dOptions {
   // With trim_empty_bricks, the walk steps in cells of trim_cell_size
   // voxels a side instead of bricks, dropping the planes in cells no value
   // of which shows (a cell of an empty brick shows nothing; 0, or
-  // brick_size and more: bricks only), where a cell spans 2 planes or more (0.5 samples per voxel at
-  // 4-voxel cells) and a third or more of the drawn bricks' cells show
-  // nothing. Thin structures leave most of an occupied brick transparent:
-  // on the aneurism at 0.75 samples per voxel, 92% of the samples lay
-  // before the first or after the last visible one of their run (README:
-  // Speed). Not for pre-integration (its slabs reach past a cell), a paged
+  // brick_size and more: bricks only), where a cell spans 2 planes or more
+  // (0.5 samples per voxel at 4-voxel cells). Thin structures leave most of
+  // an occupied brick transparent (on the aneurism at 0.75 samples per
+  // voxel, 92% of the samples lay before the first or after the last
+  // visible one of their run), and even solid ones leave their surfaces'
+  // bricks partly so (README: Speed). Not for pre-integration (its slabs reach past a cell), a paged
   // volume or a distributed part (the cells' ranges need the whole volume's
   // voxels).
   int trim_cell_size = 4;
@@ -346,7 +346,6 @@ class Slice3dRenderer final : public VolumeRenderer {
   Buffer cell_buffer_;
   Texture cell_texture_;
   bool cells_uploaded_ = false;  // for the current tree
-  bool cells_sparse_ = false;    // whether a third or more of the drawn bricks' cells are empty
   glm::dvec2 corrected_map_{0.0};
   std::optional<std::pair<int, double>> corrected_for_;  // (transfer generation, distance)
 

@@ -190,9 +190,9 @@ TEST(Skip, TrimmingEmptyCellsChangesNoPixel) {
     }
 }
 
-// Where most of the drawn bricks' cells show (the engine's solid parts), the
-// walk keeps to bricks: the same samples as trimming in bricks only.
-TEST(Skip, DenseBricksKeepTheBrickWalk) {
+// Solid parts (the engine) leave fewer cells empty than vessels do, but the
+// cells still drop samples at their surfaces, and change no pixel.
+TEST(Skip, CellsTrimSolidPartsToo) {
   LAMINA_REQUIRE_SHARED(path, "ct_engine_256x256x128_u8.vti");
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
@@ -201,7 +201,9 @@ TEST(Skip, DenseBricksKeepTheBrickWalk) {
   const Camera camera = test::view_camera(volume, 30, 20, 96);
   RenderParams params = with(true, true);
   params.sample_distance = 0.5;
-  EXPECT_EQ(render(cells, camera, params).stats.samples, render(bricks, camera, params).stats.samples);
+  const Frame a = render(cells, camera, params), b = render(bricks, camera, params);
+  EXPECT_LE(max_difference("engine", a, "with cells", b, "with bricks"), 1e-6);
+  EXPECT_LT(a.stats.samples, b.stats.samples);
 }
 
 TEST(Skip, FrustumCullingDropsBricksOutOfView) {
