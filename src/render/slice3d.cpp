@@ -775,10 +775,15 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
     tree_params_.volume_cost = volume_cost;
     tree_ = build_brick_tree(grid_, drawn, tree_params_);
     tree_drawn_ = std::move(drawn);
-    if (trims()) upload_occupancy();
+    occupancy_uploaded_ = false;
     cells_uploaded_ = false;
   }
-  if (trims_cells(plan, params) && !cells_uploaded_) upload_cell_occupancy();
+  // The walk steps in cells or in bricks (use_slice_program): only its grid is needed.
+  if (trims_cells(plan, params)) {
+    if (!cells_uploaded_) upload_cell_occupancy();
+  } else if (trims() && !occupancy_uploaded_) {
+    upload_occupancy();
+  }
   for (const BrickBox& leaf : leaves_front_to_back(grid_, tree_, plan.layout.rays)) {
     DrawBox box{brick_box_bounds(grid_, leaf)};
     // PART moves a texel coordinate of the whole into the part itself.
@@ -838,6 +843,7 @@ bool Slice3dRenderer::trims() const {
 // shader's TRIM_EMPTY walk.
 void Slice3dRenderer::upload_occupancy() {
   upload_block_reach(grid_, *tree_drawn_, occupancy_buffer_, occupancy_texture_);
+  occupancy_uploaded_ = true;
   check_gl("uploading the bricks' occupancy");
 }
 

@@ -337,8 +337,9 @@ class Slice3dRenderer final : public VolumeRenderer {
 
   // Orthographic frames: the transfer table corrected for one sample distance.
   Texture corrected_texture_;
-  Buffer occupancy_buffer_;    // tree_drawn_, for trim_empty_bricks
+  Buffer occupancy_buffer_;    // tree_drawn_'s empty reach, for trim_empty_bricks
   Texture occupancy_texture_;  // the buffer as an R8UI buffer texture
+  bool occupancy_uploaded_ = false;  // for the current tree
   // trim_cell_size: the cells' value ranges (found on the first frame that
   // trims with them) and, for tree_drawn_, which cells can show something.
   BrickGrid cell_grid_;
