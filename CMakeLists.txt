@@ -132,8 +132,8 @@ if(LAMINA_TESTS)
   add_subdirectory(tests)
 endif()
 
-if(LAMINA_BENCHMARKS AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
-  add_subdirectory(bench)
+if(LAMINA_BENCHMARKS AND EXISTS ${PROJECT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
+  add_subdirectory(benchmarks)
 endif()
 
 if(LAMINA_FUZZ AND EXISTS ${PROJECT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)

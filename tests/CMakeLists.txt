@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test executable per folder of tests/, linked to what that folder tests.
-# Tests run from the project root, so the shared data is ../shared/data.
+# Tests run from the project root, so the test volumes are data/.
 function(lamina_test name folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(NOT sources)
@@ -67,3 +67,7 @@ if(LAMINA_GL)
                    -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
   set_tests_properties(install_package PROPERTIES LABELS install TIMEOUT 600)
 endif()
+
+# The repository's test volumes are the files data/README.md describes.
+add_test(NAME data_checksums COMMAND sha256sum --quiet --strict -c SHA256SUMS WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(data_checksums PROPERTIES LABELS core)

@@ -1,4 +1,4 @@
-# Where the tests find the lamina executable (for image-equals-CLI checks) and the shared data.
+# Where the tests find the lamina executable (for image-equals-CLI checks) and the repository's data/.
 import os
 import pathlib
 import subprocess
@@ -9,7 +9,7 @@ import pytest
 import lamina
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-DATA = ROOT.parent / "shared" / "data"
+DATA = ROOT / "data"
 
 
 def lamina_exe():
@@ -46,5 +46,5 @@ def renderer():
 def data_file(name):
     path = DATA / name
     if not path.exists():
-        pytest.skip(f"{path} is absent (the shared data set is not on this machine)")
+        pytest.fail(f"{path} is missing: the repository's test data (data/README.md)")
     return path

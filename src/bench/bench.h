@@ -28,8 +28,8 @@ std::string view_label(const BenchView& view);
 
 struct BenchParams {
   std::string out = "bench-results";
-  std::string data_dir = "../shared/data";
-  std::string peer_script = "../shared/peers/vtk_peer.py";
+  std::string data_dir = "data";
+  std::string peer_script = "benchmarks/peers/vtk_peer.py";
   std::vector<std::string> datasets;       // names (engine, head, ...), phantom[:NAME] or file paths
   std::vector<std::string> modes;          // slice3d, slice3d+preintegrated, slice2d, splat
   std::vector<double> densities;           // slices (samples) per voxel: d = smallest spacing / spv
@@ -209,11 +209,6 @@ struct BenchSummary {
 };
 std::string target_report(const std::vector<TargetCheck>& checks);
 
-// Issue 13's splat target, one line per dataset it names (engine, head): the
-// fastest splat point at azimuth 30, elevation 20 with no more RGBA RMSE than
-// the issue's starting point, its speed-up against that point's time and
-// PASS at 5x or more.
-std::vector<std::string> splat_speedups(const std::vector<BenchPoint>& points);
 void write_summary(const std::string& path, const BenchSummary& summary, const std::vector<BenchPoint>& points,
                    const std::vector<BenchSkip>& skips, const std::vector<TargetCheck>& checks,
                    const std::vector<PrecisionRow>& precision, const std::vector<std::string>& plots);

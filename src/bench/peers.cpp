@@ -1,5 +1,5 @@
 // The VTK peers of lamina bench: vtkGPUVolumeRayCastMapper and
-// vtkFixedPointVolumeRayCastMapper through ../shared/peers/vtk_peer.py, on
+// vtkFixedPointVolumeRayCastMapper through benchmarks/peers/vtk_peer.py, on
 // the same volume, transfer function, camera (--spec-camera) and voxel
 // convention (--cell-centred), measured against lamina's reference.
 #include <fcntl.h>

@@ -156,50 +156,7 @@ std::vector<std::string> splat_against_slice2d(const std::vector<BenchPoint>& po
   return lines;
 }
 
-// Issue 13's starting point for splatting: its fastest point per dataset in
-// the quick sweep then (docs/bench at commit 2560ef4: 512x512, azimuth 30,
-// elevation 20, RGBA RMSE against the reference).
-struct SplatBaseline {
-  const char* dataset;
-  double ms;
-  double rmse;
-};
-constexpr SplatBaseline kSplatBaselines[] = {{"engine", 5111.7, 0.02883}, {"head", 1375.5, 0.04966}};
-constexpr double kSplatSpeedupTarget = 5;
-
 }  // namespace
-
-// Per baseline dataset: the fastest splat point of the same view with no more
-// error, and its speed-up against the baseline (target 5x). The baseline was
-// timed in another run, on another machine, so the ratio is rougher than the
-// in-run ratios against VTK; scripts/splat_baseline.sh times both sides in
-// one run.
-std::vector<std::string> splat_speedups(const std::vector<BenchPoint>& points) {
-  std::vector<std::string> lines;
-  for (const SplatBaseline& b : kSplatBaselines) {
-    const BenchPoint* best = nullptr;
-    bool measured = false;
-    for (const BenchPoint& p : points) {
-      if (p.mode != "splat" || !p.error || p.dataset != b.dataset || p.view.azimuth != 30 || p.view.elevation != 20)
-        continue;
-      measured = true;
-      if (p.error->rmse <= b.rmse && (!best || p.ms.median < best->ms.median)) best = &p;
-    }
-    if (!measured) continue;
-    std::string line = std::string(b.dataset) + ": issue 13's start " + number(b.ms, "%.1f") + " ms at RMSE " +
-                       number(b.rmse, "%.5f") + "; ";
-    if (!best) {
-      lines.push_back(line + "no splat point is as accurate. FAIL");
-      continue;
-    }
-    const double speedup = b.ms / best->ms.median;
-    lines.push_back(line + "now " + number(best->ms.median, "%.1f") + " ms at RMSE " + number(best->error->rmse, "%.5f") +
-                    " (spv " + number(best->samples_per_voxel) + "): " + number(speedup, "%.2f") + "x (target " +
-                    number(kSplatSpeedupTarget) + "x). " + (speedup >= kSplatSpeedupTarget ? "PASS" : "FAIL"));
-  }
-  return lines;
-}
-
 
 void write_bench_csv(const std::string& path, const std::vector<BenchPoint>& points) {
   std::ofstream out(path);
@@ -385,13 +342,6 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
   if (const std::vector<std::string> splat = splat_against_slice2d(points); !splat.empty()) {
     s << "## Splat against slice2d at the same sample distance\n\n";
     for (const std::string& line : splat) s << "- " << line << "\n";
-    s << "\n";
-  }
-  if (const std::vector<std::string> speedups = splat_speedups(points); !speedups.empty()) {
-    s << "## Splat speed-up (issue 13)\n\nThe fastest splat point with no more error than issue 13's starting "
-         "point, azimuth 30, elevation 20, against that point's time in the bench of commit 2560ef4 (another "
-         "run, on an Intel Xeon). scripts/splat_baseline.sh builds 2560ef4 and times both in one run.\n\n";
-    for (const std::string& line : speedups) s << "- " << line << "\n";
     s << "\n";
   }
   if (!summary.efficiency.empty()) {

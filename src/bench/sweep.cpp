@@ -27,7 +27,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The shared datasets by short name, and the preset each one is shown with.
+// The volumes of data/ by short name, and the preset each one is shown with.
 struct KnownDataset {
   const char* name;
   const char* file;

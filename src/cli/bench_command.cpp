@@ -79,8 +79,8 @@ int bench_command(const std::vector<std::string>& args) {
   p.option("tf", &b.tf, "transfer function for every dataset (default: each dataset's preset)");
   p.option("backend", &b.backend, "GL context: egl, osmesa or auto");
   p.option("background", &b.background, "background R,G,B for the displayed-image error and the peers (default 0,0,0)");
-  p.option("data-dir", &b.data_dir, "the shared datasets (default ../shared/data)");
-  p.option("peer", &b.peer_script, "VTK peer script (default ../shared/peers/vtk_peer.py)");
+  p.option("data-dir", &b.data_dir, "the test volumes (default data)");
+  p.option("peer", &b.peer_script, "VTK peer script (default benchmarks/peers/vtk_peer.py)");
   p.flag("no-peers", &no_peers, "do not run the VTK peers");
   p.flag("no-precision", &no_precision, "leave out the framebuffer precision study");
   bool large = false;

@@ -1,4 +1,4 @@
-// The camera of SPEC.md section 4: it orbits the box centre.
+// The camera of docs/spec.md section 4: it orbits the box centre.
 //
 // Azimuth 0, elevation 0: the eye is on the +Z side looking toward -Z, image
 // right = +X, image up = +Y. Azimuth turns the eye about +Y through the

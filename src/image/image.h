@@ -1,4 +1,4 @@
-// Float RGBA images, their files (PNG, PFM) and the error metrics of SPEC.md section 5.
+// Float RGBA images, their files (PNG, PFM) and the error metrics of docs/spec.md section 5.
 //
 // An Image holds what a renderer composited: linear, premultiplied RGBA
 // *before* the background is added. Row 0 is the top of the picture.

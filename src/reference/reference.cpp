@@ -469,7 +469,7 @@ glm::dvec4 maximum_intensity(const RenderContext& ctx, const Ray& ray, const Ray
   return {color_at(*ctx.tf, m) * alpha, alpha};
 }
 
-// Categorical transfer functions (SPEC amendment 12): the field is the
+// Categorical transfer functions (docs/spec.md section 2, categorical presets): the field is the
 // nearest voxel's label, constant between voxel faces, so each piece of the
 // ray between two faces has one extinction and is integrated exactly; with
 // shading the colour still varies along it (the normal does), so the piece

@@ -1,6 +1,6 @@
 // The reference renderer: the ground truth every mode is measured against.
 //
-// Computes SPEC.md section 3 per pixel in double precision: the exact ray/box
+// Computes docs/spec.md section 3 per pixel in double precision: the exact ray/box
 // intersection, trilinear reconstruction of the data, the transfer function
 // evaluated exactly (no lookup table) and emission-absorption integration with
 // a step fine enough that halving it changes the image by < 1e-5 RMSE.

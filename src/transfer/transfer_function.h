@@ -1,4 +1,4 @@
-// Transfer functions (SPEC.md section 2): ParaView colour-map preset JSON,
+// Transfer functions (docs/spec.md section 2): ParaView colour-map preset JSON,
 // evaluated exactly as VTK's vtkPiecewiseFunction / vtkColorTransferFunction.
 //
 // Three kinds of preset meet a volume (place_on_volume):

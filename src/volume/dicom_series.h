@@ -5,7 +5,7 @@
 // fuzzer also call directly.
 //
 // Frames: DICOM's patient frame (LPS, mm) is lamina's world frame, as SPEC 1
-// keeps every file's own frame (docs/SPEC-amendments.md, "DICOM").
+// keeps every file's own frame (docs/spec.md section 1).
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// Central-difference gradients at the samples (SPEC.md section 3, shading).
+// Central-difference gradients at the samples (docs/spec.md section 3, shading).
 //   g_x(i,j,k) = (s[min(i+1, nx-1), j, k] - s[max(i-1, 0), j, k]) / (2 sx), and likewise y, z,
 // in data values per world unit, in the volume's frame. Computed once per volume;
 // the reference renderer interpolates them trilinearly, the GL modes upload them as a texture.

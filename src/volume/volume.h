@@ -1,4 +1,4 @@
-// The Volume: a regular grid of scalar samples placed in world space (SPEC.md section 1).
+// The Volume: a regular grid of scalar samples placed in world space (docs/spec.md section 1).
 //
 // Samples are cell-centred: sample (i, j, k) sits at
 //   world = origin + direction * (((i, j, k) + 0.5) * spacing)

@@ -96,25 +96,6 @@ EfficiencyPoint efficiency_point(double default_ms, double unskipped_ms, const s
   return e;
 }
 
-TEST(SplatSpeedup, TheFastestSplatAsAccurateAsTheStartAgainstItsTime) {
-  auto splat = [](double spv, double ms, double rmse, const std::string& dataset) {
-    BenchPoint p = point("splat", spv, ms, rmse, dataset);
-    p.error = ErrorMetrics{};
-    p.error->rmse = rmse;
-    return p;
-  };
-  // The engine started at 5111.7 ms, RMSE 0.02883; the head at 1375.5 ms, 0.04966.
-  const std::vector<BenchPoint> points = {splat(0.25, 400, 0.05, "engine"), splat(0.5, 1000, 0.02, "engine"),
-                                          splat(1, 2000, 0.005, "engine"), splat(0.5, 500, 0.06, "head"),
-                                          splat(0.25, 900, 0.01, "aneurism")};
-  const std::vector<std::string> lines = splat_speedups(points);
-  ASSERT_EQ(lines.size(), 2u) << "the aneurism has no starting point";
-  EXPECT_NE(lines[0].find("now 1000.0 ms"), std::string::npos) << lines[0];
-  EXPECT_NE(lines[0].find("5.11x"), std::string::npos) << lines[0];
-  EXPECT_NE(lines[0].find("PASS"), std::string::npos) << lines[0];
-  EXPECT_NE(lines[1].find("no splat point is as accurate. FAIL"), std::string::npos) << lines[1];
-}
-
 TEST(SampleEfficiency, IsTheDefaultRateOverTheRateWithoutSkippingWithATargetOf75Percent) {
   // 3 M samples in 40 ms against 30 M in 300 ms: 75 against 100 per ms.
   EXPECT_NEAR(efficiency_point(40, 300).efficiency(), 0.75, 1e-12);

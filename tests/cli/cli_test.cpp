@@ -179,7 +179,7 @@ TEST(Cli, CompareOfAnImageWithItselfIsExact) {
 }
 
 TEST(Cli, InfoOnASharedFile) {
-  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string head = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Outcome json = lamina("info --json " + quoted(head));
   ASSERT_EQ(json.exit_code, 0) << json.err;
   const nlohmann::json j = nlohmann::json::parse(json.out);

@@ -5,7 +5,7 @@ ParaView 5.11 ships (vtkColorTransferFunction.GetColor):
 
   scripts/paraview_python.sh tests/data/make_tf_vectors.py tests/data/tf_vectors_paraview.json
 
-Same format as ../shared/data/tf_vectors.json; every case states HSVWrap.
+Same format as data/tf_vectors.json; every case states HSVWrap.
 """
 import json
 import math

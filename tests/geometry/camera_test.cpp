@@ -1,4 +1,4 @@
-// The camera of SPEC.md section 4.
+// The camera of docs/spec.md section 4.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Image files (PNG, PFM) and the error metrics of SPEC.md section 5.
+// Image files (PNG, PFM) and the error metrics of docs/spec.md section 5.
 #include <gtest/gtest.h>
 
 #include <cmath>

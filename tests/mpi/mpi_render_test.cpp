@@ -28,7 +28,7 @@ std::string mpirun(int ranks) {
 }
 
 struct Scene {
-  std::string volume;  // a file of ../shared/data
+  std::string volume;  // a file of data/
   std::string flags;   // view, mode and transfer function
 };
 
@@ -64,8 +64,8 @@ double covered(const Image& image) {
 // terminate on its own opacity), empty-space skipping on for the ranks, so
 // the images differ only by the float rounding of how samples are grouped.
 TEST(MpiRender, CompositeEqualsTheSingleProcessImage) {
-  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
-  LAMINA_REQUIRE_SHARED(engine, "ct_engine_256x256x128_u8.vti");
+  const std::string head = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string engine = test::data_file("ct_engine_256x256x128_u8.vti");
   const std::string engine_tf = test::source_dir() + "/examples/engine.json";
   struct Case {
     int ranks;
@@ -103,7 +103,7 @@ TEST(MpiRender, CompositeEqualsTheSingleProcessImage) {
 // the single process where the whole ray so far is: both leave out at most
 // 1/4096 of a channel.
 TEST(MpiRender, EarlyTerminationStaysWithinItsBound) {
-  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string head = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Images images = render_both(head, "--tf ct-skin-bone --azimuth 30 --elevation 20", 4, "", "");
   ASSERT_GT(images.single.width, 0);
   const ErrorMetrics e = compare_images(images.distributed, images.single, {.include_alpha = false});
@@ -229,7 +229,7 @@ nlohmann::json render_head_reading_parts(const std::string& volume, const std::s
 }
 
 TEST(MpiRender, RanksReadOnlyTheirPiecesOfAPvti) {
-  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string head = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const std::string dir = test::scratch_dir("mpi-pvti");
   const std::string pvti = write_head_pvti(head, dir);
   int64_t piece_bytes = 0;
@@ -248,7 +248,7 @@ TEST(MpiRender, RanksReadOnlyTheirPiecesOfAPvti) {
 // the range pass and its box with ghosts, not the whole file, and never a
 // pass over all of it for the stored range.
 TEST(MpiRender, RanksReadOnlyTheirPartOfAMappedFile) {
-  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string head = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const std::string dir = test::scratch_dir("mpi-mapped");
   const Volume v = read_volume(head);
   const std::string raw = dir + "/head_raw.nrrd";
@@ -265,7 +265,7 @@ TEST(MpiRender, RanksReadOnlyTheirPartOfAMappedFile) {
 // A piece file that cannot be read makes the rank whose share holds it fail
 // while reading: every rank exits 1 and rank 0 prints one line naming it.
 TEST(MpiRender, ARankThatCannotReadAPieceEndsEveryRank) {
-  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string head = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const std::string dir = test::scratch_dir("mpi-pvti-bad");
   const std::string pvti = write_head_pvti(head, dir);
   std::ofstream(dir + "/piece_2_3_9.vti", std::ios::trunc) << "<VTKFile type=\"ImageData\"";
@@ -280,7 +280,7 @@ TEST(MpiRender, ARankThatCannotReadAPieceEndsEveryRank) {
 // With a texture budget below its box, a rank pages its box: the pages its
 // bricks touch, filled from its part of the volume.
 TEST(MpiRender, ARankBeyondItsBudgetPagesItsBox) {
-  LAMINA_REQUIRE_SHARED(engine, "ct_engine_256x256x128_u8.vti");
+  const std::string engine = test::data_file("ct_engine_256x256x128_u8.vti");
   const std::string flags = "--tf " + quoted(test::source_dir() + "/examples/engine.json") +
                             " --azimuth 30 --elevation 20 --gpu-memory 1";
   const Images images = render_both(engine, flags, 2, "--no-skip", "--no-termination");
@@ -295,7 +295,7 @@ TEST(MpiRender, ARankBeyondItsBudgetPagesItsBox) {
 // through mpirun's MPMD syntax): every rank exits non-zero, rank 0 prints
 // one line naming the rank and the file, and nobody waits forever.
 TEST(MpiRender, AFailingRankEndsEveryRankWithOneLine) {
-  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string head = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const std::string dir = test::scratch_dir("mpi-fail");
   {
     std::ifstream in(head, std::ios::binary);
@@ -317,6 +317,10 @@ TEST(MpiRender, UsageErrorsAreOneLine) {
     EXPECT_EQ(r.exit_code, 2) << flags << ": " << r.err;
     EXPECT_EQ(r.err_lines(), 1) << flags << ": " << r.err;
   }
+  // The program names itself once.
+  const Outcome r = run(mpirun(2) + quoted(LAMINA_MPI_EXE) + " draw phantom:blob");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err, "lamina-mpi: expected the command 'render' (lamina-mpi render VOLUME [flags])\n");
 }
 
 }  // namespace

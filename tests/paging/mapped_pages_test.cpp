@@ -1,6 +1,6 @@
 // Pages filled from a mapped (or cached) file are the pages filled from the
 // same file read into memory: the same texels, ghosts included, and the same
-// brick ranges, on files written here and on the shared data.
+// brick ranges, on files written here and on the repository's data/.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -74,21 +74,15 @@ TEST(MappedPages, FilesWrittenToDisk) {
   }
 }
 
-TEST(MappedPages, SharedData) {
-  if (test::shared_data_dir().empty()) GTEST_SKIP() << "../shared/data is absent; skipping";
+TEST(MappedPages, RepositoryData) {
   const std::string cache = test::scratch_dir("mapped_pages_cache");
   ReadParams params;
   params.cache_dir = cache;
   params.cache_min_bytes = 1;  // the compressed files go through the cache
-  int read = 0;
   for (const char* name : {"ct_head_vtk_headsq_64x64x93_i16.nrrd", "ct_tooth_103x94x161_u8.nrrd",
                            "sim_ironprot_68x68x68_u8.nrrd", "sim_hydrogen_orbital_64x64x64_f32.vti",
                            "ct_engine_256x256x128_u8.vti", "mri_head_t1_seg3d_160x232x160_u8.nii.gz"}) {
-    const std::string path = test::shared_data(name);
-    if (path.empty()) {
-      std::cout << "[ SKIPPED ] ../shared/data/" << name << " is absent\n";
-      continue;
-    }
+    const std::string path = test::data_file(name);
     const std::string bytes = detail::read_file_bytes(path);
     const std::string lower = detail::lower(path);
     const Volume memory = lower.ends_with(".vti")    ? read_vti_memory(bytes, path)
@@ -97,9 +91,7 @@ TEST(MappedPages, SharedData) {
     // Inline (base64) VTI data is decoded in memory, the rest is mapped.
     expect_same_pages(read_volume(path, std::nullopt, params), memory, 64,
                       std::string(name) != "sim_hydrogen_orbital_64x64x64_f32.vti");
-    ++read;
   }
-  if (read == 0) GTEST_SKIP() << "none of the shared files is present";
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// The reference renderer against closed forms and independent computations (SPEC.md 3, 4).
+// The reference renderer against closed forms and independent computations (docs/spec.md 3, 4).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -339,7 +339,7 @@ TEST(ReferenceTest, ObliqueRaysMatchDirectIntegration) {
 
 TEST(ReferenceTest, ConvergedOnTheCtHead) {
   // Halving the default step changes a high-frequency rendering by < 1e-5 RMSE.
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume v = read_volume(path);
   const ValueRange range = data_range(v);
   const TransferFunction tf = narrow_peaks_tf(range.min, range.max);

@@ -78,7 +78,7 @@ TEST(Categorical, LabelsNeverBlendIntoALabelBetweenThem) {
 }
 
 TEST(Categorical, Slice3dConvergesToTheReferenceOnASegmentedHead) {
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume ct = read_volume(path);
   // Air 0, soft tissue 1, bone 2, thresholded in 12-bit CT numbers.
   Volume labels = ct;

@@ -67,7 +67,7 @@ INSTANTIATE_TEST_SUITE_P(Views, Slice2dBoxTest,
 // different points, which is bounded by their errors against the reference:
 // with the opacity correction d / cos(theta) both sides are equally bright.
 TEST(Slice2d, MatchesTheReferenceAcrossTheStackSwitch) {
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume volume = read_volume(path);
   const TransferFunction tf = *make_preset("ct-skin-bone", volume);
   Context& context = test::shared_context(Backend::egl);
@@ -98,7 +98,7 @@ TEST(Slice2d, MatchesTheReferenceAcrossTheStackSwitch) {
 // The engine (256x256x128) against the reference at 0, 30, 44.9 and 45.1
 // degrees, at 1 and 2 planes per voxel.
 TEST(Slice2d, EngineMatchesTheReference) {
-  LAMINA_REQUIRE_SHARED(path, "ct_engine_256x256x128_u8.vti");
+  const std::string path = test::data_file("ct_engine_256x256x128_u8.vti");
   const Volume volume = read_volume(path);
   TransferFunction tf;
   tf.colors = {ColorPoint{0, {0.0, 0.0, 0.0}}, ColorPoint{80, {0.55, 0.35, 0.2}},
@@ -162,7 +162,7 @@ TEST(Slice2d, IntermediateSlicesConverge) {
 }
 
 TEST(Slice2d, MipAndShadingMatchTheReference) {
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume volume = read_volume(path);
   const TransferFunction tf = *make_preset("ct-skin-bone", volume);
   const Camera camera = test::view_camera(volume, 30, 15, 96);

@@ -52,7 +52,7 @@ TransferFunction peaks_tf() {
 }
 
 TEST(Preintegrated, HalfASlicePerVoxelMatchesPostClassificationAtTwo) {
-  LAMINA_REQUIRE_SHARED(path, "ct_engine_256x256x128_u8.vti");
+  const std::string path = test::data_file("ct_engine_256x256x128_u8.vti");
   const Volume volume = read_volume(path);
   const TransferFunction tf = peaks_tf();
   CameraParams cp;

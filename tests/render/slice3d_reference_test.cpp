@@ -1,4 +1,4 @@
-// slice3d against the CPU reference renderer on real CT (../shared/data) and
+// slice3d against the CPU reference renderer on real CT (data/) and
 // on a phantom seen from inside: RMSE <= 2e-3 at 2 slices per voxel, and
 // falling as the slice count grows.
 #include <gtest/gtest.h>
@@ -41,7 +41,7 @@ class CtTest : public ::testing::TestWithParam<Case> {};
 // RMSE against the reference at 0.5, 1, 2, 4 and 8 slices per voxel.
 TEST_P(CtTest, ConvergesToTheReference) {
   const Case c = GetParam();
-  LAMINA_REQUIRE_SHARED(path, c.file);
+  const std::string path = test::data_file(c.file);
   const Volume volume = read_volume(path);
   const TransferFunction tf = std::string(c.preset) == "engine" ? engine_tf() : *make_preset(c.preset, volume);
   CameraParams cp;

@@ -88,7 +88,7 @@ class SkipTest : public ::testing::TestWithParam<SkipCase> {};
 // the samples of a ray are grouped into blends.
 TEST_P(SkipTest, SkippingChangesNoPixel) {
   const SkipCase c = GetParam();
-  LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
+  const std::string path = test::data_file("ct_aneurism_256x256x256_u8.vti");
   const Volume volume = read_volume(path);
   auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
   renderer->set_volume(volume);
@@ -138,7 +138,7 @@ INSTANTIATE_TEST_SUITE_P(Views, SkipTest,
 // too, orthographic and perspective, and fewer samples are taken though the
 // boxes hold more empty bricks (pre-integrated: hardly more).
 TEST(Skip, TrimmingEmptyBricksChangesNoPixel) {
-  LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
+  const std::string path = test::data_file("ct_aneurism_256x256x256_u8.vti");
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
   Slice3dRenderer trimmed(context), whole(context, Slice3dOptions{.trim_empty_bricks = false});
@@ -164,7 +164,7 @@ TEST(Skip, TrimmingEmptyBricksChangesNoPixel) {
 // first and the last drawn brick of a run (Slice3dOptions::trim_cell_size):
 // the same image, far fewer samples on the aneurism's thin vessels.
 TEST(Skip, TrimmingEmptyCellsChangesNoPixel) {
-  LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
+  const std::string path = test::data_file("ct_aneurism_256x256x256_u8.vti");
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
   Slice3dRenderer cells(context), bricks(context, Slice3dOptions{.trim_cell_size = 0});
@@ -193,7 +193,7 @@ TEST(Skip, TrimmingEmptyCellsChangesNoPixel) {
 // Solid parts (the engine) leave fewer cells empty than vessels do, but the
 // cells still drop samples at their surfaces, and change no pixel.
 TEST(Skip, CellsTrimSolidPartsToo) {
-  LAMINA_REQUIRE_SHARED(path, "ct_engine_256x256x128_u8.vti");
+  const std::string path = test::data_file("ct_engine_256x256x128_u8.vti");
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
   Slice3dRenderer cells(context), bricks(context, Slice3dOptions{.trim_cell_size = 0});
@@ -207,7 +207,7 @@ TEST(Skip, CellsTrimSolidPartsToo) {
 }
 
 TEST(Skip, FrustumCullingDropsBricksOutOfView) {
-  LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
+  const std::string path = test::data_file("ct_aneurism_256x256x256_u8.vti");
   const Volume volume = read_volume(path);
   auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
   renderer->set_volume(volume);
@@ -222,7 +222,7 @@ TEST(Skip, FrustumCullingDropsBricksOutOfView) {
 // A changed transfer function reclassifies the bricks at once: the image is
 // the one a fresh renderer makes.
 TEST(Skip, ReclassifiesWhenTheTransferFunctionChanges) {
-  LAMINA_REQUIRE_SHARED(path, "ct_aneurism_256x256x256_u8.vti");
+  const std::string path = test::data_file("ct_aneurism_256x256x256_u8.vti");
   const Volume volume = read_volume(path);
   const Camera camera = test::view_camera(volume, -30, 15, 96);
   Context& context = test::shared_context(Backend::egl);
@@ -254,7 +254,7 @@ const char* test_name(TerminationTest t) {
 // neglected light is at most epsilon per channel (plus float rounding of
 // the other compositing order), whichever test finds the opaque pixels.
 TEST(Skip, EarlyTerminationStaysWithinEpsilon) {
-  LAMINA_REQUIRE_SHARED(path, "ct_engine_256x256x128_u8.vti");
+  const std::string path = test::data_file("ct_engine_256x256x128_u8.vti");
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
   for (TerminationTest test : {TerminationTest::framebuffer_fetch, TerminationTest::depth_marking}) {
@@ -303,7 +303,7 @@ TEST(Skip, EarlyTerminationStaysWithinEpsilon) {
 // but for float rounding, and skipping takes fewer samples than depth
 // marking, whose fragments stop only where their own box is opaque.
 TEST(Skip, FramebufferFetchEndsRaysWhereOneBoxDoes) {
-  LAMINA_REQUIRE_SHARED(path, "ct_engine_256x256x128_u8.vti");
+  const std::string path = test::data_file("ct_engine_256x256x128_u8.vti");
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
   if (!context.capabilities().framebuffer_fetch)

@@ -40,7 +40,7 @@ Camera head_camera(const Volume& volume, int size = 96) {
 }
 
 TEST(Slice3d, OsmesaAndEglGiveTheSameImage) {
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume volume = read_volume(path);
   const TransferFunction tf = *make_preset("ct-skin-bone", volume);
   const Camera camera = head_camera(volume);
@@ -57,7 +57,7 @@ TEST(Slice3d, OsmesaAndEglGiveTheSameImage) {
 }
 
 TEST(Slice3d, FramebufferFormatsDifferOnlyByTheirPrecision) {
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume volume = read_volume(path);
   const TransferFunction tf = *make_preset("ct-skin-bone", volume);
   const Camera camera = head_camera(volume);
@@ -79,7 +79,7 @@ TEST(Slice3d, FramebufferFormatsDifferOnlyByTheirPrecision) {
 }
 
 TEST(Slice3d, ShadingMatchesTheReference) {
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume volume = read_volume(path);
   const TransferFunction tf = *make_preset("ct-skin-bone", volume);
   for (bool perspective : {false, true}) {
@@ -109,7 +109,7 @@ TEST(Slice3d, ShadingMatchesTheReference) {
 }
 
 TEST(Slice3d, MipMatchesTheReference) {
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume volume = read_volume(path);
   const TransferFunction tf = *make_preset("ct-skin-bone", volume);
   const Camera camera = head_camera(volume);
@@ -137,7 +137,7 @@ TEST(Slice3d, MipMatchesTheReference) {
 // A volume placed with a rotation and a mirror (direction matrix) and an
 // offset origin is drawn where the reference puts it.
 TEST(Slice3d, DirectionMatrixAndOriginPlaceTheVolume) {
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   Volume volume = read_volume(path);
   const glm::dmat3 rotation(glm::rotate(glm::dmat4(1.0), glm::radians(35.0), glm::normalize(glm::dvec3(1, 2, 0.5))));
   volume.direction = rotation * glm::dmat3(glm::dvec3(1, 0, 0), glm::dvec3(0, -1, 0), glm::dvec3(0, 0, 1));
@@ -296,7 +296,7 @@ TEST(ReferenceMode, RendersThroughTheSharedInterface) {
 // image, a wrong background). Regenerate on purpose with LAMINA_UPDATE_GOLDEN=1.
 struct Golden {
   const char* name;
-  const char* file;   // shared data, or "" for the phantom
+  const char* file;   // a file of data/, or "" for the phantom
   bool shading;
   bool mip;
   bool perspective;
@@ -314,7 +314,7 @@ TEST_P(GoldenTest, MatchesTheStoredPicture) {
     volume = make_marschner_lobb(pp);
     tf = *make_preset("default", volume);
   } else {
-    LAMINA_REQUIRE_SHARED(path, g.file);
+    const std::string path = test::data_file(g.file);
     volume = read_volume(path);
     tf = *make_preset("ct-skin-bone", volume);
   }

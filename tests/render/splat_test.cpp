@@ -212,8 +212,7 @@ TEST(Splat, CtMatchesTheReference) {
   };
   for (const Case& k : {Case{"head", "ct_head_vtk_headsq_64x64x93_i16.nrrd", 30, 15, 7e-4, 0.06},
                         Case{"engine", "ct_engine_256x256x128_u8.vti", -35, 25, 1e-3, 0.015}}) {
-    const std::string path = test::shared_data(k.file);
-    if (path.empty()) GTEST_SKIP() << k.file << " is absent";
+    const std::string path = test::data_file(k.file);
     const Volume volume = read_volume(path);
     const TransferFunction tf = std::string(k.name) == "head" ? *make_preset("ct-skin-bone", volume) : engine_tf();
     const Camera camera = test::view_camera(volume, k.azimuth, k.elevation, 96);
@@ -244,8 +243,7 @@ TEST(Splat, CtMatchesTheReference) {
 // 0.0057 at 1 per voxel, 512 x 512); the Hermite slabs between sheets win.
 TEST(Splat, NoLessAccurateThanSlice2dAtTheSameSampleDistance) {
   for (const char* file : {"ct_engine_256x256x128_u8.vti", "ct_head_vtk_headsq_64x64x93_i16.nrrd"}) {
-    const std::string path = test::shared_data(file);
-    if (path.empty()) GTEST_SKIP() << file << " is absent";
+    const std::string path = test::data_file(file);
     const Volume volume = read_volume(path);
     const TransferFunction tf = resolve_transfer_function("default", volume);
     const Camera camera = test::view_camera(volume, 30, 20, 96);
@@ -448,7 +446,7 @@ TEST(Splat, SheetBuffersDoNotPopWhenTheViewTurns) {
 
   // The head: skin and bone overlap little, so whole kernels barely pop; the
   // sheets change as the reference does.
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume head = read_volume(path);
   const RotationChanges h = rotation_changes(head, *make_preset("ct-skin-bone", head), 64, -3.5, 8);
   print_changes("head", h);

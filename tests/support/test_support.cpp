@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <unistd.h>
 
@@ -19,21 +20,37 @@ std::string source_dir() {
   return dir ? dir : fs::current_path().string();
 }
 
-std::string shared_data_dir() {
-  const fs::path dir = fs::path(source_dir()) / ".." / "shared" / "data";
-  return fs::is_directory(dir) ? fs::weakly_canonical(dir).string() : "";
+std::string data_dir() { return (fs::path(source_dir()) / "data").string(); }
+
+std::string data_file(const std::string& name) {
+  const fs::path path = fs::path(data_dir()) / name;
+  if (!fs::exists(path)) throw std::runtime_error(path.string() + " is missing: the repository's test data (data/README.md)");
+  return path.string();
 }
 
-std::string shared_data(const std::string& name) {
-  const std::string dir = shared_data_dir();
-  if (dir.empty()) return "";
-  const fs::path path = fs::path(dir) / name;
-  return fs::exists(path) ? path.string() : "";
+namespace {
+
+// This process's scratch root. ctest runs tests in parallel processes: the
+// pid keeps their folders apart; the root goes when the process exits.
+struct ScratchRoot {
+  fs::path path = fs::temp_directory_path() / ("lamina-test-" + std::to_string(getpid()));
+  ~ScratchRoot() {
+    const char* keep = std::getenv("LAMINA_KEEP_TEST_FILES");
+    if (keep && std::string(keep) == "1") return;
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+};
+
+const fs::path& scratch_root() {
+  static const ScratchRoot root;
+  return root.path;
 }
+
+}  // namespace
 
 std::string scratch_dir(const std::string& name) {
-  // ctest runs tests in parallel processes: the pid keeps their folders apart.
-  const fs::path dir = fs::temp_directory_path() / ("lamina-test-" + std::to_string(getpid()) + "-" + name);
+  const fs::path dir = scratch_root() / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();

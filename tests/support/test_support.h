@@ -5,13 +5,16 @@
 
 namespace lamina::test {
 
-// ../shared/data seen from the project root, or "" when it is absent.
-std::string shared_data_dir();
-// Path of a file in the shared data, or "" (the caller skips with a message).
-std::string shared_data(const std::string& name);
+// The repository's test volumes: data/ under the project root.
+std::string data_dir();
+// Path of a file of data/; throws (so the test fails, never skips) when the
+// repository's file is missing.
+std::string data_file(const std::string& name);
 // The project's source root (tests run from there).
 std::string source_dir();
-// A fresh, empty scratch directory for this test, private to this process.
+// A fresh, empty scratch directory for this test, private to this process:
+// a folder of $TMPDIR/lamina-test-PID, removed when the process exits
+// (LAMINA_KEEP_TEST_FILES=1 keeps it, to look at what a test wrote).
 std::string scratch_dir(const std::string& name);
 
 // The text of a file ("" when it cannot be read).
@@ -34,8 +37,3 @@ struct CommandOutcome {
 CommandOutcome run_command(const std::string& command_line, const std::string& cwd = "", int time_limit_s = 0);
 
 }  // namespace lamina::test
-
-// Skips the current test with a clear message when a shared file is absent.
-#define LAMINA_REQUIRE_SHARED(var, name)                                                      \
-  const std::string var = ::lamina::test::shared_data(name);                                  \
-  if (var.empty()) GTEST_SKIP() << "../shared/data/" << (name) << " is absent; skipping"

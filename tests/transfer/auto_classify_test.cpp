@@ -1,4 +1,4 @@
-// Automatic classification on the shared CT head and on a synthetic volume
+// Automatic classification on the CT head of data/ and on a synthetic volume
 // with three known materials.
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@ namespace lamina {
 namespace {
 
 TEST(AutoClassify, FindsSkinAndBoneInTheCtHead) {
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume head = read_volume(path);
   const Classification c = classify_automatically(make_histogram(head));
   for (const Material& m : c.materials) std::cout << "  material peak " << m.peak << " [" << m.low << ", " << m.high << "]\n";

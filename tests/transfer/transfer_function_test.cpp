@@ -28,7 +28,7 @@ struct VectorCounts {
   double worst = 0;
 };
 
-// Every case of a conformance-vector file (the format of ../shared/data/tf_vectors.json).
+// Every case of a conformance-vector file (the format of data/tf_vectors.json).
 VectorCounts check_vectors(const std::string& path) {
   const nlohmann::json vectors = nlohmann::json::parse(test::read_text(path));
   VectorCounts n;
@@ -79,7 +79,7 @@ VectorCounts check_vectors(const std::string& path) {
 }
 
 TEST(TransferFunction, ReproducesVtkVectors) {
-  LAMINA_REQUIRE_SHARED(path, "tf_vectors.json");
+  const std::string path = test::data_file("tf_vectors.json");
   const VectorCounts n = check_vectors(path);
   // The file holds opacity cases and colour cases in all four spaces.
   EXPECT_GE(n.opacity_cases, 4);

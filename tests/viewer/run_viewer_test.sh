@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The viewer test, without a person: starts Xvfb on a free display, renders
-# the shared CT head (the phantom when the data is absent) in lamina-viewer
+# the CT head of data/ in lamina-viewer
 # and with `lamina render` at the same view, size and transfer function, and
 # checks the 3D view of each screenshot (its top-left 320x320 pixels) against
 # the render: two views, one orthographic on black, one perspective, shaded,
@@ -27,8 +27,8 @@ for _ in $(seq 100); do
   sleep 0.1
 done
 
-volume=../shared/data/ct_head_vtk_headsq_64x64x93_i16.nrrd
-[ -f "$volume" ] || volume=""
+volume=data/ct_head_vtk_headsq_64x64x93_i16.nrrd
+[ -f "$volume" ] || { echo "run_viewer_test: $volume is missing (the repository's test data, data/README.md)" >&2; exit 1; }
 views=("--azimuth 30 --elevation 20 --tf default"
        "--azimuth -60 --elevation 35 --perspective --zoom 1.3 --shading --tf auto --background 0.2,0.3,0.4"
        "--azimuth 30 --elevation 20 --opacity 0:0,600:0,900:0.3,1150:0.05,1300:0.9,4095:1")
@@ -38,9 +38,9 @@ for v in 0 1 2; do
   read -r -a view <<<"${views[$v]}"
   tf=()
   [ -n "${tfs[$v]}" ] && tf=(--tf "${tfs[$v]}")
-  DISPLAY=":$display" timeout 120 "$viewer" $volume "${view[@]}" "${tf[@]}" --width 320 --height 320 --mode slice3d \
+  DISPLAY=":$display" timeout 120 "$viewer" "$volume" "${view[@]}" "${tf[@]}" --width 320 --height 320 --mode slice3d \
     --no-planes --screenshot "$out/viewer-$v.png" --frames 3
-  timeout 120 "$lamina" render $volume "${view[@]}" "${tf[@]}" --width 320 --height 320 --mode slice3d \
+  timeout 120 "$lamina" render "$volume" "${view[@]}" "${tf[@]}" --width 320 --height 320 --mode slice3d \
     --out "$out/render-$v.png" >/dev/null
   # The panel is the renderer's own frame over the background, drawn texel
   # for texel: only the float-to-8-bit rounding of the two paths may differ

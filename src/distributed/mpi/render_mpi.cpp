@@ -469,7 +469,7 @@ int main(int argc, char** argv) {
   int code = 0;
   try {
     if (args.empty() || args[0] != "render")
-      lamina::throw_usage("lamina-mpi", "expected the command 'render' (lamina-mpi render VOLUME [flags])");
+      throw lamina::Error(lamina::ErrorKind::usage, "expected the command 'render' (lamina-mpi render VOLUME [flags])");
     code = lamina::render({args.begin() + 1, args.end()}, ranks);
   } catch (const lamina::Error& e) {
     // Usage errors and agreed failures are the same on every rank: rank 0 speaks.

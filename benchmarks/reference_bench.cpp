@@ -4,20 +4,14 @@
 #include <filesystem>
 
 #include "reference/reference.h"
-#include "volume/phantoms.h"
 #include "volume/readers.h"
 
 namespace lamina {
 namespace {
 
-// The aneurism CT (256^3, sparse vessels) when the shared data is there, else
-// a Marschner-Lobb phantom of the same size.
+// The aneurism CT (256^3, sparse vessels).
 const Volume& bench_volume() {
-  static const Volume volume = [] {
-    const std::filesystem::path path = std::filesystem::path(LAMINA_SHARED_DATA_DIR) / "ct_aneurism_256x256x256_u8.vti";
-    if (std::filesystem::exists(path)) return read_volume(path.string());
-    return make_marschner_lobb({.dims = {256, 256, 256}});
-  }();
+  static const Volume volume = read_volume((std::filesystem::path(LAMINA_DATA_DIR) / "ct_aneurism_256x256x256_u8.vti").string());
   return volume;
 }
 

@@ -35,7 +35,6 @@
 #include "common/timing.h"
 #include "render/slice3d.h"
 #include "transfer/transfer_function.h"
-#include "volume/phantoms.h"
 #include "volume/readers.h"
 
 namespace lamina {
@@ -47,14 +46,12 @@ Context& context() {
   return *c;
 }
 
-// A shared dataset, or a phantom of the same size when the data is absent.
-const Volume& dataset(const std::string& name, const glm::ivec3& dims) {
+// A volume of the repository's data/ folder, read once.
+const Volume& dataset(const std::string& name) {
   static std::map<std::string, Volume> cache;
   auto it = cache.find(name);
   if (it == cache.end()) {
-    const std::filesystem::path path = std::filesystem::path(LAMINA_SHARED_DATA_DIR) / name;
-    Volume v = std::filesystem::exists(path) ? read_volume(path.string()) : make_marschner_lobb({.dims = dims});
-    it = cache.emplace(name, std::move(v)).first;
+    it = cache.emplace(name, read_volume((std::filesystem::path(LAMINA_DATA_DIR) / name).string())).first;
   }
   return it->second;
 }
@@ -165,9 +162,9 @@ RenderParams skipping(bool skip, bool terminate, bool shading = false) {
   return params;
 }
 
-const Volume& aneurism() { return dataset("ct_aneurism_256x256x256_u8.vti", {256, 256, 256}); }
-const Volume& engine() { return dataset("ct_engine_256x256x128_u8.vti", {256, 256, 128}); }
-const Volume& head() { return dataset("ct_head_vtk_headsq_64x64x93_i16.nrrd", {64, 64, 93}); }
+const Volume& aneurism() { return dataset("ct_aneurism_256x256x256_u8.vti"); }
+const Volume& engine() { return dataset("ct_engine_256x256x128_u8.vti"); }
+const Volume& head() { return dataset("ct_head_vtk_headsq_64x64x93_i16.nrrd"); }
 
 // The default frame against skipping off, with the dataset's default transfer function.
 void efficiency(benchmark::State& s, const Volume& volume) {

@@ -56,7 +56,7 @@ void write_nrrd(const std::string& path, const Volume& v) {
 
 TEST(DicomCli, ObliqueSeriesRendersAsTheSameVolumeFromNrrd) {
   LAMINA_REQUIRE_EXE();
-  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string head = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const std::string dir = test::scratch_dir("dicom-cli-head");
   const Volume source = read_volume(head);
   test::write_round_trip_series(source, dir + "/series");

@@ -18,7 +18,6 @@
 #include "common/timing.h"
 #include "gl/context.h"
 #include "render/renderer.h"
-#include "volume/phantoms.h"
 #include "volume/readers.h"
 
 namespace lamina {
@@ -32,13 +31,7 @@ Context& bench_context() {
 }
 
 const Volume& engine() {
-  static const Volume volume = [] {
-    const auto path = std::filesystem::path(LAMINA_SHARED_DATA_DIR) / "ct_engine_256x256x128_u8.vti";
-    if (std::filesystem::exists(path)) return read_volume(path.string());
-    Volume phantom = make_marschner_lobb({.dims = {256, 256, 128}});
-    phantom.source = "marschner-lobb 256x256x128 (engine absent)";
-    return phantom;
-  }();
+  static const Volume volume = read_volume((std::filesystem::path(LAMINA_DATA_DIR) / "ct_engine_256x256x128_u8.vti").string());
   return volume;
 }
 

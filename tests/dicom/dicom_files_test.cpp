@@ -144,7 +144,7 @@ TEST(DicomFiles, ScannerFoldersThatAreNotOneVolume) {
 }
 
 TEST(DicomFiles, RoundTripOfTheCtHeadAsAnObliqueSeries) {
-  LAMINA_REQUIRE_SHARED(head, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string head = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
   const Volume source = read_volume(head);
   const Volume expected = test::round_trip_expected(source);
   // Uncompressed, then through GDCM's lossless encoders.

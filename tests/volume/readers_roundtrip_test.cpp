@@ -1,4 +1,4 @@
-// Readers on small files the tests write, covering what the shared data does
+// Readers on small files the tests write, covering what data/ does
 // not: every voxel type, both byte orders, detached NRRD, NIfTI-2, qform,
 // every VTI encoding and header type.
 #include <gtest/gtest.h>

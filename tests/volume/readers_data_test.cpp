@@ -1,4 +1,4 @@
-// The readers on the project's real datasets (../shared/data): every voxel
+// The readers on the project's real datasets (data/): every voxel
 // decoded bit-exactly (sha256 from the data README), dims, spacing, origin, range.
 #include <gtest/gtest.h>
 
@@ -43,7 +43,7 @@ class SharedReaders : public ::testing::TestWithParam<SharedFile> {};
 
 TEST_P(SharedReaders, DecodesExactly) {
   const SharedFile& f = GetParam();
-  LAMINA_REQUIRE_SHARED(path, f.name);
+  const std::string path = test::data_file(f.name);
   const Volume v = read_volume(path);
   EXPECT_EQ(v.dims, f.dims);
   EXPECT_EQ(v.type, f.type);
@@ -69,7 +69,7 @@ INSTANTIATE_TEST_SUITE_P(AllFiles, SharedReaders, ::testing::ValuesIn(kFiles),
                          });
 
 TEST(SharedReaders, MriRescaleAndSform) {
-  LAMINA_REQUIRE_SHARED(path, "mri_head_t1_seg3d_160x232x160_u8.nii.gz");
+  const std::string path = test::data_file("mri_head_t1_seg3d_160x232x160_u8.nii.gz");
   const Volume v = read_volume(path);
   EXPECT_NEAR(v.rescale_slope, 2.007843, 1e-6);
   EXPECT_EQ(v.rescale_intercept, 0.0);
