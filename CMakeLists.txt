@@ -54,12 +54,19 @@ pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_path(GLM_INCLUDE_DIR glm/glm.hpp REQUIRED)
 find_path(STB_INCLUDE_DIR stb_image_write.h PATHS /usr/include/stb REQUIRED)
 
+# Headers are included as "lamina/<folder>/<file>.h", in lamina as in a
+# program using it: the build tree's include/lamina is src/ (a link), the
+# installed package's include/lamina holds the public headers.
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/include/lamina SYMBOLIC)
+set(LAMINA_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+
 # One static library per folder of src/; sources are globbed so a new file
 # needs no edit here.
 function(lamina_library name folder)
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${folder}/*.cpp)
   add_library(${name} STATIC ${sources})
-  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${LAMINA_INCLUDE_DIR}>)
   target_include_directories(${name} SYSTEM PUBLIC ${GLM_INCLUDE_DIR})
   target_compile_definitions(${name} PUBLIC GLM_FORCE_XYZW_ONLY)
   target_link_libraries(${name} PUBLIC ${ARGN})
@@ -100,6 +107,9 @@ if(LAMINA_GL)
   pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
   lamina_library(lamina_gl gl lamina_common glad lamina_shaders PkgConfig::OSMESA PkgConfig::EGL ${CMAKE_DL_LIBS})
   lamina_library(lamina_render render lamina_gl lamina_core lamina_paging)
+  # slice3d's parts (src/render/slice3d/).
+  file(GLOB slice3d_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/render/slice3d/*.cpp)
+  target_sources(lamina_render PRIVATE ${slice3d_sources})
   include(cmake/install.cmake)
   lamina_library(lamina_bench bench lamina_render nlohmann_json::nlohmann_json)
 

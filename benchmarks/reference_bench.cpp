@@ -3,8 +3,8 @@
 
 #include <filesystem>
 
-#include "reference/reference.h"
-#include "volume/readers.h"
+#include "lamina/reference/reference.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -1,9 +1,9 @@
-// slice3d with and without what it can skip (issue 5's speed targets), at
+// slice3d with and without what it can skip, at
 // 512 x 512 and 2 slices per voxel:
 //   - the aneurism (256^3, sparse vessels): empty-space skipping on vs off;
 //   - the engine with an opaque metal transfer function: early termination on vs off;
 //   - the engine shaded vs unshaded;
-//   - sample efficiency (issue 13): the default frame (skipping and
+//   - sample efficiency: the default frame (skipping and
 //     termination) against skipping off on the engine, the head and the
 //     aneurism with their default transfer functions, in the view of
 //     `lamina bench` (azimuth 30, elevation 20); "efficiency" is the default
@@ -32,10 +32,10 @@
 #include <memory>
 #include <vector>
 
-#include "common/timing.h"
-#include "render/slice3d.h"
-#include "transfer/transfer_function.h"
-#include "volume/readers.h"
+#include "lamina/common/timing.h"
+#include "lamina/render/slice3d/renderer.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

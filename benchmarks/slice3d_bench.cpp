@@ -1,4 +1,4 @@
-// slice3d frame time and the cost of slicing itself (issue 3's speed check).
+// slice3d frame time and the cost of slicing itself.
 //
 // The slicing overhead is everything a frame does besides taking samples:
 // computing slab polygons, uploading them, rasterising them, draw and state
@@ -15,10 +15,10 @@
 #include <filesystem>
 #include <vector>
 
-#include "common/timing.h"
-#include "gl/context.h"
-#include "render/renderer.h"
-#include "volume/readers.h"
+#include "lamina/common/timing.h"
+#include "lamina/gl/context.h"
+#include "lamina/render/renderer.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

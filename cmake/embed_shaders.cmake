@@ -15,7 +15,7 @@ function(lamina_embed_shaders target folder function)
     COMMENT "Embedding ${folder}"
     VERBATIM)
   add_library(${target} STATIC ${cpp})
-  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${LAMINA_INCLUDE_DIR}>)
 endfunction()
 
 lamina_embed_shaders(lamina_shaders ${PROJECT_SOURCE_DIR}/shaders embedded_shaders)

@@ -16,8 +16,8 @@
 // plane_stretch does), so a homogeneous box adds up to its exact chord. The
 // stretch is integrated as kPieces homogeneous pieces. Against point samples
 // (each sheet's value for its half-slabs) this cuts the error on the CT
-// engine and head at 0.5 and 1 sheet per voxel 1.9-2.8x (README, "Splat:
-// kernel, cut-off and slabs").
+// volumes several-fold at 0.5 and 1 sheet per voxel (lamina bench;
+// docs/modes.md, splatting).
 uniform sampler2D u_front;       // the sheet at camera depth u_sheet_depth - u_d
 uniform sampler2D u_back;        // the sheet at u_sheet_depth
 uniform sampler1D u_transfer;

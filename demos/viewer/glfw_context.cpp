@@ -2,7 +2,7 @@
 
 #include <GLFW/glfw3.h>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

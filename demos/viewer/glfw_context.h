@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "gl/context.h"
+#include "lamina/gl/context.h"
 
 struct GLFWwindow;
 

@@ -6,11 +6,11 @@
 #include <exception>
 #include <iostream>
 
-#include "cli/commands.h"
-#include "cli/scene_args.h"
-#include "common/error.h"
-#include "common/quote.h"
-#include "gl/shaders.h"
+#include "lamina/cli/commands.h"
+#include "lamina/cli/scene_args.h"
+#include "lamina/common/error.h"
+#include "lamina/common/quote.h"
+#include "lamina/gl/shaders.h"
 #include "viewer.h"
 
 namespace {

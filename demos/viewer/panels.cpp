@@ -5,7 +5,7 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <vector>
 
-#include "geometry/camera.h"
+#include "lamina/geometry/camera.h"
 
 namespace lamina {
 

@@ -9,10 +9,10 @@
 #include <glm/vec3.hpp>
 #include <optional>
 
-#include "gl/resources.h"
+#include "lamina/gl/resources.h"
 #include "layout.h"
-#include "render/volume_texture.h"
-#include "volume/volume.h"
+#include "lamina/render/volume_texture.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -13,14 +13,14 @@
 #include <filesystem>
 #include <iostream>
 
-#include "cli/commands.h"
-#include "common/error.h"
-#include "common/quote.h"
-#include "common/timing.h"
-#include "gl/resources.h"
-#include "image/image.h"
-#include "render/coarse_render.h"
-#include "transfer/auto_classify.h"
+#include "lamina/cli/commands.h"
+#include "lamina/common/error.h"
+#include "lamina/common/quote.h"
+#include "lamina/common/timing.h"
+#include "lamina/gl/resources.h"
+#include "lamina/image/image.h"
+#include "lamina/render/coarse_render.h"
+#include "lamina/transfer/auto_classify.h"
 
 namespace lamina {
 
@@ -344,9 +344,7 @@ bool Viewer::draws_coarse(const Camera& camera, bool interactive) {
 
 // One upload step of the full resolution for `camera`; true when nothing is left.
 bool Viewer::fine_uploaded(const Camera& camera, double budget_ms) {
-  auto* slice3d = dynamic_cast<Slice3dRenderer*>(renderer_.get());
-  if (!slice3d) return true;
-  upload_fraction_ = slice3d->upload_step(camera, params_, budget_ms);
+  upload_fraction_ = renderer_->upload_step(camera, params_, budget_ms);
   const bool done = upload_fraction_ >= 1;
   if (!done && !refining_) refining_since_ = std::chrono::steady_clock::now();
   refining_ = !done;
@@ -664,13 +662,8 @@ void Viewer::install_volume(LoadedVolume loaded) {
   if (first) open_first_renderer();
 }
 
-// slice3d takes the brick ranges the loader found.
-void Viewer::share_volume_with(VolumeRenderer& renderer) {
-  if (auto* slice3d = dynamic_cast<Slice3dRenderer*>(&renderer))
-    slice3d->share_volume(shared_volume(), ranges_);
-  else
-    renderer.share_volume(shared_volume());
-}
+// With the brick ranges the loader found.
+void Viewer::share_volume_with(VolumeRenderer& renderer) { renderer.share_volume(shared_volume(), ranges_); }
 
 void Viewer::switch_mode(RenderMode mode) {
   context_.make_current();

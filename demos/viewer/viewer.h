@@ -8,7 +8,7 @@
 // function is being dragged the renderer draws a quarter of the slices,
 // and full quality again on release.
 //
-// Big volumes (README "Large volumes"): the file is read, and its histogram,
+// Big volumes (docs/large-volumes.md): the file is read, and its histogram,
 // brick ranges and coarse level (paging/coarse_level.h) made, on a loading
 // thread (volume_loader.h) while the window stays live and shows a progress
 // bar. In slice3d the coarse level (a second Slice3dRenderer over the
@@ -25,15 +25,15 @@
 #include <string>
 #include <vector>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 #include "glfw_context.h"
 #include "layout.h"
 #include "panels.h"
-#include "render/renderer.h"
-#include "render/slice3d.h"
+#include "lamina/render/renderer.h"
+#include "lamina/render/slice3d/renderer.h"
 #include "tf_editor.h"
-#include "volume/histogram.h"
-#include "volume/readers.h"
+#include "lamina/volume/histogram.h"
+#include "lamina/volume/readers.h"
 #include "volume_loader.h"
 
 namespace lamina {

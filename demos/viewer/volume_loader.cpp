@@ -1,8 +1,8 @@
 #include "volume_loader.h"
 
-#include "cli/commands.h"
-#include "paging/coarse_level.h"
-#include "paging/page_fill.h"
+#include "lamina/cli/commands.h"
+#include "lamina/paging/coarse_level.h"
+#include "lamina/paging/page_fill.h"
 
 namespace lamina {
 

@@ -14,10 +14,10 @@
 #include <thread>
 #include <vector>
 
-#include "common/progress.h"
-#include "geometry/bricks.h"
-#include "volume/histogram.h"
-#include "volume/readers.h"
+#include "lamina/common/progress.h"
+#include "lamina/geometry/bricks.h"
+#include "lamina/volume/histogram.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 

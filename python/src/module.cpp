@@ -13,13 +13,13 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "common/error.h"
-#include "image/image.h"
-#include "render/render_session.h"
-#include "transfer/transfer_function.h"
-#include "volume/array_volume.h"
-#include "volume/phantoms.h"
-#include "volume/readers.h"
+#include "lamina/common/error.h"
+#include "lamina/image/image.h"
+#include "lamina/render/render_session.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/array_volume.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/readers.h"
 
 namespace py = pybind11;
 

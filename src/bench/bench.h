@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "common/timing.h"
-#include "image/image.h"
-#include "render/renderer.h"
-#include "transfer/transfer_function.h"
-#include "volume/volume.h"
+#include "lamina/common/timing.h"
+#include "lamina/image/image.h"
+#include "lamina/render/renderer.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina::bench {
 
@@ -97,7 +97,7 @@ struct BenchPoint {
 // (the images, hence the errors, are the same every round).
 std::vector<BenchPoint> merge_rounds(const std::vector<BenchPoint>& points);
 
-// Sample efficiency (issue 13): slice3d's default frame (empty-space
+// Sample efficiency: slice3d's default frame (empty-space
 // skipping and early termination) against the same shader with both off, at
 // the default sample distance (2 samples per voxel), the two frames
 // alternated; the samples are counted in one more, untimed, frame per side
@@ -259,7 +259,7 @@ struct LargeRunParams {
 // then mapping it), time to the first image after it, median frame, peak RSS
 // (getrusage), texture and page figures, as one JSON object.
 std::string run_large_case(const LargeCase& c, const LargeRunParams& params);
-// The README table: its header, and the row of one run's JSON (empty: the
+// The table of docs/large-volumes.md: its header, and the row of one run's JSON (empty: the
 // run failed with `exit_code`).
 std::string large_table_header();
 std::string large_table_row(const std::string& name, bool shading, const std::string& json, int exit_code);

@@ -11,13 +11,13 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "bench/bench.h"
-#include "common/error.h"
-#include "common/parallel.h"
-#include "common/quote.h"
-#include "gl/context.h"
-#include "render/slice3d.h"
-#include "volume/readers.h"
+#include "lamina/bench/bench.h"
+#include "lamina/common/error.h"
+#include "lamina/common/parallel.h"
+#include "lamina/common/quote.h"
+#include "lamina/gl/context.h"
+#include "lamina/render/slice3d/renderer.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina::bench {
 namespace {

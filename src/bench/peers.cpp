@@ -21,8 +21,8 @@
 #include <set>
 #include <thread>
 
-#include "bench/bench.h"
-#include "common/error.h"
+#include "lamina/bench/bench.h"
+#include "lamina/common/error.h"
 
 extern char** environ;
 

@@ -6,10 +6,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "bench/bench.h"
-#include "common/error.h"
-#include "render/renderer.h"
-#include "volume/phantoms.h"
+#include "lamina/bench/bench.h"
+#include "lamina/common/error.h"
+#include "lamina/render/renderer.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina::bench {
 

@@ -11,8 +11,8 @@
 #include <sstream>
 #include <thread>
 
-#include "bench/bench.h"
-#include "common/error.h"
+#include "lamina/bench/bench.h"
+#include "lamina/common/error.h"
 
 namespace lamina::bench {
 
@@ -139,7 +139,7 @@ std::string utc_now() {
   return text;
 }
 
-// Issue 16's check: splat against slice2d at the same samples per voxel (the
+// Splat against slice2d at the same samples per voxel (the
 // same sample distance), one line per pair.
 std::vector<std::string> splat_against_slice2d(const std::vector<BenchPoint>& points) {
   std::vector<std::string> lines;

@@ -10,14 +10,14 @@
 #include <iostream>
 #include <sstream>
 
-#include "bench/bench.h"
-#include "common/timing.h"
-#include "volume/readers.h"
-#include "common/error.h"
-#include "common/parallel.h"
-#include "reference/reference.h"
-#include "render/renderer.h"
-#include "volume/phantoms.h"
+#include "lamina/bench/bench.h"
+#include "lamina/common/timing.h"
+#include "lamina/volume/readers.h"
+#include "lamina/common/error.h"
+#include "lamina/common/parallel.h"
+#include "lamina/reference/reference.h"
+#include "lamina/render/renderer.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina::bench {
 
@@ -182,7 +182,7 @@ bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec
     std::fflush(stdout);
     points.push_back(p);
     // Up to 1 sample per voxel every setting is measured, slow or not: the
-    // summary sets splat against slice2d at 0.5 and 1 (issue 16).
+    // summary sets splat against slice2d at 0.5 and 1.
     if (over_budget && spv >= 1 && spv != params.densities.back()) {
       char what[160], why[160];
       std::snprintf(what, sizeof what, "%s on %s above %g per voxel", spec.name.c_str(), d.name.c_str(), spv);

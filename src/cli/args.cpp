@@ -1,4 +1,4 @@
-#include "cli/args.h"
+#include "lamina/cli/args.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -7,7 +7,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina::cli {
 

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "bench/bench.h"
-#include "cli/commands.h"
-#include "common/error.h"
+#include "lamina/bench/bench.h"
+#include "lamina/cli/commands.h"
+#include "lamina/common/error.h"
 
 namespace lamina::cli {
 

@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "bench/bench.h"
-#include "cli/args.h"
-#include "cli/commands.h"
-#include "common/error.h"
-#include "common/quote.h"
+#include "lamina/bench/bench.h"
+#include "lamina/cli/args.h"
+#include "lamina/cli/commands.h"
+#include "lamina/common/error.h"
+#include "lamina/common/quote.h"
 
 namespace lamina::cli {
 

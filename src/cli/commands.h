@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "cli/args.h"
-#include "transfer/transfer_function.h"
-#include "volume/readers.h"
+#include "lamina/cli/args.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina::cli {
 

@@ -3,8 +3,8 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "cli/commands.h"
-#include "image/image.h"
+#include "lamina/cli/commands.h"
+#include "lamina/image/image.h"
 
 namespace lamina::cli {
 

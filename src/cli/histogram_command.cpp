@@ -8,11 +8,11 @@
 #include <iostream>
 #include <sstream>
 
-#include "cli/commands.h"
-#include "common/error.h"
-#include "transfer/auto_classify.h"
-#include "transfer/transfer_function.h"
-#include "volume/histogram.h"
+#include "lamina/cli/commands.h"
+#include "lamina/common/error.h"
+#include "lamina/transfer/auto_classify.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/histogram.h"
 
 namespace lamina::cli {
 

@@ -3,10 +3,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "cli/commands.h"
-#include "common/quote.h"
-#include "volume/dicom.h"
-#include "volume/histogram.h"
+#include "lamina/cli/commands.h"
+#include "lamina/common/quote.h"
+#include "lamina/volume/dicom.h"
+#include "lamina/volume/histogram.h"
 
 namespace lamina::cli {
 

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "cli/commands.h"
-#include "common/error.h"
+#include "lamina/cli/commands.h"
+#include "lamina/common/error.h"
 
 namespace {
 

@@ -1,9 +1,9 @@
 // lamina presets FILE: the presets a ParaView preset file holds.
 #include <iostream>
 
-#include "cli/commands.h"
-#include "common/error.h"
-#include "transfer/transfer_function.h"
+#include "lamina/cli/commands.h"
+#include "lamina/common/error.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace lamina::cli {
 

@@ -1,4 +1,4 @@
-#include "cli/progress_line.h"
+#include "lamina/cli/progress_line.h"
 
 #include <unistd.h>
 

@@ -9,7 +9,7 @@
 #include <iosfwd>
 #include <string>
 
-#include "common/progress.h"
+#include "lamina/common/progress.h"
 
 namespace lamina::cli {
 

@@ -6,15 +6,15 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "cli/commands.h"
-#include "cli/progress_line.h"
-#include "cli/scene_args.h"
-#include "common/error.h"
-#include "geometry/slicing.h"
-#include "reference/reference.h"
-#include "render/renderer.h"
-#include "render/render_session.h"
-#include "transfer/transfer_function.h"
+#include "lamina/cli/commands.h"
+#include "lamina/cli/progress_line.h"
+#include "lamina/cli/scene_args.h"
+#include "lamina/common/error.h"
+#include "lamina/geometry/slicing.h"
+#include "lamina/reference/reference.h"
+#include "lamina/render/renderer.h"
+#include "lamina/render/render_session.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace lamina::cli {
 
@@ -60,7 +60,7 @@ int render_command(const std::vector<std::string>& args) {
            "of RAM); slice3d pages a volume beyond it");
   p.option("memory", &o.memory_mb,
            "host memory in MB lamina may take (default: no limit); files are mapped or decoded once into the "
-           "cache and their pages released as they are read (README: Large volumes)");
+           "cache and their pages released as they are read (docs/large-volumes.md)");
   add_raw_flags(p, raw);
   add_array_flags(p, array);
   if (!p.parse(args)) return 0;

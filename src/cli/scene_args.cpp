@@ -1,6 +1,6 @@
-#include "cli/scene_args.h"
+#include "lamina/cli/scene_args.h"
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina::cli {
 

@@ -5,10 +5,10 @@
 
 #include <string>
 
-#include "cli/args.h"
-#include "cli/commands.h"
-#include "geometry/camera.h"
-#include "render/renderer.h"
+#include "lamina/cli/args.h"
+#include "lamina/cli/commands.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/render/renderer.h"
 
 namespace lamina::cli {
 

@@ -1,7 +1,7 @@
 // --tf, --opacity and --tf-absolute, shared by every command that renders
 // and by the viewer.
-#include "cli/commands.h"
-#include "transfer/transfer_function.h"
+#include "lamina/cli/commands.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace lamina::cli {
 

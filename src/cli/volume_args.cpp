@@ -1,8 +1,8 @@
 #include <cmath>
 
-#include "cli/commands.h"
-#include "common/error.h"
-#include "volume/phantoms.h"
+#include "lamina/cli/commands.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina::cli {
 

@@ -1,4 +1,4 @@
-#include "common/cpu.h"
+#include "lamina/common/cpu.h"
 
 #include <cstring>
 #if defined(__x86_64__) || defined(__i386__)

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "common/quote.h"
+#include "lamina/common/quote.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "common/parallel.h"
+#include "lamina/common/parallel.h"
 
 #include <algorithm>
 #include <atomic>

@@ -1,4 +1,4 @@
-#include "common/progress.h"
+#include "lamina/common/progress.h"
 
 #include <algorithm>
 

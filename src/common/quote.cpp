@@ -1,4 +1,4 @@
-#include "common/quote.h"
+#include "lamina/common/quote.h"
 
 #include <cstdint>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "common/timing.h"
+#include "lamina/common/timing.h"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "distributed/decomposition.h"
+#include "lamina/distributed/decomposition.h"
 
 #include <algorithm>
 #include <cmath>

@@ -15,7 +15,7 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
-#include "geometry/bricks.h"
+#include "lamina/geometry/bricks.h"
 
 namespace lamina {
 

@@ -1,9 +1,9 @@
-#include "distributed/volume_parts.h"
+#include "lamina/distributed/volume_parts.h"
 
 #include <algorithm>
 #include <cstring>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

@@ -15,8 +15,8 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
-#include "geometry/bricks.h"
-#include "volume/volume.h"
+#include "lamina/geometry/bricks.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

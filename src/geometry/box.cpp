@@ -1,4 +1,4 @@
-#include "geometry/box.h"
+#include "lamina/geometry/box.h"
 
 #include <algorithm>
 #include <limits>

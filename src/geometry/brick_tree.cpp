@@ -1,4 +1,4 @@
-#include "geometry/brick_tree.h"
+#include "lamina/geometry/brick_tree.h"
 
 #include <algorithm>
 #include <utility>

@@ -19,8 +19,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "geometry/bricks.h"
-#include "geometry/slabs.h"
+#include "lamina/geometry/bricks.h"
+#include "lamina/geometry/slabs.h"
 
 namespace lamina {
 

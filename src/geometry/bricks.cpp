@@ -1,9 +1,9 @@
-#include "geometry/bricks.h"
+#include "lamina/geometry/bricks.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "common/parallel.h"
+#include "lamina/common/parallel.h"
 
 namespace lamina {
 

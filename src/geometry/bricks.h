@@ -11,7 +11,7 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
-#include "geometry/box.h"
+#include "lamina/geometry/box.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "geometry/camera.h"
+#include "lamina/geometry/camera.h"
 
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>

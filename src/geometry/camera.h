@@ -9,7 +9,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
-#include "geometry/box.h"
+#include "lamina/geometry/box.h"
 
 namespace lamina {
 

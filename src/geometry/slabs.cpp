@@ -1,4 +1,4 @@
-#include "geometry/slabs.h"
+#include "lamina/geometry/slabs.h"
 
 #include <algorithm>
 #include <cmath>

@@ -18,8 +18,8 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
-#include "geometry/box.h"
-#include "geometry/slicing.h"
+#include "lamina/geometry/box.h"
+#include "lamina/geometry/slicing.h"
 
 namespace lamina {
 

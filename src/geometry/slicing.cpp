@@ -1,11 +1,11 @@
-#include "geometry/slicing.h"
+#include "lamina/geometry/slicing.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

@@ -15,7 +15,7 @@
 #include <glm/vec4.hpp>
 #include <vector>
 
-#include "geometry/box.h"
+#include "lamina/geometry/box.h"
 
 namespace lamina {
 

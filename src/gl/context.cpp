@@ -1,9 +1,9 @@
-#include "gl/context.h"
+#include "lamina/gl/context.h"
 
 #include <glad/gl.h>
 
-#include "common/error.h"
-#include "gl/resources.h"
+#include "lamina/common/error.h"
+#include "lamina/gl/resources.h"
 
 namespace lamina {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "common/error.h"
-#include "gl/context.h"
+#include "lamina/common/error.h"
+#include "lamina/gl/context.h"
 
 namespace lamina {
 

@@ -5,8 +5,8 @@
 
 #include <array>
 
-#include "common/error.h"
-#include "gl/context.h"
+#include "lamina/common/error.h"
+#include "lamina/gl/context.h"
 
 namespace lamina {
 

@@ -1,10 +1,10 @@
-#include "gl/resources.h"
+#include "lamina/gl/resources.h"
 
 #include <algorithm>
 
-#include "common/error.h"
-#include "gl/context.h"
-#include "gl/shaders.h"
+#include "lamina/common/error.h"
+#include "lamina/gl/context.h"
+#include "lamina/gl/shaders.h"
 
 namespace lamina {
 

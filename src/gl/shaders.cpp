@@ -1,9 +1,9 @@
-#include "gl/shaders.h"
+#include "lamina/gl/shaders.h"
 
 #include <algorithm>
 #include <vector>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

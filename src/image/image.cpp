@@ -1,4 +1,4 @@
-#include "image/image.h"
+#include "lamina/image/image.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <limits>
 #include <sstream>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb_image_write.h>

@@ -1,4 +1,4 @@
-#include "paging/budget.h"
+#include "lamina/paging/budget.h"
 
 #include <unistd.h>
 
@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

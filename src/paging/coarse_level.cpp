@@ -1,4 +1,4 @@
-#include "paging/coarse_level.h"
+#include "lamina/paging/coarse_level.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "common/error.h"
-#include "common/parallel.h"
+#include "lamina/common/error.h"
+#include "lamina/common/parallel.h"
 
 namespace lamina {
 

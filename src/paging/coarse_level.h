@@ -18,8 +18,8 @@
 // gives the same table.
 #pragma once
 
-#include "common/progress.h"
-#include "volume/volume.h"
+#include "lamina/common/progress.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -1,12 +1,12 @@
-#include "paging/page_fill.h"
+#include "lamina/paging/page_fill.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
-#include "common/error.h"
-#include "common/parallel.h"
-#include "volume/mapped_file.h"
+#include "lamina/common/error.h"
+#include "lamina/common/parallel.h"
+#include "lamina/volume/mapped_file.h"
 
 namespace lamina {
 

@@ -7,9 +7,9 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
-#include "common/progress.h"
-#include "geometry/bricks.h"
-#include "volume/volume.h"
+#include "lamina/common/progress.h"
+#include "lamina/geometry/bricks.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

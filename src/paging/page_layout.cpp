@@ -1,10 +1,10 @@
-#include "paging/page_layout.h"
+#include "lamina/paging/page_layout.h"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <glm/vec3.hpp>
 
-#include "geometry/bricks.h"
+#include "lamina/geometry/bricks.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "paging/page_stream.h"
+#include "lamina/paging/page_stream.h"
 
 #include <algorithm>
 #include <unordered_set>

@@ -1,4 +1,4 @@
-#include "paging/page_table.h"
+#include "lamina/paging/page_table.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "reference/reference.h"
+#include "lamina/reference/reference.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <limits>
 #include <vector>
 
-#include "common/parallel.h"
-#include "volume/gradient.h"
+#include "lamina/common/parallel.h"
+#include "lamina/volume/gradient.h"
 
 namespace lamina {
 
@@ -523,8 +523,9 @@ double smallest_spacing(const Volume& volume) {
 
 double reference_step(const Volume& volume, const TransferFunction&) {
   // Transfer-function features are resolved by the breakpoint cuts and the
-  // adaptive halving, so one voxel is enough: measured on the CT head with
-  // four narrow opacity peaks, halving it changes the image by ~1e-6 RMSE.
+  // adaptive halving, so one voxel is enough: on the CT head with four
+  // narrow opacity peaks, halving it changes the image by about 1e-6 RMSE
+  // (tests/reference/reference_test.cpp).
   return smallest_spacing(volume);
 }
 

@@ -23,11 +23,11 @@
 //   write_png("head.png", image, glm::vec3(0.0f));
 #pragma once
 
-#include "geometry/camera.h"
-#include "image/image.h"
-#include "transfer/shading.h"
-#include "transfer/transfer_function.h"
-#include "volume/volume.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/image/image.h"
+#include "lamina/transfer/shading.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

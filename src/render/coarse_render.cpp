@@ -1,4 +1,4 @@
-#include "render/coarse_render.h"
+#include "lamina/render/coarse_render.h"
 
 namespace lamina {
 

@@ -9,9 +9,9 @@
 // slice count the user set stays as set.
 #pragma once
 
-#include "render/renderer.h"
-#include "transfer/transfer_function.h"
-#include "volume/volume.h"
+#include "lamina/render/renderer.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

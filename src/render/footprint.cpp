@@ -1,4 +1,4 @@
-#include "render/footprint.h"
+#include "lamina/render/footprint.h"
 
 #include <algorithm>
 #include <cmath>

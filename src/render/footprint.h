@@ -45,8 +45,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "transfer/transfer_table.h"
-#include "volume/volume.h"
+#include "lamina/transfer/transfer_table.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -1,6 +1,6 @@
-#include "render/mip_resolve.h"
+#include "lamina/render/mip_resolve.h"
 
-#include "render/uniforms.h"
+#include "lamina/render/uniforms.h"
 
 namespace lamina {
 

@@ -3,8 +3,8 @@
 // A = a(m). Shared by every mode that renders MIP by GL_MAX blending.
 #pragma once
 
-#include "gl/resources.h"
-#include "render/transfer_texture.h"
+#include "lamina/gl/resources.h"
+#include "lamina/render/transfer_texture.h"
 
 namespace lamina {
 

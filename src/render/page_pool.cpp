@@ -1,11 +1,11 @@
-#include "render/page_pool.h"
+#include "lamina/render/page_pool.h"
 
 #include <algorithm>
 #include <string>
 
-#include "common/error.h"
-#include "paging/page_fill.h"
-#include "render/volume_texture.h"
+#include "lamina/common/error.h"
+#include "lamina/paging/page_fill.h"
+#include "lamina/render/volume_texture.h"
 
 namespace lamina {
 

@@ -7,12 +7,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "gl/context.h"
-#include "gl/resources.h"
-#include "paging/page_layout.h"
-#include "paging/page_table.h"
-#include "render/volume_texture.h"
-#include "volume/volume.h"
+#include "lamina/gl/context.h"
+#include "lamina/gl/resources.h"
+#include "lamina/paging/page_layout.h"
+#include "lamina/paging/page_table.h"
+#include "lamina/render/volume_texture.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

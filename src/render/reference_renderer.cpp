@@ -1,10 +1,10 @@
-#include "render/reference_renderer.h"
+#include "lamina/render/reference_renderer.h"
 
 #include <algorithm>
 #include <vector>
 
-#include "common/error.h"
-#include "reference/reference.h"
+#include "lamina/common/error.h"
+#include "lamina/reference/reference.h"
 
 namespace lamina {
 

@@ -6,8 +6,8 @@
 
 #include <optional>
 
-#include "gl/resources.h"
-#include "render/renderer.h"
+#include "lamina/gl/resources.h"
+#include "lamina/render/renderer.h"
 
 namespace lamina {
 

@@ -1,14 +1,13 @@
-#include "render/render_session.h"
+#include "lamina/render/render_session.h"
 
 #include <cmath>
 #include <mutex>
 
-#include "common/error.h"
-#include "paging/budget.h"
-#include "paging/page_fill.h"
-#include "render/page_pool.h"
-#include "render/slice3d.h"
-#include "reference/reference.h"
+#include "lamina/common/error.h"
+#include "lamina/paging/budget.h"
+#include "lamina/paging/page_fill.h"
+#include "lamina/render/page_pool.h"
+#include "lamina/reference/reference.h"
 
 namespace lamina {
 
@@ -31,17 +30,15 @@ std::unique_ptr<VolumeRenderer> make_shared_renderer(RenderMode mode, Context& c
                                                      const std::shared_ptr<const Volume>& volume,
                                                      const ProgressFn& progress) {
   auto renderer = make_renderer(mode, context);
-  if (auto* slice3d = dynamic_cast<Slice3dRenderer*>(renderer.get()); slice3d && progress)
-    slice3d->share_volume(volume, volume_brick_ranges(slice3d->brick_grid(*volume), *volume, progress));
+  if (progress)
+    renderer->share_volume_with_progress(volume, progress);
   else
     renderer->share_volume(volume);
   return renderer;
 }
 
-// slice3d's upload in steps, so the first frame's upload is heard as it goes.
+// The upload in steps, so the first frame's upload is heard as it goes.
 void upload_with_progress(VolumeRenderer& renderer, const Camera& camera, const FrameParams& params) {
-  auto* slice3d = dynamic_cast<Slice3dRenderer*>(&renderer);
-  if (!slice3d) return;
   constexpr int64_t kUnits = 1000;
   ProgressCounter counter(params.progress, "uploading", kUnits);
   counter.start();
@@ -49,7 +46,7 @@ void upload_with_progress(VolumeRenderer& renderer, const Camera& camera, const 
   int64_t done = 0;
   for (double last = -1, fraction = 0; fraction < 1 && fraction > last;) {
     last = fraction;
-    fraction = slice3d->upload_step(camera, params.render, 100.0);
+    fraction = renderer.upload_step(camera, params.render, 100.0);
     const int64_t now = std::min(kUnits, int64_t(std::floor(fraction * kUnits)));
     if (now > done) counter.add(now - done);
     done = std::max(done, now);
@@ -67,18 +64,7 @@ void check_frame_params(const FrameParams& p) {
   if (!std::isfinite(c.azimuth) || !std::isfinite(c.elevation))
     throw_usage("azimuth", "azimuth and elevation must be finite");
   if (p.frames < 1) throw_usage("frames", "must be >= 1");
-  const RenderParams& r = p.render;
-  if (r.slices < 0) throw_usage("slices", "must be >= 1 (0: the default)");
-  if (!(r.sample_distance >= 0) || !std::isfinite(r.sample_distance))
-    throw_usage("sample_distance", "must be > 0 (0: the default)");
-  if (r.slices > 0 && r.sample_distance > 0)
-    throw_usage("slices", "give either slices or sample_distance, not both");
-  if (r.shading && r.mip) throw_usage("shading", "cannot be combined with mip");
-  if (r.preintegrated && r.mip) throw_usage("preintegrated", "cannot be combined with mip");
-  if (p.mode == RenderMode::slice2d && r.preintegrated) throw_usage("preintegrated", "is not available in slice2d");
-  if (p.mode == RenderMode::splat)
-    for (auto [on, name] : {std::pair{r.mip, "mip"}, {r.shading, "shading"}, {r.preintegrated, "preintegrated"}})
-      if (on) throw_usage(name, "is not available in splat mode");
+  check_render_params(p.mode, p.render);
 }
 
 Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, const FrameParams& params) {
@@ -154,8 +140,7 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
   frame.mode = params.mode;
   // slice3d pages any volume; slice2d and splat hold it whole or refuse.
   const int64_t gl_kb = gl_free_texture_memory_kb();
-  const int64_t texture_budget = texture_budget_bytes(
-      {params.render.texture_budget_mb, gl_kb, physical_memory_bytes(), params.render.host_memory_mb});
+  const int64_t texture_budget = frame_texture_budget(params.render);
   check_host_memory(host_memory_needs(params.mode, *volume, params.render, gl_kb == 0, texture_budget));
   check_mode_holds(params.mode, *volume, context_->capabilities(), texture_budget);
   Held& held = held_[volume.get()];

@@ -25,12 +25,12 @@
 #include <utility>
 #include <vector>
 
-#include "common/error.h"
-#include "common/progress.h"
-#include "common/timing.h"
-#include "geometry/camera.h"
-#include "gl/context.h"
-#include "render/renderer.h"
+#include "lamina/common/error.h"
+#include "lamina/common/progress.h"
+#include "lamina/common/timing.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/gl/context.h"
+#include "lamina/render/renderer.h"
 
 namespace lamina {
 

@@ -1,10 +1,10 @@
-#include "render/render_target.h"
+#include "lamina/render/render_target.h"
 
 #include <algorithm>
 #include <string>
 #include <vector>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

@@ -2,9 +2,9 @@
 // camera's size in the chosen precision, attached to a framebuffer.
 #pragma once
 
-#include "gl/resources.h"
-#include "image/image.h"
-#include "render/renderer.h"
+#include "lamina/gl/resources.h"
+#include "lamina/image/image.h"
+#include "lamina/render/renderer.h"
 
 namespace lamina {
 

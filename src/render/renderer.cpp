@@ -1,13 +1,16 @@
-#include "render/renderer.h"
+#include "lamina/render/renderer.h"
 
 #include <algorithm>
+#include <cmath>
 
-#include "common/error.h"
-#include "paging/page_fill.h"
-#include "render/reference_renderer.h"
-#include "render/slice2d.h"
-#include "render/slice3d.h"
-#include "render/splat.h"
+#include "lamina/common/error.h"
+#include "lamina/paging/budget.h"
+#include "lamina/paging/page_fill.h"
+#include "lamina/render/page_pool.h"
+#include "lamina/render/reference_renderer.h"
+#include "lamina/render/slice2d.h"
+#include "lamina/render/slice3d/renderer.h"
+#include "lamina/render/splat.h"
 
 namespace lamina {
 
@@ -40,6 +43,24 @@ FramebufferFormat parse_framebuffer_format(std::string_view text, const std::str
   for (FramebufferFormat f : {FramebufferFormat::rgba32f, FramebufferFormat::rgba16f, FramebufferFormat::rgba8})
     if (text == to_string(f)) return f;
   throw_usage(flag, "unknown framebuffer format '" + std::string(text) + "' (rgba32f, rgba16f or rgba8)");
+}
+
+void check_render_params(RenderMode mode, const RenderParams& r) {
+  if (r.slices < 0) throw_usage("slices", "must be >= 1 (0: the default)");
+  if (!(r.sample_distance >= 0) || !std::isfinite(r.sample_distance))
+    throw_usage("sample_distance", "must be > 0 (0: the default)");
+  if (r.slices > 0 && r.sample_distance > 0) throw_usage("slices", "give either slices or sample_distance, not both");
+  if (r.shading && r.mip) throw_usage("shading", "cannot be combined with mip");
+  if (r.preintegrated && r.mip) throw_usage("preintegrated", "cannot be combined with mip");
+  if (mode == RenderMode::slice2d && r.preintegrated) throw_usage("preintegrated", "is not available in slice2d");
+  if (mode == RenderMode::splat)
+    for (auto [on, name] : {std::pair{r.mip, "mip"}, {r.shading, "shading"}, {r.preintegrated, "preintegrated"}})
+      if (on) throw_usage(name, "is not available in splat mode");
+}
+
+int64_t frame_texture_budget(const RenderParams& params) {
+  return texture_budget_bytes(
+      {params.texture_budget_mb, gl_free_texture_memory_kb(), physical_memory_bytes(), params.host_memory_mb});
 }
 
 void check_mode_holds(RenderMode mode, const Volume& volume, const Capabilities& caps, int64_t texture_budget) {

@@ -17,15 +17,17 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
-#include "geometry/bricks.h"
-#include "geometry/camera.h"
-#include "gl/context.h"
-#include "image/image.h"
-#include "paging/budget.h"
-#include "transfer/shading.h"
-#include "transfer/transfer_function.h"
-#include "volume/volume.h"
+#include "lamina/geometry/bricks.h"
+#include "lamina/common/progress.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/gl/context.h"
+#include "lamina/image/image.h"
+#include "lamina/paging/budget.h"
+#include "lamina/transfer/shading.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 
@@ -40,6 +42,11 @@ enum class FramebufferFormat { rgba32f, rgba16f, rgba8 };
 
 std::string_view to_string(FramebufferFormat format);
 FramebufferFormat parse_framebuffer_format(std::string_view text, const std::string& flag);
+
+// Early ray termination: pixels whose accumulated opacity exceeds
+// 1 - epsilon are terminated, so the image differs from compositing every
+// sample by at most epsilon per channel, a sixteenth of an 8-bit step.
+inline constexpr double kTerminationEpsilon = 1.0 / 4096.0;
 
 // How to draw a frame; which renderer draws it is the renderer's own mode().
 struct RenderParams {
@@ -70,7 +77,7 @@ struct RenderParams {
   // slice3d: texture memory its textures may take (--gpu-memory), 0: what
   // the GL reports free, or on a GL whose textures are host memory
   // (llvmpipe) a share of it (paging/budget.h). A volume beyond it, or
-  // beyond GL_MAX_3D_TEXTURE_SIZE, is paged (render/slice3d.h).
+  // beyond GL_MAX_3D_TEXTURE_SIZE, is paged (render/slice3d/renderer.h).
   int64_t texture_budget_mb = 0;
   // Host memory budget in MB (--memory; 0: none): bounds the default texture
   // budget where textures are host memory, and is checked against what the
@@ -118,6 +125,19 @@ class VolumeRenderer {
   // The same for a volume the caller shares: a renderer that keeps the
   // voxels (slice3d, to fill pages) keeps these instead of a copy.
   virtual void share_volume(std::shared_ptr<const Volume> volume) { set_volume(*volume); }
+  // The same, with the brick ranges of the renderer's brick grid already
+  // found (volume_brick_ranges, e.g. on a loading thread; empty: found
+  // here). A renderer without empty-space skipping ignores them.
+  virtual void share_volume(std::shared_ptr<const Volume> volume, std::vector<BrickRange> ranges) {
+    (void)ranges;
+    share_volume(std::move(volume));
+  }
+  // share_volume, reporting the work it does on the volume (finding the
+  // brick ranges) through `progress`.
+  virtual void share_volume_with_progress(std::shared_ptr<const Volume> volume, const ProgressFn& progress) {
+    (void)progress;
+    share_volume(std::move(volume));
+  }
   // Whether the renderer holds a reference to the volume share_volume gave
   // it (so an owner that keeps renderers per volume, RenderSession, can tell
   // when nobody else does).
@@ -133,7 +153,27 @@ class VolumeRenderer {
   // The GL name of the last frame's colour texture (a GL_TEXTURE_2D, row 0 at
   // the bottom as GL stores it), for a viewer that draws it on screen.
   virtual unsigned color_texture() const = 0;
+  // Uploads part of what a frame of `world_camera` with `params` needs for
+  // about `budget_ms` and returns the fraction of it now uploaded: at 1 that
+  // frame's draw() uploads nothing. A viewer calls it between frames so a
+  // large upload never freezes it; a renderer that uploads in one piece
+  // (the default) has nothing to do in steps.
+  virtual double upload_step(const Camera& world_camera, const RenderParams& params, double budget_ms) {
+    (void)world_camera, (void)params, (void)budget_ms;
+    return 1.0;
+  }
 };
+
+// The one check of a frame's parameters, for every mode: throws a usage
+// error naming the parameter when they ask for something impossible (both
+// slices and a sample distance, shading or pre-integration with MIP) or
+// something `mode` does not do. RenderSession and every renderer's draw()
+// call it.
+void check_render_params(RenderMode mode, const RenderParams& params);
+// The bytes of texture memory a frame may take: RenderParams::texture_budget_mb,
+// else what the GL reports free, within the host memory budget
+// (paging/budget.h, texture_budget_bytes).
+int64_t frame_texture_budget(const RenderParams& params);
 
 // slice2d and splat hold the whole volume in texture (slice2d: three slice
 // stacks) or host memory (splat: a float per voxel); slice3d pages. Throws a

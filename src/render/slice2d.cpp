@@ -1,13 +1,13 @@
-#include "render/slice2d.h"
+#include "lamina/render/slice2d.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "common/error.h"
-#include "render/mip_resolve.h"
-#include "render/slice_frame.h"
-#include "render/uniforms.h"
-#include "volume/gradient.h"
+#include "lamina/common/error.h"
+#include "lamina/render/mip_resolve.h"
+#include "lamina/render/slice_frame.h"
+#include "lamina/render/uniforms.h"
+#include "lamina/volume/gradient.h"
 
 namespace lamina {
 
@@ -78,8 +78,7 @@ const TextureStack& Slice2dRenderer::gradient_stack(int axis) {
 FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams& params) {
   if (volume_.voxels.empty() || !transfer_.ready())
     throw_gl("slice2d", "draw() before set_volume() and set_transfer_function()");
-  if (params.preintegrated) throw_usage("preintegrated", "is not available in slice2d");
-  if (params.shading && params.mip) throw_usage("shading", "cannot be combined with mip");
+  check_render_params(RenderMode::slice2d, params);
   context_.make_current();
 
   const Camera camera = camera_in_volume_frame(world_camera, volume_);

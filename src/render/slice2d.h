@@ -21,11 +21,11 @@
 #include <optional>
 #include <string>
 
-#include "gl/resources.h"
-#include "render/render_target.h"
-#include "render/renderer.h"
-#include "render/texture_stack.h"
-#include "render/transfer_texture.h"
+#include "lamina/gl/resources.h"
+#include "lamina/render/render_target.h"
+#include "lamina/render/renderer.h"
+#include "lamina/render/texture_stack.h"
+#include "lamina/render/transfer_texture.h"
 
 namespace lamina {
 

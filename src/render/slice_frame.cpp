@@ -1,4 +1,4 @@
-#include "render/slice_frame.h"
+#include "lamina/render/slice_frame.h"
 
 #include <algorithm>
 #include <cmath>

@@ -12,9 +12,9 @@
 
 #include <glm/mat4x4.hpp>
 
-#include "geometry/camera.h"
-#include "geometry/slicing.h"
-#include "volume/volume.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/geometry/slicing.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -38,11 +38,11 @@
 #include <string>
 #include <vector>
 
-#include "gl/resources.h"
-#include "render/footprint.h"
-#include "render/render_target.h"
-#include "render/renderer.h"
-#include "render/transfer_texture.h"
+#include "lamina/gl/resources.h"
+#include "lamina/render/footprint.h"
+#include "lamina/render/render_target.h"
+#include "lamina/render/renderer.h"
+#include "lamina/render/transfer_texture.h"
 
 namespace lamina {
 

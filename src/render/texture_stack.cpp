@@ -1,10 +1,10 @@
-#include "render/texture_stack.h"
+#include "lamina/render/texture_stack.h"
 
 #include <algorithm>
 #include <string>
 
-#include "common/error.h"
-#include "render/volume_texture.h"
+#include "lamina/common/error.h"
+#include "lamina/render/volume_texture.h"
 
 namespace lamina {
 

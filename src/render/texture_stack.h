@@ -19,9 +19,9 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
-#include "gl/context.h"
-#include "gl/resources.h"
-#include "volume/volume.h"
+#include "lamina/gl/context.h"
+#include "lamina/gl/resources.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

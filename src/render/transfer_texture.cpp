@@ -1,9 +1,9 @@
-#include "render/transfer_texture.h"
+#include "lamina/render/transfer_texture.h"
 
 #include <algorithm>
 #include <string>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

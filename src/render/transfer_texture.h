@@ -5,9 +5,9 @@
 #include <glm/vec2.hpp>
 #include <optional>
 
-#include "gl/context.h"
-#include "gl/resources.h"
-#include "transfer/transfer_table.h"
+#include "lamina/gl/context.h"
+#include "lamina/gl/resources.h"
+#include "lamina/transfer/transfer_table.h"
 
 namespace lamina {
 

@@ -6,7 +6,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 
-#include "gl/resources.h"
+#include "lamina/gl/resources.h"
 
 namespace lamina {
 

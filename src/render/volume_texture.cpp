@@ -1,4 +1,4 @@
-#include "render/volume_texture.h"
+#include "lamina/render/volume_texture.h"
 
 #include <algorithm>
 #include <cstring>
@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "common/error.h"
-#include "paging/page_fill.h"
-#include "volume/mapped_file.h"
+#include "lamina/common/error.h"
+#include "lamina/paging/page_fill.h"
+#include "lamina/volume/mapped_file.h"
 
 namespace lamina {
 

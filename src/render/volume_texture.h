@@ -20,9 +20,9 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
-#include "gl/context.h"
-#include "gl/resources.h"
-#include "volume/volume.h"
+#include "lamina/gl/context.h"
+#include "lamina/gl/resources.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 
@@ -45,7 +45,7 @@ VolumeTexels encode_volume_texels(const Volume& volume);
 // How integer data is held in texture memory: in its own precision (R8,
 // R16), with 8-bit data widened to R16, or as R32F. The texels filter to the
 // same data values but for rounding: llvmpipe filters R8 with 8-bit weights,
-// R16 and R32F with float ones (render/slice3d.h, TexelFormat). Float data
+// R16 and R32F with float ones (render/slice3d/options.h, TexelFormat). Float data
 // is R32F in every storage.
 enum class TexelStorage { native, r16, r32f };
 // The format alone (converted and stored stay empty).

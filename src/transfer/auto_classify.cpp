@@ -1,4 +1,4 @@
-#include "transfer/auto_classify.h"
+#include "lamina/transfer/auto_classify.h"
 
 #include <algorithm>
 #include <cmath>

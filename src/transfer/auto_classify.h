@@ -11,8 +11,8 @@
 
 #include <vector>
 
-#include "transfer/transfer_function.h"
-#include "volume/histogram.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/histogram.h"
 
 namespace lamina {
 

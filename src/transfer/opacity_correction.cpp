@@ -1,4 +1,4 @@
-#include "transfer/opacity_correction.h"
+#include "lamina/transfer/opacity_correction.h"
 
 #include <algorithm>
 #include <cmath>

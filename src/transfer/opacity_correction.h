@@ -15,7 +15,7 @@
 #include <glm/vec4.hpp>
 #include <vector>
 
-#include "transfer/transfer_table.h"
+#include "lamina/transfer/transfer_table.h"
 
 namespace lamina {
 

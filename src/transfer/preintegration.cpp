@@ -1,9 +1,9 @@
-#include "transfer/preintegration.h"
+#include "lamina/transfer/preintegration.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "common/parallel.h"
+#include "lamina/common/parallel.h"
 
 namespace lamina {
 

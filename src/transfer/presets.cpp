@@ -21,10 +21,10 @@
 #include <filesystem>
 #include <sstream>
 
-#include "common/error.h"
-#include "transfer/auto_classify.h"
-#include "transfer/transfer_function.h"
-#include "volume/histogram.h"
+#include "lamina/common/error.h"
+#include "lamina/transfer/auto_classify.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/histogram.h"
 
 namespace lamina {
 

@@ -26,7 +26,7 @@
 #include <string_view>
 #include <vector>
 
-#include "volume/volume.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

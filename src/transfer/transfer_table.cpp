@@ -1,4 +1,4 @@
-#include "transfer/transfer_table.h"
+#include "lamina/transfer/transfer_table.h"
 
 #include <algorithm>
 #include <cmath>

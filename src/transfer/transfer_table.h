@@ -11,7 +11,7 @@
 #include <glm/vec4.hpp>
 #include <vector>
 
-#include "transfer/transfer_function.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace lamina {
 

@@ -1,10 +1,10 @@
-#include "volume/array_volume.h"
+#include "lamina/volume/array_volume.h"
 
 #include <cmath>
 #include <glm/geometric.hpp>
 
-#include "common/error.h"
-#include "volume/reader_support.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/reader_support.h"
 
 namespace lamina {
 

@@ -1,6 +1,6 @@
 // DICOM files through GDCM: GDCM parses the files and decodes every transfer
 // syntax it supports; lamina only picks the attributes a volume needs.
-#include "volume/dicom.h"
+#include "lamina/volume/dicom.h"
 
 #include <gdcmDataSet.h>
 #include <gdcmFile.h>
@@ -23,8 +23,8 @@
 #include <memory>
 #include <sstream>
 
-#include "common/error.h"
-#include "volume/reader_support.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/reader_support.h"
 
 namespace fs = std::filesystem;
 

@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "volume/dicom_series.h"
-#include "volume/readers.h"
+#include "lamina/volume/dicom_series.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "volume/dicom_series.h"
+#include "lamina/volume/dicom_series.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <glm/geometric.hpp>
 #include <map>
 
-#include "common/error.h"
-#include "volume/reader_support.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/reader_support.h"
 
 namespace lamina {
 

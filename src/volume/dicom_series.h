@@ -17,7 +17,7 @@
 #include <string_view>
 #include <vector>
 
-#include "volume/volume.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -1,9 +1,9 @@
-#include "volume/gradient.h"
+#include "lamina/volume/gradient.h"
 
 #include <algorithm>
 #include <limits>
 
-#include "common/parallel.h"
+#include "lamina/common/parallel.h"
 
 namespace lamina {
 

@@ -7,7 +7,7 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
-#include "volume/volume.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "volume/histogram.h"
+#include "lamina/volume/histogram.h"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "volume/mapped_file.h"
+#include "lamina/volume/mapped_file.h"
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -9,7 +9,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

@@ -15,7 +15,7 @@
 #include <memory>
 #include <string>
 
-#include "volume/voxel_buffer.h"
+#include "lamina/volume/voxel_buffer.h"
 
 namespace lamina {
 

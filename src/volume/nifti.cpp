@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstring>
 
-#include "common/error.h"
-#include "volume/reader_support.h"
-#include "volume/voxel_cache.h"
-#include "volume/readers.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/reader_support.h"
+#include "lamina/volume/voxel_cache.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 

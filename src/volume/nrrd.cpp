@@ -7,10 +7,10 @@
 #include <map>
 #include <vector>
 
-#include "common/error.h"
-#include "volume/reader_support.h"
-#include "volume/voxel_cache.h"
-#include "volume/readers.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/reader_support.h"
+#include "lamina/volume/voxel_cache.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 

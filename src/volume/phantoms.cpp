@@ -1,4 +1,4 @@
-#include "volume/phantoms.h"
+#include "lamina/volume/phantoms.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <glm/geometric.hpp>
 #include <numbers>
 
-#include "common/error.h"
-#include "common/parallel.h"
+#include "lamina/common/error.h"
+#include "lamina/common/parallel.h"
 
 namespace lamina {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "volume/volume.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -1,7 +1,7 @@
 // Headerless raw voxels, described by RawParams.
-#include "common/error.h"
-#include "volume/reader_support.h"
-#include "volume/readers.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/reader_support.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 

@@ -1,8 +1,8 @@
 // Reader dispatch by file name.
-#include "common/error.h"
-#include "volume/dicom.h"
-#include "volume/reader_support.h"
-#include "volume/readers.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/dicom.h"
+#include "lamina/volume/reader_support.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "volume/reader_support.h"
+#include "lamina/volume/reader_support.h"
 
 #include <algorithm>
 #include <array>
@@ -18,8 +18,8 @@
 #include <lzma.h>
 #include <zlib.h>
 
-#include "common/error.h"
-#include "volume/voxel_cache.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/voxel_cache.h"
 
 namespace fs = std::filesystem;
 

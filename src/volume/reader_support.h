@@ -12,11 +12,11 @@
 #include <string_view>
 #include <vector>
 
-#include "common/progress.h"
-#include "common/quote.h"
-#include "volume/mapped_file.h"
-#include "volume/readers.h"
-#include "volume/volume.h"
+#include "lamina/common/progress.h"
+#include "lamina/common/quote.h"
+#include "lamina/volume/mapped_file.h"
+#include "lamina/volume/readers.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina::detail {
 

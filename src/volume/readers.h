@@ -10,8 +10,8 @@
 #include <string_view>
 #include <vector>
 
-#include "common/progress.h"
-#include "volume/volume.h"
+#include "lamina/common/progress.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

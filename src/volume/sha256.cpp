@@ -1,4 +1,4 @@
-#include "volume/sha256.h"
+#include "lamina/volume/sha256.h"
 
 #include <array>
 #include <cstdint>

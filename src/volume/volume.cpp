@@ -1,4 +1,4 @@
-#include "volume/volume.h"
+#include "lamina/volume/volume.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <limits>
 #include <type_traits>
 
-#include "common/error.h"
-#include "volume/mapped_file.h"
-#include "volume/sha256.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/mapped_file.h"
+#include "lamina/volume/sha256.h"
 
 namespace lamina {
 

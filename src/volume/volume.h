@@ -16,10 +16,10 @@
 #include <string_view>
 #include <vector>
 
-#include "common/progress.h"
-#include "geometry/box.h"
-#include "geometry/camera.h"
-#include "volume/voxel_buffer.h"
+#include "lamina/common/progress.h"
+#include "lamina/geometry/box.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/volume/voxel_buffer.h"
 
 namespace lamina {
 

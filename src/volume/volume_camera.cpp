@@ -3,7 +3,7 @@
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 
-#include "volume/volume.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

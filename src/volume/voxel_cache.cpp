@@ -1,4 +1,4 @@
-#include "volume/voxel_cache.h"
+#include "lamina/volume/voxel_cache.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <random>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace fs = std::filesystem;
 

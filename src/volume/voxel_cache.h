@@ -21,8 +21,8 @@
 #include <string>
 #include <string_view>
 
-#include "volume/reader_support.h"
-#include "volume/readers.h"
+#include "lamina/volume/reader_support.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina::detail {
 

@@ -9,11 +9,11 @@
 #include <type_traits>
 #include <vector>
 
-#include "common/error.h"
-#include "volume/reader_support.h"
-#include "volume/readers.h"
-#include "volume/voxel_cache.h"
-#include "volume/vtk_arrays.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/reader_support.h"
+#include "lamina/volume/readers.h"
+#include "lamina/volume/voxel_cache.h"
+#include "lamina/volume/vtk_arrays.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "volume/vtk_arrays.h"
+#include "lamina/volume/vtk_arrays.h"
 
 #include <cmath>
 #include <cstring>
@@ -6,8 +6,8 @@
 #include <type_traits>
 #include <tinyxml2.h>
 
-#include "common/error.h"
-#include "volume/reader_support.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/reader_support.h"
 
 namespace lamina::detail {
 

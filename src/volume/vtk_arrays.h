@@ -10,8 +10,8 @@
 #include <string_view>
 #include <vector>
 
-#include "volume/reader_support.h"
-#include "volume/readers.h"
+#include "lamina/volume/reader_support.h"
+#include "lamina/volume/readers.h"
 
 namespace tinyxml2 {
 class XMLElement;

@@ -7,10 +7,10 @@
 #include <optional>
 #include <vector>
 
-#include "common/error.h"
-#include "volume/reader_support.h"
-#include "volume/readers.h"
-#include "volume/vtk_arrays.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/reader_support.h"
+#include "lamina/volume/readers.h"
+#include "lamina/volume/vtk_arrays.h"
 
 namespace lamina {
 

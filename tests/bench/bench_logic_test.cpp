@@ -3,8 +3,8 @@
 // --modes parser. (The sweep itself needs GL and minutes: `lamina bench --quick`.)
 #include <gtest/gtest.h>
 
-#include "bench/bench.h"
-#include "common/error.h"
+#include "lamina/bench/bench.h"
+#include "lamina/common/error.h"
 
 namespace lamina::bench {
 namespace {

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "image/image.h"
+#include "lamina/image/image.h"
 #include "support/test_support.h"
 
 namespace lamina {

@@ -4,8 +4,8 @@
 #include <thread>
 #include <vector>
 
-#include "common/parallel.h"
-#include "common/progress.h"
+#include "lamina/common/parallel.h"
+#include "lamina/common/progress.h"
 
 namespace lamina {
 namespace {

@@ -1,9 +1,9 @@
-// Every message shows input as one printable line (issue 19).
-#include "common/quote.h"
+// Every message shows input as one printable line.
+#include "lamina/common/quote.h"
 
 #include <gtest/gtest.h>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 namespace {

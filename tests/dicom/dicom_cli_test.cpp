@@ -13,9 +13,9 @@
 
 #include "dicom/dicom_test_support.h"
 #include "dicom/dicom_writer.h"
-#include "image/image.h"
+#include "lamina/image/image.h"
 #include "support/test_support.h"
-#include "volume/readers.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <glm/geometric.hpp>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 #include "dicom/dicom_test_support.h"
 #include "dicom/dicom_writer.h"
 #include "support/test_support.h"
-#include "volume/dicom.h"
+#include "lamina/volume/dicom.h"
 
 namespace lamina {
 namespace {

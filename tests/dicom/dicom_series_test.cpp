@@ -5,8 +5,8 @@
 #include <cstring>
 #include <glm/geometric.hpp>
 
-#include "common/error.h"
-#include "volume/dicom_series.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/dicom_series.h"
 
 namespace lamina {
 namespace {

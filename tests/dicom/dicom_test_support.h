@@ -4,7 +4,7 @@
 #include <glm/mat3x3.hpp>
 #include <string>
 
-#include "volume/volume.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina::test {
 

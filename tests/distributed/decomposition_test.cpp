@@ -1,12 +1,12 @@
 // The k-d decomposition of the brick grid: a partition, balanced by the work
 // the transfer function leaves, and a visibility order no ray contradicts.
-#include "distributed/decomposition.h"
+#include "lamina/distributed/decomposition.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "geometry/box.h"
+#include "lamina/geometry/box.h"
 
 namespace lamina {
 namespace {

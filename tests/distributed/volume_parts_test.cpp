@@ -1,14 +1,14 @@
 // What each rank reads: the brick-range pass split by z-layers gives the
 // ranges of the whole pass, the shares cover the layers once, and a rank's
 // region holds its box and ghosts.
-#include "distributed/volume_parts.h"
+#include "lamina/distributed/volume_parts.h"
 
 #include <gtest/gtest.h>
 
 #include <cstring>
 
-#include "common/error.h"
-#include "paging/page_fill.h"
+#include "lamina/common/error.h"
+#include "lamina/paging/page_fill.h"
 
 namespace lamina {
 namespace {

@@ -7,10 +7,10 @@
 #include <string_view>
 #include <vector>
 
-#include "common/error.h"
-#include "reference/reference.h"
-#include "transfer/transfer_function.h"
-#include "volume/volume.h"
+#include "lamina/common/error.h"
+#include "lamina/reference/reference.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/volume.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 8) return 0;

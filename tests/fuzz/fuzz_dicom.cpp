@@ -2,7 +2,7 @@
 // lamina runs around GDCM: grouping, choosing a series, ordering, spacing,
 // consistency checks and pixel conversion, on image headers and pixel bytes
 // taken from the input. GDCM's own parsing is not fuzzed here: Debian builds
-// it with asserts that abort on some malformed files (see README, DICOM).
+// it with asserts that abort on some malformed files (see docs/dicom.md).
 //
 // Input (text): line 1 is the --series choice ("-": none); then one line per image
 //   FILE UID COLS ROWS FRAMES FRAME SPP BITS STORED HIGH SIGNED PSR PSC PX PY PZ R0 R1 R2 C0 C1 C2 SLOPE INTER DEPTH BYTES
@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "common/error.h"
-#include "volume/dicom_series.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/dicom_series.h"
 
 namespace {
 

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <string_view>
 
-#include "common/error.h"
-#include "volume/readers.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina::fuzz {
 

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <string_view>
 
-#include "common/error.h"
-#include "transfer/transfer_function.h"
+#include "lamina/common/error.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace {
 

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <string_view>
 
-#include "common/error.h"
-#include "transfer/transfer_function.h"
+#include "lamina/common/error.h"
+#include "lamina/transfer/transfer_function.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view json(reinterpret_cast<const char*>(data), size);

@@ -193,5 +193,5 @@ write("transfer_function", "lab.json", '{"Name": "bone", "ColorSpace": "Lab", "R
 write("transfer_function", "diverging.json", '{"ColorSpace": "Diverging", "RGBPoints": [0, 0.23, 0.299, 0.754, 1, '
       '0.706, 0.016, 0.15], "Points": [0, 0.1, 0.5, 0, 1, 0.6, 0.5, 0]}')
 write("transfer_function", "hsv.json", '{"ColorSpace": "HSV", "RGBPoints": [10, 1, 0, 0, 20, 0, 0, 1]}')
-# Issue 19's finding: a newline in a quoted name once split the error in two.
+# A newline in a quoted name once split the error in two.
 write("transfer_function", "colorspace_newline.json", '{"ColorSpace": "L\\nb", "RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1]}')

@@ -5,7 +5,7 @@
 #include <glm/geometric.hpp>
 #include <random>
 
-#include "geometry/box.h"
+#include "lamina/geometry/box.h"
 
 namespace lamina {
 namespace {

@@ -9,7 +9,7 @@
 #include <random>
 #include <sstream>
 
-#include "geometry/brick_tree.h"
+#include "lamina/geometry/brick_tree.h"
 
 namespace lamina {
 namespace {

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <random>
 
-#include "geometry/bricks.h"
+#include "lamina/geometry/bricks.h"
 
 namespace lamina {
 namespace {

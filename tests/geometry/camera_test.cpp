@@ -7,7 +7,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec4.hpp>
 
-#include "geometry/camera.h"
+#include "lamina/geometry/camera.h"
 
 namespace lamina {
 namespace {

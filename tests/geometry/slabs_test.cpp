@@ -11,7 +11,7 @@
 #include <random>
 #include <sstream>
 
-#include "geometry/slabs.h"
+#include "lamina/geometry/slabs.h"
 
 namespace lamina {
 namespace {

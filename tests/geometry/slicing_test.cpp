@@ -8,8 +8,8 @@
 #include <numbers>
 #include <random>
 
-#include "common/error.h"
-#include "geometry/slicing.h"
+#include "lamina/common/error.h"
+#include "lamina/geometry/slicing.h"
 
 namespace lamina {
 namespace {

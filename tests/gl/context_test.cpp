@@ -5,10 +5,10 @@
 #include <iostream>
 #include <vector>
 
-#include "common/error.h"
-#include "gl/context.h"
-#include "gl/resources.h"
-#include "gl/shaders.h"
+#include "lamina/common/error.h"
+#include "lamina/gl/context.h"
+#include "lamina/gl/resources.h"
+#include "lamina/gl/shaders.h"
 
 namespace lamina {
 namespace {

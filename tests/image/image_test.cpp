@@ -10,8 +10,8 @@
 
 #include <glm/common.hpp>
 
-#include "common/error.h"
-#include "image/image.h"
+#include "lamina/common/error.h"
+#include "lamina/image/image.h"
 #include "support/test_support.h"
 
 namespace lamina {

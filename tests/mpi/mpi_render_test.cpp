@@ -1,5 +1,5 @@
 // lamina-mpi under a real mpirun: the IceT composite of N ranks equals the
-// single-process image (issue 12), and a failing rank ends every rank.
+// single-process image, and a failing rank ends every rank.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,9 +7,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "image/image.h"
+#include "lamina/image/image.h"
 #include "support/test_support.h"
-#include "volume/readers.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -7,9 +7,9 @@
 #include <cstring>
 #include <random>
 
-#include "common/error.h"
-#include "paging/coarse_level.h"
-#include "paging/page_fill.h"
+#include "lamina/common/error.h"
+#include "lamina/paging/coarse_level.h"
+#include "lamina/paging/page_fill.h"
 #include "paging/random_volume.h"
 
 namespace lamina {

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "paging/page_fill.h"
-#include "paging/page_layout.h"
+#include "lamina/paging/page_fill.h"
+#include "lamina/paging/page_layout.h"
 #include "support/test_support.h"
-#include "volume/reader_support.h"
-#include "volume/readers.h"
+#include "lamina/volume/reader_support.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -6,14 +6,14 @@
 #include <random>
 #include <set>
 
-#include "common/error.h"
-#include "paging/budget.h"
-#include "paging/page_fill.h"
-#include "paging/page_layout.h"
-#include "paging/page_stream.h"
-#include "paging/page_table.h"
+#include "lamina/common/error.h"
+#include "lamina/paging/budget.h"
+#include "lamina/paging/page_fill.h"
+#include "lamina/paging/page_layout.h"
+#include "lamina/paging/page_stream.h"
+#include "lamina/paging/page_table.h"
 #include "paging/random_volume.h"
-#include "volume/phantoms.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina {
 namespace {

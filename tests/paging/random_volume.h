@@ -5,7 +5,7 @@
 #include <cstring>
 #include <random>
 
-#include "volume/volume.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina::test {
 

@@ -11,10 +11,10 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <numbers>
 
-#include "reference/reference.h"
+#include "lamina/reference/reference.h"
 #include "support/test_support.h"
-#include "volume/phantoms.h"
-#include "volume/readers.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

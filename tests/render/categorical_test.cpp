@@ -1,4 +1,4 @@
-// Categorical presets on label volumes (issue 17): slice3d and the reference
+// Categorical presets on label volumes: slice3d and the reference
 // classify each voxel's own label, so two labels never blend into a value
 // between them, and slice3d converges to the reference.
 #include <gtest/gtest.h>
@@ -6,11 +6,11 @@
 #include <cstdint>
 #include <cstring>
 
-#include "volume/readers.h"
-#include "reference/reference.h"
+#include "lamina/volume/readers.h"
+#include "lamina/reference/reference.h"
 #include "render/render_test_support.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace lamina {
 namespace {

@@ -7,11 +7,11 @@
 
 #include <cmath>
 
-#include "paging/coarse_level.h"
-#include "render/coarse_render.h"
+#include "lamina/paging/coarse_level.h"
+#include "lamina/render/coarse_render.h"
 #include "render/render_test_support.h"
-#include "render/slice3d.h"
-#include "volume/phantoms.h"
+#include "lamina/render/slice3d/renderer.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina {
 namespace {

@@ -1,4 +1,4 @@
-// ParaView's own presets (issue 17): exported at test time by ParaView itself
+// ParaView's own presets: exported at test time by ParaView itself
 // (tests/data/paraview_presets.py under scripts/paraview_python.sh), every
 // one loads from the exported collection and renders, and every colour map,
 // rescaled to the data range as ParaView applies it, gives ParaView's own
@@ -16,7 +16,7 @@
 
 #include "render/render_test_support.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace lamina {
 namespace {

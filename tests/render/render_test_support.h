@@ -8,11 +8,11 @@
 #include <memory>
 #include <string>
 
-#include "gl/context.h"
-#include "image/image.h"
-#include "render/renderer.h"
-#include "volume/phantoms.h"
-#include "volume/volume.h"
+#include "lamina/gl/context.h"
+#include "lamina/image/image.h"
+#include "lamina/render/renderer.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina::test {
 

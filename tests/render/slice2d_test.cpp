@@ -3,14 +3,14 @@
 // built on demand, and the automatic fallback for a volume past the 3D limit.
 #include <gtest/gtest.h>
 
-#include "common/error.h"
-#include "reference/reference.h"
+#include "lamina/common/error.h"
+#include "lamina/reference/reference.h"
 #include "render/render_test_support.h"
-#include "render/slice2d.h"
+#include "lamina/render/slice2d.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
-#include "volume/phantoms.h"
-#include "volume/readers.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

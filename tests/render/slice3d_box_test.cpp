@@ -6,9 +6,9 @@
 #include <glm/trigonometric.hpp>
 
 #include "render/render_test_support.h"
-#include "render/slice3d.h"
+#include "lamina/render/slice3d/renderer.h"
 #include "support/test_support.h"
-#include "volume/phantoms.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina {
 namespace {

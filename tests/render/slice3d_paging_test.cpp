@@ -1,15 +1,16 @@
 // slice3d paging: a paged volume renders the image of the one-texture path
 // in every mode and view, through a pool of any size, and a volume past the
-// GL 3D-texture limit renders in slice3d and matches the reference.
+// GL 3D-texture limit renders in slice3d and matches the reference; and the
+// texel formats (TexelFormat) of one texture against its pages.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "render/render_test_support.h"
-#include "common/cpu.h"
-#include "reference/reference.h"
-#include "render/slice3d.h"
-#include "volume/phantoms.h"
+#include "lamina/common/cpu.h"
+#include "lamina/reference/reference.h"
+#include "lamina/render/slice3d/renderer.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina {
 namespace {
@@ -223,7 +224,7 @@ class TexelFormatRenderers {
 // voxel, and R16 gives the floats' image (but for float rounding); on a software
 // rasteriser one of them is the default for a volume held in one texture
 // (floats on an Intel CPU), and pages stay R8.
-TEST(Paging, EightBitDataWidenedIsTheR8ImageWithFinerWeights) {
+TEST(TexelFormat, EightBitDataWidenedIsTheR8ImageWithFinerWeights) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29});
   const TransferFunction tf = translucent_tf();
@@ -264,7 +265,7 @@ TEST(Paging, EightBitDataWidenedIsTheR8ImageWithFinerWeights) {
 // image either way (float rounding), at 4 bytes a voxel instead of 2; pages
 // stay R16, and differ from one texture by the float rounding of their
 // texture coordinates (measured up to 2.6e-5, shaded).
-TEST(Paging, SixteenBitDataAsFloatsIsTheR16Image) {
+TEST(TexelFormat, SixteenBitDataAsFloatsIsTheR16Image) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29}, VoxelType::u16);
   TexelFormatRenderers renderers(context, volume, translucent_tf());

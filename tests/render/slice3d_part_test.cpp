@@ -6,12 +6,12 @@
 
 #include <cmath>
 
-#include "common/error.h"
-#include "distributed/volume_parts.h"
-#include "paging/page_fill.h"
+#include "lamina/common/error.h"
+#include "lamina/distributed/volume_parts.h"
+#include "lamina/paging/page_fill.h"
 #include "render/render_test_support.h"
-#include "render/slice3d.h"
-#include "volume/phantoms.h"
+#include "lamina/render/slice3d/renderer.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina {
 namespace {

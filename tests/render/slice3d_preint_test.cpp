@@ -3,11 +3,11 @@
 // voxel reach the accuracy post-classification needs 2 slices per voxel for.
 #include <gtest/gtest.h>
 
-#include "reference/reference.h"
+#include "lamina/reference/reference.h"
 #include "render/render_test_support.h"
 #include "support/test_support.h"
-#include "volume/phantoms.h"
-#include "volume/readers.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -3,12 +3,12 @@
 // falling as the slice count grows.
 #include <gtest/gtest.h>
 
-#include "reference/reference.h"
+#include "lamina/reference/reference.h"
 #include "render/render_test_support.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
-#include "volume/phantoms.h"
-#include "volume/readers.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -6,11 +6,11 @@
 #include <cstdio>
 
 #include "render/render_test_support.h"
-#include "render/slice3d.h"
+#include "lamina/render/slice3d/renderer.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
-#include "volume/phantoms.h"
-#include "volume/readers.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

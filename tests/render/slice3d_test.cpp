@@ -9,14 +9,14 @@
 #include <filesystem>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "common/error.h"
-#include "reference/reference.h"
+#include "lamina/common/error.h"
+#include "lamina/reference/reference.h"
 #include "render/render_test_support.h"
-#include "render/slice3d.h"
+#include "lamina/render/slice3d/renderer.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
-#include "volume/phantoms.h"
-#include "volume/readers.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -7,8 +7,8 @@
 #include <iostream>
 
 #include "render/render_test_support.h"
-#include "render/slice3d.h"
-#include "render/volume_texture.h"
+#include "lamina/render/slice3d/renderer.h"
+#include "lamina/render/volume_texture.h"
 
 namespace lamina {
 namespace {

@@ -8,15 +8,15 @@
 #include <cstring>
 #include <numbers>
 
-#include "common/error.h"
-#include "reference/reference.h"
-#include "render/footprint.h"
+#include "lamina/common/error.h"
+#include "lamina/reference/reference.h"
+#include "lamina/render/footprint.h"
 #include "render/render_test_support.h"
-#include "render/splat.h"
+#include "lamina/render/splat.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
-#include "volume/phantoms.h"
-#include "volume/readers.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {
@@ -235,7 +235,7 @@ TEST(Splat, CtMatchesTheReference) {
   }
 }
 
-// Issue 16: at the bench's sample distances (0.5 and 1 per voxel of the
+// At the bench's sample distances (0.5 and 1 per voxel of the
 // smallest spacing), view and presets, the sheets are no less accurate than
 // slice2d at the same distance. Slice2d's planes cut every cell slab along
 // one axis at its middle; image-aligned sheets fall anywhere in the cells,

@@ -15,12 +15,12 @@
 #include <limits>
 #include <sstream>
 
-#include "common/error.h"
-#include "geometry/slicing.h"
-#include "reference/reference.h"
+#include "lamina/common/error.h"
+#include "lamina/geometry/slicing.h"
+#include "lamina/reference/reference.h"
 #include "stress/stress_support.h"
 #include "support/test_support.h"
-#include "volume/readers.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

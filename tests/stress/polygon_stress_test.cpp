@@ -12,9 +12,9 @@
 #include <iostream>
 #include <random>
 
-#include "geometry/slabs.h"
-#include "geometry/slicing.h"
-#include "render/slice_frame.h"
+#include "lamina/geometry/slabs.h"
+#include "lamina/geometry/slicing.h"
+#include "lamina/render/slice_frame.h"
 #include "stress/stress_support.h"
 
 namespace lamina {

@@ -8,8 +8,8 @@
 #include <iostream>
 #include <random>
 
-#include "reference/reference.h"
-#include "render/renderer.h"
+#include "lamina/reference/reference.h"
+#include "lamina/render/renderer.h"
 #include "stress/stress_support.h"
 
 namespace lamina {

@@ -6,12 +6,12 @@
 #include <cmath>
 #include <random>
 
-#include "geometry/camera.h"
-#include "gl/context.h"
-#include "image/image.h"
-#include "render/renderer.h"
-#include "volume/phantoms.h"
-#include "volume/volume.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/gl/context.h"
+#include "lamina/image/image.h"
+#include "lamina/render/renderer.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina::test {
 

@@ -5,8 +5,8 @@
 #include <cstring>
 
 #include "support/test_support.h"
-#include "transfer/auto_classify.h"
-#include "volume/readers.h"
+#include "lamina/transfer/auto_classify.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

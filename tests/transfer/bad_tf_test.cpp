@@ -4,9 +4,9 @@
 
 #include <filesystem>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace lamina {
 namespace {
@@ -73,7 +73,7 @@ TEST(BadTransferFunctions, ProblemsAreNamed) {
 }
 
 TEST(BadTransferFunctions, ColorSpaceWithANewlineIsQuotedOnOneLine) {
-  // Found by fuzz_transfer_function after 370 k executions (issue 19); the seed
+  // Found by fuzz_transfer_function after 370 k executions; the seed
   // is tests/fuzz/corpus/transfer_function/colorspace_newline.json.
   try {
     parse_transfer_function("{\"ColorSpace\": \"L\\nb\", \"RGBPoints\": [0,0,0,0, 1,1,1,1]}", "t.json");

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "transfer/opacity_correction.h"
+#include "lamina/transfer/opacity_correction.h"
 
 namespace lamina {
 namespace {

@@ -1,11 +1,11 @@
-// ParaView presets meeting a volume (issue 17): colour maps rescaled to the
+// ParaView presets meeting a volume: colour maps rescaled to the
 // data range with ParaView's default opacity, absolute values kept on
 // request, a given opacity, full transfer functions left in data values,
 // categorical presets coloured per label, and preset collections by name.
 #include <gtest/gtest.h>
 
-#include "common/error.h"
-#include "transfer/transfer_function.h"
+#include "lamina/common/error.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace lamina {
 namespace {

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "transfer/preintegration.h"
+#include "lamina/transfer/preintegration.h"
 
 namespace lamina {
 namespace {

@@ -3,9 +3,9 @@
 
 #include <cstring>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace lamina {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "transfer/transfer_table.h"
+#include "lamina/transfer/transfer_table.h"
 
 namespace lamina {
 namespace {

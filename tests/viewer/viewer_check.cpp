@@ -13,7 +13,7 @@
 
 #include <glm/common.hpp>
 
-#include "image/image.h"
+#include "lamina/image/image.h"
 
 namespace {
 

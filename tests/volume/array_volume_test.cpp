@@ -8,8 +8,8 @@
 #include <memory>
 #include <vector>
 
-#include "common/error.h"
-#include "volume/array_volume.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/array_volume.h"
 
 namespace lamina {
 namespace {

@@ -8,9 +8,9 @@
 #include <fstream>
 #include <map>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 #include "support/test_support.h"
-#include "volume/readers.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -7,13 +7,13 @@
 #include <filesystem>
 #include <fstream>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 #include "support/test_support.h"
 #include "volume/file_writers.h"
-#include "volume/mapped_file.h"
-#include "volume/reader_support.h"
-#include "volume/readers.h"
-#include "volume/voxel_cache.h"
+#include "lamina/volume/mapped_file.h"
+#include "lamina/volume/reader_support.h"
+#include "lamina/volume/readers.h"
+#include "lamina/volume/voxel_cache.h"
 
 namespace lamina {
 namespace {

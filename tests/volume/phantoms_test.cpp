@@ -5,10 +5,10 @@
 #include <cstring>
 #include <numbers>
 
-#include "common/error.h"
-#include "volume/gradient.h"
-#include "volume/histogram.h"
-#include "volume/phantoms.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/gradient.h"
+#include "lamina/volume/histogram.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "file_writers.h"
 #include "support/test_support.h"
-#include "volume/readers.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <numbers>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 #include "support/test_support.h"
 #include "volume/file_writers.h"
-#include "volume/readers.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

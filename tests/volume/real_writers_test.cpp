@@ -14,9 +14,9 @@
 #include <set>
 #include <sstream>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 #include "support/test_support.h"
-#include "volume/readers.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

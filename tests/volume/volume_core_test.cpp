@@ -7,9 +7,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <limits>
 
-#include "common/error.h"
-#include "volume/sha256.h"
-#include "volume/volume.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/sha256.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 namespace {

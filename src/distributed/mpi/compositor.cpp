@@ -1,4 +1,4 @@
-#include "distributed/mpi/compositor.h"
+#include "lamina/distributed/mpi/compositor.h"
 
 #include <IceT.h>
 #include <IceTMPI.h>
@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <string>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 namespace {

@@ -20,7 +20,7 @@
 
 #include <vector>
 
-#include "image/image.h"
+#include "lamina/image/image.h"
 
 namespace lamina {
 

@@ -28,16 +28,16 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "cli/args.h"
-#include "cli/commands.h"
-#include "cli/scene_args.h"
-#include "common/error.h"
-#include "distributed/decomposition.h"
-#include "distributed/mpi/compositor.h"
-#include "distributed/volume_parts.h"
-#include "paging/page_fill.h"
-#include "render/slice3d.h"
-#include "transfer/transfer_table.h"
+#include "lamina/cli/args.h"
+#include "lamina/cli/commands.h"
+#include "lamina/cli/scene_args.h"
+#include "lamina/common/error.h"
+#include "lamina/distributed/decomposition.h"
+#include "lamina/distributed/mpi/compositor.h"
+#include "lamina/distributed/volume_parts.h"
+#include "lamina/paging/page_fill.h"
+#include "lamina/render/slice3d/renderer.h"
+#include "lamina/transfer/transfer_table.h"
 
 namespace lamina {
 namespace {

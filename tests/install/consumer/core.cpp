@@ -1,8 +1,8 @@
 // lamina::core alone (no GL): the reference renderer of a phantom.
 #include <cstdio>
 
-#include "reference/reference.h"
-#include "volume/phantoms.h"
+#include <lamina/reference/reference.h>
+#include <lamina/volume/phantoms.h>
 
 int main() {
   const lamina::Volume volume = lamina::make_phantom("blob");

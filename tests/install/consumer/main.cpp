@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <memory>
 
-#include "render/render_session.h"
-#include "volume/phantoms.h"
+#include <lamina/render/render_session.h>
+#include <lamina/volume/phantoms.h>
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;

@@ -74,110 +74,19 @@
 #include <optional>
 #include <string>
 
-#include "geometry/brick_tree.h"
-#include "geometry/bricks.h"
-#include "gl/resources.h"
-#include "render/page_pool.h"
-#include "render/render_target.h"
-#include "render/renderer.h"
-#include "render/slice_frame.h"
-#include "render/transfer_texture.h"
-#include "render/volume_texture.h"
-#include "transfer/preintegration.h"
+#include "lamina/geometry/brick_tree.h"
+#include "lamina/geometry/bricks.h"
+#include "lamina/gl/resources.h"
+#include "lamina/render/page_pool.h"
+#include "lamina/render/render_target.h"
+#include "lamina/render/renderer.h"
+#include "lamina/render/slice3d/options.h"
+#include "lamina/render/slice_frame.h"
+#include "lamina/render/transfer_texture.h"
+#include "lamina/render/volume_texture.h"
+#include "lamina/transfer/preintegration.h"
 
 namespace lamina {
-
-// Pixels whose accumulated opacity exceeds 1 - epsilon are terminated: the
-// image differs from compositing every plane by at most epsilon per channel,
-// a sixteenth of an 8-bit step.
-inline constexpr double kTerminationEpsilon = 1.0 / 4096.0;
-
-enum class Paging { automatic, always };
-
-// How slice3d holds 8- and 16-bit data in texture memory: in its own
-// precision (R8, R16), with 8-bit data widened to R16, or as R32F of the
-// same texel values (render/volume_texture.h, TexelStorage). llvmpipe
-// filters R8 slowest (8-bit weights, and QUANTISE's rounding in front); on
-// an Intel Xeon R32F fastest, then R16; on an AMD EPYC 8-bit data as R16
-// takes 0.74-0.84x the time of R8 at 0.5-2 samples per voxel, as R32F
-// 0.82-1.06x (README: Speed). Wider texels take 2 or 4 bytes a voxel; GPUs
-// filter R8 and R16 at full rate.
-enum class TexelFormat {
-  // On a software rasteriser (Capabilities::software_rasteriser), when the
-  // whole volume fits one texture in the budget and in kWidenedTextureBytes
-  // so widened: float32 on an Intel CPU (host_cpu_is_intel), else r16; in
-  // every other case native. A volume too large for that pages in its own
-  // precision, so that a paged frame samples exactly what one native texture
-  // does (QUANTISE for R8) and a budget holds as many pages as before; only
-  // a distributed part whose padded texture misses its budget pages widened
-  // (float rounding, as 16-bit data pages).
-  automatic,
-  native,
-  r16,      // 8-bit data as R16; 16-bit data stays R16
-  float32,
-};
-
-// The largest texture `automatic` widens integer data into: a volume of
-// 512^3 voxels as floats. Larger volumes gain the same share of a frame for
-// more memory than that.
-inline constexpr int64_t kWidenedTextureBytes = int64_t(512) << 20;
-
-// How early ray termination stops the samples behind an opaque pixel.
-enum class TerminationTest {
-  // framebuffer_fetch where the context has GL_EXT_shader_framebuffer_fetch
-  // (llvmpipe and some other Mesa drivers), else depth_marking.
-  automatic,
-  // Each fragment reads its pixel's composite so far, composites "under" it
-  // in the shader and stops its ray at the opacity one ray through all the
-  // boxes stops at. No marking passes or depth buffer, and every box is one
-  // slab of all its planes: on llvmpipe at 0.5-2 samples per voxel, frames
-  // take 0.74-0.86x the time of depth_marking on the engine, 0.85-0.95x on
-  // the head and 0.87-0.90x on the aneurism (README: Speed).
-  framebuffer_fetch,
-  // Slabs of planes_per_slab planes blended "under"; every
-  // termination_interval planes a full-screen pass writes depth 0 where the
-  // pixel is opaque, and the depth test rejects later fragments there.
-  // Within a slab a ray stops once its box alone makes it that opaque.
-  depth_marking,
-};
-
-struct Slice3dOptions {
-  int brick_size = 8;               // voxels per brick side for empty-space skipping
-  int planes_per_slab = 128;        // lattice planes one fragment composites (geometry/slabs.h); framebuffer_fetch: all
-  TerminationTest termination_test = TerminationTest::automatic;
-  int termination_interval = 128;   // depth_marking: planes between its passes (whole slabs)
-  Paging paging = Paging::automatic;  // automatic: pages only what does not fit one texture in the budget
-  int page_size = 64;               // voxels per page side, rounded up to a multiple of brick_size
-  int64_t max_pages = 0;            // pool slots at most (0: what the texture budget holds)
-  TexelFormat texel_format = TexelFormat::automatic;
-  // Empty-space skipping: each fragment also drops the planes at either end
-  // of its run through a box whose points lie in empty bricks (a box of the
-  // brick tree may hold some, geometry/brick_tree.h), walking the brick grid
-  // from both ends and leaping over the empty space about an empty brick
-  // (geometry/bricks.h, empty_reach). The same image, fewer samples (README:
-  // Speed).
-  bool trim_empty_bricks = true;
-  // With trim_empty_bricks, the walk steps in cells of trim_cell_size
-  // voxels a side instead of bricks, dropping the planes in cells no value
-  // of which shows (a cell of an empty brick shows nothing; 0, or
-  // brick_size and more: bricks only), where a cell spans 2 planes or more
-  // (0.5 samples per voxel at 4-voxel cells). Thin structures leave most of
-  // an occupied brick transparent (on the aneurism at 0.75 samples per
-  // voxel, 92% of the samples lay before the first or after the last
-  // visible one of their run), and even solid ones leave their surfaces'
-  // bricks partly so (README: Speed). Not for pre-integration (its slabs reach past a cell), a paged
-  // volume or a distributed part (the cells' ranges need the whole volume's
-  // voxels).
-  int trim_cell_size = 4;
-  // On a software rasteriser, the one texture holds the volume's axes in the
-  // order that puts its texel rows along the axis the view's rays move along
-  // most (render/volume_texture.h, TexelAxes), laid out again when another
-  // axis takes the lead. The same samples (the filter's float rounding aside);
-  // a ray reads its successive samples from the cache lines it has just
-  // read (README: Speed). Pages and R8 textures (whose filter rounds between
-  // its lerps) keep the volume's order.
-  bool view_aligned_texture = true;
-};
 
 // Distributed rendering (src/distributed): a part of a volume. The renderer
 // keeps the whole volume's geometry, brick grid and brick ranges, so the
@@ -208,10 +117,12 @@ class Slice3dRenderer final : public VolumeRenderer {
   // Keeps a copy of the voxels (pages are filled from them);
   // share_volume keeps the caller's instead.
   void set_volume(const Volume& volume) override;
-  void share_volume(std::shared_ptr<const Volume> volume) override { share_volume(std::move(volume), {}); }
-  // With the brick ranges already found (volume_brick_ranges over
-  // brick_grid(volume), e.g. on a loading thread); empty: found here.
-  void share_volume(std::shared_ptr<const Volume> volume, std::vector<BrickRange> ranges);
+  void share_volume(std::shared_ptr<const Volume> volume) override {
+    share_volume(std::move(volume), std::vector<BrickRange>{});
+  }
+  // With the brick ranges of brick_grid(volume).
+  void share_volume(std::shared_ptr<const Volume> volume, std::vector<BrickRange> ranges) override;
+  void share_volume_with_progress(std::shared_ptr<const Volume> volume, const ProgressFn& progress) override;
   BrickGrid brick_grid(const Volume& volume) const {
     return make_brick_grid(volume.dims, volume.spacing, options_.brick_size);
   }
@@ -226,12 +137,9 @@ class Slice3dRenderer final : public VolumeRenderer {
   // Distributed MIP composites these maxima (src/distributed).
   Image read_mip_maximum();
   unsigned color_texture() const override { return target_.color_texture(); }
-  // Uploads part of what a frame of `world_camera` with `params` needs (the
-  // one texture a chunk of layers at a time, or the view's visible pages
-  // until the pool is full) for about `budget_ms`, and returns the fraction
-  // of it now uploaded: at 1 that frame's draw() uploads nothing. A viewer
-  // calls it between frames so a large upload never freezes it.
-  double upload_step(const Camera& world_camera, const RenderParams& params, double budget_ms);
+  // Uploads the one texture a chunk of layers at a time, or the view's
+  // visible pages until the pool is full.
+  double upload_step(const Camera& world_camera, const RenderParams& params, double budget_ms) override;
 
   // How often each lazily built table was built (tests check nothing is rebuilt needlessly).
   int preintegration_builds() const { return preintegration_builds_; }
@@ -276,7 +184,6 @@ class Slice3dRenderer final : public VolumeRenderer {
   int64_t texture_texel_bytes() const;
   glm::ivec3 texture_dims() const;
   bool fits_one_texture(int64_t budget) const;
-  int64_t texture_budget(const RenderParams& params) const;
   void update_preintegration(double sample_distance);
   static bool uses_corrected_table(const FramePlan& plan, const RenderParams& params);
   void update_corrected_table(double sample_distance);
