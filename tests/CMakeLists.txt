@@ -38,6 +38,10 @@ if(LAMINA_GL)
   lamina_test(test_cli cli LABEL cli LIBS lamina_core)
   lamina_test(test_stress stress LABEL stress LIBS lamina_render)
   lamina_test(test_bench bench LABEL core LIBS lamina_bench)
+  # lamina mesh's files read back by VTK's own readers, and its bad-input lines (python3-vtk9).
+  add_test(NAME mesh_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/surface/mesh_files_test.py
+                                   $<TARGET_FILE:lamina>)
+  set_tests_properties(mesh_files PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 600)
   if(TARGET lamina)
     foreach(t test_cli test_stress test_dicom)
       if(TARGET ${t})

@@ -17,6 +17,7 @@ int render_command(const std::vector<std::string>& args);
 int info_command(const std::vector<std::string>& args);
 int compare_command(const std::vector<std::string>& args);
 int histogram_command(const std::vector<std::string>& args);
+int mesh_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
 int bench_large_command(const std::vector<std::string>& args);  // bench --large
 int presets_command(const std::vector<std::string>& args);

@@ -16,6 +16,7 @@ constexpr const char* kUsage =
     "  info VOLUME       dims, spacing, origin, directions, type, range, histogram\n"
     "  compare A B       error metrics between two PFM/PNG images (one JSON line)\n"
     "  histogram VOLUME  plot the histogram with the transfer function over it\n"
+    "  mesh VOLUME       isosurfaces to a mesh file (PLY, STL, OBJ, glTF)\n"
     "  bench             run time against error for every mode\n"
     "  presets FILE      the names of the presets a ParaView preset file holds\n"
     "Run 'lamina COMMAND --help' for a command's flags.\n";
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     if (command == "info") return lamina::cli::info_command(args);
     if (command == "compare") return lamina::cli::compare_command(args);
     if (command == "histogram") return lamina::cli::histogram_command(args);
+    if (command == "mesh") return lamina::cli::mesh_command(args);
     if (command == "bench") return lamina::cli::bench_command(args);
     if (command == "presets") return lamina::cli::presets_command(args);
     if (command == "--help" || command == "-h" || command == "help") {

@@ -1,0 +1,100 @@
+// lamina mesh VOLUME --iso V[,V2,...] --out FILE: the isosurfaces of the
+// trilinear interpolant as one mesh file (PLY, STL, OBJ or glTF by extension);
+// --json prints one line with the mesh's counts and topology checks.
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "common/error.h"
+#include "common/parallel.h"
+#include "surface/isosurface.h"
+#include "surface/mesh_io.h"
+#include "surface/mesh_topology.h"
+
+namespace lamina::cli {
+
+namespace {
+
+std::vector<double> parse_isovalues(const std::string& text) {
+  std::vector<double> values;
+  std::stringstream list(text);
+  for (std::string item; std::getline(list, item, ',');) values.push_back(parse_double("--iso", item));
+  if (values.empty()) throw_usage("--iso", "expected one or more isovalues, e.g. --iso 500 or --iso 300,900");
+  return values;
+}
+
+std::string number(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+int mesh_command(const std::vector<std::string>& args) {
+  std::string path, iso_text, out;
+  bool json = false, face_normals = false;
+  int threads = 0;
+  RawFlags raw;
+  ArrayFlags array;
+  FlagParser parser("lamina mesh");
+  parser.positional("VOLUME", &path, true, "volume file or phantom:NAME");
+  parser.option("iso", &iso_text, "isovalue(s) in data values, comma-separated (required)");
+  parser.option("out", &out, "mesh file: .ply, .stl, .obj or .glb (required unless --json)");
+  parser.flag("json", &json, "print one JSON line: counts, topology checks, extraction time");
+  parser.flag("face-normals", &face_normals, "normals from the triangles instead of the volume's gradient");
+  parser.option("threads", &threads, "extraction threads (default: every core)");
+  add_raw_flags(parser, raw);
+  add_array_flags(parser, array);
+  if (!parser.parse(args)) return 0;
+  if (!parser.given("iso")) throw_usage("--iso", "required (e.g. --iso 500)");
+  if (out.empty() && !json) throw_usage("--out", "required unless --json (e.g. --out surface.ply)");
+  if (threads < 0) throw_usage("--threads", "expected 0 (every core) or more");
+  isosurface_params params;
+  params.isovalues = parse_isovalues(iso_text);
+  params.normals = face_normals ? surface_normals::faces : surface_normals::gradient;
+  params.threads = threads;
+  if (!out.empty()) mesh_format_of(out);
+
+  const Volume volume = load_volume_argument(path, raw_params(parser, raw), read_params(array, raw));
+  const ValueRange range = data_range(volume);
+  for (double iso : params.isovalues)
+    if (!(iso >= range.min && iso <= range.max))
+      throw_bad_input(volume.source, "the isovalue " + number(iso) + " is outside the data range [" +
+                                         number(range.min) + ", " + number(range.max) + "]");
+
+  const auto start = std::chrono::steady_clock::now();
+  const surface_mesh mesh = extract_isosurface(volume, params);
+  const double extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  for (size_t s = 0; s < params.isovalues.size(); ++s)
+    if (mesh.surface_first_triangle[s + 1] == mesh.surface_first_triangle[s])
+      throw_bad_input(volume.source, "no surface at the isovalue " + number(params.isovalues[s]) +
+                                         " (no sample pair crosses it)");
+  if (!out.empty()) write_mesh(out, mesh);
+
+  if (json) {
+    const mesh_topology t = measure_topology(mesh.positions, mesh.triangles);
+    nlohmann::json line = {{"volume", volume.source},
+                           {"isovalues", params.isovalues},
+                           {"vertices", mesh.positions.size()},
+                           {"triangles", mesh.triangles.size()},
+                           {"components", t.components},
+                           {"euler_characteristic", t.euler_characteristic()},
+                           {"boundary_edges", t.boundary_edges},
+                           {"nonmanifold_edges", t.nonmanifold_edges},
+                           {"degenerate_triangles", t.degenerate_triangles},
+                           {"extract_ms", extract_ms},
+                           {"threads", worker_count(threads)}};
+    if (!out.empty()) line["out"] = out;
+    std::cout << line.dump() << "\n";
+  } else {
+    std::cout << out << "\n";
+  }
+  return 0;
+}
+
+}  // namespace lamina::cli
