@@ -39,7 +39,7 @@ from ._lamina import (  # noqa: F401
 from . import _lamina
 
 __all__ = [
-    "Error", "GLError", "Image", "Renderer", "TransferFunction", "Volume", "compare", "encode_png",
+    "Error", "GLError", "Image", "Renderer", "TransferFunction", "Volume", "compare", "encode_png", "isosurface",
     "load_transfer_function", "parse_transfer_function", "phantom_names", "preset_names", "read_image",
     "read_volume", "reference", "render", "transfer_function", "write_pfm", "write_png",
 ]
@@ -52,6 +52,21 @@ def _frame_params(mode="slice3d", azimuth=0.0, elevation=0.0, zoom=1.0, perspect
         raise Error("slices: give either slices or sample_distance, not both")
     return _lamina._frame_params(mode, azimuth, elevation, zoom, perspective, width, height, shading, mip,
                                  preintegrated, slices, sample_distance, framebuffer, skip, count_samples, frames)
+
+
+def isosurface(volume, level, face_normals=False, threads=0):
+    """The isosurface of the trilinear interpolant at `level` (or at each of a
+    list of levels, in one mesh) as (vertices, faces, normals): float32 (V, 3)
+    world positions in (x, y, z) order, uint32 (F, 3) vertex indices, float32
+    (V, 3) unit normals pointing from the inside (values >= level) out.
+    Unlike skimage.measure.marching_cubes, vertices are (x, y, z) world
+    coordinates (spacing, origin and direction applied), not array indices.
+    The topology is that of the trilinear interpolant (the asymptotic decider
+    on faces, Marching Cubes 33's interior tests).
+
+    volume: a lamina.Volume or a (z, y, x) numpy array."""
+    levels = [float(v) for v in level] if hasattr(level, "__iter__") else [float(level)]
+    return _lamina._isosurface(_as_volume(volume), levels, face_normals, threads)
 
 
 def _as_volume(volume):

@@ -16,6 +16,7 @@
 #include "common/error.h"
 #include "image/image.h"
 #include "render/render_session.h"
+#include "surface/isosurface.h"
 #include "transfer/transfer_function.h"
 #include "volume/array_volume.h"
 #include "volume/phantoms.h"
@@ -458,6 +459,27 @@ Non-finite float values are rejected (lamina.Error).
         "raw_type) or phantom:NAME. array / component: which array of a VTK file (default: the active scalars;\n"
         "a vector's magnitude unless component=N); series: which series of a DICOM folder (index or UID).");
   m.def("phantom_names", &phantom_names);
+  m.def(
+      "_isosurface",
+      [](const std::shared_ptr<Volume>& volume, const std::vector<double>& levels, bool face_normals, int threads) {
+        isosurface_params params;
+        params.isovalues = levels;
+        params.normals = face_normals ? surface_normals::faces : surface_normals::gradient;
+        params.threads = threads;
+        surface_mesh mesh;
+        {
+          py::gil_scoped_release release;
+          mesh = extract_isosurface(*volume, params);
+        }
+        const py::ssize_t nv = py::ssize_t(mesh.positions.size()), nf = py::ssize_t(mesh.triangles.size());
+        py::array_t<float> vertices({nv, py::ssize_t(3)}), normals({nv, py::ssize_t(3)});
+        py::array_t<uint32_t> faces({nf, py::ssize_t(3)});
+        if (nv) std::memcpy(vertices.mutable_data(), mesh.positions.data(), size_t(nv) * 12);
+        if (nv) std::memcpy(normals.mutable_data(), mesh.normals.data(), size_t(nv) * 12);
+        if (nf) std::memcpy(faces.mutable_data(), mesh.triangles.data(), size_t(nf) * 12);
+        return py::make_tuple(vertices, faces, normals);
+      },
+      py::arg("volume"), py::arg("levels"), py::arg("face_normals") = false, py::arg("threads") = 0);
 
   py::class_<TransferFunction>(m, "TransferFunction", R"doc(
 A transfer function (SPEC 2), evaluated exactly as VTK does.

@@ -47,12 +47,16 @@ bool share_low_face(int e1, int e2) { return (edge_faces(e1) & edge_faces(e2) & 
 bool share_face(int e1, int e2) { return (edge_faces(e1) & edge_faces(e2)) != 0; }
 
 // Face f's corners as a square: c00, c10, c01, c11 (diagonals {c00, c11} and {c10, c01}).
-std::array<int, 4> face_square(int f) {
+constexpr std::array<int, 4> make_face_square(int f) {
   const int axis = f / 2, side = f % 2;
   const int b1 = (axis + 1) % 3, b2 = (axis + 2) % 3;
   const int base = side << axis;
   return {base, base | 1 << b1, base | 1 << b2, base | 1 << b1 | 1 << b2};
 }
+constexpr std::array<std::array<int, 4>, 6> kFaceSquares = {make_face_square(0), make_face_square(1),
+                                                            make_face_square(2), make_face_square(3),
+                                                            make_face_square(4), make_face_square(5)};
+const std::array<int, 4>& face_square(int f) { return kFaceSquares[size_t(f)]; }
 
 bool is_inside(uint8_t inside, int c) { return (inside >> c) & 1; }
 
@@ -333,22 +337,26 @@ void triangulate_tube(const int* a, int m, const int* b_forward, int n, cell_tri
 }  // namespace
 
 uint8_t ambiguous_faces(uint8_t inside) {
-  uint8_t mask = 0;
-  for (int f = 0; f < 6; ++f) {
-    const auto q = face_square(f);
-    const bool a = is_inside(inside, q[0]), d = is_inside(inside, q[3]);
-    const bool b = is_inside(inside, q[1]), c = is_inside(inside, q[2]);
-    if (a == d && b == c && a != b) mask |= uint8_t(1 << f);
-  }
-  return mask;
+  static const std::array<uint8_t, 256> table = [] {
+    std::array<uint8_t, 256> masks{};
+    for (int pattern = 0; pattern < 256; ++pattern)
+      for (int f = 0; f < 6; ++f) {
+        const auto& q = face_square(f);
+        const bool a = is_inside(uint8_t(pattern), q[0]), d = is_inside(uint8_t(pattern), q[3]);
+        const bool b = is_inside(uint8_t(pattern), q[1]), c = is_inside(uint8_t(pattern), q[2]);
+        if (a == d && b == c && a != b) masks[size_t(pattern)] |= uint8_t(1 << f);
+      }
+    return masks;
+  }();
+  return table[inside];
 }
 
 uint8_t face_joins(const double v[8], uint8_t inside) {
   const uint8_t ambiguous = ambiguous_faces(inside);
   uint8_t joins = 0;
-  for (int f = 0; f < 6; ++f) {
+  for (int f = 0; ambiguous >> f; ++f) {
     if (!((ambiguous >> f) & 1)) continue;
-    const auto q = face_square(f);
+    const auto& q = face_square(f);
     const double d00_11 = v[q[0]] * v[q[3]], d10_01 = v[q[1]] * v[q[2]];
     const bool inside_is_00_11 = is_inside(inside, q[0]);
     // Saddle value >= isovalue  <=>  product of the inside diagonal >= product of the outside one.

@@ -51,10 +51,6 @@ struct shifted_field {
     const double f = sign * (double(load<T>(data, index)) - iso_stored);
     return f == 0 ? kRaisedZero : f;
   }
-  void row(int64_t j, int64_t k, double* out) const {
-    const size_t base = size_t(dims.x) * (size_t(j) + size_t(dims.y) * size_t(k));
-    for (int i = 0; i < dims.x; ++i) out[i] = at(base + i);
-  }
 };
 
 // Where the volume sits in the world, and how its gradient is taken.
@@ -112,21 +108,34 @@ surface_vertex edge_vertex(const shifted_field<T>& f, const placement& place, gl
   return v;
 }
 
-// Rows of samples as shifted values, loaded on first use.
+// The sides of a row of samples, classified on first use: pair[i] =
+// inside(i) | inside(i + 1) << 1, so a cell's corner pattern is four byte
+// loads; shifted values are read only at cut edges.
 struct row_buffer {
-  std::vector<double> values;
+  std::vector<uint8_t> pair;
+  size_t base = 0;  // the row's first sample
   int64_t j = -1, k = -1;
 };
 
 template <typename T>
-const double* row_values(row_buffer& buffer, const shifted_field<T>& f, int64_t j, int64_t k) {
+const row_buffer* row_values(row_buffer& buffer, const shifted_field<T>& f, int64_t j, int64_t k) {
   if (buffer.j != j || buffer.k != k) {
-    buffer.values.resize(size_t(f.dims.x));
-    f.row(j, k, buffer.values.data());
+    const int nx = f.dims.x;
+    buffer.pair.resize(size_t(nx) + 1);
+    buffer.base = size_t(nx) * (size_t(j) + size_t(f.dims.y) * size_t(k));
+    // Inside: sign * (s - iso) >= 0, compared in the stored type's values.
+    const double iso = f.iso_stored;
+    uint8_t* side = buffer.pair.data();
+    if (f.sign > 0)
+      for (int i = 0; i < nx; ++i) side[i] = double(load<T>(f.data, buffer.base + i)) >= iso;
+    else
+      for (int i = 0; i < nx; ++i) side[i] = double(load<T>(f.data, buffer.base + i)) <= iso;
+    side[nx] = 0;
+    for (int i = 0; i < nx; ++i) side[i] = uint8_t(side[i] | side[i + 1] << 1);
     buffer.j = j;
     buffer.k = k;
   }
-  return buffer.values.data();
+  return &buffer;
 }
 
 // The shifted value range of each sample row, from the stored range of each row.
@@ -236,10 +245,10 @@ class isosurface_pass {
   struct layer_rows {
     row_buffer buffers[4];
     // Rows (j, k), (j + 1, k), (j, k + 1), (j + 1, k + 1): row (y, z) of a cell row.
-    const double* get(const shifted_field<T>& f, int64_t j, int64_t k, int y, int z) {
+    const row_buffer* buffer(const shifted_field<T>& f, int64_t j, int64_t k, int y, int z) {
       const int64_t rj = j + y, rk = k + z;
       for (auto& b : buffers)
-        if (b.j == rj && b.k == rk) return b.values.data();
+        if (b.j == rj && b.k == rk) return &b;
       // Evict a buffer this cell row does not use.
       for (auto& b : buffers)
         if (b.j < j || b.j > j + 1 || b.k < k || b.k > k + 1) return row_values(b, f, rj, rk);
@@ -247,18 +256,17 @@ class isosurface_pass {
     }
   };
 
-  // The cell (i, j, k)'s shifted corner values and configuration.
-  static cell_config configure(const double* rows[2][2], int64_t i, double v[8]) {
-    cell_config config;
-    for (int c = 0; c < kCellCorners; ++c) {
-      v[c] = rows[(c >> 1) & 1][c >> 2][i + (c & 1)];
-      config.inside |= uint8_t((v[c] >= 0) << c);
-    }
-    return config;
+  // The corner pattern of cell i of a cell row: bit c = x | y << 1 | z << 2.
+  static uint8_t corner_pattern(const row_buffer* rows[2][2], int64_t i) {
+    return uint8_t(rows[0][0]->pair[i] | rows[1][0]->pair[i] << 2 | rows[0][1]->pair[i] << 4 |
+                   rows[1][1]->pair[i] << 6);
+  }
+  // The cell's shifted corner values.
+  void corner_values(const row_buffer* rows[2][2], int64_t i, double v[8]) const {
+    for (int c = 0; c < kCellCorners; ++c) v[c] = field_.at(rows[(c >> 1) & 1][c >> 2]->base + size_t(i + (c & 1)));
   }
 
   static const cell_triangulation* triangulate(cell_config config, const double v[8]) {
-    if (config.inside == 0 || config.inside == 0xff) return nullptr;
     config.face_join = face_joins(v, config.inside);
     const cell_triangulation* t = &triangulation_of(config);
     if (t->needs_interior) {
@@ -275,35 +283,33 @@ class isosurface_pass {
       const size_t r = size_t(j + int64_t(n.y) * k);
       // Cut edges starting on row (j, k).
       if (rows_cross(j, j, k, k)) {
-        const double* a = rows.get(field_, j, k, 0, 0);
+        const uint8_t* a = rows.buffer(field_, j, k, 0, 0)->pair.data();
         uint32_t cuts = 0;
-        for (int i = 0; i + 1 < n.x; ++i) cuts += (a[i] >= 0) != (a[i + 1] >= 0);
+        for (int i = 0; i + 1 < n.x; ++i) cuts += (a[i] ^ a[i] >> 1) & 1;
         counts.cut_x[r] = cuts;
       }
-      if (j + 1 < n.y && rows_cross(j, j + 1, k, k)) {
-        const double* a = rows.get(field_, j, k, 0, 0);
-        const double* b = rows.get(field_, j, k, 1, 0);
+      auto count_across = [&](int y, int z) {
+        const uint8_t* a = rows.buffer(field_, j, k, 0, 0)->pair.data();
+        const uint8_t* b = rows.buffer(field_, j, k, y, z)->pair.data();
         uint32_t cuts = 0;
-        for (int i = 0; i < n.x; ++i) cuts += (a[i] >= 0) != (b[i] >= 0);
-        counts.cut_y[r] = cuts;
-      }
-      if (k + 1 < n.z && rows_cross(j, j, k, k + 1)) {
-        const double* a = rows.get(field_, j, k, 0, 0);
-        const double* b = rows.get(field_, j, k, 0, 1);
-        uint32_t cuts = 0;
-        for (int i = 0; i < n.x; ++i) cuts += (a[i] >= 0) != (b[i] >= 0);
-        counts.cut_z[r] = cuts;
-      }
+        for (int i = 0; i < n.x; ++i) cuts += (a[i] ^ b[i]) & 1;
+        return cuts;
+      };
+      if (j + 1 < n.y && rows_cross(j, j + 1, k, k)) counts.cut_y[r] = count_across(1, 0);
+      if (k + 1 < n.z && rows_cross(j, j, k, k + 1)) counts.cut_z[r] = count_across(0, 1);
       // The cells of cell row (j, k).
       if (j + 1 < n.y && k + 1 < n.z && rows_cross(j, j + 1, k, k + 1)) {
-        const double* cell_rows[2][2];
+        const row_buffer* cell_rows[2][2];
         for (int y = 0; y < 2; ++y)
-          for (int z = 0; z < 2; ++z) cell_rows[y][z] = rows.get(field_, j, k, y, z);
+          for (int z = 0; z < 2; ++z) cell_rows[y][z] = rows.buffer(field_, j, k, y, z);
         uint32_t triangles = 0, extras = 0;
         for (int64_t i = 0; i + 1 < n.x; ++i) {
+          cell_config config;
+          config.inside = corner_pattern(cell_rows, i);
+          if (config.inside == 0 || config.inside == 0xff) continue;
           double v[8];
-          const cell_triangulation* t = triangulate(configure(cell_rows, i, v), v);
-          if (!t) continue;
+          corner_values(cell_rows, i, v);
+          const cell_triangulation* t = triangulate(config, v);
           triangles += t->triangle_count;
           extras += t->extra_count;
         }
@@ -326,23 +332,23 @@ class isosurface_pass {
       const size_t r = size_t(j + int64_t(n.y) * k);
       // Step 1: the vertices of the edges starting on row (j, k): x, then y, then z.
       uint64_t next = vertex_base + counts.first_vertex[r];
-      auto write_edges = [&](uint32_t cuts, int axis, const double* a, const double* b) {
-        if (cuts == 0) return;
+      auto write_edges = [&](int axis, const row_buffer* a, const row_buffer* b) {
         for (int64_t i = 0; i < n.x - (axis == 0); ++i) {
-          const double f0 = a[i], f1 = axis == 0 ? a[i + 1] : b[i];
-          if ((f0 >= 0) == (f1 >= 0)) continue;
+          const bool cut = axis == 0 ? (a->pair[i] ^ a->pair[i] >> 1) & 1 : (a->pair[i] ^ b->pair[i]) & 1;
+          if (!cut) continue;
+          const double f0 = field_.at(a->base + i), f1 = field_.at(axis == 0 ? a->base + i + 1 : b->base + i);
           put_vertex(mesh, next++, edge_vertex(field_, place_, {i, j, k}, axis, f0, f1));
         }
       };
-      if (counts.cut_x[r]) write_edges(counts.cut_x[r], 0, rows.get(field_, j, k, 0, 0), nullptr);
-      if (counts.cut_y[r]) write_edges(counts.cut_y[r], 1, rows.get(field_, j, k, 0, 0), rows.get(field_, j, k, 1, 0));
-      if (counts.cut_z[r]) write_edges(counts.cut_z[r], 2, rows.get(field_, j, k, 0, 0), rows.get(field_, j, k, 0, 1));
+      if (counts.cut_x[r]) write_edges(0, rows.buffer(field_, j, k, 0, 0), nullptr);
+      if (counts.cut_y[r]) write_edges(1, rows.buffer(field_, j, k, 0, 0), rows.buffer(field_, j, k, 1, 0));
+      if (counts.cut_z[r]) write_edges(2, rows.buffer(field_, j, k, 0, 0), rows.buffer(field_, j, k, 0, 1));
       if (j + 1 >= n.y || k + 1 >= n.z || counts.triangles[r] == 0) continue;
       // Step 2: the triangles of cell row (j, k). Edge e's vertex is its row's
       // first vertex of that axis plus the number of cut edges before it in the row.
-      const double* cell_rows[2][2];
+      const row_buffer* cell_rows[2][2];
       for (int y = 0; y < 2; ++y)
-        for (int z = 0; z < 2; ++z) cell_rows[y][z] = rows.get(field_, j, k, y, z);
+        for (int z = 0; z < 2; ++z) cell_rows[y][z] = rows.buffer(field_, j, k, y, z);
       // Edge groups: x-edges of rows (y, z); y-edges of rows (0, z) at x; z-edges of rows (y, 0) at x.
       uint64_t x_next[4], y_next[2], z_next[2];
       for (int e = 0; e < 4; ++e) {
@@ -360,9 +366,13 @@ class isosurface_pass {
       uint64_t extra_next = vertex_base + counts.first_extra[r];
       uint64_t triangle_next = triangle_base + counts.first_triangle[r];
       for (int64_t i = 0; i + 1 < n.x; ++i) {
+        cell_config config;
+        config.inside = corner_pattern(cell_rows, i);
+        // A cell with no cut edge advances no rank.
+        if (config.inside == 0 || config.inside == 0xff) continue;
         double v[8];
-        const cell_config config = configure(cell_rows, i, v);
-        auto cut = [&](int e) { return (v[kEdgeCorners[e][0]] >= 0) != (v[kEdgeCorners[e][1]] >= 0); };
+        corner_values(cell_rows, i, v);
+        auto cut = [&](int e) { return ((config.inside >> kEdgeCorners[e][0]) ^ (config.inside >> kEdgeCorners[e][1])) & 1; };
         uint64_t id[kCellEdges + kMaxExtraVertices];
         for (int e = 0; e < 4; ++e) id[e] = x_next[e];
         for (int e = 4; e < 8; ++e) id[e] = y_next[(e - 4) >> 1] + ((e & 1) && cut(e - 1) ? 1 : 0);
