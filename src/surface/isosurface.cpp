@@ -17,6 +17,8 @@
 #include <glm/mat3x3.hpp>
 #include <limits>
 #include <numeric>
+#include <type_traits>
+#include <utility>
 
 #include "common/error.h"
 #include "common/parallel.h"
@@ -114,6 +116,9 @@ surface_vertex edge_vertex(const shifted_field<T>& f, const placement& place, gl
 struct row_buffer {
   std::vector<uint8_t> pair;
   size_t base = 0;  // the row's first sample
+  // The first and last x-edge the surface cuts (first > last: none), so that
+  // a cell row only visits the cells between its rows' cuts (flying edges' trimming).
+  int first_cut = 0, last_cut = -1;
   int64_t j = -1, k = -1;
 };
 
@@ -123,14 +128,39 @@ const row_buffer* row_values(row_buffer& buffer, const shifted_field<T>& f, int6
     const int nx = f.dims.x;
     buffer.pair.resize(size_t(nx) + 1);
     buffer.base = size_t(nx) * (size_t(j) + size_t(f.dims.y) * size_t(k));
-    // Inside: sign * (s - iso) >= 0, compared in the stored type's values.
-    const double iso = f.iso_stored;
+    // Inside: sign * (s - iso) >= 0. Integer samples compare with the
+    // isovalue rounded into their type (s >= ceil(iso), or s <= floor(iso) for a
+    // negative slope), which decides the same and runs as plain byte compares.
     uint8_t* side = buffer.pair.data();
-    if (f.sign > 0)
-      for (int i = 0; i < nx; ++i) side[i] = double(load<T>(f.data, buffer.base + i)) >= iso;
-    else
-      for (int i = 0; i < nx; ++i) side[i] = double(load<T>(f.data, buffer.base + i)) <= iso;
-    side[nx] = 0;
+    if constexpr (std::is_integral_v<T>) {
+      const double lo = double(std::numeric_limits<T>::min()), hi = double(std::numeric_limits<T>::max());
+      if (f.sign > 0) {
+        const double c = std::ceil(f.iso_stored);
+        if (c > hi) std::fill(side, side + nx, uint8_t(0));
+        else {
+          const T t = T(std::max(c, lo));
+          for (int i = 0; i < nx; ++i) side[i] = load<T>(f.data, buffer.base + i) >= t;
+        }
+      } else {
+        const double c = std::floor(f.iso_stored);
+        if (c < lo) std::fill(side, side + nx, uint8_t(0));
+        else {
+          const T t = T(std::min(c, hi));
+          for (int i = 0; i < nx; ++i) side[i] = load<T>(f.data, buffer.base + i) <= t;
+        }
+      }
+    } else {
+      const double iso = f.iso_stored;
+      if (f.sign > 0)
+        for (int i = 0; i < nx; ++i) side[i] = double(load<T>(f.data, buffer.base + i)) >= iso;
+      else
+        for (int i = 0; i < nx; ++i) side[i] = double(load<T>(f.data, buffer.base + i)) <= iso;
+    }
+    side[nx] = side[nx - 1];
+    buffer.first_cut = 0;
+    while (buffer.first_cut < nx && side[buffer.first_cut] == side[buffer.first_cut + 1]) ++buffer.first_cut;
+    buffer.last_cut = nx - 1;
+    while (buffer.last_cut >= 0 && side[buffer.last_cut] == side[buffer.last_cut + 1]) --buffer.last_cut;
     for (int i = 0; i < nx; ++i) side[i] = uint8_t(side[i] | side[i + 1] << 1);
     buffer.j = j;
     buffer.k = k;
@@ -261,6 +291,26 @@ class isosurface_pass {
     return uint8_t(rows[0][0]->pair[i] | rows[1][0]->pair[i] << 2 | rows[0][1]->pair[i] << 4 |
                    rows[1][1]->pair[i] << 6);
   }
+  // The cells of a cell row that can be cut: outside the span of its rows'
+  // x-cuts every cell has the pattern of the span's end cells, so those runs
+  // are skipped whole when that pattern is all inside or all outside.
+  static std::pair<int64_t, int64_t> cell_span(const row_buffer* rows[2][2], int nx) {
+    int first = nx, last = -1;
+    for (int y = 0; y < 2; ++y)
+      for (int z = 0; z < 2; ++z) {
+        first = std::min(first, rows[y][z]->first_cut);
+        last = std::max(last, rows[y][z]->last_cut);
+      }
+    auto uniform = [&](int64_t i) {
+      const uint8_t p = corner_pattern(rows, i);
+      return p == 0 || p == 0xff;
+    };
+    if (last < 0) return uniform(0) ? std::pair<int64_t, int64_t>{0, 0} : std::pair<int64_t, int64_t>{0, nx - 1};
+    const int64_t begin = uniform(0) ? first : 0;
+    const int64_t end = uniform(nx - 2) ? last + 1 : nx - 1;
+    return {begin, end};
+  }
+
   // The cell's shifted corner values.
   void corner_values(const row_buffer* rows[2][2], int64_t i, double v[8]) const {
     for (int c = 0; c < kCellCorners; ++c) v[c] = field_.at(rows[(c >> 1) & 1][c >> 2]->base + size_t(i + (c & 1)));
@@ -303,7 +353,8 @@ class isosurface_pass {
         for (int y = 0; y < 2; ++y)
           for (int z = 0; z < 2; ++z) cell_rows[y][z] = rows.buffer(field_, j, k, y, z);
         uint32_t triangles = 0, extras = 0;
-        for (int64_t i = 0; i + 1 < n.x; ++i) {
+        const auto [begin, end] = cell_span(cell_rows, n.x);
+        for (int64_t i = begin; i < end; ++i) {
           cell_config config;
           config.inside = corner_pattern(cell_rows, i);
           if (config.inside == 0 || config.inside == 0xff) continue;
@@ -365,7 +416,8 @@ class isosurface_pass {
       }
       uint64_t extra_next = vertex_base + counts.first_extra[r];
       uint64_t triangle_next = triangle_base + counts.first_triangle[r];
-      for (int64_t i = 0; i + 1 < n.x; ++i) {
+      const auto [begin, end] = cell_span(cell_rows, n.x);
+      for (int64_t i = begin; i < end; ++i) {
         cell_config config;
         config.inside = corner_pattern(cell_rows, i);
         // A cell with no cut edge advances no rank.
