@@ -29,8 +29,9 @@ mpi=(libopenmpi-dev openmpi-bin paraview-dev)
 python=(pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest)
 # Files written by the tools users have, and the peers the results are
 # checked against: VTK's writers and mappers, teem's unu, pydicom's DICOM
-# files, ParaView's presets and pvbatch.
-peers=(python3-vtk9 teem-apps python3-pydicom paraview)
+# files, ParaView's presets and pvbatch; scikit-image's marching cubes and
+# GNU time for the isosurface benchmark.
+peers=(python3-vtk9 python3-skimage time teem-apps python3-pydicom paraview)
 
 case $group in
   render) packages=("${build[@]}" "${gl[@]}" "${libraries[@]}") ;;
