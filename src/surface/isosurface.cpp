@@ -6,8 +6,9 @@
 //   2. prefix sums give each row its first vertex and first triangle;
 //   3. write: each row writes its vertices and each cell row its triangles,
 //      naming an edge's vertex by its row's first vertex plus its rank in the row.
-// Rows whose value range holds no crossing are skipped without reading them
-// (a memory-mapped volume is only paged in where the surface is).
+// A first pass takes every row's value range (once for all isovalues); the
+// passes of an isovalue skip rows whose range holds no crossing, and visit
+// only the cells between a cell row's first and last x-cut.
 #include "surface/isosurface.h"
 
 #include <algorithm>

@@ -226,6 +226,24 @@ TEST(Isosurface, OneAndManyThreadsGiveTheSameBytes) {
   ASSERT_EQ(one.surface_first_triangle.size(), 4u);
 }
 
+TEST(Isosurface, FaceNormalsAgreeWithTheGradientAndTheWinding) {
+  // Triangles are wound counter-clockwise seen from outside, so the face
+  // normals and the gradient normals point the same way.
+  PhantomParams phantom;
+  phantom.dims = glm::ivec3(48);
+  const Volume volume = make_gaussian_blob(phantom);
+  isosurface_params params;
+  params.isovalues = {0.4};
+  const surface_mesh gradient = extract_isosurface(volume, params);
+  params.normals = surface_normals::faces;
+  const surface_mesh faces = extract_isosurface(volume, params);
+  ASSERT_EQ(gradient.normals.size(), faces.normals.size());
+  double worst = 1;
+  for (size_t v = 0; v < faces.normals.size(); ++v)
+    worst = std::min(worst, double(glm::dot(gradient.normals[v], faces.normals[v])));
+  EXPECT_GT(worst, 0.95);
+}
+
 TEST(Isosurface, RescaleAndTypesGiveTheDataValueSurface) {
   // u8 stored with slope -2 and intercept 100: data >= 60 is stored <= 20.
   const glm::ivec3 n(16);
