@@ -317,7 +317,15 @@ class isosurface_pass {
     for (int c = 0; c < kCellCorners; ++c) v[c] = field_.at(rows[(c >> 1) & 1][c >> 2]->base + size_t(i + (c & 1)));
   }
 
-  static const cell_triangulation* triangulate(cell_config config, const double v[8]) {
+  // The triangulation of a cut cell. The corner values are read (into v) only
+  // where a decider needs them: an ambiguous face or the interior joins.
+  const cell_triangulation* triangulate(cell_config config, const row_buffer* rows[2][2], int64_t i,
+                                        double v[8]) const {
+    if (ambiguous_faces(config.inside) == 0) {
+      const cell_triangulation* t = &triangulation_of(config);
+      if (!t->needs_interior) return t;
+    }
+    corner_values(rows, i, v);
     config.face_join = face_joins(v, config.inside);
     const cell_triangulation* t = &triangulation_of(config);
     if (t->needs_interior) {
@@ -360,8 +368,7 @@ class isosurface_pass {
           config.inside = corner_pattern(cell_rows, i);
           if (config.inside == 0 || config.inside == 0xff) continue;
           double v[8];
-          corner_values(cell_rows, i, v);
-          const cell_triangulation* t = triangulate(config, v);
+          const cell_triangulation* t = triangulate(config, cell_rows, i, v);
           triangles += t->triangle_count;
           extras += t->extra_count;
         }
@@ -424,13 +431,13 @@ class isosurface_pass {
         // A cell with no cut edge advances no rank.
         if (config.inside == 0 || config.inside == 0xff) continue;
         double v[8];
-        corner_values(cell_rows, i, v);
         auto cut = [&](int e) { return ((config.inside >> kEdgeCorners[e][0]) ^ (config.inside >> kEdgeCorners[e][1])) & 1; };
         uint64_t id[kCellEdges + kMaxExtraVertices];
         for (int e = 0; e < 4; ++e) id[e] = x_next[e];
         for (int e = 4; e < 8; ++e) id[e] = y_next[(e - 4) >> 1] + ((e & 1) && cut(e - 1) ? 1 : 0);
         for (int e = 8; e < 12; ++e) id[e] = z_next[(e - 8) >> 1] + ((e & 1) && cut(e - 1) ? 1 : 0);
-        if (const cell_triangulation* t = triangulate(config, v)) {
+        if (const cell_triangulation* t = triangulate(config, cell_rows, i, v)) {
+          if (t->extra_count) corner_values(cell_rows, i, v);
           for (int x = 0; x < t->extra_count; ++x) {
             id[kCellEdges + x] = extra_next;
             put_vertex(mesh, extra_next++, extra_vertex(v, i, j, k, t->extra_edges[x]));
