@@ -7,12 +7,12 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cli/commands.h"
-#include "common/error.h"
-#include "common/parallel.h"
-#include "surface/isosurface.h"
-#include "surface/mesh_io.h"
-#include "surface/mesh_topology.h"
+#include "lamina/cli/commands.h"
+#include "lamina/common/error.h"
+#include "lamina/common/parallel.h"
+#include "lamina/surface/isosurface.h"
+#include "lamina/surface/mesh_io.h"
+#include "lamina/surface/mesh_topology.h"
 
 namespace lamina::cli {
 

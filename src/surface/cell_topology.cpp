@@ -1,4 +1,4 @@
-#include "surface/cell_topology.h"
+#include "lamina/surface/cell_topology.h"
 
 #include <algorithm>
 #include <atomic>

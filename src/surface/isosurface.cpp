@@ -9,7 +9,7 @@
 // A first pass takes every row's value range (once for all isovalues); the
 // passes of an isovalue skip rows whose range holds no crossing, and visit
 // only the cells between a cell row's first and last x-cut.
-#include "surface/isosurface.h"
+#include "lamina/surface/isosurface.h"
 
 #include <algorithm>
 #include <cmath>
@@ -21,9 +21,9 @@
 #include <type_traits>
 #include <utility>
 
-#include "common/error.h"
-#include "common/parallel.h"
-#include "surface/cell_topology.h"
+#include "lamina/common/error.h"
+#include "lamina/common/parallel.h"
+#include "lamina/surface/cell_topology.h"
 
 namespace lamina {
 

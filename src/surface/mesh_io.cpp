@@ -1,4 +1,4 @@
-#include "surface/mesh_io.h"
+#include "lamina/surface/mesh_io.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "surface/isosurface.h"
+#include "lamina/surface/isosurface.h"
 
 namespace lamina {
 

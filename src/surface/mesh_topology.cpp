@@ -1,4 +1,4 @@
-#include "surface/mesh_topology.h"
+#include "lamina/surface/mesh_topology.h"
 
 #include <algorithm>
 #include <glm/geometric.hpp>

@@ -9,9 +9,9 @@
 #include <random>
 #include <set>
 
-#include "surface/cell_topology.h"
-#include "surface/isosurface.h"
-#include "surface/mesh_topology.h"
+#include "lamina/surface/cell_topology.h"
+#include "lamina/surface/isosurface.h"
+#include "lamina/surface/mesh_topology.h"
 #include "surface/trilinear_truth.h"
 
 namespace lamina {

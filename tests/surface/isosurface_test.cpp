@@ -7,10 +7,10 @@
 #include <glm/geometric.hpp>
 #include <random>
 
-#include "surface/isosurface.h"
-#include "surface/mesh_topology.h"
+#include "lamina/surface/isosurface.h"
+#include "lamina/surface/mesh_topology.h"
 #include "surface/trilinear_truth.h"
-#include "volume/phantoms.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina {
 namespace {
