@@ -12,7 +12,8 @@ project(lamina VERSION 0.1 LANGUAGES C CXX)
 #   lamina_render     slice3d, slice2d, splat on top of lamina_gl; RenderSession
 #   lamina_bench      the harness behind `lamina bench` (sweeps, peers, report)
 # Executables: lamina (src/cli), lamina-viewer (demos/viewer), lamina-mpi
-# (src/distributed/mpi, with -DLAMINA_MPI=ON); the Python module (python/).
+# (src/distributed/mpi, with -DLAMINA_MPI=ON); the Python module (python/); the
+# ParaView plugin (plugins/paraview/, with -DLAMINA_PARAVIEW=ON).
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -32,6 +33,7 @@ option(LAMINA_TESTS "Build the tests" ON)
 option(LAMINA_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(LAMINA_MPI "Build lamina-mpi: data-parallel rendering over MPI, composited by IceT (OpenMPI + ParaView's IceT)" OFF)
 option(LAMINA_PYTHON "Build the Python module (python/, pybind11)" OFF)
+option(LAMINA_PARAVIEW "Build the ParaView plugin (plugins/paraview/) where ParaView's SDK is found" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(LAMINA_TESTS)
@@ -121,6 +123,10 @@ if(LAMINA_GL)
 
   if(LAMINA_PYTHON)
     add_subdirectory(python)
+  endif()
+
+  if(LAMINA_PARAVIEW)
+    add_subdirectory(plugins/paraview)
   endif()
 
   if(LAMINA_VIEWER AND EXISTS ${PROJECT_SOURCE_DIR}/demos/viewer/CMakeLists.txt)

@@ -44,7 +44,10 @@
 // the planes at the run's ends that lie in empty bricks: trim_empty_ends;
 // TRIM_CELLS instead those in empty cells of a finer grid),
 // TEXEL_AXES (a swizzle: the texture holds the volume's axes in that order,
-// see volume_texel).
+// see volume_texel), RAY_END (a host's opaque surface ends each ray at the
+// view depth u_ray_end holds for its pixel: the chord stops there, the
+// planes behind are dropped and the last one stands for the stretch up to
+// it, as at the volume's far face).
 
 #ifdef FETCH_TERMINATION
 #extension GL_EXT_shader_framebuffer_fetch : require
@@ -115,6 +118,10 @@ uniform ivec3 u_bricks;              // the brick grid's size
 uniform usamplerBuffer u_cells;  // per cell of the finer grid: 0 where it can show something in a drawn brick, else its empty reach
 uniform vec3 u_cell_scale;       // volume frame to cell coordinates
 uniform ivec3 u_cell_grid;       // the cell grid's size
+#endif
+
+#ifdef RAY_END
+uniform sampler2D u_ray_end;  // per pixel: depth along u_forward from u_eye where the ray ends
 #endif
 
 #ifdef FETCH_TERMINATION
@@ -403,6 +410,14 @@ void main() {
 #else
   ray.chord = ray_box(ray.origin, inverse_dir, vec3(0.0), u_extent);
   if (u_perspective) ray.chord.x = max(ray.chord.x, 0.0);
+#ifdef RAY_END
+  // A point at t lies at depth dot(ray.origin - u_eye + t ray.dir, u_forward),
+  // and ray.origin - u_eye (0, or the image-plane offset) is across u_forward.
+  float end_depth = texelFetch(u_ray_end, ivec2(gl_FragCoord.xy), 0).r;
+  ray.chord.y = min(ray.chord.y, end_depth / max(dot(ray.dir, u_forward), 1e-6));
+  float end_plane = floor((ray.origin_offset + ray.chord.y * ray.cos_theta) / d);
+  planes = int(clamp(end_plane - first + 1.0, 0.0, float(planes)));
+#endif
   if (!(ray.chord.x < ray.chord.y)) planes = 0;
   vec4 composite = vec4(0.0);
 #if defined(FETCH_TERMINATION)

@@ -61,6 +61,7 @@ std::string_view to_string(Backend backend) {
     case Backend::osmesa: return "osmesa";
     case Backend::egl: return "egl";
     case Backend::glfw: return "glfw";
+    case Backend::host: return "host";
   }
   return "unknown";
 }
@@ -101,7 +102,7 @@ void Context::bind_loader() {
   loaded_with = loader_;
 }
 
-void Context::initialize_gl(GlProcLoader loader) {
+void Context::initialize_gl(GlProcLoader loader, bool debug_callback) {
   const std::string name(to_string(backend()));
   loader_ = loader;
   loaded_with = nullptr;
@@ -132,7 +133,7 @@ void Context::initialize_gl(GlProcLoader loader) {
   caps.max_viewport_width = viewport[0];
   caps.max_viewport_height = viewport[1];
 
-  caps.khr_debug = glDebugMessageCallback != nullptr && (caps.at_least(4, 3) || GLAD_GL_KHR_debug);
+  caps.khr_debug = debug_callback && glDebugMessageCallback != nullptr && (caps.at_least(4, 3) || GLAD_GL_KHR_debug);
   if (caps.khr_debug) {
     glEnable(GL_DEBUG_OUTPUT);
     // Synchronous, so a message arrives before the call that caused it returns
@@ -157,6 +158,7 @@ std::unique_ptr<Context> create_offscreen_context(std::optional<Backend> backend
   if (backend == Backend::osmesa) return create_osmesa_context();
   if (backend == Backend::egl) return create_egl_context();
   if (backend == Backend::glfw) throw_gl("glfw", "a GLFW context is a window; it is made by the viewer, not offscreen");
+  if (backend == Backend::host) throw_gl("host", "a host's context is made by the host (adopt_current_context)");
   std::string egl_problem;
   try {
     return create_egl_context();

@@ -8,7 +8,10 @@
 //
 // Backends: OSMesa and EGL (headless, offscreen, render to FBOs) here; a GLFW
 // window context (demos/viewer/glfw_context.cpp, so lamina_gl needs no GLFW) is a third subclass
-// that calls initialize_gl(glfwGetProcAddress) once its window is current.
+// that calls initialize_gl(glfwGetProcAddress) once its window is current. A
+// host context (adopt_current_context) is one another program made and made
+// current, e.g. ParaView's render window, whichever of GLX, EGL or OSMesa it
+// uses: lamina draws in it and leaves its state to the host to restore.
 #pragma once
 
 #include <memory>
@@ -19,7 +22,7 @@
 
 namespace lamina {
 
-enum class Backend { osmesa, egl, glfw };
+enum class Backend { osmesa, egl, glfw, host };
 
 std::string_view to_string(Backend backend);
 // "osmesa", "egl", "glfw"; "auto" gives none (the default choice). Throws a usage error naming `flag`.
@@ -90,7 +93,9 @@ class Context {
   // Called by a backend once its context is current: fills the loader from
   // `loader`, checks for GL 3.3 core, reads the strings and capabilities and
   // installs the debug callback. Throws a GL error when any of it fails.
-  void initialize_gl(GlProcLoader loader);
+  // A host's context keeps its own debug output: `debug_callback` false
+  // installs none (khr_debug stays false).
+  void initialize_gl(GlProcLoader loader, bool debug_callback = true);
   // Called by make_current() of a backend after its own MakeCurrent succeeded.
   void bind_loader();
 
@@ -111,6 +116,12 @@ Context* current_context();
 // OSMesa. Throws a GL error naming the backend and why it failed (for the
 // default choice, why both failed). The context is current when returned.
 std::unique_ptr<Context> create_offscreen_context(std::optional<Backend> backend = std::nullopt);
+
+// The context current on the calling thread, made by the host program
+// (GLX, EGL or OSMesa, found in that order), as a Context whose
+// make_current() only points the loader at it: the host keeps making it
+// current. Throws a GL error when no context is current or it is not 3.3+ core.
+std::unique_ptr<Context> adopt_current_context();
 
 // The backends' own constructors (each throws a GL error when it cannot make a 3.3+ core context).
 std::unique_ptr<Context> create_osmesa_context();

@@ -76,6 +76,14 @@ struct RenderParams {
   // budget where textures are host memory, and is checked against what the
   // mode needs (paging/budget.h: check_host_memory).
   int64_t host_memory_mb = 0;
+  // slice3d: where each pixel's ray ends, for a host that drew opaque
+  // geometry first (a ParaView surface): the GL name of a GL_TEXTURE_2D of
+  // the camera's size, R32F, row 0 at the bottom, holding per pixel the
+  // depth along Camera::forward from Camera::eye, in world units, of the
+  // surface that stops the ray (beyond the volume, e.g. +inf: none). A ray
+  // composites only its stretch in front of that depth, the last plane
+  // standing for the stretch up to it. 0: rays cross the whole volume.
+  unsigned ray_end_texture = 0;
 };
 
 // What a frame did. slice3d fills sample_distance, slices, slab_polygons,

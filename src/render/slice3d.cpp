@@ -1068,6 +1068,8 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   if (trim) defines.push_back("TRIM_EMPTY");
   const bool trim_cells = trim && trims_cells(plan, params);
   if (trim_cells) defines.push_back("TRIM_CELLS");
+  const bool ray_end = params.ray_end_texture != 0 && !params.mip;
+  if (ray_end) defines.push_back("RAY_END");
   if (!pool_ && volume_texture_->axes != kVolumeOrder) {
     const char* letters = "xyz";
     const TexelAxes axes = volume_texture_->axes;
@@ -1139,6 +1141,11 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
     bind_block_grid(p, 5, cell_texture_, cell_grid_, {"u_cells", "u_cell_scale", "u_cell_grid"});
   else if (trim)
     bind_block_grid(p, 4, occupancy_texture_, grid_, {"u_occupancy", "u_brick_scale", "u_bricks"});
+  if (ray_end) {
+    glActiveTexture(GL_TEXTURE6);
+    glBindTexture(GL_TEXTURE_2D, params.ray_end_texture);
+    set_uniform(p, "u_ray_end", 6);
+  }
   glActiveTexture(GL_TEXTURE0);
   glDisable(GL_CULL_FACE);
   glBindVertexArray(slice_vertices_.id());

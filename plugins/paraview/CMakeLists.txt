@@ -1,0 +1,31 @@
+# The ParaView plugin (docs/paraview-plugin.md): the "lamina" representation
+# of image data, rendered by slice3d in ParaView's GL context. Built into
+# ${CMAKE_BINARY_DIR}/paraview-plugins/LaminaPlugin/LaminaPlugin.so.
+include(${CMAKE_CURRENT_SOURCE_DIR}/paraview_package.cmake)
+if(NOT LAMINA_PARAVIEW_DIR)
+  message(STATUS "lamina: ParaView's SDK (paraview-dev) not found: the ParaView plugin is not built, its tests skip")
+  set(LAMINA_PARAVIEW_PLUGIN "" PARENT_SCOPE)
+  return()
+endif()
+# VTK::Python names Python3::Module, which the package does not look for
+# itself: Debian's Python, the one ParaView is built with (not a pyenv or
+# virtualenv interpreter earlier on PATH).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(ParaView 5.11 REQUIRED COMPONENTS RemotingViews PATHS "${LAMINA_PARAVIEW_DIR}" NO_DEFAULT_PATH)
+
+# A plugin is a shared object ParaView loads (lamina's own libraries stay static).
+set(BUILD_SHARED_LIBS ON)
+paraview_plugin_scan(
+  PLUGIN_FILES ${CMAKE_CURRENT_SOURCE_DIR}/LaminaPlugin/paraview.plugin
+  PROVIDES_PLUGINS plugins
+  ENABLE_BY_DEFAULT ON)
+paraview_plugin_build(
+  PLUGINS ${plugins}
+  RUNTIME_DESTINATION bin
+  LIBRARY_DESTINATION lib
+  LIBRARY_SUBDIRECTORY paraview-plugins
+  AUTOLOAD ${plugins})
+set(LAMINA_PARAVIEW_PLUGIN ${CMAKE_BINARY_DIR}/lib/paraview-plugins/LaminaPlugin/LaminaPlugin.so PARENT_SCOPE)

@@ -1,0 +1,246 @@
+# The ParaView plugin under pvbatch, against lamina's own renders.
+#   pvbatch lamina_representation.py PLUGIN LAMINA VOLUME.vti WORKDIR
+# (scripts/paraview_python.sh under xvfb-run; ctest: paraview_plugin).
+# Each check prints its figures and fails the script with one line naming
+# what differs:
+#   match     the "lamina" representation with a ParaView preset and an
+#             orthographic camera matches `lamina render` of the same
+#             scene (transfer function exported from ParaView's objects);
+#   occlusion an opaque flat plane ParaView draws through the volume ends
+#             the rays: the picture equals lamina's CPU reference of the
+#             volume's near half over the plane's colour;
+#   update    a new preset, opacity and perspective camera between frames
+#             give what `lamina render` gives for them;
+#   fallback  a cell array is one warning naming it and a picture from
+#             ParaView's own mapper, not a crash.
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import paraview.simple
+from paraview.simple import (ColorBy, CreateView, Delete, GetColorTransferFunction, GetOpacityTransferFunction,
+                             Hide, LoadPlugin, Plane, PointDatatoCellData, Render, SaveScreenshot, Show,
+                             XMLImageDataReader)
+from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
+from vtkmodules.vtkImagingCore import vtkExtractVOI, vtkImageChangeInformation
+from vtkmodules.vtkIOImage import vtkPNGReader
+from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLImageDataWriter
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+plugin, lamina, volume_path, work = sys.argv[1:5]
+SIZE = 256
+# Bounds measured on llvmpipe (docs/paraview-plugin.md): ParaView's 8-bit
+# screenshot against lamina's PNG of the same frame, and the occlusion
+# check against the CPU reference (sampling differences of slice3d and the
+# reference, and the cut face's interpolation).
+MATCH_PSNR = 45.0
+OCCLUSION_PSNR = 33.0
+failures = []
+
+
+def read_png(path):
+    reader = vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    w, h, _ = image.GetDimensions()
+    pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)[:, :, :3]
+    return pixels.astype(np.float64) / 255.0
+
+
+def compare(name, ours, theirs, bound):
+    a, b = read_png(ours), read_png(theirs)
+    if a.shape != b.shape:
+        failures.append(f"{name}: {ours} is {a.shape}, {theirs} is {b.shape}")
+        return
+    rmse = math.sqrt(np.mean((a - b) ** 2))
+    psnr = float("inf") if rmse == 0 else 20 * math.log10(1.0 / rmse)
+    print(f"{name}: RMSE {rmse:.5f}, PSNR {psnr:.2f} dB (bound {bound} dB)")
+    if not psnr >= bound:
+        failures.append(f"{name}: PSNR {psnr:.2f} dB below {bound} dB ({ours} against {theirs})")
+    return a
+
+
+def lamina_render(out, volume, tf_path, *flags):
+    command = [lamina, "render", volume, "--tf", tf_path, "--tf-absolute", "--width", str(SIZE), "--height",
+               str(SIZE), "--out", out, *flags]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        sys.exit(f"lamina render failed: {' '.join(command)}: {result.stderr.strip()}")
+
+
+def export_tf(path, lut, pwf, unit_distance):
+    # ParaView's own objects, node for node, as a ParaView preset file.
+    ctf, opacity = lut.GetClientSideObject(), pwf.GetClientSideObject()
+    rgb, points = [], []
+    for i in range(ctf.GetSize()):
+        node = [0.0] * 6
+        ctf.GetNodeValue(i, node)
+        rgb += node[:4]
+    for i in range(opacity.GetSize()):
+        node = [0.0] * 4
+        opacity.GetNodeValue(i, node)
+        points += node
+    spaces = {0: "RGB", 1: "HSV", 2: "Lab", 3: "Diverging", 4: "Lab/CIEDE2000", 5: "Step"}
+    preset = {"Name": "from ParaView", "ColorSpace": spaces[ctf.GetColorSpace()], "RGBPoints": rgb, "Points": points,
+              "OpacityUnitDistance": unit_distance}
+    with open(path, "w") as f:
+        json.dump(preset, f)
+
+
+def rotate(v, axis, degrees):
+    # Rodrigues' formula: lamina's camera (SPEC 4) is built from these turns.
+    v, k = np.array(v, float), np.array(axis, float) / np.linalg.norm(axis)
+    t = math.radians(degrees)
+    return v * math.cos(t) + np.cross(k, v) * math.sin(t) + k * np.dot(k, v) * (1 - math.cos(t))
+
+
+def set_camera(view, info, azimuth, elevation, perspective):
+    # lamina's camera for --azimuth/--elevation: the box (half a sample
+    # beyond the outer samples) centred, its bounding sphere filling the height.
+    dims, spacing, origin = info
+    center = np.array(origin) + (np.array(dims) - 1) * np.array(spacing) / 2
+    radius = np.linalg.norm(np.array(dims) * np.array(spacing)) / 2
+    to_eye = rotate([0, 0, 1], [0, 1, 0], azimuth)
+    right = rotate([1, 0, 0], [0, 1, 0], azimuth)
+    to_eye = rotate(to_eye, -right, elevation)
+    forward = -to_eye / np.linalg.norm(to_eye)
+    up = np.cross(right, forward)
+    # The eye where lamina puts it: its slice planes are spaced from the eye.
+    distance = radius / math.sin(math.radians(15)) if perspective else 2 * radius
+    view.CameraFocalPoint = list(center)
+    view.CameraPosition = list(center - distance * forward)
+    view.CameraViewUp = list(up / np.linalg.norm(up))
+    view.CameraParallelProjection = 0 if perspective else 1
+    view.CameraParallelScale = radius
+    view.CameraViewAngle = 30
+
+
+def image_info(path):
+    reader = vtkXMLImageDataReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    return image.GetDimensions(), image.GetSpacing(), image.GetOrigin(), image
+
+
+LoadPlugin(plugin, ns=globals())
+# The cameras are set here; a first render must not reset them to ParaView's fit.
+paraview.simple._DisableFirstRenderCameraReset()
+dims, spacing, origin, image = image_info(volume_path)
+info = (dims, spacing, origin)
+array = image.GetPointData().GetScalars().GetName()
+lo, hi = image.GetPointData().GetScalars().GetRange()
+
+view = CreateView("RenderView")
+view.ViewSize = [SIZE, SIZE]
+view.OrientationAxesVisibility = 0
+view.UseColorPaletteForBackground = 0
+view.Background = [0, 0, 0]
+reader = XMLImageDataReader(FileName=[volume_path])
+display = Show(reader, view)
+display.SetRepresentationType("lamina")
+ColorBy(display, ("POINTS", array))
+lut = GetColorTransferFunction(array)
+pwf = GetOpacityTransferFunction(array)
+display.ScalarOpacityUnitDistance = min(spacing)
+
+# match: a ParaView preset, an opacity ramp over the upper values, orthographic.
+lut.ApplyPreset("Cool to Warm", True)
+lut.RescaleTransferFunction(lo, hi)
+pwf.Points = [lo, 0.0, 0.5, 0.0, lo + 0.3 * (hi - lo), 0.0, 0.5, 0.0, hi, 0.6, 0.5, 0.0]
+set_camera(view, info, 30, 25, False)
+Render(view)
+SaveScreenshot(os.path.join(work, "paraview_match.png"), view, ImageResolution=[SIZE, SIZE])
+tf1 = os.path.join(work, "match_tf.json")
+export_tf(tf1, lut, pwf, min(spacing))
+lamina_render(os.path.join(work, "lamina_match.png"), volume_path, tf1, "--azimuth", "30", "--elevation", "25")
+first = compare("match", os.path.join(work, "paraview_match.png"), os.path.join(work, "lamina_match.png"),
+                MATCH_PSNR)
+
+# update: another preset, opacity and a perspective camera in the same session.
+lut.ApplyPreset("Viridis (matplotlib)", True)
+lut.RescaleTransferFunction(lo, hi)
+pwf.Points = [lo, 0.0, 0.5, 0.0, lo + 0.5 * (hi - lo), 0.0, 0.5, 0.0, hi, 0.9, 0.5, 0.0]
+set_camera(view, info, -60, 10, True)
+Render(view)
+SaveScreenshot(os.path.join(work, "paraview_update.png"), view, ImageResolution=[SIZE, SIZE])
+tf2 = os.path.join(work, "update_tf.json")
+export_tf(tf2, lut, pwf, min(spacing))
+lamina_render(os.path.join(work, "lamina_update.png"), volume_path, tf2, "--azimuth", "-60", "--elevation", "10",
+              "--perspective")
+second = compare("update", os.path.join(work, "paraview_update.png"), os.path.join(work, "lamina_update.png"),
+                 MATCH_PSNR)
+if first is not None and second is not None and np.array_equal(first, second):
+    failures.append("update: the second frame is the first one")
+
+# occlusion: a flat white plane across the view at the face of the near
+# half's box (looking down -z, the near half is the upper k), drawn by
+# ParaView; lamina's rays end on it.
+k0 = dims[2] // 2
+voi = vtkExtractVOI()
+voi.SetInputData(image)
+voi.SetVOI(0, dims[0] - 1, 0, dims[1] - 1, k0, dims[2] - 1)
+shift = vtkImageChangeInformation()
+shift.SetInputConnection(voi.GetOutputPort())
+shift.SetOutputExtentStart(0, 0, 0)
+shift.SetOutputOrigin(origin[0], origin[1], origin[2] + k0 * spacing[2])
+writer = vtkXMLImageDataWriter()
+near_half = os.path.join(work, "near_half.vti")
+writer.SetFileName(near_half)
+writer.SetInputConnection(shift.GetOutputPort())
+writer.Write()
+plane_z = origin[2] + (k0 - 0.5) * spacing[2]
+span = 4 * np.linalg.norm(np.array(dims) * np.array(spacing))
+plane = Plane(Origin=[origin[0] - span, origin[1] - span, plane_z], Point1=[origin[0] + span, origin[1] - span, plane_z],
+              Point2=[origin[0] - span, origin[1] + span, plane_z])
+surface = Show(plane, view)
+surface.ColorArrayName = ["POINTS", ""]
+surface.AmbientColor = surface.DiffuseColor = [1, 1, 1]
+surface.Ambient, surface.Diffuse, surface.Specular = 1.0, 0.0, 0.0
+lut.ApplyPreset("Cool to Warm", True)
+lut.RescaleTransferFunction(lo, hi)
+pwf.Points = [lo, 0.0, 0.5, 0.0, lo + 0.3 * (hi - lo), 0.0, 0.5, 0.0, hi, 0.6, 0.5, 0.0]
+set_camera(view, info, 0, 0, False)
+Render(view)
+SaveScreenshot(os.path.join(work, "paraview_occlusion.png"), view, ImageResolution=[SIZE, SIZE])
+export_tf(tf1, lut, pwf, min(spacing))
+# The near half's box is the whole volume's cut at the plane, its camera the whole's.
+lamina_render(os.path.join(work, "reference_occlusion.png"), near_half, tf1, "--mode", "reference", "--background",
+              "1,1,1", "--zoom", str(np.linalg.norm(np.array([dims[0], dims[1], dims[2] - k0]) * spacing) /
+                                    np.linalg.norm(np.array(dims) * spacing)))
+compare("occlusion", os.path.join(work, "paraview_occlusion.png"), os.path.join(work, "reference_occlusion.png"),
+        OCCLUSION_PSNR)
+Hide(plane, view)
+Delete(plane)
+
+# fallback: a cell array. ParaView's output (Python's print too) is caught
+# while it renders.
+shown_output = vtkOutputWindow.GetInstance()
+messages = vtkStringOutputWindow()
+vtkOutputWindow.SetInstance(messages)
+cells = PointDatatoCellData(Input=reader)
+Hide(reader, view)
+cell_display = Show(cells, view)
+cell_display.SetRepresentationType("lamina")
+ColorBy(cell_display, ("CELLS", array))
+set_camera(view, info, 30, 25, False)
+Render(view)
+SaveScreenshot(os.path.join(work, "paraview_fallback.png"), view, ImageResolution=[SIZE, SIZE])
+vtkOutputWindow.SetInstance(shown_output)
+output = messages.GetOutput()
+wanted = f"'{array}' is a cell array"
+if wanted not in output or "ParaView's own volume mapper" not in output:
+    failures.append(f"fallback: no message naming the cell array in ParaView's output: {output.strip()!r}")
+elif output.count(wanted) != 1:
+    failures.append(f"fallback: the message came {output.count(wanted)} times")
+if read_png(os.path.join(work, "paraview_fallback.png")).max() == 0:
+    failures.append("fallback: ParaView's own mapper drew nothing")
+print("fallback:", next(line for line in output.splitlines() if wanted in line) if wanted in output else "none")
+
+for failure in failures:
+    print("FAIL", failure)
+sys.exit(1 if failures else 0)
