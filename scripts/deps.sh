@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libbenchmark-dev clang libclang-rt-14-dev
   xvfb xauth gnuplot-nox
   libopenmpi-dev openmpi-bin paraview-dev
+  libglew-dev libutfcpp-dev libdouble-conversion-dev libtiff-dev
   liblz4-dev liblzma-dev libbz2-dev python3-vtk9 teem-apps
   libgdcm-dev python3-pydicom
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest

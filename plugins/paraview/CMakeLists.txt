@@ -1,10 +1,21 @@
 # The ParaView plugin (docs/paraview-plugin.md): the "lamina" representation
 # of image data, rendered by slice3d in ParaView's GL context. Built into
-# ${CMAKE_BINARY_DIR}/paraview-plugins/LaminaPlugin/LaminaPlugin.so.
+# ${CMAKE_BINARY_DIR}/lib/paraview-plugins/LaminaPlugin/LaminaPlugin.so.
 include(${CMAKE_CURRENT_SOURCE_DIR}/paraview_package.cmake)
+set(plugin_file ${CMAKE_BINARY_DIR}/lib/paraview-plugins/LaminaPlugin/LaminaPlugin.so)
 if(NOT LAMINA_PARAVIEW_DIR)
   message(STATUS "lamina: ParaView's SDK (paraview-dev) not found: the ParaView plugin is not built, its tests skip")
-  set(LAMINA_PARAVIEW_PLUGIN "" PARENT_SCOPE)
+  set(plugin_file "")
+endif()
+if(LAMINA_TESTS)
+  # pvbatch with the plugin against `lamina render` (tests/lamina_representation.py);
+  # skipped (77) with its reason where the plugin is not built.
+  add_test(NAME paraview_plugin
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_paraview_test.sh "${plugin_file}" $<TARGET_FILE:lamina>
+                   ct_engine_256x256x128_u8.vti ${CMAKE_CURRENT_BINARY_DIR}/paraview_plugin_test)
+  set_tests_properties(paraview_plugin PROPERTIES SKIP_RETURN_CODE 77 LABELS paraview TIMEOUT 300)
+endif()
+if(NOT LAMINA_PARAVIEW_DIR)
   return()
 endif()
 # VTK::Python names Python3::Module, which the package does not look for
@@ -28,4 +39,3 @@ paraview_plugin_build(
   LIBRARY_DESTINATION lib
   LIBRARY_SUBDIRECTORY paraview-plugins
   AUTOLOAD ${plugins})
-set(LAMINA_PARAVIEW_PLUGIN ${CMAKE_BINARY_DIR}/lib/paraview-plugins/LaminaPlugin/LaminaPlugin.so PARENT_SCOPE)

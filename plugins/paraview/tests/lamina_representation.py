@@ -32,12 +32,14 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 
 plugin, lamina, volume_path, work = sys.argv[1:5]
 SIZE = 256
-# Bounds measured on llvmpipe (docs/paraview-plugin.md): ParaView's 8-bit
-# screenshot against lamina's PNG of the same frame, and the occlusion
-# check against the CPU reference (sampling differences of slice3d and the
-# reference, and the cut face's interpolation).
-MATCH_PSNR = 45.0
-OCCLUSION_PSNR = 33.0
+# Bounds (docs/paraview-plugin.md): ParaView's 8-bit screenshot against
+# lamina's PNG of the same frame, a quarter of an 8-bit step in RMSE (the
+# same samples give the same bytes); the occlusion check against the CPU
+# reference, where slice3d's and the reference's sampling differ and the
+# near half's cut face interpolates only its own samples. An unoccluded
+# volume or a plane drawn over it is near 20 dB.
+MATCH_PSNR = 60.0
+OCCLUSION_PSNR = 40.0
 failures = []
 
 
@@ -69,7 +71,7 @@ def lamina_render(out, volume, tf_path, *flags):
                str(SIZE), "--out", out, *flags]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
-        sys.exit(f"lamina render failed: {' '.join(command)}: {result.stderr.strip()}")
+        raise RuntimeError(f"lamina render failed: {' '.join(command)}: {result.stderr.strip()}")
 
 
 def export_tf(path, lut, pwf, unit_distance):
@@ -148,32 +150,38 @@ lut = GetColorTransferFunction(array)
 pwf = GetOpacityTransferFunction(array)
 display.ScalarOpacityUnitDistance = min(spacing)
 
+
+def classify(preset, knee, top):
+    # A ParaView preset over the data range; opacity 0 up to the knee (a
+    # fraction of the range), rising to `top` at the maximum.
+    lut.ApplyPreset(preset, True)
+    lut.RescaleTransferFunction(lo, hi)
+    pwf.Points = [lo, 0.0, 0.5, 0.0, lo + knee * (hi - lo), 0.0, 0.5, 0.0, hi, top, 0.5, 0.0]
+
+
+def paraview_frame(name, azimuth, elevation, perspective):
+    # ParaView's screenshot of the current scene and its transfer function as a preset file.
+    set_camera(view, info, azimuth, elevation, perspective)
+    Render(view)
+    png = os.path.join(work, f"paraview_{name}.png")
+    SaveScreenshot(png, view, ImageResolution=[SIZE, SIZE])
+    tf_path = os.path.join(work, f"{name}_tf.json")
+    export_tf(tf_path, lut, pwf, min(spacing))
+    return png, tf_path
+
+
 # match: a ParaView preset, an opacity ramp over the upper values, orthographic.
-lut.ApplyPreset("Cool to Warm", True)
-lut.RescaleTransferFunction(lo, hi)
-pwf.Points = [lo, 0.0, 0.5, 0.0, lo + 0.3 * (hi - lo), 0.0, 0.5, 0.0, hi, 0.6, 0.5, 0.0]
-set_camera(view, info, 30, 25, False)
-Render(view)
-SaveScreenshot(os.path.join(work, "paraview_match.png"), view, ImageResolution=[SIZE, SIZE])
-tf1 = os.path.join(work, "match_tf.json")
-export_tf(tf1, lut, pwf, min(spacing))
-lamina_render(os.path.join(work, "lamina_match.png"), volume_path, tf1, "--azimuth", "30", "--elevation", "25")
-first = compare("match", os.path.join(work, "paraview_match.png"), os.path.join(work, "lamina_match.png"),
-                MATCH_PSNR)
+classify("Cool to Warm", 0.3, 0.6)
+png, tf_path = paraview_frame("match", 30, 25, False)
+lamina_render(os.path.join(work, "lamina_match.png"), volume_path, tf_path, "--azimuth", "30", "--elevation", "25")
+first = compare("match", png, os.path.join(work, "lamina_match.png"), MATCH_PSNR)
 
 # update: another preset, opacity and a perspective camera in the same session.
-lut.ApplyPreset("Viridis (matplotlib)", True)
-lut.RescaleTransferFunction(lo, hi)
-pwf.Points = [lo, 0.0, 0.5, 0.0, lo + 0.5 * (hi - lo), 0.0, 0.5, 0.0, hi, 0.9, 0.5, 0.0]
-set_camera(view, info, -60, 10, True)
-Render(view)
-SaveScreenshot(os.path.join(work, "paraview_update.png"), view, ImageResolution=[SIZE, SIZE])
-tf2 = os.path.join(work, "update_tf.json")
-export_tf(tf2, lut, pwf, min(spacing))
-lamina_render(os.path.join(work, "lamina_update.png"), volume_path, tf2, "--azimuth", "-60", "--elevation", "10",
+classify("Viridis (matplotlib)", 0.5, 0.9)
+png, tf_path = paraview_frame("update", -60, 10, True)
+lamina_render(os.path.join(work, "lamina_update.png"), volume_path, tf_path, "--azimuth", "-60", "--elevation", "10",
               "--perspective")
-second = compare("update", os.path.join(work, "paraview_update.png"), os.path.join(work, "lamina_update.png"),
-                 MATCH_PSNR)
+second = compare("update", png, os.path.join(work, "lamina_update.png"), MATCH_PSNR)
 if first is not None and second is not None and np.array_equal(first, second):
     failures.append("update: the second frame is the first one")
 
@@ -201,19 +209,13 @@ surface = Show(plane, view)
 surface.ColorArrayName = ["POINTS", ""]
 surface.AmbientColor = surface.DiffuseColor = [1, 1, 1]
 surface.Ambient, surface.Diffuse, surface.Specular = 1.0, 0.0, 0.0
-lut.ApplyPreset("Cool to Warm", True)
-lut.RescaleTransferFunction(lo, hi)
-pwf.Points = [lo, 0.0, 0.5, 0.0, lo + 0.3 * (hi - lo), 0.0, 0.5, 0.0, hi, 0.6, 0.5, 0.0]
-set_camera(view, info, 0, 0, False)
-Render(view)
-SaveScreenshot(os.path.join(work, "paraview_occlusion.png"), view, ImageResolution=[SIZE, SIZE])
-export_tf(tf1, lut, pwf, min(spacing))
+classify("Cool to Warm", 0.3, 0.6)
+png, tf_path = paraview_frame("occlusion", 0, 0, False)
 # The near half's box is the whole volume's cut at the plane, its camera the whole's.
-lamina_render(os.path.join(work, "reference_occlusion.png"), near_half, tf1, "--mode", "reference", "--background",
+lamina_render(os.path.join(work, "reference_occlusion.png"), near_half, tf_path, "--mode", "reference", "--background",
               "1,1,1", "--zoom", str(np.linalg.norm(np.array([dims[0], dims[1], dims[2] - k0]) * spacing) /
                                     np.linalg.norm(np.array(dims) * spacing)))
-compare("occlusion", os.path.join(work, "paraview_occlusion.png"), os.path.join(work, "reference_occlusion.png"),
-        OCCLUSION_PSNR)
+compare("occlusion", png, os.path.join(work, "reference_occlusion.png"), OCCLUSION_PSNR)
 Hide(plane, view)
 Delete(plane)
 
@@ -241,6 +243,7 @@ if read_png(os.path.join(work, "paraview_fallback.png")).max() == 0:
     failures.append("fallback: ParaView's own mapper drew nothing")
 print("fallback:", next(line for line in output.splitlines() if wanted in line) if wanted in output else "none")
 
-for failure in failures:
-    print("FAIL", failure)
-sys.exit(1 if failures else 0)
+# pvbatch exits 1 on an exception; sys.exit would crash ParaView's own
+# teardown (a script with the plain "Volume" representation does too).
+if failures:
+    raise RuntimeError("\n".join(failures))
