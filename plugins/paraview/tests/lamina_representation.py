@@ -13,10 +13,7 @@
 #             give what `lamina render` gives for them;
 #   fallback  a cell array is one warning naming it and a picture from
 #             ParaView's own mapper, not a crash.
-import json
-import math
 import os
-import subprocess
 import sys
 
 import numpy as np
@@ -26,9 +23,11 @@ from paraview.simple import (ColorBy, CreateView, Delete, GetColorTransferFuncti
                              XMLImageDataReader)
 from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
 from vtkmodules.vtkImagingCore import vtkExtractVOI, vtkImageChangeInformation
-from vtkmodules.vtkIOImage import vtkPNGReader
-from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLImageDataWriter
-from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import paraview_scene as scene  # noqa: E402
+from paraview_scene import export_tf, image_info, read_png, rmse_psnr, set_camera  # noqa: E402
 
 plugin, lamina, volume_path, work = sys.argv[1:5]
 SIZE = 256
@@ -43,90 +42,21 @@ OCCLUSION_PSNR = 40.0
 failures = []
 
 
-def read_png(path):
-    reader = vtkPNGReader()
-    reader.SetFileName(path)
-    reader.Update()
-    image = reader.GetOutput()
-    w, h, _ = image.GetDimensions()
-    pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)[:, :, :3]
-    return pixels.astype(np.float64) / 255.0
-
-
 def compare(name, ours, theirs, bound):
     a, b = read_png(ours), read_png(theirs)
     if a.shape != b.shape:
         failures.append(f"{name}: {ours} is {a.shape}, {theirs} is {b.shape}")
         return
-    rmse = math.sqrt(np.mean((a - b) ** 2))
-    psnr = float("inf") if rmse == 0 else 20 * math.log10(1.0 / rmse)
+    rmse, psnr = rmse_psnr(a, b)
     print(f"{name}: RMSE {rmse:.5f}, PSNR {psnr:.2f} dB (bound {bound} dB)")
     if not psnr >= bound:
         failures.append(f"{name}: PSNR {psnr:.2f} dB below {bound} dB ({ours} against {theirs})")
     return a
 
 
+
 def lamina_render(out, volume, tf_path, *flags):
-    command = [lamina, "render", volume, "--tf", tf_path, "--tf-absolute", "--width", str(SIZE), "--height",
-               str(SIZE), "--out", out, *flags]
-    result = subprocess.run(command, capture_output=True, text=True)
-    if result.returncode != 0:
-        raise RuntimeError(f"lamina render failed: {' '.join(command)}: {result.stderr.strip()}")
-
-
-def export_tf(path, lut, pwf, unit_distance):
-    # ParaView's own objects, node for node, as a ParaView preset file.
-    ctf, opacity = lut.GetClientSideObject(), pwf.GetClientSideObject()
-    rgb, points = [], []
-    for i in range(ctf.GetSize()):
-        node = [0.0] * 6
-        ctf.GetNodeValue(i, node)
-        rgb += node[:4]
-    for i in range(opacity.GetSize()):
-        node = [0.0] * 4
-        opacity.GetNodeValue(i, node)
-        points += node
-    spaces = {0: "RGB", 1: "HSV", 2: "Lab", 3: "Diverging", 4: "Lab/CIEDE2000", 5: "Step"}
-    preset = {"Name": "from ParaView", "ColorSpace": spaces[ctf.GetColorSpace()], "RGBPoints": rgb, "Points": points,
-              "OpacityUnitDistance": unit_distance}
-    with open(path, "w") as f:
-        json.dump(preset, f)
-
-
-def rotate(v, axis, degrees):
-    # Rodrigues' formula: lamina's camera (SPEC 4) is built from these turns.
-    v, k = np.array(v, float), np.array(axis, float) / np.linalg.norm(axis)
-    t = math.radians(degrees)
-    return v * math.cos(t) + np.cross(k, v) * math.sin(t) + k * np.dot(k, v) * (1 - math.cos(t))
-
-
-def set_camera(view, info, azimuth, elevation, perspective):
-    # lamina's camera for --azimuth/--elevation: the box (half a sample
-    # beyond the outer samples) centred, its bounding sphere filling the height.
-    dims, spacing, origin = info
-    center = np.array(origin) + (np.array(dims) - 1) * np.array(spacing) / 2
-    radius = np.linalg.norm(np.array(dims) * np.array(spacing)) / 2
-    to_eye = rotate([0, 0, 1], [0, 1, 0], azimuth)
-    right = rotate([1, 0, 0], [0, 1, 0], azimuth)
-    to_eye = rotate(to_eye, -right, elevation)
-    forward = -to_eye / np.linalg.norm(to_eye)
-    up = np.cross(right, forward)
-    # The eye where lamina puts it: its slice planes are spaced from the eye.
-    distance = radius / math.sin(math.radians(15)) if perspective else 2 * radius
-    view.CameraFocalPoint = list(center)
-    view.CameraPosition = list(center - distance * forward)
-    view.CameraViewUp = list(up / np.linalg.norm(up))
-    view.CameraParallelProjection = 0 if perspective else 1
-    view.CameraParallelScale = radius
-    view.CameraViewAngle = 30
-
-
-def image_info(path):
-    reader = vtkXMLImageDataReader()
-    reader.SetFileName(path)
-    reader.Update()
-    image = reader.GetOutput()
-    return image.GetDimensions(), image.GetSpacing(), image.GetOrigin(), image
+    scene.lamina_render(lamina, SIZE, out, volume, tf_path, *flags)
 
 
 LoadPlugin(plugin, ns=globals())
@@ -152,11 +82,7 @@ display.ScalarOpacityUnitDistance = min(spacing)
 
 
 def classify(preset, knee, top):
-    # A ParaView preset over the data range; opacity 0 up to the knee (a
-    # fraction of the range), rising to `top` at the maximum.
-    lut.ApplyPreset(preset, True)
-    lut.RescaleTransferFunction(lo, hi)
-    pwf.Points = [lo, 0.0, 0.5, 0.0, lo + knee * (hi - lo), 0.0, 0.5, 0.0, hi, top, 0.5, 0.0]
+    scene.classify(lut, pwf, (lo, hi), preset, knee, top)
 
 
 def paraview_frame(name, azimuth, elevation, perspective):

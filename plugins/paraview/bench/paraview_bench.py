@@ -1,0 +1,94 @@
+# ParaView's frame time with the "lamina" representation against its own
+# volume mappers, same data, view and transfer function, in one pvbatch
+# run, each image's error against lamina's CPU reference.
+#   pvbatch paraview_bench.py PLUGIN LAMINA VOLUME.vti OUT_DIR [ROUNDS]
+# (scripts/paraview_bench.sh). One view per renderer, each keeping its own
+# textures; every round renders each view once, in turn, so the renderers
+# share the machine's load alike; the figures are medians over the rounds,
+# after one frame that uploads the volume. Writes OUT_DIR/paraview_bench.json
+# and each renderer's picture.
+import json
+import os
+import statistics
+import sys
+import time
+
+from paraview.simple import (ColorBy, CreateView, GetColorTransferFunction, GetOpacityTransferFunction, LoadPlugin,
+                             Render, SaveScreenshot, Show, XMLImageDataReader)
+import paraview.simple
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import paraview_scene as scene  # noqa: E402
+
+plugin, lamina, volume_path, out = sys.argv[1:5]
+rounds = int(sys.argv[5]) if len(sys.argv) > 5 else 7
+SIZE = 512
+AZIMUTH, ELEVATION = 30, 25
+# (name, representation, ParaView's VolumeRenderingMode)
+RENDERERS = [("lamina", "lamina", None), ("ParaView default (Smart)", "Volume", "Smart"),
+             ("GPU ray cast", "Volume", "GPU Based"), ("fixed-point ray cast", "Volume", "Ray Cast Only")]
+
+LoadPlugin(plugin, ns=globals())
+paraview.simple._DisableFirstRenderCameraReset()
+dims, spacing, origin, image = scene.image_info(volume_path)
+info = (dims, spacing, origin)
+array = image.GetPointData().GetScalars().GetName()
+value_range = image.GetPointData().GetScalars().GetRange()
+reader = XMLImageDataReader(FileName=[volume_path])
+lut = GetColorTransferFunction(array)
+pwf = GetOpacityTransferFunction(array)
+
+views = []
+for name, representation, mode in RENDERERS:
+    view = CreateView("RenderView")
+    view.ViewSize = [SIZE, SIZE]
+    view.OrientationAxesVisibility = 0
+    view.UseColorPaletteForBackground = 0
+    view.Background = [0, 0, 0]
+    display = Show(reader, view)
+    display.SetRepresentationType(representation)
+    if mode:
+        display.VolumeRenderingMode = mode
+    ColorBy(display, ("POINTS", array))
+    display.ScalarOpacityUnitDistance = min(spacing)
+    scene.set_camera(view, info, AZIMUTH, ELEVATION, False)
+    views.append(view)
+scene.classify(lut, pwf, value_range, "Cool to Warm", 0.3, 0.6)
+
+tf_path = os.path.join(out, "bench_tf.json")
+scene.export_tf(tf_path, lut, pwf, min(spacing))
+reference = os.path.join(out, "reference.png")
+scene.lamina_render(lamina, SIZE, reference, volume_path, tf_path, "--mode", "reference", "--azimuth", str(AZIMUTH),
+                    "--elevation", str(ELEVATION))
+
+first_frame = {}
+for (name, _, _), view in zip(RENDERERS, views):
+    start = time.perf_counter()
+    Render(view)
+    first_frame[name] = time.perf_counter() - start
+times = {name: [] for name, _, _ in RENDERERS}
+for _ in range(rounds):
+    for (name, _, _), view in zip(RENDERERS, views):
+        start = time.perf_counter()
+        view.StillRender()
+        times[name].append(time.perf_counter() - start)
+
+results = []
+reference_pixels = scene.read_png(reference)
+for (name, representation, mode), view in zip(RENDERERS, views):
+    picture = os.path.join(out, name.split(" (")[0].replace(" ", "_") + ".png")
+    SaveScreenshot(picture, view, ImageResolution=[SIZE, SIZE])
+    rmse, psnr = scene.rmse_psnr(scene.read_png(picture), reference_pixels)
+    results.append({"renderer": name, "representation": representation, "mode": mode,
+                    "first_frame_s": first_frame[name], "median_frame_s": statistics.median(times[name]),
+                    "frames_s": times[name], "rmse": rmse, "psnr_db": psnr, "picture": picture})
+
+lamina_median = results[0]["median_frame_s"]
+print(f"{volume_path}, {SIZE}x{SIZE}, azimuth {AZIMUTH}, elevation {ELEVATION}, {rounds} rounds; "
+      f"error against lamina's CPU reference")
+print(f"{'renderer':28} {'first frame':>12} {'median frame':>13} {'x lamina':>9} {'RMSE':>8} {'PSNR':>9}")
+for r in results:
+    print(f"{r['renderer']:28} {r['first_frame_s'] * 1e3:10.0f}ms {r['median_frame_s'] * 1e3:11.0f}ms "
+          f"{r['median_frame_s'] / lamina_median:9.2f} {r['rmse']:8.4f} {r['psnr_db']:7.2f}dB")
+with open(os.path.join(out, "paraview_bench.json"), "w") as f:
+    json.dump({"volume": volume_path, "size": SIZE, "rounds": rounds, "results": results}, f, indent=1)

@@ -1,0 +1,99 @@
+# A scene shared by the plugin's test and its benchmark under pvbatch:
+# lamina's camera (SPEC 4) set on a ParaView view, ParaView's transfer
+# function written as a preset file for `lamina render`, images compared as
+# lamina's tests do (RMSE and PSNR of the displayed 8-bit colours).
+import json
+import math
+import subprocess
+
+import numpy as np
+from vtkmodules.vtkIOImage import vtkPNGReader
+from vtkmodules.vtkIOXML import vtkXMLImageDataReader
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+
+def rmse_psnr(a, b):
+    rmse = math.sqrt(np.mean((a - b) ** 2))
+    return rmse, float("inf") if rmse == 0 else 20 * math.log10(1.0 / rmse)
+
+
+def read_png(path):
+    reader = vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    w, h, _ = image.GetDimensions()
+    pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)[:, :, :3]
+    return pixels.astype(np.float64) / 255.0
+
+
+def lamina_render(lamina, size, out, volume, tf_path, *flags):
+    command = [lamina, "render", volume, "--tf", tf_path, "--tf-absolute", "--width", str(size), "--height",
+               str(size), "--out", out, *flags]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise RuntimeError(f"lamina render failed: {' '.join(command)}: {result.stderr.strip()}")
+
+
+def export_tf(path, lut, pwf, unit_distance):
+    # ParaView's own objects, node for node, as a ParaView preset file.
+    ctf, opacity = lut.GetClientSideObject(), pwf.GetClientSideObject()
+    rgb, points = [], []
+    for i in range(ctf.GetSize()):
+        node = [0.0] * 6
+        ctf.GetNodeValue(i, node)
+        rgb += node[:4]
+    for i in range(opacity.GetSize()):
+        node = [0.0] * 4
+        opacity.GetNodeValue(i, node)
+        points += node
+    spaces = {0: "RGB", 1: "HSV", 2: "Lab", 3: "Diverging", 4: "Lab/CIEDE2000", 5: "Step"}
+    preset = {"Name": "from ParaView", "ColorSpace": spaces[ctf.GetColorSpace()], "RGBPoints": rgb, "Points": points,
+              "OpacityUnitDistance": unit_distance}
+    with open(path, "w") as f:
+        json.dump(preset, f)
+
+
+def rotate(v, axis, degrees):
+    # Rodrigues' formula: lamina's camera (SPEC 4) is built from these turns.
+    v, k = np.array(v, float), np.array(axis, float) / np.linalg.norm(axis)
+    t = math.radians(degrees)
+    return v * math.cos(t) + np.cross(k, v) * math.sin(t) + k * np.dot(k, v) * (1 - math.cos(t))
+
+
+def set_camera(view, info, azimuth, elevation, perspective):
+    # lamina's camera for --azimuth/--elevation: the box (half a sample
+    # beyond the outer samples) centred, its bounding sphere filling the height.
+    dims, spacing, origin = info
+    center = np.array(origin) + (np.array(dims) - 1) * np.array(spacing) / 2
+    radius = np.linalg.norm(np.array(dims) * np.array(spacing)) / 2
+    to_eye = rotate([0, 0, 1], [0, 1, 0], azimuth)
+    right = rotate([1, 0, 0], [0, 1, 0], azimuth)
+    to_eye = rotate(to_eye, -right, elevation)
+    forward = -to_eye / np.linalg.norm(to_eye)
+    up = np.cross(right, forward)
+    # The eye where lamina puts it: its slice planes are spaced from the eye.
+    distance = radius / math.sin(math.radians(15)) if perspective else 2 * radius
+    view.CameraFocalPoint = list(center)
+    view.CameraPosition = list(center - distance * forward)
+    view.CameraViewUp = list(up / np.linalg.norm(up))
+    view.CameraParallelProjection = 0 if perspective else 1
+    view.CameraParallelScale = radius
+    view.CameraViewAngle = 30
+
+
+def image_info(path):
+    reader = vtkXMLImageDataReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    return image.GetDimensions(), image.GetSpacing(), image.GetOrigin(), image
+
+
+def classify(lut, pwf, value_range, preset, knee, top):
+    # A ParaView preset over the data range; opacity 0 up to the knee (a
+    # fraction of the range), rising to `top` at the maximum.
+    lo, hi = value_range
+    lut.ApplyPreset(preset, True)
+    lut.RescaleTransferFunction(lo, hi)
+    pwf.Points = [lo, 0.0, 0.5, 0.0, lo + knee * (hi - lo), 0.0, 0.5, 0.0, hi, top, 0.5, 0.0]
