@@ -57,7 +57,7 @@ glm::dmat4 to_glm(vtkMatrix4x4* m) {
   return g;
 }
 
-// The volume's geometry in world space: the image's own (origin at sample 0,
+// The volume's geometry in world space: the image's own (its first sample,
 // direction, spacing) under the prop's matrix, as lamina holds it (origin at
 // the box corner, half a sample before sample 0; orthonormal direction).
 void set_geometry(lamina::Volume& volume, vtkImageData* image, vtkVolume* prop) {
@@ -69,7 +69,12 @@ void set_geometry(lamina::Volume& volume, vtkImageData* image, vtkVolume* prop) 
   for (int row = 0; row < 3; ++row)
     for (int col = 0; col < 3; ++col) direction[col][row] = d->GetElement(row, col);
   const glm::dvec3 spacing = vec3(image->GetSpacing());
-  const glm::dvec3 first_sample = vec3(image->GetOrigin());
+  // A piece's extent need not start at index 0 (a rank's part of the image).
+  int extent[6];
+  image->GetExtent(extent);
+  double first[3];
+  image->TransformIndexToPhysicalPoint(extent[0], extent[2], extent[4], first);
+  const glm::dvec3 first_sample = vec3(first);
   const glm::dmat4 matrix = to_glm(prop->GetMatrix());
   const glm::dmat3 linear = glm::dmat3(matrix) * direction;
   glm::dvec3 scale;
