@@ -190,6 +190,7 @@ struct vtkLaminaVolumeMapper::Internals {
   vtkDataArray* array = nullptr;       // what `volume` was made from
   vtkMTimeType made_at = 0;
   int component = -2;                  // -1: magnitude
+  glm::dmat4 matrix{1.0};              // the prop's, when `volume` was made
   std::string reported;                // the last fallback reason printed
 };
 
@@ -250,8 +251,11 @@ void vtkLaminaVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol) {
       I.window = window;
     }
 
-    const vtkMTimeType changed = std::max({image->GetMTime(), scalars->GetMTime(), vol->GetMTime()});
-    if (!I.volume || I.array != scalars || I.component != component || I.made_at < changed) {
+    // The volume is made again for new data or a moved prop, not for a new
+    // transfer function (vtkVolume's own time counts its property's changes).
+    const vtkMTimeType changed = std::max(image->GetMTime(), scalars->GetMTime());
+    const glm::dmat4 matrix = to_glm(vol->GetMatrix());
+    if (!I.volume || I.array != scalars || I.component != component || I.made_at < changed || I.matrix != matrix) {
       auto volume = std::make_shared<lamina::Volume>();
       set_geometry(*volume, image, vol);
       set_samples(*volume, scalars, std::max(component, 0), component < 0);
@@ -262,6 +266,7 @@ void vtkLaminaVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol) {
       I.array = scalars;
       I.component = component;
       I.made_at = changed;
+      I.matrix = matrix;
     }
     I.renderer->set_transfer_function(transfer_function(property));
 
