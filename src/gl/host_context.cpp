@@ -3,8 +3,8 @@
 // libraries the host loaded, for whichever API made the current context.
 #include <dlfcn.h>
 
-#include "common/error.h"
-#include "gl/context.h"
+#include "lamina/common/error.h"
+#include "lamina/gl/context.h"
 
 namespace lamina {
 

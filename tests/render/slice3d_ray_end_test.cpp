@@ -9,11 +9,11 @@
 #include <limits>
 #include <vector>
 
-#include "gl/resources.h"
+#include "lamina/gl/resources.h"
 #include "render/render_test_support.h"
-#include "render/slice3d.h"
-#include "transfer/transfer_function.h"
-#include "volume/phantoms.h"
+#include "lamina/render/slice3d/renderer.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina {
 namespace {

@@ -7,9 +7,9 @@
 #include <limits>
 #include <vector>
 
-#include "gl/context.h"
-#include "gl/resources.h"
-#include "render/slice3d.h"
+#include "lamina/gl/context.h"
+#include "lamina/gl/resources.h"
+#include "lamina/render/slice3d/renderer.h"
 
 namespace lamina {
 

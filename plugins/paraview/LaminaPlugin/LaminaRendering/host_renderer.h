@@ -14,7 +14,7 @@
 
 #include <glm/mat4x4.hpp>
 
-#include "render/renderer.h"
+#include "lamina/render/renderer.h"
 
 namespace lamina {
 
