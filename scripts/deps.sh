@@ -32,12 +32,16 @@ python=(pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest)
 # files, ParaView's presets and pvbatch; scikit-image's marching cubes and
 # GNU time for the isosurface benchmark.
 peers=(python3-vtk9 python3-skimage time teem-apps python3-pydicom paraview)
+# The ParaView plugin (plugins/paraview/): the libraries paraview-dev's CMake
+# package names but does not depend on.
+paraview_plugin=(paraview-dev libglew-dev libutfcpp-dev libdouble-conversion-dev libtiff-dev)
 
 case $group in
   render) packages=("${build[@]}" "${gl[@]}" "${libraries[@]}") ;;
   test)
     packages=("${build[@]}" "${gl[@]}" "${libraries[@]}"
-              "${test_tools[@]}" "${viewer[@]}" "${mpi[@]}" "${python[@]}" "${peers[@]}") ;;
+              "${test_tools[@]}" "${viewer[@]}" "${mpi[@]}" "${python[@]}" "${peers[@]}"
+              "${paraview_plugin[@]}") ;;
   *) echo "deps.sh: unknown group '$group' (render or test)" >&2; exit 2 ;;
 esac
 

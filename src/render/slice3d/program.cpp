@@ -36,6 +36,7 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   // Only skipping frames (never MIP's) have empty bricks in their boxes.
   variant.trim_empty = trims() && plan.skip;
   variant.trim_cells = variant.trim_empty && trims_cells(plan, params);
+  variant.ray_end = params.ray_end_texture != 0 && !params.mip;
   if (!pool_) variant.texel_axes = volume_texture_->axes;
   const bool part = variant.part, terminate = variant.terminate, corrected = variant.corrected_table;
   const bool trim = variant.trim_empty, trim_cells = variant.trim_cells;
@@ -106,6 +107,11 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
     bind_block_grid(p, 5, cell_texture_, cell_grid_, {"u_cells", "u_cell_scale", "u_cell_grid"});
   else if (trim)
     bind_block_grid(p, 4, occupancy_texture_, grid_, {"u_occupancy", "u_brick_scale", "u_bricks"});
+  if (variant.ray_end) {
+    glActiveTexture(GL_TEXTURE6);
+    glBindTexture(GL_TEXTURE_2D, params.ray_end_texture);
+    set_uniform(p, "u_ray_end", 6);
+  }
   glActiveTexture(GL_TEXTURE0);
   glDisable(GL_CULL_FACE);
   glBindVertexArray(slice_vertices_.id());

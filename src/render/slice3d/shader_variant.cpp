@@ -16,6 +16,7 @@ std::vector<std::string> slice3d_shader_defines(const Slice3dShaderVariant& v) {
       {v.corrected_table, "CORRECTED_TABLE"},
       {v.trim_empty, "TRIM_EMPTY"},
       {v.trim_cells, "TRIM_CELLS"},
+      {v.ray_end, "RAY_END"},
   };
   for (const auto& [on, name] : flags)
     if (on) defines.push_back(name);
