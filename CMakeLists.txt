@@ -7,6 +7,7 @@ project(lamina VERSION 0.1 LANGUAGES C CXX)
 #   lamina_transfer   transfer functions, presets, tables, auto TF    (no GL)
 #   lamina_geometry   box, camera, slice polygons, plane lattice      (no GL)
 #   lamina_reference  the CPU ground-truth renderer                   (no GL)
+#   lamina_shearwarp  the CPU shear-warp renderer                     (no GL)
 #   lamina_distributed  k-d decomposition among ranks, visibility order (no GL, no MPI)
 #   lamina_gl         context backends, loader, RAII, embedded shaders
 #   lamina_render     slice3d, slice2d, splat on top of lamina_gl; RenderSession
@@ -89,9 +90,11 @@ lamina_library(lamina_transfer transfer lamina_volume nlohmann_json::nlohmann_js
 lamina_library(lamina_geometry geometry lamina_common)
 lamina_library(lamina_paging paging lamina_volume lamina_geometry)
 lamina_library(lamina_reference reference lamina_volume lamina_transfer lamina_geometry lamina_image)
+lamina_library(lamina_shearwarp shearwarp lamina_volume lamina_transfer lamina_geometry lamina_image)
 lamina_library(lamina_distributed distributed lamina_geometry lamina_paging)
 add_library(lamina_core INTERFACE)
-target_link_libraries(lamina_core INTERFACE lamina_image lamina_volume lamina_transfer lamina_geometry lamina_reference)
+target_link_libraries(lamina_core INTERFACE lamina_image lamina_volume lamina_transfer lamina_geometry lamina_reference
+                      lamina_shearwarp)
 
 if(LAMINA_GL)
   include(cmake/glad.cmake)

@@ -18,7 +18,7 @@ add_library(lamina::core ALIAS lamina_core)
 
 set(lamina_install_include ${CMAKE_INSTALL_INCLUDEDIR}/lamina)
 install(TARGETS lamina_all lamina_core lamina_common lamina_image lamina_volume lamina_transfer lamina_geometry
-                lamina_reference lamina_paging lamina_gl lamina_render lamina_shaders glad
+                lamina_reference lamina_shearwarp lamina_paging lamina_gl lamina_render lamina_shaders glad
         EXPORT lamina_targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${lamina_install_include})

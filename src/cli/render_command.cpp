@@ -52,7 +52,7 @@ int render_command(const std::vector<std::string>& args) {
                   {.out = "PNG to write (default lamina-<volume>.png)",
                    .count_samples = "slice3d: count the ray samples the shader takes (--json reports them; slows the frame)",
                    .json = "print one JSON line with the settings, GL renderer and frame times"});
-  p.option("mode", &o.mode, "slice3d (default), slice2d, splat or reference");
+  p.option("mode", &o.mode, "slice3d (default), slice2d, splat, reference or shear-warp (CPU)");
   p.option("framebuffer", &o.framebuffer, "compositing target: rgba32f (default), rgba16f or rgba8");
   p.option("frames", &o.frames, "render N timed frames (default 1)");
   p.option("gpu-memory", &o.gpu_memory_mb,
@@ -115,6 +115,11 @@ int render_command(const std::vector<std::string>& args) {
     frame = render_reference_frame(volume, tf, frame_params);
     report["backend"] = "cpu";
     report["slices"] = nullptr;
+  } else if (mode == RenderMode::shear_warp) {
+    frame = render_shear_warp_frame(shared, tf, frame_params);
+    report["backend"] = "cpu";
+    report["slices"] = frame.stats.slices;
+    report["work"] = {{"samples", frame.stats.samples}};
   } else {
     RenderSession session(backend);
     frame = session.render(shared, tf, frame_params);

@@ -1,10 +1,8 @@
 #include "render/reference_renderer.h"
 
-#include <algorithm>
-#include <vector>
-
 #include "common/error.h"
 #include "reference/reference.h"
+#include "render/image_texture.h"
 
 namespace lamina {
 
@@ -29,17 +27,7 @@ FrameStats ReferenceRenderer::draw(const Camera& world_camera, const RenderParam
 unsigned ReferenceRenderer::color_texture() const {
   if (!texture_current_ && image_.width > 0) {
     context_.make_current();
-    if (!texture_) texture_ = create_texture();
-    // GL rows run bottom to top.
-    std::vector<glm::vec4> rows(image_.pixels.size());
-    for (int y = 0; y < image_.height; ++y)
-      std::copy_n(image_.pixels.begin() + ptrdiff_t(size_t(y) * size_t(image_.width)), image_.width,
-                  rows.begin() + ptrdiff_t(size_t(image_.height - 1 - y) * size_t(image_.width)));
-    glBindTexture(GL_TEXTURE_2D, texture_.id());
-    set_texture_sampling(GL_TEXTURE_2D, GL_NEAREST);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, image_.width, image_.height, 0, GL_RGBA, GL_FLOAT, rows.data());
-    glBindTexture(GL_TEXTURE_2D, 0);
-    check_gl("uploading the reference image");
+    upload_image_texture(texture_, image_);
     texture_current_ = true;
   }
   return texture_.id();

@@ -7,6 +7,7 @@
 #include "paging/budget.h"
 #include "paging/page_fill.h"
 #include "render/page_pool.h"
+#include "render/shear_warp_renderer.h"
 #include "render/slice3d.h"
 #include "reference/reference.h"
 
@@ -76,6 +77,8 @@ void check_frame_params(const FrameParams& p) {
   if (r.shading && r.mip) throw_usage("shading", "cannot be combined with mip");
   if (r.preintegrated && r.mip) throw_usage("preintegrated", "cannot be combined with mip");
   if (p.mode == RenderMode::slice2d && r.preintegrated) throw_usage("preintegrated", "is not available in slice2d");
+  if (p.mode == RenderMode::shear_warp && r.preintegrated)
+    throw_usage("preintegrated", "is not available in shear-warp");
   if (p.mode == RenderMode::splat)
     for (auto [on, name] : {std::pair{r.mip, "mip"}, {r.shading, "shading"}, {r.preintegrated, "preintegrated"}})
       if (on) throw_usage(name, "is not available in splat mode");
@@ -99,6 +102,30 @@ Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, c
   }
   frame.frame_ms = summarize_times(std::move(ms));
   frame.stats.sample_distance = ref.step > 0 ? ref.step : reference_step(volume, tf);
+  check_finite(frame);
+  return frame;
+}
+
+Frame render_shear_warp_frame(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf,
+                              const FrameParams& params) {
+  if (!volume) throw_usage("volume", "no volume given");
+  check_frame_params(params);
+  check_host_memory(host_memory_needs(RenderMode::shear_warp, *volume, params.render, false, 0));
+  const Camera camera = make_volume_camera(*volume, params.camera);
+  ShearWarp renderer;
+  renderer.set_volume(volume);
+  renderer.set_transfer_function(tf);
+  const ShearWarpParams sp = shear_warp_params(params.render);
+  Frame frame;
+  frame.mode = RenderMode::shear_warp;
+  std::vector<double> ms;
+  for (int f = 0; f < params.frames; ++f) {
+    const auto start = std::chrono::steady_clock::now();
+    frame.image = renderer.render(camera, sp);
+    ms.push_back(milliseconds_since(start));
+  }
+  frame.frame_ms = summarize_times(std::move(ms));
+  frame.stats = frame_stats(renderer.stats());
   check_finite(frame);
   return frame;
 }

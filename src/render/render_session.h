@@ -58,6 +58,9 @@ void check_frame_params(const FrameParams& params);
 // The CPU reference (mode reference, no GL): shading, mip and
 // render.sample_distance (the step; 0 its converged default) apply.
 Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, const FrameParams& params);
+// The CPU shear-warp renderer (mode shear-warp) without a session: no GL.
+Frame render_shear_warp_frame(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf,
+                              const FrameParams& params);
 
 class RenderSession {
  public:

@@ -5,6 +5,7 @@
 #include "common/error.h"
 #include "paging/page_fill.h"
 #include "render/reference_renderer.h"
+#include "render/shear_warp_renderer.h"
 #include "render/slice2d.h"
 #include "render/slice3d.h"
 #include "render/splat.h"
@@ -17,14 +18,16 @@ std::string_view to_string(RenderMode mode) {
     case RenderMode::slice2d: return "slice2d";
     case RenderMode::splat: return "splat";
     case RenderMode::reference: return "reference";
+    case RenderMode::shear_warp: return "shear-warp";
   }
   return "unknown";
 }
 
 RenderMode parse_render_mode(std::string_view text, const std::string& flag) {
-  for (RenderMode m : {RenderMode::slice3d, RenderMode::slice2d, RenderMode::splat, RenderMode::reference})
+  for (RenderMode m : {RenderMode::slice3d, RenderMode::slice2d, RenderMode::splat, RenderMode::reference,
+                       RenderMode::shear_warp})
     if (text == to_string(m)) return m;
-  throw_usage(flag, "unknown mode '" + std::string(text) + "' (slice3d, slice2d, splat or reference)");
+  throw_usage(flag, "unknown mode '" + std::string(text) + "' (slice3d, slice2d, splat, reference or shear-warp)");
 }
 
 std::string_view to_string(FramebufferFormat format) {
@@ -83,6 +86,8 @@ HostMemoryParams host_memory_needs(RenderMode mode, const Volume& volume, const 
     needs.min_texture_bytes = side * side * side * texel;
   } else if (mode == RenderMode::slice2d) {
     if (textures_in_host) needs.in_core_bytes += 3 * voxels * texel;
+  } else if (mode == RenderMode::shear_warp) {
+    needs.in_core_bytes += 4 * voxels;  // the float copy lamina's brick ranges are found on, then freed
   } else {
     needs.in_core_bytes += 4 * voxels;
   }
@@ -95,6 +100,7 @@ std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context)
     case RenderMode::slice2d: return std::make_unique<Slice2dRenderer>(context);
     case RenderMode::splat: return std::make_unique<SplatRenderer>(context);
     case RenderMode::reference: return std::make_unique<ReferenceRenderer>(context);
+    case RenderMode::shear_warp: return std::make_unique<ShearWarpRenderer>(context);
   }
   throw_usage("mode", std::string(to_string(mode)) + " is not in this build");
 }

@@ -29,10 +29,10 @@
 
 namespace lamina {
 
-enum class RenderMode { slice3d, slice2d, splat, reference };
+enum class RenderMode { slice3d, slice2d, splat, reference, shear_warp };
 
 std::string_view to_string(RenderMode mode);
-// "slice3d", "slice2d", "splat", "reference"; throws a usage error naming `flag`.
+// "slice3d", "slice2d", "splat", "reference", "shear-warp"; throws a usage error naming `flag`.
 RenderMode parse_render_mode(std::string_view text, const std::string& flag);
 
 // Precision of the colour target the slices are composited into.
@@ -142,8 +142,10 @@ class VolumeRenderer {
 void check_mode_holds(RenderMode mode, const Volume& volume, const Capabilities& caps, int64_t texture_budget);
 // What `mode` needs of the host memory budget for `volume`: its voxels
 // unless they are a mapping, slice2d's stacks and splat's and the
-// reference's float copy, and (where textures are host memory) slice3d's
-// least texture, one page slot.
+// reference's float copy, shear-warp's float copy while it finds the
+// bricks' ranges, and (where textures are host memory) slice3d's least
+// texture, one page slot. (Shear-warp checks its encodings against the
+// budget when a frame has built them.)
 HostMemoryParams host_memory_needs(RenderMode mode, const Volume& volume, const RenderParams& params,
                                    bool textures_in_host, int64_t texture_budget);
 

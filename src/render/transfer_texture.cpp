@@ -7,22 +7,6 @@
 
 namespace lamina {
 
-bool same_transfer_function(const TransferFunction& a, const TransferFunction& b) {
-  auto same_color = [](const ColorPoint& p, const ColorPoint& q) {
-    return p.x == q.x && p.rgb == q.rgb && p.midpoint == q.midpoint && p.sharpness == q.sharpness;
-  };
-  auto same_opacity = [](const OpacityPoint& p, const OpacityPoint& q) {
-    return p.x == q.x && p.alpha == q.alpha && p.midpoint == q.midpoint && p.sharpness == q.sharpness;
-  };
-  auto same_label = [](const Label& p, const Label& q) { return p.value == q.value && p.rgb == q.rgb; };
-  return a.color_space == b.color_space && a.hsv_wrap == b.hsv_wrap && a.opacity_unit_distance == b.opacity_unit_distance &&
-         a.categorical == b.categorical &&
-         std::equal(a.labels.begin(), a.labels.end(), b.labels.begin(), b.labels.end(), same_label) &&
-         (!a.categorical || a.nan_color == b.nan_color) &&
-         std::equal(a.colors.begin(), a.colors.end(), b.colors.begin(), b.colors.end(), same_color) &&
-         std::equal(a.opacities.begin(), a.opacities.end(), b.opacities.begin(), b.opacities.end(), same_opacity);
-}
-
 bool TransferTexture::update(const TransferFunction& tf, const Volume& volume, const Capabilities& caps) {
   if (built_for_ && same_transfer_function(*built_for_, tf)) return false;
   TransferTable table = make_transfer_table(tf, volume);

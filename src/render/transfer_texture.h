@@ -11,9 +11,6 @@
 
 namespace lamina {
 
-// True when the two functions give the same table for any volume.
-bool same_transfer_function(const TransferFunction& a, const TransferFunction& b);
-
 class TransferTexture {
  public:
   // Rebuilds the table and texture for `volume` when `tf` differs from the

@@ -84,6 +84,8 @@ double opacity_at(const TransferFunction& tf, double x);
 glm::dvec3 color_at(const TransferFunction& tf, double x);
 // The label whose value is x, or null (categorical transfer functions).
 const Label* find_label(const TransferFunction& tf, double x);
+// True when the two functions give the same table for any volume.
+bool same_transfer_function(const TransferFunction& a, const TransferFunction& b);
 // d0 for this volume.
 double opacity_unit_distance(const TransferFunction& tf, const Volume& volume);
 // tau = -ln(1 - min(alpha, 1 - 1e-6)) / d0.

@@ -1,0 +1,49 @@
+// The two passes of a shear-warp frame (GL-free): compositing the sample
+// planes into the intermediate image, and warping it into the final image.
+#pragma once
+
+#include <cstdint>
+
+#include "geometry/camera.h"
+#include "image/image.h"
+#include "shearwarp/factorization.h"
+#include "shearwarp/run_encoding.h"
+#include "transfer/opacity_correction.h"
+#include "transfer/shading.h"
+#include "transfer/transfer_table.h"
+#include "volume/volume.h"
+
+namespace lamina {
+
+struct CompositeParams {
+  const Volume* volume = nullptr;
+  const ShearWarpView* view = nullptr;
+  const AxisRuns* runs = nullptr;           // the principal axis's runs; null: visit every cell
+  glm::ivec3 cells{1};                      // RunEncoding::cells()
+  const TransferTable* table = nullptr;     // colour and extinction
+  // Orthographic frames: the table corrected for the one stretch every
+  // sample stands for (the sample distance); null: alpha = 1 - exp(-tau L) per sample.
+  const CorrectedTable* corrected = nullptr;
+  glm::dvec3 light{0.0, 0.0, -1.0};         // orthographic: the view direction, volume frame, unit
+  bool shading = false;
+  ShadingParams shading_params;
+  double gradient_threshold = 0;
+  bool mip = false;
+  double unit_distance = 1;                 // d0, to turn MIP's extinction back into opacity
+  bool early_termination = true;
+  int threads = 0;
+};
+
+// The premultiplied intermediate image (view.width x view.height, row b =
+// intermediate scanline b), composited front to back; `samples` counts the
+// samples classified. Scanlines are spread over the threads, each composited
+// by one, so the image does not depend on their number.
+Image composite_intermediate(const CompositeParams& params, int64_t& samples);
+
+// The final image: each pixel's ray met on the reference plane
+// (warp_source) and the intermediate image read there with a Catmull-Rom
+// filter (4 x 4 taps, zero outside), alpha clamped to [0, 1].
+Image warp_intermediate(const Image& intermediate, const ShearWarpView& view, const Camera& local_camera,
+                        int threads);
+
+}  // namespace lamina
