@@ -310,12 +310,20 @@ Image composite_intermediate(const CompositeParams& params, int64_t& samples) {
 Image warp_intermediate(const Image& intermediate, const ShearWarpView& view, const Camera& local_camera,
                         int threads) {
   Image image(local_camera.width, local_camera.height);
+  // An orthographic warp is affine: source = s0 + x sx + y sy.
+  auto source_at = [&](double x, double y, glm::dvec2& source) {
+    return warp_source(view, camera_ray(local_camera, x, y), source);
+  };
+  glm::dvec2 s0(0.0), sx(0.0), sy(0.0);
+  const bool affine = !view.perspective && source_at(0.5, 0.5, s0) && source_at(1.5, 0.5, sx) && source_at(0.5, 1.5, sy);
+  sx -= s0;
+  sy -= s0;
   parallel_for(
       0, local_camera.height,
       [&](int64_t y) {
         for (int x = 0; x < local_camera.width; ++x) {
-          glm::dvec2 source;
-          if (!warp_source(view, camera_ray(local_camera, x + 0.5, double(y) + 0.5), source)) continue;
+          glm::dvec2 source = s0 + double(x) * sx + double(y) * sy;
+          if (!affine && !source_at(x + 0.5, double(y) + 0.5, source)) continue;
           if (!(source.x > -2 && source.y > -2 && source.x < intermediate.width + 1 &&
                 source.y < intermediate.height + 1))
             continue;

@@ -100,8 +100,7 @@ ShearWarpView factorize_view(const Camera& camera, const Volume& volume, const F
   view.last_plane = int64_t(std::floor((double(n[w]) - 0.5) / view.dw));
 
   // Step 3: the intermediate image: the box's corners mapped back to the
-  // reference plane, at `oversample` pixels per final pixel where the final
-  // pixels are smallest on the box (its front, with perspective).
+  // reference plane, its pixels as FactorizeParams::oversample says.
   glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
   for (int k = 0; k < 8; ++k) {
     const glm::dvec3 p = box_corner(n, k);
@@ -117,7 +116,8 @@ ShearWarpView factorize_view(const Camera& camera, const Volume& volume, const F
     const double nearest = std::max(glm::dot(center - camera.eye, camera.forward) - radius, 0.05 * radius);
     final_pixel *= nearest;
   }
-  const double h = final_pixel / std::max(params.oversample, 1);
+  const double h = params.oversample > 0 ? final_pixel / params.oversample
+                                         : std::clamp(params.sample_distance, 0.25 * final_pixel, 2 * final_pixel);
   view.pixel = glm::dvec2(h / volume.spacing[view.axes.u], h / volume.spacing[view.axes.v]);
   // Two pixels of margin on every side: the warp filter reads two around a point.
   view.q0 = lo - 2.0 * view.pixel;

@@ -32,7 +32,14 @@ namespace lamina {
 
 struct FactorizeParams {
   double sample_distance = 1;  // world units (resolve_sample_distance)
-  int oversample = 2;          // intermediate pixels per final pixel along each side
+  // Intermediate pixels per final pixel along each side; 0: pixels of the
+  // sample distance, clamped to [1/4, 2] final pixels (where the final
+  // pixels are smallest on the box), so the intermediate image samples
+  // across the rays as densely as the planes sample along them: the warp's
+  // error falls with the rate, as the planes' does (a final image of pixels
+  // larger than the voxels, point-sampled by the reference, needs an
+  // intermediate image finer than itself to be matched).
+  double oversample = 0;
 };
 
 // Where a ray meets one sample plane: (u, v) = shift + scale q.

@@ -17,8 +17,10 @@
 //     through a per-axis run-length encoding (run_encoding.h), and runs of
 //     intermediate pixels that are already opaque through links along each
 //     scanline (early ray termination), both together.
-// The warp resamples the intermediate image with a Catmull-Rom filter at a
-// resolution finer than the final image's (shear_warp.cpp says by how much).
+// The warp resamples the intermediate image with a Catmull-Rom filter; the
+// intermediate image samples across the rays as densely as the planes sample
+// along them, between half and four times the final image's resolution
+// (factorization.h), so the error falls as the rate rises in every direction.
 //
 //   ShearWarp renderer;
 //   renderer.set_volume(std::make_shared<const Volume>(read_volume("head.nrrd")));
@@ -56,8 +58,9 @@ struct ShearWarpParams {
   bool mip = false;
   bool skip_empty_space = true;   // skip runs of transparent cells
   bool early_termination = true;  // skip runs of opaque intermediate pixels
-  // Intermediate pixels per final pixel along each side (>= 1).
-  int oversample = 2;
+  // Intermediate pixels per final pixel along each side; 0: follow the
+  // sample distance (factorization.h, FactorizeParams::oversample).
+  double oversample = 0;
   int threads = 0;                // 0: all cores
   // Bytes the run-length encodings may take (0: no limit): beyond it a frame is refused.
   int64_t memory_bytes = 0;

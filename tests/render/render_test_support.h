@@ -11,6 +11,7 @@
 #include "gl/context.h"
 #include "image/image.h"
 #include "render/renderer.h"
+#include "support/analytic_box.h"
 #include "volume/phantoms.h"
 #include "volume/volume.h"
 
@@ -68,34 +69,6 @@ inline Image render_gl_mode(RenderMode mode, Context& context, const Volume& vol
 inline Image render_gl(Context& context, const Volume& volume, const TransferFunction& tf, const Camera& camera,
                        const RenderParams& params = {}, FrameStats* stats = nullptr) {
   return render_gl_mode(RenderMode::slice3d, context, volume, tf, camera, params, stats);
-}
-
-// A transfer function of constant colour and constant opacity `alpha` per `unit_distance`.
-inline TransferFunction constant_tf(const glm::dvec3& rgb, double alpha, double unit_distance, double lo = -1e6,
-                                    double hi = 1e6) {
-  TransferFunction tf;
-  tf.name = "constant";
-  tf.colors = {ColorPoint{lo, rgb}, ColorPoint{hi, rgb}};
-  tf.opacities = {OpacityPoint{lo, alpha}, OpacityPoint{hi, alpha}};
-  tf.opacity_unit_distance = unit_distance;
-  return tf;
-}
-
-// The exact image of a homogeneous box: per pixel the chord L of the pixel's
-// ray through the box, A = 1 - (1 - a)^(L / d0), C = c A.
-inline Image analytic_box_image(const Volume& volume, const Camera& world_camera, const glm::dvec3& rgb,
-                                double alpha, double unit_distance) {
-  const Camera camera = camera_in_volume_frame(world_camera, volume);
-  Image image(camera.width, camera.height);
-  for (int y = 0; y < camera.height; ++y)
-    for (int x = 0; x < camera.width; ++x) {
-      const Ray ray = camera_ray(camera, x + 0.5, y + 0.5);
-      const auto hit = intersect_ray_box(ray, volume.local_box(), 0.0);
-      if (!hit) continue;
-      const double a = 1 - std::pow(1 - alpha, (hit->t_exit - hit->t_enter) / unit_distance);
-      image.at(x, y) = glm::vec4(glm::vec3(rgb * a), float(a));
-    }
-  return image;
 }
 
 // The Marschner-Lobb phantom on `dims` (uneven: no page or brick size used

@@ -1,0 +1,214 @@
+// The shear-warp renderer against the exact images: the analytic box and the
+// reference renderer on real CT, in axis, oblique, 45-degree and perspective
+// views at several sample rates (the error must fall as the rate rises);
+// shading and MIP; a transfer-function change against a fresh renderer; 1 vs
+// N threads; the encodings' size and the views and budgets it refuses.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "common/error.h"
+#include "image/image.h"
+#include "reference/reference.h"
+#include "shearwarp/shear_warp.h"
+#include "support/analytic_box.h"
+#include "support/test_support.h"
+#include "volume/phantoms.h"
+#include "volume/readers.h"
+
+namespace lamina {
+namespace {
+
+Camera view_camera(const Volume& volume, double azimuth, double elevation, int size, bool perspective = false,
+                   double zoom = 1) {
+  CameraParams cp;
+  cp.azimuth = azimuth;
+  cp.elevation = elevation;
+  cp.perspective = perspective;
+  cp.zoom = zoom;
+  cp.width = cp.height = size;
+  return make_volume_camera(volume, cp);
+}
+
+Image shear_warp(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf, const Camera& camera,
+                 const ShearWarpParams& params = {}, ShearWarpStats* stats = nullptr) {
+  ShearWarp renderer;
+  renderer.set_volume(volume);
+  renderer.set_transfer_function(tf);
+  Image image = renderer.render(camera, params);
+  if (stats) *stats = renderer.stats();
+  return image;
+}
+
+double rmse(const Image& a, const Image& b) { return compare_images(a, b).rmse; }
+
+ShearWarpParams at_distance(double d) {
+  ShearWarpParams p;
+  p.sample_distance = d;
+  return p;
+}
+
+struct View {
+  const char* name;
+  double azimuth, elevation;
+  bool perspective;
+};
+constexpr View kViews[] = {{"axis", 0, 0, false},
+                           {"oblique", 30, 20, false},
+                           {"45-degree", 45, 0, false},
+                           {"perspective", 25, 15, true}};
+
+// The box of constant density: every view and rate against its exact image.
+TEST(ShearWarpBox, ConvergesToTheAnalyticImage) {
+  PhantomParams pp;
+  pp.dims = {24, 20, 28};
+  pp.spacing = {1.0, 1.25, 0.9};
+  const auto volume = std::make_shared<const Volume>(make_constant_box(pp));
+  const glm::dvec3 rgb(0.9, 0.6, 0.3);
+  const TransferFunction tf = test::constant_tf(rgb, 0.08, 1.0);
+  for (const View& v : kViews) {
+    const Camera camera = view_camera(*volume, v.azimuth, v.elevation, 96, v.perspective);
+    const Image exact = test::analytic_box_image(*volume, camera, rgb, 0.08, 1.0);
+    double previous = 1;
+    for (double d : {1.0, 0.5, 0.25}) {
+      const double e = rmse(shear_warp(volume, tf, camera, at_distance(d)), exact);
+      // Measured: 0.080 / 0.053 / 0.0056 on the axis view, whose silhouette
+      // is a step the coarse intermediate image of a low rate blurs; 0.002-0.006 oblique.
+      EXPECT_LT(e, d > 0.3 ? 0.1 : 0.01) << v.name << " d=" << d;
+      EXPECT_LE(e, previous * 1.05) << v.name << " d=" << d;
+      previous = e;
+    }
+  }
+}
+
+class ShearWarpHead : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string path = test::shared_data("ct_head_vtk_headsq_64x64x93_i16.nrrd");
+    if (path.empty()) GTEST_SKIP() << "../shared/data/ct_head_vtk_headsq_64x64x93_i16.nrrd is absent; skipping";
+    volume_ = std::make_shared<const Volume>(read_volume(path));
+    tf_ = resolve_transfer_function("", *volume_);
+  }
+  std::shared_ptr<const Volume> volume_;
+  TransferFunction tf_;
+};
+
+// Real CT against the reference: the error falls as the rate rises in every
+// view, and at 45 degrees it is no more than 1.5x the axis view's.
+TEST_F(ShearWarpHead, ConvergesToTheReference) {
+  constexpr int kSize = 80;
+  const double voxel = 1.5;  // the smallest spacing
+  const double distances[] = {voxel, voxel / 2, voxel / 4};
+  double axis_error[3] = {0, 0, 0};
+  for (const View& v : kViews) {
+    const Camera camera = view_camera(*volume_, v.azimuth, v.elevation, kSize, v.perspective);
+    const Image reference = render_reference(*volume_, tf_, camera);
+    double previous = 1;
+    for (int i = 0; i < 3; ++i) {
+      const double e = rmse(shear_warp(volume_, tf_, camera, at_distance(distances[i])), reference);
+      // Measured: 0.011-0.016 at one sample per voxel, 0.003-0.005 at two and four.
+      EXPECT_LT(e, i == 0 ? 0.025 : 0.008) << v.name << " d=" << distances[i];
+      EXPECT_LE(e, previous * 1.05) << v.name << " d=" << distances[i];
+      previous = e;
+      if (std::string(v.name) == "axis") axis_error[i] = e;
+      if (std::string(v.name) == "45-degree") {
+        EXPECT_LE(e, 1.5 * axis_error[i]) << "d=" << distances[i];
+      }
+    }
+  }
+}
+
+TEST_F(ShearWarpHead, ShadingAndMipMatchTheReference) {
+  const Camera camera = view_camera(*volume_, 30, 20, 80);
+  ReferenceParams shaded;
+  shaded.shading = true;
+  ShearWarpParams p = at_distance(0.375);
+  p.shading = true;
+  const double shading_error = rmse(shear_warp(volume_, tf_, camera, p), render_reference(*volume_, tf_, camera, shaded));
+  ReferenceParams mip;
+  mip.mip = true;
+  p.shading = false;
+  p.mip = true;
+  const double mip_error = rmse(shear_warp(volume_, tf_, camera, p), render_reference(*volume_, tf_, camera, mip));
+  // Measured: 0.0046 and 0.0058.
+  EXPECT_LT(shading_error, 0.012);
+  EXPECT_LT(mip_error, 0.015);
+}
+
+// A new transfer function re-classifies only the bricks it can change, and
+// the frame is the one a fresh renderer gives.
+TEST_F(ShearWarpHead, TransferFunctionChangeMatchesAFreshRenderer) {
+  const Camera camera = view_camera(*volume_, 30, 20, 64);
+  TransferFunction bone = resolve_transfer_function("ct-bone", *volume_);
+  ShearWarp renderer;
+  renderer.set_volume(volume_);
+  renderer.set_transfer_function(tf_);
+  const int64_t all = renderer.stats().bricks_reclassified;
+  (void)renderer.render(camera, {});
+  renderer.set_transfer_function(bone);
+  const Image changed = renderer.render(camera, {});
+  const int64_t again = renderer.stats().bricks_reclassified;
+  const Image fresh = shear_warp(volume_, bone, camera);
+  EXPECT_EQ(rmse(changed, fresh), 0.0);
+  EXPECT_EQ(compare_images(changed, fresh).max_abs, 0.0);
+  EXPECT_GT(again, 0);
+  EXPECT_LT(again, all);
+  // The same function again changes nothing.
+  renderer.set_transfer_function(bone);
+  EXPECT_EQ(compare_images(renderer.render(camera, {}), fresh).max_abs, 0.0);
+}
+
+TEST_F(ShearWarpHead, OneAndManyThreadsGiveTheSameImage) {
+  for (const View& v : kViews) {
+    const Camera camera = view_camera(*volume_, v.azimuth, v.elevation, 72, v.perspective);
+    ShearWarpParams one, many;
+    one.threads = 1;
+    many.threads = 5;
+    one.shading = many.shading = true;
+    EXPECT_EQ(compare_images(shear_warp(volume_, tf_, camera, one), shear_warp(volume_, tf_, camera, many)).max_abs, 0.0)
+        << v.name;
+  }
+}
+
+TEST_F(ShearWarpHead, SkippingChangesNothingButTheWork) {
+  const Camera camera = view_camera(*volume_, 30, 20, 72);
+  ShearWarpParams skip, all;
+  all.skip_empty_space = all.early_termination = false;
+  ShearWarpStats skip_stats, all_stats;
+  const Image a = shear_warp(volume_, tf_, camera, skip, &skip_stats);
+  const Image b = shear_warp(volume_, tf_, camera, all, &all_stats);
+  // Early termination may leave at most 1/4096 of a ray's light out.
+  EXPECT_LT(compare_images(a, b).max_abs, 1.0 / 1024);
+  EXPECT_LT(skip_stats.samples, all_stats.samples / 2);
+}
+
+// The views it cannot factorise, and a budget its encodings exceed, are refused.
+TEST_F(ShearWarpHead, RefusesAnEyeInsideTheBoxAndATooSmallBudget) {
+  const Camera inside = view_camera(*volume_, 10, 10, 64, true, 20.0);
+  EXPECT_THROW(shear_warp(volume_, tf_, inside), Error);
+  ShearWarpParams tight;
+  tight.memory_bytes = 1000;
+  EXPECT_THROW(shear_warp(volume_, tf_, view_camera(*volume_, 0, 0, 64), tight), Error);
+}
+
+// The encodings of all three axes take less than the volume's own bytes for
+// the shared CT volumes under their default presets.
+TEST(ShearWarpEncoding, AllThreeAxesTakeLessThanTheVolume) {
+  for (const char* name : {"ct_head_vtk_headsq_64x64x93_i16.nrrd", "ct_engine_256x256x128_u8.vti",
+                           "ct_tooth_103x94x161_u8.nrrd", "ct_chest_lidc2_256x256x133_u8.vti"}) {
+    const std::string path = test::shared_data(name);
+    if (path.empty()) GTEST_SKIP() << name << " is absent";
+    const auto volume = std::make_shared<const Volume>(read_volume(path));
+    ShearWarp renderer;
+    renderer.set_volume(volume);
+    renderer.set_transfer_function(resolve_transfer_function("", *volume));
+    for (auto [azimuth, elevation] : {std::pair{0.0, 0.0}, {90.0, 0.0}, {0.0, 90.0}})
+      (void)renderer.render(view_camera(*volume, azimuth, elevation, 16), {});
+    EXPECT_EQ(renderer.stats().axes_encoded, 3) << name;
+    const int64_t bytes = renderer.encoding().bytes(), volume_bytes = int64_t(volume->voxels.size());
+    EXPECT_LT(bytes, volume_bytes) << name;
+  }
+}
+
+}  // namespace
+}  // namespace lamina

@@ -1,0 +1,42 @@
+// The homogeneous box, whose image is known exactly (GL-free): shared by the
+// render tests and the CPU renderers' tests.
+#pragma once
+
+#include <cmath>
+
+#include "geometry/camera.h"
+#include "image/image.h"
+#include "transfer/transfer_function.h"
+#include "volume/volume.h"
+
+namespace lamina::test {
+
+// A transfer function of constant colour and constant opacity `alpha` per `unit_distance`.
+inline TransferFunction constant_tf(const glm::dvec3& rgb, double alpha, double unit_distance, double lo = -1e6,
+                                    double hi = 1e6) {
+  TransferFunction tf;
+  tf.name = "constant";
+  tf.colors = {ColorPoint{lo, rgb}, ColorPoint{hi, rgb}};
+  tf.opacities = {OpacityPoint{lo, alpha}, OpacityPoint{hi, alpha}};
+  tf.opacity_unit_distance = unit_distance;
+  return tf;
+}
+
+// The exact image of a homogeneous box: per pixel the chord L of the pixel's
+// ray through the box, A = 1 - (1 - a)^(L / d0), C = c A.
+inline Image analytic_box_image(const Volume& volume, const Camera& world_camera, const glm::dvec3& rgb,
+                                double alpha, double unit_distance) {
+  const Camera camera = camera_in_volume_frame(world_camera, volume);
+  Image image(camera.width, camera.height);
+  for (int y = 0; y < camera.height; ++y)
+    for (int x = 0; x < camera.width; ++x) {
+      const Ray ray = camera_ray(camera, x + 0.5, y + 0.5);
+      const auto hit = intersect_ray_box(ray, volume.local_box(), 0.0);
+      if (!hit) continue;
+      const double a = 1 - std::pow(1 - alpha, (hit->t_exit - hit->t_enter) / unit_distance);
+      image.at(x, y) = glm::vec4(glm::vec3(rgb * a), float(a));
+    }
+  return image;
+}
+
+}  // namespace lamina::test
