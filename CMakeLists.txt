@@ -105,6 +105,14 @@ if(LAMINA_GL)
   lamina_library(lamina_render render lamina_gl lamina_core lamina_paging)
   include(cmake/install.cmake)
   lamina_library(lamina_bench bench lamina_render nlohmann_json::nlohmann_json)
+  # VolPack, the bench's shear-warp peer (libvolpack1-dev, a test package): without it the bench says so.
+  find_library(VOLPACK_LIBRARY volpack)
+  find_path(VOLPACK_INCLUDE_DIR volpack.h)
+  if(VOLPACK_LIBRARY AND VOLPACK_INCLUDE_DIR)
+    target_compile_definitions(lamina_bench PRIVATE LAMINA_VOLPACK)
+    target_include_directories(lamina_bench SYSTEM PRIVATE ${VOLPACK_INCLUDE_DIR})
+    target_link_libraries(lamina_bench PRIVATE ${VOLPACK_LIBRARY} m)
+  endif()
 
   # Flag parsing and the volume arguments (--raw-*, phantom:NAME): lamina's
   # and lamina-viewer's, compiled once.

@@ -157,6 +157,19 @@ void run_peers(const BenchParams& params, const BenchDataset& dataset, const Ben
                const Image& reference, const PeerDisplay& display, std::vector<BenchPoint>& points,
                std::vector<BenchSkip>& skips);
 
+// VolPack (volpack_peer.cpp): the same volume, transfer function, camera and
+// image size through its C API, pre-classified, on one core.
+struct VolpackFrame {
+  Image image;              // premultiplied RGBA, 8 bits per channel as VolPack writes it
+  TimeSummary frame_ms;     // vpRenderClassifiedVolume
+  double classify_ms = 0;   // vpClassifyVolume: the run-length encoding of the classified voxels
+  double sample_distance = 0;  // the stretch of ray one VolPack sample stands for
+};
+// Why VolPack cannot draw this volume or view (perspective, f32 or beyond 16
+// bits), or nothing.
+std::optional<std::string> volpack_unavailable(const Volume& volume, const Camera& camera);
+VolpackFrame render_volpack(const Volume& volume, const TransferFunction& tf, const Camera& world_camera, int frames);
+
 // The displayed-image error of `image` against `reference`, both premultiplied
 // before the background: RGB over the background, `image` quantised to 8 bits.
 ErrorMetrics displayed_error(const Image& image, const Image& reference, const glm::dvec3& background);
