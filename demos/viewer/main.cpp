@@ -30,7 +30,7 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
                "default: the built-in Marschner-Lobb phantom");
   cli::TransferFunctionFlags tf;
   cli::add_transfer_function_flags(p, tf);
-  p.option("mode", &mode, "slice3d (default), slice2d or splat");
+  p.option("mode", &mode, "slice3d (default), slice2d, splat or shear-warp");
   cli::add_view_flags(p, view);
   p.option("width", &view.camera.width, "3D view width in pixels (default 720)");
   p.option("height", &view.camera.height, "3D view height in pixels (default 720)");
@@ -54,7 +54,7 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   else if (coarse == "2" || coarse == "4" || coarse == "8" || coarse == "16") o.coarse = std::stoi(coarse);
   else throw_usage("--coarse", "expected auto, off, 2, 4, 8 or 16, got " + quote(coarse));
   if (o.show_coarse && o.coarse == 1) throw_usage("--show-coarse", "needs a coarse level (not --coarse off)");
-  if (o.mode == RenderMode::reference) throw_usage("--mode", "the viewer shows slice3d, slice2d or splat");
+  if (o.mode == RenderMode::reference) throw_usage("--mode", "the viewer shows slice3d, slice2d, splat or shear-warp");
   if (view.camera.width < 16 || view.camera.width > 8192) throw_usage("--width", "expected 16..8192");
   if (view.camera.height < 48 || view.camera.height > 8192) throw_usage("--height", "expected 48..8192");
   cli::check_view_flags(p, view);

@@ -26,7 +26,7 @@ namespace lamina {
 
 namespace {
 
-constexpr RenderMode kModes[] = {RenderMode::slice3d, RenderMode::slice2d, RenderMode::splat};
+constexpr RenderMode kModes[] = {RenderMode::slice3d, RenderMode::slice2d, RenderMode::splat, RenderMode::shear_warp};
 constexpr const char* kSliceNames[] = {"axial", "coronal", "sagittal"};
 constexpr const char* kAxisNames = "xyz";
 constexpr double kOrbitDegreesPerPixel = 0.4;
@@ -49,7 +49,7 @@ constexpr const char* kShortcuts[][2] = {
     {"right drag (slice)", "window (across) / level (up and down)"},
     {"wheel (slice)", "step the slice"},
     {"drop a file", "open a volume (.json: a transfer function)"},
-    {"1 2 3", "mode: slice3d, slice2d, splat"},
+    {"1 2 3 4", "mode: slice3d, slice2d, splat, shear-warp (CPU)"},
     {"M", "maximum intensity projection"},
     {"L", "shading (lighting)"},
     {"I", "pre-integration"},
@@ -541,6 +541,7 @@ void Viewer::handle_keys() {
       case GLFW_KEY_1: switch_mode(RenderMode::slice3d); break;
       case GLFW_KEY_2: switch_mode(RenderMode::slice2d); break;
       case GLFW_KEY_3: switch_mode(RenderMode::splat); break;
+      case GLFW_KEY_4: switch_mode(RenderMode::shear_warp); break;
       case GLFW_KEY_M: params_.mip = !params_.mip; changed(); break;
       case GLFW_KEY_L: params_.shading = !params_.shading; changed(); break;
       case GLFW_KEY_I: params_.preintegrated = !params_.preintegrated; changed(); break;

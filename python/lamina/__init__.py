@@ -69,7 +69,7 @@ class Renderer(_lamina.Renderer):
         """Renders `volume` with `tf` and returns a float32 (height, width, 4) premultiplied array.
 
         tf: a TransferFunction, a preset name, a ParaView JSON path, "auto", or None (the default preset).
-        mode: "slice3d", "slice2d", "splat" or "reference" (the CPU ground truth).
+        mode: "slice3d", "slice2d", "splat", "shear-warp" (CPU, no GL) or "reference" (the CPU ground truth).
         The camera and options are those of `lamina render` (SPEC 4): azimuth, elevation (degrees),
         zoom, perspective, width, height; shading, mip, preintegrated; slices (planes across the box
         along the view) or sample_distance (world units), default 2 per voxel; framebuffer

@@ -88,7 +88,7 @@ struct BenchPoint {
   std::string backend;
   std::string gl_renderer;
 
-  bool is_peer() const { return mode.rfind("vtk-", 0) == 0; }
+  bool is_peer() const { return mode.rfind("vtk-", 0) == 0 || mode == "volpack"; }
 };
 
 // The rounds' points of one setting (mode, dataset, view, samples per voxel)
@@ -218,8 +218,26 @@ struct BenchSummary {
   std::vector<std::string> reference_times;   // "engine az30_el20: 17.6 s"
   std::string peers_note;                      // why the peers did not run, or empty
   std::vector<EfficiencyPoint> efficiency;     // slice3d's sample efficiency per dataset and view
+  // VolPack's classification (vpClassifyVolume) per dataset and view, apart from its frames.
+  std::vector<std::string> volpack_classify;
+  // Shear-warp's new transfer function and one frame, against a frame alone.
+  std::vector<std::string> shear_warp_tf_change;
   double wall_seconds = 0;
 };
+
+// Shear-warp against VolPack on one dataset and view: the fastest shear-warp
+// point with no more displayed error than VolPack's image.
+struct VolpackCheck {
+  std::string dataset;
+  BenchView view;
+  double volpack_rmse = 0, volpack_ms = 0;
+  double shear_warp_ms = 0;      // 0: no shear-warp point is as accurate
+  double shear_warp_rmse = 0;
+  double speedup() const { return shear_warp_ms > 0 ? volpack_ms / shear_warp_ms : 0; }
+  bool passed() const { return speedup() >= 2; }
+};
+std::vector<VolpackCheck> check_volpack(const std::vector<BenchPoint>& points);
+std::string volpack_markdown(const std::vector<VolpackCheck>& checks);
 std::string target_report(const std::vector<TargetCheck>& checks);
 
 void write_summary(const std::string& path, const BenchSummary& summary, const std::vector<BenchPoint>& points,

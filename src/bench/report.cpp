@@ -95,9 +95,10 @@ std::string plot_script(const std::vector<const BenchPoint*>& scene, const std::
     std::string plot = "plot ";
     bool any = false;
     for (size_t m = 0; m < modes.size(); ++m) {
-      const bool peer = modes[m].rfind("vtk-", 0) == 0;
+      const bool peer = modes[m].rfind("vtk-", 0) == 0 || modes[m] == "volpack";
       if (lamina_only && peer) continue;
-      const std::string colour = peer ? (modes[m] == "vtk-gpu" ? "#d62728" : "#ff7f0e") : colours[m % 4];
+      const std::string colour =
+          peer ? (modes[m] == "vtk-gpu" ? "#d62728" : modes[m] == "volpack" ? "#2ca02c" : "#ff7f0e") : colours[m % 4];
       plot += std::string(any ? ", \\\n     " : "") + "$m" + std::to_string(m) + " using 1:" +
               std::to_string(column) + " with linespoints lw 2 pt " + (peer ? "6" : "7") + " ps 1.2 lc rgb '" +
               colour + "' title '" + modes[m] + "', \\\n     $m" + std::to_string(m) + " using 1:" +
@@ -235,6 +236,40 @@ std::vector<TargetCheck> check_target(const std::vector<BenchPoint>& points) {
   return checks;
 }
 
+std::vector<VolpackCheck> check_volpack(const std::vector<BenchPoint>& points) {
+  std::vector<VolpackCheck> checks;
+  for (const auto& scene : by_scene(points)) {
+    const auto volpack = std::find_if(scene.begin(), scene.end(), [](const BenchPoint* p) { return p->mode == "volpack"; });
+    if (volpack == scene.end()) continue;
+    VolpackCheck c;
+    c.dataset = (*volpack)->dataset;
+    c.view = (*volpack)->view;
+    c.volpack_rmse = (*volpack)->displayed.rmse;
+    c.volpack_ms = (*volpack)->ms.median;
+    for (const BenchPoint* p : scene)
+      if (p->mode == "shear-warp" && p->displayed.rmse <= c.volpack_rmse &&
+          (c.shear_warp_ms == 0 || p->ms.median < c.shear_warp_ms)) {
+        c.shear_warp_ms = p->ms.median;
+        c.shear_warp_rmse = p->displayed.rmse;
+      }
+    checks.push_back(c);
+  }
+  return checks;
+}
+
+std::string volpack_markdown(const std::vector<VolpackCheck>& checks) {
+  std::ostringstream s;
+  s << "| dataset | view | VolPack RMSE | VolPack ms | shear-warp RMSE | shear-warp ms | speed-up | target (>= 2x) |\n"
+    << "|---|---|---|---|---|---|---|---|\n";
+  for (const VolpackCheck& c : checks)
+    s << "| " << c.dataset << " | " << view_label(c.view) << " | " << number(c.volpack_rmse, "%.4f") << " | "
+      << number(c.volpack_ms, "%.1f") << " | "
+      << (c.shear_warp_ms > 0 ? number(c.shear_warp_rmse, "%.4f") : std::string("-")) << " | "
+      << (c.shear_warp_ms > 0 ? number(c.shear_warp_ms, "%.1f") : std::string("none as accurate")) << " | "
+      << number(c.speedup(), "%.2f") << "x | " << (c.passed() ? "PASS" : "FAIL") << " |\n";
+  return s.str();
+}
+
 std::vector<EfficiencyPoint> merge_efficiency_rounds(const std::vector<EfficiencyPoint>& points) {
   std::vector<EfficiencyPoint> merged;
   std::vector<std::pair<std::vector<double>, std::vector<double>>> times;
@@ -337,6 +372,15 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
   if (!skips.empty()) {
     s << "## Skipped\n\n";
     for (const BenchSkip& k : skips) s << "- " << k.what << ": " << k.reason << "\n";
+    s << "\n";
+  }
+  if (const std::vector<VolpackCheck> volpack = check_volpack(points); !volpack.empty()) {
+    s << "## Shear-warp against VolPack\n\n"
+         "VolPack: pre-classified, one sample per voxel slice, one core, opacity corrected as SPEC's; shear-warp: all "
+         "cores. The fastest shear-warp point with no more displayed error than VolPack's image:\n\n"
+      << volpack_markdown(volpack) << "\n";
+    for (const std::string& line : summary.volpack_classify) s << "- VolPack classification " << line << "\n";
+    for (const std::string& line : summary.shear_warp_tf_change) s << "- shear-warp " << line << "\n";
     s << "\n";
   }
   if (const std::vector<std::string> splat = splat_against_slice2d(points); !splat.empty()) {

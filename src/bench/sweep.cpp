@@ -230,6 +230,77 @@ EfficiencyPoint measure_efficiency(const BenchParams& params, const BenchDataset
   return e;
 }
 
+// VolPack on one dataset and view (as the VTK peers: a point of its own,
+// measured against the same reference); its classification time apart.
+void bench_volpack(const BenchParams& params, const BenchDataset& d, const Camera& camera, const BenchView& view,
+                   const Image& reference, std::vector<BenchPoint>& points, std::vector<BenchSkip>& skips,
+                   std::vector<std::string>& classify_lines) {
+  if (auto why = volpack_unavailable(d.volume, camera)) {
+    skips.push_back({"volpack on " + d.name, *why});
+    return;
+  }
+  VolpackFrame frame;
+  try {
+    render_volpack(d.volume, d.tf, camera, 1);  // warm-up
+    frame = render_volpack(d.volume, d.tf, camera, params.frames);
+  } catch (const Error& e) {
+    skips.push_back({"volpack on " + d.name, e.what()});
+    return;
+  }
+  BenchPoint p;
+  p.mode = "volpack";
+  p.dataset = d.name;
+  p.view = view;
+  p.width = camera.width;
+  p.height = camera.height;
+  p.samples_per_voxel = 1;
+  p.sample_distance = frame.sample_distance;
+  p.frames = params.frames;
+  p.ms = frame.frame_ms;
+  p.error = compare_images(frame.image, reference);
+  p.displayed = displayed_error(frame.image, reference, params.background);
+  p.backend = "cpu";
+  p.gl_renderer = "VolPack";
+  std::printf("%-22s %-9s %-10s one sample per slice  classify %8.2f ms  frame %9.2f ms  RMSE %.5f\n", "volpack",
+              d.name.c_str(), view_label(view).c_str(), frame.classify_ms, p.ms.median, p.error->rmse);
+  std::fflush(stdout);
+  char line[160];
+  std::snprintf(line, sizeof line, "%s %s: %.1f ms (frame %.1f ms)", d.name.c_str(), view_label(view).c_str(),
+                frame.classify_ms, p.ms.median);
+  classify_lines.push_back(line);
+  points.push_back(p);
+}
+
+// Shear-warp's answer to a new transfer function: the function changed
+// (opacity moved by 1% of the data range, so bricks re-classify) and one
+// frame, alternated with a frame alone, at the default sample distance.
+std::string measure_tf_change(const BenchParams& params, const BenchDataset& d, VolumeRenderer& renderer,
+                              const Camera& camera, const BenchView& view) {
+  TransferFunction moved = d.tf;
+  const double step = 0.01 * data_range(d.volume).width();
+  for (OpacityPoint& o : moved.opacities) o.x += step;
+  const RenderParams rp;
+  renderer.draw(camera, rp);
+  std::vector<double> changed_ms, frame_ms;
+  for (int f = 0; f < params.frames; ++f) {
+    const auto start = Clock::now();
+    renderer.set_transfer_function(f % 2 ? d.tf : moved);
+    renderer.draw(camera, rp);
+    changed_ms.push_back(milliseconds_since(start));
+    const auto frame_start = Clock::now();
+    renderer.draw(camera, rp);
+    frame_ms.push_back(milliseconds_since(frame_start));
+  }
+  renderer.set_transfer_function(d.tf);
+  const double changed = summarize_times(changed_ms).median, frame = summarize_times(frame_ms).median;
+  char line[200];
+  std::snprintf(line, sizeof line, "%s %s: new transfer function + one frame %.1f ms, a frame %.1f ms: %.2f frames (target <= 2) %s",
+                d.name.c_str(), view_label(view).c_str(), changed, frame, changed / frame,
+                changed <= 2 * frame ? "PASS" : "FAIL");
+  std::printf("shear-warp tf change    %s\n", line);
+  return line;
+}
+
 }  // namespace
 
 ModeSpec parse_mode_spec(const std::string& text) {
@@ -360,6 +431,10 @@ void run_bench(const BenchParams& b) {
             }
           }
           if (display) run_peers(b, *d, view, reference, *display, points, round_skips);
+          if (b.peers) bench_volpack(b, *d, camera, view, reference, points, round_skips, summary.volpack_classify);
+          for (size_t m = 0; m < mode_specs.size(); ++m)
+            if (round == 0 && renderers[m] && measured[m] && mode_specs[m].mode == RenderMode::shear_warp)
+              summary.shear_warp_tf_change.push_back(measure_tf_change(b, *d, *renderers[m], camera, view));
           for (const BenchSkip& s : round_skips)
             if (std::none_of(skips.begin(), skips.end(), [&](const BenchSkip& k) { return k.what == s.what; }))
               skips.push_back(s);

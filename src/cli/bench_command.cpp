@@ -61,7 +61,7 @@ int bench_command(const std::vector<std::string>& args) {
   p.option("datasets", &datasets,
            "comma-separated: engine, head, aneurism, mri, tooth, chest, heptane, hydrogen, ironprot, "
            "phantom[:NAME] or a volume file (default engine,head,aneurism,mri)");
-  p.option("modes", &modes, "comma-separated (default slice3d,slice3d+preintegrated,slice2d,splat)");
+  p.option("modes", &modes, "comma-separated (default slice3d,slice3d+preintegrated,slice2d,splat,shear-warp)");
   p.option("densities", &densities,
            "samples per voxel, comma-separated (default and --quick: 0.25,0.5,0.75,1,1.25,1.5,2,4)");
   p.option("peer-densities", &peer_densities, "samples per voxel for the VTK peers (default 0.5,1,2,4)");
@@ -99,7 +99,7 @@ int bench_command(const std::vector<std::string>& args) {
     if (b.background[k] < 0 || b.background[k] > 1) throw_usage("--background", "components must be in [0, 1]");
   parse_backend(b.backend, "--backend");
   b.datasets = split(datasets.empty() ? (quick ? "engine,head,aneurism" : "engine,head,aneurism,mri") : datasets, ',');
-  b.modes = split(modes.empty() ? "slice3d,slice3d+preintegrated,slice2d,splat" : modes, ',');
+  b.modes = split(modes.empty() ? "slice3d,slice3d+preintegrated,slice2d,splat,shear-warp" : modes, ',');
   b.densities = parse_positive_list("--densities", densities.empty() ? "0.25,0.5,0.75,1,1.25,1.5,2,4"
                                                                       : densities);
   std::sort(b.densities.begin(), b.densities.end());   // the budget rule skips denser settings

@@ -6,30 +6,27 @@
 
 #include <optional>
 
-#include "gl/resources.h"
+#include "render/image_texture.h"
 #include "render/renderer.h"
 
 namespace lamina {
 
 class ReferenceRenderer final : public VolumeRenderer {
  public:
-  explicit ReferenceRenderer(Context& context) : context_(context) {}
-  ~ReferenceRenderer() override;
+  explicit ReferenceRenderer(Context& context) : texture_(context) {}
 
   RenderMode mode() const override { return RenderMode::reference; }
   void set_volume(const Volume& volume) override { volume_ = volume; }
   void set_transfer_function(const TransferFunction& tf) override { tf_ = tf; }
   FrameStats draw(const Camera& world_camera, const RenderParams& params) override;
   Image read_image() override { return image_; }
-  unsigned color_texture() const override;
+  unsigned color_texture() const override { return texture_.id(image_); }
 
  private:
-  Context& context_;
   std::optional<Volume> volume_;   // the CPU renderer samples the voxels, so it keeps them
   std::optional<TransferFunction> tf_;
   Image image_;
-  mutable Texture texture_;
-  mutable bool texture_current_ = false;
+  ImageTexture texture_;
 };
 
 }  // namespace lamina

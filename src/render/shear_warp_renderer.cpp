@@ -1,7 +1,6 @@
 #include "render/shear_warp_renderer.h"
 
 #include "common/error.h"
-#include "render/image_texture.h"
 
 namespace lamina {
 
@@ -27,10 +26,6 @@ FrameStats frame_stats(const ShearWarpStats& s) {
   return stats;
 }
 
-ShearWarpRenderer::~ShearWarpRenderer() {
-  if (texture_) context_.make_current_for_teardown();
-}
-
 void ShearWarpRenderer::set_volume(const Volume& volume) {
   renderer_.set_volume(std::make_shared<const Volume>(volume));
   shared_ = false;
@@ -43,17 +38,8 @@ void ShearWarpRenderer::share_volume(std::shared_ptr<const Volume> volume) {
 
 FrameStats ShearWarpRenderer::draw(const Camera& world_camera, const RenderParams& params) {
   image_ = renderer_.render(world_camera, shear_warp_params(params));
-  texture_current_ = false;
+  texture_.invalidate();
   return frame_stats(renderer_.stats());
-}
-
-unsigned ShearWarpRenderer::color_texture() const {
-  if (!texture_current_ && image_.width > 0) {
-    context_.make_current();
-    upload_image_texture(texture_, image_);
-    texture_current_ = true;
-  }
-  return texture_.id();
 }
 
 }  // namespace lamina

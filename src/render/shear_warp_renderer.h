@@ -4,7 +4,7 @@
 // texture is the last image, uploaded on demand (the viewer's only use of the context).
 #pragma once
 
-#include "gl/resources.h"
+#include "render/image_texture.h"
 #include "render/renderer.h"
 #include "shearwarp/shear_warp.h"
 
@@ -12,8 +12,7 @@ namespace lamina {
 
 class ShearWarpRenderer final : public VolumeRenderer {
  public:
-  explicit ShearWarpRenderer(Context& context) : context_(context) {}
-  ~ShearWarpRenderer() override;
+  explicit ShearWarpRenderer(Context& context) : texture_(context) {}
 
   RenderMode mode() const override { return RenderMode::shear_warp; }
   void set_volume(const Volume& volume) override;
@@ -22,17 +21,15 @@ class ShearWarpRenderer final : public VolumeRenderer {
   void set_transfer_function(const TransferFunction& tf) override { renderer_.set_transfer_function(tf); }
   FrameStats draw(const Camera& world_camera, const RenderParams& params) override;
   Image read_image() override { return image_; }
-  unsigned color_texture() const override;
+  unsigned color_texture() const override { return texture_.id(image_); }
 
   const ShearWarpStats& shear_warp_stats() const { return renderer_.stats(); }
 
  private:
-  Context& context_;
   ShearWarp renderer_;
   bool shared_ = false;  // the volume is the caller's (share_volume), not a copy
   Image image_;
-  mutable Texture texture_;
-  mutable bool texture_current_ = false;
+  ImageTexture texture_;
 };
 
 // RenderParams as the shear-warp renderer reads them (a usage error for preintegrated).

@@ -318,16 +318,35 @@ Image warp_intermediate(const Image& intermediate, const ShearWarpView& view, co
   const bool affine = !view.perspective && source_at(0.5, 0.5, s0) && source_at(1.5, 0.5, sx) && source_at(0.5, 1.5, sy);
   sx -= s0;
   sy -= s0;
+  // Each intermediate row's span of non-empty pixels: a final pixel whose
+  // 4 x 4 taps miss every span is empty and is not filtered.
+  const int iw = intermediate.width, ih = intermediate.height;
+  std::vector<glm::ivec2> spans(size_t(ih), glm::ivec2(iw, -1));
+  parallel_for(
+      0, ih,
+      [&](int64_t b) {
+        glm::ivec2& span = spans[size_t(b)];
+        for (int a = 0; a < iw; ++a)
+          if (intermediate.at(a, int(b)) != glm::vec4(0.0f)) {
+            span.x = std::min(span.x, a);
+            span.y = a;
+          }
+      },
+      threads);
+  auto empty_taps = [&](int ia, int ib) {
+    for (int b = std::max(ib - 1, 0); b <= std::min(ib + 2, ih - 1); ++b)
+      if (spans[size_t(b)].x <= ia + 2 && spans[size_t(b)].y >= ia - 1) return false;
+    return true;
+  };
   parallel_for(
       0, local_camera.height,
       [&](int64_t y) {
         for (int x = 0; x < local_camera.width; ++x) {
           glm::dvec2 source = s0 + double(x) * sx + double(y) * sy;
           if (!affine && !source_at(x + 0.5, double(y) + 0.5, source)) continue;
-          if (!(source.x > -2 && source.y > -2 && source.x < intermediate.width + 1 &&
-                source.y < intermediate.height + 1))
-            continue;
+          if (!(source.x > -2 && source.y > -2 && source.x < iw + 1 && source.y < ih + 1)) continue;
           const int ia = int(std::floor(source.x)), ib = int(std::floor(source.y));
+          if (empty_taps(ia, ib)) continue;
           float wa[4], wb[4];
           catmull_rom(float(source.x - ia), wa);
           catmull_rom(float(source.y - ib), wb);

@@ -12,8 +12,7 @@ namespace lamina::bench {
 namespace {
 
 TEST(VolpackPeer, DrawsTheReferenceScene) {
-  LAMINA_REQUIRE_SHARED(path, "ct_head_vtk_headsq_64x64x93_i16.nrrd");
-  const Volume volume = read_volume(path);
+  const Volume volume = read_volume(test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd"));
   const TransferFunction tf = resolve_transfer_function("", volume);
   for (auto [azimuth, elevation] : {std::pair{0.0, 0.0}, {30.0, 20.0}, {45.0, 0.0}}) {
     const Camera camera = make_volume_camera(volume, {.azimuth = azimuth, .elevation = elevation, .width = 128, .height = 128});

@@ -84,8 +84,7 @@ TEST(ShearWarpBox, ConvergesToTheAnalyticImage) {
 class ShearWarpHead : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string path = test::shared_data("ct_head_vtk_headsq_64x64x93_i16.nrrd");
-    if (path.empty()) GTEST_SKIP() << "../shared/data/ct_head_vtk_headsq_64x64x93_i16.nrrd is absent; skipping";
+    const std::string path = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
     volume_ = std::make_shared<const Volume>(read_volume(path));
     tf_ = resolve_transfer_function("", *volume_);
   }
@@ -196,8 +195,7 @@ TEST_F(ShearWarpHead, RefusesAnEyeInsideTheBoxAndATooSmallBudget) {
 TEST(ShearWarpEncoding, AllThreeAxesTakeLessThanTheVolume) {
   for (const char* name : {"ct_head_vtk_headsq_64x64x93_i16.nrrd", "ct_engine_256x256x128_u8.vti",
                            "ct_tooth_103x94x161_u8.nrrd", "ct_chest_lidc2_256x256x133_u8.vti"}) {
-    const std::string path = test::shared_data(name);
-    if (path.empty()) GTEST_SKIP() << name << " is absent";
+    const std::string path = test::data_file(name);
     const auto volume = std::make_shared<const Volume>(read_volume(path));
     ShearWarp renderer;
     renderer.set_volume(volume);
