@@ -174,8 +174,10 @@ bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec
     p.error = compare_images(image, reference);
     p.displayed = displayed_error(image, reference, params.background);
     if (has_non_finite(image)) skips.push_back({spec.name + " on " + d.name, "the image contains NaN or Inf"});
-    p.backend = std::string(to_string(context.backend()));
-    p.gl_renderer = context.gl_renderer();
+    // Shear-warp draws on the CPU, whatever context the bench holds.
+    const bool cpu = spec.mode == RenderMode::shear_warp;
+    p.backend = cpu ? "cpu" : std::string(to_string(context.backend()));
+    p.gl_renderer = cpu ? "none (CPU)" : context.gl_renderer();
     std::printf("%-22s %-9s %-10s spv %-5g d %-8.4g %5lld slices  %9.2f ms  RMSE %.5f  PSNR %6.2f  max %.4f\n",
                 p.mode.c_str(), p.dataset.c_str(), view_label(view).c_str(), spv, p.sample_distance,
                 static_cast<long long>(p.slices), p.ms.median, p.error->rmse, p.error->psnr, p.error->max_abs);
