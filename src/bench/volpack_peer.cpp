@@ -22,8 +22,8 @@
 #include <memory>
 #include <vector>
 
-#include "bench/bench.h"
-#include "common/error.h"
+#include "lamina/bench/bench.h"
+#include "lamina/common/error.h"
 
 #ifdef LAMINA_VOLPACK
 #include <volpack.h>

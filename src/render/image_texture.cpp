@@ -1,4 +1,4 @@
-#include "render/image_texture.h"
+#include "lamina/render/image_texture.h"
 
 #include <algorithm>
 #include <vector>

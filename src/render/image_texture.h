@@ -1,9 +1,9 @@
 // A CPU renderer's image as a GL texture, for a viewer that draws it on screen.
 #pragma once
 
-#include "gl/context.h"
-#include "gl/resources.h"
-#include "image/image.h"
+#include "lamina/gl/context.h"
+#include "lamina/gl/resources.h"
+#include "lamina/image/image.h"
 
 namespace lamina {
 

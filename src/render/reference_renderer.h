@@ -6,8 +6,8 @@
 
 #include <optional>
 
-#include "render/image_texture.h"
-#include "render/renderer.h"
+#include "lamina/render/image_texture.h"
+#include "lamina/render/renderer.h"
 
 namespace lamina {
 

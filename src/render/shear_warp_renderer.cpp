@@ -1,6 +1,6 @@
-#include "render/shear_warp_renderer.h"
+#include "lamina/render/shear_warp_renderer.h"
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

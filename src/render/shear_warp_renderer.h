@@ -4,9 +4,9 @@
 // texture is the last image, uploaded on demand (the viewer's only use of the context).
 #pragma once
 
-#include "render/image_texture.h"
-#include "render/renderer.h"
-#include "shearwarp/shear_warp.h"
+#include "lamina/render/image_texture.h"
+#include "lamina/render/renderer.h"
+#include "lamina/shearwarp/shear_warp.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "shearwarp/compositing.h"
+#include "lamina/shearwarp/compositing.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <limits>
 #include <vector>
 
-#include "common/parallel.h"
-#include "shearwarp/voxel_access.h"
+#include "lamina/common/parallel.h"
+#include "lamina/shearwarp/voxel_access.h"
 
 namespace lamina {
 

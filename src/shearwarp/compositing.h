@@ -4,14 +4,14 @@
 
 #include <cstdint>
 
-#include "geometry/camera.h"
-#include "image/image.h"
-#include "shearwarp/factorization.h"
-#include "shearwarp/run_encoding.h"
-#include "transfer/opacity_correction.h"
-#include "transfer/shading.h"
-#include "transfer/transfer_table.h"
-#include "volume/volume.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/image/image.h"
+#include "lamina/shearwarp/factorization.h"
+#include "lamina/shearwarp/run_encoding.h"
+#include "lamina/transfer/opacity_correction.h"
+#include "lamina/transfer/shading.h"
+#include "lamina/transfer/transfer_table.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "shearwarp/factorization.h"
+#include "lamina/shearwarp/factorization.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

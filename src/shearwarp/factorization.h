@@ -24,9 +24,9 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
-#include "geometry/camera.h"
-#include "shearwarp/run_encoding.h"
-#include "volume/volume.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/shearwarp/run_encoding.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

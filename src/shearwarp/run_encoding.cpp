@@ -1,10 +1,10 @@
-#include "shearwarp/run_encoding.h"
+#include "lamina/shearwarp/run_encoding.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "common/parallel.h"
-#include "shearwarp/voxel_access.h"
+#include "lamina/common/parallel.h"
+#include "lamina/shearwarp/voxel_access.h"
 
 namespace lamina {
 

@@ -23,9 +23,9 @@
 #include <memory>
 #include <vector>
 
-#include "geometry/bricks.h"
-#include "transfer/transfer_table.h"
-#include "volume/volume.h"
+#include "lamina/geometry/bricks.h"
+#include "lamina/transfer/transfer_table.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -1,14 +1,14 @@
-#include "shearwarp/shear_warp.h"
+#include "lamina/shearwarp/shear_warp.h"
 
 #include <chrono>
 #include <string>
 
-#include "common/error.h"
-#include "common/timing.h"
-#include "geometry/slicing.h"
-#include "shearwarp/compositing.h"
-#include "shearwarp/factorization.h"
-#include "volume/gradient.h"
+#include "lamina/common/error.h"
+#include "lamina/common/timing.h"
+#include "lamina/geometry/slicing.h"
+#include "lamina/shearwarp/compositing.h"
+#include "lamina/shearwarp/factorization.h"
+#include "lamina/volume/gradient.h"
 
 namespace lamina {
 

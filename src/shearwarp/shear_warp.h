@@ -37,14 +37,14 @@
 #include <memory>
 #include <optional>
 
-#include "geometry/camera.h"
-#include "image/image.h"
-#include "shearwarp/run_encoding.h"
-#include "transfer/opacity_correction.h"
-#include "transfer/shading.h"
-#include "transfer/transfer_function.h"
-#include "transfer/transfer_table.h"
-#include "volume/volume.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/image/image.h"
+#include "lamina/shearwarp/run_encoding.h"
+#include "lamina/transfer/opacity_correction.h"
+#include "lamina/transfer/shading.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/transfer/transfer_table.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

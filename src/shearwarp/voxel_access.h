@@ -3,7 +3,7 @@
 
 #include <cstdint>
 
-#include "volume/volume.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

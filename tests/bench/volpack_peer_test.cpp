@@ -3,10 +3,10 @@
 // pre-classified shear-warp, not a misplaced camera or a missed correction).
 #include <gtest/gtest.h>
 
-#include "bench/bench.h"
-#include "reference/reference.h"
+#include "lamina/bench/bench.h"
+#include "lamina/reference/reference.h"
 #include "support/test_support.h"
-#include "volume/readers.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina::bench {
 namespace {

@@ -7,14 +7,14 @@
 
 #include <memory>
 
-#include "common/error.h"
-#include "image/image.h"
-#include "reference/reference.h"
-#include "shearwarp/shear_warp.h"
+#include "lamina/common/error.h"
+#include "lamina/image/image.h"
+#include "lamina/reference/reference.h"
+#include "lamina/shearwarp/shear_warp.h"
 #include "support/analytic_box.h"
 #include "support/test_support.h"
-#include "volume/phantoms.h"
-#include "volume/readers.h"
+#include "lamina/volume/phantoms.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

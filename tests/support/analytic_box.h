@@ -4,10 +4,10 @@
 
 #include <cmath>
 
-#include "geometry/camera.h"
-#include "image/image.h"
-#include "transfer/transfer_function.h"
-#include "volume/volume.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/image/image.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina::test {
 
