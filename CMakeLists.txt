@@ -8,6 +8,7 @@ project(lamina VERSION 0.1 LANGUAGES C CXX)
 #   lamina_geometry   box, camera, slice polygons, plane lattice      (no GL)
 #   lamina_reference  the CPU ground-truth renderer                   (no GL)
 #   lamina_surface    isosurfaces (trilinear topology), mesh checks and files (no GL)
+#   lamina_shearwarp  the CPU shear-warp renderer                     (no GL)
 #   lamina_distributed  k-d decomposition among ranks, visibility order (no GL, no MPI)
 #   lamina_gl         context backends, loader, RAII, embedded shaders
 #   lamina_render     slice3d, slice2d, splat on top of lamina_gl; RenderSession
@@ -100,10 +101,11 @@ lamina_library(lamina_geometry geometry lamina_common)
 lamina_library(lamina_paging paging lamina_volume lamina_geometry)
 lamina_library(lamina_surface surface lamina_volume nlohmann_json::nlohmann_json)
 lamina_library(lamina_reference reference lamina_volume lamina_transfer lamina_geometry lamina_image)
+lamina_library(lamina_shearwarp shearwarp lamina_volume lamina_transfer lamina_geometry lamina_image)
 lamina_library(lamina_distributed distributed lamina_geometry lamina_paging)
 add_library(lamina_core INTERFACE)
 target_link_libraries(lamina_core INTERFACE lamina_image lamina_volume lamina_transfer lamina_geometry lamina_reference
-                      lamina_surface)
+                      lamina_surface lamina_shearwarp)
 
 if(LAMINA_GL)
   include(cmake/glad.cmake)
@@ -117,6 +119,14 @@ if(LAMINA_GL)
   target_sources(lamina_render PRIVATE ${slice3d_sources})
   include(cmake/install.cmake)
   lamina_library(lamina_bench bench lamina_render nlohmann_json::nlohmann_json)
+  # VolPack, the bench's shear-warp peer (libvolpack1-dev, a test package): without it the bench says so.
+  find_library(VOLPACK_LIBRARY volpack)
+  find_path(VOLPACK_INCLUDE_DIR volpack.h)
+  if(VOLPACK_LIBRARY AND VOLPACK_INCLUDE_DIR)
+    target_compile_definitions(lamina_bench PRIVATE LAMINA_VOLPACK)
+    target_include_directories(lamina_bench SYSTEM PRIVATE ${VOLPACK_INCLUDE_DIR})
+    target_link_libraries(lamina_bench PRIVATE ${VOLPACK_LIBRARY} m)
+  endif()
 
   # Flag parsing and the volume arguments (--raw-*, phantom:NAME): lamina's
   # and lamina-viewer's, compiled once.

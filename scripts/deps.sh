@@ -30,8 +30,8 @@ python=(pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest)
 # Files written by the tools users have, and the peers the results are
 # checked against: VTK's writers and mappers, teem's unu, pydicom's DICOM
 # files, ParaView's presets and pvbatch; scikit-image's marching cubes and
-# GNU time for the isosurface benchmark.
-peers=(python3-vtk9 python3-skimage time teem-apps python3-pydicom paraview)
+# GNU time for the isosurface benchmark; VolPack, the shear-warp peer of the bench.
+peers=(python3-vtk9 python3-skimage time teem-apps python3-pydicom paraview libvolpack1-dev)
 # The ParaView plugin (plugins/paraview/): the libraries paraview-dev's CMake
 # package names but does not depend on.
 paraview_plugin=(paraview-dev libglew-dev libutfcpp-dev libdouble-conversion-dev libtiff-dev)

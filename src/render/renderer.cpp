@@ -8,6 +8,7 @@
 #include "lamina/paging/page_fill.h"
 #include "lamina/render/page_pool.h"
 #include "lamina/render/reference_renderer.h"
+#include "lamina/render/shear_warp_renderer.h"
 #include "lamina/render/slice2d.h"
 #include "lamina/render/slice3d/renderer.h"
 #include "lamina/render/splat.h"
@@ -20,14 +21,16 @@ std::string_view to_string(RenderMode mode) {
     case RenderMode::slice2d: return "slice2d";
     case RenderMode::splat: return "splat";
     case RenderMode::reference: return "reference";
+    case RenderMode::shear_warp: return "shear-warp";
   }
   return "unknown";
 }
 
 RenderMode parse_render_mode(std::string_view text, const std::string& flag) {
-  for (RenderMode m : {RenderMode::slice3d, RenderMode::slice2d, RenderMode::splat, RenderMode::reference})
+  for (RenderMode m : {RenderMode::slice3d, RenderMode::slice2d, RenderMode::splat, RenderMode::reference,
+                       RenderMode::shear_warp})
     if (text == to_string(m)) return m;
-  throw_usage(flag, "unknown mode '" + std::string(text) + "' (slice3d, slice2d, splat or reference)");
+  throw_usage(flag, "unknown mode '" + std::string(text) + "' (slice3d, slice2d, splat, reference or shear-warp)");
 }
 
 std::string_view to_string(FramebufferFormat format) {
@@ -53,6 +56,7 @@ void check_render_params(RenderMode mode, const RenderParams& r) {
   if (r.shading && r.mip) throw_usage("shading", "cannot be combined with mip");
   if (r.preintegrated && r.mip) throw_usage("preintegrated", "cannot be combined with mip");
   if (mode == RenderMode::slice2d && r.preintegrated) throw_usage("preintegrated", "is not available in slice2d");
+  if (mode == RenderMode::shear_warp && r.preintegrated) throw_usage("preintegrated", "is not available in shear-warp");
   if (mode == RenderMode::splat)
     for (auto [on, name] : {std::pair{r.mip, "mip"}, {r.shading, "shading"}, {r.preintegrated, "preintegrated"}})
       if (on) throw_usage(name, "is not available in splat mode");
@@ -104,6 +108,8 @@ HostMemoryParams host_memory_needs(RenderMode mode, const Volume& volume, const 
     needs.min_texture_bytes = side * side * side * texel;
   } else if (mode == RenderMode::slice2d) {
     if (textures_in_host) needs.in_core_bytes += 3 * voxels * texel;
+  } else if (mode == RenderMode::shear_warp) {
+    needs.in_core_bytes += 4 * voxels;  // the float copy lamina's brick ranges are found on, then freed
   } else {
     needs.in_core_bytes += 4 * voxels;
   }
@@ -116,6 +122,7 @@ std::unique_ptr<VolumeRenderer> make_renderer(RenderMode mode, Context& context)
     case RenderMode::slice2d: return std::make_unique<Slice2dRenderer>(context);
     case RenderMode::splat: return std::make_unique<SplatRenderer>(context);
     case RenderMode::reference: return std::make_unique<ReferenceRenderer>(context);
+    case RenderMode::shear_warp: return std::make_unique<ShearWarpRenderer>(context);
   }
   throw_usage("mode", std::string(to_string(mode)) + " is not in this build");
 }
