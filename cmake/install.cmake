@@ -18,12 +18,12 @@ add_library(lamina::core ALIAS lamina_core)
 
 set(lamina_install_include ${CMAKE_INSTALL_INCLUDEDIR}/lamina)
 install(TARGETS lamina_all lamina_core lamina_common lamina_image lamina_volume lamina_transfer lamina_geometry
-                lamina_reference lamina_paging lamina_gl lamina_render lamina_shaders glad
+                lamina_reference lamina_paging lamina_interaction lamina_gl lamina_render lamina_shaders glad
         EXPORT lamina_targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${lamina_install_include})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/ DESTINATION ${lamina_install_include}
-        FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE PATTERN "bench" EXCLUDE)
+        FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE PATTERN "bench" EXCLUDE PATTERN "serve" EXCLUDE)
 install(DIRECTORY ${GLAD_DIR}/include/ DESTINATION ${lamina_install_include})
 install(EXPORT lamina_targets NAMESPACE lamina:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lamina)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/laminaConfig.cmake.in

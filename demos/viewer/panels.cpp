@@ -52,7 +52,7 @@ void PanelPainter::set_volume(const Volume& volume, const Capabilities& caps) {
   volume_ = upload_volume_texture(volume, caps);
 }
 
-void PanelPainter::draw_image(unsigned texture, const Rect& panel, const glm::vec3& background,
+void PanelPainter::draw_image(unsigned texture, glm::ivec2 image_size, const Rect& panel, const glm::vec3& background,
                               int framebuffer_height) {
   set_viewport(panel, framebuffer_height);
   glDisable(GL_BLEND);
@@ -61,6 +61,8 @@ void PanelPainter::draw_image(unsigned texture, const Rect& panel, const glm::ve
   glBindTexture(GL_TEXTURE_2D, texture);
   glUniform1i(uniform(image_program_, "u_image"), 0);
   glUniform2i(uniform(image_program_, "u_origin"), panel.x, framebuffer_height - panel.y - panel.height);
+  glUniform2i(uniform(image_program_, "u_panel_size"), panel.width, panel.height);
+  glUniform2i(uniform(image_program_, "u_image_size"), image_size.x, image_size.y);
   set_vec3(image_program_, "u_background", background);
   glBindVertexArray(no_vertices_.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);

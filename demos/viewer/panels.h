@@ -36,7 +36,7 @@ class PanelPainter {
   void set_volume(const Volume& volume, const Capabilities& caps);
 
   // The renderer's colour texture (premultiplied, the panel's size) over `background`.
-  void draw_image(unsigned texture, const Rect& panel, const glm::vec3& background, int framebuffer_height);
+  void draw_image(unsigned texture, glm::ivec2 image_size, const Rect& panel, const glm::vec3& background, int framebuffer_height);
 
   // The slice through `crosshair` (texture coordinates in [0, 1]^3) that
   // holds geometry.fixed constant, in grey levels.

@@ -20,6 +20,7 @@
 #include "gl/resources.h"
 #include "image/image.h"
 #include "render/coarse_render.h"
+#include "render/frame_quality.h"
 #include "transfer/auto_classify.h"
 
 namespace lamina {
@@ -31,8 +32,6 @@ constexpr const char* kSliceNames[] = {"axial", "coronal", "sagittal"};
 constexpr const char* kAxisNames = "xyz";
 constexpr double kOrbitDegreesPerPixel = 0.4;
 constexpr double kZoomPerWheelStep = 1.15;
-// While dragging, without a coarse level: a quarter of the slices (four times the sample distance).
-constexpr double kInteractiveFactor = 4;
 // The full-resolution upload a frame takes, idle and while dragging (ms).
 constexpr double kUploadBudgetMs = 40;
 constexpr double kDragUploadBudgetMs = 10;
@@ -82,8 +81,7 @@ WindowParams window_params(const ViewerOptions& options) {
   return {size.x, size.y, title};
 }
 
-// The sample distance the default (2 per voxel) stands for, for the
-// interactive quarter and for the [ ] keys.
+// The sample distance the default (2 per voxel) stands for, for the [ ] keys.
 double default_sample_distance(const Volume& volume) {
   const glm::dvec3 s = volume.spacing;
   return 0.5 * std::min({s.x, s.y, s.z});
@@ -105,13 +103,8 @@ bool panels_hold(const Volume& volume, const Capabilities& caps) {
   return fits && volume.voxel_count() * int64_t(voxel_size(volume.type)) <= kPanelTextureBytes;
 }
 
-RenderParams interactive(RenderParams params, const Volume& volume) {
-  if (params.slices > 0)
-    params.slices = std::max<int64_t>(1, int64_t(double(params.slices) / kInteractiveFactor));
-  else
-    params.sample_distance =
-        kInteractiveFactor * (params.sample_distance > 0 ? params.sample_distance : default_sample_distance(volume));
-  return params;
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 }  // namespace
@@ -279,18 +272,23 @@ void Viewer::frame(bool force_volume) {
   // controls change is drawn by the next frame, which follows at once.
   const bool has_view = layout.view.width > 0 && layout.view.height > 0;
   if (has_view && (layout.view.width != rendered_size_.x || layout.view.height != rendered_size_.y)) changed();
-  const bool interactive = drag_ == Drag::orbit || drag_ == Drag::pan || tf_editor_.dragging();
-  // Releasing the mouse brings the full-quality frame back.
-  if (interactive != last_interactive_) changed();
-  last_interactive_ = interactive;
+  const double now = now_ms();
   // Idle over the coarse level: upload on, and draw the full resolution once it is all there.
-  if (refining_ && !volume_dirty_ && has_view && fine_uploaded(view_camera(layout.view), kUploadBudgetMs)) changed();
+  if (refining_ && !volume_dirty_ && has_view && !budget_.moving(now) &&
+      fine_uploaded(view_camera(layout.view), kUploadBudgetMs))
+    changed();
+  if (volume_dirty_) budget_.changed(now);
+  volume_dirty_ = false;
   if (!has_view) {
     // Minimised: nothing to render until the view comes back at some size.
-    volume_dirty_ = frame_valid_ = false;
+    frame_valid_ = false;
     rendered_size_ = glm::ivec2(0);
-  } else if (volume_dirty_ || force_volume) {
-    render_volume(layout.view, interactive);
+  } else if (force_volume) {
+    render_volume(layout.view, budget_.ladder().front(), false);
+  } else if (const std::optional<FrameQuality> quality = budget_.next_frame(now)) {
+    // The interaction budget (interaction/interaction_budget.h): a moving
+    // view within budget, then refinement at rest.
+    render_volume(layout.view, *quality, budget_.moving(now));
   }
   draw_controls(layout);
   draw_slice_labels(layout);
@@ -300,22 +298,28 @@ void Viewer::frame(bool force_volume) {
   compose(layout);
 }
 
-void Viewer::render_volume(const Rect& view, bool interactive) {
-  volume_dirty_ = false;
+void Viewer::render_volume(const Rect& view, const FrameQuality& quality, bool moving) {
   frame_valid_ = false;
   rendered_size_ = {view.width, view.height};
   if (!renderer_) return;
-  const Camera camera = view_camera(view);
+  const Camera full_camera = view_camera(view);
+  const Camera camera = reduced_camera(full_camera, quality);
   try {
     renderer_->set_transfer_function(tf_);
     const auto start = std::chrono::steady_clock::now();
-    if (draws_coarse(camera, interactive))
-      draw_coarse(camera);
+    const RenderParams params = reduced_sampling(params_, volume_, quality.sample_factor);
+    if (draws_coarse(full_camera, quality, moving))
+      draw_coarse(camera, params);
     else
-      draw_fine(camera, interactive);
+      draw_fine(camera, params);
     glFinish();
     frame_ms_ = milliseconds_since(start);
-    frame_interactive_ = interactive;
+    // Costs are learnt per level actually drawn (the coarse level also stands in during the upload).
+    FrameQuality drawn = quality;
+    drawn.coarse = frame_coarse_;
+    budget_.frame_done(drawn, frame_ms_);
+    frame_quality_ = quality;
+    shown_size_ = {camera.width, camera.height};
     frame_valid_ = true;
     if (render_error_) error_.clear();
     render_error_.reset();
@@ -325,9 +329,10 @@ void Viewer::render_volume(const Rect& view, bool interactive) {
   }
 }
 
-// The coarse level stands in while dragging and until the full resolution is
-// uploaded for this view (slice3d only; a categorical function's labels do not average).
-bool Viewer::draws_coarse(const Camera& camera, bool interactive) {
+// The coarse level stands in for the budget's coarse rungs and until the full
+// resolution is uploaded for this view (slice3d only; a categorical
+// function's labels do not average).
+bool Viewer::draws_coarse(const Camera& camera, const FrameQuality& quality, bool moving) {
   if (!coarse_volume_ || mode_ != RenderMode::slice3d || tf_.categorical) return false;
   if (show_coarse_) return true;
   if (!shown_) {
@@ -338,8 +343,8 @@ bool Viewer::draws_coarse(const Camera& camera, bool interactive) {
     upload_fraction_ = 0;
     return true;
   }
-  const bool uploaded = fine_uploaded(camera, interactive ? kDragUploadBudgetMs : kUploadBudgetMs);
-  return interactive || !uploaded;
+  const bool uploaded = fine_uploaded(camera, moving ? kDragUploadBudgetMs : kUploadBudgetMs);
+  return quality.coarse || !uploaded;
 }
 
 // One upload step of the full resolution for `camera`; true when nothing is left.
@@ -353,21 +358,20 @@ bool Viewer::fine_uploaded(const Camera& camera, double budget_ms) {
   return done;
 }
 
-void Viewer::draw_coarse(const Camera& camera) {
+void Viewer::draw_coarse(const Camera& camera, const RenderParams& params) {
   if (!coarse_renderer_) {
     coarse_renderer_ = std::make_unique<Slice3dRenderer>(context_);
     coarse_renderer_->share_volume(coarse_volume_, coarse_ranges_);
   }
   // The same camera (the boxes are equal), transfer function and sampling rule (render/coarse_render.h).
   coarse_renderer_->set_transfer_function(coarse_transfer_function(tf_, volume_));
-  stats_ = coarse_renderer_->draw(camera, params_);
+  stats_ = coarse_renderer_->draw(camera, params);
   shown_ = coarse_renderer_.get();
   frame_coarse_ = true;
 }
 
-void Viewer::draw_fine(const Camera& camera, bool interactive) {
-  const bool quarter = interactive && !coarse_volume_;
-  stats_ = renderer_->draw(camera, quarter ? lamina::interactive(params_, volume_) : params_);
+void Viewer::draw_fine(const Camera& camera, const RenderParams& params) {
+  stats_ = renderer_->draw(camera, params);
   shown_ = renderer_.get();
   frame_coarse_ = false;
   refining_ = false;
@@ -416,7 +420,7 @@ void Viewer::compose(const Layout& layout) {
   glClearColor(0.12f, 0.12f, 0.13f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
   if (frame_valid_ && shown_ && layout.view.width > 0) {
-    painter_->draw_image(shown_->color_texture(), layout.view, background_, height);
+    painter_->draw_image(shown_->color_texture(), shown_size_, layout.view, background_, height);
     if (show_planes_) painter_->draw_plane_outlines(volume_, view_camera(layout.view), crosshair_, layout.view, height);
   }
   for (size_t k = 0; k < 3 && has_volume_; ++k)
@@ -639,6 +643,7 @@ void Viewer::install_volume(LoadedVolume loaded) {
   coarse_ranges_ = std::move(loaded.coarse_ranges);
   coarse_factor_ = loaded.coarse_factor;
   has_volume_ = true;
+  reset_budget();
   if (renderer_) {
     try {
       share_volume_with(*renderer_);
@@ -672,6 +677,13 @@ void Viewer::share_volume_with(VolumeRenderer& renderer) {
     renderer.share_volume(shared_volume());
 }
 
+// A new volume or mode costs anew; slice3d's coarse level gives the budget its coarse rungs.
+void Viewer::reset_budget() {
+  InteractionParams params;
+  if (coarse_volume_ && mode_ == RenderMode::slice3d) params.coarse_factor = coarse_factor_;
+  budget_ = InteractionBudget(params);
+}
+
 void Viewer::switch_mode(RenderMode mode) {
   context_.make_current();
   try {
@@ -682,6 +694,7 @@ void Viewer::switch_mode(RenderMode mode) {
     refining_ = false;
     renderer_ = std::move(renderer);
     mode_ = mode;
+    reset_budget();
     error_.clear();
     changed();
   } catch (const Error& e) {
@@ -836,9 +849,13 @@ void Viewer::draw_rendering_controls() {
     if (ImGui::Button("reset camera")) reset_camera();
 
     const int64_t samples = stats_.samples + stats_.samples_skipped;
-    const std::string level = frame_coarse_ ? " (coarse level 1/" + std::to_string(coarse_factor_) + ")"
-                              : frame_interactive_ && !coarse_volume_ ? " (dragging: 1/4)"
-                                                                      : "";
+    std::string level = frame_coarse_ ? " (coarse level 1/" + std::to_string(coarse_factor_) + ")" : "";
+    if (!frame_quality_.full()) {
+      char reduced[64];
+      std::snprintf(reduced, sizeof reduced, " (budget: image 1/%g, samples 1/%g)", frame_quality_.image_divisor,
+                    frame_quality_.sample_factor);
+      level += reduced;
+    }
     ImGui::Text("frame %.1f ms, %lld slices, d %.4g%s", frame_ms_, static_cast<long long>(stats_.slices),
                 stats_.sample_distance, level.c_str());
     if (ImGui::Checkbox("count samples (slower)", &params_.count_samples)) changed();

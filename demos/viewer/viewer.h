@@ -5,8 +5,8 @@
 // (camera, mode, parameters, transfer function, panel size); other events
 // redraw the interface around the last frame, and with nothing happening
 // the viewer sleeps in glfwWaitEvents. While the camera or the transfer
-// function is being dragged the renderer draws a quarter of the slices,
-// and full quality again on release.
+// function is being dragged the budget below lowers the frame's quality,
+// and it refines to full quality once the view rests.
 //
 // Big volumes (README "Large volumes"): the file is read, and its histogram,
 // brick ranges and coarse level (paging/coarse_level.h) made, on a loading
@@ -27,6 +27,7 @@
 
 #include "common/error.h"
 #include "glfw_context.h"
+#include "interaction/interaction_budget.h"
 #include "layout.h"
 #include "panels.h"
 #include "render/renderer.h"
@@ -78,7 +79,7 @@ class Viewer {
   void start_loading(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& read);
   void install_volume(LoadedVolume loaded);
   void open_first_renderer();
-  bool busy() const { return loader_.busy() || refining_; }
+  bool busy() const { return loader_.busy() || refining_ || (has_volume_ && !budget_.final_shown()); }
   void handle_input(const Layout& layout);
   void handle_keys();
   void handle_drops();
@@ -89,15 +90,16 @@ class Viewer {
   void draw_help(const Layout& layout);
   void draw_slice_labels(const Layout& layout);
   void draw_progress(const Layout& layout);
-  void render_volume(const Rect& view, bool interactive);
-  bool draws_coarse(const Camera& camera, bool interactive);
+  void render_volume(const Rect& view, const FrameQuality& quality, bool moving);
+  bool draws_coarse(const Camera& camera, const FrameQuality& quality, bool moving);
   bool fine_uploaded(const Camera& camera, double budget_ms);
-  void draw_coarse(const Camera& camera);
-  void draw_fine(const Camera& camera, bool interactive);
+  void draw_coarse(const Camera& camera, const RenderParams& params);
+  void draw_fine(const Camera& camera, const RenderParams& params);
   void share_volume_with(VolumeRenderer& renderer);
   void compose(const Layout& layout);
 
   void switch_mode(RenderMode mode);
+  void reset_budget();
   void apply_transfer_function(const std::string& spec);
   void reset_camera();
   void reset_window_level();
@@ -159,10 +161,11 @@ class Viewer {
   bool volume_dirty_ = true;
   bool frame_valid_ = false;            // the renderer's texture holds a frame of the current view
   glm::ivec2 rendered_size_{0};         // the 3D view's size when it was last rendered
-  bool last_interactive_ = false;
   FrameStats stats_;
   double frame_ms_ = 0;
-  bool frame_interactive_ = false;
+  FrameQuality frame_quality_;          // the budget's quality of the shown frame
+  glm::ivec2 shown_size_{0};            // its size (the 3D view's, or less: upsampled on screen)
+  InteractionBudget budget_;            // each frame's quality, moving and at rest
   bool frame_coarse_ = false;
 
   std::vector<KeyPress> keys_;
