@@ -35,11 +35,12 @@ std::vector<FrameQuality> run_until(InteractionBudget& budget, const Scene& scen
 }
 
 // Rests until refinement is due, then refines; the last step is the full image.
-void refine_to_full(InteractionBudget& budget, const Scene& scene, double& now) {
+std::vector<FrameQuality> refine_to_full(InteractionBudget& budget, const Scene& scene, double& now) {
   now = budget.refine_at_ms();
   const std::vector<FrameQuality> steps = run_until(budget, scene, now, now + 60000);
-  ASSERT_FALSE(steps.empty());
-  EXPECT_TRUE(steps.back().full());
+  EXPECT_FALSE(steps.empty());
+  if (!steps.empty()) EXPECT_TRUE(steps.back().full());
+  return steps;
 }
 
 // A drag: a change every event_ms for duration_ms, each followed by the due frame.
@@ -115,7 +116,7 @@ TEST(InteractionBudget, RestRefinesToTheFullImageWithinAGeometricSum) {
   drag(budget, scene, now, 1000);
   const double released = now;
   EXPECT_FALSE(budget.next_frame(now).has_value()) << "no refinement before the view rests";
-  refine_to_full(budget, scene, now);
+  const std::vector<FrameQuality> steps = refine_to_full(budget, scene, now);
   EXPECT_TRUE(budget.final_shown());
   for (size_t i = 1; i < steps.size(); ++i) EXPECT_GT(steps[i].work(), steps[i - 1].work()) << i;
   // 1 + 1 / (growth - 1) times the full frame, and the rest delay.
