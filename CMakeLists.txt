@@ -92,6 +92,9 @@ lamina_library(lamina_paging paging lamina_volume lamina_geometry)
 lamina_library(lamina_reference reference lamina_volume lamina_transfer lamina_geometry lamina_image)
 lamina_library(lamina_distributed distributed lamina_geometry lamina_paging)
 lamina_library(lamina_interaction interaction)
+add_library(lamina_serve_protocol STATIC src/serve/protocol.cpp)
+target_include_directories(lamina_serve_protocol PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+target_link_libraries(lamina_serve_protocol PUBLIC lamina_transfer lamina_geometry nlohmann_json::nlohmann_json)
 add_library(lamina_core INTERFACE)
 target_link_libraries(lamina_core INTERFACE lamina_image lamina_volume lamina_transfer lamina_geometry lamina_reference)
 
@@ -110,11 +113,21 @@ if(LAMINA_GL)
   add_library(lamina_cli_options STATIC src/cli/args.cpp src/cli/volume_args.cpp src/cli/transfer_function_args.cpp
               src/cli/scene_args.cpp)
   target_link_libraries(lamina_cli_options PUBLIC lamina_volume lamina_render)
+  # lamina serve (src/serve): civetweb's HTTP and WebSocket, turbojpeg, the
+  # page compiled in; its message parser is a library of its own, GL-free (fuzzed).
+  find_package(civetweb CONFIG REQUIRED)
+  pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+  lamina_embed_files(lamina_serve_page ${PROJECT_SOURCE_DIR}/src/serve/page "*.html;*.js;*.css" serve_page_files
+                     serve/page.h EmbeddedFile)
+  add_library(lamina_serve STATIC src/serve/jpeg.cpp src/serve/page.cpp src/serve/server.cpp src/serve/slices.cpp
+              src/serve/token.cpp src/serve/volume_store.cpp)
+  target_link_libraries(lamina_serve PUBLIC lamina_render lamina_serve_protocol lamina_serve_page civetweb::civetweb
+                        PkgConfig::TURBOJPEG)
   file(GLOB cli_sources CONFIGURE_DEPENDS src/cli/*.cpp)
   list(REMOVE_ITEM cli_sources ${PROJECT_SOURCE_DIR}/src/cli/args.cpp ${PROJECT_SOURCE_DIR}/src/cli/volume_args.cpp
        ${PROJECT_SOURCE_DIR}/src/cli/transfer_function_args.cpp ${PROJECT_SOURCE_DIR}/src/cli/scene_args.cpp)
   add_executable(lamina ${cli_sources})
-  target_link_libraries(lamina PRIVATE lamina_render lamina_bench lamina_cli_options nlohmann_json::nlohmann_json)
+  target_link_libraries(lamina PRIVATE lamina_render lamina_bench lamina_cli_options lamina_serve nlohmann_json::nlohmann_json)
   install(TARGETS lamina)
 
   if(LAMINA_MPI)

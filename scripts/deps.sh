@@ -12,6 +12,7 @@ packages=(
   libgdcm-dev python3-pydicom
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest
   paraview
+  libcivetweb-dev libturbojpeg0-dev chromium python3-websocket
 )
 missing=()
 for p in "${packages[@]}"; do

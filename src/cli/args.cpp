@@ -77,6 +77,11 @@ void FlagParser::positional(const std::string& name, std::string* target, bool r
   positionals_.push_back({name, target, required, help});
 }
 
+void FlagParser::positional_list(const std::string& name, std::vector<std::string>* target, bool required,
+                                 const std::string& help) {
+  positionals_.push_back({name + "...", nullptr, required, help, target});
+}
+
 bool FlagParser::given(const std::string& name) const {
   return std::find(given_.begin(), given_.end(), name) != given_.end();
 }
@@ -111,10 +116,14 @@ bool FlagParser::parse(const std::vector<std::string>& args) {
     }
     if (next_positional >= positionals_.size())
       throw_usage(arg, "unexpected argument for '" + command_ + "'");
-    *positionals_[next_positional++].target = arg;
+    if (Positional& p = positionals_[next_positional]; p.list)
+      p.list->push_back(arg);
+    else
+      *positionals_[next_positional++].target = arg;
   }
   for (size_t p = next_positional; p < positionals_.size(); ++p)
-    if (positionals_[p].required) throw_usage(positionals_[p].name, "missing (see " + command_ + " --help)");
+    if (positionals_[p].required && !(positionals_[p].list && !positionals_[p].list->empty()))
+      throw_usage(positionals_[p].name, "missing (see " + command_ + " --help)");
   return true;
 }
 

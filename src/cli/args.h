@@ -27,6 +27,9 @@ class FlagParser {
   void option(const std::string& name, std::function<void(const std::string&)> set, const std::string& help);
   // Positional arguments, in order; `required` ones must be present.
   void positional(const std::string& name, std::string* target, bool required, const std::string& help);
+  // The remaining positional arguments, after those declared before it (NAME... in the usage).
+  void positional_list(const std::string& name, std::vector<std::string>* target, bool required,
+                       const std::string& help);
 
   // Parses args (without the program and command names). --help prints usage and returns false.
   bool parse(const std::vector<std::string>& args);
@@ -46,6 +49,7 @@ class FlagParser {
     std::string* target;
     bool required;
     std::string help;
+    std::vector<std::string>* list = nullptr;  // takes every argument left
   };
   std::string command_;
   std::vector<Flag> flags_;

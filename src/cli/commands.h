@@ -20,6 +20,7 @@ int histogram_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
 int bench_large_command(const std::vector<std::string>& args);  // bench --large
 int presets_command(const std::vector<std::string>& args);
+int serve_command(const std::vector<std::string>& args);
 
 // --tf, --opacity and --tf-absolute (transfer_function_args.cpp).
 struct TransferFunctionFlags {

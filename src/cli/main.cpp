@@ -18,6 +18,7 @@ constexpr const char* kUsage =
     "  histogram VOLUME  plot the histogram with the transfer function over it\n"
     "  bench             run time against error for every mode\n"
     "  presets FILE      the names of the presets a ParaView preset file holds\n"
+    "  serve VOLUME...   serve the volumes to a web browser (prints the URL to open)\n"
     "Run 'lamina COMMAND --help' for a command's flags.\n";
 
 }  // namespace
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
     if (command == "histogram") return lamina::cli::histogram_command(args);
     if (command == "bench") return lamina::cli::bench_command(args);
     if (command == "presets") return lamina::cli::presets_command(args);
+    if (command == "serve") return lamina::cli::serve_command(args);
     if (command == "--help" || command == "-h" || command == "help") {
       std::cout << kUsage;
       return 0;

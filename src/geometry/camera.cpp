@@ -34,6 +34,7 @@ Camera make_camera(const glm::dvec3& center, double radius_in, const CameraParam
   // Re-orthogonalised up (SPEC 4): perpendicular to both, so elevation 90
   // looks straight down with image right still the rotated right axis.
   c.up = glm::normalize(glm::cross(c.right, c.forward));
+  c.center += radius * (params.pan_x * c.right + params.pan_y * c.up);
 
   if (c.perspective) {
     const double distance = radius / std::sin(glm::radians(kPerspectiveFovYDegrees / 2)) / params.zoom;

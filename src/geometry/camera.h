@@ -20,6 +20,10 @@ struct CameraParams {
   bool perspective = false;
   int width = 512;
   int height = 512;
+  // The point looked at moves from the centre by pan_x R along the image's
+  // right and pan_y R along its up (R: the bounding-sphere radius), the eye with it.
+  double pan_x = 0;
+  double pan_y = 0;
 };
 
 struct Camera {

@@ -24,10 +24,7 @@ Image with_background(const Image& image, const glm::vec3& background) {
   return out;
 }
 
-namespace {
-
-// The displayed 8-bit RGB of `image` over `background` (SPEC 5).
-std::vector<uint8_t> png_bytes(const Image& image, const glm::vec3& background) {
+std::vector<uint8_t> displayed_rgb8(const Image& image, const glm::vec3& background) {
   std::vector<uint8_t> bytes(size_t(image.width) * size_t(image.height) * 3);
   for (size_t i = 0; i < image.pixels.size(); ++i) {
     const glm::vec3 c = over_background(image.pixels[i], background);
@@ -39,16 +36,14 @@ std::vector<uint8_t> png_bytes(const Image& image, const glm::vec3& background) 
   return bytes;
 }
 
-}  // namespace
-
 void write_png(const std::string& path, const Image& image, const glm::vec3& background) {
-  const std::vector<uint8_t> bytes = png_bytes(image, background);
+  const std::vector<uint8_t> bytes = displayed_rgb8(image, background);
   if (!stbi_write_png(path.c_str(), image.width, image.height, 3, bytes.data(), image.width * 3))
     throw_bad_input(path, "cannot write PNG");
 }
 
 std::string encode_png(const Image& image, const glm::vec3& background) {
-  const std::vector<uint8_t> bytes = png_bytes(image, background);
+  const std::vector<uint8_t> bytes = displayed_rgb8(image, background);
   std::string file;
   const auto append = [](void* out, void* data, int size) { static_cast<std::string*>(out)->append(static_cast<const char*>(data), size_t(size)); };
   if (!stbi_write_png_to_func(append, &file, image.width, image.height, 3, bytes.data(), image.width * 3))

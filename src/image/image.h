@@ -8,6 +8,7 @@
 
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,9 @@ inline glm::vec3 over_background(const glm::vec4& premultiplied, const glm::vec3
 // The image with the background composited in; alpha becomes 1.
 Image with_background(const Image& image, const glm::vec3& background);
 
+// The displayed 8-bit RGB of `image` over `background`, what the PNG holds
+// (SPEC 5): rows from the top, 3 bytes a pixel.
+std::vector<uint8_t> displayed_rgb8(const Image& image, const glm::vec3& background);
 // PNG: `pixel` clamped to [0, 1], 8 bits per channel, no gamma (SPEC 5).
 void write_png(const std::string& path, const Image& image, const glm::vec3& background);
 // The same PNG file's bytes, in memory (for a notebook to display).

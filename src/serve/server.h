@@ -1,0 +1,63 @@
+// `lamina serve`: the browser as the client of a renderer on this machine.
+//
+//   ServeParams params;
+//   params.volumes.paths = {"head.nrrd"};
+//   Server server(params);                 // listening, loading, rendering
+//   std::cout << server.url() << "\n";     // http://127.0.0.1:PORT/?token=...
+//   ...                                    // ~Server stops everything
+//
+// HTTP and WebSocket come from civetweb. Every request, the page's files
+// and the WebSocket included, needs the token the URL carries. Each client
+// has its own view (protocol.h) and interaction budget; one render thread
+// holds the GL context (a RenderSession) and takes the clients in turn,
+// drawing a client's latest view only when its previous frame has been sent
+// (at most one frame in flight per client: the latest view wins, nothing
+// queues). Each client's frames are sent by a thread of its own, so a
+// client that reads slowly delays only itself.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "gl/context.h"
+#include "interaction/interaction_budget.h"
+#include "serve/volume_store.h"
+
+namespace lamina {
+
+struct ServeParams {
+  VolumeStoreParams volumes;
+  std::string bind = "127.0.0.1";     // the address to listen on
+  int port = 8080;                    // 0: any free port (url() names it)
+  int max_clients = 8;                // WebSocket connections at once
+  double messages_per_second = 240;   // a client's sustained message rate (bursts of as many are allowed)
+  int64_t max_message_bytes = 64 << 10;
+  int max_image_size = 4096;          // a view's width and height
+  InteractionParams budget;           // each client's frames (budget_ms: the moving view's frame time)
+  int moving_jpeg_quality = 75;       // frames below the full image
+  int final_jpeg_quality = 95;        // the full image (4:4:4 chroma)
+  std::optional<Backend> backend;     // RenderSession's context; none: EGL, else OSMesa
+};
+
+class Server {
+ public:
+  // Listens, starts loading the volumes and the render thread. Throws a
+  // lamina::Error when the address cannot be bound or no GL context can be made.
+  explicit Server(const ServeParams& params);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  int port() const;
+  const std::string& token() const;
+  // The page's address, token included.
+  std::string url() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lamina

@@ -1,0 +1,87 @@
+// The volumes `lamina serve` was started with, loaded one after another on
+// a thread of their own while the server already answers, and the presets
+// its clients may choose from: lamina's built-in ones and those of the
+// ParaView preset files given with --presets. Clients name a volume by its
+// index here and a preset by its name in presets(); nothing else is reachable.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "transfer/transfer_function.h"
+#include "volume/histogram.h"
+#include "volume/readers.h"
+#include "volume/volume.h"
+
+namespace lamina {
+
+struct VolumeStoreParams {
+  std::vector<std::string> paths;        // files, folders or phantom:NAME, as `lamina render` takes them
+  std::optional<RawParams> raw;
+  ReadParams read;
+  std::vector<std::string> preset_files; // ParaView preset JSON files
+};
+
+// What a client may know about a volume: its file's name, never the folder.
+struct VolumeInfo {
+  int index = 0;
+  std::string name;
+  bool loaded = false;
+  std::string error;       // why it could not be loaded
+  std::string phase;       // while loading: "reading", "histogram", ...
+  double fraction = 0;
+  glm::ivec3 dims{0};
+  glm::dvec3 spacing{1.0};
+  ValueRange range;
+};
+
+class VolumeStore {
+ public:
+  // `on_change(index)` hears every change of a volume's VolumeInfo (progress,
+  // loaded, failed), from the loading thread. Preset files are read at once
+  // (a bad one throws); volumes are loaded by start().
+  VolumeStore(VolumeStoreParams params, std::function<void(int)> on_change);
+  ~VolumeStore();
+  void start();
+
+  int count() const { return int(slots_.size()); }
+  VolumeInfo info(int index) const;
+  // The loaded volume and its histogram, or null while it loads or after it failed.
+  std::shared_ptr<const Volume> volume(int index) const;
+  std::shared_ptr<const Histogram> histogram(int index) const;
+
+  // lamina's preset names, then the preset files' (a name taken already is skipped).
+  const std::vector<std::string>& presets() const { return preset_names_; }
+  // The transfer function preset `name` (empty: the volume's default) with
+  // `opacity` (empty: the preset's own) on `volume`.
+  TransferFunction transfer_function(const std::string& name, const std::vector<OpacityPoint>& opacity,
+                                     const Volume& volume) const;
+
+ private:
+  struct Slot {
+    std::string path;
+    mutable std::mutex mutex;
+    VolumeInfo info;
+    std::shared_ptr<const Volume> volume;
+    std::shared_ptr<const Histogram> histogram;
+  };
+  void load_all();
+  void load(Slot& slot);
+  void report(int index, const std::function<void(VolumeInfo&)>& update);
+
+  VolumeStoreParams params_;
+  std::function<void(int)> on_change_;
+  std::vector<std::unique_ptr<Slot>> slots_;
+  std::vector<std::string> preset_names_;
+  std::vector<TransferFunction> collection_;  // the preset files' presets
+  std::atomic<bool> stopping_{false};
+  std::thread loader_;
+};
+
+}  // namespace lamina
