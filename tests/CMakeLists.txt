@@ -48,6 +48,17 @@ if(LAMINA_GL)
   endif()
 endif()
 
+# lamina serve on loopback: a Python WebSocket client walks the protocol
+# (python3-websocket), headless Chromium opens the page (DevTools protocol).
+if(LAMINA_GL AND TARGET lamina)
+  foreach(t protocol browser fairness)
+    add_test(NAME serve_${t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve/${t}_test.py $<TARGET_FILE:lamina>
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(serve_${t} PROPERTIES LABELS serve TIMEOUT 300
+                         ENVIRONMENT "LAMINA_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()
+
 # lamina-mpi under a real mpirun (-DLAMINA_MPI=ON).
 if(LAMINA_MPI AND TARGET lamina-mpi)
   lamina_test(test_mpi mpi LABEL mpi LIBS lamina_image lamina_volume nlohmann_json::nlohmann_json)

@@ -31,7 +31,8 @@ namespace {
 using json = nlohmann::json;
 
 // Text frames a slow client may have waiting before more are dropped (its
-// frames are never queued: one is in flight at most).
+// frames are never queued: one is in flight at most; an unsent histogram,
+// slice or error is replaced by the next).
 constexpr size_t kMaxOutbox = 64;
 // How long an HTTP PNG download may wait for the render thread (ms).
 constexpr int kPngWaitMs = 10 * 60 * 1000;
@@ -319,24 +320,29 @@ struct Server::Impl {
     const std::shared_ptr<const Histogram> histogram = store->histogram(m.state.volume);
     if (!volume || !histogram) throw Error(ErrorKind::bad_input, "volume: still loading");
     const TransferFunction tf = store->transfer_function(m.state.preset, {}, *volume);
+    // ParaView's preset JSON is a list of one preset.
+    json preset = json::parse(to_json(tf));
+    if (preset.is_array() && preset.size() == 1) preset = preset[0];
     client.send_text(dump({{"type", "histogram"},
                            {"seq", m.seq},
                            {"volume", m.state.volume},
                            {"preset", m.state.preset},
                            {"range", {histogram->range.min, histogram->range.max}},
                            {"counts", histogram->counts},
-                           {"tf", json::parse(to_json(tf))}}));
+                           {"tf", preset}}),
+                     "histogram");
   }
 
   void receive(Client& client, int opcode, bool fin, std::string_view data) {
     if (!within_rate(client)) {
       client.send_text(error_message("message: over the rate limit of " +
                                          std::to_string(int(params.messages_per_second)) + " a second",
-                                     0));
+                                     0),
+                       "error");
       return;
     }
     if (opcode != MG_WEBSOCKET_OPCODE_TEXT || !fin) {
-      client.send_text(error_message("message: expected one unfragmented text frame of JSON", 0));
+      client.send_text(error_message("message: expected one unfragmented text frame of JSON", 0), "error");
       return;
     }
     int64_t seq = 0;
@@ -358,7 +364,7 @@ struct Server::Impl {
         case MessageType::histogram: send_histogram(client, m); break;
       }
     } catch (const Error& e) {
-      client.send_text(error_message(e.what(), seq));
+      client.send_text(error_message(e.what(), seq), "error");
     }
   }
 
