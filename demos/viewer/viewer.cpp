@@ -277,7 +277,7 @@ void Viewer::frame(bool force_volume) {
   if (refining_ && !volume_dirty_ && has_view && !budget_.moving(now) &&
       fine_uploaded(view_camera(layout.view), kUploadBudgetMs))
     changed();
-  if (volume_dirty_) budget_.changed(now);
+  if (volume_dirty_) budget_.changed(now, double(layout.view.width) * double(layout.view.height));
   volume_dirty_ = false;
   if (!has_view) {
     // Minimised: nothing to render until the view comes back at some size.

@@ -45,7 +45,8 @@ int reduced_size(int size, const FrameQuality& quality) {
 InteractionBudget::InteractionBudget(const InteractionParams& params)
     : params_(params), ladder_(quality_ladder(params)) {}
 
-void InteractionBudget::changed(double now_ms) {
+void InteractionBudget::changed(double now_ms, double full_pixels) {
+  if (full_pixels > 0) pixels_ = full_pixels;
   stale_ = true;
   last_change_ms_ = now_ms;
 }
@@ -62,7 +63,7 @@ std::optional<double> InteractionBudget::ms_per_work(bool coarse) const {
 
 double InteractionBudget::predicted_ms(const FrameQuality& quality) const {
   const std::optional<double> rate = ms_per_work(quality.coarse);
-  return rate ? *rate * quality.work() : 0.0;
+  return rate ? *rate * quality.work() * pixels_ : 0.0;
 }
 
 // The finest rung predicted to take at most `ms`, else the coarsest.
@@ -105,7 +106,7 @@ std::optional<FrameQuality> InteractionBudget::next_frame(double now_ms) {
 void InteractionBudget::frame_done(const FrameQuality& quality, double ms) {
   if (!(ms > 0) || !std::isfinite(ms)) return;
   std::deque<double>& costs = quality.coarse ? coarse_costs_ : fine_costs_;
-  costs.push_back(ms / quality.work());
+  costs.push_back(ms / (quality.work() * pixels_));
   while (int(costs.size()) > std::max(1, params_.history)) costs.pop_front();
 }
 

@@ -13,8 +13,9 @@
 // A quality is a rung of a ladder ordered by the work it takes, relative to
 // the full image: work = 1 / (image_divisor^2 * sample_factor) (pixels times
 // samples per ray). The cost of a frame is modelled as
-//   ms = ms_per_work * work,
-// with ms_per_work the median of the recent frames' measured ms / work (one
+//   ms = ms_per_work * work * pixels,
+// with pixels the full image's (as changed() last gave it) and ms_per_work
+// the median of the recent frames' measured ms / (work * pixels) (one
 // estimate for the full-resolution volume, one for its coarse level, which
 // reads a smaller texture). While the view moves, each frame takes the finest
 // rung predicted within budget_ms. Once the view has rested rest_delay_ms,
@@ -71,8 +72,9 @@ class InteractionBudget {
   const std::vector<FrameQuality>& ladder() const { return ladder_; }
 
   // The scene changed at now_ms (camera, transfer function, size, mode...):
-  // the shown image is stale.
-  void changed(double now_ms);
+  // the shown image is stale. full_pixels: the full image's width x height
+  // (0 keeps the last; costs are learnt per pixel, so a resized view keeps its model).
+  void changed(double now_ms, double full_pixels = 0);
   // The quality of the next frame, or nullopt when none is due: the full
   // image is shown, or the view has not yet rested since its last frame.
   std::optional<FrameQuality> next_frame(double now_ms);
@@ -98,10 +100,11 @@ class InteractionBudget {
 
   InteractionParams params_;
   std::vector<FrameQuality> ladder_;
-  std::deque<double> fine_costs_, coarse_costs_;  // recent ms / work
+  std::deque<double> fine_costs_, coarse_costs_;  // recent ms / (work * pixels)
   bool stale_ = true;
   double last_change_ms_ = -1e300;
   std::optional<FrameQuality> shown_;  // the last frame's quality, for this scene
+  double pixels_ = 1;
 };
 
 }  // namespace lamina

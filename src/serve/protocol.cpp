@@ -130,7 +130,7 @@ ClientMessage parse_client_message(std::string_view text, const ServeLimits& lim
   const json j = parse_object(text, limits);
   if (!j.is_object()) refuse("expected an object");
   const json& type = member(j, "type");
-  if (!type.is_string()) refuse("type: expected view, slices or histogram");
+  if (!type.is_string()) refuse("type: expected view, slices, histogram or ack");
   ClientMessage m;
   if (type == "view") {
     check_members(j, "view", {"type", "seq", "interacting", "state"});
@@ -147,14 +147,20 @@ ClientMessage parse_client_message(std::string_view text, const ServeLimits& lim
     for (const char* k : {"volume", "preset"})
       if (j.contains(k)) state[k] = j[k];
     m.state = view_state(state, limits);
+  } else if (type == "ack") {
+    check_members(j, "ack", {"type", "frame"});
+    m.type = MessageType::ack;
+    const json& frame = member(j, "frame");
+    if (!frame.is_number_integer() || frame.get<int64_t>() < 0) refuse("frame: expected an integer >= 0");
+    m.frame = frame.get<int64_t>();
   } else {
-    refuse("type: expected view, slices or histogram");
+    refuse("type: expected view, slices, histogram or ack");
   }
   if (const json& seq = member(j, "seq"); !seq.is_null()) {
     if (!seq.is_number_integer() || seq.get<int64_t>() < 0) refuse("seq: expected an integer >= 0");
     m.seq = seq.get<int64_t>();
   }
-  if (m.type != MessageType::histogram) {
+  if (m.type == MessageType::view || m.type == MessageType::slices) {
     const json& state = member(j, "state");
     if (state.is_null()) refuse("state: missing");
     m.state = view_state(state, limits);

@@ -5,6 +5,10 @@
 //   {"type": "view", "seq": N, "interacting": B, "state": VIEW}  draw this view
 //   {"type": "slices", "seq": N, "state": VIEW}                  the three slices through state.crosshair
 //   {"type": "histogram", "volume": I, "preset": NAME}           the volume's histogram, the preset on it
+//   {"type": "ack", "frame": N}                                  frame N has arrived and is shown
+// The server draws a client's next frame only once the client has
+// acknowledged the last one, so a client that reads slowly gets fewer frames
+// instead of taking the renderer's time from the others.
 // A VIEW (also the page URL's fragment and the PNG download's "state") is
 //   {"volume": I, "azimuth": D, "elevation": D, "zoom": D, "pan": [X, Y],
 //    "perspective": B, "width": W, "height": H, "mode": "slice3d",
@@ -52,13 +56,14 @@ struct ViewState {
   bool operator==(const ViewState&) const = default;
 };
 
-enum class MessageType { view, slices, histogram };
+enum class MessageType { view, slices, histogram, ack };
 
 struct ClientMessage {
   MessageType type = MessageType::view;
   int64_t seq = 0;          // echoed in the answer, so the page knows which view a frame shows
   bool interacting = false; // the view is being dragged
   ViewState state;          // view, slices; histogram: only volume and preset
+  int64_t frame = 0;        // ack: the frame's number (its header's "frame")
 };
 
 // Parses one client text frame. Throws a bad-input lamina::Error with one

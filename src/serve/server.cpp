@@ -58,7 +58,7 @@ std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_hand
 struct Outgoing {
   std::string bytes;
   bool binary = false;
-  bool frame = false;  // a view's frame: sending it ends the client's frame in flight
+  bool frame = false;  // a view's frame (never dropped: one is in flight at most)
   std::string key;     // a later message with the same key replaces this one while unsent
 };
 
@@ -74,7 +74,8 @@ struct Client {
   std::optional<ViewState> state;  // the latest view asked for
   int64_t seq = 0;
   InteractionBudget budget;
-  bool in_flight = false;          // a frame is being drawn or sent
+  bool in_flight = false;          // a frame is being drawn, sent, or not yet acknowledged
+  int64_t frames = 0;              // frames drawn for this client; the last one's number awaits its ack
 
   double rate_tokens = 0;          // the message-rate bucket
   double rate_refilled_ms = 0;
@@ -224,11 +225,15 @@ struct Server::Impl {
                            {"jpeg_quality", jpeg.quality},
                            {"ms", ms},
                            {"render_ms", frame.frame_ms.median}};
+      int64_t number = 0;
       {
         const std::lock_guard lock(client.mutex);
         client.budget.frame_done(w.quality, ms);
+        number = ++client.frames;
       }
-      client.send({binary_message(dump(header), bytes), true, true, {}});
+      json numbered = header;
+      numbered["frame"] = number;
+      client.send({binary_message(dump(numbered), bytes), true, true, {}});
     } catch (const Error& e) {
       {
         const std::lock_guard lock(client.mutex);
@@ -355,13 +360,23 @@ struct Server::Impl {
             const std::lock_guard lock(client.mutex);
             client.state = m.state;
             client.seq = m.seq;
-            client.budget.changed(now_ms());
+            client.budget.changed(now_ms(), double(m.state.camera.width) * double(m.state.camera.height));
           }
           wake_renderer();
           break;
         }
         case MessageType::slices: send_slices(client, m); break;
         case MessageType::histogram: send_histogram(client, m); break;
+        case MessageType::ack: {
+          bool ended = false;
+          {
+            const std::lock_guard lock(client.mutex);
+            ended = client.in_flight && m.frame == client.frames;
+            if (ended) client.in_flight = false;
+          }
+          if (ended) wake_renderer();
+          break;
+        }
       }
     } catch (const Error& e) {
       client.send_text(error_message(e.what(), seq), "error");
@@ -379,15 +394,8 @@ struct Server::Impl {
         client.outbox.pop_front();
       }
       const int opcode = message.binary ? MG_WEBSOCKET_OPCODE_BINARY : MG_WEBSOCKET_OPCODE_TEXT;
-      const int sent = mg_websocket_write(client.conn, opcode, message.bytes.data(), message.bytes.size());
-      if (message.frame) {
-        {
-          const std::lock_guard lock(client.mutex);
-          client.in_flight = false;
-        }
-        wake_renderer();
-      }
-      if (sent <= 0) return;
+      // A frame stays in flight until the client acknowledges it.
+      if (mg_websocket_write(client.conn, opcode, message.bytes.data(), message.bytes.size()) <= 0) return;
     }
   }
 

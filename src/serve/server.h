@@ -10,10 +10,10 @@
 // and the WebSocket included, needs the token the URL carries. Each client
 // has its own view (protocol.h) and interaction budget; one render thread
 // holds the GL context (a RenderSession) and takes the clients in turn,
-// drawing a client's latest view only when its previous frame has been sent
-// (at most one frame in flight per client: the latest view wins, nothing
-// queues). Each client's frames are sent by a thread of its own, so a
-// client that reads slowly delays only itself.
+// drawing a client's latest view only when the client has acknowledged its
+// previous frame (at most one frame in flight per client: the latest view
+// wins, nothing queues). Each client's messages are sent by a thread of its
+// own, so a client that reads slowly delays only itself.
 #pragma once
 
 #include <memory>

@@ -202,6 +202,15 @@ TEST(InteractionBudget, TheCoarseLevelIsModelledOnItsOwn) {
   EXPECT_NEAR(budget.predicted_ms({2, 4, true}), scene.cost({2, 4, true}), 1e-9);
 }
 
+TEST(InteractionBudget, CostsAreLearntPerPixel) {
+  InteractionBudget budget;
+  budget.changed(0, 256 * 256);
+  budget.frame_done(*budget.next_frame(1000), 40);  // the full 256^2 image at rest: 40 ms
+  budget.changed(2000, 512 * 512);                 // the view grows 4 times
+  EXPECT_NEAR(budget.predicted_ms({1, 1, false}), 160, 1e-9);
+  EXPECT_LE(budget.predicted_ms(*budget.next_frame(2001)), budget.params().budget_ms);
+}
+
 TEST(InteractionBudget, ResetCostsForgetsTheModel) {
   InteractionBudget budget;
   budget.frame_done({2, 2, false}, 50);

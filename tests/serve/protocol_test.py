@@ -190,7 +190,8 @@ def slices_and_histogram(client):
 
 def main():
     lamina = sys.argv[1]
-    with Server(lamina, [VOLUME]) as server:
+    # A budget no frame of a shaded 320^2 view meets: a drag is always reduced.
+    with Server(lamina, [VOLUME], "--budget-ms", "20") as server:
         client = server.client()
         client.wait_loaded()
         spacing = client.hello["volumes"][0]["spacing"]

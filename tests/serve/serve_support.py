@@ -106,7 +106,10 @@ class Client:
         m = self.ws.recv()
         if isinstance(m, bytes):
             n = struct.unpack("<I", m[:4])[0]
-            return json.loads(m[4:4 + n]), m[4 + n:]
+            header = json.loads(m[4:4 + n])
+            if header["type"] == "frame":  # the server draws the next frame once this one is acknowledged
+                self.send({"type": "ack", "frame": header["frame"]})
+            return header, m[4 + n:]
         return json.loads(m)
 
     def wait_loaded(self, volume=0, timeout=60):

@@ -91,6 +91,7 @@ async function onBinary(buffer) {
   const blob = new Blob([new Uint8Array(buffer, 4 + length)], { type: 'image/jpeg' });
   const bitmap = await createImageBitmap(blob);
   if (header.type === 'frame') {
+    send({ type: 'ack', frame: header.frame });  // the server draws the next frame once this one has arrived
     if (header.seq < shownSeq) return;
     shownSeq = header.seq;
     view.width = header.view_width;
