@@ -42,6 +42,9 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   p.option("coarse", &coarse,
            "slice3d's coarse level, drawn while dragging and uploading: auto (volumes above 256^3, by size), off, "
            "or a factor 2, 4, 8 or 16");
+  p.option("drag", &o.drag_degrees,
+           "scripted frames (--frames) orbit by this many degrees each, as a drag does, under the interaction "
+           "budget; the last line reports their frame times");
   p.flag("show-coarse", &o.show_coarse, "scripted frames (--frames) show the coarse level, not the full resolution");
   cli::add_raw_flags(p, raw);
   cli::add_array_flags(p, array);

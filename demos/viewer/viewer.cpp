@@ -119,7 +119,8 @@ Viewer::Viewer(const ViewerOptions& options)
       show_planes_(options.show_planes),
       show_help_(options.show_help),
       screenshot_path_(options.screenshot),
-      frames_(options.frames) {
+      frames_(options.frames),
+      drag_degrees_(options.drag_degrees) {
   GLFWwindow* window = context_.window();
   glfwSetWindowUserPointer(window, this);
   // Installed before ImGui's, which chain to them.
@@ -193,9 +194,18 @@ int Viewer::run() {
       frame(false);
       glfwSwapBuffers(window);
     }
+    std::vector<double> drag_ms;
     for (int f = 0; f < frames_ && !glfwWindowShouldClose(window); ++f) {
       glfwPollEvents();
-      frame(true);
+      if (drag_degrees_ != 0) {
+        // A drag: the camera moves every frame and the budget picks the quality.
+        camera_.azimuth += drag_degrees_;
+        changed();
+        frame(false);
+        drag_ms.push_back(frame_ms_);
+      } else {
+        frame(true);
+      }
       if (f + 1 == frames_ && !screenshot_path_.empty()) {
         int width = 0, height = 0;
         glfwGetFramebufferSize(window, &width, &height);
@@ -210,6 +220,12 @@ int Viewer::run() {
       glfwSwapBuffers(window);
     }
     if (render_error_) throw *render_error_;
+    if (!drag_ms.empty()) {
+      const TimeSummary t = summarize_times(drag_ms);
+      std::cout << "lamina-viewer: drag of " << drag_ms.size() << " frames: median " << t.median << " ms, max "
+                << t.max << " ms (budget " << budget_.params().budget_ms << " ms); last frame image 1/"
+                << frame_quality_.image_divisor << ", samples 1/" << frame_quality_.sample_factor << "\n";
+    }
     std::cout << "lamina-viewer: " << to_string(mode_) << ", " << stats_.slices << " slices, last frame "
               << frame_ms_ << " ms (" << context_.gl_renderer() << ")"
               << (frame_coarse_ ? ", coarse level 1/" + std::to_string(coarse_factor_) : std::string()) << "\n";

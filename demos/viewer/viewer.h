@@ -55,6 +55,7 @@ struct ViewerOptions {
   int frames = 0;                       // > 0: render this many frames (volume included), then exit
   int coarse = 0;                       // the coarse level's factor: 0 by size, 1 none, 2, 4, 8 or 16
   bool show_coarse = false;             // scripted frames show the coarse level (tests its placement)
+  double drag_degrees = 0;              // scripted frames orbit this much each under the budget (a drag)
 };
 
 class Viewer {
@@ -177,6 +178,7 @@ class Viewer {
 
   std::string screenshot_path_;
   int frames_ = 0;
+  double drag_degrees_ = 0;
 };
 
 }  // namespace lamina

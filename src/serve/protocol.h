@@ -53,7 +53,6 @@ struct ViewState {
   std::vector<OpacityPoint> opacity;     // data values; empty: the preset's own
   glm::dvec3 background{0.0};
   glm::dvec3 crosshair{0.5};             // the slice views' common point, in [0, 1] of the volume's extent
-  bool operator==(const ViewState&) const = default;
 };
 
 enum class MessageType { view, slices, histogram, ack };

@@ -1,4 +1,5 @@
-# libFuzzer targets, one per volume reader plus the transfer-function parser.
+# libFuzzer targets, one per volume reader plus the transfer-function parser
+# and lamina serve's message parser.
 # Configured only with -DLAMINA_FUZZ=ON and clang (scripts/test builds them
 # with LAMINA_GL=OFF); scripts/fuzz.sh runs them.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -7,7 +8,7 @@ endif()
 
 set(LAMINA_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 # The libraries under test get coverage instrumentation and the sanitizers.
-foreach(lib lamina_common lamina_volume lamina_transfer lamina_geometry lamina_reference)
+foreach(lib lamina_common lamina_volume lamina_transfer lamina_geometry lamina_reference lamina_serve_protocol)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${LAMINA_FUZZ_FLAGS})
 endforeach()
 
@@ -28,3 +29,4 @@ lamina_fuzzer(vtk_legacy lamina_volume)
 lamina_fuzzer(dicom lamina_volume)
 lamina_fuzzer(preset_collection lamina_transfer)
 lamina_fuzzer(categorical lamina_reference)
+lamina_fuzzer(serve_message lamina_serve_protocol)

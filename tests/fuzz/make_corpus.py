@@ -195,3 +195,16 @@ write("transfer_function", "diverging.json", '{"ColorSpace": "Diverging", "RGBPo
 write("transfer_function", "hsv.json", '{"ColorSpace": "HSV", "RGBPoints": [10, 1, 0, 0, 20, 0, 0, 1]}')
 # Issue 19's finding: a newline in a quoted name once split the error in two.
 write("transfer_function", "colorspace_newline.json", '{"ColorSpace": "L\\nb", "RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1]}')
+
+# --- lamina serve's client messages (src/serve/protocol.h)
+write("serve_message", "view.json", '{"type": "view", "seq": 3, "interacting": true, "state": {"volume": 1, '
+      '"azimuth": 30, "elevation": -20, "zoom": 1.5, "pan": [0.1, -0.2], "perspective": true, "width": 640, '
+      '"height": 480, "mode": "slice2d", "rate": 1, "shading": true, "preset": "ct-bone", '
+      '"opacity": [0, 0, 100, 0.5, 255, 1], "background": [0.5, 0.5, 0.5], "crosshair": [0.2, 0.4, 0.6]}}')
+write("serve_message", "view_defaults.json", '{"type": "view", "state": {}}')
+write("serve_message", "mip.json", '{"type": "view", "seq": 9, "state": {"mip": true, "mode": "splat", "preset": "Viridis (matplotlib)"}}')
+write("serve_message", "slices.json", '{"type": "slices", "seq": 1, "state": {"volume": 2, "crosshair": [1, 0, 0.5]}}')
+write("serve_message", "histogram.json", '{"type": "histogram", "volume": 0, "preset": "default"}')
+write("serve_message", "ack.json", '{"type": "ack", "frame": 12}')
+write("serve_message", "bad_path.json", '{"type": "view", "state": {"volume": "/etc/passwd"}}')
+write("serve_message", "truncated.json", '{"type": "view", "state": {"azimuth": 3')
