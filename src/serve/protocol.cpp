@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "common/error.h"
 
@@ -15,6 +16,13 @@ using nlohmann::json;
 // Every refusal is one line, prefixed so the page can show it as it is.
 [[noreturn]] void refuse(const std::string& why) { throw Error(ErrorKind::bad_input, "message: " + why); }
 
+// A bound as a person writes it: 0.01, 100, 1e+06.
+std::string bound(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+
 const json& member(const json& object, const char* name) {
   static const json null;
   const auto it = object.find(name);
@@ -26,7 +34,7 @@ double number(const json& value, const char* name, double lo, double hi, double 
   if (!value.is_number()) refuse(std::string(name) + ": expected a number");
   const double x = value.get<double>();
   if (!std::isfinite(x) || x < lo || x > hi)
-    refuse(std::string(name) + ": expected " + std::to_string(lo) + " .. " + std::to_string(hi));
+    refuse(std::string(name) + ": expected " + bound(lo) + " .. " + bound(hi));
   return x;
 }
 

@@ -166,8 +166,9 @@ struct Server::Impl {
   }
 
   const TransferFunction& transfer_function(Client& client, const ViewState& state, const Volume& volume) {
-    std::string key = std::to_string(state.volume) + "\n" + state.preset;
-    for (const OpacityPoint& o : state.opacity) key += "\n" + std::to_string(o.x) + ":" + std::to_string(o.alpha);
+    json opacity = json::array();
+    for (const OpacityPoint& o : state.opacity) opacity.push_back({o.x, o.alpha});
+    const std::string key = dump({state.volume, state.preset, opacity});  // exact: JSON keeps every double's digits
     if (!client.tf || key != client.tf_key) {
       client.tf.reset();
       client.tf = store->transfer_function(state.preset, state.opacity, volume);
@@ -480,9 +481,16 @@ int http_handler(mg_connection* conn, void* data) {
     respond(conn, 404, "text/plain", "lamina serve: no such page\n");
     return 404;
   }
-  std::string body(*file);
-  for (size_t at = body.find("__TOKEN__"); at != std::string::npos; at = body.find("__TOKEN__", at))
-    body.replace(at, 9, s.token);
+  // The page's own links carry the token.
+  constexpr std::string_view kPlaceholder = "__TOKEN__";
+  std::string body;
+  for (std::string_view rest = *file;;) {
+    const size_t at = rest.find(kPlaceholder);
+    body.append(rest.substr(0, at));
+    if (at == std::string_view::npos) break;
+    body.append(s.token);
+    rest.remove_prefix(at + kPlaceholder.size());
+  }
   respond(conn, 200, content_type(name), body);
   return 200;
 }
@@ -555,7 +563,9 @@ Server::Server(const ServeParams& params) : impl_(std::make_unique<Impl>()) {
 
   if (!mg_check_feature(MG_FEATURES_WEBSOCKET)) throw Error(ErrorKind::usage, "lamina serve: civetweb was built without WebSocket");
   mg_init_library(0);
-  const std::string address = params.bind.find(':') != std::string::npos ? "[" + params.bind + "]" : params.bind;
+  // An IPv6 address is written in brackets.
+  std::string address = params.bind;
+  if (address.find(':') != std::string::npos) address = std::string("[").append(params.bind).append("]");
   const std::string ports = address + ":" + std::to_string(params.port);
   const std::string threads = std::to_string(params.max_clients + 8);
   const char* options[] = {"listening_ports", ports.c_str(), "num_threads", threads.c_str(), "request_timeout_ms",
@@ -605,7 +615,7 @@ const std::string& Server::token() const { return impl_->token; }
 std::string Server::url() const {
   const std::string& bind = impl_->params.bind;
   std::string host = bind == "0.0.0.0" ? "127.0.0.1" : bind == "::" ? "[::1]" : bind;
-  if (host.find(':') != std::string::npos && host.front() != '[') host = "[" + host + "]";
+  if (host.find(':') != std::string::npos && host.front() != '[') host = std::string("[").append(host).append("]");
   return "http://" + host + ":" + std::to_string(impl_->port) + "/?token=" + impl_->token;
 }
 
