@@ -21,14 +21,14 @@ function(lamina_embed_files target folder patterns function header type)
     COMMENT "Embedding ${folder}"
     VERBATIM)
   add_library(${target} STATIC ${cpp})
-  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${LAMINA_INCLUDE_DIR}>)
 endfunction()
 
 # lamina_embed_shaders(TARGET FOLDER FUNCTION): the table of FOLDER/*.glsl (a
 # program's own shaders, such as the viewer's, are registered with
 # lamina::register_shaders()).
 function(lamina_embed_shaders target folder function)
-  lamina_embed_files(${target} ${folder} "*.glsl" ${function} gl/shaders.h EmbeddedShader)
+  lamina_embed_files(${target} ${folder} "*.glsl" ${function} lamina/gl/shaders.h EmbeddedShader)
 endfunction()
 
 lamina_embed_shaders(lamina_shaders ${PROJECT_SOURCE_DIR}/shaders embedded_shaders)

@@ -4,9 +4,9 @@
 #include <csignal>
 #include <iostream>
 
-#include "cli/commands.h"
-#include "common/error.h"
-#include "serve/server.h"
+#include "lamina/cli/commands.h"
+#include "lamina/common/error.h"
+#include "lamina/serve/server.h"
 
 namespace lamina::cli {
 

@@ -1,4 +1,4 @@
-#include "interaction/interaction_budget.h"
+#include "lamina/interaction/interaction_budget.h"
 
 #include <algorithm>
 #include <cmath>

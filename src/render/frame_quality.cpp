@@ -1,4 +1,4 @@
-#include "render/frame_quality.h"
+#include "lamina/render/frame_quality.h"
 
 #include <algorithm>
 #include <cmath>

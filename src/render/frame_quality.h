@@ -2,10 +2,10 @@
 // is drawn: a smaller camera of the same view, and a longer sample distance.
 #pragma once
 
-#include "geometry/camera.h"
-#include "interaction/interaction_budget.h"
-#include "render/renderer.h"
-#include "volume/volume.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/interaction/interaction_budget.h"
+#include "lamina/render/renderer.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

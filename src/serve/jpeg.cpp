@@ -1,10 +1,10 @@
-#include "serve/jpeg.h"
+#include "lamina/serve/jpeg.h"
 
 #include <turbojpeg.h>
 
 #include <memory>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "serve/page.h"
+#include "lamina/serve/page.h"
 
 namespace lamina {
 

@@ -1,11 +1,11 @@
-#include "serve/protocol.h"
+#include "lamina/serve/protocol.h"
 
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 
 namespace lamina {
 

@@ -27,8 +27,8 @@
 
 #include <glm/vec3.hpp>
 
-#include "geometry/camera.h"
-#include "transfer/transfer_function.h"
+#include "lamina/geometry/camera.h"
+#include "lamina/transfer/transfer_function.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "serve/server.h"
+#include "lamina/serve/server.h"
 
 #include <civetweb.h>
 
@@ -14,15 +14,15 @@
 #include <thread>
 #include <vector>
 
-#include "common/error.h"
-#include "image/image.h"
-#include "render/frame_quality.h"
-#include "render/render_session.h"
-#include "serve/jpeg.h"
-#include "serve/page.h"
-#include "serve/protocol.h"
-#include "serve/slices.h"
-#include "serve/token.h"
+#include "lamina/common/error.h"
+#include "lamina/image/image.h"
+#include "lamina/render/frame_quality.h"
+#include "lamina/render/render_session.h"
+#include "lamina/serve/jpeg.h"
+#include "lamina/serve/page.h"
+#include "lamina/serve/protocol.h"
+#include "lamina/serve/slices.h"
+#include "lamina/serve/token.h"
 
 namespace lamina {
 

@@ -20,9 +20,9 @@
 #include <optional>
 #include <string>
 
-#include "gl/context.h"
-#include "interaction/interaction_budget.h"
-#include "serve/volume_store.h"
+#include "lamina/gl/context.h"
+#include "lamina/interaction/interaction_budget.h"
+#include "lamina/serve/volume_store.h"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "serve/slices.h"
+#include "lamina/serve/slices.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "serve/token.h"
+#include "lamina/serve/token.h"
 
 #include <random>
 

@@ -1,10 +1,10 @@
-#include "serve/volume_store.h"
+#include "lamina/serve/volume_store.h"
 
 #include <algorithm>
 #include <filesystem>
 
-#include "common/error.h"
-#include "volume/phantoms.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/phantoms.h"
 
 namespace lamina {
 

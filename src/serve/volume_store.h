@@ -14,10 +14,10 @@
 #include <thread>
 #include <vector>
 
-#include "transfer/transfer_function.h"
-#include "volume/histogram.h"
-#include "volume/readers.h"
-#include "volume/volume.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/histogram.h"
+#include "lamina/volume/readers.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

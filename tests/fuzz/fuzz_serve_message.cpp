@@ -3,8 +3,8 @@
 // the same state, and a refusal must be a one-line bad-input "message: ...".
 #include <string_view>
 
-#include "common/error.h"
-#include "serve/protocol.h"
+#include "lamina/common/error.h"
+#include "lamina/serve/protocol.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

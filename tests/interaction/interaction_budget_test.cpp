@@ -1,7 +1,7 @@
 // The interaction budget against scripted clocks and frame costs: a scene
 // whose full image costs full_ms costs full_ms * work at any rung (plus a
 // fixed overhead where a test says so).
-#include "interaction/interaction_budget.h"
+#include "lamina/interaction/interaction_budget.h"
 
 #include <gtest/gtest.h>
 

@@ -3,11 +3,11 @@
 
 #include <set>
 
-#include "common/error.h"
-#include "serve/protocol.h"
-#include "serve/slices.h"
-#include "serve/token.h"
-#include "volume/array_volume.h"
+#include "lamina/common/error.h"
+#include "lamina/serve/protocol.h"
+#include "lamina/serve/slices.h"
+#include "lamina/serve/token.h"
+#include "lamina/volume/array_volume.h"
 
 namespace lamina {
 namespace {
