@@ -39,7 +39,9 @@ std::vector<FrameQuality> refine_to_full(InteractionBudget& budget, const Scene&
   now = budget.refine_at_ms();
   const std::vector<FrameQuality> steps = run_until(budget, scene, now, now + 60000);
   EXPECT_FALSE(steps.empty());
-  if (!steps.empty()) EXPECT_TRUE(steps.back().full());
+  if (!steps.empty()) {
+    EXPECT_TRUE(steps.back().full());
+  }
   return steps;
 }
 

@@ -141,6 +141,7 @@ def refusals(server, client):
         client.send(json.dumps({"type": "histogram", "volume": 0}))
     check("rate limit" in client.error(), "the rate limit")
     time.sleep(2.5)
+    client.drain()  # the burst's answers
     client.view(dict(before, azimuth=81))
     client.frame()
     check(server.alive(), "the server died")

@@ -112,6 +112,17 @@ class Client:
             return header, m[4 + n:]
         return json.loads(m)
 
+    def drain(self, quiet=0.5):
+        """Reads (and acknowledges) whatever arrives until nothing has for `quiet` seconds."""
+        self.ws.settimeout(quiet)
+        try:
+            while True:
+                self.receive()
+        except websocket.WebSocketTimeoutException:
+            pass
+        finally:
+            self.ws.settimeout(60)
+
     def wait_loaded(self, volume=0, timeout=60):
         if self.hello["volumes"][volume]["loaded"]:
             return self.hello["volumes"][volume]
