@@ -10,6 +10,7 @@ project(lamina VERSION 0.1 LANGUAGES C CXX)
 #   lamina_surface    isosurfaces (trilinear topology), mesh checks and files (no GL)
 #   lamina_shearwarp  the CPU shear-warp renderer                     (no GL)
 #   lamina_distributed  k-d decomposition among ranks, visibility order (no GL, no MPI)
+#   lamina_interaction  the interaction budget: each frame's quality while moving and at rest (no GL)
 #   lamina_gl         context backends, loader, RAII, embedded shaders
 #   lamina_render     slice3d, slice2d, splat on top of lamina_gl; RenderSession
 #   lamina_bench      the harness behind `lamina bench` (sweeps, peers, report)
@@ -103,6 +104,10 @@ lamina_library(lamina_surface surface lamina_volume nlohmann_json::nlohmann_json
 lamina_library(lamina_reference reference lamina_volume lamina_transfer lamina_geometry lamina_image)
 lamina_library(lamina_shearwarp shearwarp lamina_volume lamina_transfer lamina_geometry lamina_image)
 lamina_library(lamina_distributed distributed lamina_geometry lamina_paging)
+lamina_library(lamina_interaction interaction)
+add_library(lamina_serve_protocol STATIC src/serve/protocol.cpp)
+target_include_directories(lamina_serve_protocol PUBLIC $<BUILD_INTERFACE:${LAMINA_INCLUDE_DIR}>)
+target_link_libraries(lamina_serve_protocol PUBLIC lamina_transfer lamina_geometry nlohmann_json::nlohmann_json)
 add_library(lamina_core INTERFACE)
 target_link_libraries(lamina_core INTERFACE lamina_image lamina_volume lamina_transfer lamina_geometry lamina_reference
                       lamina_surface lamina_shearwarp)
@@ -113,7 +118,7 @@ if(LAMINA_GL)
   pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
   pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
   lamina_library(lamina_gl gl lamina_common glad lamina_shaders PkgConfig::OSMESA PkgConfig::EGL ${CMAKE_DL_LIBS})
-  lamina_library(lamina_render render lamina_gl lamina_core lamina_paging)
+  lamina_library(lamina_render render lamina_gl lamina_core lamina_paging lamina_interaction)
   # slice3d's parts (src/render/slice3d/).
   file(GLOB slice3d_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/render/slice3d/*.cpp)
   target_sources(lamina_render PRIVATE ${slice3d_sources})
@@ -133,11 +138,21 @@ if(LAMINA_GL)
   add_library(lamina_cli_options STATIC src/cli/args.cpp src/cli/volume_args.cpp src/cli/transfer_function_args.cpp
               src/cli/scene_args.cpp)
   target_link_libraries(lamina_cli_options PUBLIC lamina_volume lamina_render)
+  # lamina serve (src/serve): civetweb's HTTP and WebSocket, turbojpeg, the
+  # page compiled in; its message parser is a library of its own, GL-free (fuzzed).
+  find_package(civetweb CONFIG REQUIRED)
+  pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+  lamina_embed_files(lamina_serve_page ${PROJECT_SOURCE_DIR}/src/serve/page "*.html;*.js;*.css" serve_page_files
+                     lamina/serve/page.h EmbeddedFile)
+  add_library(lamina_serve STATIC src/serve/jpeg.cpp src/serve/page.cpp src/serve/server.cpp src/serve/slices.cpp
+              src/serve/token.cpp src/serve/volume_store.cpp)
+  target_link_libraries(lamina_serve PUBLIC lamina_render lamina_serve_protocol lamina_serve_page civetweb::civetweb
+                        PkgConfig::TURBOJPEG)
   file(GLOB cli_sources CONFIGURE_DEPENDS src/cli/*.cpp)
   list(REMOVE_ITEM cli_sources ${PROJECT_SOURCE_DIR}/src/cli/args.cpp ${PROJECT_SOURCE_DIR}/src/cli/volume_args.cpp
        ${PROJECT_SOURCE_DIR}/src/cli/transfer_function_args.cpp ${PROJECT_SOURCE_DIR}/src/cli/scene_args.cpp)
   add_executable(lamina ${cli_sources})
-  target_link_libraries(lamina PRIVATE lamina_render lamina_bench lamina_cli_options nlohmann_json::nlohmann_json)
+  target_link_libraries(lamina PRIVATE lamina_render lamina_bench lamina_cli_options lamina_serve nlohmann_json::nlohmann_json)
   install(TARGETS lamina)
 
   if(LAMINA_MPI)

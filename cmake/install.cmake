@@ -19,16 +19,16 @@ add_library(lamina::lamina ALIAS lamina_all)
 add_library(lamina::core ALIAS lamina_core)
 
 install(TARGETS lamina_all lamina_core lamina_common lamina_image lamina_volume lamina_transfer lamina_geometry
-                lamina_reference lamina_surface lamina_shearwarp lamina_paging lamina_gl lamina_render lamina_shaders glad
+                lamina_reference lamina_surface lamina_shearwarp lamina_paging lamina_interaction lamina_gl lamina_render lamina_shaders glad
         EXPORT lamina_targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
-# The public headers: those of src/ (but the command line's and the bench's)
+# The public headers: those of src/ (but the command line's, the bench's and the server's)
 # that reach no GL loader header through their includes. A header that
 # includes <glad/gl.h>, or a header that does, is GL-internal.
 file(GLOB_RECURSE lamina_headers RELATIVE ${PROJECT_SOURCE_DIR}/src CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.h)
-list(FILTER lamina_headers EXCLUDE REGEX "^(cli|bench)/")
+list(FILTER lamina_headers EXCLUDE REGEX "^(cli|bench|serve)/")
 set(lamina_gl_headers "")
 foreach(header ${lamina_headers})
   file(STRINGS ${PROJECT_SOURCE_DIR}/src/${header} glad_lines REGEX "^#include <(glad|KHR)/")

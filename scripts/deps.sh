@@ -35,13 +35,15 @@ peers=(python3-vtk9 python3-skimage time teem-apps python3-pydicom paraview libv
 # The ParaView plugin (plugins/paraview/): the libraries paraview-dev's CMake
 # package names but does not depend on.
 paraview_plugin=(paraview-dev libglew-dev libutfcpp-dev libdouble-conversion-dev libtiff-dev)
+# lamina serve's tests: a WebSocket client in Python and a real browser.
+serve=(python3-websocket chromium)
 
 case $group in
   render) packages=("${build[@]}" "${gl[@]}" "${libraries[@]}") ;;
   test)
     packages=("${build[@]}" "${gl[@]}" "${libraries[@]}"
               "${test_tools[@]}" "${viewer[@]}" "${mpi[@]}" "${python[@]}" "${peers[@]}"
-              "${paraview_plugin[@]}") ;;
+              "${paraview_plugin[@]}" "${serve[@]}") ;;
   *) echo "deps.sh: unknown group '$group' (render or test)" >&2; exit 2 ;;
 esac
 

@@ -33,6 +33,7 @@ lamina_test(test_dicom dicom LABEL core LIBS lamina_core lamina_gdcm nlohmann_js
 lamina_test(test_paging paging LABEL core LIBS lamina_paging)
 lamina_test(test_surface surface LABEL core LIBS lamina_surface)
 lamina_test(test_shearwarp shearwarp LABEL core LIBS lamina_shearwarp lamina_reference)
+lamina_test(test_interaction interaction LABEL core LIBS lamina_interaction)
 if(LAMINA_GL)
   lamina_test(test_gl gl LABEL gl LIBS lamina_gl)
   lamina_test(test_render render LABEL gl LIBS lamina_render lamina_distributed)
@@ -44,6 +45,7 @@ if(LAMINA_GL)
                                    $<TARGET_FILE:lamina>)
   set_tests_properties(mesh_files PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 600)
   lamina_test(test_shearwarp_cli shearwarp/cli LABEL cli LIBS lamina_core nlohmann_json::nlohmann_json)
+  lamina_test(test_serve serve LABEL core LIBS lamina_serve)
   if(TARGET lamina)
     foreach(t test_cli test_stress test_dicom test_shearwarp_cli)
       if(TARGET ${t})
@@ -52,6 +54,19 @@ if(LAMINA_GL)
       endif()
     endforeach()
   endif()
+endif()
+
+# lamina serve on loopback: a Python WebSocket client walks the protocol
+# (python3-websocket), headless Chromium opens the page (DevTools protocol).
+if(LAMINA_GL AND TARGET lamina)
+  foreach(t protocol browser fairness)
+    add_test(NAME serve_${t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve/${t}_test.py $<TARGET_FILE:lamina>
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(serve_${t} PROPERTIES LABELS serve TIMEOUT 300
+                         ENVIRONMENT "LAMINA_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+  # It compares frame rates, so it stays out of the sanitizer run with the stress tests.
+  set_tests_properties(serve_fairness PROPERTIES LABELS "serve;stress")
 endif()
 
 # lamina-mpi under a real mpirun (-DLAMINA_MPI=ON).

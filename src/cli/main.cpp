@@ -19,6 +19,7 @@ constexpr const char* kUsage =
     "  mesh VOLUME       isosurfaces to a mesh file (PLY, STL, OBJ, glTF)\n"
     "  bench             run time against error for every mode\n"
     "  presets FILE      the names of the presets a ParaView preset file holds\n"
+    "  serve VOLUME...   serve the volumes to a web browser (prints the URL to open)\n"
     "Run 'lamina COMMAND --help' for a command's flags.\n";
 
 }  // namespace
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
     if (command == "mesh") return lamina::cli::mesh_command(args);
     if (command == "bench") return lamina::cli::bench_command(args);
     if (command == "presets") return lamina::cli::presets_command(args);
+    if (command == "serve") return lamina::cli::serve_command(args);
     if (command == "--help" || command == "-h" || command == "help") {
       std::cout << kUsage;
       return 0;
