@@ -51,6 +51,10 @@ pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 find_package(BZip2 REQUIRED)
 find_package(LibLZMA REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+# The chunked formats: OME-Zarr's blosc and zstd chunks, HDF5 (serial, C API).
+pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+find_package(HDF5 REQUIRED COMPONENTS C)
 find_path(GLM_INCLUDE_DIR glm/glm.hpp REQUIRED)
 find_path(STB_INCLUDE_DIR stb_image_write.h PATHS /usr/include/stb REQUIRED)
 
@@ -69,7 +73,9 @@ lamina_library(lamina_common common Threads::Threads)
 lamina_library(lamina_image image lamina_common)
 target_include_directories(lamina_image SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 lamina_library(lamina_volume volume lamina_common lamina_geometry ZLIB::ZLIB PkgConfig::TINYXML2 BZip2::BZip2
-               LibLZMA::LibLZMA PkgConfig::LZ4)
+               LibLZMA::LibLZMA PkgConfig::LZ4 PkgConfig::BLOSC PkgConfig::ZSTD nlohmann_json::nlohmann_json)
+target_include_directories(lamina_volume SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(lamina_volume PRIVATE ${HDF5_C_LIBRARIES})
 # GDCM reads DICOM. Its CMake package also demands the command-line tools
 # (libgdcm-tools), so the libraries are found directly.
 find_path(GDCM_INCLUDE_DIR gdcmReader.h PATH_SUFFIXES gdcm-3.0 REQUIRED)

@@ -10,6 +10,7 @@ packages=(
   libopenmpi-dev openmpi-bin paraview-dev
   liblz4-dev liblzma-dev libbz2-dev python3-vtk9 teem-apps
   libgdcm-dev python3-pydicom
+  libblosc-dev libzstd-dev libhdf5-dev python3-zarr python3-numcodecs python3-h5py
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest
   paraview
 )

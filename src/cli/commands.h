@@ -15,6 +15,7 @@ namespace lamina::cli {
 
 int render_command(const std::vector<std::string>& args);
 int info_command(const std::vector<std::string>& args);
+int convert_command(const std::vector<std::string>& args);
 int compare_command(const std::vector<std::string>& args);
 int histogram_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
@@ -46,10 +47,14 @@ std::optional<RawParams> raw_params(const FlagParser& parser, const RawFlags& ra
 struct ArrayFlags {
   std::string array;
   std::string component;
+  int level = 0;     // OME-Zarr: the multiscale level
+  int channel = -1;  // OME-Zarr: the c index (-1: none given)
+  int time = -1;     // OME-Zarr: the t index (-1: none given)
 };
 void add_array_flags(FlagParser& parser, ArrayFlags& flags);
-// The reader parameters the flags choose: the array and component, and the
-// DICOM series (--series, declared with the raw flags).
+// The reader parameters the flags choose: the array and component, the
+// OME-Zarr level, channel and time point, and the DICOM series (--series,
+// declared with the raw flags).
 ReadParams read_params(const ArrayFlags& flags, const RawFlags& raw);
 
 // The volume named on the command line, or the built-in phantom for an empty

@@ -14,6 +14,7 @@ constexpr const char* kUsage =
     "usage: lamina COMMAND [ARGS]\n"
     "  render [VOLUME]   render a volume (default: the built-in phantom) to a PNG\n"
     "  info VOLUME       dims, spacing, origin, directions, type, range, histogram\n"
+    "  convert IN OUT    write a volume as OME-Zarr with a pyramid (chunked, compressed)\n"
     "  compare A B       error metrics between two PFM/PNG images (one JSON line)\n"
     "  histogram VOLUME  plot the histogram with the transfer function over it\n"
     "  bench             run time against error for every mode\n"
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "render") return lamina::cli::render_command(args);
     if (command == "info") return lamina::cli::info_command(args);
+    if (command == "convert") return lamina::cli::convert_command(args);
     if (command == "compare") return lamina::cli::compare_command(args);
     if (command == "histogram") return lamina::cli::histogram_command(args);
     if (command == "bench") return lamina::cli::bench_command(args);

@@ -33,12 +33,21 @@ void add_array_flags(FlagParser& parser, ArrayFlags& flags) {
   parser.option("array", &flags.array, "VTK file: the data array to read (default: the active scalars)");
   parser.option("component", &flags.component,
                 "VTK file: component N of a multi-component array, or magnitude (default)");
+  parser.option("level", &flags.level, "OME-Zarr: the multiscale level N (0, the default: full resolution)");
+  parser.option("channel", &flags.channel, "OME-Zarr: channel N of data with a c axis (default 0)");
+  parser.option("time", &flags.time, "OME-Zarr: time point N of data with a t axis (default 0)");
 }
 
 ReadParams read_params(const ArrayFlags& flags, const RawFlags& raw) {
   ReadParams params;
   params.array = flags.array;
   params.dicom_series = raw.series;
+  if (flags.level < 0) throw_usage("--level", "expected a level number >= 0");
+  if (flags.channel < -1) throw_usage("--channel", "expected a channel number >= 0");
+  if (flags.time < -1) throw_usage("--time", "expected a time point >= 0");
+  params.level = flags.level;
+  params.channel = flags.channel;
+  params.time = flags.time;
   if (!flags.component.empty() && flags.component != "magnitude") {
     const int n = parse_int("--component", flags.component);
     if (n < 0) throw_usage("--component", "expected a component number >= 0 or magnitude");

@@ -19,20 +19,8 @@ T load(const uint8_t* p) {
   return v;
 }
 
-// The stored value at byte offset `at`, as double.
-double stored(const Volume& v, size_t index) {
-  const uint8_t* p = v.voxels.data() + index * voxel_size(v.type);
-  switch (v.type) {
-    case VoxelType::u8: return *p;
-    case VoxelType::i8: return load<int8_t>(p);
-    case VoxelType::u16: return load<uint16_t>(p);
-    case VoxelType::i16: return load<int16_t>(p);
-    case VoxelType::u32: return load<uint32_t>(p);
-    case VoxelType::i32: return load<int32_t>(p);
-    case VoxelType::f32: return load<float>(p);
-  }
-  return 0;
-}
+// The stored value of voxel `index`, as double.
+double stored(const Volume& v, size_t index) { return load_stored(v.voxels.data() + index * voxel_size(v.type), v.type); }
 
 // The data value as data_values() computes it.
 struct DataValue {
@@ -164,6 +152,32 @@ void add_to_brick_ranges(const BrickGrid& grid, const Volume& region, const glm:
       }
     counter.add(1);
   });
+}
+
+void fill_block_texels(ChunkedVolume& volume, const glm::ivec3& lo, const glm::ivec3& size, uint8_t* out,
+                       const glm::ivec3& axes) {
+  // The samples the clamped block reads are [clamp(lo), clamp(lo + size - 1)]:
+  // read them alone, and clamp within them as within the whole.
+  const glm::ivec3 d = volume.geometry().dims;
+  const glm::ivec3 first = glm::clamp(lo, glm::ivec3(0), d - 1);
+  const glm::ivec3 last = glm::clamp(lo + size - 1, glm::ivec3(0), d - 1);
+  const Volume region = volume.read_region(first, last - first + 1);
+  fill_block_texels(region, lo - first, size, out, axes);
+}
+
+std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, ChunkedVolume& volume, const ProgressFn& progress) {
+  const Volume& g = volume.geometry();
+  if (grid.dims != g.dims) return std::vector<BrickRange>(size_t(grid.count()));
+  std::vector<BrickRange> ranges = empty_brick_ranges(grid);
+  const int thickness = volume.chunk_dims().z;
+  ProgressCounter counter(progress, "brick ranges", g.dims.z);
+  counter.start();
+  for (int z = 0; z < g.dims.z; z += thickness) {
+    const int n = std::min(thickness, g.dims.z - z);
+    add_to_brick_ranges(grid, volume.read_region({0, 0, z}, {g.dims.x, g.dims.y, n}), {0, 0, z}, ranges);
+    counter.add(n);
+  }
+  return ranges;
 }
 
 }  // namespace lamina

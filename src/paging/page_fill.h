@@ -9,6 +9,7 @@
 
 #include "common/progress.h"
 #include "geometry/bricks.h"
+#include "volume/chunked_volume.h"
 #include "volume/volume.h"
 
 namespace lamina {
@@ -42,5 +43,14 @@ std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume&
 std::vector<BrickRange> empty_brick_ranges(const BrickGrid& grid);
 void add_to_brick_ranges(const BrickGrid& grid, const Volume& region, const glm::ivec3& first,
                          std::vector<BrickRange>& ranges, const ProgressFn& progress = {});
+
+// The same two over a chunked volume (volume/chunked_volume.h): a block's
+// texels decode only the chunks the block (clamped to the volume) overlaps,
+// and the brick ranges are found slab by slab of chunk thickness, so each
+// chunk is decoded once and only a slab of chunks is held at a time.
+void fill_block_texels(ChunkedVolume& volume, const glm::ivec3& lo, const glm::ivec3& size, uint8_t* out,
+                       const glm::ivec3& axes = {0, 1, 2});
+std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, ChunkedVolume& volume,
+                                            const ProgressFn& progress = {});
 
 }  // namespace lamina

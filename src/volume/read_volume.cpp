@@ -1,5 +1,6 @@
 // Reader dispatch by file name.
 #include "common/error.h"
+#include "volume/chunked_volume.h"
 #include "volume/dicom.h"
 #include "volume/reader_support.h"
 #include "volume/readers.h"
@@ -14,6 +15,13 @@ Volume read_volume(const std::string& path, const std::optional<RawParams>& raw,
   if (!vtk && (!params.array.empty() || params.component != kMagnitude))
     throw_bad_input(path, "an array or component can be chosen in VTK files only (.vti, .pvti, .vtk)");
   if (raw) return read_raw(path, *raw, params);
+  const bool chunked = is_chunked_path(path);
+  if (!chunked && (params.level != 0 || params.channel >= 0 || params.time >= 0))
+    throw_bad_input(path, "a level, channel or time point can be chosen in OME-Zarr and HDF5 files only");
+  if (chunked) {
+    const auto volume = open_chunked_volume(path, params);
+    return read_chunked_whole(*volume, params);
+  }
   if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return read_nrrd(path, params);
   if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return read_nifti(path, params);
   if (name.ends_with(".vti")) return read_vti(path, params);
@@ -24,8 +32,8 @@ Volume read_volume(const std::string& path, const std::optional<RawParams>& raw,
     dicom.series = params.dicom_series;
     return read_dicom(path, dicom);
   }
-  throw_bad_input(path, "unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti, .vtk, DICOM, "
-                        "or raw parameters)");
+  throw_bad_input(path, "unknown volume format (expected .nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti, .vtk, .zarr, .h5, "
+                        "DICOM, or raw parameters)");
 }
 
 }  // namespace lamina

@@ -51,6 +51,12 @@ struct ReadParams {
   // DICOM: the series to read from a folder holding several, by its index in
   // `lamina info`'s list or its SeriesInstanceUID ("": the only one).
   std::string dicom_series;
+  // OME-Zarr: the multiscale level (0: full resolution); OME-Zarr and HDF5:
+  // the channel and time point of data with c and t axes (-1: none chosen,
+  // which is an error where the axis holds more than one).
+  int level = 0;
+  int channel = -1;
+  int time = -1;
   // Hears "reading" (bytes of the file read) and "decompressing" (bytes inflated).
   ProgressFn progress;
 };
@@ -118,7 +124,7 @@ Volume read_pvti_region(const PvtiLayout& layout, const glm::ivec3& first, const
 // a volume reads only that box from the disk (what lamina-mpi's ranks rely on).
 //
 // Picks the reader by extension (.nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti,
-// .vtk); `raw` set means the file is raw whatever its name. A folder or a
+// .vtk; OME-Zarr and HDF5 through volume/chunked_volume.h); `raw` set means the file is raw whatever its name. A folder or a
 // DICOM file is read as a DICOM series (volume/dicom.h), ReadParams::
 // dicom_series choosing one.
 Volume read_volume(const std::string& path, const std::optional<RawParams>& raw = std::nullopt,

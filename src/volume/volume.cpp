@@ -109,6 +109,23 @@ ValueRange range_of(const Volume& volume, const ProgressFn& progress) {
 
 }  // namespace
 
+double load_stored(const uint8_t* p, VoxelType type) {
+  const auto get = [p](auto v) {
+    std::memcpy(&v, p, sizeof v);
+    return double(v);
+  };
+  switch (type) {
+    case VoxelType::u8: return *p;
+    case VoxelType::i8: return get(int8_t());
+    case VoxelType::u16: return get(uint16_t());
+    case VoxelType::i16: return get(int16_t());
+    case VoxelType::u32: return get(uint32_t());
+    case VoxelType::i32: return get(int32_t());
+    case VoxelType::f32: return get(float());
+  }
+  return 0;
+}
+
 double stored_value(const Volume& volume, int64_t i, int64_t j, int64_t k) {
   return stored_at(volume, volume.index(i, j, k));
 }

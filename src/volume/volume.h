@@ -69,6 +69,8 @@ struct Volume {
   }
 };
 
+// The stored value of type `type` at `p` (native byte order, any alignment), as double.
+double load_stored(const uint8_t* p, VoxelType type);
 // The stored value of sample (i, j, k), as double (no rescale).
 double stored_value(const Volume& volume, int64_t i, int64_t j, int64_t k);
 // The data value (after the file's rescale) of sample (i, j, k).

@@ -39,4 +39,16 @@ int run(Read read, const char* source) {
   return 0;
 }
 
+// Runs `step`, which returns nothing; the same rule for what it may throw.
+template <typename Step>
+void refuse_cleanly(Step step, const char* source) {
+  try {
+    step();
+  } catch (const Error& e) {
+    const std::string_view m = e.what();
+    if (e.kind != ErrorKind::bad_input || !m.starts_with(source) || m.find('\n') != std::string_view::npos)
+      __builtin_trap();
+  }
+}
+
 }  // namespace lamina::fuzz

@@ -46,6 +46,14 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
+std::vector<double> read_doubles(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<double> values;
+  double v;
+  while (in.read(reinterpret_cast<char*>(&v), sizeof v)) values.push_back(v);
+  return values;
+}
+
 std::string shell_quote(const std::string& text) {
   std::string q = "'";
   for (char c : text) q += c == '\'' ? std::string("'\\''") : std::string(1, c);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace lamina::test {
 
@@ -16,6 +17,8 @@ std::string scratch_dir(const std::string& name);
 
 // The text of a file ("" when it cannot be read).
 std::string read_text(const std::string& path);
+// The little-endian doubles a file holds (what the writer scripts give as expected values).
+std::vector<double> read_doubles(const std::string& path);
 // `text` as one shell word.
 std::string shell_quote(const std::string& text);
 

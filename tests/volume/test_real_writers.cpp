@@ -58,14 +58,6 @@ const Written& written(const std::string& tool) {
 
 glm::dvec3 vec3(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
 
-std::vector<double> read_doubles(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::vector<double> values;
-  double v;
-  while (in.read(reinterpret_cast<char*>(&v), sizeof v)) values.push_back(v);
-  return values;
-}
-
 // One read of a written file against what was written.
 void check_case(const std::string& dir, const nlohmann::json& c) {
   {
@@ -90,7 +82,7 @@ void check_case(const std::string& dir, const nlohmann::json& c) {
     // The world position of sample (0, 0, 0): half a voxel inside the box corner.
     const glm::dvec3 first = v.origin + v.direction * (0.5 * v.spacing);
     EXPECT_LT(glm::length(first - vec3(c["first"])), 1e-9) << first.x << " " << first.y << " " << first.z;
-    const std::vector<double> expected = read_doubles(dir + "/" + c["values"].get<std::string>());
+    const std::vector<double> expected = test::read_doubles(dir + "/" + c["values"].get<std::string>());
     ASSERT_EQ(expected.size(), size_t(v.voxel_count()));
     const double tolerance = c["tolerance"];
     for (int64_t n = 0; n < v.voxel_count(); ++n) {

@@ -11,7 +11,8 @@
 // every rank, which then all build the same decomposition; each rank reads
 // its box and the ghost voxels its frame samples beyond it, and its renderer
 // holds only those (Slice3dRenderer::share_volume_part). A .pvti is read by
-// region, from the piece files a region overlaps; other files through
+// region, from the piece files a region overlaps; an OME-Zarr or HDF5 file
+// by region, decoding only the chunks a region overlaps; other files through
 // read_volume, whose voxels may be a memory-mapped view of the file (then
 // touching a region reads only it) or, from a reader that decodes the whole
 // file, are dropped once the rank has copied its regions.
@@ -37,6 +38,7 @@
 #include "distributed/volume_parts.h"
 #include "paging/page_fill.h"
 #include "render/slice3d.h"
+#include "volume/chunked_volume.h"
 #include "transfer/transfer_table.h"
 
 namespace lamina {
@@ -116,6 +118,9 @@ class VolumeSource {
     if (!raw && name.ends_with(".pvti")) {
       pvti_ = read_pvti_layout(read_bytes(path, nullptr), path, params);
       dims_ = pvti_->dims;
+    } else if (!raw && is_chunked_path(path)) {
+      chunked_ = open_chunked_volume(path, params);
+      dims_ = chunked_->geometry().dims;
     } else {
       whole_ = std::make_shared<const Volume>(cli::load_volume_argument(path, raw, params));
       dims_ = whole_->dims;
@@ -123,13 +128,22 @@ class VolumeSource {
   }
 
   const glm::ivec3& dims() const { return dims_; }
-  // "pieces": a .pvti read by region; "view": voxels mapped from the file;
-  // "whole": a reader that read and decoded the whole file.
-  std::string reading() const { return pvti_ ? "pieces" : whole_voxel_bytes_ || !whole_->voxels.is_view() ? "whole" : "view"; }
+  // "pieces": a .pvti read by region; "chunks": an OME-Zarr or HDF5 file
+  // read by region; "view": voxels mapped from the file; "whole": a reader
+  // that read and decoded the whole file.
+  std::string reading() const {
+    if (pvti_) return "pieces";
+    if (chunked_) return "chunks";
+    return whole_voxel_bytes_ || !whole_->voxels.is_view() ? "whole" : "view";
+  }
+  // Chunks decoded so far and the chunk count (0 0 unless the file is chunked).
+  int64_t chunks_decoded() const { return chunked_ ? chunked_->stats().chunks_decoded : 0; }
+  int64_t chunk_count() const { return chunked_ ? chunked_->chunk_count() : 0; }
   // The geometry of the whole: for a .pvti, `reader` reads it from the
   // sample at 0 (the type and axes come from the pieces), the others take
   // it from broadcast_geometry.
   Volume geometry(bool reader, int64_t& bytes) const {
+    if (chunked_) return volume_geometry(chunked_->geometry());
     if (!pvti_) return volume_geometry(*whole_);
     Volume g;
     if (reader) g = volume_geometry(read_pvti_region(*pvti_, glm::ivec3(0), glm::ivec3(1), params_, counted(bytes)));
@@ -160,6 +174,10 @@ class VolumeSource {
     }
     const VoxelRegion region = layer_share_region(grid, brick_layer_share(grid, rank, ranks));
     if (region.empty()) return;
+    if (chunked_) {
+      add(read_chunks(region, bytes), region.first);
+      return;
+    }
     // Whole x-y slices are contiguous: a view of them, no copy.
     Volume slab = volume_geometry(*whole_);
     slab.dims = region.dims;
@@ -174,6 +192,7 @@ class VolumeSource {
   // The samples of `region`; `bytes` counts the voxel data read for them.
   Volume read(const VoxelRegion& region, int64_t& bytes) {
     if (pvti_) return read_pvti_region(*pvti_, region.first, region.dims, params_, counted(bytes));
+    if (chunked_) return read_chunks(region, bytes);
     bytes += region.count() * int64_t(voxel_size(whole_->type));
     return copy_region(*whole_, region);
   }
@@ -189,6 +208,13 @@ class VolumeSource {
   int64_t reader_bytes() const { return whole_voxel_bytes_; }
 
  private:
+  // A region of a chunked file; `bytes` counts the compressed bytes its chunks took.
+  Volume read_chunks(const VoxelRegion& region, int64_t& bytes) const {
+    const int64_t before = chunked_->stats().bytes_read;
+    Volume part = chunked_->read_region(region.first, region.dims);
+    bytes += chunked_->stats().bytes_read - before;
+    return part;
+  }
   static PieceReader counted(int64_t& bytes) {
     return [&bytes](const std::string& piece) { return read_bytes(piece, &bytes); };
   }
@@ -203,6 +229,7 @@ class VolumeSource {
 
   ReadParams params_;
   std::optional<PvtiLayout> pvti_;
+  std::shared_ptr<ChunkedVolume> chunked_;
   std::shared_ptr<const Volume> whole_;
   glm::ivec3 dims_{0};
   int64_t whole_voxel_bytes_ = 0;
@@ -412,6 +439,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
       {"bytes_read", double(bytes_read)},
       {"range_bytes", double(range_bytes)},
       {"box_bytes", double(box_bytes)},
+      {"chunks_read", double(source.chunks_decoded())},
       {"texture_bytes", double(rendered.stats.texture_bytes)},
       {"samples", double(rendered.stats.samples)},
       {"bricks", double(brick_count(mine))},
@@ -442,6 +470,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
                                 {"volume", geometry.source},
                                 {"reading", source.reading()},
                                 {"volume_bytes", geometry.voxel_count() * int64_t(voxel_size(geometry.type))},
+                                {"chunks", source.chunk_count()},
                                 {"tf", tf.name},
                                 {"width", scene.view.camera.width},
                                 {"height", scene.view.camera.height},

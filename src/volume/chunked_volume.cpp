@@ -1,0 +1,164 @@
+#include "volume/chunked_volume.h"
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+
+#include "common/error.h"
+#include "common/parallel.h"
+#include "volume/reader_support.h"
+
+namespace lamina {
+
+namespace fs = std::filesystem;
+
+std::shared_ptr<const std::vector<uint8_t>> ChunkCache::find(int64_t key) {
+  const std::lock_guard lock(mutex_);
+  const auto it = index_.find(key);
+  if (it == index_.end()) return nullptr;
+  order_.splice(order_.begin(), order_, it->second);
+  return it->second->second;
+}
+
+void ChunkCache::insert(int64_t key, std::shared_ptr<const std::vector<uint8_t>> chunk) {
+  const std::lock_guard lock(mutex_);
+  if (capacity_ == 0 || chunk->size() > capacity_ || index_.count(key)) return;
+  held_ += chunk->size();
+  order_.emplace_front(key, std::move(chunk));
+  index_[key] = order_.begin();
+  while (held_ > capacity_) {
+    held_ -= order_.back().second->size();
+    index_.erase(order_.back().first);
+    order_.pop_back();
+  }
+}
+
+uint64_t ChunkCache::held_bytes() const {
+  const std::lock_guard lock(mutex_);
+  return held_;
+}
+
+uint64_t chunk_cache_bytes(int64_t memory_mb) {
+  return memory_mb > 0 ? (uint64_t(memory_mb) << 20) / 4 : uint64_t(256) << 20;
+}
+
+ChunkedVolume::ChunkedVolume(Volume geometry, const glm::ivec3& chunk_dims, std::unique_ptr<ChunkSource> source,
+                             uint64_t cache_bytes)
+    : geometry_(std::move(geometry)), chunk_dims_(chunk_dims), source_(std::move(source)), cache_(cache_bytes) {
+  if (glm::any(glm::lessThan(chunk_dims_, glm::ivec3(1))))
+    throw_bad_input(geometry_.source, "chunk dimensions must be at least 1");
+}
+
+glm::ivec3 ChunkedVolume::chunk_counts() const { return (geometry_.dims + chunk_dims_ - 1) / chunk_dims_; }
+
+int64_t ChunkedVolume::chunk_count() const {
+  const glm::ivec3 n = chunk_counts();
+  return int64_t(n.x) * n.y * n.z;
+}
+
+ChunkStats ChunkedVolume::stats() const { return {decoded_.load(), missing_.load(), bytes_.load(), hits_.load()}; }
+
+std::shared_ptr<const std::vector<uint8_t>> ChunkedVolume::chunk(const glm::ivec3& index) {
+  const glm::ivec3 n = chunk_counts();
+  const int64_t key = index.x + int64_t(n.x) * (index.y + int64_t(n.y) * index.z);
+  if (auto hit = cache_.find(key)) {
+    ++hits_;
+    return hit;
+  }
+  int64_t bytes = 0;
+  bool missing = false;
+  auto decoded = std::make_shared<const std::vector<uint8_t>>(source_->decode_chunk(index, bytes, missing));
+  const glm::ivec3 lo = index * chunk_dims_, size = glm::min(lo + chunk_dims_, geometry_.dims) - lo;
+  if (decoded->size() != size_t(size.x) * size_t(size.y) * size_t(size.z) * voxel_size(geometry_.type))
+    throw_bad_input(geometry_.source, "chunk decoder gave the wrong number of bytes");
+  ++decoded_;
+  missing_ += missing;
+  bytes_ += bytes;
+  cache_.insert(key, decoded);
+  return decoded;
+}
+
+Volume ChunkedVolume::read_region(const glm::ivec3& first, const glm::ivec3& dims) {
+  const glm::ivec3 end = first + dims;
+  if (glm::any(glm::lessThan(first, glm::ivec3(0))) || glm::any(glm::lessThan(dims, glm::ivec3(1))) ||
+      glm::any(glm::greaterThan(end, geometry_.dims)))
+    throw_bad_input(geometry_.source, "the region asked for is not inside the volume's samples");
+  Volume part = volume_geometry(geometry_);
+  part.dims = dims;
+  part.origin = geometry_.origin + geometry_.direction * (glm::dvec3(first) * geometry_.spacing);
+  const size_t size = voxel_size(geometry_.type);
+  std::vector<uint8_t> bytes(size_t(part.voxel_count()) * size);
+
+  // Step 1: the chunks the region overlaps, [lo, hi] in the chunk grid.
+  const glm::ivec3 lo = first / chunk_dims_, hi = (end - 1) / chunk_dims_;
+  std::vector<glm::ivec3> chunks;
+  for (int c = lo.z; c <= hi.z; ++c)
+    for (int b = lo.y; b <= hi.y; ++b)
+      for (int a = lo.x; a <= hi.x; ++a) chunks.push_back({a, b, c});
+
+  // Step 2: each decoded (in parallel: decoding is the cost) and its overlap
+  // with the region copied row by row; the chunks' overlaps are disjoint.
+  parallel_for(0, int64_t(chunks.size()), [&](int64_t n) {
+    const glm::ivec3 index = chunks[size_t(n)];
+    const auto data = chunk(index);
+    const glm::ivec3 c0 = index * chunk_dims_, csize = glm::min(c0 + chunk_dims_, geometry_.dims) - c0;
+    const glm::ivec3 o0 = glm::max(c0, first), o1 = glm::min(c0 + csize, end);
+    const size_t row = size_t(o1.x - o0.x) * size;
+    for (int k = o0.z; k < o1.z; ++k)
+      for (int j = o0.y; j < o1.y; ++j) {
+        const size_t from = (size_t(k - c0.z) * size_t(csize.y) + size_t(j - c0.y)) * size_t(csize.x) + size_t(o0.x - c0.x);
+        const size_t to = part.index(o0.x - first.x, j - first.y, k - first.z);
+        std::memcpy(bytes.data() + to * size, data->data() + from * size, row);
+      }
+  });
+  part.voxels = VoxelBuffer(std::move(bytes));
+  update_stored_range(part);
+  return part;
+}
+
+bool is_chunked_path(const std::string& path) {
+  const std::string name = detail::lower(path);
+  if (name.ends_with(".zarr") || name.ends_with(".zarr/")) return true;
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    return fs::exists(fs::path(path) / ".zarray", ec) || fs::exists(fs::path(path) / ".zattrs", ec) ||
+           fs::exists(fs::path(path) / ".zgroup", ec);
+  for (const char* ext : {".h5", ".hdf5", ".he5", ".hdf"})
+    if (name.ends_with(ext) || name.find(std::string(ext) + ":") != std::string::npos) return true;
+  return false;
+}
+
+std::unique_ptr<ChunkedVolume> open_chunked_volume(const std::string& path, const ReadParams& params) {
+  const std::string name = detail::lower(path);
+  std::error_code ec;
+  if (name.ends_with(".zarr") || name.ends_with(".zarr/") || fs::is_directory(path, ec)) return open_zarr(path, params);
+  return open_hdf5(path, params);
+}
+
+Volume read_chunked_whole(ChunkedVolume& chunked, const ReadParams& params) {
+  const Volume& g = chunked.geometry();
+  detail::check_in_core(g.source, uint64_t(g.voxel_count()) * voxel_size(g.type), params);
+  Volume volume = volume_geometry(g);
+  const size_t size = voxel_size(g.type), slice = size_t(g.dims.x) * size_t(g.dims.y) * size;
+  std::vector<uint8_t> bytes(size_t(g.voxel_count()) * size);
+  ValueRange range{INFINITY, -INFINITY};
+  // Slab by slab of chunk thickness: each chunk is decoded once and dropped.
+  const int thickness = chunked.chunk_dims().z;
+  ProgressCounter counter(params.progress, "reading", g.dims.z);
+  counter.start();
+  for (int z = 0; z < g.dims.z; z += thickness) {
+    const int n = std::min(thickness, g.dims.z - z);
+    const Volume slab = chunked.read_region({0, 0, z}, {g.dims.x, g.dims.y, n});
+    std::memcpy(bytes.data() + size_t(z) * slice, slab.voxels.data(), size_t(n) * slice);
+    range = {std::min(range.min, slab.stored_range.min), std::max(range.max, slab.stored_range.max)};
+    counter.add(n);
+  }
+  volume.voxels = VoxelBuffer(std::move(bytes));
+  volume.stored_range = range;
+  const ChunkStats s = chunked.stats();
+  volume.notes.push_back(std::to_string(s.chunks_decoded) + " chunks decoded (" + std::to_string(s.chunks_missing) +
+                         " missing: the fill value), " + std::to_string(s.bytes_read) + " bytes read");
+  return volume;
+}
+
+}  // namespace lamina

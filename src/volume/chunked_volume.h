@@ -1,0 +1,119 @@
+// Chunked volumes: files whose voxels are stored in chunks compressed one by
+// one (OME-Zarr, chunked HDF5), read a box at a time.
+//
+// A ChunkedVolume knows the volume's geometry and its chunk grid from the
+// file's metadata alone; read_region decodes only the chunks the box
+// overlaps, through a cache of decoded chunks bounded in bytes (a share of
+// --memory), and counts what it did (ChunkStats) so that tests, `lamina
+// info --json` and lamina-mpi --json can show that a page fill, a rank's
+// part or a slab of the brick-range pass read only its chunks.
+//
+// Chunks cover the volume on a regular grid from sample 0: chunk (a, b, c)
+// holds samples [(a, b, c) * chunk_dims, + chunk_dims) clipped to the volume.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <glm/vec3.hpp>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "volume/readers.h"
+#include "volume/volume.h"
+
+namespace lamina {
+
+// What reading a chunked volume has cost so far.
+struct ChunkStats {
+  int64_t chunks_decoded = 0;  // chunks decoded (a cache hit is not counted)
+  int64_t chunks_missing = 0;  // of those, absent from the file: the fill value
+  int64_t bytes_read = 0;      // compressed bytes read from the file
+  int64_t cache_hits = 0;      // chunks found decoded in the cache
+};
+
+// One format's chunks: the readers (zarr.cpp, hdf5.cpp) implement it.
+class ChunkSource {
+ public:
+  virtual ~ChunkSource() = default;
+  // The samples of chunk `index` (in the chunk grid), clipped to the volume,
+  // as lamina stores them (Volume::type, native byte order, x fastest);
+  // adds the bytes it read from the file to `bytes_read` and sets `missing`
+  // when the file has no such chunk (the fill value). Called from several
+  // threads at once.
+  virtual std::vector<uint8_t> decode_chunk(const glm::ivec3& index, int64_t& bytes_read, bool& missing) = 0;
+};
+
+// The decoded chunks kept, least recently used dropped first once they hold
+// more than `capacity` bytes (0: none kept).
+class ChunkCache {
+ public:
+  explicit ChunkCache(uint64_t capacity) : capacity_(capacity) {}
+  std::shared_ptr<const std::vector<uint8_t>> find(int64_t key);
+  void insert(int64_t key, std::shared_ptr<const std::vector<uint8_t>> chunk);
+  uint64_t held_bytes() const;
+
+ private:
+  using Entry = std::pair<int64_t, std::shared_ptr<const std::vector<uint8_t>>>;
+  uint64_t capacity_ = 0;
+  uint64_t held_ = 0;
+  std::list<Entry> order_;  // most recently used first
+  std::unordered_map<int64_t, std::list<Entry>::iterator> index_;
+  mutable std::mutex mutex_;
+};
+
+// The cache's share of a host memory budget (ReadParams::memory_mb, 0: none
+// given): a quarter of it, else 256 MiB.
+uint64_t chunk_cache_bytes(int64_t memory_mb);
+
+class ChunkedVolume {
+ public:
+  // `geometry`: everything of the volume but its voxels (its stored_range
+  // unknown, 0 0); `chunk_dims`: samples per chunk along x, y, z.
+  ChunkedVolume(Volume geometry, const glm::ivec3& chunk_dims, std::unique_ptr<ChunkSource> source,
+                uint64_t cache_bytes);
+
+  const Volume& geometry() const { return geometry_; }
+  const glm::ivec3& chunk_dims() const { return chunk_dims_; }
+  // Chunks along x, y, z.
+  glm::ivec3 chunk_counts() const;
+  int64_t chunk_count() const;
+
+  // Samples [first, first + dims) as a volume of their own (the whole's type,
+  // rescale and axes, its box where they sit; stored_range computed),
+  // decoding only the chunks they overlap. Throws a bad-input error naming
+  // the file when the box is not inside the volume or a chunk is corrupt.
+  Volume read_region(const glm::ivec3& first, const glm::ivec3& dims);
+
+  ChunkStats stats() const;
+
+ private:
+  std::shared_ptr<const std::vector<uint8_t>> chunk(const glm::ivec3& index);
+
+  Volume geometry_;
+  glm::ivec3 chunk_dims_{1};
+  std::unique_ptr<ChunkSource> source_;
+  ChunkCache cache_;
+  std::atomic<int64_t> decoded_{0}, missing_{0}, bytes_{0}, hits_{0};
+};
+
+// Whether `path` names a chunked volume: a Zarr array or OME-Zarr group (a
+// folder holding .zarray, .zattrs or .zgroup, or a name ending in .zarr) or
+// an HDF5 dataset (FILE.h5, .hdf5, .he5, .hdf, optionally :/path/to/dataset).
+bool is_chunked_path(const std::string& path);
+
+// Opens `path` (is_chunked_path) from its metadata alone; ReadParams::level,
+// channel and time choose the array and the 3D part of it.
+std::unique_ptr<ChunkedVolume> open_chunked_volume(const std::string& path, const ReadParams& params = {});
+std::unique_ptr<ChunkedVolume> open_zarr(const std::string& path, const ReadParams& params = {});
+std::unique_ptr<ChunkedVolume> open_hdf5(const std::string& path, const ReadParams& params = {});
+
+// The whole volume read from its chunks, slab by slab of chunk thickness:
+// into memory (check_in_core), or through the voxel cache when it is large
+// (volume/voxel_cache.h), so that only a slab of chunks is held at a time.
+Volume read_chunked_whole(ChunkedVolume& chunked, const ReadParams& params = {});
+
+}  // namespace lamina
