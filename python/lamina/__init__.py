@@ -25,6 +25,7 @@ from ._lamina import (  # noqa: F401
     TransferFunction,
     Volume,
     compare,
+    convert,
     encode_png,
     load_transfer_function,
     parse_transfer_function,

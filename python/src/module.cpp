@@ -20,6 +20,7 @@
 #include "volume/array_volume.h"
 #include "volume/phantoms.h"
 #include "volume/readers.h"
+#include "volume/zarr_writer.h"
 
 namespace py = pybind11;
 
@@ -125,7 +126,7 @@ std::shared_ptr<Volume> volume_from_array(const py::array& input, const std::vec
 std::shared_ptr<Volume> load_volume(const std::string& path, const std::optional<std::vector<int>>& raw_dims,
                                     const std::optional<std::string>& raw_type, const std::vector<double>& raw_spacing,
                                     bool raw_big_endian, const std::string& array, const py::object& component,
-                                    const py::object& series) {
+                                    const py::object& series, int level, int channel, int time) {
   if (path.rfind("phantom:", 0) == 0) return std::make_shared<Volume>(make_phantom(path.substr(8)));
   std::optional<RawParams> raw;
   if (raw_dims || raw_type) {
@@ -149,8 +150,41 @@ std::shared_ptr<Volume> load_volume(const std::string& path, const std::optional
     }
   }
   if (!series.is_none()) params.dicom_series = py::str(series).cast<std::string>();
+  if (level < 0) throw_usage("level", "expected a level number >= 0");
+  if (channel < -1 || time < -1) throw_usage(channel < -1 ? "channel" : "time", "expected a number >= 0");
+  params.level = level;
+  params.channel = channel;
+  params.time = time;
   py::gil_scoped_release release;
   return std::make_shared<Volume>(read_volume(path, raw, params));
+}
+
+// lamina.convert(input, output, ...): lamina convert's conversion (volume/zarr_writer.h).
+py::dict convert_volume(const std::string& input, const std::string& output, int chunk, const std::string& compressor,
+                        int clevel, int levels, int memory_mb, int level, int channel, int time) {
+  ConvertParams params;
+  params.chunk = chunk;
+  params.compressor = parse_zarr_compressor(compressor, "compressor");
+  params.clevel = clevel;
+  if (levels < 0) throw_usage("levels", "must be >= 0");
+  if (memory_mb < 0) throw_usage("memory_mb", "must be >= 0");
+  params.levels = levels;
+  params.memory_mb = memory_mb;
+  ReadParams read;
+  read.level = level;
+  read.channel = channel;
+  read.time = time;
+  ConvertStats stats;
+  {
+    py::gil_scoped_release release;
+    stats = convert_to_ome_zarr(input, std::nullopt, read, output, params);
+  }
+  py::dict out;
+  out["levels"] = stats.levels;
+  out["chunks_written"] = stats.chunks_written;
+  out["bytes_written"] = stats.bytes_written;
+  out["max_slab_bytes"] = stats.max_slab_bytes;
+  return out;
 }
 
 // The voxels as a read-only (z, y, x) array over the Volume's memory.
@@ -453,10 +487,18 @@ Non-finite float values are rejected (lamina.Error).
   m.def("read_volume", &load_volume, py::arg("path"), py::arg("raw_dims") = py::none(),
         py::arg("raw_type") = py::none(), py::arg("raw_spacing") = std::vector<double>{1, 1, 1},
         py::arg("raw_big_endian") = false, py::arg("array") = "", py::arg("component") = py::none(),
-        py::arg("series") = py::none(),
-        "Reads .nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti, .vtk, a DICOM folder or file, raw (with raw_dims and\n"
-        "raw_type) or phantom:NAME. array / component: which array of a VTK file (default: the active scalars;\n"
-        "a vector's magnitude unless component=N); series: which series of a DICOM folder (index or UID).");
+        py::arg("series") = py::none(), py::arg("level") = 0, py::arg("channel") = -1, py::arg("time") = -1,
+        "Reads .nrrd, .nhdr, .nii, .nii.gz, .vti, .pvti, .vtk, OME-Zarr or a Zarr array (a folder or .zarr),\n"
+        "HDF5 (FILE.h5 or FILE.h5:/path/to/dataset), a DICOM folder or file, raw (with raw_dims and raw_type)\n"
+        "or phantom:NAME. array / component: which array of a VTK file (default: the active scalars; a vector's\n"
+        "magnitude unless component=N); series: which series of a DICOM folder (index or UID); level, channel,\n"
+        "time: the OME-Zarr multiscale level and the c and t index (default 0).");
+  m.def("convert", &convert_volume, py::arg("input"), py::arg("output"), py::arg("chunk") = 64,
+        py::arg("compressor") = "blosc-zstd", py::arg("clevel") = 5, py::arg("levels") = 0, py::arg("memory_mb") = 0,
+        py::arg("level") = 0, py::arg("channel") = -1, py::arg("time") = -1,
+        "Writes the volume file `input` (any format read_volume reads) as OME-Zarr 0.4 at `output`, streaming\n"
+        "slab by slab: chunk samples per chunk side, compressor blosc-zstd, blosc-lz4, zstd, zlib, gzip, lz4 or\n"
+        "none, levels of the 2x2x2-mean pyramid (0: down to 64 samples). Returns what was written.");
   m.def("phantom_names", &phantom_names);
 
   py::class_<TransferFunction>(m, "TransferFunction", R"doc(

@@ -109,9 +109,11 @@ ZarrArray parse_zarray(std::string_view text, const std::string& source) {
   if (!j.contains("dtype")) throw_bad_input(source, "no \"dtype\"");
   parse_dtype(j["dtype"], a, source);
   // A chunk is held whole in memory once decoded: 2 GiB is far beyond any real one.
-  if (double(a.chunk_bytes()) > double(uint64_t(1) << 31) ||
-      std::any_of(a.chunks.begin(), a.chunks.end(), [](int64_t c) { return c > (int64_t(1) << 31); }))
-    throw_bad_input(source, "a chunk of " + std::to_string(a.chunk_bytes()) + " bytes is too large to decode");
+  double chunk_bytes = double(a.type.size());
+  for (const int64_t c : a.chunks) chunk_bytes *= double(c);
+  if (chunk_bytes > double(uint64_t(1) << 31))
+    throw_bad_input(source, "a chunk of " + std::to_string(uint64_t(std::min(chunk_bytes, 1e19))) +
+                                " bytes is too large to decode");
   const std::string order = string_field(j, "order", "C", source);
   if (order != "C" && order != "F") throw_bad_input(source, "order " + quote(order) + " is neither C nor F");
   a.fortran_order = order == "F";

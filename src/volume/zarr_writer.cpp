@@ -354,7 +354,6 @@ ConvertStats write_ome_zarr(const Volume& geometry, const SlabReader& read_slab,
     } else {
       feed(0, slab.voxels.data(), n);
     }
-    note_voxels_read(slab.voxels, slab.voxels.size());
     counter.add(n);
   }
   for (const LevelWriter& w : writers)
@@ -381,6 +380,8 @@ ConvertStats convert_to_ome_zarr(const std::string& input, const std::optional<R
     slab.dims.z = n;
     const size_t plane = size_t(whole->dims.x) * size_t(whole->dims.y) * voxel_size(whole->type);
     slab.voxels = VoxelBuffer::view(whole->voxels.data() + size_t(z) * plane, size_t(n) * plane, whole);
+    // Counted against a mapping's release window: the slabs before this one are done with.
+    note_voxels_read(whole->voxels, uint64_t(n) * plane);
     return slab;
   }, output, params);
 }

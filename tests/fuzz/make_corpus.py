@@ -5,6 +5,7 @@ inputs per target, covering each reader's main branches. Regenerate with
 """
 import base64
 import bz2
+import json
 import lzma
 import os
 import struct
@@ -195,3 +196,33 @@ write("transfer_function", "diverging.json", '{"ColorSpace": "Diverging", "RGBPo
 write("transfer_function", "hsv.json", '{"ColorSpace": "HSV", "RGBPoints": [10, 1, 0, 0, 20, 0, 0, 1]}')
 # Issue 19's finding: a newline in a quoted name once split the error in two.
 write("transfer_function", "colorspace_newline.json", '{"ColorSpace": "L\\nb", "RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1]}')
+
+# --- Zarr metadata: a .zarray, then a .zattrs after a "--zattrs--" line.
+zarray = {"zarr_format": 2, "shape": [5, 6, 7], "chunks": [2, 3, 4], "dtype": "<u2", "order": "C",
+          "fill_value": 0, "filters": None, "compressor": {"id": "blosc", "cname": "lz4", "clevel": 5, "shuffle": 1},
+          "dimension_separator": "."}
+ome = {"multiscales": [{"version": "0.4", "axes": [{"name": "t", "type": "time"}, {"name": "c", "type": "channel"}] +
+                        [{"name": a, "type": "space", "unit": "micrometer"} for a in "zyx"],
+                        "datasets": [{"path": str(n), "coordinateTransformations": [
+                            {"type": "scale", "scale": [1, 1, 0.5 * 2**n, 0.25 * 2**n, 0.25 * 2**n]},
+                            {"type": "translation", "translation": [0, 0, 1, 2, 3]}]} for n in range(3)],
+                        "coordinateTransformations": [{"type": "scale", "scale": [2, 1, 1, 1, 1]}]}]}
+write("zarr_metadata", "ome_04", json.dumps(zarray) + "\n--zattrs--\n" + json.dumps(ome))
+write("zarr_metadata", "f_order_f8", json.dumps({**zarray, "dtype": ">f8", "order": "F", "fill_value": "NaN",
+                                                 "compressor": None}) +
+      '\n--zattrs--\n{"multiscales": [{"version": "0.3", "axes": ["z", "y", "x"], "datasets": [{"path": "0"}]}]}')
+write("zarr_metadata", "nested_i1", json.dumps({**zarray, "dtype": "|i1", "dimension_separator": "/", "fill_value": -3,
+                                                "compressor": {"id": "zstd", "level": 1}}))
+
+# --- Zarr chunks: a .zarray, then one chunk's stored bytes after a "--chunk--" line (numcodecs' own codecs).
+import numcodecs  # noqa: E402
+import numpy as np  # noqa: E402
+
+chunk = (np.arange(2 * 3 * 4, dtype="<u2") * 257).tobytes()
+codecs = {"blosc": numcodecs.Blosc(cname="zstd", shuffle=numcodecs.Blosc.BITSHUFFLE), "zlib": numcodecs.Zlib(),
+          "gzip": numcodecs.GZip(), "zstd": numcodecs.Zstd(), "lz4": numcodecs.LZ4(), "bz2": numcodecs.BZ2(),
+          "lzma": numcodecs.LZMA()}
+for name, codec in codecs.items():
+    write("zarr_chunk", name, json.dumps({**zarray, "compressor": codec.get_config()}).encode() + b"\n--chunk--\n" +
+          bytes(codec.encode(chunk)))
+write("zarr_chunk", "none", json.dumps({**zarray, "compressor": None}).encode() + b"\n--chunk--\n" + chunk)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -260,6 +261,43 @@ TEST(MpiRender, RanksReadOnlyTheirPartOfAMappedFile) {
   }
   // A quarter of the z-layers for the range pass; a quarter of the box plus ghost layers.
   render_head_reading_parts(raw, "view", int64_t(v.voxels.size()), 0.3, 0.4);
+}
+
+// An OME-Zarr (zarr-python, blosc chunks of 16^3) is read by region on every
+// rank: each decodes the chunks its range share and its box with ghosts
+// touch, at most about a third of them on 4 ranks, and the image is the
+// single process's.
+TEST(MpiRender, RanksReadOnlyTheirChunksOfAnOmeZarr) {
+  if (std::system("/usr/bin/python3 -c 'import zarr' 2>/dev/null") != 0)
+    GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
+  const std::string head = test::data_file("ct_head_vtk_headsq_64x64x93_i16.nrrd");
+  const std::string dir = test::scratch_dir("mpi-zarr");
+  const Volume v = read_volume(head);
+  std::ofstream(dir + "/head.i16", std::ios::binary)
+      .write(reinterpret_cast<const char*>(v.voxels.data()), std::streamsize(v.voxels.size()));
+  const std::string zarr = dir + "/head.zarr";
+  const std::string script =
+      "import sys, numpy as np, zarr, numcodecs\n"
+      "v = np.fromfile(sys.argv[1], '<i2').reshape(93, 64, 64)\n"
+      "g = zarr.open_group(sys.argv[2], mode='w')\n"
+      "g.create_dataset('0', data=v, chunks=(16, 16, 16), compressor=numcodecs.Blosc('zstd'))\n"
+      "g.attrs['multiscales'] = [{'version': '0.4', 'axes': [{'name': a, 'type': 'space'} for a in 'zyx'], "
+      "'datasets': [{'path': '0', 'coordinateTransformations': [{'type': 'scale', 'scale': [1.5, 3.2, 3.2]}]}]}]\n";
+  ASSERT_EQ(run("/usr/bin/python3 -c " + quoted(script) + " " + quoted(dir + "/head.i16") + " " + quoted(zarr)).exit_code, 0);
+  int64_t stored = 0;
+  for (const auto& f : std::filesystem::directory_iterator(zarr + "/0"))
+    if (f.path().filename().string()[0] != '.') stored += int64_t(f.file_size());
+  const nlohmann::json ranks = render_head_reading_parts(zarr, "chunks", stored, 0.4, 0.6);
+  const int64_t chunks = 4 * 4 * 6;
+  int64_t range_total = 0;
+  for (const nlohmann::json& r : ranks) {
+    EXPECT_LE(int64_t(r.at("chunks_read")), chunks * 7 / 20) << r.dump();  // about a third: 33 of 96
+    EXPECT_GT(int64_t(r.at("chunks_read")), 0) << r.dump();
+    range_total += int64_t(r.at("range_bytes"));
+  }
+  // The range pass reads every chunk at least once, those straddling two shares twice.
+  EXPECT_GE(range_total, stored);
+  EXPECT_LT(range_total, stored * 3 / 2);
 }
 
 // A piece file that cannot be read makes the rank whose share holds it fail
