@@ -263,9 +263,10 @@ TEST(MpiRender, RanksReadOnlyTheirPartOfAMappedFile) {
   render_head_reading_parts(raw, "view", int64_t(v.voxels.size()), 0.3, 0.4);
 }
 
-// An OME-Zarr (zarr-python, blosc chunks of 16^3) is read by region on every
-// rank: each decodes the chunks its range share and its box with ghosts
-// touch, at most about a third of them on 4 ranks, and the image is the
+// An OME-Zarr (zarr-python, blosc chunks of 8^3, the bricks' size) is read
+// by region on every rank: the range pass decodes each chunk once, on one
+// rank; a rank's box with its ghost voxels touches its own bricks' chunks and
+// one layer more (under half of them on 4 ranks); and the image is the
 // single process's.
 TEST(MpiRender, RanksReadOnlyTheirChunksOfAnOmeZarr) {
   if (std::system("/usr/bin/python3 -c 'import zarr' 2>/dev/null") != 0)
@@ -280,24 +281,31 @@ TEST(MpiRender, RanksReadOnlyTheirChunksOfAnOmeZarr) {
       "import sys, numpy as np, zarr, numcodecs\n"
       "v = np.fromfile(sys.argv[1], '<i2').reshape(93, 64, 64)\n"
       "g = zarr.open_group(sys.argv[2], mode='w')\n"
-      "g.create_dataset('0', data=v, chunks=(16, 16, 16), compressor=numcodecs.Blosc('zstd'))\n"
+      "g.create_dataset('0', data=v, chunks=(8, 8, 8), compressor=numcodecs.Blosc('zstd'))\n"
       "g.attrs['multiscales'] = [{'version': '0.4', 'axes': [{'name': a, 'type': 'space'} for a in 'zyx'], "
       "'datasets': [{'path': '0', 'coordinateTransformations': [{'type': 'scale', 'scale': [1.5, 3.2, 3.2]}]}]}]\n";
   ASSERT_EQ(run("/usr/bin/python3 -c " + quoted(script) + " " + quoted(dir + "/head.i16") + " " + quoted(zarr)).exit_code, 0);
   int64_t stored = 0;
   for (const auto& f : std::filesystem::directory_iterator(zarr + "/0"))
     if (f.path().filename().string()[0] != '.') stored += int64_t(f.file_size());
-  const nlohmann::json ranks = render_head_reading_parts(zarr, "chunks", stored, 0.4, 0.6);
-  const int64_t chunks = 4 * 4 * 6;
-  int64_t range_total = 0;
+  const nlohmann::json ranks = render_head_reading_parts(zarr, "chunks", stored, 0.3, 0.45);
+  const int64_t chunks = 8 * 8 * 12;
+  int64_t range_total = 0, range_chunks = 0;
   for (const nlohmann::json& r : ranks) {
-    EXPECT_LE(int64_t(r.at("chunks_read")), chunks * 7 / 20) << r.dump();  // about a third: 33 of 96
-    EXPECT_GT(int64_t(r.at("chunks_read")), 0) << r.dump();
+    // Its box with the ghost voxels: the decomposition weighs bricks by what
+    // they hold, so a box has 21% to 29% of the bricks here, and its ghost
+    // layer reaches into one more chunk layer on each inner face.
+    EXPECT_LE(int64_t(r.at("box_chunks")), chunks * 45 / 100) << r.dump();
+    EXPECT_LE(int64_t(r.at("box_chunks")), int64_t(r.at("bricks")) * 3 / 2) << r.dump();
+    EXPECT_GT(int64_t(r.at("box_chunks")), 0) << r.dump();
+    // What it decoded: its share of the range pass and what its box adds.
+    EXPECT_LE(int64_t(r.at("chunks_read")), int64_t(r.at("range_chunks")) + int64_t(r.at("box_chunks"))) << r.dump();
     range_total += int64_t(r.at("range_bytes"));
+    range_chunks += int64_t(r.at("range_chunks"));
   }
-  // The range pass reads every chunk at least once, those straddling two shares twice.
-  EXPECT_GE(range_total, stored);
-  EXPECT_LT(range_total, stored * 3 / 2);
+  // The range pass decodes every chunk once, on one rank.
+  EXPECT_EQ(range_chunks, chunks);
+  EXPECT_EQ(range_total, stored);
 }
 
 // A piece file that cannot be read makes the rank whose share holds it fail

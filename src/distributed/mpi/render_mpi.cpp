@@ -136,8 +136,12 @@ class VolumeSource {
     if (chunked_) return "chunks";
     return whole_voxel_bytes_ || !whole_->voxels.is_view() ? "whole" : "view";
   }
-  // Chunks decoded so far and the chunk count (0 0 unless the file is chunked).
+  // Chunks decoded so far, chunks touched (decoded or found in the chunk
+  // cache) and the chunk count (0 unless the file is chunked).
   int64_t chunks_decoded() const { return chunked_ ? chunked_->stats().chunks_decoded : 0; }
+  int64_t chunks_touched() const {
+    return chunked_ ? chunked_->stats().chunks_decoded + chunked_->stats().cache_hits : 0;
+  }
   int64_t chunk_count() const { return chunked_ ? chunked_->chunk_count() : 0; }
   // The geometry of the whole: for a .pvti, `reader` reads it from the
   // sample at 0 (the type and axes come from the pieces), the others take
@@ -172,12 +176,16 @@ class VolumeSource {
       }
       return;
     }
-    const VoxelRegion region = layer_share_region(grid, brick_layer_share(grid, rank, ranks));
-    if (region.empty()) return;
     if (chunked_) {
-      add(read_chunks(region, bytes), region.first);
+      // Whole z-layers of chunks, so that each chunk is decoded by one rank only.
+      const int layers = chunked_->chunk_counts().z, thickness = chunked_->chunk_dims().z;
+      const int lo = int(int64_t(rank) * layers / std::max(ranks, 1)) * thickness;
+      const int hi = std::min(int(int64_t(rank + 1) * layers / std::max(ranks, 1)) * thickness, dims_.z);
+      if (hi > lo) add(read_chunks({{0, 0, lo}, {dims_.x, dims_.y, hi - lo}}, bytes), {0, 0, lo});
       return;
     }
+    const VoxelRegion region = layer_share_region(grid, brick_layer_share(grid, rank, ranks));
+    if (region.empty()) return;
     // Whole x-y slices are contiguous: a view of them, no copy.
     Volume slab = volume_geometry(*whole_);
     slab.dims = region.dims;
@@ -364,6 +372,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
     source.add_range_share(grid, ranks.rank, ranks.size, ranges, geometry.stored_range, range_bytes);
     return 0;
   });
+  const int64_t range_chunks = source.chunks_touched();
   reduce_ranges(ranges, geometry.stored_range);
 
   const TransferFunction tf = agreed(agreement, [&] {
@@ -391,6 +400,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
     source.release();
     return samples;
   });
+  const int64_t box_chunks = source.chunks_touched() - range_chunks;
   const double read_ms = std::chrono::duration<double, std::milli>(clock::now() - read_start).count();
   const int64_t bytes_read = source.reader_bytes() > 0 ? source.reader_bytes() : range_bytes + box_bytes;
 
@@ -440,6 +450,8 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
       {"range_bytes", double(range_bytes)},
       {"box_bytes", double(box_bytes)},
       {"chunks_read", double(source.chunks_decoded())},
+      {"range_chunks", double(range_chunks)},
+      {"box_chunks", double(box_chunks)},
       {"texture_bytes", double(rendered.stats.texture_bytes)},
       {"samples", double(rendered.stats.samples)},
       {"bricks", double(brick_count(mine))},
