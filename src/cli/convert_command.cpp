@@ -4,10 +4,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "cli/commands.h"
-#include "cli/progress_line.h"
-#include "common/error.h"
-#include "volume/zarr_writer.h"
+#include "lamina/cli/commands.h"
+#include "lamina/cli/progress_line.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/zarr_writer.h"
 
 namespace lamina::cli {
 

@@ -1,12 +1,12 @@
-#include "volume/chunked_volume.h"
+#include "lamina/volume/chunked_volume.h"
 
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
 
-#include "common/error.h"
-#include "common/parallel.h"
-#include "volume/reader_support.h"
+#include "lamina/common/error.h"
+#include "lamina/common/parallel.h"
+#include "lamina/volume/reader_support.h"
 
 namespace lamina {
 

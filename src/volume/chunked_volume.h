@@ -22,8 +22,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "volume/readers.h"
-#include "volume/volume.h"
+#include "lamina/volume/readers.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -11,9 +11,9 @@
 #include <cstring>
 #include <mutex>
 
-#include "common/error.h"
-#include "volume/chunked_volume.h"
-#include "volume/reader_support.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/chunked_volume.h"
+#include "lamina/volume/reader_support.h"
 
 namespace lamina {
 

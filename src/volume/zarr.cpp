@@ -1,5 +1,5 @@
 // Zarr v2 and OME-Zarr: the metadata, the chunk codecs and the chunk source.
-#include "volume/zarr.h"
+#include "lamina/volume/zarr.h"
 
 #include <blosc.h>
 #include <zstd.h>
@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "common/error.h"
-#include "volume/chunked_volume.h"
+#include "lamina/common/error.h"
+#include "lamina/volume/chunked_volume.h"
 
 namespace lamina {
 

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "volume/reader_support.h"
+#include "lamina/volume/reader_support.h"
 
 namespace lamina::detail {
 

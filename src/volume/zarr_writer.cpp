@@ -1,4 +1,4 @@
-#include "volume/zarr_writer.h"
+#include "lamina/volume/zarr_writer.h"
 
 #include <blosc.h>
 #include <lz4.h>
@@ -13,10 +13,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "common/error.h"
-#include "common/parallel.h"
-#include "volume/chunked_volume.h"
-#include "volume/mapped_file.h"
+#include "lamina/common/error.h"
+#include "lamina/common/parallel.h"
+#include "lamina/volume/chunked_volume.h"
+#include "lamina/volume/mapped_file.h"
 
 namespace lamina {
 

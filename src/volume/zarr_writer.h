@@ -9,9 +9,9 @@
 #include <functional>
 #include <string>
 
-#include "common/progress.h"
-#include "volume/readers.h"
-#include "volume/volume.h"
+#include "lamina/common/progress.h"
+#include "lamina/volume/readers.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina {
 

@@ -2,7 +2,7 @@
 // chunk shape and compressor), then the stored bytes of one chunk after a
 // "\n--chunk--\n" line; the chunk is decoded as the reader decodes it.
 #include "fuzz_limits.h"
-#include "volume/zarr.h"
+#include "lamina/volume/zarr.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view input = lamina::fuzz::as_text(data, size);

@@ -1,7 +1,7 @@
 // libFuzzer target: Zarr and OME-Zarr metadata. The input is a .zarray, then
 // a .zattrs after a "\n--zattrs--\n" line; each is parsed on its own.
 #include "fuzz_limits.h"
-#include "volume/zarr.h"
+#include "lamina/volume/zarr.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view input = lamina::fuzz::as_text(data, size);

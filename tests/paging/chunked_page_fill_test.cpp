@@ -6,10 +6,10 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "paging/page_fill.h"
+#include "lamina/paging/page_fill.h"
 #include "support/test_support.h"
-#include "volume/chunked_volume.h"
-#include "volume/readers.h"
+#include "lamina/volume/chunked_volume.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -12,10 +12,10 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
-#include "common/error.h"
+#include "lamina/common/error.h"
 #include "support/test_support.h"
-#include "volume/chunked_volume.h"
-#include "volume/readers.h"
+#include "lamina/volume/chunked_volume.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {
