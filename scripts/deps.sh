@@ -13,9 +13,9 @@ group=${1:-test}
 build=(build-essential cmake ccache pkg-config python3 python3-glad)
 gl=(libosmesa6-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0)
 # The libraries lamina links: maths, images, JSON, XML (VTK files), the
-# readers' codecs, GDCM for DICOM.
+# readers' codecs, GDCM for DICOM, blosc, zstd and HDF5 for OME-Zarr and HDF5.
 libraries=(libglm-dev libstb-dev nlohmann-json3-dev libtinyxml2-dev zlib1g-dev liblz4-dev liblzma-dev libbz2-dev
-           libgdcm-dev)
+           libgdcm-dev libblosc-dev libzstd-dev libhdf5-dev)
 
 # The tests and the benchmarks: GoogleTest, Google Benchmark, clang's
 # libFuzzer and sanitizers.
@@ -29,9 +29,11 @@ mpi=(libopenmpi-dev openmpi-bin paraview-dev)
 python=(pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest)
 # Files written by the tools users have, and the peers the results are
 # checked against: VTK's writers and mappers, teem's unu, pydicom's DICOM
-# files, ParaView's presets and pvbatch; scikit-image's marching cubes and
-# GNU time for the isosurface benchmark; VolPack, the shear-warp peer of the bench.
-peers=(python3-vtk9 python3-skimage time teem-apps python3-pydicom paraview libvolpack1-dev)
+# files, zarr-python's and h5py's OME-Zarr and HDF5 files, ParaView's presets
+# and pvbatch; scikit-image's marching cubes and GNU time for the isosurface
+# benchmark; VolPack, the shear-warp peer of the bench.
+peers=(python3-vtk9 python3-skimage time teem-apps python3-pydicom python3-zarr python3-numcodecs python3-h5py
+       paraview libvolpack1-dev)
 # The ParaView plugin (plugins/paraview/): the libraries paraview-dev's CMake
 # package names but does not depend on.
 paraview_plugin=(paraview-dev libglew-dev libutfcpp-dev libdouble-conversion-dev libtiff-dev)

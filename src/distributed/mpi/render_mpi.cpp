@@ -11,7 +11,8 @@
 // every rank, which then all build the same decomposition; each rank reads
 // its box and the ghost voxels its frame samples beyond it, and its renderer
 // holds only those (Slice3dRenderer::share_volume_part). A .pvti is read by
-// region, from the piece files a region overlaps; other files through
+// region, from the piece files a region overlaps; an OME-Zarr or HDF5 file
+// by region, decoding only the chunks a region overlaps; other files through
 // read_volume, whose voxels may be a memory-mapped view of the file (then
 // touching a region reads only it) or, from a reader that decodes the whole
 // file, are dropped once the rank has copied its regions.
@@ -38,6 +39,7 @@
 #include "lamina/paging/page_fill.h"
 #include "lamina/render/slice3d/renderer.h"
 #include "lamina/transfer/transfer_table.h"
+#include "lamina/volume/chunked_volume.h"
 
 namespace lamina {
 namespace {
@@ -116,6 +118,9 @@ class VolumeSource {
     if (!raw && name.ends_with(".pvti")) {
       pvti_ = read_pvti_layout(read_bytes(path, nullptr), path, params);
       dims_ = pvti_->dims;
+    } else if (!raw && is_chunked_path(path)) {
+      chunked_ = open_chunked_volume(path, params);
+      dims_ = chunked_->geometry().dims;
     } else {
       whole_ = std::make_shared<const Volume>(cli::load_volume_argument(path, raw, params));
       dims_ = whole_->dims;
@@ -123,13 +128,26 @@ class VolumeSource {
   }
 
   const glm::ivec3& dims() const { return dims_; }
-  // "pieces": a .pvti read by region; "view": voxels mapped from the file;
-  // "whole": a reader that read and decoded the whole file.
-  std::string reading() const { return pvti_ ? "pieces" : whole_voxel_bytes_ || !whole_->voxels.is_view() ? "whole" : "view"; }
+  // "pieces": a .pvti read by region; "chunks": an OME-Zarr or HDF5 file
+  // read by region; "view": voxels mapped from the file; "whole": a reader
+  // that read and decoded the whole file.
+  std::string reading() const {
+    if (pvti_) return "pieces";
+    if (chunked_) return "chunks";
+    return whole_voxel_bytes_ || !whole_->voxels.is_view() ? "whole" : "view";
+  }
+  // Chunks decoded so far, chunks touched (decoded or found in the chunk
+  // cache) and the chunk count (0 unless the file is chunked).
+  int64_t chunks_decoded() const { return chunked_ ? chunked_->stats().chunks_decoded : 0; }
+  int64_t chunks_touched() const {
+    return chunked_ ? chunked_->stats().chunks_decoded + chunked_->stats().cache_hits : 0;
+  }
+  int64_t chunk_count() const { return chunked_ ? chunked_->chunk_count() : 0; }
   // The geometry of the whole: for a .pvti, `reader` reads it from the
   // sample at 0 (the type and axes come from the pieces), the others take
   // it from broadcast_geometry.
   Volume geometry(bool reader, int64_t& bytes) const {
+    if (chunked_) return volume_geometry(chunked_->geometry());
     if (!pvti_) return volume_geometry(*whole_);
     Volume g;
     if (reader) g = volume_geometry(read_pvti_region(*pvti_, glm::ivec3(0), glm::ivec3(1), params_, counted(bytes)));
@@ -158,6 +176,14 @@ class VolumeSource {
       }
       return;
     }
+    if (chunked_) {
+      // Whole z-layers of chunks, so that each chunk is decoded by one rank only.
+      const int layers = chunked_->chunk_counts().z, thickness = chunked_->chunk_dims().z;
+      const int lo = int(int64_t(rank) * layers / std::max(ranks, 1)) * thickness;
+      const int hi = std::min(int(int64_t(rank + 1) * layers / std::max(ranks, 1)) * thickness, dims_.z);
+      if (hi > lo) add(read_chunks({{0, 0, lo}, {dims_.x, dims_.y, hi - lo}}, bytes), {0, 0, lo});
+      return;
+    }
     const VoxelRegion region = layer_share_region(grid, brick_layer_share(grid, rank, ranks));
     if (region.empty()) return;
     // Whole x-y slices are contiguous: a view of them, no copy.
@@ -174,6 +200,7 @@ class VolumeSource {
   // The samples of `region`; `bytes` counts the voxel data read for them.
   Volume read(const VoxelRegion& region, int64_t& bytes) {
     if (pvti_) return read_pvti_region(*pvti_, region.first, region.dims, params_, counted(bytes));
+    if (chunked_) return read_chunks(region, bytes);
     bytes += region.count() * int64_t(voxel_size(whole_->type));
     return copy_region(*whole_, region);
   }
@@ -189,6 +216,13 @@ class VolumeSource {
   int64_t reader_bytes() const { return whole_voxel_bytes_; }
 
  private:
+  // A region of a chunked file; `bytes` counts the compressed bytes its chunks took.
+  Volume read_chunks(const VoxelRegion& region, int64_t& bytes) const {
+    const int64_t before = chunked_->stats().bytes_read;
+    Volume part = chunked_->read_region(region.first, region.dims);
+    bytes += chunked_->stats().bytes_read - before;
+    return part;
+  }
   static PieceReader counted(int64_t& bytes) {
     return [&bytes](const std::string& piece) { return read_bytes(piece, &bytes); };
   }
@@ -203,6 +237,7 @@ class VolumeSource {
 
   ReadParams params_;
   std::optional<PvtiLayout> pvti_;
+  std::shared_ptr<ChunkedVolume> chunked_;
   std::shared_ptr<const Volume> whole_;
   glm::ivec3 dims_{0};
   int64_t whole_voxel_bytes_ = 0;
@@ -337,6 +372,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
     source.add_range_share(grid, ranks.rank, ranks.size, ranges, geometry.stored_range, range_bytes);
     return 0;
   });
+  const int64_t range_chunks = source.chunks_touched();
   reduce_ranges(ranges, geometry.stored_range);
 
   const TransferFunction tf = agreed(agreement, [&] {
@@ -364,6 +400,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
     source.release();
     return samples;
   });
+  const int64_t box_chunks = source.chunks_touched() - range_chunks;
   const double read_ms = std::chrono::duration<double, std::milli>(clock::now() - read_start).count();
   const int64_t bytes_read = source.reader_bytes() > 0 ? source.reader_bytes() : range_bytes + box_bytes;
 
@@ -412,6 +449,9 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
       {"bytes_read", double(bytes_read)},
       {"range_bytes", double(range_bytes)},
       {"box_bytes", double(box_bytes)},
+      {"chunks_read", double(source.chunks_decoded())},
+      {"range_chunks", double(range_chunks)},
+      {"box_chunks", double(box_chunks)},
       {"texture_bytes", double(rendered.stats.texture_bytes)},
       {"samples", double(rendered.stats.samples)},
       {"bricks", double(brick_count(mine))},
@@ -442,6 +482,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
                                 {"volume", geometry.source},
                                 {"reading", source.reading()},
                                 {"volume_bytes", geometry.voxel_count() * int64_t(voxel_size(geometry.type))},
+                                {"chunks", source.chunk_count()},
                                 {"tf", tf.name},
                                 {"width", scene.view.camera.width},
                                 {"height", scene.view.camera.height},
