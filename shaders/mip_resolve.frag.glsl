@@ -3,7 +3,7 @@
 // without opacity correction, C = c(m) a(m), A = a(m). Rays that met no
 // slice (alpha 0 in the maximum) stay transparent.
 uniform sampler2D u_maximum;   // r: table coordinate of the maximum, a: 1 where a slice was drawn
-uniform sampler1D u_transfer;
+#include "transfer_lookup.glsl"
 uniform float u_unit_distance; // d0: a = 1 - exp(-tau d0) inverts the table's extinction
 
 out vec4 frag_color;
@@ -14,7 +14,7 @@ void main() {
     frag_color = vec4(0.0);
     return;
   }
-  vec4 entry = texture(u_transfer, m.r);
+  vec4 entry = transfer_entry(m.r);
   float alpha = 1.0 - exp(-entry.a * u_unit_distance);
   frag_color = vec4(entry.rgb * alpha, alpha);
 }

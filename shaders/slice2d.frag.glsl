@@ -27,7 +27,7 @@ in vec3 v_position;
 flat in float v_plane;
 
 uniform sampler2DArray u_stack;   // one chunk of the stack: layers [u_layer_base, u_layer_base + u_chunk_layers)
-uniform sampler1D u_transfer;
+#include "transfer_lookup.glsl"
 uniform mat3 u_to_stack;          // volume frame -> (u, v) texture coordinate in a layer and layer coordinate
 uniform vec3 u_stack_offset;
 uniform float u_layers;           // layers in the whole stack
@@ -95,7 +95,7 @@ void main() {
   bool has_next = v_plane + 1.0 <= u_last_plane && after >= d;
   float ray_length = plane_stretch(before, after, has_previous, has_next, d) / cos_theta;
 
-  vec4 entry = texture(u_transfer, table_coordinate);
+  vec4 entry = transfer_entry(table_coordinate);
   float alpha = opacity(entry.a * ray_length);
   vec3 color = entry.rgb * alpha;
 #ifdef SHADING

@@ -44,7 +44,7 @@
 // the planes at the run's ends that lie in empty bricks: trim_empty_ends;
 // TRIM_CELLS instead those in empty cells of a finer grid),
 // TEXEL_AXES (a swizzle: the texture holds the volume's axes in that order,
-// see volume_texel).
+// see volume_texel), TABLE_JUMPS (transfer_lookup.glsl).
 
 #ifdef FETCH_TERMINATION
 #extension GL_EXT_shader_framebuffer_fetch : require
@@ -67,7 +67,7 @@ flat in vec4 v_box_hi;  // xyz: the box's upper corner, w: the slab's last plane
 flat in vec3 v_texel_offset;  // added to a voxel coordinate: the texel coordinate in u_volume
 
 uniform sampler3D u_volume;
-uniform sampler1D u_transfer;
+#include "transfer_lookup.glsl"
 uniform vec3 u_extent;        // the volume is [0, u_extent] in its frame
 uniform vec3 u_voxels_per_unit; // volume frame to voxel coordinates (sample i at i + 0.5)
 uniform vec3 u_inverse_texels;  // 1 / the texture's size in texels
@@ -273,7 +273,7 @@ vec4 classified_sample(Ray ray, float plane, bool interior) {
 #endif
   vec3 p = plane_point(ray, plane);
   float value = data_value(p);
-  vec4 entry = texture(u_transfer, value * u_table_map.x + u_table_map.y);
+  vec4 entry = transfer_entry(value * u_table_map.x + u_table_map.y);
   float stretch = u_sample_distance;
   if (!interior) {
     float t = plane_t(ray, plane);
@@ -427,7 +427,7 @@ void main() {
     bool has_previous = plane - 1.0 >= u_first_plane && before >= d;
     bool has_next = plane + 1.0 <= u_last_plane && after >= d;
     float value = has_carried ? carried : data_value(p);
-    vec4 entry = texture(u_transfer, value * u_table_map.x + u_table_map.y);
+    vec4 entry = transfer_entry(value * u_table_map.x + u_table_map.y);
     // The entry piece (first plane only) in front, then the segment to the next
     // plane or, on the last plane, the exit piece.
     vec4 sample_color = vec4(0.0);

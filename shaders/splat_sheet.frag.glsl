@@ -20,7 +20,7 @@
 // kernel, cut-off and slabs").
 uniform sampler2D u_front;       // the sheet at camera depth u_sheet_depth - u_d
 uniform sampler2D u_back;        // the sheet at u_sheet_depth
-uniform sampler1D u_transfer;
+#include "transfer_lookup.glsl"
 uniform vec2 u_table_map;        // table coordinate = value * x + y
 uniform float u_sheet_depth;     // camera depth Z of the back sheet's plane
 uniform float u_d;               // the spacing of the planes in Z
@@ -42,7 +42,7 @@ const int kPieces = 2;
 
 // A homogeneous piece of value v and ray length `length`, premultiplied.
 vec4 piece(float v, float length) {
-  vec4 entry = texture(u_transfer, v * u_table_map.x + u_table_map.y);
+  vec4 entry = transfer_entry(v * u_table_map.x + u_table_map.y);
   float alpha = opacity(entry.a * length);
   return vec4(entry.rgb * alpha, alpha);
 }

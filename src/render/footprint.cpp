@@ -55,25 +55,13 @@ ScreenFootprint screen_footprint(const glm::dmat3& v, double det_j, double voxel
   return f;
 }
 
-glm::vec4 classify(const TransferTable& table, double x) {
-  const int n = table.size();
-  if (n == 0) return glm::vec4(0.0f);
-  const double width = table.range.width();
-  // Entry e sits at range.min + e * width / (n - 1); clamped outside.
-  const double e = width > 0 ? std::clamp((x - table.range.min) / width * (n - 1), 0.0, double(n - 1)) : 0.0;
-  const int e0 = std::min(int(e), n - 1);
-  const int e1 = std::min(e0 + 1, n - 1);
-  const float f = float(e - e0);
-  return table.entries[size_t(e0)] * (1.0f - f) + table.entries[size_t(e1)] * f;
-}
-
 std::vector<Splat> classify_splats(const Volume& volume, const std::vector<float>& values, const TransferTable& table) {
   std::vector<Splat> splats;
   const glm::dvec3 s = volume.spacing;
   for (int k = 0; k < volume.dims.z; ++k)
     for (int j = 0; j < volume.dims.y; ++j)
       for (int i = 0; i < volume.dims.x; ++i) {
-        const glm::vec4 entry = classify(table, values[volume.index(i, j, k)]);
+        const glm::vec4 entry = table_entry(table, values[volume.index(i, j, k)]);
         if (!(entry.w > 0)) continue;
         // Samples are cell-centred (SPEC 1).
         const glm::vec3 position(glm::dvec3(i + 0.5, j + 0.5, k + 0.5) * s);

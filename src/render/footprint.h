@@ -114,9 +114,6 @@ struct Splat {
   glm::vec3 color{0.0f};
 };
 
-// The table's extinction and colour at data value x.
-glm::vec4 classify(const TransferTable& table, double x);
-
 // The voxels whose classified extinction is not 0, in voxel order; `values`
 // are the volume's data values (data_values(volume)).
 std::vector<Splat> classify_splats(const Volume& volume, const std::vector<float>& values, const TransferTable& table);

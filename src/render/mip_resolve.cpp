@@ -8,12 +8,10 @@ void draw_mip_resolve(const Program& program, GLuint maximum_texture, const Tran
                       const VertexArray& no_vertices) {
   glUseProgram(program.id());
   set_uniform(program, "u_maximum", 0);
-  set_uniform(program, "u_transfer", 1);
   set_uniform(program, "u_unit_distance", transfer.table().unit_distance);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, maximum_texture);
-  glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_1D, transfer.texture());
+  transfer.bind(program, 1);
   glDisable(GL_BLEND);
   glBindVertexArray(no_vertices.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);

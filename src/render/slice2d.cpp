@@ -130,7 +130,7 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
   target.begin_frame(caps, world_camera.width, world_camera.height,
                      params.mip ? FramebufferFormat::rgba32f : params.framebuffer);
   if (!runs.empty()) {
-    std::vector<std::string> variant;
+    std::vector<std::string> variant = transfer_.shader_defines();
     if (params.mip) variant.push_back("MIP");
     else if (params.shading) variant.push_back("SHADING");
     const Program& p = programs_.get({"slice2d.vert.glsl", "slice2d.frag.glsl", variant});
@@ -157,9 +157,7 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
     set_uniform(p, "u_value_map", glm::dvec2(stack.value_scale, stack.value_offset));
     set_uniform(p, "u_table_map", transfer_.coordinate_map());
     set_uniform(p, "u_stack", 0);
-    set_uniform(p, "u_transfer", 1);
-    glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_1D, transfer_.texture());
+    transfer_.bind(p, 1);
     if (gradients) {
       const ShadingParams& s = params.shading_params;
       set_uniform(p, "u_gradient_stack", 2);
@@ -202,7 +200,7 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
   }
   if (params.mip) {
     target_.begin_frame(caps, world_camera.width, world_camera.height, params.framebuffer);
-    draw_mip_resolve(programs_.get({"fullscreen.vert.glsl", "mip_resolve.frag.glsl", {}}), maximum_.color_texture(),
+    draw_mip_resolve(programs_.get({"fullscreen.vert.glsl", "mip_resolve.frag.glsl", transfer_.shader_defines()}), maximum_.color_texture(),
                      transfer_, no_vertices_);
     ++stats.draw_calls;
   }

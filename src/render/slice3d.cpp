@@ -525,8 +525,9 @@ Slice3dRenderer::FramePlan Slice3dRenderer::plan_frame(const Camera& world_camer
 
 // Orthographic frames composite their interior samples from the table
 // corrected for d; a perspective ray's stretch d / cos(theta) varies per pixel.
-bool Slice3dRenderer::uses_corrected_table(const FramePlan& plan, const RenderParams& params) {
-  return !plan.frame.camera.perspective && !params.mip && !params.preintegrated;
+bool Slice3dRenderer::uses_corrected_table(const FramePlan& plan, const RenderParams& params) const {
+  // The refined table is read nearest, which would move a jump (transfer_table.h).
+  return !plan.frame.camera.perspective && !params.mip && !params.preintegrated && !transfer_.has_jumps();
 }
 
 int64_t Slice3dRenderer::texture_budget(const RenderParams& params) const {
@@ -1001,7 +1002,7 @@ void Slice3dRenderer::draw_run(const FramePlan& plan, const RenderParams& params
 void Slice3dRenderer::finish_compositing(const FramePlan& plan, const RenderParams& params, FrameStats& stats) {
   if (params.mip) {
     target_.begin_frame(context_.capabilities(), plan.width, plan.height, params.framebuffer);
-    draw_mip_resolve(programs_.get({"fullscreen.vert.glsl", "mip_resolve.frag.glsl", {}}), maximum_.color_texture(),
+    draw_mip_resolve(programs_.get({"fullscreen.vert.glsl", "mip_resolve.frag.glsl", transfer_.shader_defines()}), maximum_.color_texture(),
                      transfer_, no_vertices_);
     ++stats.draw_calls;
   }
@@ -1050,7 +1051,7 @@ void Slice3dRenderer::read_counters(const FramePlan& plan, const RenderParams& p
 
 void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParams& params) {
   const GLenum format = pool_ ? pool_->internal_format() : volume_texture_->internal_format;
-  std::vector<std::string> defines;
+  std::vector<std::string> defines = transfer_.shader_defines();
   if (params.mip) defines.push_back("MIP");
   if (params.shading) defines.push_back("SHADING");
   if (params.preintegrated) defines.push_back("PREINTEGRATED");
@@ -1106,14 +1107,12 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   set_uniform(p, "u_table_map", transfer_.coordinate_map());
   if (terminate) set_uniform(p, "u_terminal_opacity", float(1.0 - kTerminationEpsilon));
   set_uniform(p, "u_volume", 0);
-  set_uniform(p, "u_transfer", 1);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_3D, pool_ ? pool_->values().id() : volume_texture_->texture.id());
   // Labels are sampled from the nearest voxel, so two labels never blend
   // into a value between them (the reference does the same).
   set_texture_sampling(GL_TEXTURE_3D, transfer_.transfer_function().categorical ? GL_NEAREST : GL_LINEAR);
-  glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_1D, transfer_.texture());
+  transfer_.bind(p, 1);
   if (params.shading) {
     const ShadingParams& s = params.shading_params;
     set_uniform(p, "u_inverse_2h", 0.5 / volume_.spacing);

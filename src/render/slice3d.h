@@ -278,7 +278,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   bool fits_one_texture(int64_t budget) const;
   int64_t texture_budget(const RenderParams& params) const;
   void update_preintegration(double sample_distance);
-  static bool uses_corrected_table(const FramePlan& plan, const RenderParams& params);
+  bool uses_corrected_table(const FramePlan& plan, const RenderParams& params) const;
   void update_corrected_table(double sample_distance);
   // Which bricks the transfer function leaves non-empty; a pre-integrated
   // slab also reaches the neighbours at offsets [reach_lo, reach_hi].

@@ -182,7 +182,6 @@ WindowMap plane_at_depth(const Camera& c, double z) {
 void set_composite_uniforms(const Program& p, const Camera& c, const Box& box, double d,
                             const TransferTexture& transfer) {
   glUseProgram(p.id());
-  set_uniform(p, "u_transfer", 2);
   set_uniform(p, "u_table_map", transfer.coordinate_map());
   set_uniform(p, "u_d", d);
   set_uniform(p, "u_near", c.perspective ? 0.0 : -1e30);
@@ -429,14 +428,13 @@ void SplatRenderer::draw_sheets(const Camera& c, double d, bool early_terminatio
   glEnable(GL_PROGRAM_POINT_SIZE);
 
   const Box box = volume_.local_box();
-  const Program& composite = programs_.get({"fullscreen.vert.glsl", "splat_sheet.frag.glsl", {}});
+  const Program& composite = programs_.get({"fullscreen.vert.glsl", "splat_sheet.frag.glsl", transfer_.shader_defines()});
   set_composite_uniforms(composite, c, box, d, transfer_);
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_2D, sheets_[0].color_texture());
   glActiveTexture(GL_TEXTURE5);
   glBindTexture(GL_TEXTURE_2D, sheets_[1].color_texture());
-  glActiveTexture(GL_TEXTURE2);
-  glBindTexture(GL_TEXTURE_1D, transfer_.texture());
+  transfer_.bind(composite, 2);
   glActiveTexture(GL_TEXTURE3);
   glBindTexture(GL_TEXTURE_2D, occlusion_.id());
   // Sheets only touch the pixels of the box's silhouette, and each sheet

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "render/render_test_support.h"
+#include "render/step_colormap.h"
 #include "support/test_support.h"
 #include "transfer/transfer_function.h"
 
@@ -166,6 +167,24 @@ TEST(ParaViewPresets, EveryPresetLoadsAndRenders) {
     EXPECT_GT(covered_fraction(image), 0.15) << preset.name;
   }
   EXPECT_EQ(categorical, 67);
+}
+
+// ParaView's own Step colour maps (KAAMS Step among them) stay steps in every mode.
+TEST(ParaViewPresets, StepColourMapsStayStepsInEveryMode) {
+  REQUIRE_PARAVIEW(e);
+  const std::vector<TransferFunction> presets = exported_presets(e);
+  const Volume volume = test::step_ramp_volume();
+  int steps = 0;
+  bool kaams = false;
+  for (const TransferFunction& preset : presets) {
+    if (preset.categorical || preset.color_space != ColorSpace::step) continue;
+    ++steps;
+    kaams |= preset.name == "KAAMS Step";
+    SCOPED_TRACE(preset.name);
+    test::expect_steps_stay_steps(volume, place_on_volume(preset, volume));
+  }
+  EXPECT_EQ(steps, 10);
+  EXPECT_TRUE(kaams);
 }
 
 }  // namespace

@@ -327,7 +327,7 @@ TEST(Splat, OnlyNeededVoxelsAreSplatted) {
       renderer.set_transfer_function(tf);
       const TransferTable table = make_transfer_table(tf, volume);
       int64_t visible = 0;
-      for (float v : values) visible += classify(table, v).w > 0;
+      for (float v : values) visible += table_entry(table, v).w > 0;
       const int64_t needed = sheets ? blocks_of_visible_cells(volume, values, table) : visible;
       const FrameStats stats = renderer.draw(test::view_camera(volume, 20, 10, 48), splat_params());
       std::cout << (sheets ? "sheets" : "no sheets") << ", opacity from " << from << ": " << stats.splats << " of "

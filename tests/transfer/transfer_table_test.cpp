@@ -128,5 +128,55 @@ TEST(TransferTable, OpacityPrefixIsConservative) {
   }
 }
 
+// A Step colour map over u16 data, its jumps between entries and, on 8-bit
+// data, on entries: the table reads every value's own step colour, and the
+// opacity ramp linearly, except within float rounding of a jump.
+TEST(TransferTable, JumpsStayJumps) {
+  TransferFunction tf;
+  tf.color_space = ColorSpace::step;
+  tf.colors = {{0, {1, 0, 0}}, {100.3, {0, 1, 0}}, {170, {0, 0, 1}}, {255, {1, 1, 0}}};
+  tf.opacities = {{0, 0.0}, {255, 0.8}};
+  const std::vector<double> jumps = transfer_jumps(tf, {0, 255});
+  ASSERT_EQ(jumps, (std::vector<double>{0, 100.3, 170}));
+  for (const VoxelType type : {VoxelType::u16, VoxelType::u8}) {
+    const TransferTable table = make_transfer_table(tf, volume_of(type, 0, 255));
+    ASSERT_TRUE(table.has_jumps());
+    ASSERT_EQ(table.cells.size(), size_t(table.size() - 1));
+    double worst_color = 0, worst_opacity = 0;
+    for (double x = 0; x <= 255; x += 0.0625) {
+      const glm::vec4 entry = table_entry(table, x);
+      const glm::dvec3 d = glm::abs(glm::dvec3(entry) - color_at(tf, x));
+      worst_color = std::max({worst_color, d.x, d.y, d.z});
+      worst_opacity = std::max(worst_opacity, std::abs(entry.w - extinction(opacity_at(tf, x), table.unit_distance)));
+    }
+    EXPECT_LE(worst_color, 1e-6) << to_string(type);
+    // The extinction is linear in the table, not the opacity: within the usual table error.
+    EXPECT_LE(worst_opacity, 0.05) << to_string(type);
+    // 170 is an entry of the 8-bit table: the value there is its own step's,
+    // just above it the next one's, just below the same.
+    EXPECT_EQ(glm::vec3(table_entry(table, 170)), glm::vec3(0, 0, 1)) << to_string(type);
+    EXPECT_EQ(glm::vec3(table_entry(table, 170.001)), glm::vec3(1, 1, 0)) << to_string(type);
+    EXPECT_EQ(glm::vec3(table_entry(table, 169.999)), glm::vec3(0, 0, 1)) << to_string(type);
+  }
+  // Without jumps there are no cells, and a linear map gives none.
+  EXPECT_FALSE(make_transfer_table(ramp(0, 255), volume_of(VoxelType::u8, 0, 255)).has_jumps());
+  EXPECT_TRUE(transfer_jumps(ramp(0, 255), {0, 255}).empty());
+}
+
+// Jumps closer than the usual table step make the table longer.
+TEST(TransferTable, CloseJumpsLengthenTheTable) {
+  TransferFunction tf;
+  tf.color_space = ColorSpace::step;
+  tf.colors = {{0, {1, 0, 0}}, {0.5, {0, 1, 0}}, {0.7, {0, 0, 1}}, {1000, {1, 1, 0}}};
+  tf.opacities = {{0, 0.5}, {1000, 0.5}};
+  const int size = transfer_table_size(tf, volume_of(VoxelType::f32, 0, 1000));
+  EXPECT_GE(size, 2 * 1000 / 0.2);
+  EXPECT_LE(size, 16384);
+  const TransferTable table = make_transfer_table(tf, volume_of(VoxelType::f32, 0, 1000));
+  EXPECT_EQ(glm::vec3(table_entry(table, 0.45)), glm::vec3(0, 1, 0));
+  EXPECT_EQ(glm::vec3(table_entry(table, 0.6)), glm::vec3(0, 0, 1));
+  EXPECT_EQ(glm::vec3(table_entry(table, 0.75)), glm::vec3(1, 1, 0));
+}
+
 }  // namespace
 }  // namespace lamina
