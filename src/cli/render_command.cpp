@@ -116,12 +116,17 @@ int render_command(const std::vector<std::string>& args) {
     report["backend"] = "cpu";
     report["slices"] = nullptr;
   } else {
-    RenderSession session(backend);
+    RenderSession session(backend, scene_gl_paths(scene));
     frame = session.render(shared, tf, frame_params);
     const FrameStats& stats = frame.stats;
     report["backend"] = std::string(to_string(session.context().backend()));
     report["gl_renderer"] = session.context().gl_renderer();
     report["gl_version"] = session.context().gl_version();
+    const Capabilities& caps = session.context().capabilities();
+    const GlPaths& paths = session.context().paths();
+    report["gl_paths"] = {{"framebuffer_fetch", caps.framebuffer_fetch},
+                          {"software_texels", caps.software_rasteriser && paths.software_texels},
+                          {"gpu_memory_query", scene.gpu_memory_query}};
     report["slices"] = stats.slices;
     report["work"] = {{"polygon_vertices", stats.polygon_vertices}, {"triangles", stats.triangles},
                       {"slab_polygons", stats.slab_polygons},   {"samples", stats.samples},

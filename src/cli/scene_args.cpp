@@ -39,6 +39,12 @@ void add_scene_flags(FlagParser& p, SceneFlags& f, const SceneFlagsHelp& help) {
   p.option("out", &f.out, help.out);
   p.option("out-float", &f.out_float, "PFM (float RGB of the composited picture) to write");
   p.option("backend", &f.backend, "GL context: egl, osmesa or auto (default: EGL where it works, else OSMesa)");
+  p.flag("no-framebuffer-fetch", &f.no_framebuffer_fetch,
+         "early ray termination without GL_EXT_shader_framebuffer_fetch, as a driver without it terminates");
+  p.flag("no-software-texels", &f.no_software_texels,
+         "keep a software rasteriser's textures as a GPU's: no widening of 8-bit data, no layout along the view");
+  p.option("gpu-memory-query", &f.gpu_memory_query,
+           "free GPU memory from GL_NVX_gpu_memory_info / GL_ATI_meminfo: driver (default), off, or MB to simulate");
   p.flag("json", &f.json, help.json);
 }
 
@@ -47,6 +53,15 @@ void check_scene_flags(const FlagParser& p, const SceneFlags& f) {
   if (c.width < 1 || c.width > 16384) throw_usage("--width", "expected 1..16384");
   if (c.height < 1 || c.height > 16384) throw_usage("--height", "expected 1..16384");
   check_view_flags(p, f.view);
+  scene_gl_paths(f);
+}
+
+GlPaths scene_gl_paths(const SceneFlags& f) {
+  GlPaths paths;
+  paths.framebuffer_fetch = !f.no_framebuffer_fetch;
+  paths.software_texels = !f.no_software_texels;
+  parse_gpu_memory_query(f.gpu_memory_query, "--gpu-memory-query", paths);
+  return paths;
 }
 
 RenderParams scene_render_params(const SceneFlags& f) {

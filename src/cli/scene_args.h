@@ -8,6 +8,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "geometry/camera.h"
+#include "gl/context.h"
 #include "render/renderer.h"
 
 namespace lamina::cli {
@@ -37,6 +38,10 @@ struct SceneFlags {
   std::string out;
   std::string out_float;
   std::string backend = "auto";
+  // The optional GL paths forced off or simulated (gl/context.h, GlPaths).
+  bool no_framebuffer_fetch = false;
+  bool no_software_texels = false;
+  std::string gpu_memory_query = "driver";
   bool json = false;
 };
 
@@ -54,5 +59,7 @@ void check_scene_flags(const FlagParser& parser, const SceneFlags& flags);
 // The render parameters the flags give (--no-skip: neither skipping nor
 // early termination).
 RenderParams scene_render_params(const SceneFlags& flags);
+// The GL paths the flags allow (throws a usage error for a bad --gpu-memory-query).
+GlPaths scene_gl_paths(const SceneFlags& flags);
 
 }  // namespace lamina::cli

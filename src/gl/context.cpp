@@ -2,6 +2,9 @@
 
 #include <glad/gl.h>
 
+#include <cstdint>
+#include <cstdlib>
+
 #include "common/error.h"
 #include "gl/resources.h"
 
@@ -146,9 +149,33 @@ void Context::initialize_gl(GlProcLoader loader) {
   caps.rgba32f_renderable = color_attachment_complete(GL_RGBA32F);
   caps.rgba16f_renderable = color_attachment_complete(GL_RGBA16F);
   caps.software_rasteriser = renderer_.find("llvmpipe") != std::string::npos || renderer_.find("softpipe") != std::string::npos;
-  caps.framebuffer_fetch = GLAD_GL_EXT_shader_framebuffer_fetch;
+  driver_framebuffer_fetch_ = GLAD_GL_EXT_shader_framebuffer_fetch;
+  caps.framebuffer_fetch = driver_framebuffer_fetch_ && paths_.framebuffer_fetch;
   debug_errors_.clear();
   check_gl("querying the context's capabilities");
+}
+
+void Context::set_paths(const GlPaths& paths) {
+  paths_ = paths;
+  capabilities_.framebuffer_fetch = driver_framebuffer_fetch_ && paths_.framebuffer_fetch;
+}
+
+void parse_gpu_memory_query(std::string_view text, const std::string& flag, GlPaths& paths) {
+  if (text == "driver") {
+    paths.gpu_memory = GpuMemoryQuery::driver;
+    return;
+  }
+  if (text == "off") {
+    paths.gpu_memory = GpuMemoryQuery::off;
+    return;
+  }
+  const std::string s(text);
+  char* end = nullptr;
+  const long long mb = std::strtoll(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || mb <= 0 || mb > (int64_t(1) << 30))
+    throw_usage(flag, "expects driver, off or a free GPU memory in MB to simulate, got '" + s + "'");
+  paths.gpu_memory = GpuMemoryQuery::simulated;
+  paths.simulated_free_kb = int64_t(mb) * 1024;
 }
 
 Context* current_context() { return current; }

@@ -11,6 +11,7 @@
 // that calls initialize_gl(glfwGetProcAddress) once its window is current.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -45,6 +46,33 @@ struct Capabilities {
   bool at_least(int major, int minor) const { return gl_major > major || (gl_major == major && gl_minor >= minor); }
 };
 
+// Where the GPU-memory query's answer comes from (gl_free_texture_memory_kb).
+enum class GpuMemoryQuery {
+  driver,     // GL_NVX_gpu_memory_info, else GL_ATI_meminfo, else none (0)
+  off,        // as if the driver had neither
+  simulated,  // GlPaths::simulated_free_kb, as a GPU driver with one of them reports it
+};
+
+// The optional paths lamina takes where the driver offers them. Each can be
+// forced off (the memory query also simulated) so that one driver runs, and
+// the tests cover, the paths another takes (docs/portable-gl.md): a typical
+// desktop GPU has no framebuffer fetch, keeps 8-bit data in R8 textures and
+// reports its free memory.
+struct GlPaths {
+  // Early ray termination by GL_EXT_shader_framebuffer_fetch where the
+  // driver has it (Capabilities::framebuffer_fetch reads false when off).
+  bool framebuffer_fetch = true;
+  // On a software rasteriser, integer data widened into R16 or R32F
+  // textures and the texture laid out along the view (render/slice3d.h):
+  // off, a software rasteriser takes a GPU's texture paths.
+  bool software_texels = true;
+  GpuMemoryQuery gpu_memory = GpuMemoryQuery::driver;
+  int64_t simulated_free_kb = 0;  // with GpuMemoryQuery::simulated
+};
+
+// "driver", "off" or a free memory in MB to simulate; throws a usage error naming `flag`.
+void parse_gpu_memory_query(std::string_view text, const std::string& flag, GlPaths& paths);
+
 // The address of a GL function by name: the signature every backend's
 // GetProcAddress has (OSMesaGetProcAddress, eglGetProcAddress, glfwGetProcAddress).
 using GlProcLoader = void (*(*)(const char* name))();
@@ -70,6 +98,10 @@ class Context {
   const std::string& gl_vendor() const { return vendor_; }
   const std::string& gl_version() const { return version_; }
   const Capabilities& capabilities() const { return capabilities_; }
+  // The optional paths this context lets the renderers take; set them before
+  // making renderers (a renderer decides its paths when it is made).
+  const GlPaths& paths() const { return paths_; }
+  void set_paths(const GlPaths& paths);
 
   // High-severity messages (errors) the KHR_debug callback received since the
   // last call, each on one line; empty without KHR_debug.
@@ -101,6 +133,8 @@ class Context {
   GlProcLoader loader_ = nullptr;
   std::string renderer_, vendor_, version_;
   Capabilities capabilities_;
+  bool driver_framebuffer_fetch_ = false;  // what the driver offers, whatever paths_ say
+  GlPaths paths_;
   std::vector<std::string> debug_errors_;
 };
 

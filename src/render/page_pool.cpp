@@ -4,6 +4,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "gl/context.h"
 #include "paging/page_fill.h"
 #include "render/volume_texture.h"
 
@@ -35,6 +36,10 @@ bool has_extension(const char* name) {
 }  // namespace
 
 int64_t gl_free_texture_memory_kb() {
+  if (const Context* context = current_context()) {
+    if (context->paths().gpu_memory == GpuMemoryQuery::off) return 0;
+    if (context->paths().gpu_memory == GpuMemoryQuery::simulated) return context->paths().simulated_free_kb;
+  }
   // The extensions' enums, which glad's core profile does not define.
   constexpr GLenum kNvxCurrentAvailableKb = 0x9049, kAtiTextureFreeMemory = 0x87FC;
   GLint kb[4] = {0, 0, 0, 0};

@@ -17,7 +17,8 @@
 namespace lamina {
 
 // Free texture memory the GL reports (GL_NVX_gpu_memory_info,
-// GL_ATI_meminfo), in KiB; 0 where it reports none (llvmpipe).
+// GL_ATI_meminfo), in KiB; 0 where it reports none (llvmpipe). The current
+// context's GlPaths may turn the query off or simulate its answer.
 int64_t gl_free_texture_memory_kb();
 
 class PagePool {

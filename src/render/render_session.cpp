@@ -103,9 +103,10 @@ Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, c
   return frame;
 }
 
-RenderSession::RenderSession(std::optional<Backend> backend) {
+RenderSession::RenderSession(std::optional<Backend> backend, const GlPaths& paths) {
   std::lock_guard lock(gl_mutex());
   context_ = create_offscreen_context(backend);
+  context_->set_paths(paths);
   context_->release_current();
 }
 

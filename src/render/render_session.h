@@ -61,8 +61,9 @@ Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, c
 
 class RenderSession {
  public:
-  // Throws a GL error when no context of `backend` (none: EGL, else OSMesa) can be made.
-  explicit RenderSession(std::optional<Backend> backend = std::nullopt);
+  // Throws a GL error when no context of `backend` (none: EGL, else OSMesa)
+  // can be made; the context takes `paths` (gl/context.h, GlPaths).
+  explicit RenderSession(std::optional<Backend> backend = std::nullopt, const GlPaths& paths = {});
   ~RenderSession();
   RenderSession(const RenderSession&) = delete;
   RenderSession& operator=(const RenderSession&) = delete;

@@ -552,7 +552,7 @@ void Slice3dRenderer::choose_texel_format(int64_t budget) {
       const Capabilities& caps = context_.capabilities();
       const TexelStorage wide = host_cpu_is_intel() ? TexelStorage::r32f : TexelStorage::r16;
       const int64_t wide_bytes = volume_.voxel_count() * int64_t(volume_texel_format(volume_, wide).texture_texel_bytes);
-      if (caps.software_rasteriser && options_.paging != Paging::always &&
+      if (caps.software_rasteriser && context_.paths().software_texels && options_.paging != Paging::always &&
           glm::all(glm::lessThanEqual(volume_.dims, glm::ivec3(caps.max_3d_texture_size))) &&
           wide_bytes <= std::min(kWidenedTextureBytes, budget))
         storage = wide;
@@ -593,7 +593,8 @@ void Slice3dRenderer::choose_texel_axes(const FramePlan& plan) {
   // R8 filters with 8-bit weights and rounds between its lerps, so their
   // order could move a value by an 8-bit step: it keeps the volume's order.
   const bool float_weights = volume_texel_format(volume_, texel_storage_).internal_format != GL_R8;
-  if (options_.view_aligned_texture && context_.capabilities().software_rasteriser && float_weights)
+  if (options_.view_aligned_texture && context_.capabilities().software_rasteriser &&
+      context_.paths().software_texels && float_weights)
     axes = view_aligned_axes(plan.frame.lattice.normal * glm::dvec3(volume_.dims) / plan.frame.box.extent(), texel_axes_);
   if (axes == texel_axes_) return;
   volume_texture_.reset();

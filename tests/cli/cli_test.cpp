@@ -264,6 +264,36 @@ TEST(Cli, MemoryBudget) {
   EXPECT_FALSE(fs::exists(cwd + "/small.png"));
 }
 
+// The optional GL paths forced off from the command line, as a desktop GPU
+// takes them: --json says which were taken, an 8-bit volume stays R8 (one
+// byte a voxel), a simulated memory answer pages it, and a bad value is a
+// usage error.
+TEST(Cli, GlPathsCanBeForcedOff) {
+  const std::string cwd = test::scratch_dir("cli-gl-paths");
+  write_wide_raw(cwd + "/v.raw", 256, 192 * 160);
+  const std::string render = "render v.raw --raw-dims 256,192,160 --raw-type u8 --width 32 --height 32 --tf ct-bone --json";
+  const std::string gpu = " --no-framebuffer-fetch --no-software-texels --gpu-memory-query ";
+  const Outcome whole = lamina(render + gpu + "512 --out whole.png", cwd);
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  const nlohmann::json w = nlohmann::json::parse(whole.out);
+  EXPECT_FALSE(w.at("gl_paths").at("framebuffer_fetch").get<bool>());
+  EXPECT_FALSE(w.at("gl_paths").at("software_texels").get<bool>());
+  EXPECT_EQ(w.at("gl_paths").at("gpu_memory_query").get<std::string>(), "512");
+  EXPECT_EQ(w.at("work").at("texture_bytes").get<int64_t>(), 256 * 192 * 160);
+  EXPECT_EQ(w.at("work").at("pages_resident").get<int64_t>(), 0);
+  // 4 MB free, a budget of 3 MB: the 7.5 MB volume is paged, into R8 pages.
+  const Outcome paged = lamina(render + gpu + "4 --out paged.png", cwd);
+  ASSERT_EQ(paged.exit_code, 0) << paged.err;
+  const nlohmann::json p = nlohmann::json::parse(paged.out);
+  EXPECT_GT(p.at("work").at("pages_resident").get<int64_t>(), 0);
+  EXPECT_LE(p.at("work").at("texture_bytes").get<int64_t>(), 3 << 20);
+  const Outcome bad = lamina(render + " --gpu-memory-query lots --out bad.png", cwd);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_EQ(bad.err_lines(), 1) << bad.err;
+  EXPECT_NE(bad.err.find("--gpu-memory-query"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(cwd + "/bad.png"));
+}
+
 TEST(Cli, BenchHelp) {
   const Outcome r = lamina("bench --help");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -70,6 +70,19 @@ inline Image render_gl(Context& context, const Volume& volume, const TransferFun
   return render_gl_mode(RenderMode::slice3d, context, volume, tf, camera, params, stats);
 }
 
+// The engine as it is usually shown: air clear, the cast block translucent,
+// the densest metal brighter and denser (a smooth ramp, no needle peaks).
+inline TransferFunction engine_tf() {
+  TransferFunction tf;
+  tf.name = "engine";
+  tf.colors = {ColorPoint{0, {0.0, 0.0, 0.0}}, ColorPoint{80, {0.55, 0.35, 0.2}},
+               ColorPoint{150, {0.85, 0.75, 0.6}}, ColorPoint{255, {1.0, 1.0, 1.0}}};
+  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{70, 0.0}, OpacityPoint{120, 0.06}, OpacityPoint{200, 0.2},
+                  OpacityPoint{255, 0.4}};
+  tf.opacity_unit_distance = 1.0;
+  return tf;
+}
+
 // A transfer function of constant colour and constant opacity `alpha` per `unit_distance`.
 inline TransferFunction constant_tf(const glm::dvec3& rgb, double alpha, double unit_distance, double lo = -1e6,
                                     double hi = 1e6) {

@@ -23,19 +23,6 @@ struct Case {
   double rmse_at_2;       // bound at 2 slices per voxel; 0: only the trend is asserted
 };
 
-// The engine as it is usually shown: air clear, the cast block translucent,
-// the densest metal brighter and denser (a smooth ramp, no needle peaks).
-TransferFunction engine_tf() {
-  TransferFunction tf;
-  tf.name = "engine";
-  tf.colors = {ColorPoint{0, {0.0, 0.0, 0.0}}, ColorPoint{80, {0.55, 0.35, 0.2}},
-               ColorPoint{150, {0.85, 0.75, 0.6}}, ColorPoint{255, {1.0, 1.0, 1.0}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{70, 0.0}, OpacityPoint{120, 0.06}, OpacityPoint{200, 0.2},
-                  OpacityPoint{255, 0.4}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
-}
-
 class CtTest : public ::testing::TestWithParam<Case> {};
 
 // RMSE against the reference at 0.5, 1, 2, 4 and 8 slices per voxel.
@@ -43,7 +30,7 @@ TEST_P(CtTest, ConvergesToTheReference) {
   const Case c = GetParam();
   LAMINA_REQUIRE_SHARED(path, c.file);
   const Volume volume = read_volume(path);
-  const TransferFunction tf = std::string(c.preset) == "engine" ? engine_tf() : *make_preset(c.preset, volume);
+  const TransferFunction tf = std::string(c.preset) == "engine" ? test::engine_tf() : *make_preset(c.preset, volume);
   CameraParams cp;
   cp.azimuth = c.azimuth;
   cp.elevation = c.elevation;

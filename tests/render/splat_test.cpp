@@ -181,17 +181,6 @@ INSTANTIATE_TEST_SUITE_P(Views, SplatBoxTest,
                                            BoxView{"perspective_close", -60, 35, true, 1.6}),
                          [](const auto& info) { return std::string(info.param.name); });
 
-TransferFunction engine_tf() {
-  TransferFunction tf;
-  tf.name = "engine";
-  tf.colors = {ColorPoint{0, {0.0, 0.0, 0.0}}, ColorPoint{80, {0.55, 0.35, 0.2}},
-               ColorPoint{150, {0.85, 0.75, 0.6}}, ColorPoint{255, {1.0, 1.0, 1.0}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{70, 0.0}, OpacityPoint{120, 0.06}, OpacityPoint{200, 0.2},
-                  OpacityPoint{255, 0.4}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
-}
-
 // Real CT against the reference, at the default 2 sheets per voxel. With
 // sheet buffers the sheets are the reference's own field, classified after
 // reconstruction, so the error is that of the Hermite slabs between the
@@ -215,7 +204,7 @@ TEST(Splat, CtMatchesTheReference) {
     const std::string path = test::shared_data(k.file);
     if (path.empty()) GTEST_SKIP() << k.file << " is absent";
     const Volume volume = read_volume(path);
-    const TransferFunction tf = std::string(k.name) == "head" ? *make_preset("ct-skin-bone", volume) : engine_tf();
+    const TransferFunction tf = std::string(k.name) == "head" ? *make_preset("ct-skin-bone", volume) : test::engine_tf();
     const Camera camera = test::view_camera(volume, k.azimuth, k.elevation, 96);
     const Image reference = render_reference(volume, tf, camera);
     const std::string dir = test::scratch_dir(std::string("splat-") + k.name);

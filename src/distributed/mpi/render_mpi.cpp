@@ -381,6 +381,7 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
       return r;
     }
     auto context = create_offscreen_context(backend);
+    context->set_paths(cli::scene_gl_paths(scene));
     Slice3dRenderer renderer(*context, slice3d_options);
     renderer.share_volume_part({geometry, part, part_region.first, ranges});
     renderer.set_transfer_function(tf);
