@@ -73,9 +73,10 @@ TEST_P(DesktopGpu, MatchesTheReferenceInOneTextureAndPaged) {
   LAMINA_REQUIRE_SHARED(path, c.file);
   const Volume volume = read_volume(path);
   const TransferFunction tf = std::string(c.preset) == "engine" ? test::engine_tf() : *make_preset(c.preset, volume);
+  Context& context = test::shared_context(Backend::egl);
+  LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(context);
   const Camera camera = test::view_camera(volume, c.azimuth, c.elevation, c.size);
   const Image reference = render_reference(volume, tf, camera);
-  Context& context = test::shared_context(Backend::egl);
   const int64_t volume_kb = volume.voxel_count() * c.texel_bytes / 1024;
   // Free memory 4x the volume (a budget of 3/4 of it holds it whole), then half of it.
   for (const int64_t free_kb : {4 * volume_kb, volume_kb / 2}) {
