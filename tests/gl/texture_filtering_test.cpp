@@ -1,10 +1,14 @@
-// The driver's trilinear filtering as lamina's shaders meet it: a 3D texture
-// of two texels, 0 and 1 along x, read at 4096 sub-texel positions. The
-// value read is the filter's weight of the second texel; against the exact
-// fraction it shows how many bits of sub-texel weight the driver keeps.
+// The driver's texture filtering as lamina's shaders meet it (docs/portable-gl.md):
+// a texture that steps from 0 to 1 between two texels, read at 4096
+// sub-texel positions, where the value read is the filter's weight of the
+// second texel and shows how many bits of sub-texel weight the driver keeps
+// (llvmpipe: 8 for R8, floats otherwise; softpipe: floats); and a constant
+// 3D texture, which must read its constant everywhere.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <string>
 #include <iostream>
 #include <set>
 #include <vector>
@@ -19,18 +23,39 @@
 namespace lamina {
 namespace {
 
+// Draws `fragment` (u_volume on texture unit 0, the texture bound there)
+// over a 64 x 64 RGBA32F target, `set_uniforms` given the program, and reads
+// the target back.
+std::vector<float> draw_probe(const std::string& fragment_source, const std::function<void(GLuint)>& set_uniforms) {
+  constexpr int kN = 64;
+  Texture color = create_texture();
+  glBindTexture(GL_TEXTURE_2D, color.id());
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, kN, kN, 0, GL_RGBA, GL_FLOAT, nullptr);
+  const Framebuffer framebuffer = create_framebuffer(color, "texture probe");
+  glViewport(0, 0, kN, kN);
+  const Shader vertex = compile_shader(GL_VERTEX_SHADER, "fullscreen.vert.glsl", shader_source("fullscreen.vert.glsl"));
+  const Shader fragment = compile_shader(GL_FRAGMENT_SHADER, "texture_probe.frag", fragment_source);
+  const Program program = link_program(vertex, fragment, "texture probe");
+  const VertexArray none = create_vertex_array();
+  glUseProgram(program.id());
+  glUniform1i(glGetUniformLocation(program.id(), "u_volume"), 0);
+  set_uniforms(program.id());
+  glBindVertexArray(none.id());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  std::vector<float> pixels(size_t(kN * kN * 4));
+  glReadPixels(0, 0, kN, kN, GL_RGBA, GL_FLOAT, pixels.data());
+  check_gl("probing a texture");
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  return pixels;
+}
+
 struct FilterProbe {
   double worst = 0;   // largest |weight - fraction|
   int levels = 0;     // distinct weights seen
 };
 
+// One position a pixel: fraction (y * 64 + x) / 4096.
 FilterProbe probe_filter(GLenum target, GLenum internal_format, GLenum type, int width, int edge) {
-  constexpr int kW = 64, kH = 64;  // one position a pixel: fraction (y * 64 + x) / 4096
-  Texture color = create_texture();
-  glBindTexture(GL_TEXTURE_2D, color.id());
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, kW, kH, 0, GL_RGBA, GL_FLOAT, nullptr);
-  const Framebuffer framebuffer = create_framebuffer(color, "filter probe");
-  glViewport(0, 0, kW, kH);
   // Texels 0 but for 1 from texel `edge` on: the filter between texels
   // edge - 1 and edge reads the second's weight.
   Texture volume = create_texture();
@@ -50,10 +75,9 @@ FilterProbe probe_filter(GLenum target, GLenum internal_format, GLenum type, int
   const GLenum format = type == GL_FLOAT ? GL_RGBA : GL_RED;
   if (target == GL_TEXTURE_1D) glTexImage1D(target, 0, GLint(internal_format), width, 0, format, type, data);
   else glTexImage3D(target, 0, GLint(internal_format), width, 1, 1, 0, format, type, data);
-  const Shader vertex = compile_shader(GL_VERTEX_SHADER, "fullscreen.vert.glsl", shader_source("fullscreen.vert.glsl"));
   const std::string sampler = target == GL_TEXTURE_1D ? "sampler1D" : "sampler3D";
   const std::string point = target == GL_TEXTURE_1D ? "x" : "vec3(x, 0.5, 0.5)";
-  const Shader fragment = compile_shader(GL_FRAGMENT_SHADER, "filter_probe.frag", "#version 330 core\nuniform " + sampler + R"( u_volume;
+  const std::vector<float> pixels = draw_probe("#version 330 core\nuniform " + sampler + R"( u_volume;
 uniform float u_width;
 uniform float u_edge;
 out vec4 c;
@@ -62,19 +86,11 @@ void main() {
   // The point a fraction f from the centre of texel edge - 1 to the next.
   float x = (u_edge - 0.5 + f) / u_width;
   c = vec4(texture(u_volume, )" + point + R"().r, f, 0.0, 1.0);
-})");
-  const Program program = link_program(vertex, fragment, "filter probe");
-  const VertexArray none = create_vertex_array();
-  glUseProgram(program.id());
-  glUniform1i(glGetUniformLocation(program.id(), "u_volume"), 0);
-  glUniform1f(glGetUniformLocation(program.id(), "u_width"), float(width));
-  glUniform1f(glGetUniformLocation(program.id(), "u_edge"), float(edge));
-  glBindVertexArray(none.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  std::vector<float> pixels(size_t(kW * kH * 4));
-  glReadPixels(0, 0, kW, kH, GL_RGBA, GL_FLOAT, pixels.data());
-  check_gl("probing the texture filter");
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+})",
+                                                 [&](GLuint program) {
+                                                   glUniform1f(glGetUniformLocation(program, "u_width"), float(width));
+                                                   glUniform1f(glGetUniformLocation(program, "u_edge"), float(edge));
+                                                 });
   FilterProbe probe;
   std::set<float> weights;
   for (size_t i = 0; i < pixels.size(); i += 4) {
@@ -120,12 +136,6 @@ struct ConstantProbe {
 };
 
 ConstantProbe probe_constant(GLenum internal_format, GLenum type, glm::ivec3 size, float x0) {
-  constexpr int kN = 64;
-  Texture color = create_texture();
-  glBindTexture(GL_TEXTURE_2D, color.id());
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, kN, kN, 0, GL_RGBA, GL_FLOAT, nullptr);
-  const Framebuffer framebuffer = create_framebuffer(color, "constant probe");
-  glViewport(0, 0, kN, kN);
   Texture volume = create_texture();
   glBindTexture(GL_TEXTURE_3D, volume.id());
   set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
@@ -135,8 +145,7 @@ ConstantProbe probe_constant(GLenum internal_format, GLenum type, glm::ivec3 siz
   std::vector<uint16_t> u16(n, 65535);
   glTexImage3D(GL_TEXTURE_3D, 0, GLint(internal_format), size.x, size.y, size.z, 0, GL_RED, type,
                type == GL_UNSIGNED_BYTE ? static_cast<const void*>(u8.data()) : u16.data());
-  const Shader vertex = compile_shader(GL_VERTEX_SHADER, "fullscreen.vert.glsl", shader_source("fullscreen.vert.glsl"));
-  const Shader fragment = compile_shader(GL_FRAGMENT_SHADER, "constant_probe.frag", R"(#version 330 core
+  const std::vector<float> pixels = draw_probe(R"(#version 330 core
 uniform sampler3D u_volume;
 uniform vec3 u_size;
 uniform float u_x0;
@@ -146,19 +155,12 @@ void main() {
   float x = u_x0 + floor(gl_FragCoord.x) * 0.25 + floor(gl_FragCoord.y) * (0.25 / 64.0);
   vec3 t = vec3(x, floor(gl_FragCoord.y) + 0.5, u_size.z * 0.5) / u_size;
   c = vec4(texture(u_volume, t).r, x, 0.0, 1.0);
-})");
-  const Program program = link_program(vertex, fragment, "constant probe");
-  const VertexArray none = create_vertex_array();
-  glUseProgram(program.id());
-  glUniform1i(glGetUniformLocation(program.id(), "u_volume"), 0);
-  glUniform3f(glGetUniformLocation(program.id(), "u_size"), float(size.x), float(size.y), float(size.z));
-  glUniform1f(glGetUniformLocation(program.id(), "u_x0"), x0);
-  glBindVertexArray(none.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  std::vector<float> pixels(size_t(kN * kN * 4));
-  glReadPixels(0, 0, kN, kN, GL_RGBA, GL_FLOAT, pixels.data());
-  check_gl("probing a constant texture");
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+})",
+                                                 [&](GLuint program) {
+                                                   glUniform3f(glGetUniformLocation(program, "u_size"), float(size.x),
+                                                               float(size.y), float(size.z));
+                                                   glUniform1f(glGetUniformLocation(program, "u_x0"), x0);
+                                                 });
   ConstantProbe probe;
   for (size_t i = 0; i < pixels.size(); i += 4) {
     probe.lo = std::min(probe.lo, pixels[i]);
@@ -180,6 +182,7 @@ TEST(TextureFiltering, AConstantTextureReadsItsConstant) {
       std::cout << context->gl_renderer() << " " << name << " " << size.x << "x" << size.y << "x" << size.z
                 << ": values read " << p.lo << " to " << p.hi << ", " << p.wrong << " of 4096 wrong, the first at texel x "
                 << p.first_wrong_x << "\n";
+      EXPECT_EQ(p.wrong, 0) << name << " " << size.x << "x" << size.y << "x" << size.z;
     }
   }
 }

@@ -70,7 +70,7 @@ class DesktopGpu : public ::testing::TestWithParam<GpuCase> {};
 
 TEST_P(DesktopGpu, MatchesTheReferenceInOneTextureAndPaged) {
   const GpuCase c = GetParam();
-  LAMINA_REQUIRE_SHARED(path, c.file);
+  const std::string path = test::data_file(c.file);
   const Volume volume = read_volume(path);
   const TransferFunction tf = std::string(c.preset) == "engine" ? test::engine_tf() : *make_preset(c.preset, volume);
   Context& context = test::shared_context(Backend::egl);
