@@ -1,12 +1,12 @@
-#include "gl/context.h"
+#include "lamina/gl/context.h"
 
 #include <glad/gl.h>
 
 #include <cstdint>
 #include <cstdlib>
 
-#include "common/error.h"
-#include "gl/resources.h"
+#include "lamina/common/error.h"
+#include "lamina/gl/resources.h"
 
 namespace lamina {
 

@@ -1,10 +1,10 @@
-#include "render/transfer_texture.h"
+#include "lamina/render/transfer_texture.h"
 
 #include <algorithm>
 #include <string>
 
-#include "common/error.h"
-#include "render/uniforms.h"
+#include "lamina/common/error.h"
+#include "lamina/render/uniforms.h"
 
 namespace lamina {
 

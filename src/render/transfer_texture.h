@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "gl/context.h"
-#include "gl/resources.h"
-#include "transfer/transfer_table.h"
+#include "lamina/gl/context.h"
+#include "lamina/gl/resources.h"
+#include "lamina/transfer/transfer_table.h"
 
 namespace lamina {
 

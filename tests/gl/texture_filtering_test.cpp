@@ -16,9 +16,9 @@
 #include <glm/vec3.hpp>
 #include <utility>
 
-#include "gl/context.h"
-#include "gl/resources.h"
-#include "gl/shaders.h"
+#include "lamina/gl/context.h"
+#include "lamina/gl/resources.h"
+#include "lamina/gl/shaders.h"
 
 namespace lamina {
 namespace {

@@ -6,14 +6,14 @@
 // does not, each against the reference within slice3d's bound.
 #include <gtest/gtest.h>
 
-#include "common/error.h"
-#include "reference/reference.h"
-#include "render/page_pool.h"
+#include "lamina/common/error.h"
+#include "lamina/reference/reference.h"
+#include "lamina/render/page_pool.h"
 #include "render/render_test_support.h"
-#include "render/slice3d.h"
+#include "lamina/render/slice3d/renderer.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
-#include "volume/readers.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {

@@ -2,8 +2,8 @@
 // ParaView presets' own Step maps in paraview_presets_test.cpp).
 #pragma once
 
-#include "transfer/transfer_function.h"
-#include "volume/volume.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/volume.h"
 
 namespace lamina::test {
 

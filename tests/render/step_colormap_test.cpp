@@ -10,12 +10,12 @@
 
 #include <cstring>
 
-#include "reference/reference.h"
+#include "lamina/reference/reference.h"
 #include "render/render_test_support.h"
 #include "render/step_colormap.h"
 #include "support/test_support.h"
-#include "transfer/transfer_function.h"
-#include "transfer/transfer_table.h"
+#include "lamina/transfer/transfer_function.h"
+#include "lamina/transfer/transfer_table.h"
 
 namespace lamina {
 
