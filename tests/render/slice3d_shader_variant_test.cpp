@@ -13,10 +13,10 @@ TEST(Slice3dShaderVariant, TheDefaultIsThePlainShader) { EXPECT_EQ(slice3d_shade
 TEST(Slice3dShaderVariant, EveryOptionIsOneDefineInTheTablesOrder) {
   Slice3dShaderVariant all;
   all.mip = all.shading = all.preintegrated = all.count_samples = all.quantise = all.part = all.terminate = true;
-  all.fetch_termination = all.corrected_table = all.trim_empty = all.trim_cells = true;
+  all.fetch_termination = all.corrected_table = all.trim_empty = all.trim_cells = all.table_jumps = true;
   EXPECT_EQ(slice3d_shader_defines(all),
             (Defines{"MIP", "SHADING", "PREINTEGRATED", "COUNT_SAMPLES", "QUANTISE", "PART", "TERMINATE",
-                     "FETCH_TERMINATION", "CORRECTED_TABLE", "TRIM_EMPTY", "TRIM_CELLS"}));
+                     "FETCH_TERMINATION", "CORRECTED_TABLE", "TRIM_EMPTY", "TRIM_CELLS", "TABLE_JUMPS"}));
   Slice3dShaderVariant shaded;
   shaded.shading = shaded.terminate = true;
   EXPECT_EQ(slice3d_shader_defines(shaded), (Defines{"SHADING", "TERMINATE"}));
