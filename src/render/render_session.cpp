@@ -114,9 +114,10 @@ Frame render_shear_warp_frame(const std::shared_ptr<const Volume>& volume, const
   return frame;
 }
 
-RenderSession::RenderSession(std::optional<Backend> backend) {
+RenderSession::RenderSession(std::optional<Backend> backend, const GlPaths& paths) {
   std::lock_guard lock(gl_mutex());
   context_ = create_offscreen_context(backend);
+  context_->set_paths(paths);
   context_->release_current();
 }
 

@@ -181,17 +181,6 @@ INSTANTIATE_TEST_SUITE_P(Views, SplatBoxTest,
                                            BoxView{"perspective_close", -60, 35, true, 1.6}),
                          [](const auto& info) { return std::string(info.param.name); });
 
-TransferFunction engine_tf() {
-  TransferFunction tf;
-  tf.name = "engine";
-  tf.colors = {ColorPoint{0, {0.0, 0.0, 0.0}}, ColorPoint{80, {0.55, 0.35, 0.2}},
-               ColorPoint{150, {0.85, 0.75, 0.6}}, ColorPoint{255, {1.0, 1.0, 1.0}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{70, 0.0}, OpacityPoint{120, 0.06}, OpacityPoint{200, 0.2},
-                  OpacityPoint{255, 0.4}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
-}
-
 // Real CT against the reference, at the default 2 sheets per voxel. With
 // sheet buffers the sheets are the reference's own field, classified after
 // reconstruction, so the error is that of the Hermite slabs between the
@@ -214,7 +203,7 @@ TEST(Splat, CtMatchesTheReference) {
                         Case{"engine", "ct_engine_256x256x128_u8.vti", -35, 25, 1e-3, 0.015}}) {
     const std::string path = test::data_file(k.file);
     const Volume volume = read_volume(path);
-    const TransferFunction tf = std::string(k.name) == "head" ? *make_preset("ct-skin-bone", volume) : engine_tf();
+    const TransferFunction tf = std::string(k.name) == "head" ? *make_preset("ct-skin-bone", volume) : test::engine_tf();
     const Camera camera = test::view_camera(volume, k.azimuth, k.elevation, 96);
     const Image reference = render_reference(volume, tf, camera);
     const std::string dir = test::scratch_dir(std::string("splat-") + k.name);
@@ -325,7 +314,7 @@ TEST(Splat, OnlyNeededVoxelsAreSplatted) {
       renderer.set_transfer_function(tf);
       const TransferTable table = make_transfer_table(tf, volume);
       int64_t visible = 0;
-      for (float v : values) visible += classify(table, v).w > 0;
+      for (float v : values) visible += table_entry(table, v).w > 0;
       const int64_t needed = sheets ? blocks_of_visible_cells(volume, values, table) : visible;
       const FrameStats stats = renderer.draw(test::view_camera(volume, 20, 10, 48), splat_params());
       std::cout << (sheets ? "sheets" : "no sheets") << ", opacity from " << from << ": " << stats.splats << " of "

@@ -130,7 +130,7 @@ void Slice3dRenderer::draw_run(const FramePlan& plan, const RenderParams& params
 void Slice3dRenderer::finish_compositing(const FramePlan& plan, const RenderParams& params, FrameStats& stats) {
   if (params.mip) {
     target_.begin_frame(context_.capabilities(), plan.width, plan.height, params.framebuffer);
-    draw_mip_resolve(programs_.get({"fullscreen.vert.glsl", "mip_resolve.frag.glsl", {}}), maximum_.color_texture(),
+    draw_mip_resolve(programs_.get({"fullscreen.vert.glsl", "mip_resolve.frag.glsl", transfer_.shader_defines()}), maximum_.color_texture(),
                      transfer_, no_vertices_);
     ++stats.draw_calls;
   }

@@ -75,8 +75,9 @@ Slice3dRenderer::FramePlan Slice3dRenderer::plan_frame(const Camera& world_camer
 
 // Orthographic frames composite their interior samples from the table
 // corrected for d; a perspective ray's stretch d / cos(theta) varies per pixel.
-bool Slice3dRenderer::uses_corrected_table(const FramePlan& plan, const RenderParams& params) {
-  return !plan.frame.camera.perspective && !params.mip && !params.preintegrated;
+// The refined table is read nearest, which would move a jump (transfer_table.h).
+bool Slice3dRenderer::uses_corrected_table(const FramePlan& plan, const RenderParams& params) const {
+  return !plan.frame.camera.perspective && !params.mip && !params.preintegrated && !transfer_.has_jumps();
 }
 
 }  // namespace lamina

@@ -37,6 +37,7 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   variant.trim_empty = trims() && plan.skip;
   variant.trim_cells = variant.trim_empty && trims_cells(plan, params);
   variant.ray_end = params.ray_end_texture != 0 && !params.mip;
+  variant.table_jumps = transfer_.has_jumps();
   if (!pool_) variant.texel_axes = volume_texture_->axes;
   const bool part = variant.part, terminate = variant.terminate, corrected = variant.corrected_table;
   const bool trim = variant.trim_empty, trim_cells = variant.trim_cells;
@@ -74,14 +75,12 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   set_uniform(p, "u_table_map", transfer_.coordinate_map());
   if (terminate) set_uniform(p, "u_terminal_opacity", float(1.0 - kTerminationEpsilon));
   set_uniform(p, "u_volume", 0);
-  set_uniform(p, "u_transfer", 1);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_3D, pool_ ? pool_->values().id() : volume_texture_->texture.id());
   // Labels are sampled from the nearest voxel, so two labels never blend
   // into a value between them (the reference does the same).
   set_texture_sampling(GL_TEXTURE_3D, transfer_.transfer_function().categorical ? GL_NEAREST : GL_LINEAR);
-  glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_1D, transfer_.texture());
+  transfer_.bind(p, 1);
   if (params.shading) {
     const ShadingParams& s = params.shading_params;
     set_uniform(p, "u_inverse_2h", 0.5 / volume_.spacing);

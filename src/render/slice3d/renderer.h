@@ -185,7 +185,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   glm::ivec3 texture_dims() const;
   bool fits_one_texture(int64_t budget) const;
   void update_preintegration(double sample_distance);
-  static bool uses_corrected_table(const FramePlan& plan, const RenderParams& params);
+  bool uses_corrected_table(const FramePlan& plan, const RenderParams& params) const;
   void update_corrected_table(double sample_distance);
   // Which bricks the transfer function leaves non-empty; a pre-integrated
   // slab also reaches the neighbours at offsets [reach_lo, reach_hi].
