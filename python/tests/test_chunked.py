@@ -23,10 +23,10 @@ def test_read_volume_reads_ome_zarr_levels_channels_and_times(tmp_path):
                                                         {"type": "translation", "translation": [0, 0, 5, 6, 7]}]}
         for n in range(2)]}]
     v = lamina.read_volume(path, time=1, channel=2)
-    assert np.array_equal(v.voxels, data[1, 2])
+    assert np.array_equal(v.array, data[1, 2])
     assert tuple(v.spacing) == (1.0, 2.0, 3.0)
     coarse = lamina.read_volume(path, level=1, channel=1)
-    assert np.array_equal(coarse.voxels, data[0, 1, ::2, ::2, ::2])
+    assert np.array_equal(coarse.array, data[0, 1, ::2, ::2, ::2])
     with pytest.raises(lamina.Error, match="--channel 3"):
         lamina.read_volume(path, channel=3)
 
@@ -38,7 +38,7 @@ def test_read_volume_reads_hdf5_datasets(tmp_path):
         d = f.create_dataset("fields/density", data=data, chunks=(4, 4, 4), compression="gzip", shuffle=True)
         d.attrs["spacing"] = [3.0, 2.0, 1.0]
     v = lamina.read_volume(path + ":/fields/density")
-    assert np.array_equal(v.voxels, data)
+    assert np.array_equal(v.array, data)
     assert tuple(v.spacing) == (1.0, 2.0, 3.0)
     with pytest.raises(lamina.Error, match="no dataset"):
         lamina.read_volume(path + ":/nothing")
@@ -55,6 +55,6 @@ def test_convert_writes_ome_zarr_zarr_python_reads(tmp_path):
     assert np.array_equal(zarr.open_array(out + "/0", mode="r")[:], data)
     attrs = json.load(open(out + "/.zattrs"))
     assert [d["path"] for d in attrs["multiscales"][0]["datasets"]] == ["0", "1"]
-    assert np.array_equal(lamina.read_volume(out).voxels, data)
+    assert np.array_equal(lamina.read_volume(out).array, data)
     with pytest.raises(lamina.Error, match="exists"):
         lamina.convert(source, out)
