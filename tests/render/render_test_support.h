@@ -12,6 +12,7 @@
 #include "lamina/image/image.h"
 #include "lamina/render/renderer.h"
 #include "support/analytic_box.h"
+#include "support/view_camera.h"
 #include "lamina/volume/phantoms.h"
 #include "lamina/volume/volume.h"
 
@@ -41,18 +42,6 @@ inline bool skip_slice3d_accuracy_on_softpipe(const Context& context) {
   if (::lamina::test::skip_slice3d_accuracy_on_softpipe(context))                                         \
   GTEST_SKIP() << "softpipe: slice3d loses or gains whole pixel columns of samples near texel x = 32k "  \
                   "(a defect of slice3d on softpipe, docs/portable-gl.md); its bounds hold on llvmpipe"
-
-// A square image of `size` pixels looking at the volume per SPEC 4.
-inline Camera view_camera(const Volume& volume, double azimuth, double elevation, int size, bool perspective = false,
-                          double zoom = 1) {
-  CameraParams cp;
-  cp.azimuth = azimuth;
-  cp.elevation = elevation;
-  cp.perspective = perspective;
-  cp.zoom = zoom;
-  cp.width = cp.height = size;
-  return make_volume_camera(volume, cp);
-}
 
 // The four ways slice3d composites a ray, for tests that must hold in each.
 struct CompositingMode {

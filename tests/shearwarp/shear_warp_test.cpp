@@ -13,22 +13,14 @@
 #include "lamina/shearwarp/shear_warp.h"
 #include "support/analytic_box.h"
 #include "support/test_support.h"
+#include "support/view_camera.h"
 #include "lamina/volume/phantoms.h"
 #include "lamina/volume/readers.h"
 
 namespace lamina {
 namespace {
 
-Camera view_camera(const Volume& volume, double azimuth, double elevation, int size, bool perspective = false,
-                   double zoom = 1) {
-  CameraParams cp;
-  cp.azimuth = azimuth;
-  cp.elevation = elevation;
-  cp.perspective = perspective;
-  cp.zoom = zoom;
-  cp.width = cp.height = size;
-  return make_volume_camera(volume, cp);
-}
+using test::view_camera;
 
 Image shear_warp(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf, const Camera& camera,
                  const ShearWarpParams& params = {}, ShearWarpStats* stats = nullptr) {
