@@ -12,7 +12,7 @@ rounds=${2:-7}
 plugin=$build/lib/paraview-plugins/LaminaPlugin/LaminaPlugin.so
 [ -f "$plugin" ] || { echo "paraview_bench: no plugin at $plugin (build with -DLAMINA_PARAVIEW=ON)" >&2; exit 1; }
 volume=$root/data/ct_engine_256x256x128_u8.vti
-[ -f "$volume" ] || volume=$root/../shared/data/ct_engine_256x256x128_u8.vti
+[ -f "$volume" ] || { echo "paraview_bench: $volume: no such file" >&2; exit 1; }
 out=$build/paraview_bench
 mkdir -p "$out"
 "$root/plugins/paraview/pvbatch_xvfb.sh" "$out" "$root/plugins/paraview/bench/paraview_bench.py" \

@@ -10,7 +10,7 @@ build=$(cd "$1" && pwd)
 png=$2
 export LAMINA_PLUGIN=$build/lib/paraview-plugins/LaminaPlugin/LaminaPlugin.so
 export LAMINA_VOLUME=$root/data/ct_engine_256x256x128_u8.vti
-[ -f "$LAMINA_VOLUME" ] || LAMINA_VOLUME=$root/../shared/data/ct_engine_256x256x128_u8.vti
+[ -f "$LAMINA_VOLUME" ] || { echo "gui_screenshot: $LAMINA_VOLUME: no such file" >&2; exit 1; }
 private=${LAMINA_PARAVIEW_PYTHON:-/opt/lamina/paraview-python}
 [ -d "$private/paraview" ] && export PYTHONPATH="$private${PYTHONPATH:+:$PYTHONPATH}"
 work=$(mktemp -d)
