@@ -54,6 +54,19 @@ void upload_with_progress(VolumeRenderer& renderer, const Camera& camera, const 
   }
 }
 
+// Runs `draw_one` `frames` times (each a whole frame, GL finished), and
+// summarises the frames' wall times.
+template <class DrawOne>
+TimeSummary time_frames(int frames, DrawOne draw_one) {
+  std::vector<double> ms;
+  for (int f = 0; f < frames; ++f) {
+    const auto start = std::chrono::steady_clock::now();
+    draw_one();
+    ms.push_back(milliseconds_since(start));
+  }
+  return summarize_times(std::move(ms));
+}
+
 }  // namespace
 
 void check_frame_params(const FrameParams& p) {
@@ -78,13 +91,7 @@ Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, c
   ref.step = params.render.sample_distance;
   Frame frame;
   frame.mode = RenderMode::reference;
-  std::vector<double> ms;
-  for (int f = 0; f < params.frames; ++f) {
-    const auto start = std::chrono::steady_clock::now();
-    frame.image = render_reference(volume, tf, camera, ref);
-    ms.push_back(milliseconds_since(start));
-  }
-  frame.frame_ms = summarize_times(std::move(ms));
+  frame.frame_ms = time_frames(params.frames, [&] { frame.image = render_reference(volume, tf, camera, ref); });
   frame.stats.sample_distance = ref.step > 0 ? ref.step : reference_step(volume, tf);
   check_finite(frame);
   return frame;
@@ -102,13 +109,7 @@ Frame render_shear_warp_frame(const std::shared_ptr<const Volume>& volume, const
   const ShearWarpParams sp = shear_warp_params(params.render);
   Frame frame;
   frame.mode = RenderMode::shear_warp;
-  std::vector<double> ms;
-  for (int f = 0; f < params.frames; ++f) {
-    const auto start = std::chrono::steady_clock::now();
-    frame.image = renderer.render(camera, sp);
-    ms.push_back(milliseconds_since(start));
-  }
-  frame.frame_ms = summarize_times(std::move(ms));
+  frame.frame_ms = time_frames(params.frames, [&] { frame.image = renderer.render(camera, sp); });
   frame.stats = frame_stats(renderer.stats());
   check_finite(frame);
   return frame;
@@ -176,14 +177,10 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
   if (!renderer) renderer = make_shared_renderer(frame.mode, *context_, volume, params.progress);
   renderer->set_transfer_function(tf);
   if (params.progress) upload_with_progress(*renderer, camera, params);
-  std::vector<double> ms;
-  for (int f = 0; f < params.frames; ++f) {
-    const auto start = std::chrono::steady_clock::now();
+  frame.frame_ms = time_frames(params.frames, [&] {
     frame.stats = renderer->draw(camera, params.render);
     context_->finish();
-    ms.push_back(milliseconds_since(start));
-  }
-  frame.frame_ms = summarize_times(std::move(ms));
+  });
   frame.image = renderer->read_image();
   check_finite(frame);
   return frame;
