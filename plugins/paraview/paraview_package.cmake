@@ -6,7 +6,8 @@
 #   python3-vtk9, which the rest of lamina's tests use, and the package's
 #   targets files fail on the first file absent. The plugin needs none of
 #   them: the copy made here has no such existence check, and its import
-#   prefix is fixed to where the package was found.
+#   prefixes (the targets' and configure_package_config_file's) are fixed to
+#   where the package was found, wherever the build folder lies.
 # - it names each module's wrapping hierarchy (the classes and their
 #   superclasses, which the client-server wrapping of the plugin's classes
 #   reads), and Debian ships none of them. ParaView's own plugins, built with
@@ -31,6 +32,10 @@ foreach(file IN LISTS package_files)
   file(READ "${file}" text)
   string(REPLACE "\${_IMPORT_PREFIX}" "${prefix}" text "${text}")
   string(REPLACE "if(NOT EXISTS \"\${_cmake_file}\")" "if(FALSE)" text "${text}")
+  # configure_package_config_file's prefix, counted up from the file's folder,
+  # would land wherever the build folder is: it is the package's prefix too.
+  string(REGEX REPLACE "get_filename_component\\(PACKAGE_PREFIX_DIR \"[$]{CMAKE_CURRENT_LIST_DIR}/[./]*\" ABSOLUTE\\)"
+         "set(PACKAGE_PREFIX_DIR \"${prefix}\")" text "${text}")
   if(file MATCHES "-prefix\\.cmake$")
     set(text "set(_vtk_module_import_prefix \"${prefix}\")\n")
   endif()
