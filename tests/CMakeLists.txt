@@ -65,8 +65,8 @@ if(LAMINA_GL AND TARGET lamina)
     set_tests_properties(serve_${t} PROPERTIES LABELS serve TIMEOUT 300
                          ENVIRONMENT "LAMINA_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
-  # It compares frame rates, so it stays out of the sanitizer run with the stress tests.
-  set_tests_properties(serve_fairness PROPERTIES LABELS "serve;stress")
+  # It compares frame rates: it runs alone, and stays out of the sanitizer run with the stress tests.
+  set_tests_properties(serve_fairness PROPERTIES LABELS "serve;stress" RUN_SERIAL TRUE)
 endif()
 
 # lamina-mpi under a real mpirun (-DLAMINA_MPI=ON).
