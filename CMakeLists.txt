@@ -142,7 +142,7 @@ if(LAMINA_GL)
   # Flag parsing and the volume arguments (--raw-*, phantom:NAME): lamina's
   # and lamina-viewer's, compiled once.
   add_library(lamina_cli_options STATIC src/cli/args.cpp src/cli/volume_args.cpp src/cli/transfer_function_args.cpp
-              src/cli/scene_args.cpp)
+              src/cli/scene_args.cpp src/cli/serve_args.cpp)
   target_link_libraries(lamina_cli_options PUBLIC lamina_volume lamina_render)
   # lamina serve (src/serve): civetweb's HTTP and WebSocket, turbojpeg, the
   # page compiled in; its message parser is a library of its own, GL-free (fuzzed).
@@ -151,12 +151,14 @@ if(LAMINA_GL)
   lamina_embed_files(lamina_serve_page ${PROJECT_SOURCE_DIR}/src/serve/page "*.html;*.js;*.css" serve_page_files
                      lamina/serve/page.h EmbeddedFile)
   add_library(lamina_serve STATIC src/serve/jpeg.cpp src/serve/page.cpp src/serve/server.cpp src/serve/slices.cpp
+              src/serve/view_frame.cpp
               src/serve/token.cpp src/serve/volume_store.cpp)
   target_link_libraries(lamina_serve PUBLIC lamina_render lamina_serve_protocol lamina_serve_page civetweb::civetweb
                         PkgConfig::TURBOJPEG)
   file(GLOB cli_sources CONFIGURE_DEPENDS src/cli/*.cpp)
   list(REMOVE_ITEM cli_sources ${PROJECT_SOURCE_DIR}/src/cli/args.cpp ${PROJECT_SOURCE_DIR}/src/cli/volume_args.cpp
-       ${PROJECT_SOURCE_DIR}/src/cli/transfer_function_args.cpp ${PROJECT_SOURCE_DIR}/src/cli/scene_args.cpp)
+       ${PROJECT_SOURCE_DIR}/src/cli/transfer_function_args.cpp ${PROJECT_SOURCE_DIR}/src/cli/scene_args.cpp
+       ${PROJECT_SOURCE_DIR}/src/cli/serve_args.cpp)
   add_executable(lamina ${cli_sources})
   target_link_libraries(lamina PRIVATE lamina_render lamina_bench lamina_cli_options lamina_serve nlohmann_json::nlohmann_json)
   install(TARGETS lamina)

@@ -75,6 +75,11 @@ if(LAMINA_MPI AND TARGET lamina-mpi)
   add_dependencies(test_mpi lamina lamina-mpi)
   target_compile_definitions(test_mpi PRIVATE LAMINA_EXE="$<TARGET_FILE:lamina>"
                              LAMINA_MPI_EXE="$<TARGET_FILE:lamina-mpi>" MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  # lamina-mpi serve on 2 ranks, walked by the serve tests' client.
+  add_test(NAME serve_mpi COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve/mpi_test.py $<TARGET_FILE:lamina>
+           $<TARGET_FILE:lamina-mpi> ${MPIEXEC_EXECUTABLE} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(serve_mpi PROPERTIES LABELS "serve;mpi" TIMEOUT 300
+                       ENVIRONMENT "LAMINA_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
 
 # The installed package: a program outside the tree builds and renders with it.

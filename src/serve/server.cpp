@@ -16,6 +16,7 @@
 
 #include "lamina/common/error.h"
 #include "lamina/image/image.h"
+#include "lamina/render/coarse_render.h"
 #include "lamina/render/frame_quality.h"
 #include "lamina/render/render_session.h"
 #include "lamina/serve/jpeg.h"
@@ -23,6 +24,7 @@
 #include "lamina/serve/protocol.h"
 #include "lamina/serve/slices.h"
 #include "lamina/serve/token.h"
+#include "lamina/serve/view_frame.h"
 
 namespace lamina {
 
@@ -105,6 +107,31 @@ struct Client {
   void send_text(std::string text, std::string key = {}) { send({std::move(text), false, false, std::move(key)}); }
 };
 
+// The default FrameRenderer: one RenderSession, and the volume's coarse
+// level for the budget's coarse rungs (render/coarse_render.h: the same
+// camera, transfer function and sampling rule, so it looks like a blurred
+// copy of the full image).
+class SessionRenderer final : public FrameRenderer {
+ public:
+  SessionRenderer(std::optional<Backend> backend, int texture_budget_mb, const VolumeStore& store)
+      : session_(backend), texture_budget_mb_(texture_budget_mb), store_(store) {}
+
+  Frame render(const ViewState& state, const FrameQuality& quality, const std::shared_ptr<const Volume>& volume,
+               const TransferFunction& tf) override {
+    FrameParams params = view_frame_params(state, *volume, quality);
+    params.render.texture_budget_mb = texture_budget_mb_;
+    if (quality.coarse && params.mode == RenderMode::slice3d && !tf.categorical)
+      if (const std::shared_ptr<const Volume> coarse = store_.coarse(state.volume))
+        return session_.render(coarse, coarse_transfer_function(tf, *volume), params);
+    return session_.render(volume, tf, params);
+  }
+
+ private:
+  RenderSession session_;
+  int texture_budget_mb_ = 0;
+  const VolumeStore& store_;
+};
+
 struct PngJob {
   ViewState state;
   std::promise<std::string> png;
@@ -116,8 +143,8 @@ struct Server::Impl {
   ServeParams params;
   std::string token;
   ServeLimits limits;
-  std::unique_ptr<RenderSession> session;
   std::unique_ptr<VolumeStore> store;
+  std::shared_ptr<FrameRenderer> renderer;
   mg_context* ctx = nullptr;
   int port = 0;
 
@@ -150,21 +177,7 @@ struct Server::Impl {
     wake_renderer();
   }
 
-  // --- Step 1: what a view asks the renderer for.
-  FrameParams frame_params(const ViewState& state, const Volume& volume, const FrameQuality& quality) const {
-    FrameParams p;
-    p.mode = parse_render_mode(state.mode, "mode");
-    p.camera = reduced_camera(state.camera, quality);
-    p.render.shading = state.shading;
-    p.render.mip = state.mip;
-    // 2 samples a voxel is the renderers' own default (sample distance 0), as `lamina render` leaves it.
-    const glm::dvec3 s = volume.spacing;
-    if (state.rate != 2) p.render.sample_distance = std::min({s.x, s.y, s.z}) / state.rate;
-    p.render = reduced_sampling(p.render, volume, quality.sample_factor);
-    check_frame_params(p);
-    return p;
-  }
-
+  // --- Step 1: what a view asks the renderer for (view_frame.h), and its transfer function.
   const TransferFunction& transfer_function(Client& client, const ViewState& state, const Volume& volume) {
     json opacity = json::array();
     for (const OpacityPoint& o : state.opacity) opacity.push_back({o.x, o.alpha});
@@ -206,7 +219,7 @@ struct Server::Impl {
     try {
       const auto start = std::chrono::steady_clock::now();
       const TransferFunction& tf = transfer_function(client, w.state, *w.volume);
-      const Frame frame = session->render(w.volume, tf, frame_params(w.state, *w.volume, w.quality));
+      const Frame frame = renderer->render(w.state, w.quality, w.volume, tf);
       const bool full = w.quality.full();
       JpegParams jpeg;
       jpeg.quality = full ? params.final_jpeg_quality : params.moving_jpeg_quality;
@@ -249,7 +262,7 @@ struct Server::Impl {
       const std::shared_ptr<const Volume> volume = store->volume(job.state.volume);
       if (!volume) throw Error(ErrorKind::bad_input, "volume: still loading");
       const TransferFunction tf = store->transfer_function(job.state.preset, job.state.opacity, *volume);
-      const Frame frame = session->render(volume, tf, frame_params(job.state, *volume, FrameQuality{}));
+      const Frame frame = renderer->render(job.state, FrameQuality{}, volume, tf);
       job.png.set_value(encode_png(frame.image, glm::vec3(job.state.background)));
     } catch (...) {
       job.png.set_exception(std::current_exception());
@@ -361,6 +374,13 @@ struct Server::Impl {
             const std::lock_guard lock(client.mutex);
             client.state = m.state;
             client.seq = m.seq;
+            // The budget's coarse rungs are the volume's coarse level, if the renderer has one.
+            const int coarse = params.renderer ? 1 : store->coarse_factor(m.state.volume);
+            if (client.budget.params().coarse_factor != coarse) {
+              InteractionParams budget = params.budget;
+              budget.coarse_factor = coarse;
+              client.budget = InteractionBudget(budget);
+            }
             client.budget.changed(now_ms(), double(m.state.camera.width) * double(m.state.camera.height));
           }
           wake_renderer();
@@ -554,8 +574,11 @@ Server::Server(const ServeParams& params) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.params = params;
   s.token = make_token();
-  s.session = std::make_unique<RenderSession>(params.backend);
-  s.store = std::make_unique<VolumeStore>(params.volumes, [&s](int index) { s.volume_changed(index); });
+  VolumeStoreParams volumes = params.volumes;
+  volumes.coarse_levels = volumes.coarse_levels && !params.renderer;
+  s.store = std::make_unique<VolumeStore>(volumes, [&s](int index) { s.volume_changed(index); });
+  s.renderer = params.renderer ? params.renderer
+                               : std::make_shared<SessionRenderer>(params.backend, params.texture_budget_mb, *s.store);
   s.limits.max_message_bytes = params.max_message_bytes;
   s.limits.max_image_size = params.max_image_size;
   s.limits.volume_count = s.store->count();

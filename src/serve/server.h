@@ -14,6 +14,11 @@
 // previous frame (at most one frame in flight per client: the latest view
 // wins, nothing queues). Each client's messages are sent by a thread of its
 // own, so a client that reads slowly delays only itself.
+//
+// What draws a frame is a FrameRenderer: by default a RenderSession on the
+// render thread (with the volume's coarse level for the budget's coarse
+// rungs); `lamina-mpi serve` gives one that draws each frame across its
+// ranks and composites them with IceT (distributed/mpi/serve_ranks.h).
 #pragma once
 
 #include <memory>
@@ -22,9 +27,22 @@
 
 #include "lamina/gl/context.h"
 #include "lamina/interaction/interaction_budget.h"
+#include "lamina/render/render_session.h"
+#include "lamina/serve/protocol.h"
 #include "lamina/serve/volume_store.h"
 
 namespace lamina {
+
+// Draws the frames of the server's views, on its render thread only.
+class FrameRenderer {
+ public:
+  virtual ~FrameRenderer() = default;
+  // `state` at `quality` (view_frame.h) of `volume` (the store's volume
+  // state.volume) with `tf`; throws a lamina::Error, which the client gets
+  // as an error frame.
+  virtual Frame render(const ViewState& state, const FrameQuality& quality, const std::shared_ptr<const Volume>& volume,
+                       const TransferFunction& tf) = 0;
+};
 
 struct ServeParams {
   VolumeStoreParams volumes;
@@ -38,6 +56,9 @@ struct ServeParams {
   int moving_jpeg_quality = 75;       // frames below the full image
   int final_jpeg_quality = 95;        // the full image (4:4:4 chroma)
   std::optional<Backend> backend;     // RenderSession's context; none: EGL, else OSMesa
+  int texture_budget_mb = 0;          // texture memory a volume may take (0: the GL limit); beyond it, pages
+  // Draws the frames; none: a RenderSession of `backend` with the volumes' coarse levels.
+  std::shared_ptr<FrameRenderer> renderer;
 };
 
 class Server {

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "lamina/common/error.h"
+#include "lamina/paging/coarse_level.h"
 #include "lamina/volume/phantoms.h"
 
 namespace lamina {
@@ -22,6 +23,11 @@ std::string display_name(const std::string& path) {
 }
 
 }  // namespace
+
+Volume load_served_volume(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& read) {
+  if (path.empty() || path.rfind("phantom:", 0) == 0) return make_phantom(path.empty() ? "marschner-lobb" : path.substr(8));
+  return read_volume(path, raw, read);
+}
 
 VolumeStore::VolumeStore(VolumeStoreParams params, std::function<void(int)> on_change)
     : params_(std::move(params)), on_change_(std::move(on_change)) {
@@ -81,19 +87,21 @@ void VolumeStore::load(Slot& slot) {
     ReadParams read = params_.read;
     read.progress = progress;
     const std::string& path = slot.path;
-    auto volume = std::make_shared<const Volume>(
-        path.empty() || path.rfind("phantom:", 0) == 0
-            ? make_phantom(path.empty() ? "marschner-lobb" : path.substr(8))
-            : read_volume(path, params_.raw, read));
+    auto volume = std::make_shared<const Volume>(load_served_volume(path, params_.raw, read));
     report(index, [](VolumeInfo& info) {
       info.phase = "histogram";
       info.fraction = 0;
     });
     auto histogram = std::make_shared<const Histogram>(make_histogram(*volume));
+    std::shared_ptr<const Volume> coarse;
+    const int factor = params_.coarse_levels ? coarse_level_factor(volume->dims) : 1;
+    if (factor > 1) coarse = std::make_shared<const Volume>(make_coarse_level(*volume, {.factor = factor, .progress = progress}));
     {
       const std::lock_guard lock(slot.mutex);
       slot.volume = volume;
       slot.histogram = histogram;
+      slot.coarse = coarse;
+      slot.coarse_factor = factor;
       slot.info.loaded = true;
       slot.info.phase.clear();
       slot.info.fraction = 1;
@@ -124,6 +132,16 @@ std::shared_ptr<const Volume> VolumeStore::volume(int index) const {
 std::shared_ptr<const Histogram> VolumeStore::histogram(int index) const {
   const std::lock_guard lock(slots_.at(size_t(index))->mutex);
   return slots_[size_t(index)]->histogram;
+}
+
+std::shared_ptr<const Volume> VolumeStore::coarse(int index) const {
+  const std::lock_guard lock(slots_.at(size_t(index))->mutex);
+  return slots_[size_t(index)]->coarse;
+}
+
+int VolumeStore::coarse_factor(int index) const {
+  const std::lock_guard lock(slots_.at(size_t(index))->mutex);
+  return slots_[size_t(index)]->coarse_factor;
 }
 
 TransferFunction VolumeStore::transfer_function(const std::string& name, const std::vector<OpacityPoint>& opacity,

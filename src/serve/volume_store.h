@@ -26,6 +26,9 @@ struct VolumeStoreParams {
   std::optional<RawParams> raw;
   ReadParams read;
   std::vector<std::string> preset_files; // ParaView preset JSON files
+  // A coarse level (paging/coarse_level.h) for volumes above kCoarseLevelMinVoxels,
+  // drawn for the interaction budget's coarse rungs while a view moves.
+  bool coarse_levels = true;
 };
 
 // What a client may know about a volume: its file's name, never the folder.
@@ -41,6 +44,10 @@ struct VolumeInfo {
   ValueRange range;
 };
 
+// A volume argument as `lamina serve` reads it: a file or folder, or
+// phantom:NAME (empty: the Marschner-Lobb phantom).
+Volume load_served_volume(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& read);
+
 class VolumeStore {
  public:
   // `on_change(index)` hears every change of a volume's VolumeInfo (progress,
@@ -55,6 +62,9 @@ class VolumeStore {
   // The loaded volume and its histogram, or null while it loads or after it failed.
   std::shared_ptr<const Volume> volume(int index) const;
   std::shared_ptr<const Histogram> histogram(int index) const;
+  // The loaded volume's coarse level (null: none) and its factor (1: none).
+  std::shared_ptr<const Volume> coarse(int index) const;
+  int coarse_factor(int index) const;
 
   // lamina's preset names, then the preset files' (a name taken already is skipped).
   const std::vector<std::string>& presets() const { return preset_names_; }
@@ -70,6 +80,8 @@ class VolumeStore {
     VolumeInfo info;
     std::shared_ptr<const Volume> volume;
     std::shared_ptr<const Histogram> histogram;
+    std::shared_ptr<const Volume> coarse;
+    int coarse_factor = 1;
   };
   void load_all();
   void load(Slot& slot);

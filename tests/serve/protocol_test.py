@@ -30,7 +30,7 @@ def check(condition, message):
         raise AssertionError(message)
 
 
-def views_match_render(lamina, server, client, spacing):
+def views_match_render(lamina, server, client, spacing, png_tolerance=PNG_TOLERANCE):
     """Views and TF edits: every final frame against `lamina render` with the same parameters."""
     base = {"volume": 0, "width": 200, "height": 160}
     views = [
@@ -58,7 +58,7 @@ def views_match_render(lamina, server, client, spacing):
         png = server.png(state)
         reference = np.clip(lamina_render(lamina, VOLUME, dict(state, spacing=spacing)), 0, 1)
         worst = float(np.max(np.abs(png - reference)))
-        check(worst <= PNG_TOLERANCE, f"PNG of {state}: {worst * 255:.2f} / 255 from --out-float")
+        check(worst <= png_tolerance, f"PNG of {state}: {worst * 255:.2f} / 255 from --out-float")
     print("PNG downloads vs --out-float: within 8-bit rounding")
     return views
 

@@ -24,10 +24,12 @@ PRESETS = os.path.join(SOURCE, "tests", "data", "paraview_sample_presets.json")
 
 
 class Server:
-    """`lamina serve` on 127.0.0.1 and a free port, stopped by stop() (or the with-block)."""
+    """`lamina serve` on 127.0.0.1 and a free port, stopped by stop() (or the with-block).
+    `launcher`: the command before VOLUME... instead of `LAMINA serve` (mpirun ... lamina-mpi serve)."""
 
-    def __init__(self, lamina, volumes, *flags, timeout=60):
-        self.process = subprocess.Popen([lamina, "serve", *volumes, "--port", "0", "--presets", PRESETS, *flags],
+    def __init__(self, lamina, volumes, *flags, timeout=60, launcher=None):
+        command = launcher or [lamina, "serve"]
+        self.process = subprocess.Popen([*command, *volumes, "--port", "0", "--presets", PRESETS, *flags],
                                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         deadline = time.time() + timeout
         line = ""

@@ -133,4 +133,26 @@ Image IcetCompositor::composite_maximum(const Image& colour, const Image& maximu
   return composite(rows_bottom_up(colour), &depth, colour.width, colour.height, covered, stats);
 }
 
+// The pixels the box (volume frame) can cover, with a pixel of margin for
+// the slab polygons' conservative growth; the whole frame when a corner is
+// at or behind a perspective eye.
+PixelRect covered_pixels(const Camera& camera, const Box& box) {
+  const PixelRect all{0, 0, camera.width, camera.height};
+  glm::dvec2 lo(INFINITY), hi(-INFINITY);
+  for (int corner = 0; corner < 8; ++corner) {
+    const glm::dvec3 p((corner & 1) ? box.max.x : box.min.x, (corner & 2) ? box.max.y : box.min.y,
+                       (corner & 4) ? box.max.z : box.min.z);
+    const glm::dvec3 v = p - (camera.perspective ? camera.eye : camera.center);
+    const double depth = camera.perspective ? glm::dot(v, camera.forward) : 1.0;
+    if (depth <= 1e-9) return all;
+    const glm::dvec2 ndc(glm::dot(v, camera.right) / (depth * camera.half_height * camera.aspect()),
+                         glm::dot(v, camera.up) / (depth * camera.half_height));
+    const glm::dvec2 pixel((ndc.x + 1) / 2 * camera.width, (1 - ndc.y) / 2 * camera.height);
+    lo = glm::min(lo, pixel);
+    hi = glm::max(hi, pixel);
+  }
+  return {int(std::floor(lo.x)) - 1, int(std::floor(lo.y)) - 1, int(std::ceil(hi.x)) + 1, int(std::ceil(hi.y)) + 1};
+}
+
+
 }  // namespace lamina

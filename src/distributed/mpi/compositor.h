@@ -20,6 +20,8 @@
 
 #include <vector>
 
+#include "lamina/geometry/box.h"
+#include "lamina/geometry/camera.h"
 #include "lamina/image/image.h"
 
 namespace lamina {
@@ -29,6 +31,11 @@ namespace lamina {
 struct PixelRect {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 };
+
+// The pixels `box` (in the camera's frame) can cover, with a pixel of margin
+// for the slab polygons' conservative growth; the whole frame when a corner
+// is at or behind a perspective eye.
+PixelRect covered_pixels(const Camera& camera, const Box& box);
 
 struct CompositeStats {
   double composite_ms = 0;  // IceT's own compositing time on this rank

@@ -32,8 +32,10 @@
 #include "lamina/cli/args.h"
 #include "lamina/cli/commands.h"
 #include "lamina/cli/scene_args.h"
+#include "lamina/cli/serve_args.h"
 #include "lamina/common/error.h"
 #include "lamina/distributed/decomposition.h"
+#include "lamina/distributed/mpi/agreement.h"
 #include "lamina/distributed/mpi/compositor.h"
 #include "lamina/distributed/volume_parts.h"
 #include "lamina/paging/page_fill.h"
@@ -50,52 +52,6 @@ struct MpiRenderOptions {
   bool no_termination = false;
   int gpu_memory_mb = 0;
 };
-
-struct Ranks {
-  int rank = 0;
-  int size = 1;
-};
-
-// The first failure among the ranks, agreed on by all of them: every rank
-// calls agree() at the same points; a rank that caught an error passes it.
-class Agreement {
- public:
-  explicit Agreement(const Ranks& ranks) : ranks_(ranks) {}
-  // Returns normally when no rank failed; otherwise throws, on every rank,
-  // the failing rank's error prefixed with "rank R: ".
-  void agree(const std::optional<Error>& local) {
-    const int mine = local ? ranks_.rank : ranks_.size;
-    int first = ranks_.size;
-    MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-    if (first == ranks_.size) return;
-    int kind = local && first == ranks_.rank ? int(local->kind) : 0;
-    std::string message = local && first == ranks_.rank ? local->what() : "";
-    int length = int(message.size());
-    MPI_Bcast(&kind, 1, MPI_INT, first, MPI_COMM_WORLD);
-    MPI_Bcast(&length, 1, MPI_INT, first, MPI_COMM_WORLD);
-    message.resize(size_t(length));
-    MPI_Bcast(message.data(), length, MPI_CHAR, first, MPI_COMM_WORLD);
-    throw Error(ErrorKind(kind), "rank " + std::to_string(first) + ": " + message);
-  }
-
- private:
-  Ranks ranks_;
-};
-
-template <typename Step>
-auto agreed(Agreement& agreement, Step step) {
-  std::optional<Error> failure;
-  decltype(step()) result{};
-  try {
-    result = step();
-  } catch (const Error& e) {
-    failure = e;
-  } catch (const std::exception& e) {
-    failure = Error(ErrorKind::gl, e.what());
-  }
-  agreement.agree(failure);
-  return result;
-}
 
 // Which bricks the transfer function leaves non-empty, for balancing only
 // (each rank's renderer classifies exactly for itself).
@@ -285,27 +241,6 @@ void reduce_ranges(std::vector<BrickRange>& ranges, ValueRange& stored) {
   for (size_t b = 0; b < ranges.size(); ++b) ranges[b] = {lo[b], hi[b]};
   MPI_Allreduce(MPI_IN_PLACE, &stored.min, 1, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
   MPI_Allreduce(MPI_IN_PLACE, &stored.max, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-}
-
-// The pixels the box (volume frame) can cover, with a pixel of margin for
-// the slab polygons' conservative growth; the whole frame when a corner is
-// at or behind a perspective eye.
-PixelRect covered_pixels(const Camera& camera, const Box& box) {
-  const PixelRect all{0, 0, camera.width, camera.height};
-  glm::dvec2 lo(INFINITY), hi(-INFINITY);
-  for (int corner = 0; corner < 8; ++corner) {
-    const glm::dvec3 p((corner & 1) ? box.max.x : box.min.x, (corner & 2) ? box.max.y : box.min.y,
-                       (corner & 4) ? box.max.z : box.min.z);
-    const glm::dvec3 v = p - (camera.perspective ? camera.eye : camera.center);
-    const double depth = camera.perspective ? glm::dot(v, camera.forward) : 1.0;
-    if (depth <= 1e-9) return all;
-    const glm::dvec2 ndc(glm::dot(v, camera.right) / (depth * camera.half_height * camera.aspect()),
-                         glm::dot(v, camera.up) / (depth * camera.half_height));
-    const glm::dvec2 pixel((ndc.x + 1) / 2 * camera.width, (1 - ndc.y) / 2 * camera.height);
-    lo = glm::min(lo, pixel);
-    hi = glm::max(hi, pixel);
-  }
-  return {int(std::floor(lo.x)) - 1, int(std::floor(lo.y)) - 1, int(std::ceil(hi.x)) + 1, int(std::ceil(hi.y)) + 1};
 }
 
 // Front to back for this view (the eye and direction in the volume's frame).
@@ -502,17 +437,31 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
 }  // namespace
 }  // namespace lamina
 
+namespace lamina {
+int serve_mpi(const std::vector<std::string>& args, const Ranks& ranks);
+}
+
 int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
+  // serve's render thread calls MPI (one thread at a time), and its stop
+  // signals are blocked before MPI starts threads of its own.
+  const bool serving = argc > 1 && std::string_view(argv[1]) == "serve";
+  if (serving) lamina::cli::block_stop_signals();
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, serving ? MPI_THREAD_SERIALIZED : MPI_THREAD_SINGLE, &provided);
   lamina::Ranks ranks;
   MPI_Comm_rank(MPI_COMM_WORLD, &ranks.rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks.size);
   const std::vector<std::string> args(argv + 1, argv + argc);
   int code = 0;
   try {
-    if (args.empty() || args[0] != "render")
-      throw lamina::Error(lamina::ErrorKind::usage, "expected the command 'render' (lamina-mpi render VOLUME [flags])");
-    code = lamina::render({args.begin() + 1, args.end()}, ranks);
+    if (serving && provided < MPI_THREAD_SERIALIZED)
+      throw lamina::Error(lamina::ErrorKind::usage, "serve: this MPI does not allow calls from a second thread");
+    if (serving) code = lamina::serve_mpi({args.begin() + 1, args.end()}, ranks);
+    else if (!args.empty() && args[0] == "render") code = lamina::render({args.begin() + 1, args.end()}, ranks);
+    else
+      throw lamina::Error(lamina::ErrorKind::usage,
+                          "expected the command 'render' or 'serve' (lamina-mpi render VOLUME [flags], lamina-mpi "
+                          "serve VOLUME... [flags])");
   } catch (const lamina::Error& e) {
     // Usage errors and agreed failures are the same on every rank: rank 0 speaks.
     if (ranks.rank == 0) std::cerr << "lamina-mpi: " << e.what() << "\n";

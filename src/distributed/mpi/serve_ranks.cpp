@@ -1,0 +1,224 @@
+#include "lamina/distributed/mpi/serve_ranks.h"
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "lamina/common/error.h"
+#include "lamina/distributed/decomposition.h"
+#include "lamina/distributed/volume_parts.h"
+#include "lamina/paging/page_fill.h"
+#include "lamina/render/slice3d/renderer.h"
+#include "lamina/serve/view_frame.h"
+
+namespace lamina {
+
+namespace {
+
+using json = nlohmann::json;
+
+constexpr int kRequestTag = 36;
+// A worker's wait between looks for the next request: short beside a frame,
+// long enough that idle workers cost no CPU.
+constexpr auto kPollInterval = std::chrono::microseconds(500);
+// Serve draws no pre-integrated slabs: a trilinear sample and its gradient
+// reach 2 voxels beyond a box (slice3d_ghost_voxels).
+constexpr int kGhostVoxels = 2;
+
+// The request of one frame: the view (its preset and opacity dropped: the
+// transfer function travels whole), its quality and the transfer function.
+std::string serve_request(const ViewState& state, const FrameQuality& quality, const TransferFunction& tf) {
+  ViewState view = state;
+  view.preset.clear();
+  view.opacity.clear();
+  return json{{"state", json::parse(to_json(view))},
+              {"quality", {quality.image_divisor, quality.sample_factor}},
+              {"tf", to_json(tf)}}
+      .dump();
+}
+
+void send_to_workers(const std::string& text, const Ranks& ranks) {
+  for (int r = 1; r < ranks.size; ++r)
+    MPI_Send(text.data(), int(text.size()), MPI_CHAR, r, kRequestTag, MPI_COMM_WORLD);
+}
+
+// The next request from rank 0, waited for without spinning.
+std::string receive_request() {
+  MPI_Status status;
+  for (int arrived = 0;;) {
+    MPI_Iprobe(0, kRequestTag, MPI_COMM_WORLD, &arrived, &status);
+    if (arrived) break;
+    std::this_thread::sleep_for(kPollInterval);
+  }
+  int length = 0;
+  MPI_Get_count(&status, MPI_CHAR, &length);
+  std::string text(size_t(length), '\0');
+  MPI_Recv(text.data(), length, MPI_CHAR, 0, kRequestTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return text;
+}
+
+}  // namespace
+
+// One volume's share on this rank: the whole's geometry and brick ranges,
+// the decomposition, and this rank's box with its ghost voxels.
+struct RankFrames::Part {
+  Volume geometry;
+  BrickGrid grid;
+  std::vector<BrickRange> ranges;
+  Decomposition decomposition;
+  BrickBox mine;
+  std::shared_ptr<const Volume> samples;  // null: an empty box
+  glm::ivec3 first{0};
+  std::unique_ptr<Slice3dRenderer> renderer;
+  std::string tf_json;                    // the renderer's transfer function
+};
+
+RankFrames::RankFrames(const RankServeParams& params, const Ranks& ranks)
+    : params_(params), ranks_(ranks), agreement_(ranks) {}
+
+RankFrames::~RankFrames() {
+  if (context_) context_->make_current_for_teardown();
+  parts_.clear();
+}
+
+RankFrames::Part& RankFrames::part(int index, const std::shared_ptr<const Volume>& whole) {
+  if (const auto found = parts_.find(index); found != parts_.end()) return *found->second;
+  auto p = agreed(agreement_, [&] {
+    std::shared_ptr<const Volume> volume = whole;
+    if (!volume) {
+      if (index < 0 || index >= int(params_.volumes.paths.size())) throw Error(ErrorKind::bad_input, "volume: no such index");
+      volume = std::make_shared<const Volume>(
+          load_served_volume(params_.volumes.paths[size_t(index)], params_.volumes.raw, params_.volumes.read));
+    }
+    auto made = std::make_shared<Part>();
+    Part& s = *made;
+    s.geometry = volume_geometry(*volume);
+    s.grid = make_brick_grid(volume->dims, volume->spacing, Slice3dOptions{}.brick_size);
+    s.ranges = volume_brick_ranges(s.grid, *volume);
+    // Every brick counts: the boxes stay when the transfer function changes.
+    s.decomposition = decompose_bricks(s.grid, std::vector<uint8_t>(s.ranges.size(), 1), {.ranks = ranks_.size});
+    s.mine = s.decomposition.rank_boxes[size_t(ranks_.rank)];
+    const VoxelRegion region = owned_region(s.grid, s.mine, kGhostVoxels);
+    if (!region.empty()) s.samples = std::make_shared<const Volume>(copy_region(*volume, region));
+    s.first = region.first;
+    return made;
+  });
+  auto owned = std::make_unique<Part>(std::move(*p));
+  return *parts_.emplace(index, std::move(owned)).first->second;
+}
+
+Frame RankFrames::draw(const std::string& text, const std::shared_ptr<const Volume>& whole) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  // Step 1: the request, on every rank the same.
+  struct Request {
+    ViewState state;
+    FrameQuality quality;
+    TransferFunction tf;
+    std::string tf_json;
+  };
+  const auto request = agreed(agreement_, [&] {
+    const json j = json::parse(text);
+    ServeLimits limits;
+    limits.volume_count = int(params_.volumes.paths.size());
+    limits.max_message_bytes = int64_t(text.size()) + 1;
+    auto r = std::make_shared<Request>();
+    r->state = parse_view_state(j.at("state").dump(), limits);
+    r->quality.image_divisor = j.at("quality").at(0).get<double>();
+    r->quality.sample_factor = j.at("quality").at(1).get<double>();
+    r->tf_json = j.at("tf").get<std::string>();
+    r->tf = parse_transfer_function(r->tf_json, "rank 0's transfer function");
+    return r;
+  });
+  Part& p = part(request->state.volume, whole);
+
+  // Step 2: this rank's box, drawn with the whole volume's camera and lattice.
+  const FrameParams frame = *agreed(agreement_, [&] {
+    auto f = std::make_shared<FrameParams>(view_frame_params(request->state, p.geometry, request->quality));
+    if (f->mode != RenderMode::slice3d) throw Error(ErrorKind::usage, "mode: lamina-mpi serve draws slice3d only");
+    f->render.texture_budget_mb = params_.texture_budget_mb;
+    f->render.owned_bricks = p.mine;
+    return f;
+  });
+  const Camera camera = make_volume_camera(p.geometry, frame.camera);
+  struct Drawn {
+    Image colour, maximum;
+    FrameStats stats;
+  };
+  const auto drawn = agreed(agreement_, [&] {
+    auto d = std::make_shared<Drawn>();
+    if (!p.samples) {
+      d->colour = d->maximum = Image(camera.width, camera.height);
+      return d;
+    }
+    if (!context_) context_ = create_offscreen_context(params_.backend);
+    context_->make_current();
+    try {
+      if (!p.renderer) {
+        p.renderer = std::make_unique<Slice3dRenderer>(*context_, Slice3dOptions{});
+        p.renderer->share_volume_part({p.geometry, p.samples, p.first, p.ranges});
+      }
+      if (p.tf_json != request->tf_json) {
+        p.renderer->set_transfer_function(request->tf);
+        p.tf_json = request->tf_json;
+      }
+      d->stats = p.renderer->draw(camera, frame.render);
+      context_->finish();
+      d->colour = p.renderer->read_image();
+      if (frame.render.mip) d->maximum = p.renderer->read_mip_maximum();
+    } catch (...) {
+      context_->release_current();
+      throw;
+    }
+    // The render thread that drew may not be the one that tears down.
+    context_->release_current();
+    return d;
+  });
+
+  // Step 3: the composite, on rank 0.
+  if (!compositor_) compositor_ = std::make_unique<IcetCompositor>(MPI_COMM_WORLD);
+  const Camera volume_camera = camera_in_volume_frame(camera, p.geometry);
+  const PixelRect covered = brick_count(p.mine) > 0 ? covered_pixels(volume_camera, brick_box_bounds(p.grid, p.mine))
+                                                    : PixelRect{};
+  Frame out;
+  out.stats = drawn->stats;
+  out.image = frame.render.mip
+                  ? compositor_->composite_maximum(drawn->colour, drawn->maximum, covered)
+                  : compositor_->composite_blend(drawn->colour, covered,
+                                                 ranks_front_to_back(p.decomposition, p.grid, volume_camera.perspective,
+                                                                     volume_camera.eye, volume_camera.forward));
+  const double ms = std::chrono::duration<double, std::milli>(clock::now() - start).count();
+  out.frame_ms = {ms, ms, ms};
+  return out;
+}
+
+RankRenderer::RankRenderer(const RankServeParams& params, const Ranks& ranks) : ranks_(ranks), frames_(params, ranks) {}
+
+Frame RankRenderer::render(const ViewState& state, const FrameQuality& quality, const std::shared_ptr<const Volume>& volume,
+                           const TransferFunction& tf) {
+  // What only rank 0 can refuse, before any rank is asked to draw.
+  if (parse_render_mode(state.mode, "mode") != RenderMode::slice3d)
+    throw Error(ErrorKind::usage, "mode: lamina-mpi serve draws slice3d only");
+  if (tf.categorical) throw Error(ErrorKind::usage, "preset: a categorical transfer function reads every label; lamina-mpi has none");
+  const std::string text = serve_request(state, quality, tf);
+  send_to_workers(text, ranks_);
+  return frames_.draw(text, volume);
+}
+
+void RankRenderer::stop() { send_to_workers(json{{"stop", true}}.dump(), ranks_); }
+
+void serve_worker(const RankServeParams& params, const Ranks& ranks) {
+  RankFrames frames(params, ranks);
+  for (;;) {
+    const std::string text = receive_request();
+    const json message = json::parse(text, nullptr, false);
+    if (message.is_object() && message.contains("stop")) return;
+    try {
+      frames.draw(text, nullptr);
+    } catch (const Error&) {
+      // Agreed on every rank; rank 0 gives it to the client.
+    }
+  }
+}
+
+}  // namespace lamina
