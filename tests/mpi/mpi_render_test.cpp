@@ -366,7 +366,9 @@ TEST(MpiRender, UsageErrorsAreOneLine) {
   // The program names itself once.
   const Outcome r = run(mpirun(2) + quoted(LAMINA_MPI_EXE) + " draw phantom:blob");
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(r.err, "lamina-mpi: expected the command 'render' (lamina-mpi render VOLUME [flags])\n");
+  EXPECT_EQ(r.err,
+            "lamina-mpi: expected the command 'render' or 'serve' (lamina-mpi render VOLUME [flags], lamina-mpi serve "
+            "VOLUME... [flags])\n");
 }
 
 }  // namespace

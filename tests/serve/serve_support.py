@@ -216,7 +216,9 @@ def lamina_render(lamina, volume, state):
     with tempfile.TemporaryDirectory() as folder:
         out = os.path.join(folder, "frame.pfm")
         clean = {k: v for k, v in state.items() if k != "spacing"}
-        args = [lamina, "render", volume, *render_flags(state), "--out-float", out]
+        # --out too: without it `lamina render` also writes its default PNG in the working directory.
+        args = [lamina, "render", volume, *render_flags(state), "--out-float", out, "--out",
+                os.path.join(folder, "frame.png")]
         result = subprocess.run(args, capture_output=True, text=True, timeout=300)
         assert result.returncode == 0, (clean, result.stderr)
         return read_pfm(out)
