@@ -26,6 +26,9 @@ std::optional<ServeParams> parse_serve_flags(const std::vector<std::string>& arg
   parser.option("gpu-memory", &params.texture_budget_mb,
                 "texture memory in MB a volume may take, as for lamina render (default: the GL limit); a volume "
                 "beyond it is drawn through the page pool");
+  std::string coarse = "auto";
+  parser.option("coarse", &coarse,
+                "the coarse level drawn while a view moves: auto (volumes above 256^3, by size), off, 2, 4, 8 or 16");
   parser.option("backend", &backend, "GL context: egl, osmesa or auto (default: EGL where it works, else OSMesa)");
   add_raw_flags(parser, raw);
   add_array_flags(parser, array);
@@ -34,6 +37,10 @@ std::optional<ServeParams> parse_serve_flags(const std::vector<std::string>& arg
   if (!(params.budget.budget_ms > 0)) throw_usage("--budget-ms", "must be > 0");
   if (params.max_clients < 1 || params.max_clients > 256) throw_usage("--max-clients", "expected 1 .. 256");
   if (params.texture_budget_mb < 0) throw_usage("--gpu-memory", "must be >= 0");
+  if (coarse == "auto") params.volumes.coarse_factor = 0;
+  else if (coarse == "off") params.volumes.coarse_factor = 1;
+  else if (coarse == "2" || coarse == "4" || coarse == "8" || coarse == "16") params.volumes.coarse_factor = std::stoi(coarse);
+  else throw_usage("--coarse", "expected auto, off, 2, 4, 8 or 16, got " + quote(coarse));
   params.volumes.raw = raw_params(parser, raw);
   params.volumes.read = read_params(array, raw);
   params.backend = parse_backend(backend, "--backend");

@@ -236,6 +236,9 @@ struct Server::Impl {
                            {"image_divisor", w.quality.image_divisor},
                            {"sample_factor", w.quality.sample_factor},
                            {"final", full},
+                           {"coarse", w.quality.coarse},
+                           {"texture_bytes", frame.stats.texture_bytes},
+                           {"page_runs", frame.stats.page_runs},
                            {"jpeg_quality", jpeg.quality},
                            {"ms", ms},
                            {"render_ms", frame.frame_ms.median}};
@@ -575,7 +578,7 @@ Server::Server(const ServeParams& params) : impl_(std::make_unique<Impl>()) {
   s.params = params;
   s.token = make_token();
   VolumeStoreParams volumes = params.volumes;
-  volumes.coarse_levels = volumes.coarse_levels && !params.renderer;
+  if (params.renderer) volumes.coarse_factor = 1;  // a FrameRenderer of its own draws no coarse level
   s.store = std::make_unique<VolumeStore>(volumes, [&s](int index) { s.volume_changed(index); });
   s.renderer = params.renderer ? params.renderer
                                : std::make_shared<SessionRenderer>(params.backend, params.texture_budget_mb, *s.store);

@@ -94,7 +94,7 @@ void VolumeStore::load(Slot& slot) {
     });
     auto histogram = std::make_shared<const Histogram>(make_histogram(*volume));
     std::shared_ptr<const Volume> coarse;
-    const int factor = params_.coarse_levels ? coarse_level_factor(volume->dims) : 1;
+    const int factor = params_.coarse_factor == 0 ? coarse_level_factor(volume->dims) : params_.coarse_factor;
     if (factor > 1) coarse = std::make_shared<const Volume>(make_coarse_level(*volume, {.factor = factor, .progress = progress}));
     {
       const std::lock_guard lock(slot.mutex);

@@ -26,9 +26,10 @@ struct VolumeStoreParams {
   std::optional<RawParams> raw;
   ReadParams read;
   std::vector<std::string> preset_files; // ParaView preset JSON files
-  // A coarse level (paging/coarse_level.h) for volumes above kCoarseLevelMinVoxels,
-  // drawn for the interaction budget's coarse rungs while a view moves.
-  bool coarse_levels = true;
+  // The coarse level (paging/coarse_level.h) drawn for the interaction
+  // budget's coarse rungs while a view moves: 0, by size (volumes above
+  // kCoarseLevelMinVoxels, coarse_level_factor); 1, none; else this factor.
+  int coarse_factor = 0;
 };
 
 // What a client may know about a volume: its file's name, never the folder.

@@ -66,7 +66,20 @@ def views_match_render(lamina, server, client, spacing, png_tolerance=PNG_TOLERA
 def moving_frames_are_reduced(lamina, client, spacing):
     """A drag gets frames within the budget (smaller, fewer samples), then the full image at rest."""
     state = {"volume": 0, "width": 320, "height": 320, "shading": True}
-    for step in range(12):
+    headers, jpeg = drag(client, state)
+    reference = lamina_render(lamina, VOLUME, dict(state, spacing=spacing))
+    check(psnr(decode(jpeg), reference) >= MIN_FINAL_PSNR, "the refined frame is the full image")
+    reduced = [h for h in headers if not h["final"]]
+    check(reduced, "no reduced frame while dragging")
+    for h in reduced:
+        check(h["image_divisor"] > 1 or h["sample_factor"] > 1, h)
+    check(all(h["final"] == (h["image_divisor"] == 1 and h["sample_factor"] == 1) for h in headers), headers)
+    print("drag: %d frames, %d reduced, then the full image (%d bytes)" % (len(headers), len(reduced), len(jpeg)))
+
+
+def drag(client, state, steps=12):
+    """Views as a drag, then the headers of every frame up to the full image of the last: (headers, its JPEG)."""
+    for step in range(steps):
         state["azimuth"] = 5 * step
         seq = client.view(state, interacting=True)
         time.sleep(0.03)
@@ -76,16 +89,37 @@ def moving_frames_are_reduced(lamina, client, spacing):
         if isinstance(m, tuple) and m[0]["type"] == "frame":
             headers.append(m[0])
             if m[0]["seq"] == seq and m[0]["final"]:
-                jpeg = m[1]
-                break
-    reference = lamina_render(lamina, VOLUME, dict(state, spacing=spacing))
-    check(psnr(decode(jpeg), reference) >= MIN_FINAL_PSNR, "the refined frame is the full image")
-    reduced = [h for h in headers if not h["final"]]
-    check(reduced, "no reduced frame while dragging")
-    for h in reduced:
-        check(h["image_divisor"] > 1 or h["sample_factor"] > 1, h)
-    check(all(h["final"] == (h["image_divisor"] == 1 and h["sample_factor"] == 1) for h in headers), headers)
-    print("drag: %d frames, %d reduced, then the full image (%d bytes)" % (len(headers), len(reduced), len(jpeg)))
+                return headers, m[1]
+
+
+def paged_volume_and_coarse_level(lamina):
+    """A volume over the texture budget (--gpu-memory) is drawn through the page pool, equal to `lamina render`
+    with the same budget; a drag draws the coarse level (--coarse 2), then refines to the full image."""
+    with Server(lamina, [VOLUME], "--gpu-memory", "1", "--coarse", "2", "--budget-ms", "20") as server:
+        client = server.client()
+        client.wait_loaded()
+        spacing = client.hello["volumes"][0]["spacing"]
+        for state in ({"volume": 0, "width": 200, "height": 160, "azimuth": 40, "elevation": 25},
+                      {"volume": 0, "width": 200, "height": 160, "azimuth": -30, "shading": True, "preset": "ct-bone"}):
+            client.view(state)
+            header, jpeg = client.frame()
+            check(header["page_runs"] >= 1 and header["texture_bytes"] <= 1 << 20, header)
+            reference = lamina_render(lamina, VOLUME, dict(state, spacing=spacing), "--gpu-memory", "1")
+            value = psnr(decode(jpeg), reference)
+            check(value >= MIN_FINAL_PSNR, f"paged {state}: PSNR {value:.1f} dB < {MIN_FINAL_PSNR}")
+        print("paged (--gpu-memory 1): %d page runs, %d KiB of textures, PSNR %.1f dB against lamina render"
+              % (header["page_runs"], header["texture_bytes"] // 1024, value))
+        headers, jpeg = drag(client, {"volume": 0, "width": 320, "height": 320, "shading": True})
+        coarse = [h for h in headers if h["coarse"]]
+        check(coarse, f"no coarse frame while dragging: {headers}")
+        check(all(h["sample_factor"] >= 2 for h in coarse), coarse)
+        check(not headers[-1]["coarse"], headers[-1])
+        reference = lamina_render(lamina, VOLUME, {"volume": 0, "width": 320, "height": 320, "azimuth": 55,
+                                                   "shading": True, "spacing": spacing}, "--gpu-memory", "1")
+        value = psnr(decode(jpeg), reference)
+        check(value >= MIN_FINAL_PSNR, f"the refined frame after a coarse drag: PSNR {value:.1f} dB")
+        print("drag with a coarse level: %d of %d frames coarse, then the full image (PSNR %.1f dB)"
+              % (len(coarse), len(headers), value))
 
 
 def refusals(server, client):
@@ -205,6 +239,7 @@ def main():
         own_views(server)
         client.close()
         check(server.alive(), "the server died")
+    paged_volume_and_coarse_level(lamina)
     # Only loopback unless --bind: the server is not reachable on another address of this machine.
     print("ok")
 

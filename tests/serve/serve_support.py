@@ -211,13 +211,13 @@ def render_flags(state):
     return flags
 
 
-def lamina_render(lamina, volume, state):
-    """`lamina render --out-float` of the view: float RGB with the background."""
+def lamina_render(lamina, volume, state, *extra):
+    """`lamina render --out-float` of the view (and `extra` flags): float RGB with the background."""
     with tempfile.TemporaryDirectory() as folder:
         out = os.path.join(folder, "frame.pfm")
         clean = {k: v for k, v in state.items() if k != "spacing"}
         # --out too: without it `lamina render` also writes its default PNG in the working directory.
-        args = [lamina, "render", volume, *render_flags(state), "--out-float", out, "--out",
+        args = [lamina, "render", volume, *render_flags(state), *extra, "--out-float", out, "--out",
                 os.path.join(folder, "frame.png")]
         result = subprocess.run(args, capture_output=True, text=True, timeout=300)
         assert result.returncode == 0, (clean, result.stderr)
