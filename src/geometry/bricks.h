@@ -58,9 +58,9 @@ std::vector<BrickRange> dilate_brick_ranges(const BrickGrid& grid, const std::ve
 // nearest drawn block (at most kMostEmptyReach), so every block within r - 1
 // of it, the cube of 2 r - 1 blocks about it, is empty. Blocks past the grid
 // count as empty. A grid of more than kMostReachBlocks blocks gets r = 1 for
-// every empty block (a walk block by block): the transform takes about 30 ns
-// a block (66 ms for 2^21), and slice3d rebuilds it whenever the bricks
-// drawn change.
+// every empty block (a walk block by block): the transform's cost grows with
+// the block count and slice3d rebuilds it whenever the bricks drawn change,
+// so the cap bounds the stall of a transfer-function edit.
 constexpr int kMostEmptyReach = 255;
 constexpr int64_t kMostReachBlocks = int64_t(1) << 21;
 std::vector<uint8_t> empty_reach(const BrickGrid& grid, const std::vector<uint8_t>& flags);
