@@ -14,9 +14,11 @@ build=(build-essential cmake ccache pkg-config python3 python3-glad)
 gl=(libosmesa6-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0)
 # The libraries lamina links: maths, images, JSON, XML (VTK files), the
 # readers' codecs, GDCM for DICOM, blosc, zstd and HDF5 for OME-Zarr and HDF5,
-# civetweb (HTTP and WebSocket) and turbojpeg for lamina serve.
+# civetweb (HTTP and WebSocket) and turbojpeg for lamina serve. civetweb's
+# CMake package names its server program, so the configure step needs the
+# civetweb package too.
 libraries=(libglm-dev libstb-dev nlohmann-json3-dev libtinyxml2-dev zlib1g-dev liblz4-dev liblzma-dev libbz2-dev
-           libgdcm-dev libblosc-dev libzstd-dev libhdf5-dev libcivetweb-dev libturbojpeg0-dev)
+           libgdcm-dev libblosc-dev libzstd-dev libhdf5-dev libcivetweb-dev civetweb libturbojpeg0-dev)
 
 # The tests and the benchmarks: GoogleTest, Google Benchmark, clang's
 # libFuzzer and sanitizers.
