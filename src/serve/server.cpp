@@ -377,8 +377,9 @@ struct Server::Impl {
             const std::lock_guard lock(client.mutex);
             client.state = m.state;
             client.seq = m.seq;
-            // The budget's coarse rungs are the volume's coarse level, if the renderer has one.
-            const int coarse = params.renderer ? 1 : store->coarse_factor(m.state.volume);
+            // The budget's coarse rungs are the volume's coarse level, where the renderer draws one (slice3d).
+            const int coarse =
+                params.renderer || m.state.mode != "slice3d" ? 1 : store->coarse_factor(m.state.volume);
             if (client.budget.params().coarse_factor != coarse) {
               InteractionParams budget = params.budget;
               budget.coarse_factor = coarse;
