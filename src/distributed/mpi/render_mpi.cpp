@@ -1,8 +1,9 @@
 // lamina-mpi render VOLUME [flags]: sort-last data-parallel slice3d under
 // mpirun (main also runs `lamina-mpi serve`: serve_mpi.cpp). Every rank
-// renders the sample points of its box of the k-d decomposition (distributed/decomposition.h) with the global camera, plane
-// lattice and volume box; IceT composites the partial images in visibility
-// order (distributed/mpi/compositor.h); rank 0 writes the picture.
+// renders the sample points of its box of the k-d decomposition
+// (distributed/decomposition.h) with the global camera, plane lattice and
+// volume box; IceT composites the partial images in visibility order
+// (distributed/mpi/compositor.h); rank 0 writes the picture.
 //
 //   mpirun -np 4 lamina-mpi render head.nrrd --tf ct-bone --out head.png --json
 //
