@@ -57,28 +57,32 @@ def engine_voxels():
     return vtk_to_numpy(image.GetPointData().GetScalars()).reshape(nz, ny, nx), image.GetSpacing()
 
 
-def resampled_engine(folder, side):
-    """The engine resampled to side^3 (same box) as a raw NRRD in `folder`; its path."""
+def linear_weights(n_in, n_out):
+    """Output sample k at input coordinate k (n_in - 1) / (n_out - 1): its lower neighbour and weight."""
     import numpy as np
-    from scipy import ndimage
+    x = np.arange(n_out, dtype=np.float64) * (n_in - 1) / (n_out - 1)
+    lower = np.minimum(np.floor(x).astype(np.int64), n_in - 2)
+    return lower, (x - lower).astype(np.float32)
+
+
+def resampled_engine(folder, side):
+    """The engine resampled (trilinear, the same box) to side^3 as a raw NRRD in `folder`; its path."""
+    import numpy as np
     voxels, spacing = engine_voxels()
+    nz, ny, nx = voxels.shape
     path = os.path.join(folder, f"engine_{side}.nrrd")
-    factors = [side / n for n in voxels.shape]
-    box = [spacing[2 - a] * (voxels.shape[a] - 1) for a in range(3)]  # z, y, x
-    new_spacing = [box[a] / (side - 1) for a in range(3)]
+    new_spacing = [spacing[a] * ((nx, ny, nz)[a] - 1) / (side - 1) for a in range(3)]
+    (z0, wz), (y0, wy), (x0, wx) = (linear_weights(n, side) for n in (nz, ny, nx))
+    source = voxels.astype(np.float32)
     with open(path, "wb") as f:
         f.write(("NRRD0004\ntype: uint8\ndimension: 3\nsizes: %d %d %d\nspacings: %r %r %r\nencoding: raw\n\n"
-                 % (side, side, side, new_spacing[2], new_spacing[1], new_spacing[0])).encode())
-        # In slabs of z, so the output never needs a second copy.
-        step = 64
-        for z0 in range(0, side, step):
-            z1 = min(side, z0 + step)
-            coordinates = np.mgrid[z0:z1, 0:side, 0:side].astype(np.float32)
-            for a in range(3):
-                coordinates[a] = np.minimum(coordinates[a] / factors[a], voxels.shape[a] - 1)
-            slab = ndimage.map_coordinates(voxels, coordinates, order=1, output=np.uint8)
-            f.write(slab.tobytes())
-            del coordinates
+                 % (side, side, side, *new_spacing)).encode())
+        # One output z-slice at a time, axis by axis: nothing larger than a slice is held.
+        for k in range(side):
+            plane = (1 - wz[k]) * source[z0[k]] + wz[k] * source[z0[k] + 1]
+            rows = (1 - wy)[:, None] * plane[y0] + wy[:, None] * plane[y0 + 1]
+            out = (1 - wx)[None, :] * rows[:, x0] + wx[None, :] * rows[:, x0 + 1]
+            f.write(np.rint(out).astype(np.uint8).tobytes())
     return path
 
 

@@ -430,6 +430,7 @@ struct Server::Impl {
     client.send_text(dump({{"type", "hello"},
                            {"volumes", volumes},
                            {"presets", store->presets()},
+                           {"modes", renderer->modes()},
                            {"limits",
                             {{"max_message_bytes", limits.max_message_bytes},
                              {"max_image_size", limits.max_image_size},

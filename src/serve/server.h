@@ -24,6 +24,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "lamina/gl/context.h"
 #include "lamina/interaction/interaction_budget.h"
@@ -42,6 +43,8 @@ class FrameRenderer {
   // as an error frame.
   virtual Frame render(const ViewState& state, const FrameQuality& quality, const std::shared_ptr<const Volume>& volume,
                        const TransferFunction& tf) = 0;
+  // The modes it draws (ViewState::mode names); the page offers only these.
+  virtual std::vector<std::string> modes() const { return {"slice3d", "slice2d", "splat"}; }
 };
 
 struct ServeParams {

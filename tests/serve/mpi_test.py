@@ -93,6 +93,7 @@ def main():
         client = server.client()
         client.wait_loaded()
         spacing = client.hello["volumes"][0]["spacing"]
+        check(client.hello["modes"] == ["slice3d"], client.hello["modes"])
         views_match_render(lamina, server, client, spacing, MPI_PNG_TOLERANCE)
         moving_frames_are_reduced(lamina, client, spacing)
         refusals(server, client)

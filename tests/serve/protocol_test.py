@@ -232,6 +232,7 @@ def main():
         spacing = client.hello["volumes"][0]["spacing"]
         check(len(client.hello["presets"]) >= 11 and "KAAMS" in client.hello["presets"], client.hello["presets"])
         check(all("/" not in v["name"] for v in client.hello["volumes"]), "a volume's path was sent")
+        check(client.hello["modes"] == ["slice3d", "slice2d", "splat"], client.hello["modes"])
         views_match_render(lamina, server, client, spacing)
         moving_frames_are_reduced(lamina, client, spacing)
         slices_and_histogram(client)

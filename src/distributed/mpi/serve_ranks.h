@@ -76,6 +76,7 @@ class RankRenderer final : public FrameRenderer {
   RankRenderer(const RankServeParams& params, const Ranks& ranks);
   Frame render(const ViewState& state, const FrameQuality& quality, const std::shared_ptr<const Volume>& volume,
                const TransferFunction& tf) override;
+  std::vector<std::string> modes() const override { return {"slice3d"}; }
   // Tells the workers to return (once the server has stopped).
   void stop();
 

@@ -160,6 +160,8 @@ function fillVolumeNames() {
 
 function fillControls() {
   fillVolumeNames();
+  // Only the modes this server draws (lamina-mpi serve: slice3d).
+  for (const option of [...$('mode').options]) if (!hello.modes.includes(option.value)) option.remove();
   const preset = $('preset');
   preset.innerHTML = '';
   preset.add(new Option('(volume default)', ''));
