@@ -153,7 +153,8 @@ def interaction_rows(launcher, volume, name, processes, sizes, shadings, seconds
         for size in sizes:
             for shading in shadings:
                 r = drag_and_rest(server, size, seconds, shading)
-                r.update(volume=name, processes=processes, load_s=load_s)
+                r.update(volume=name, processes=processes, load_s=load_s,
+                         started=datetime.datetime.now(datetime.timezone.utc).isoformat())
                 print(json.dumps(r), flush=True)
                 rows.append(r)
     return rows
@@ -195,7 +196,8 @@ def viewer_drag(viewer, lamina, volume, frames=20):
                 args = [viewer, volume, "--shading", "--no-planes", "--screenshot", shot, *extra]
                 start = time.time()
                 r = subprocess.run(args, env=env, capture_output=True, text=True, timeout=FRAME_TIMEOUT)
-                out[name] = {"lines": r.stdout.strip().splitlines()[-2:] if r.returncode == 0 else [r.stderr.strip()],
+                said = [line for line in r.stdout.splitlines() if line.startswith("lamina-viewer:")]
+                out[name] = {"lines": said if r.returncode == 0 else [r.stderr.strip()],
                              "seconds": time.time() - start}
             reference = os.path.join(folder, "render.pfm")
             r = subprocess.run([lamina, "render", volume, "--shading", "--width", "720", "--height", "720",
@@ -282,6 +284,30 @@ def markdown(args, rows, fair, viewer, started):
     return "\n".join(lines)
 
 
+def write_from_log(args, started):
+    rows, fair, viewer = [], None, None
+    with open(args.from_log) as f:
+        for line in f:
+            if not line.startswith("{"):
+                continue
+            record = json.loads(line)
+            if "size" in record:
+                rows.append(record)
+            elif "ratio" in record:
+                fair = record
+            elif "drag" in record:
+                viewer = record
+                for run in ("drag", "full"):
+                    run_lines = viewer.get(run, {}).get("lines", [])
+                    viewer[run]["lines"] = [x for x in run_lines if x.startswith("lamina-viewer:")]
+    if rows and "started" in rows[0]:
+        started = datetime.datetime.fromisoformat(rows[0]["started"])
+    elif args.started:
+        started = datetime.datetime.fromisoformat(args.started)
+    with open(args.markdown, "w") as f:
+        f.write(markdown(args, rows, fair, viewer, started))
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("lamina")
@@ -293,8 +319,13 @@ def main():
     parser.add_argument("--fair-seconds", type=float, default=60)
     parser.add_argument("--skip-large", action="store_true", help="no 1024^3 rows")
     parser.add_argument("--markdown", default=os.path.join(ROOT, "docs", "bench", "serve.md"))
+    parser.add_argument("--from-log", help="write the markdown from the JSON lines a run printed, without running")
+    parser.add_argument("--started", help="with --from-log: when that run started (ISO 8601, UTC)")
     args = parser.parse_args()
     started = datetime.datetime.now(datetime.timezone.utc)
+    if args.from_log:
+        write_from_log(args, started)
+        return
     os.environ.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     single = [args.lamina, "serve"]
     ranks = ([args.mpiexec, "-q", "--oversubscribe", "--bind-to", "none", "-np", str(args.ranks), args.mpi, "serve"]

@@ -14,7 +14,9 @@ namespace {
 // Thrown from the progress callback to end a load when the server stops.
 struct Stopped {};
 
-std::string display_name(const std::string& path) {
+}  // namespace
+
+std::string served_volume_name(const std::string& path) {
   if (path.empty()) return "phantom:marschner-lobb";
   if (path.rfind("phantom:", 0) == 0) return path;
   const std::filesystem::path p(path);
@@ -22,7 +24,13 @@ std::string display_name(const std::string& path) {
   return name.empty() ? p.parent_path().filename().string() : name;
 }
 
-}  // namespace
+std::string without_path(std::string message, const std::string& path) {
+  if (path.empty()) return message;
+  const std::string name = served_volume_name(path);
+  for (size_t at = message.find(path); at != std::string::npos; at = message.find(path, at + name.size()))
+    message.replace(at, path.size(), name);
+  return message;
+}
 
 Volume load_served_volume(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& read) {
   if (path.empty() || path.rfind("phantom:", 0) == 0) return make_phantom(path.empty() ? "marschner-lobb" : path.substr(8));
@@ -35,7 +43,7 @@ VolumeStore::VolumeStore(VolumeStoreParams params, std::function<void(int)> on_c
     auto slot = std::make_unique<Slot>();
     slot->path = params_.paths[i];
     slot->info.index = int(i);
-    slot->info.name = display_name(slot->path);
+    slot->info.name = served_volume_name(slot->path);
     slot->info.phase = "waiting";
     slots_.push_back(std::move(slot));
   }
@@ -113,7 +121,7 @@ void VolumeStore::load(Slot& slot) {
   } catch (const Stopped&) {
   } catch (const Error& e) {
     report(index, [&](VolumeInfo& info) {
-      info.error = e.what();
+      info.error = without_path(e.what(), slot.path);
       info.phase.clear();
     });
   }

@@ -49,6 +49,13 @@ struct VolumeInfo {
 // phantom:NAME (empty: the Marschner-Lobb phantom).
 Volume load_served_volume(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& read);
 
+// What a client may be told of `path`: its file's name, never the folder
+// (phantom:NAME as it is).
+std::string served_volume_name(const std::string& path);
+// `message` with every mention of `path` replaced by its served name, so an
+// error about a volume reaches clients without the server's folders.
+std::string without_path(std::string message, const std::string& path);
+
 class VolumeStore {
  public:
   // `on_change(index)` hears every change of a volume's VolumeInfo (progress,

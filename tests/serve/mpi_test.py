@@ -4,15 +4,18 @@ rank 0) against single-process `lamina render`, the PNG download against
 `--out-float`, a drag reduced by the budget then refined, the same refusals
 (token, paths, malformed, oversized and random messages, the rate limit) in
 the MPI mode, a mode the ranks cannot composite refused with the server still
-serving, and a clean stop: SIGTERM to rank 0 ends every rank and mpirun with
+serving, a rank that cannot read its volume reported without the server's
+folders, and a clean stop: SIGTERM to rank 0 ends every rank and mpirun with
 status 0 (bounded by timeouts, so a hung rank fails the test instead of hanging it).
 
     mpi_test.py LAMINA LAMINA_MPI MPIEXEC
 """
 import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -60,6 +63,22 @@ def refuses_other_modes(client):
     print("splat refused with an error frame; the ranks still serve")
 
 
+def a_rank_that_fails(server, copy):
+    """Volume 1 is deleted once rank 0 has loaded it: rank 1, reading it for its first view, fails. The client
+    gets an error frame naming the rank and the file, never the server's folder, and every rank goes on serving."""
+    client = server.client()  # its hello tells whether rank 0 has loaded volume 1
+    client.wait_loaded(1)
+    os.remove(copy)
+    client.view({"volume": 1, "width": 64, "height": 64})
+    text = client.error()
+    check(text.startswith("rank 1: ") and os.path.basename(copy) in text, text)
+    check(os.path.dirname(copy) not in text, f"a folder reached the client: {text}")
+    client.view({"volume": 0, "width": 64, "height": 64, "azimuth": 20})
+    client.frame()
+    client.close()
+    print(f"a rank that cannot read its volume: '{text}', the ranks still serving")
+
+
 def stops_cleanly(server):
     ranks = rank_processes(server.process.pid)
     check(sorted(ranks) == list(range(RANKS)), f"mpirun's ranks: {ranks}")
@@ -88,7 +107,10 @@ def main():
     os.environ.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     launcher = [mpiexec, "-q", "--oversubscribe", "--bind-to", "none", "-np", str(RANKS), lamina_mpi, "serve"]
     # A budget no frame of a shaded 320^2 view meets: a drag is always reduced.
-    with Server(lamina, [VOLUME], "--budget-ms", "20", launcher=launcher) as server:
+    folder = tempfile.TemporaryDirectory()
+    copy = os.path.join(folder.name, "deleted_" + os.path.basename(VOLUME))
+    shutil.copyfile(VOLUME, copy)
+    with folder, Server(lamina, [VOLUME, copy], "--budget-ms", "20", launcher=launcher) as server:
         check(server.url.startswith("http://127.0.0.1:"), server.url)
         client = server.client()
         client.wait_loaded()
@@ -98,6 +120,7 @@ def main():
         moving_frames_are_reduced(lamina, client, spacing)
         refusals(server, client)
         refuses_other_modes(client)
+        a_rank_that_fails(server, copy)
         client.close()
         stops_cleanly(server)
     print("ok")

@@ -87,8 +87,12 @@ RankFrames::Part& RankFrames::part(int index, const std::shared_ptr<const Volume
     std::shared_ptr<const Volume> volume = whole;
     if (!volume) {
       if (index < 0 || index >= int(params_.volumes.paths.size())) throw Error(ErrorKind::bad_input, "volume: no such index");
-      volume = std::make_shared<const Volume>(
-          load_served_volume(params_.volumes.paths[size_t(index)], params_.volumes.raw, params_.volumes.read));
+      const std::string& path = params_.volumes.paths[size_t(index)];
+      try {
+        volume = std::make_shared<const Volume>(load_served_volume(path, params_.volumes.raw, params_.volumes.read));
+      } catch (const Error& e) {
+        throw Error(e.kind, without_path(e.what(), path));  // it reaches the client
+      }
     }
     auto made = std::make_shared<Part>();
     Part& s = *made;
