@@ -142,6 +142,22 @@ def drag_and_rest(server, size, seconds, shading):
     }
 
 
+def peak_resident_mib(pid):
+    """The peak resident memory of `pid` and, for mpirun, of the ranks it started (the largest), in MiB."""
+    pids = [pid] + [int(p) for p in subprocess.run(["pgrep", "-P", str(pid)], capture_output=True,
+                                                     text=True).stdout.split()]
+    peak = 0
+    for p in pids:
+        try:
+            with open(f"/proc/{p}/status") as f:
+                for line in f:
+                    if line.startswith("VmHWM:"):
+                        peak = max(peak, int(line.split()[1]) // 1024)
+        except OSError:
+            pass
+    return peak
+
+
 def interaction_rows(launcher, volume, name, processes, sizes, shadings, seconds, flags):
     rows = []
     started = time.time()
@@ -154,7 +170,7 @@ def interaction_rows(launcher, volume, name, processes, sizes, shadings, seconds
             for shading in shadings:
                 r = drag_and_rest(server, size, seconds, shading)
                 r.update(volume=name, processes=processes, load_s=load_s,
-                         started=datetime.datetime.now(datetime.timezone.utc).isoformat())
+                         peak_mib=peak_resident_mib(server.process.pid), started=datetime.datetime.now(datetime.timezone.utc).isoformat())
                 print(json.dumps(r), flush=True)
                 rows.append(r)
     return rows
@@ -236,15 +252,21 @@ def markdown(args, rows, fair, viewer, started):
         "its size); single-process serve draws its coarse level (1/4) for the budget's coarse rungs, lamina-mpi "
         "reduces image size and samples only.",
         "",
+    ]
+    peaks = all("peak_mib" in r for r in rows)
+    lines += [
         "| volume | processes | view | shading | frames/s | latency p50 | p95 | KiB/frame moving | KiB final | "
-        "to full at rest | load |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "to full at rest | load |" + (" peak RSS |" if peaks else ""),
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if peaks else ""),
     ]
     for r in rows:
         lines.append(f"| {r['volume']} | {r['processes']} | {r['size']}^2 | {'on' if r['shading'] else 'off'} | "
                      f"{r['fps']:.1f} | {r['p50_ms']:.0f} ms | {r['p95_ms']:.0f} ms | {r['moving_kib']:.1f} | "
-                     f"{r['final_kib']:.0f} | {r['rest_s']:.1f} s | {r['load_s']:.0f} s |")
-    lines += ["", "load: from the server's start to the volume loaded (read, histogram, coarse level).", ""]
+                     f"{r['final_kib']:.0f} | {r['rest_s']:.1f} s | {r['load_s']:.0f} s |"
+                     + (f" {r['peak_mib']} MiB |" if peaks else ""))
+    lines += ["", "load: from the server's start to the volume loaded (read, histogram, coarse level)."
+              + (" Peak RSS: the server's (with 4 ranks: the largest rank's) peak resident memory so far, mapped "
+                 "file pages included." if peaks else ""), ""]
     if fair:
         lines += [
             "## A client that does not read",
