@@ -8,12 +8,18 @@ if(NOT LAMINA_PARAVIEW_DIR)
   set(plugin_file "")
 endif()
 if(LAMINA_TESTS)
-  # pvbatch with the plugin against `lamina render` (tests/lamina_representation.py);
-  # skipped (77) with its reason where the plugin is not built.
+  # pvbatch with the plugin against `lamina render` (tests/*.py); skipped
+  # (77) with its reason where the plugin is not built.
+  set(run_test ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_paraview_test.sh "${plugin_file}" $<TARGET_FILE:lamina>)
   add_test(NAME paraview_plugin
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_paraview_test.sh "${plugin_file}" $<TARGET_FILE:lamina>
-                   ct_engine_256x256x128_u8.vti ${CMAKE_CURRENT_BINARY_DIR}/paraview_plugin_test)
+           COMMAND ${run_test} ct_engine_256x256x128_u8.vti ${CMAKE_CURRENT_BINARY_DIR}/paraview_plugin_test
+                   lamina_representation.py)
   set_tests_properties(paraview_plugin PROPERTIES SKIP_RETURN_CODE 77 LABELS paraview TIMEOUT 300)
+  # `mpiexec -np 4 pvbatch`: the ranks' parts composited by IceT.
+  add_test(NAME paraview_plugin_mpi
+           COMMAND ${run_test} ct_engine_256x256x128_u8.vti ${CMAKE_CURRENT_BINARY_DIR}/paraview_plugin_mpi_test
+                   lamina_mpi.py 4)
+  set_tests_properties(paraview_plugin_mpi PROPERTIES SKIP_RETURN_CODE 77 LABELS "paraview;mpi" TIMEOUT 300)
 endif()
 if(NOT LAMINA_PARAVIEW_DIR)
   return()

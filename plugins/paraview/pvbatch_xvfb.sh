@@ -2,7 +2,9 @@
 # Runs a Python script under pvbatch (scripts/paraview_python.sh) on a
 # private Xvfb display: Debian's ParaView renders through GLX.
 #   pvbatch_xvfb.sh LOG_DIR SCRIPT.py [ARGS...]
-# LOG_DIR receives Xvfb's log and pvbatch's output (pvbatch.log).
+# LOG_DIR receives Xvfb's log and pvbatch's output (pvbatch.log). With
+# LAMINA_MPI_RANKS=N, pvbatch runs as an MPI job of N ranks (Open MPI's
+# mpiexec, as Debian's ParaView is built with), all on this display.
 set -euo pipefail
 out=$1
 shift
@@ -36,13 +38,19 @@ start_xvfb() {
   exit 1
 }
 
+launch=()
+if [ -n "${LAMINA_MPI_RANKS:-}" ]; then
+  launch=(mpiexec -n "$LAMINA_MPI_RANKS" --oversubscribe)
+  [ "$(id -u)" -eq 0 ] && launch+=(--allow-run-as-root)
+fi
+
 # On this shared machine a new client now and then cannot open a display
 # Xvfb has just made ready (pvbatch without the plugin too: "bad X server
 # connection"); such a run is tried again on a fresh server, twice at most.
 for attempt in 1 2 3; do
   start_xvfb
   set +e
-  DISPLAY=":$display" PYTHONUNBUFFERED=1 "$root/scripts/paraview_python.sh" "$@" 2>&1 | tee "$out/pvbatch.log"
+  DISPLAY=":$display" PYTHONUNBUFFERED=1 "${launch[@]}" "$root/scripts/paraview_python.sh" "$@" 2>&1 | tee "$out/pvbatch.log"
   rc=${PIPESTATUS[0]}
   set -e
   kill $xvfb 2>/dev/null || true; wait $xvfb 2>/dev/null || true

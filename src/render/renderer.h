@@ -74,6 +74,11 @@ struct RenderParams {
   // The camera, the plane lattice and the box where rays enter and leave
   // stay the whole volume's, so the ranks' pieces of a ray add up to it.
   std::optional<BrickBox> owned_bricks;
+  // slice3d, distributed rendering by a host that cuts the volume itself
+  // (ParaView's pieces, whose faces are sample planes, not brick lines): draw
+  // only the sample points inside this box of the volume's frame (0 to
+  // dims * spacing), with the same whole-volume camera, lattice and box.
+  std::optional<Box> owned_box;
   // slice3d: texture memory its textures may take (--gpu-memory), 0: what
   // the GL reports free, or on a GL whose textures are host memory
   // (llvmpipe) a share of it (paging/budget.h). A volume beyond it, or

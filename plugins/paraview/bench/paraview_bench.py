@@ -13,8 +13,8 @@ import statistics
 import sys
 import time
 
-from paraview.simple import (ColorBy, CreateView, GetColorTransferFunction, GetOpacityTransferFunction, LoadPlugin,
-                             Render, SaveScreenshot, Show, XMLImageDataReader)
+from paraview.simple import (GetColorTransferFunction, GetOpacityTransferFunction, LoadPlugin,
+                             Render, SaveScreenshot, XMLImageDataReader)
 import paraview.simple
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
@@ -30,27 +30,18 @@ RENDERERS = [("lamina", "lamina", None), ("ParaView default (Smart)", "Volume", 
 
 LoadPlugin(plugin, ns=globals())
 paraview.simple._DisableFirstRenderCameraReset()
-dims, spacing, origin, image = scene.image_info(volume_path)
-info = (dims, spacing, origin)
-array = image.GetPointData().GetScalars().GetName()
-value_range = image.GetPointData().GetScalars().GetRange()
+info, array, value_range = scene.volume_info(volume_path)
+spacing = info[1]
 reader = XMLImageDataReader(FileName=[volume_path])
 lut = GetColorTransferFunction(array)
 pwf = GetOpacityTransferFunction(array)
 
 views = []
 for name, representation, mode in RENDERERS:
-    view = CreateView("RenderView")
-    view.ViewSize = [SIZE, SIZE]
-    view.OrientationAxesVisibility = 0
-    view.UseColorPaletteForBackground = 0
-    view.Background = [0, 0, 0]
-    display = Show(reader, view)
-    display.SetRepresentationType(representation)
+    view = scene.black_view(SIZE)
+    display = scene.show_volume(reader, view, array, spacing, representation)
     if mode:
         display.VolumeRenderingMode = mode
-    ColorBy(display, ("POINTS", array))
-    display.ScalarOpacityUnitDistance = min(spacing)
     scene.set_camera(view, info, AZIMUTH, ELEVATION, False)
     views.append(view)
 scene.classify(lut, pwf, value_range, "Cool to Warm", 0.3, 0.6)

@@ -97,3 +97,35 @@ def classify(lut, pwf, value_range, preset, knee, top):
     lut.ApplyPreset(preset, True)
     lut.RescaleTransferFunction(lo, hi)
     pwf.Points = [lo, 0.0, 0.5, 0.0, lo + knee * (hi - lo), 0.0, 0.5, 0.0, hi, top, 0.5, 0.0]
+
+
+def volume_info(path):
+    # The image's (dims, spacing, origin), its scalar array's name and range.
+    dims, spacing, origin, image = image_info(path)
+    scalars = image.GetPointData().GetScalars()
+    return (dims, spacing, origin), scalars.GetName(), scalars.GetRange()
+
+
+def black_view(size):
+    # A pvbatch view of size x size on black, without the orientation axes
+    # and without FXAA, which a parallel ParaView runs over the composited
+    # image only (a single process's image would not be smoothed alike).
+    from paraview.simple import CreateView
+    view = CreateView("RenderView")
+    view.ViewSize = [size, size]
+    view.OrientationAxesVisibility = 0
+    view.UseColorPaletteForBackground = 0
+    view.Background = [0, 0, 0]
+    view.UseFXAA = 0
+    return view
+
+
+def show_volume(source, view, array, spacing, representation="lamina"):
+    # The source shown as a volume coloured by the point array, its opacity
+    # unit distance the smallest spacing (lamina's default).
+    from paraview.simple import ColorBy, Show
+    display = Show(source, view)
+    display.SetRepresentationType(representation)
+    ColorBy(display, ("POINTS", array))
+    display.ScalarOpacityUnitDistance = min(spacing)
+    return display

@@ -18,7 +18,7 @@ import sys
 
 import numpy as np
 import paraview.simple
-from paraview.simple import (ColorBy, CreateView, Delete, GetColorTransferFunction, GetOpacityTransferFunction,
+from paraview.simple import (ColorBy, Delete, GetColorTransferFunction, GetOpacityTransferFunction,
                              Hide, LoadPlugin, Plane, PointDatatoCellData, Render, SaveScreenshot, Show,
                              XMLImageDataReader)
 from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
@@ -67,18 +67,11 @@ info = (dims, spacing, origin)
 array = image.GetPointData().GetScalars().GetName()
 lo, hi = image.GetPointData().GetScalars().GetRange()
 
-view = CreateView("RenderView")
-view.ViewSize = [SIZE, SIZE]
-view.OrientationAxesVisibility = 0
-view.UseColorPaletteForBackground = 0
-view.Background = [0, 0, 0]
+view = scene.black_view(SIZE)
 reader = XMLImageDataReader(FileName=[volume_path])
-display = Show(reader, view)
-display.SetRepresentationType("lamina")
-ColorBy(display, ("POINTS", array))
+display = scene.show_volume(reader, view, array, spacing)
 lut = GetColorTransferFunction(array)
 pwf = GetOpacityTransferFunction(array)
-display.ScalarOpacityUnitDistance = min(spacing)
 
 
 def classify(preset, knee, top):

@@ -24,6 +24,10 @@ namespace lamina {
 
 namespace {
 
+// Whether two boxes share a part of positive volume, and the part they share.
+bool overlap(const Box& a, const Box& b) { return glm::all(glm::lessThan(glm::max(a.min, b.min), glm::min(a.max, b.max))); }
+Box intersection(const Box& a, const Box& b) { return {glm::max(a.min, b.min), glm::min(a.max, b.max)}; }
+
 // Whether no value in `r` shows through the table. The GPU finds a value's
 // table entry in float: at a value that falls on an entry it may blend in
 // the next entry with a weight of rounding size, so the range is widened by
@@ -103,17 +107,25 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
   stats.bricks_total = grid_.count();
   std::vector<DrawBox> boxes;
   if (partial_) {
-    // The part must hold the owned bricks' voxels and the ghosts around them.
-    if (!params.owned_bricks) throw_gl("slice3d", "a part of a volume is drawn only with RenderParams::owned_bricks");
-    const BrickBox& owned = *params.owned_bricks;
-    if (brick_count(owned) > 0) {
-      const glm::ivec3 lo = glm::max(owned.lo * grid_.brick_size - ghost_, glm::ivec3(0));
-      const glm::ivec3 hi = glm::min(owned.hi * grid_.brick_size + ghost_, volume_.dims);
+    // The part must hold the owned bricks' (or box's) voxels and the ghosts around them.
+    if (!params.owned_bricks && !params.owned_box)
+      throw_gl("slice3d", "a part of a volume is drawn only with RenderParams::owned_bricks or owned_box");
+    std::optional<std::pair<glm::ivec3, glm::ivec3>> needed;
+    if (params.owned_bricks && brick_count(*params.owned_bricks) > 0)
+      needed = {params.owned_bricks->lo * grid_.brick_size - ghost_, params.owned_bricks->hi * grid_.brick_size + ghost_};
+    if (params.owned_box) {
+      // Sample i sits at (i + 1/2) spacing; a point interpolates the samples
+      // either side of it, and ghost_ - 1 more for gradients or the next plane.
+      const glm::dvec3 lo = params.owned_box->min / volume_.spacing - 0.5, hi = params.owned_box->max / volume_.spacing - 0.5;
+      needed = {glm::ivec3(glm::floor(lo + 1e-9)) - (ghost_ - 1), glm::ivec3(glm::ceil(hi - 1e-9)) + ghost_};
+    }
+    if (needed) {
+      const glm::ivec3 lo = glm::max(needed->first, glm::ivec3(0)), hi = glm::min(needed->second, volume_.dims);
       if (glm::any(glm::lessThan(lo, source_first_)) || glm::any(glm::greaterThan(hi, source_first_ + source_->dims)))
-        throw_gl("slice3d", "the part of the volume does not hold the owned bricks and their ghost voxels");
+        throw_gl("slice3d", "the part of the volume does not hold the owned samples and their ghost voxels");
     }
   }
-  if (!plan.skip && !pool_ && !params.owned_bricks) {
+  if (!plan.skip && !pool_ && !params.owned_bricks && !params.owned_box) {
     boxes.push_back({plan.frame.box});
     stats.bricks_drawn = grid_.count();
     return boxes;
@@ -145,8 +157,9 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
       for (int i = 0; i < grid_.bricks.x; ++i) {
         uint8_t& b = drawn[size_t(grid_.index(i, j, k))];
         if (b && params.owned_bricks && !contains(*params.owned_bricks, {i, j, k})) b = 0;
-        if (b && !in_frustum(plan.frame.view_projection, brick_box_bounds(grid_, {{i, j, k}, {i + 1, j + 1, k + 1}})))
-          b = 0;
+        const Box bounds = brick_box_bounds(grid_, {{i, j, k}, {i + 1, j + 1, k + 1}});
+        if (b && params.owned_box && !overlap(bounds, *params.owned_box)) b = 0;
+        if (b && !in_frustum(plan.frame.view_projection, bounds)) b = 0;
         stats.bricks_drawn += b;
       }
   const int per_page = pool_ ? pool_->layout().page_size() / grid_.brick_size : 0;
@@ -168,6 +181,10 @@ std::vector<Slice3dRenderer::DrawBox> Slice3dRenderer::visible_boxes(const Frame
   }
   for (const BrickBox& leaf : leaves_front_to_back(grid_, tree_, plan.layout.rays)) {
     DrawBox box{brick_box_bounds(grid_, leaf)};
+    if (params.owned_box) {
+      box.box = intersection(box.box, *params.owned_box);
+      if (!overlap(box.box, box.box)) continue;
+    }
     // PART moves a texel coordinate of the whole into the part itself.
     if (!part_exact()) box.texel_offset = glm::vec3(-source_first_);
     if (pool_) {

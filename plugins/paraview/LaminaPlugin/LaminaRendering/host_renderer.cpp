@@ -9,6 +9,7 @@
 
 #include "lamina/gl/context.h"
 #include "lamina/gl/resources.h"
+#include "lamina/paging/page_fill.h"
 #include "lamina/render/slice3d/renderer.h"
 
 namespace lamina {
@@ -99,22 +100,22 @@ struct HostGlState {
   }
 };
 
-// Per pixel of the viewport, the depth along camera.forward from camera.eye
-// of the point the host's depth buffer holds: window depth z in [0, 1] is
-// clip z = 2 z - 1 at the pixel's centre, taken to world by clip_to_world.
-// Depth 1 (nothing drawn) is +inf.
+// Per pixel of the frame, the depth along camera.forward from camera.eye of
+// the point the host's depth buffer holds at the host pixel it lands on
+// (pixel_shift): window depth z in [0, 1] is clip z = 2 z - 1 at that
+// pixel's centre, taken to world by clip_to_world. Depth 1 (nothing drawn)
+// and pixels off the host's viewport are +inf.
 std::vector<float> ray_end_depths(const std::vector<float>& window_depth, const HostFrameParams& params) {
   const Camera& c = params.camera;
-  std::vector<float> depths(window_depth.size());
+  std::vector<float> depths(window_depth.size(), std::numeric_limits<float>::infinity());
   for (int y = 0; y < c.height; ++y)
     for (int x = 0; x < c.width; ++x) {
+      const int hx = x + params.pixel_shift.x, hy = y + params.pixel_shift.y;
+      if (hx < 0 || hy < 0 || hx >= c.width || hy >= c.height) continue;
+      const double z = window_depth[size_t(hy) * size_t(c.width) + size_t(hx)];
+      if (z >= 1.0) continue;
       const size_t i = size_t(y) * size_t(c.width) + size_t(x);
-      const double z = window_depth[i];
-      if (z >= 1.0) {
-        depths[i] = std::numeric_limits<float>::infinity();
-        continue;
-      }
-      const glm::dvec4 clip(2.0 * (x + 0.5) / c.width - 1.0, 2.0 * (y + 0.5) / c.height - 1.0, 2.0 * z - 1.0, 1.0);
+      const glm::dvec4 clip(2.0 * (hx + 0.5) / c.width - 1.0, 2.0 * (hy + 0.5) / c.height - 1.0, 2.0 * z - 1.0, 1.0);
       const glm::dvec4 world = params.clip_to_world * clip;
       depths[i] = float(glm::dot(glm::dvec3(world) / world.w - c.eye, c.forward));
     }
@@ -157,7 +158,7 @@ struct HostVolumeRenderer::Impl {
   }
 
   // The frame over the host's framebuffer, premultiplied.
-  void composite(const HostGlState& host) {
+  void composite(const HostGlState& host, const glm::ivec2& shift) {
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(host.draw_framebuffer));
     glViewport(host.viewport[0], host.viewport[1], host.viewport[2], host.viewport[3]);
     glDisable(GL_DEPTH_TEST);
@@ -175,7 +176,8 @@ struct HostVolumeRenderer::Impl {
     glBindTexture(GL_TEXTURE_2D, renderer.color_texture());
     glBindSampler(0, 0);
     glUniform1i(glGetUniformLocation(p.id(), "u_frame"), 0);
-    glUniform2i(glGetUniformLocation(p.id(), "u_viewport_origin"), host.viewport[0], host.viewport[1]);
+    glUniform2i(glGetUniformLocation(p.id(), "u_viewport_origin"), host.viewport[0] + shift.x,
+                host.viewport[1] + shift.y);
     glBindVertexArray(no_vertices.id());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     check_gl("compositing into the host's framebuffer");
@@ -189,6 +191,21 @@ HostVolumeRenderer::~HostVolumeRenderer() = default;
 void HostVolumeRenderer::share_volume(std::shared_ptr<const Volume> volume) {
   impl_->context->make_current();
   impl_->renderer.share_volume(std::move(volume));
+}
+
+void HostVolumeRenderer::share_volume_part(const Volume& whole, std::shared_ptr<const Volume> samples,
+                                           const glm::ivec3& first) {
+  impl_->context->make_current();
+  VolumePart part;
+  part.geometry = volume_geometry(whole);
+  part.first = first;
+  // The brick ranges of the part's own samples: the bricks it draws sample
+  // only these, the others are not drawn.
+  const BrickGrid grid = impl_->renderer.brick_grid(whole);
+  part.ranges = empty_brick_ranges(grid);
+  add_to_brick_ranges(grid, *samples, first, part.ranges);
+  part.samples = std::move(samples);
+  impl_->renderer.share_volume_part(std::move(part));
 }
 
 void HostVolumeRenderer::set_transfer_function(const TransferFunction& tf) {
@@ -214,7 +231,7 @@ FrameStats HostVolumeRenderer::draw(const HostFrameParams& params) {
     glBindVertexArray(0);
     for (int unit = 0; unit < kUnitsTouched; ++unit) glBindSampler(GLuint(unit), 0);
     stats = impl.renderer.draw(params.camera, render);
-    impl.composite(host);
+    impl.composite(host, params.pixel_shift);
   } catch (...) {
     host.restore();
     throw;

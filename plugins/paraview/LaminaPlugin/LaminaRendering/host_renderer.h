@@ -13,6 +13,7 @@
 #include <string>
 
 #include <glm/mat4x4.hpp>
+#include <glm/vec2.hpp>
 
 #include "lamina/render/renderer.h"
 
@@ -24,6 +25,10 @@ struct HostFrameParams {
   // The host's clip space to world (inverse of projection * view), to turn
   // its depth buffer into depths along camera.forward.
   glm::dmat4 clip_to_world{1.0};
+  // Whole pixels by which the host's projection moves the camera's view
+  // (IceT's floating viewport, in a parallel ParaView): the frame's pixel q
+  // lands on the host's viewport pixel q + pixel_shift.
+  glm::ivec2 pixel_shift{0};
   bool end_rays_at_host_depth = true;
 };
 
@@ -38,6 +43,12 @@ class HostVolumeRenderer {
   HostVolumeRenderer& operator=(const HostVolumeRenderer&) = delete;
 
   void share_volume(std::shared_ptr<const Volume> volume);
+  // A part of a volume, for distributed rendering (a ParaView rank's piece):
+  // `whole` is the volume's geometry (its voxels unused, stored_range the
+  // whole's), `samples` the whole's samples [first, first + samples->dims).
+  // A frame then draws only RenderParams::owned_box, which the samples must
+  // cover with the ghost voxels the frame needs (slice3d_ghost_voxels).
+  void share_volume_part(const Volume& whole, std::shared_ptr<const Volume> samples, const glm::ivec3& first);
   void set_transfer_function(const TransferFunction& tf);
   // Renders and composites into the host's current draw framebuffer and viewport.
   FrameStats draw(const HostFrameParams& params);

@@ -1,8 +1,11 @@
 #include "vtkLaminaVolumeMapper.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "host_renderer.h"
@@ -57,21 +60,17 @@ glm::dmat4 to_glm(vtkMatrix4x4* m) {
   return g;
 }
 
-// The volume's geometry in world space: the image's own (its first sample,
-// direction, spacing) under the prop's matrix, as lamina holds it (origin at
+// The geometry in world space of the image's points over `extent` (the
+// image's own, or the whole of which it is a piece): its first sample,
+// direction, spacing under the prop's matrix, as lamina holds it (origin at
 // the box corner, half a sample before sample 0; orthonormal direction).
-void set_geometry(lamina::Volume& volume, vtkImageData* image, vtkVolume* prop) {
-  int dims[3];
-  image->GetDimensions(dims);
-  volume.dims = glm::ivec3(dims[0], dims[1], dims[2]);
+void set_geometry(lamina::Volume& volume, vtkImageData* image, const int extent[6], vtkVolume* prop) {
+  volume.dims = glm::ivec3(extent[1] - extent[0] + 1, extent[3] - extent[2] + 1, extent[5] - extent[4] + 1);
   glm::dmat3 direction(1.0);
   vtkMatrix3x3* d = image->GetDirectionMatrix();
   for (int row = 0; row < 3; ++row)
     for (int col = 0; col < 3; ++col) direction[col][row] = d->GetElement(row, col);
   const glm::dvec3 spacing = vec3(image->GetSpacing());
-  // A piece's extent need not start at index 0 (a rank's part of the image).
-  int extent[6];
-  image->GetExtent(extent);
   double first[3];
   image->TransformIndexToPhysicalPoint(extent[0], extent[2], extent[4], first);
   const glm::dvec3 first_sample = vec3(first);
@@ -129,6 +128,22 @@ void set_samples(lamina::Volume& volume, vtkDataArray* scalars, int component, b
   volume.notes.push_back(magnitude ? "the magnitude, as f32" : "component " + std::to_string(component) + ", as f32");
 }
 
+// The box of the volume's frame whose sample points a piece owns: its own
+// extent, out to the whole's box where it reaches the whole's faces, else
+// up to the planes of the samples it shares with its neighbours.
+lamina::Box owned_box(const lamina::Volume& whole, const int whole_extent[6], const int owned_extent[6]) {
+  lamina::Box box{glm::dvec3(0.0), glm::dvec3(whole.dims) * whole.spacing};
+  for (int a = 0; a < 3; ++a) {
+    if (owned_extent[2 * a] > whole_extent[2 * a])
+      box.min[a] = (owned_extent[2 * a] - whole_extent[2 * a] + 0.5) * whole.spacing[a];
+    if (owned_extent[2 * a + 1] < whole_extent[2 * a + 1])
+      box.max[a] = (owned_extent[2 * a + 1] - whole_extent[2 * a] + 0.5) * whole.spacing[a];
+  }
+  return box;
+}
+
+std::string range_key(const std::string& array, int component) { return array + "/" + std::to_string(component); }
+
 lamina::ColorSpace color_space(int vtk_space) {
   switch (vtk_space) {
     case VTK_CTF_HSV: return lamina::ColorSpace::hsv;
@@ -181,6 +196,30 @@ lamina::Camera camera(vtkCamera* cam, int width, int height) {
   return c;
 }
 
+// The shift in whole pixels of the view `view_projection` (the projection
+// the host renders with) from the camera `c`, whose focal point is at the
+// view's centre and whose half height spans half the view: IceT's floating
+// viewport (parallel ParaView) draws a rank's screen region in the corner of
+// its buffer by such a shift. A projection that is not the camera's up to a
+// whole-pixel shift (a tile of a larger image, a window centre between
+// pixels) is not lamina's camera.
+glm::ivec2 pixel_shift(const glm::dmat4& view_projection, const lamina::Camera& c) {
+  const auto ndc = [&](const glm::dvec3& p) {
+    const glm::dvec4 clip = view_projection * glm::dvec4(p, 1.0);
+    return glm::dvec2(clip) / clip.w;
+  };
+  const double reach = c.perspective ? c.half_height * glm::length(c.center - c.eye) : c.half_height;
+  const glm::dvec2 centre = ndc(c.center);
+  const glm::dvec2 top = ndc(c.center + reach * c.up) - centre;
+  const glm::dvec2 side = ndc(c.center + reach * c.aspect() * c.right) - centre;
+  const glm::dvec2 pixels = centre * glm::dvec2(c.width, c.height) * 0.5;
+  const glm::dvec2 whole = glm::round(pixels);
+  if (std::abs(top.y - 1) > 1e-6 || std::abs(side.x - 1) > 1e-6 || std::abs(top.x) > 1e-6 || std::abs(side.y) > 1e-6 ||
+      glm::any(glm::greaterThan(glm::abs(pixels - whole), glm::dvec2(1e-3))))
+    throw Unsupported{"the view's projection is not its camera's (a tile, or a window centre between pixels)"};
+  return glm::ivec2(whole);
+}
+
 }  // namespace
 
 struct vtkLaminaVolumeMapper::Internals {
@@ -191,6 +230,9 @@ struct vtkLaminaVolumeMapper::Internals {
   vtkMTimeType made_at = 0;
   int component = -2;                  // -1: magnitude
   glm::dmat4 matrix{1.0};              // the prop's, when `volume` was made
+  std::optional<lamina::Box> owned;    // a piece's box (SetPiece), when `volume` was made
+  std::array<int, 12> piece{};         // the extents `owned` was made for
+  vtkSmartPointer<vtkImageData> fallback_input;  // a piece without its ghosts, for the fallback
   std::string reported;                // the last fallback reason printed
 };
 
@@ -255,18 +297,43 @@ void vtkLaminaVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol) {
     // transfer function (vtkVolume's own time counts its property's changes).
     const vtkMTimeType changed = std::max(image->GetMTime(), scalars->GetMTime());
     const glm::dmat4 matrix = to_glm(vol->GetMatrix());
-    if (!I.volume || I.array != scalars || I.component != component || I.made_at < changed || I.matrix != matrix) {
+    std::array<int, 12> piece{};
+    std::copy(this->WholeExtent, this->WholeExtent + 6, piece.begin());
+    std::copy(this->OwnedExtent, this->OwnedExtent + 6, piece.begin() + 6);
+    if (!I.volume || I.array != scalars || I.component != component || I.made_at < changed || I.matrix != matrix ||
+        (this->HasPiece ? !I.owned || I.piece != piece : bool(I.owned))) {
+      int extent[6];
+      image->GetExtent(extent);
       auto volume = std::make_shared<lamina::Volume>();
-      set_geometry(*volume, image, vol);
+      set_geometry(*volume, image, extent, vol);
       set_samples(*volume, scalars, std::max(component, 0), component < 0);
       volume->source = "ParaView's image";
       volume->array = name;
-      I.renderer->share_volume(volume);
+      I.owned.reset();
+      if (this->HasPiece) {
+        // A part: the whole's geometry and value range, this piece's samples.
+        lamina::Volume whole;
+        set_geometry(whole, image, this->WholeExtent, vol);
+        whole.type = volume->type;
+        whole.source = volume->source;
+        whole.array = name;
+        const auto range = this->WholeRanges.find(range_key(name, component));
+        if (range == this->WholeRanges.end())
+          throw Unsupported{"the whole image's range of '" + name + "' is not known on this rank"};
+        whole.stored_range = {range->second.first, range->second.second};
+        const glm::ivec3 first(extent[0] - this->WholeExtent[0], extent[2] - this->WholeExtent[2],
+                               extent[4] - this->WholeExtent[4]);
+        I.renderer->share_volume_part(whole, volume, first);
+        I.owned = owned_box(whole, this->WholeExtent, this->OwnedExtent);
+      } else {
+        I.renderer->share_volume(volume);
+      }
       I.volume = volume;
       I.array = scalars;
       I.component = component;
       I.made_at = changed;
       I.matrix = matrix;
+      I.piece = piece;
     }
     I.renderer->set_transfer_function(transfer_function(property));
 
@@ -277,6 +344,7 @@ void vtkLaminaVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol) {
     frame.camera = camera(cam, width, height);
     vtkMatrix4x4* view_projection = cam->GetCompositeProjectionTransformMatrix(double(width) / height, -1, 1);
     frame.clip_to_world = glm::inverse(to_glm(view_projection));
+    frame.pixel_shift = pixel_shift(to_glm(view_projection), frame.camera);
     lamina::RenderParams& params = frame.render;
     params.mip = this->BlendMode == MAXIMUM_INTENSITY_BLEND;
     params.shading = property->GetShade(0) != 0 && !params.mip;
@@ -290,6 +358,7 @@ void vtkLaminaVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol) {
     params.early_termination = this->SkipEmptySpace;
     params.preintegrated = this->Preintegrated;
     params.texture_budget_mb = this->TextureBudgetMB;
+    params.owned_box = I.owned;
     I.renderer->draw(frame);
     this->UsedFallback = false;
     this->FallbackReason.clear();
@@ -313,7 +382,21 @@ void vtkLaminaVolumeMapper::RenderFallback(vtkRenderer* ren, vtkVolume* vol, con
   this->FallbackReason = reason;
   if (!this->GetInputAlgorithm() || !vtkImageData::SafeDownCast(this->GetInput())) return;
   if (!this->Fallback) this->Fallback = vtkSmartVolumeMapper::New();
-  this->Fallback->SetInputConnection(this->GetInputConnection(0, 0));
+  auto* image = vtkImageData::SafeDownCast(this->GetInput());
+  int extent[6];
+  image->GetExtent(extent);
+  if (this->HasPiece && !std::equal(extent, extent + 6, this->OwnedExtent)) {
+    // ParaView's mapper takes the piece without its ghost layers, which the
+    // neighbouring ranks draw.
+    if (!I.fallback_input || I.fallback_input->GetMTime() < image->GetMTime()) {
+      I.fallback_input = vtkSmartPointer<vtkImageData>::New();
+      I.fallback_input->ShallowCopy(image);
+      I.fallback_input->Crop(this->OwnedExtent);
+    }
+    this->Fallback->SetInputData(I.fallback_input);
+  } else {
+    this->Fallback->SetInputConnection(this->GetInputConnection(0, 0));
+  }
   this->Fallback->SetScalarMode(this->ScalarMode);
   this->Fallback->SetArrayAccessMode(this->ArrayAccessMode);
   if (this->ArrayAccessMode == VTK_GET_ARRAY_BY_ID)
@@ -328,6 +411,28 @@ void vtkLaminaVolumeMapper::RenderFallback(vtkRenderer* ren, vtkVolume* vol, con
   this->Fallback->SetVectorComponent(ctf->GetVectorComponent());
   this->Fallback->Render(ren, vol);
 }
+
+void vtkLaminaVolumeMapper::SetPiece(const int whole_extent[6], const int owned_extent[6]) {
+  if (this->HasPiece && std::equal(whole_extent, whole_extent + 6, this->WholeExtent) &&
+      std::equal(owned_extent, owned_extent + 6, this->OwnedExtent))
+    return;
+  this->HasPiece = true;
+  std::copy(whole_extent, whole_extent + 6, this->WholeExtent);
+  std::copy(owned_extent, owned_extent + 6, this->OwnedExtent);
+  this->Modified();
+}
+
+void vtkLaminaVolumeMapper::ClearPiece() {
+  if (!this->HasPiece) return;
+  this->HasPiece = false;
+  this->Modified();
+}
+
+void vtkLaminaVolumeMapper::SetWholeRange(const char* array, int component, double lo, double hi) {
+  this->WholeRanges[range_key(array ? array : "", component)] = {lo, hi};
+}
+
+void vtkLaminaVolumeMapper::ClearWholeRanges() { this->WholeRanges.clear(); }
 
 void vtkLaminaVolumeMapper::ReleaseGraphicsResources(vtkWindow* window) {
   Internals& I = *this->Internal;

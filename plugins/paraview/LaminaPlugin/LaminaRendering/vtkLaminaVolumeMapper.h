@@ -12,8 +12,10 @@
 // on VTK's error output and hands to vtkSmartVolumeMapper.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "LaminaRenderingModule.h"
 #include "vtkVolumeMapper.h"
@@ -40,6 +42,19 @@ class LAMINARENDERING_EXPORT vtkLaminaVolumeMapper : public vtkVolumeMapper {
   // volume beyond it is paged.
   vtkSetClampMacro(TextureBudgetMB, int, 0, 1 << 30);
   vtkGetMacro(TextureBudgetMB, int);
+  // Distributed rendering (vtkLaminaVolumeRepresentation sets these on each
+  // rank): the input is a piece of an image whose points span whole_extent,
+  // its own points (without ghosts) owned_extent. lamina then renders only
+  // the part of the whole's box that the piece owns: between neighbouring
+  // pieces the plane of their shared samples, at the whole's faces the
+  // whole's box, with the whole's camera, slice lattice and classification,
+  // so the parts composite to the single-process image.
+  void SetPiece(const int whole_extent[6], const int owned_extent[6]);
+  void ClearPiece();
+  // The whole image's range of a point array's component (-1: the
+  // magnitude), the same on every rank; a part's transfer table spans it.
+  void SetWholeRange(const char* array, int component, double lo, double hi);
+  void ClearWholeRanges();
   // Whether the last Render fell back to vtkSmartVolumeMapper, and why.
   bool GetUsedFallback() const { return this->UsedFallback; }
   const char* GetFallbackReason() const { return this->FallbackReason.c_str(); }
@@ -61,6 +76,10 @@ class LAMINARENDERING_EXPORT vtkLaminaVolumeMapper : public vtkVolumeMapper {
   bool SkipEmptySpace = true;
   bool Preintegrated = false;
   int TextureBudgetMB = 0;
+  bool HasPiece = false;
+  int WholeExtent[6] = {0, -1, 0, -1, 0, -1};
+  int OwnedExtent[6] = {0, -1, 0, -1, 0, -1};
+  std::map<std::string, std::pair<double, double>> WholeRanges;  // "name/component"
   bool UsedFallback = false;
   std::string FallbackReason;
 
