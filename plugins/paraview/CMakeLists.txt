@@ -15,6 +15,18 @@ if(LAMINA_TESTS)
            COMMAND ${run_test} ct_engine_256x256x128_u8.vti ${CMAKE_CURRENT_BINARY_DIR}/paraview_plugin_test
                    lamina_representation.py)
   set_tests_properties(paraview_plugin PROPERTIES SKIP_RETURN_CODE 77 LABELS paraview TIMEOUT 300)
+  # What lamina cannot render: a rectilinear grid; an OpenGL 3.2 context
+  # (Mesa told to give no more), where lamina needs 3.3 core.
+  add_test(NAME paraview_plugin_fallback
+           COMMAND ${run_test} ct_engine_256x256x128_u8.vti ${CMAKE_CURRENT_BINARY_DIR}/paraview_plugin_fallback_test
+                   lamina_fallback.py)
+  add_test(NAME paraview_plugin_gl32
+           COMMAND ${run_test} ct_engine_256x256x128_u8.vti ${CMAKE_CURRENT_BINARY_DIR}/paraview_plugin_gl32_test
+                   lamina_fallback.py)
+  set_tests_properties(paraview_plugin_fallback paraview_plugin_gl32 PROPERTIES
+                       SKIP_RETURN_CODE 77 LABELS paraview TIMEOUT 300)
+  set_tests_properties(paraview_plugin_gl32 PROPERTIES ENVIRONMENT
+                       "LAMINA_EXPECT_GL_FALLBACK=1;MESA_GL_VERSION_OVERRIDE=3.2;MESA_GLSL_VERSION_OVERRIDE=150")
   # `mpiexec -np 4 pvbatch`: the ranks' parts composited by IceT.
   add_test(NAME paraview_plugin_mpi
            COMMAND ${run_test} ct_engine_256x256x128_u8.vti ${CMAKE_CURRENT_BINARY_DIR}/paraview_plugin_mpi_test

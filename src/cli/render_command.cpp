@@ -11,6 +11,7 @@
 #include "lamina/cli/scene_args.h"
 #include "lamina/common/error.h"
 #include "lamina/geometry/slicing.h"
+#include "lamina/image/image.h"
 #include "lamina/reference/reference.h"
 #include "lamina/render/renderer.h"
 #include "lamina/render/render_session.h"
@@ -28,6 +29,7 @@ struct RenderOptions {
   int frames = 1;
   int gpu_memory_mb = 0;
   int memory_mb = 0;
+  std::string ray_end;
 };
 
 std::string default_output(const std::string& volume_path) {
@@ -61,6 +63,9 @@ int render_command(const std::vector<std::string>& args) {
   p.option("memory", &o.memory_mb,
            "host memory in MB lamina may take (default: no limit); files are mapped or decoded once into the "
            "cache and their pages released as they are read (docs/large-volumes.md)");
+  p.option("ray-end", &o.ray_end,
+           "reference: a .pfm of the image's size whose first channel is the depth, along the view from the eye in "
+           "world units, where each pixel's ray ends (an opaque surface; inf: none)");
   add_raw_flags(p, raw);
   add_array_flags(p, array);
   if (!p.parse(args)) return 0;
@@ -70,6 +75,7 @@ int render_command(const std::vector<std::string>& args) {
   if (o.frames < 1) throw_usage("--frames", "must be >= 1");
   if (o.gpu_memory_mb < 0) throw_usage("--gpu-memory", "must be >= 0");
   if (o.memory_mb < 0) throw_usage("--memory", "must be >= 0");
+  if (!o.ray_end.empty() && mode != RenderMode::reference) throw_usage("--ray-end", "is for --mode reference");
 
   SceneFlags& scene = o.scene;
   RenderParams params = scene_render_params(scene);
@@ -109,6 +115,14 @@ int render_command(const std::vector<std::string>& args) {
   frame_params.render = params;
   frame_params.frames = o.frames;
   frame_params.progress = progress.function();
+  if (!o.ray_end.empty()) {
+    const Image depths = read_pfm(o.ray_end);
+    if (depths.width != scene.view.camera.width || depths.height != scene.view.camera.height)
+      throw_bad_input(o.ray_end, "is " + std::to_string(depths.width) + "x" + std::to_string(depths.height) +
+                                     ", the image " + std::to_string(scene.view.camera.width) + "x" +
+                                     std::to_string(scene.view.camera.height));
+    for (const glm::vec4& depth : depths.pixels) frame_params.ray_end.push_back(depth.x);
+  }
   Frame frame;
   if (mode == RenderMode::reference) {
     check_host_memory(host_memory_needs(mode, volume, params, false, 0));

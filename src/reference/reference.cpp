@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "lamina/common/error.h"
 #include "lamina/common/parallel.h"
 #include "lamina/volume/gradient.h"
 
@@ -533,6 +534,9 @@ Image render_reference(const Volume& volume, const TransferFunction& tf, const C
                        const ReferenceParams& params) {
   Image image(camera.width, camera.height);
   if (volume.voxel_count() == 0 || camera.width <= 0 || camera.height <= 0) return image;
+  if (!params.ray_end.empty() && params.ray_end.size() != size_t(camera.width) * size_t(camera.height))
+    throw_usage("ray_end", "holds " + std::to_string(params.ray_end.size()) + " depths for a " +
+                               std::to_string(camera.width) + "x" + std::to_string(camera.height) + " image");
 
   RenderContext ctx;
   ctx.tf = &tf;
@@ -563,7 +567,15 @@ Image render_reference(const Volume& volume, const TransferFunction& tf, const C
       [&](int64_t y) {
         for (int x = 0; x < camera.width; ++x) {
           const Ray ray = camera_ray(local, x + 0.5, double(y) + 0.5);
-          const auto span = intersect_ray_box(ray, ctx.box);
+          auto span = intersect_ray_box(ray, ctx.box);
+          if (span && !params.ray_end.empty()) {
+            // Depth along forward is dot(origin + t dir - eye, forward) in the
+            // volume's frame too (its axes are orthonormal).
+            const double depth = params.ray_end[size_t(y) * size_t(camera.width) + size_t(x)];
+            const double t_end = (depth - glm::dot(ray.origin - local.eye, local.forward)) / glm::dot(ray.direction, local.forward);
+            span->t_exit = std::min(span->t_exit, t_end);
+            if (!(span->t_exit > span->t_enter)) span.reset();
+          }
           if (!span) continue;
           glm::dvec4 c;
           if (tf.categorical) {

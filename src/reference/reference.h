@@ -23,6 +23,8 @@
 //   write_png("head.png", image, glm::vec3(0.0f));
 #pragma once
 
+#include <vector>
+
 #include "lamina/geometry/camera.h"
 #include "lamina/image/image.h"
 #include "lamina/transfer/shading.h"
@@ -37,6 +39,12 @@ struct ReferenceParams {
   ShadingParams shading_params;
   bool mip = false;         // maximum intensity projection, then the transfer function (no shading)
   int threads = 0;          // 0: all cores; rows are spread over them
+  // Where each pixel's ray ends, for opaque geometry a host drew (empty: at
+  // the volume's far side): width * height depths, row 0 at the top, along
+  // camera.forward from camera.eye in world units (+inf: no surface). The
+  // ray integrates only its stretch in front of that depth, as slice3d does
+  // with RenderParams::ray_end_texture.
+  std::vector<float> ray_end;
 };
 
 // `camera` is in world space (as make_camera(world_bounds(volume), ...) gives it).

@@ -89,6 +89,7 @@ Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, c
   ref.shading_params = params.render.shading_params;
   ref.mip = params.render.mip;
   ref.step = params.render.sample_distance;
+  ref.ray_end = params.ray_end;
   Frame frame;
   frame.mode = RenderMode::reference;
   frame.frame_ms = time_frames(params.frames, [&] { frame.image = render_reference(volume, tf, camera, ref); });

@@ -39,6 +39,8 @@ struct FrameParams {
   CameraParams camera;
   RenderParams render;
   int frames = 1;  // timed frames; the image is the last one's
+  // The reference: where each pixel's ray ends (ReferenceParams::ray_end).
+  std::vector<float> ray_end;
   // Hears slice3d's first sight of a volume: "brick ranges" (z-layers of
   // bricks) and "uploading" (the texture's layers or the view's pages).
   ProgressFn progress;

@@ -129,3 +129,30 @@ def show_volume(source, view, array, spacing, representation="lamina"):
     ColorBy(display, ("POINTS", array))
     display.ScalarOpacityUnitDistance = min(spacing)
     return display
+
+
+def write_ray_ends(path, view, size):
+    # The view's depth buffer as lamina's ray ends (`lamina render --ray-end`):
+    # a one-channel PFM (rows from the bottom, as GL's) of each pixel's depth
+    # along the view from the camera's position, in world units; +inf where
+    # nothing is drawn. Window depth z is clip z = 2 z - 1 at the pixel's
+    # centre, taken to world by the inverse of the camera's projection * view.
+    from vtkmodules.vtkCommonCore import vtkFloatArray
+    window = view.GetRenderWindow()
+    buffer = vtkFloatArray()
+    window.GetZbufferData(0, 0, size - 1, size - 1, buffer)
+    z = vtk_to_numpy(buffer).reshape(size, size).astype(np.float64)
+    camera = view.GetActiveCamera()
+    matrix = camera.GetCompositeProjectionTransformMatrix(1.0, -1, 1)
+    to_world = np.linalg.inv(np.array([[matrix.GetElement(r, c) for c in range(4)] for r in range(4)]))
+    centres = (np.arange(size) + 0.5) / size * 2 - 1
+    x, y = np.meshgrid(centres, centres)
+    clip = np.stack([x, y, 2 * z - 1, np.ones_like(z)], axis=-1) @ to_world.T
+    eye = np.array(camera.GetPosition())
+    forward = np.array(camera.GetFocalPoint()) - eye
+    forward /= np.linalg.norm(forward)
+    depth = (clip[..., :3] / clip[..., 3:] - eye) @ forward
+    depth[z >= 1.0] = np.inf
+    with open(path, "wb") as f:
+        f.write(f"Pf\n{size} {size}\n-1.0\n".encode())
+        f.write(depth.astype("<f4").tobytes())

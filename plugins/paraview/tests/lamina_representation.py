@@ -9,6 +9,9 @@
 #   occlusion an opaque flat plane ParaView draws through the volume ends
 #             the rays: the picture equals lamina's CPU reference of the
 #             volume's near half over the plane's colour;
+#   contour   ParaView's opaque Contour of the data inside the volume ends
+#             the rays: the picture equals lamina's CPU reference given the
+#             contour's depth buffer as its rays' ends;
 #   update    a new preset, opacity and perspective camera between frames
 #             give what `lamina render` gives for them;
 #   fallback  a cell array is one warning naming it and a picture from
@@ -18,7 +21,7 @@ import sys
 
 import numpy as np
 import paraview.simple
-from paraview.simple import (ColorBy, Delete, GetColorTransferFunction, GetOpacityTransferFunction,
+from paraview.simple import (ColorBy, Contour, Delete, GetColorTransferFunction, GetOpacityTransferFunction,
                              Hide, LoadPlugin, Plane, PointDatatoCellData, Render, SaveScreenshot, Show,
                              XMLImageDataReader)
 from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
@@ -137,6 +140,32 @@ lamina_render(os.path.join(work, "reference_occlusion.png"), near_half, tf_path,
 compare("occlusion", png, os.path.join(work, "reference_occlusion.png"), OCCLUSION_PSNR)
 Hide(plane, view)
 Delete(plane)
+
+# contour: ParaView's Contour of the same data, opaque white, inside the
+# translucent volume, on a white background. Its depth buffer, drawn alone,
+# gives lamina's CPU reference the same ray ends (--ray-end); the volume in
+# front of the surface shows, what lies behind it does not.
+contour = Contour(Input=reader, ContourBy=["POINTS", array], Isosurfaces=[lo + 0.7 * (hi - lo)])
+surface = Show(contour, view)
+surface.ColorArrayName = ["POINTS", ""]
+surface.AmbientColor = surface.DiffuseColor = [1, 1, 1]
+surface.Ambient, surface.Diffuse, surface.Specular = 1.0, 0.0, 0.0
+view.Background = [1, 1, 1]
+classify("Cool to Warm", 0.3, 0.6)
+Hide(reader, view)
+set_camera(view, info, 30, 25, False)
+Render(view)
+depth_path = os.path.join(work, "contour_depth.pfm")
+scene.write_ray_ends(depth_path, view, SIZE)
+Show(reader, view)
+png, tf_path = paraview_frame("contour", 30, 25, False)
+reference = os.path.join(work, "reference_contour.png")
+lamina_render(reference, volume_path, tf_path, "--mode", "reference", "--background", "1,1,1", "--azimuth", "30",
+              "--elevation", "25", "--ray-end", depth_path)
+compare("contour", png, reference, OCCLUSION_PSNR)
+Hide(contour, view)
+Delete(contour)
+view.Background = [0, 0, 0]
 
 # fallback: a cell array. ParaView's output (Python's print too) is caught
 # while it renders.

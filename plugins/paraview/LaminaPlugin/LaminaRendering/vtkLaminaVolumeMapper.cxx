@@ -13,6 +13,7 @@
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
 #include "vtkImageData.h"
+#include "vtkInformation.h"
 #include "vtkMatrix3x3.h"
 #include "vtkMatrix4x4.h"
 #include "vtkObjectFactory.h"
@@ -21,7 +22,7 @@
 #include "vtkPiecewiseFunction.h"
 #include "vtkRenderer.h"
 #include "vtkSmartPointer.h"
-#include "vtkSmartVolumeMapper.h"
+#include "vtkMultiBlockVolumeMapper.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
 
@@ -245,10 +246,10 @@ vtkLaminaVolumeMapper::~vtkLaminaVolumeMapper() {
 void vtkLaminaVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol) {
   Internals& I = *this->Internal;
   try {
-    auto* image = vtkImageData::SafeDownCast(this->GetInput());
+    vtkDataObject* input = this->GetInputDataObject(0, 0);
+    auto* image = vtkImageData::SafeDownCast(input);
     if (!image)
-      throw Unsupported{std::string("the input is ") + (this->GetInput() ? this->GetInput()->GetClassName() : "missing") +
-                        ", not image data"};
+      throw Unsupported{std::string("the input is ") + (input ? input->GetClassName() : "missing") + ", not image data"};
     int cell_flag = 0;
     vtkDataArray* scalars = vtkAbstractMapper::GetScalars(image, this->ScalarMode, this->ArrayAccessMode,
                                                           this->ArrayId, this->ArrayName, cell_flag);
@@ -375,17 +376,17 @@ void vtkLaminaVolumeMapper::RenderFallback(vtkRenderer* ren, vtkVolume* vol, con
   Internals& I = *this->Internal;
   if (reason != I.reported) {
     vtkWarningMacro(<< "lamina cannot render this volume: " << reason
-                    << "; ParaView's own volume mapper (vtkSmartVolumeMapper) renders it instead.");
+                    << "; ParaView's own volume mapper (vtkMultiBlockVolumeMapper) renders it instead.");
     I.reported = reason;
   }
   this->UsedFallback = true;
   this->FallbackReason = reason;
-  if (!this->GetInputAlgorithm() || !vtkImageData::SafeDownCast(this->GetInput())) return;
-  if (!this->Fallback) this->Fallback = vtkSmartVolumeMapper::New();
-  auto* image = vtkImageData::SafeDownCast(this->GetInput());
-  int extent[6];
-  image->GetExtent(extent);
-  if (this->HasPiece && !std::equal(extent, extent + 6, this->OwnedExtent)) {
+  if (!this->GetInputAlgorithm() || !this->GetInputDataObject(0, 0)) return;
+  if (!this->Fallback) this->Fallback = vtkMultiBlockVolumeMapper::New();
+  auto* image = vtkImageData::SafeDownCast(this->GetInputDataObject(0, 0));
+  int extent[6] = {0, -1, 0, -1, 0, -1};
+  if (image) image->GetExtent(extent);
+  if (image && this->HasPiece && !std::equal(extent, extent + 6, this->OwnedExtent)) {
     // ParaView's mapper takes the piece without its ghost layers, which the
     // neighbouring ranks draw.
     if (!I.fallback_input || I.fallback_input->GetMTime() < image->GetMTime()) {
@@ -410,6 +411,12 @@ void vtkLaminaVolumeMapper::RenderFallback(vtkRenderer* ren, vtkVolume* vol, con
   this->Fallback->SetVectorMode(ctf->GetVectorMode());
   this->Fallback->SetVectorComponent(ctf->GetVectorComponent());
   this->Fallback->Render(ren, vol);
+}
+
+int vtkLaminaVolumeMapper::FillInputPortInformation(int, vtkInformation* info) {
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataSet");
+  info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObjectTree");
+  return 1;
 }
 
 void vtkLaminaVolumeMapper::SetPiece(const int whole_extent[6], const int owned_extent[6]) {

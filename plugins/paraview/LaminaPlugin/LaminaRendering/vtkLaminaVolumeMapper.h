@@ -9,7 +9,9 @@
 // opacity unit distance, shading and its coefficients, and the active
 // camera. What it cannot render (non-image input, a cell array, a scalar
 // type lamina does not hold, a GL context without 3.3 core) it names once
-// on VTK's error output and hands to vtkSmartVolumeMapper.
+// on VTK's error output and hands to vtkMultiBlockVolumeMapper, the mapper
+// of ParaView's own Volume representation (image data, rectilinear grids,
+// partitioned data sets).
 #pragma once
 
 #include <map>
@@ -20,7 +22,7 @@
 #include "LaminaRenderingModule.h"
 #include "vtkVolumeMapper.h"
 
-class vtkSmartVolumeMapper;
+class vtkMultiBlockVolumeMapper;
 
 class LAMINARENDERING_EXPORT vtkLaminaVolumeMapper : public vtkVolumeMapper {
  public:
@@ -55,7 +57,7 @@ class LAMINARENDERING_EXPORT vtkLaminaVolumeMapper : public vtkVolumeMapper {
   // magnitude), the same on every rank; a part's transfer table spans it.
   void SetWholeRange(const char* array, int component, double lo, double hi);
   void ClearWholeRanges();
-  // Whether the last Render fell back to vtkSmartVolumeMapper, and why.
+  // Whether the last Render fell back to ParaView's own mapper, and why.
   bool GetUsedFallback() const { return this->UsedFallback; }
   const char* GetFallbackReason() const { return this->FallbackReason.c_str(); }
 
@@ -65,6 +67,9 @@ class LAMINARENDERING_EXPORT vtkLaminaVolumeMapper : public vtkVolumeMapper {
  protected:
   vtkLaminaVolumeMapper();
   ~vtkLaminaVolumeMapper() override;
+  // Any data set or tree of them: what lamina cannot render reaches Render,
+  // which names it and hands it to the fallback.
+  int FillInputPortInformation(int port, vtkInformation* info) override;
 
  private:
   vtkLaminaVolumeMapper(const vtkLaminaVolumeMapper&) = delete;
@@ -85,5 +90,5 @@ class LAMINARENDERING_EXPORT vtkLaminaVolumeMapper : public vtkVolumeMapper {
 
   struct Internals;
   std::unique_ptr<Internals> Internal;
-  vtkSmartVolumeMapper* Fallback = nullptr;
+  vtkMultiBlockVolumeMapper* Fallback = nullptr;
 };
