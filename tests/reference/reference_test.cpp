@@ -9,10 +9,14 @@
 #include <sstream>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
+#include <limits>
 #include <numbers>
 
 #include "lamina/reference/reference.h"
+#include "lamina/common/error.h"
+#include "support/analytic_box.h"
 #include "support/test_support.h"
+#include "support/view_camera.h"
 #include "lamina/volume/phantoms.h"
 #include "lamina/volume/readers.h"
 
@@ -496,6 +500,56 @@ TEST(ReferenceTest, RaysThatMissGiveZero) {
     const Image image = render_reference(v, tf, camera, mip(on));
     EXPECT_EQ(covered_fraction(image, 0.0f), 0.0);
   }
+}
+
+}  // namespace
+}  // namespace lamina
+
+namespace lamina {
+namespace {
+
+// ReferenceParams::ray_end: a host's opaque surface at a per-pixel depth
+// cuts each ray there. In a homogeneous box a ray composites
+// A = 1 - (1 - a)^(L / d0) over the length L it crosses, so a ray ended at
+// depth D inside the box composites its stretch from the front face to D, a
+// surface in front of the box hides it, one behind changes nothing.
+TEST(ReferenceRayEnd, AHomogeneousBoxCompositesOnlyTheStretchBeforeTheSurface) {
+  constexpr int size = 32;
+  constexpr double alpha = 0.05;
+  const Volume volume = make_constant_box({.dims = {32, 32, 32}}, 1.0f);
+  const TransferFunction tf = test::constant_tf(glm::dvec3(1.0), alpha, 1.0);
+  for (const bool perspective : {false, true}) {
+    SCOPED_TRACE(perspective ? "perspective" : "orthographic");
+    const Camera camera = test::view_camera(volume, 0, 0, size, perspective, 1.6);
+    const double front = camera.eye.z - 32.0;  // looking down -z at the box [0, 32]^3
+    // Columns: a surface 8 units into the box, in front of it, behind it, none.
+    const double depths[] = {front + 8.0, front - 1.0, camera.eye.z + 1.0, std::numeric_limits<double>::infinity()};
+    ReferenceParams params;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) params.ray_end.push_back(float(depths[x * 4 / size]));
+    const Image image = render_reference(volume, tf, camera, params);
+    const Image whole = render_reference(volume, tf, camera);
+    const int y = size / 2;
+    for (int column = 0; column < 4; ++column) {
+      const int x = column * size / 4 + size / 8;
+      if (column >= 2) {  // behind the box, or no surface: the whole chord
+        EXPECT_NEAR(image.at(x, y).w, whole.at(x, y).w, 1e-6) << "column " << column;
+        continue;
+      }
+      const Ray ray = camera_ray(camera, x + 0.5, y + 0.5);
+      const double cos_theta = glm::dot(ray.direction, camera.forward);
+      const double expected = 1.0 - std::pow(1.0 - alpha, std::max(depths[column] - front, 0.0) / cos_theta);
+      EXPECT_NEAR(image.at(x, y).w, expected, 1e-5) << "column " << column;
+    }
+  }
+}
+
+TEST(ReferenceRayEnd, RayEndsOfAnotherSizeAreRefused) {
+  const Volume volume = make_constant_box({.dims = {8, 8, 8}}, 1.0f);
+  ReferenceParams params;
+  params.ray_end.assign(10, 1.0f);
+  EXPECT_THROW(render_reference(volume, test::constant_tf(glm::dvec3(1.0), 0.1, 1.0), test::view_camera(volume, 0, 0, 16), params),
+               Error);
 }
 
 }  // namespace
