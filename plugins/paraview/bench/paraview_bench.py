@@ -6,10 +6,13 @@
 # textures; every round renders each view once, in turn, so the renderers
 # share the machine's load alike; the figures are medians over the rounds,
 # after one frame that uploads the volume. Writes OUT_DIR/paraview_bench.json
-# and each renderer's picture.
+# and each renderer's picture. Where lamina's frame goes: the same rounds
+# time a view with nothing shown (ParaView's own work per frame) and, after
+# them, `lamina render` of the same scene times slice3d alone (--frames).
 import json
 import os
 import statistics
+import subprocess
 import sys
 import time
 
@@ -36,6 +39,8 @@ reader = XMLImageDataReader(FileName=[volume_path])
 lut = GetColorTransferFunction(array)
 pwf = GetOpacityTransferFunction(array)
 
+empty_view = scene.black_view(SIZE)
+scene.set_camera(empty_view, info, AZIMUTH, ELEVATION, False)
 views = []
 for name, representation, mode in RENDERERS:
     view = scene.black_view(SIZE)
@@ -58,11 +63,19 @@ for (name, _, _), view in zip(RENDERERS, views):
     Render(view)
     first_frame[name] = time.perf_counter() - start
 times = {name: [] for name, _, _ in RENDERERS}
+empty_times = []
 for _ in range(rounds):
     for (name, _, _), view in zip(RENDERERS, views):
         start = time.perf_counter()
         view.StillRender()
         times[name].append(time.perf_counter() - start)
+    start = time.perf_counter()
+    empty_view.StillRender()
+    empty_times.append(time.perf_counter() - start)
+command = [lamina, "render", volume_path, "--tf", tf_path, "--tf-absolute", "--width", str(SIZE), "--height", str(SIZE),
+           "--azimuth", str(AZIMUTH), "--elevation", str(ELEVATION), "--frames", str(rounds), "--json", "--out",
+           os.path.join(out, "lamina_render.png")]
+standalone = json.loads(subprocess.run(command, capture_output=True, text=True, check=True).stdout)
 
 results = []
 reference_pixels = scene.read_png(reference)
@@ -75,11 +88,15 @@ for (name, representation, mode), view in zip(RENDERERS, views):
                     "frames_s": times[name], "rmse": rmse, "psnr_db": psnr, "picture": picture})
 
 lamina_median = results[0]["median_frame_s"]
+split = {"paraview_empty_view_median_s": statistics.median(empty_times),
+         "lamina_render_median_s": standalone["frame_ms"]["median"] / 1e3}
 print(f"{volume_path}, {SIZE}x{SIZE}, azimuth {AZIMUTH}, elevation {ELEVATION}, {rounds} rounds; "
       f"error against lamina's CPU reference")
 print(f"{'renderer':28} {'first frame':>12} {'median frame':>13} {'x lamina':>9} {'RMSE':>8} {'PSNR':>9}")
 for r in results:
     print(f"{r['renderer']:28} {r['first_frame_s'] * 1e3:10.0f}ms {r['median_frame_s'] * 1e3:11.0f}ms "
           f"{r['median_frame_s'] / lamina_median:9.2f} {r['rmse']:8.4f} {r['psnr_db']:7.2f}dB")
+print(f"where lamina's frame goes: ParaView with nothing shown {split['paraview_empty_view_median_s'] * 1e3:.0f} ms, "
+      f"`lamina render` of the scene (slice3d alone, after the rounds) {split['lamina_render_median_s'] * 1e3:.0f} ms")
 with open(os.path.join(out, "paraview_bench.json"), "w") as f:
-    json.dump({"volume": volume_path, "size": SIZE, "rounds": rounds, "results": results}, f, indent=1)
+    json.dump({"volume": volume_path, "size": SIZE, "rounds": rounds, "results": results, "split": split}, f, indent=1)

@@ -2,6 +2,7 @@
 
 #include <glad/gl.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -132,8 +133,11 @@ struct HostVolumeRenderer::Impl {
   ProgramCache programs;
   VertexArray no_vertices = create_vertex_array();
 
-  // The host's depth in its viewport, as ray ends in `ray_end`.
-  void upload_ray_ends(const HostGlState& host, const HostFrameParams& params) {
+  // The host's depth in its viewport, as ray ends in `ray_end`; false
+  // (nothing uploaded) where the host drew nothing there, so that the frame
+  // is drawn without the ray-end variant, whose every fragment reads the
+  // texture (a volume shown alone costs what `lamina render` costs).
+  bool upload_ray_ends(const HostGlState& host, const HostFrameParams& params) {
     const int w = params.camera.width, h = params.camera.height;
     std::vector<float> window_depth(size_t(w) * size_t(h));
     glBindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(host.draw_framebuffer));
@@ -141,6 +145,7 @@ struct HostVolumeRenderer::Impl {
     glPixelStorei(GL_PACK_ROW_LENGTH, 0);
     glReadPixels(host.viewport[0], host.viewport[1], w, h, GL_DEPTH_COMPONENT, GL_FLOAT, window_depth.data());
     check_gl("reading the host's depth buffer");
+    if (std::all_of(window_depth.begin(), window_depth.end(), [](float z) { return z >= 1.0f; })) return false;
     const std::vector<float> depths = ray_end_depths(window_depth, params);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, ray_end.id());
@@ -155,6 +160,7 @@ struct HostVolumeRenderer::Impl {
       glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RED, GL_FLOAT, depths.data());
     }
     check_gl("uploading the ray ends");
+    return true;
   }
 
   // The frame over the host's framebuffer, premultiplied.
@@ -225,8 +231,7 @@ FrameStats HostVolumeRenderer::draw(const HostFrameParams& params) {
   try {
     RenderParams render = params.render;
     if (params.end_rays_at_host_depth) {
-      impl.upload_ray_ends(host, params);
-      render.ray_end_texture = impl.ray_end.id();
+      if (impl.upload_ray_ends(host, params)) render.ray_end_texture = impl.ray_end.id();
     }
     glBindVertexArray(0);
     for (int unit = 0; unit < kUnitsTouched; ++unit) glBindSampler(GLuint(unit), 0);
