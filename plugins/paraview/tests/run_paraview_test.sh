@@ -23,6 +23,6 @@ if [ "$ranks" -gt 1 ]; then
   args+=("$ranks")
 fi
 mkdir -p "$out"
-rm -f "$out"/*.png "$out"/*.json "$out"/*.vti
-trap 'rm -f "$out"/*.vti' EXIT
+rm -f "$out"/*.png "$out"/*.json "$out"/*.vti "$out"/*.vtr "$out"/*.pfm
+trap 'rm -f "$out"/*.vti "$out"/*.vtr "$out"/*.pfm' EXIT
 "$here/../pvbatch_xvfb.sh" "$out" "$here/$script" "${args[@]}"
