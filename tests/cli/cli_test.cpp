@@ -5,13 +5,16 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "lamina/image/image.h"
 #include "support/test_support.h"
@@ -104,6 +107,37 @@ TEST(Cli, UsageErrorsExitTwo) {
   const Outcome unknown = lamina("frobnicate");
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.err.find("frobnicate: unknown command"), std::string::npos) << unknown.err;
+}
+
+// --ray-end: the reference's rays end at a depth per pixel read from a
+// one-channel PFM; +inf everywhere is the picture without it, a depth at
+// the eye leaves nothing, another size is one line naming the file.
+TEST(Cli, RayEndsForTheReference) {
+  const std::string cwd = test::scratch_dir("cli-ray-end");
+  const auto write_depths = [&](const std::string& name, int size, float depth) {
+    std::ofstream out(cwd + "/" + name, std::ios::binary);
+    out << "Pf\n" << size << " " << size << "\n-1.0\n";
+    const std::vector<float> depths(size_t(size) * size_t(size), depth);
+    out.write(reinterpret_cast<const char*>(depths.data()), std::streamsize(depths.size() * sizeof(float)));
+  };
+  write_depths("none.pfm", 16, std::numeric_limits<float>::infinity());
+  write_depths("eye.pfm", 16, 0.0f);
+  write_depths("small.pfm", 8, 1.0f);
+  const std::string scene = "render phantom:box --mode reference --width 16 --height 16 --azimuth 30 ";
+  ASSERT_EQ(lamina(scene + "--out-float plain.pfm", cwd).exit_code, 0);
+  const Outcome none = lamina(scene + "--ray-end none.pfm --out-float none_out.pfm", cwd);
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  EXPECT_EQ(compare_images(read_pfm(cwd + "/none_out.pfm"), read_pfm(cwd + "/plain.pfm")).max_abs, 0.0);
+  const Outcome eye = lamina(scene + "--ray-end eye.pfm --out-float eye_out.pfm", cwd);
+  ASSERT_EQ(eye.exit_code, 0) << eye.err;
+  float brightest = 0;  // over the black background
+  for (const glm::vec4& p : read_pfm(cwd + "/eye_out.pfm").pixels) brightest = std::max({brightest, p.x, p.y, p.z});
+  EXPECT_EQ(brightest, 0.0f);
+  const Outcome small = lamina(scene + "--ray-end small.pfm", cwd);
+  EXPECT_EQ(small.exit_code, 1) << small.err;
+  EXPECT_EQ(small.err_lines(), 1) << small.err;
+  EXPECT_NE(small.err.find("small.pfm"), std::string::npos) << small.err;
+  EXPECT_EQ(lamina("render phantom:box --width 16 --height 16 --ray-end none.pfm", cwd).exit_code, 2);
 }
 
 TEST(Cli, RenderWithNoArgumentsWritesThePhantom) {
