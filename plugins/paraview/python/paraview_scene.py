@@ -97,3 +97,62 @@ def classify(lut, pwf, value_range, preset, knee, top):
     lut.ApplyPreset(preset, True)
     lut.RescaleTransferFunction(lo, hi)
     pwf.Points = [lo, 0.0, 0.5, 0.0, lo + knee * (hi - lo), 0.0, 0.5, 0.0, hi, top, 0.5, 0.0]
+
+
+def volume_info(path):
+    # The image's (dims, spacing, origin), its scalar array's name and range.
+    dims, spacing, origin, image = image_info(path)
+    scalars = image.GetPointData().GetScalars()
+    return (dims, spacing, origin), scalars.GetName(), scalars.GetRange()
+
+
+def black_view(size):
+    # A pvbatch view of size x size on black, without the orientation axes
+    # and without FXAA, which a parallel ParaView runs over the composited
+    # image only (a single process's image would not be smoothed alike).
+    from paraview.simple import CreateView
+    view = CreateView("RenderView")
+    view.ViewSize = [size, size]
+    view.OrientationAxesVisibility = 0
+    view.UseColorPaletteForBackground = 0
+    view.Background = [0, 0, 0]
+    view.UseFXAA = 0
+    return view
+
+
+def show_volume(source, view, array, spacing, representation="lamina"):
+    # The source shown as a volume coloured by the point array, its opacity
+    # unit distance the smallest spacing (lamina's default).
+    from paraview.simple import ColorBy, Show
+    display = Show(source, view)
+    display.SetRepresentationType(representation)
+    ColorBy(display, ("POINTS", array))
+    display.ScalarOpacityUnitDistance = min(spacing)
+    return display
+
+
+def write_ray_ends(path, view, size):
+    # The view's depth buffer as lamina's ray ends (`lamina render --ray-end`):
+    # a one-channel PFM (rows from the bottom, as GL's) of each pixel's depth
+    # along the view from the camera's position, in world units; +inf where
+    # nothing is drawn. Window depth z is clip z = 2 z - 1 at the pixel's
+    # centre, taken to world by the inverse of the camera's projection * view.
+    from vtkmodules.vtkCommonCore import vtkFloatArray
+    window = view.GetRenderWindow()
+    buffer = vtkFloatArray()
+    window.GetZbufferData(0, 0, size - 1, size - 1, buffer)
+    z = vtk_to_numpy(buffer).reshape(size, size).astype(np.float64)
+    camera = view.GetActiveCamera()
+    matrix = camera.GetCompositeProjectionTransformMatrix(1.0, -1, 1)
+    to_world = np.linalg.inv(np.array([[matrix.GetElement(r, c) for c in range(4)] for r in range(4)]))
+    centres = (np.arange(size) + 0.5) / size * 2 - 1
+    x, y = np.meshgrid(centres, centres)
+    clip = np.stack([x, y, 2 * z - 1, np.ones_like(z)], axis=-1) @ to_world.T
+    eye = np.array(camera.GetPosition())
+    forward = np.array(camera.GetFocalPoint()) - eye
+    forward /= np.linalg.norm(forward)
+    depth = (clip[..., :3] / clip[..., 3:] - eye) @ forward
+    depth[z >= 1.0] = np.inf
+    with open(path, "wb") as f:
+        f.write(f"Pf\n{size} {size}\n-1.0\n".encode())
+        f.write(depth.astype("<f4").tobytes())

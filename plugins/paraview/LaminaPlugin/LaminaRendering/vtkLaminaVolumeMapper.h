@@ -9,16 +9,20 @@
 // opacity unit distance, shading and its coefficients, and the active
 // camera. What it cannot render (non-image input, a cell array, a scalar
 // type lamina does not hold, a GL context without 3.3 core) it names once
-// on VTK's error output and hands to vtkSmartVolumeMapper.
+// on VTK's error output and hands to vtkMultiBlockVolumeMapper, the mapper
+// of ParaView's own Volume representation (image data, rectilinear grids,
+// partitioned data sets).
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "LaminaRenderingModule.h"
 #include "vtkVolumeMapper.h"
 
-class vtkSmartVolumeMapper;
+class vtkMultiBlockVolumeMapper;
 
 class LAMINARENDERING_EXPORT vtkLaminaVolumeMapper : public vtkVolumeMapper {
  public:
@@ -40,7 +44,20 @@ class LAMINARENDERING_EXPORT vtkLaminaVolumeMapper : public vtkVolumeMapper {
   // volume beyond it is paged.
   vtkSetClampMacro(TextureBudgetMB, int, 0, 1 << 30);
   vtkGetMacro(TextureBudgetMB, int);
-  // Whether the last Render fell back to vtkSmartVolumeMapper, and why.
+  // Distributed rendering (vtkLaminaVolumeRepresentation sets these on each
+  // rank): the input is a piece of an image whose points span whole_extent,
+  // its own points (without ghosts) owned_extent. lamina then renders only
+  // the part of the whole's box that the piece owns: between neighbouring
+  // pieces the plane of their shared samples, at the whole's faces the
+  // whole's box, with the whole's camera, slice lattice and classification,
+  // so the parts composite to the single-process image.
+  void SetPiece(const int whole_extent[6], const int owned_extent[6]);
+  void ClearPiece();
+  // The whole image's range of a point array's component (-1: the
+  // magnitude), the same on every rank; a part's transfer table spans it.
+  void SetWholeRange(const char* array, int component, double lo, double hi);
+  void ClearWholeRanges();
+  // Whether the last Render fell back to ParaView's own mapper, and why.
   bool GetUsedFallback() const { return this->UsedFallback; }
   const char* GetFallbackReason() const { return this->FallbackReason.c_str(); }
 
@@ -50,6 +67,9 @@ class LAMINARENDERING_EXPORT vtkLaminaVolumeMapper : public vtkVolumeMapper {
  protected:
   vtkLaminaVolumeMapper();
   ~vtkLaminaVolumeMapper() override;
+  // Any data set or tree of them: what lamina cannot render reaches Render,
+  // which names it and hands it to the fallback.
+  int FillInputPortInformation(int port, vtkInformation* info) override;
 
  private:
   vtkLaminaVolumeMapper(const vtkLaminaVolumeMapper&) = delete;
@@ -61,10 +81,14 @@ class LAMINARENDERING_EXPORT vtkLaminaVolumeMapper : public vtkVolumeMapper {
   bool SkipEmptySpace = true;
   bool Preintegrated = false;
   int TextureBudgetMB = 0;
+  bool HasPiece = false;
+  int WholeExtent[6] = {0, -1, 0, -1, 0, -1};
+  int OwnedExtent[6] = {0, -1, 0, -1, 0, -1};
+  std::map<std::string, std::pair<double, double>> WholeRanges;  // "name/component"
   bool UsedFallback = false;
   std::string FallbackReason;
 
   struct Internals;
   std::unique_ptr<Internals> Internal;
-  vtkSmartVolumeMapper* Fallback = nullptr;
+  vtkMultiBlockVolumeMapper* Fallback = nullptr;
 };
