@@ -58,6 +58,13 @@ struct ViewerOptions {
   double drag_degrees = 0;              // scripted frames orbit this much each under the budget (a drag)
 };
 
+// The sample distance the default (2 per voxel) stands for (the [ ] keys and the sampling controls).
+double default_sample_distance(const Volume& volume);
+
+// The viewer's parts: viewer.cpp (the event loop, a frame, drawing the volume),
+// viewer_input.cpp (mouse, keys, drops), viewer_controls.cpp (the ImGui panel,
+// labels, help, progress), viewer_state.cpp (loading, mode, transfer function,
+// camera resets).
 class Viewer {
  public:
   explicit Viewer(const ViewerOptions& options);

@@ -38,6 +38,14 @@ std::vector<double> parse_list(const std::string& flag, const std::string& text,
   return values;
 }
 
+std::vector<double> parse_number_list(const std::string& flag, const std::string& text) {
+  std::vector<double> values;
+  std::stringstream stream(text);
+  for (std::string item; std::getline(stream, item, ',');) values.push_back(parse_double(flag, item));
+  if (values.empty()) throw_usage(flag, "expected one or more comma-separated numbers, got '" + text + "'");
+  return values;
+}
+
 void FlagParser::flag(const std::string& name, bool* target, const std::string& help) {
   flags_.push_back({name, false, [target](const std::string&) { *target = true; }, help});
 }

@@ -60,5 +60,7 @@ class FlagParser {
 double parse_double(const std::string& flag, const std::string& text);
 int parse_int(const std::string& flag, const std::string& text);
 std::vector<double> parse_list(const std::string& flag, const std::string& text, size_t count);
+// One or more comma-separated numbers ("500" or "300,900").
+std::vector<double> parse_number_list(const std::string& flag, const std::string& text);
 
 }  // namespace lamina::cli

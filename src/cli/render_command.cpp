@@ -14,6 +14,7 @@
 #include "lamina/reference/reference.h"
 #include "lamina/render/renderer.h"
 #include "lamina/render/render_session.h"
+#include "lamina/transfer/surface_style.h"
 #include "lamina/transfer/transfer_function.h"
 
 namespace lamina::cli {
@@ -28,6 +29,8 @@ struct RenderOptions {
   int frames = 1;
   int gpu_memory_mb = 0;
   int memory_mb = 0;
+  std::string iso;
+  glm::dvec3 iso_color = SurfaceStyle{}.color;
 };
 
 std::string default_output(const std::string& volume_path) {
@@ -52,7 +55,12 @@ int render_command(const std::vector<std::string>& args) {
                   {.out = "PNG to write (default lamina-<volume>.png)",
                    .count_samples = "slice3d: count the ray samples the shader takes (--json reports them; slows the frame)",
                    .json = "print one JSON line with the settings, GL renderer and frame times"});
-  p.option("mode", &o.mode, "slice3d (default), slice2d, splat, reference or shear-warp (CPU)");
+  p.option("mode", &o.mode,
+           "slice3d (default), slice2d, splat, reference or shear-warp (CPU); surface: the --iso surface alone");
+  p.option("iso", &o.iso,
+           "isosurface(s) at these data values, comma-separated: opaque, shaded by the headlight, inside the "
+           "volume (slice3d, reference) or alone (--mode surface); docs/isosurfaces.md");
+  p.option("iso-color", &o.iso_color, "the isosurface's colour R,G,B in [0,1] (default 0.93,0.88,0.78)");
   p.option("framebuffer", &o.framebuffer, "compositing target: rgba32f (default), rgba16f or rgba8");
   p.option("frames", &o.frames, "render N timed frames (default 1)");
   p.option("gpu-memory", &o.gpu_memory_mb,
@@ -65,7 +73,14 @@ int render_command(const std::vector<std::string>& args) {
   add_array_flags(p, array);
   if (!p.parse(args)) return 0;
 
-  const RenderMode mode = parse_render_mode(o.mode, "--mode");
+  // --mode surface: slice3d's GL path drawing the surface alone.
+  const bool surface_alone = o.mode == "surface";
+  const RenderMode mode = surface_alone ? RenderMode::slice3d : parse_render_mode(o.mode, "--mode");
+  SurfaceStyle surface;
+  if (p.given("iso")) surface.isovalues = parse_number_list("--iso", o.iso);
+  surface.color = o.iso_color;
+  surface.volume = !surface_alone;
+  if (surface_alone && !surface.drawn()) throw_usage("--mode", "surface needs --iso V");
   check_scene_flags(p, o.scene);
   if (o.frames < 1) throw_usage("--frames", "must be >= 1");
   if (o.gpu_memory_mb < 0) throw_usage("--gpu-memory", "must be >= 0");
@@ -109,6 +124,7 @@ int render_command(const std::vector<std::string>& args) {
   frame_params.render = params;
   frame_params.frames = o.frames;
   frame_params.progress = progress.function();
+  frame_params.surface = surface;
   Frame frame;
   if (mode == RenderMode::reference) {
     check_host_memory(host_memory_needs(mode, volume, params, false, 0));
@@ -141,11 +157,18 @@ int render_command(const std::vector<std::string>& args) {
                       {"texture_bytes", stats.texture_bytes},   {"pages_resident", stats.pages_resident},
                       {"pages_uploaded", stats.pages_uploaded}, {"page_runs", stats.page_runs}};
   }
-  report["mode"] = std::string(to_string(frame.mode));
+  report["mode"] = surface_alone ? std::string("surface") : std::string(to_string(frame.mode));
+  if (surface.drawn()) {
+    report["iso"] = surface.isovalues;
+    if (frame.mode != RenderMode::reference)
+      report["surface"] = {{"vertices", frame.surface_vertices},
+                           {"triangles", frame.surface_triangles},
+                           {"extract_ms", frame.extract_ms}};
+  }
   report["sample_distance"] = frame.stats.sample_distance;
   const Image& image = frame.image;
   const double covered = covered_fraction(image);
-  if (covered == 0)
+  if (covered == 0 && !surface.drawn())
     std::cerr << "lamina: warning: " << volume.source << ": the image is empty (is the transfer function '" << tf.name
               << "' transparent over the data range " << data_range(volume).min << ".." << data_range(volume).max
               << "?)\n";

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "lamina/common/parallel.h"
@@ -168,6 +169,7 @@ std::vector<ValueRange> transparent_runs(const TransferFunction& tf) {
 
 struct RenderContext {
   const TransferFunction* tf = nullptr;
+  Box lattice_box;  // the sample centres' box, where the isosurface's cells are
   ReferenceParams params;
   Lattice lattice;
   glm::dvec3 spacing{1.0};
@@ -515,6 +517,61 @@ glm::dvec4 label_maximum(const RenderContext& ctx, const Ray& ray, const RayInte
   return {color_at(*ctx.tf, m) * alpha, alpha};
 }
 
+// The isosurface (docs/spec.md section 3, "Isosurfaces"): the first t in
+// `span` where the trilinear field along the ray passes from one side of an
+// isovalue to the other (inside: s >= v), inside the box of sample centres,
+// where the cells are. Per cell segment the field is one cubic; on each of its
+// monotone runs a crossing is a change of side between the run's ends, and
+// the root is solved on the cubic to double precision. Cells whose corner
+// range holds no isovalue are passed over.
+std::optional<double> first_surface_crossing(const RenderContext& ctx, const Ray& ray, const RayInterval& span) {
+  const std::vector<double>& levels = ctx.params.surface.isovalues;
+  auto crosses = [&](const ValueRange& r) {
+    for (const double v : levels)
+      if (r.min < v && v <= r.max) return true;
+    return false;
+  };
+  CellWalker walker(ray, ctx.spacing, span.t_enter);
+  double t0 = span.t_enter;
+  double f0 = ctx.value_at(ray.at(t0));
+  while (t0 < span.t_exit) {
+    const double t1 = std::clamp(walker.peek(), t0, span.t_exit);
+    walker.advance_past(t1);
+    const double f1 = ctx.value_at(ray.at(t1));
+    if (t1 > t0 && crosses(ctx.cell_range(ray.at(0.5 * (t0 + t1))))) {
+      const SegmentCubic p(ctx, ray, t0, t1, f0, f1);
+      double cuts[3];
+      const int turns = p.extrema(cuts);
+      cuts[turns] = 1.0;
+      double u_lo = 0, s_lo = f0;
+      for (int r = 0; r <= turns; ++r) {
+        const double u_hi = cuts[r], s_hi = r == turns ? f1 : p.at(u_hi);
+        double first = INFINITY;
+        for (const double v : levels)
+          if ((s_lo >= v) != (s_hi >= v)) first = std::min(first, p.solve(v, u_lo, u_hi));
+        if (first < INFINITY) return p.t0 + first * p.h;
+        u_lo = u_hi;
+        s_lo = s_hi;
+      }
+    }
+    t0 = t1;
+    f0 = f1;
+  }
+  return std::nullopt;
+}
+
+// The surface's premultiplied colour at ray parameter t: opaque, lit by the
+// headlight along -direction on both sides (shade_surface), the normal from
+// the trilinear gradient as the volume's shading takes it.
+glm::dvec4 surface_color(const RenderContext& ctx, const Ray& ray, double t) {
+  const SurfaceStyle& style = ctx.params.surface;
+  const glm::dvec3 g = Lattice::blend<glm::dvec3>(ctx.gradients.data(), ctx.lattice.stencil(ray.at(t)));
+  const double length = glm::length(g);
+  if (length < ctx.gradient_threshold || length == 0)
+    return {style.color * (ctx.params.shading_params.ambient + ctx.params.shading_params.diffuse), 1.0};
+  return {shade_surface(style.color, glm::dot(g, ray.direction) / length, ctx.params.shading_params), 1.0};
+}
+
 double smallest_spacing(const Volume& volume) {
   return std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
 }
@@ -541,7 +598,10 @@ Image render_reference(const Volume& volume, const TransferFunction& tf, const C
   ctx.spacing = volume.spacing;
   ctx.box = volume.local_box();
   ctx.values = data_values(volume);
-  if (params.shading && !params.mip) {
+  const bool surface = params.surface.drawn() && !params.mip;
+  const bool volume_drawn = !surface || params.surface.volume;
+  ctx.lattice_box = {0.5 * volume.spacing, (glm::dvec3(volume.dims) - 0.5) * volume.spacing};
+  if ((params.shading || surface) && !params.mip) {
     ctx.gradients = central_difference_gradients(volume);
     ctx.gradient_threshold = gradient_threshold(volume);
   }
@@ -563,14 +623,20 @@ Image render_reference(const Volume& volume, const TransferFunction& tf, const C
       [&](int64_t y) {
         for (int x = 0; x < camera.width; ++x) {
           const Ray ray = camera_ray(local, x + 0.5, double(y) + 0.5);
-          const auto span = intersect_ray_box(ray, ctx.box);
+          auto span = intersect_ray_box(ray, ctx.box);
           if (!span) continue;
-          glm::dvec4 c;
-          if (tf.categorical) {
+          std::optional<double> hit;
+          if (surface) {
+            if (const auto cells = intersect_ray_box(ray, ctx.lattice_box)) hit = first_surface_crossing(ctx, ray, *cells);
+            if (hit) span->t_exit = std::min(span->t_exit, *hit);
+          }
+          glm::dvec4 c(0.0);
+          if (volume_drawn && tf.categorical) {
             c = params.mip ? label_maximum(ctx, ray, *span) : label_emission_absorption(ctx, ray, *span);
-          } else {
+          } else if (volume_drawn) {
             c = params.mip ? maximum_intensity(ctx, ray, *span) : EmissionAbsorption(ctx, ray).integrate(*span);
           }
+          if (hit) c += (1.0 - c.w) * surface_color(ctx, ray, *hit);
           image.at(x, int(y)) = glm::vec4(c);
         }
       },

@@ -9,6 +9,8 @@
 // exact cubic), at the cubic's turning points and exactly where the field
 // crosses a transfer-function point, then each piece is integrated with
 // Simpson's rule on the extinction and halved adaptively (see reference.cpp).
+// With ReferenceParams::surface the ray stops at the isosurface (reference.cpp,
+// first_surface_crossing) and the surface's colour is composited behind.
 // A categorical transfer function is sampled from the nearest voxel instead,
 // so labels never blend; each voxel-to-voxel piece is then exact.
 // `step` sets the resolution of all of it: the longest piece, and an error
@@ -26,6 +28,7 @@
 #include "lamina/geometry/camera.h"
 #include "lamina/image/image.h"
 #include "lamina/transfer/shading.h"
+#include "lamina/transfer/surface_style.h"
 #include "lamina/transfer/transfer_function.h"
 #include "lamina/volume/volume.h"
 
@@ -37,6 +40,11 @@ struct ReferenceParams {
   ShadingParams shading_params;
   bool mip = false;         // maximum intensity projection, then the transfer function (no shading)
   int threads = 0;          // 0: all cores; rows are spread over them
+  // An opaque isosurface (docs/spec.md section 3, "Isosurfaces"): each ray
+  // ends at its first crossing of the trilinear interpolant with an
+  // isovalue, found exactly on the cubic of its cell, and the volume in front
+  // composites over the shaded surface. Not with mip.
+  SurfaceStyle surface;
 };
 
 // `camera` is in world space (as make_camera(world_bounds(volume), ...) gives it).

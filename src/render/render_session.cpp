@@ -1,5 +1,6 @@
 #include "lamina/render/render_session.h"
 
+#include <chrono>
 #include <cmath>
 #include <mutex>
 
@@ -8,6 +9,7 @@
 #include "lamina/paging/page_fill.h"
 #include "lamina/render/page_pool.h"
 #include "lamina/render/shear_warp_renderer.h"
+#include "lamina/render/surface_renderer.h"
 #include "lamina/reference/reference.h"
 
 namespace lamina {
@@ -79,16 +81,26 @@ void check_frame_params(const FrameParams& p) {
     throw_usage("azimuth", "azimuth and elevation must be finite");
   if (p.frames < 1) throw_usage("frames", "must be >= 1");
   check_render_params(p.mode, p.render);
+  if (p.surface.drawn() && p.mode != RenderMode::slice3d && p.mode != RenderMode::reference)
+    throw_usage("--iso", "is not available in " + std::string(to_string(p.mode)) +
+                             " mode (slice3d and reference draw isosurfaces)");
+  if (p.surface.drawn() && p.render.mip) throw_usage("--iso", "cannot be combined with --mip");
+}
+
+void check_frame_params(const FrameParams& p, const Volume& volume) {
+  check_frame_params(p);
+  check_surface_style(p.surface, volume);
 }
 
 Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, const FrameParams& params) {
-  check_frame_params(params);
+  check_frame_params(params, volume);
   const Camera camera = make_volume_camera(volume, params.camera);
   ReferenceParams ref;
   ref.shading = params.render.shading;
   ref.shading_params = params.render.shading_params;
   ref.mip = params.render.mip;
   ref.step = params.render.sample_distance;
+  ref.surface = params.surface;
   Frame frame;
   frame.mode = RenderMode::reference;
   frame.frame_ms = time_frames(params.frames, [&] { frame.image = render_reference(volume, tf, camera, ref); });
@@ -152,7 +164,7 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
                             const FrameParams& params) {
   if (!volume) throw_usage("volume", "no volume given");
   if (params.mode == RenderMode::reference) return render_reference_frame(*volume, tf, params);
-  check_frame_params(params);
+  check_frame_params(params, *volume);
   const Camera camera = make_volume_camera(*volume, params.camera);
 
   std::lock_guard lock(gl_mutex());
@@ -173,17 +185,46 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
   Held& held = held_[volume.get()];
   // A new volume at an address an expired one had is a different volume.
   if (held.volume.lock() != volume) held = Held{volume, {}};
-  std::unique_ptr<VolumeRenderer>& renderer = held.renderers[frame.mode];
-  if (!renderer) renderer = make_shared_renderer(frame.mode, *context_, volume, params.progress);
-  renderer->set_transfer_function(tf);
-  if (params.progress) upload_with_progress(*renderer, camera, params);
+  SurfaceRenderer* surface = params.surface.drawn() ? &held_surface(held, *volume, params.surface, frame) : nullptr;
+  VolumeRenderer* renderer = nullptr;
+  if (!surface || params.surface.volume) {
+    std::unique_ptr<VolumeRenderer>& held_renderer = held.renderers[frame.mode];
+    if (!held_renderer) held_renderer = make_shared_renderer(frame.mode, *context_, volume, params.progress);
+    renderer = held_renderer.get();
+    renderer->set_transfer_function(tf);
+    if (params.progress) upload_with_progress(*renderer, camera, params);
+  }
+  // The surface first, where the volume's rays then end; the volume over it.
+  RenderParams render = params.render;
   frame.frame_ms = time_frames(params.frames, [&] {
-    frame.stats = renderer->draw(camera, params.render);
+    if (surface) {
+      surface->draw(camera, params.surface, render.shading_params);
+      render.ray_end_texture = surface->ray_end_texture();
+    }
+    if (renderer) frame.stats = renderer->draw(camera, render);
+    if (surface) surface->composite(renderer ? renderer->color_texture() : 0);
     context_->finish();
   });
-  frame.image = renderer->read_image();
+  frame.image = surface ? surface->read_image() : renderer->read_image();
   check_finite(frame);
   return frame;
+}
+
+SurfaceRenderer& RenderSession::held_surface(Held& held, const Volume& volume, const SurfaceStyle& style, Frame& frame) {
+  if (!held.surface || held.surface_isovalues != style.isovalues) {
+    isosurface_params extraction;
+    extraction.isovalues = style.isovalues;
+    const auto start = std::chrono::steady_clock::now();
+    const surface_mesh mesh = extract_isosurface(volume, extraction);
+    frame.extract_ms = milliseconds_since(start);
+    if (!held.surface) held.surface = std::make_unique<SurfaceRenderer>(*context_);
+    held.surface->set_mesh(mesh, volume);
+    held.surface_isovalues = style.isovalues;
+    held.surface_vertices = int64_t(mesh.positions.size());
+  }
+  frame.surface_vertices = held.surface_vertices;
+  frame.surface_triangles = held.surface->triangles();
+  return *held.surface;
 }
 
 }  // namespace lamina

@@ -31,6 +31,7 @@
 #include "lamina/geometry/camera.h"
 #include "lamina/gl/context.h"
 #include "lamina/render/renderer.h"
+#include "lamina/transfer/surface_style.h"
 
 namespace lamina {
 
@@ -39,6 +40,11 @@ struct FrameParams {
   CameraParams camera;
   RenderParams render;
   int frames = 1;  // timed frames; the image is the last one's
+  // An opaque isosurface inside the volume or alone (slice3d and reference;
+  // docs/isosurfaces.md): slice3d draws the mesh of the isovalues
+  // (surface/isosurface.h), extracted once per volume and isovalues, and
+  // ends its rays at it (RenderParams::ray_end_texture).
+  SurfaceStyle surface;
   // Hears slice3d's first sight of a volume: "brick ranges" (z-layers of
   // bricks) and "uploading" (the texture's layers or the view's pages).
   ProgressFn progress;
@@ -49,11 +55,18 @@ struct Frame {
   RenderMode mode = RenderMode::slice3d;  // what drew it
   FrameStats stats;        // the last frame's work; the reference fills only sample_distance
   TimeSummary frame_ms;    // each GL frame ends in glFinish
+  // With FrameParams::surface on GL: the mesh drawn, and the time its
+  // extraction took in this call (0 when the session held it already).
+  int64_t surface_vertices = 0;
+  int64_t surface_triangles = 0;
+  double extract_ms = 0;
 };
 
 // Rejects parameters the mode cannot use, naming the parameter by its field
 // ("width: expected 1..16384", "mip: is not available in splat mode"); throws a usage error.
 void check_frame_params(const FrameParams& params);
+// check_frame_params, and the surface's isovalues against the volume's data range (check_surface_style).
+void check_frame_params(const FrameParams& params, const Volume& volume);
 
 // The CPU reference (mode reference, no GL): shading, mip and
 // render.sample_distance (the step; 0 its converged default) apply.
@@ -61,6 +74,8 @@ Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, c
 // The CPU shear-warp renderer (mode shear-warp) without a session: no GL.
 Frame render_shear_warp_frame(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf,
                               const FrameParams& params);
+
+class SurfaceRenderer;
 
 class RenderSession {
  public:
@@ -86,8 +101,13 @@ class RenderSession {
   struct Held {
     std::weak_ptr<const Volume> volume;
     std::map<RenderMode, std::unique_ptr<VolumeRenderer>> renderers;
+    std::unique_ptr<SurfaceRenderer> surface;  // the mesh of surface_isovalues
+    std::vector<double> surface_isovalues;
+    int64_t surface_vertices = 0;
   };
   void drop_expired();
+  // The held surface renderer of `style`'s isovalues, extracting the mesh when they changed.
+  SurfaceRenderer& held_surface(Held& held, const Volume& volume, const SurfaceStyle& style, Frame& frame);
 
   std::unique_ptr<Context> context_;
   std::map<const Volume*, Held> held_;
