@@ -45,6 +45,9 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   p.option("drag", &o.drag_degrees,
            "scripted frames (--frames) orbit by this many degrees each, as a drag does, under the interaction "
            "budget; the last line reports their frame times");
+  std::string iso;
+  p.option("iso", &iso, "start with the isosurface at this data value shown (slice3d; the slider moves it)");
+  p.option("iso-color", &o.iso_color, "the isosurface's colour R,G,B in [0,1] (default 0.93,0.88,0.78)");
   p.flag("show-coarse", &o.show_coarse, "scripted frames (--frames) show the coarse level, not the full resolution");
   cli::add_raw_flags(p, raw);
   cli::add_array_flags(p, array);
@@ -52,6 +55,9 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
   if (!run) return o;
 
   o.mode = parse_render_mode(mode, "--mode");
+  if (p.given("iso")) o.iso = cli::parse_double("--iso", iso);
+  for (int c = 0; c < 3; ++c)
+    if (!(o.iso_color[c] >= 0 && o.iso_color[c] <= 1)) throw_usage("--iso-color", "expected R,G,B in 0..1");
   if (coarse == "auto") o.coarse = 0;
   else if (coarse == "off") o.coarse = 1;
   else if (coarse == "2" || coarse == "4" || coarse == "8" || coarse == "16") o.coarse = std::stoi(coarse);

@@ -82,6 +82,9 @@ Viewer::Viewer(const ViewerOptions& options)
   initial_tf_ = options.tf;
   coarse_request_ = options.coarse;
   show_coarse_ = options.show_coarse;
+  surface_style_.isovalues = {options.iso.value_or(0.0)};
+  surface_style_.color = options.iso_color;
+  show_surface_ = options.iso.has_value();
   // The window is live meanwhile; a bad file ends the viewer when the load fails (poll_loader).
   start_loading(options.volume_path, options.raw, options.read);
 }
@@ -102,6 +105,7 @@ void Viewer::open_first_renderer() {
 
 Viewer::~Viewer() {
   context_.make_current();
+  surface_renderer_.reset();
   coarse_renderer_.reset();
   renderer_.reset();
   painter_.reset();
@@ -193,6 +197,7 @@ int Viewer::run() {
 void Viewer::frame(bool force_volume) {
   context_.make_current();
   poll_loader();
+  poll_surface();
   GLFWwindow* window = context_.window();
   int width = 0, height = 0, window_width = 0, window_height = 0;
   glfwGetFramebufferSize(window, &width, &height);
@@ -252,11 +257,18 @@ void Viewer::render_volume(const Rect& view, const FrameQuality& quality, bool m
   try {
     renderer_->set_transfer_function(tf_);
     const auto start = std::chrono::steady_clock::now();
-    const RenderParams params = reduced_sampling(params_, volume_, quality.sample_factor);
+    RenderParams params = reduced_sampling(params_, volume_, quality.sample_factor);
+    // The surface first, where the volume's rays then end; the volume over it.
+    frame_has_surface_ = draws_surface();
+    if (frame_has_surface_) {
+      surface_renderer_->draw(camera, surface_style_, params.shading_params);
+      params.ray_end_texture = surface_renderer_->ray_end_texture();
+    }
     if (draws_coarse(full_camera, quality, moving))
       draw_coarse(camera, params);
     else
       draw_fine(camera, params);
+    if (frame_has_surface_) surface_renderer_->composite(shown_->color_texture());
     glFinish();
     frame_ms_ = milliseconds_since(start);
     // Costs are learnt per level actually drawn (the coarse level also stands in during the upload).
@@ -331,7 +343,8 @@ void Viewer::compose(const Layout& layout) {
   glClearColor(0.12f, 0.12f, 0.13f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
   if (frame_valid_ && shown_ && layout.view.width > 0) {
-    painter_->draw_image(shown_->color_texture(), shown_size_, layout.view, background_, height);
+    const GLuint image = frame_has_surface_ ? surface_renderer_->color_texture() : shown_->color_texture();
+    painter_->draw_image(image, shown_size_, layout.view, background_, height);
     if (show_planes_) painter_->draw_plane_outlines(volume_, view_camera(layout.view), crosshair_, layout.view, height);
   }
   for (size_t k = 0; k < 3 && has_volume_; ++k)

@@ -32,6 +32,8 @@
 #include "panels.h"
 #include "lamina/render/renderer.h"
 #include "lamina/render/slice3d/renderer.h"
+#include "lamina/render/surface_renderer.h"
+#include "surface_worker.h"
 #include "tf_editor.h"
 #include "lamina/volume/histogram.h"
 #include "lamina/volume/readers.h"
@@ -56,6 +58,8 @@ struct ViewerOptions {
   int coarse = 0;                       // the coarse level's factor: 0 by size, 1 none, 2, 4, 8 or 16
   bool show_coarse = false;             // scripted frames show the coarse level (tests its placement)
   double drag_degrees = 0;              // scripted frames orbit this much each under the budget (a drag)
+  std::optional<double> iso;            // --iso: start with the isosurface at this data value shown
+  glm::dvec3 iso_color = SurfaceStyle{}.color;
 };
 
 // The sample distance the default (2 per voxel) stands for (the [ ] keys and the sampling controls).
@@ -87,7 +91,9 @@ class Viewer {
   void start_loading(const std::string& path, const std::optional<RawParams>& raw, const ReadParams& read);
   void install_volume(LoadedVolume loaded);
   void open_first_renderer();
-  bool busy() const { return loader_.busy() || refining_ || (has_volume_ && !budget_.final_shown()); }
+  bool busy() const {
+    return loader_.busy() || refining_ || (has_volume_ && !budget_.final_shown()) || surface_pending();
+  }
   void handle_input(const Layout& layout);
   void handle_keys();
   void handle_drops();
@@ -105,6 +111,15 @@ class Viewer {
   void draw_fine(const Camera& camera, const RenderParams& params);
   void share_volume_with(VolumeRenderer& renderer);
   void compose(const Layout& layout);
+
+  // The isosurface (viewer_surface.cpp): extracted on surface_worker_ as the
+  // slider moves, drawn in slice3d with the volume's rays ending at it.
+  bool surface_pending() const;
+  void request_surface();
+  void poll_surface();
+  bool draws_surface() const;
+  void draw_surface_controls();
+  void export_surface();
 
   void switch_mode(RenderMode mode);
   void reset_budget();
@@ -182,6 +197,16 @@ class Viewer {
   std::string error_;                   // shown in red in the controls
   std::optional<Error> render_error_;   // why the last frame failed (a scripted run exits with it)
   std::string message_;
+
+  SurfaceWorker surface_worker_;
+  std::unique_ptr<SurfaceRenderer> surface_renderer_;  // made with the first mesh
+  std::shared_ptr<const surface_mesh> surface_mesh_;   // the mesh drawn and exported
+  SurfaceStyle surface_style_;          // isovalues: the slider's value
+  bool show_surface_ = false;
+  double surface_isovalue_ = 0;         // the isovalue surface_mesh_ was extracted at
+  double extract_ms_ = 0;
+  bool frame_has_surface_ = false;      // the shown frame is the volume over the surface
+  std::string mesh_path_ = "isosurface.ply";
 
   std::string screenshot_path_;
   int frames_ = 0;

@@ -35,6 +35,7 @@ constexpr const char* kShortcuts[][2] = {
     {"I", "pre-integration"},
     {"[ ]", "fewer / more slices"},
     {"A", "auto classification"},
+    {"U", "isosurface on / off (slice3d)"},
     {"P", "slice planes in the 3D view"},
     {"B", "background: black, grey, white"},
     {"R", "reset the camera"},
@@ -100,6 +101,7 @@ void Viewer::draw_controls(const Layout& layout) {
   if (!message_.empty()) ImGui::TextDisabled("%s", message_.c_str());
 
   draw_rendering_controls();
+  draw_surface_controls();
   draw_slice_controls();
   draw_transfer_function_controls();
   ImGui::TextDisabled("H or F1: keyboard and mouse help");

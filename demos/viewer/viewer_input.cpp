@@ -151,6 +151,7 @@ void Viewer::handle_keys() {
       case GLFW_KEY_L: params_.shading = !params_.shading; changed(); break;
       case GLFW_KEY_I: params_.preintegrated = !params_.preintegrated; changed(); break;
       case GLFW_KEY_A: apply_transfer_function("auto"); break;
+      case GLFW_KEY_U: show_surface_ = !show_surface_; request_surface(); changed(); break;
       case GLFW_KEY_P: show_planes_ = !show_planes_; break;
       case GLFW_KEY_W: reset_window_level(); break;
       case GLFW_KEY_B:

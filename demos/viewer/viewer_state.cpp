@@ -75,6 +75,10 @@ void Viewer::install_volume(LoadedVolume loaded) {
   shown_ = nullptr;
   frame_valid_ = false;
   refining_ = false;
+  // The worker lets go of the old volume before it is replaced.
+  surface_worker_.set_volume(nullptr);
+  surface_mesh_.reset();
+  frame_has_surface_ = false;
   volume_ = std::move(loaded.volume);
   histogram_ = std::move(loaded.histogram);
   ranges_ = std::move(loaded.ranges);
@@ -102,6 +106,12 @@ void Viewer::install_volume(LoadedVolume loaded) {
       apply_transfer_function("");
     }
   }
+  surface_worker_.set_volume(shared_volume());
+  // An isovalue outside the new volume's data moves to the middle of its range.
+  const ValueRange range = data_range(volume_);
+  if (!(surface_style_.isovalues[0] > range.min && surface_style_.isovalues[0] <= range.max))
+    surface_style_.isovalues[0] = 0.5 * (range.min + range.max);
+  request_surface();
   crosshair_ = glm::dvec3(0.5);
   reset_window_level();
   reset_camera();

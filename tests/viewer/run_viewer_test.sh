@@ -6,6 +6,7 @@
 # the render: two views, one orthographic on black, one perspective, shaded,
 # auto-classified, over a coloured background, and one with a ParaView preset
 # picked by name from a collection, rescaled to the data, with an opacity;
+# and an isosurface inside a faint volume;
 # and the coarse level of the blob phantom against its full-resolution render.
 #
 #   run_viewer_test.sh LAMINA_VIEWER LAMINA VIEWER_CHECK OUT_DIR
@@ -31,10 +32,12 @@ volume=data/ct_head_vtk_headsq_64x64x93_i16.nrrd
 [ -f "$volume" ] || { echo "run_viewer_test: $volume is missing (the repository's test data, data/README.md)" >&2; exit 1; }
 views=("--azimuth 30 --elevation 20 --tf default"
        "--azimuth -60 --elevation 35 --perspective --zoom 1.3 --shading --tf auto --background 0.2,0.3,0.4"
-       "--azimuth 30 --elevation 20 --opacity 0:0,600:0,900:0.3,1150:0.05,1300:0.9,4095:1")
+       "--azimuth 30 --elevation 20 --opacity 0:0,600:0,900:0.3,1150:0.05,1300:0.9,4095:1"
+       "--azimuth -40 --elevation 25 --shading --opacity 0:0,500:0,1200:0.02,4095:0.05 --iso 1300")
 # Preset names hold spaces: the --tf of each view, kept whole.
-tfs=("" "" "tests/data/paraview_sample_presets.json:Blue - Green - Orange")
-for v in 0 1 2; do
+tfs=("" "" "tests/data/paraview_sample_presets.json:Blue - Green - Orange" "")
+# The last view: the isosurface inside a faint volume (the viewer extracts it on its worker first).
+for v in 0 1 2 3; do
   read -r -a view <<<"${views[$v]}"
   tf=()
   [ -n "${tfs[$v]}" ] && tf=(--tf "${tfs[$v]}")
