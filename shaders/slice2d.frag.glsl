@@ -21,7 +21,10 @@
 //
 // Variants: SHADING (Blinn-Phong headlight on interpolated gradients from a
 // gradient stack), MIP (writes the table coordinate for GL_MAX blending;
-// mip_resolve.frag.glsl applies the transfer function).
+// mip_resolve.frag.glsl applies the transfer function), RAY_END (an opaque
+// surface ends each ray at the view depth u_ray_end holds for its pixel, as
+// slice3d's RAY_END: planes behind it are dropped and the last plane in front
+// stands for the stretch up to it, as at the box's far face).
 
 in vec3 v_position;
 flat in float v_plane;
@@ -43,6 +46,10 @@ uniform float u_first_plane;      // lattice indices of the nearest and farthest
 uniform float u_last_plane;
 uniform vec2 u_value_map;         // data value = texel * x + y
 uniform vec2 u_table_map;         // table coordinate = data value * x + y
+
+#ifdef RAY_END
+uniform sampler2D u_ray_end;  // per pixel: depth along u_view from u_eye where the ray ends
+#endif
 
 #ifdef SHADING
 uniform sampler2DArray u_gradient_stack;  // data values per world unit, chunked like u_stack
@@ -87,6 +94,13 @@ void main() {
   float t0 = max(max(tmin.x, tmin.y), tmin.z);
   float t1 = min(min(tmax.x, tmax.y), tmax.z);
   if (u_perspective) t0 = max(t0, -eye_distance);
+#ifdef RAY_END
+  // Depth grows along the ray by dot(dir, u_view) per unit of t (1 orthographic).
+  float depth_per_t = max(dot(dir, u_view), 1e-6);
+  float end_t = (texelFetch(u_ray_end, ivec2(gl_FragCoord.xy), 0).r - dot(to_sample, u_view)) / depth_per_t;
+  if (end_t < 0.0) discard;
+  t1 = min(t1, end_t);
+#endif
   // Distances along the normal from this plane back to the ray's start and on to its end.
   float before = max(-t0 * cos_theta, 0.0);
   float after = max(t1 * cos_theta, 0.0);

@@ -46,7 +46,7 @@ lamina::ViewerOptions parse_options(const std::vector<std::string>& args, bool& 
            "scripted frames (--frames) orbit by this many degrees each, as a drag does, under the interaction "
            "budget; the last line reports their frame times");
   std::string iso;
-  p.option("iso", &iso, "start with the isosurface at this data value shown (slice3d; the slider moves it)");
+  p.option("iso", &iso, "start with the isosurface at this data value shown (slice3d, slice2d; the slider moves it)");
   p.option("iso-color", &o.iso_color, "the isosurface's colour R,G,B in [0,1] (default 0.93,0.88,0.78)");
   p.flag("show-coarse", &o.show_coarse, "scripted frames (--frames) show the coarse level, not the full resolution");
   cli::add_raw_flags(p, raw);

@@ -113,7 +113,7 @@ class Viewer {
   void compose(const Layout& layout);
 
   // The isosurface (viewer_surface.cpp): extracted on surface_worker_ as the
-  // slider moves, drawn in slice3d with the volume's rays ending at it.
+  // slider moves, drawn in slice3d and slice2d with the volume's rays ending at it.
   bool surface_pending() const;
   void request_surface();
   void poll_surface();

@@ -35,7 +35,7 @@ constexpr const char* kShortcuts[][2] = {
     {"I", "pre-integration"},
     {"[ ]", "fewer / more slices"},
     {"A", "auto classification"},
-    {"U", "isosurface on / off (slice3d)"},
+    {"U", "isosurface on / off (slice3d, slice2d)"},
     {"P", "slice planes in the 3D view"},
     {"B", "background: black, grey, white"},
     {"R", "reset the camera"},

@@ -1,6 +1,6 @@
 // lamina-viewer's isosurface: the isovalue slider, the surface toggle and
 // the export, with the extraction on a worker thread (surface_worker.h) and
-// the mesh drawn in slice3d frames (render/surface_renderer.h).
+// the mesh drawn in slice3d and slice2d frames (render/surface_renderer.h).
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
@@ -8,6 +8,12 @@
 #include "viewer.h"
 
 namespace lamina {
+
+namespace {
+
+bool surface_drawn_in(RenderMode mode) { return mode == RenderMode::slice3d || mode == RenderMode::slice2d; }
+
+}  // namespace
 
 bool Viewer::surface_pending() const {
   return show_surface_ && (surface_worker_.busy() || !surface_mesh_ || surface_isovalue_ != surface_style_.isovalues[0]);
@@ -35,9 +41,9 @@ void Viewer::poll_surface() {
   changed();
 }
 
-// slice3d draws the surface (its rays end at it); MIP has no place for an opaque surface.
+// slice3d and slice2d end their rays at the surface; MIP has no place for an opaque surface.
 bool Viewer::draws_surface() const {
-  return show_surface_ && surface_renderer_ && surface_mesh_ && mode_ == RenderMode::slice3d && !params_.mip;
+  return show_surface_ && surface_renderer_ && surface_mesh_ && surface_drawn_in(mode_) && !params_.mip;
 }
 
 void Viewer::draw_surface_controls() {
@@ -59,8 +65,8 @@ void Viewer::draw_surface_controls() {
     if (!show_surface_) show_surface_ = true;
     request_surface();
   }
-  if (show_surface_ && mode_ != RenderMode::slice3d)
-    ImGui::TextDisabled("drawn in slice3d (mode 1)");
+  if (show_surface_ && !surface_drawn_in(mode_))
+    ImGui::TextDisabled("drawn in slice3d and slice2d (modes 1, 2)");
   else if (show_surface_ && params_.mip)
     ImGui::TextDisabled("not drawn with MIP");
   if (surface_worker_.busy())

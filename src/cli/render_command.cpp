@@ -59,7 +59,7 @@ int render_command(const std::vector<std::string>& args) {
            "slice3d (default), slice2d, splat, reference or shear-warp (CPU); surface: the --iso surface alone");
   p.option("iso", &o.iso,
            "isosurface(s) at these data values, comma-separated: opaque, shaded by the headlight, inside the "
-           "volume (slice3d, reference) or alone (--mode surface); docs/isosurfaces.md");
+           "volume (slice3d, slice2d, reference) or alone (--mode surface); docs/isosurfaces.md");
   p.option("iso-color", &o.iso_color, "the isosurface's colour R,G,B in [0,1] (default 0.93,0.88,0.78)");
   p.option("framebuffer", &o.framebuffer, "compositing target: rgba32f (default), rgba16f or rgba8");
   p.option("frames", &o.frames, "render N timed frames (default 1)");

@@ -81,9 +81,10 @@ void check_frame_params(const FrameParams& p) {
     throw_usage("azimuth", "azimuth and elevation must be finite");
   if (p.frames < 1) throw_usage("frames", "must be >= 1");
   check_render_params(p.mode, p.render);
-  if (p.surface.drawn() && p.mode != RenderMode::slice3d && p.mode != RenderMode::reference)
+  if (p.surface.drawn() && p.mode != RenderMode::slice3d && p.mode != RenderMode::slice2d &&
+      p.mode != RenderMode::reference)
     throw_usage("--iso", "is not available in " + std::string(to_string(p.mode)) +
-                             " mode (slice3d and reference draw isosurfaces)");
+                             " mode (slice3d, slice2d and reference draw isosurfaces)");
   if (p.surface.drawn() && p.render.mip) throw_usage("--iso", "cannot be combined with --mip");
 }
 

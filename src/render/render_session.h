@@ -40,10 +40,10 @@ struct FrameParams {
   CameraParams camera;
   RenderParams render;
   int frames = 1;  // timed frames; the image is the last one's
-  // An opaque isosurface inside the volume or alone (slice3d and reference;
-  // docs/isosurfaces.md): slice3d draws the mesh of the isovalues
-  // (surface/isosurface.h), extracted once per volume and isovalues, and
-  // ends its rays at it (RenderParams::ray_end_texture).
+  // An opaque isosurface inside the volume or alone (slice3d, slice2d and
+  // reference; docs/isosurfaces.md): the GL modes draw the mesh of the
+  // isovalues (surface/isosurface.h), extracted once per volume and
+  // isovalues, and end their rays at it (RenderParams::ray_end_texture).
   SurfaceStyle surface;
   // Hears slice3d's first sight of a volume: "brick ranges" (z-layers of
   // bricks) and "uploading" (the texture's layers or the view's pages).

@@ -83,8 +83,8 @@ struct RenderParams {
   // budget where textures are host memory, and is checked against what the
   // mode needs (paging/budget.h: check_host_memory).
   int64_t host_memory_mb = 0;
-  // slice3d: where each pixel's ray ends, for a host that drew opaque
-  // geometry first (a ParaView surface): the GL name of a GL_TEXTURE_2D of
+  // slice3d and slice2d: where each pixel's ray ends, for a host that drew opaque
+  // geometry first (a ParaView surface, an isosurface): the GL name of a GL_TEXTURE_2D of
   // the camera's size, R32F, row 0 at the bottom, holding per pixel the
   // depth along Camera::forward from Camera::eye, in world units, of the
   // surface that stops the ray (beyond the volume, e.g. +inf: none). A ray

@@ -132,6 +132,8 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
     std::vector<std::string> variant = transfer_.shader_defines();
     if (params.mip) variant.push_back("MIP");
     else if (params.shading) variant.push_back("SHADING");
+    const bool ray_end = params.ray_end_texture != 0 && !params.mip;
+    if (ray_end) variant.push_back("RAY_END");
     const Program& p = programs_.get({"slice2d.vert.glsl", "slice2d.frag.glsl", variant});
     glUseProgram(p.id());
     // (u, v) = p[layer axes] / extent, layer coordinate = p[axis] / spacing - 1/2.
@@ -163,6 +165,11 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
       set_uniform(p, "u_gradient_threshold", gradient_threshold_);
       set_uniform(p, "u_shading", glm::dvec4(s.ambient, s.diffuse, s.specular, s.shininess));
     }
+    if (ray_end) {
+      glActiveTexture(GL_TEXTURE3);
+      glBindTexture(GL_TEXTURE_2D, params.ray_end_texture);
+      set_uniform(p, "u_ray_end", 3);
+    }
 
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_CULL_FACE);
@@ -190,6 +197,8 @@ FrameStats Slice2dRenderer::draw(const Camera& world_camera, const RenderParams&
     glBindVertexArray(0);
     glDisable(GL_BLEND);
     glBlendEquation(GL_FUNC_ADD);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, 0);
     for (GLenum unit : {GL_TEXTURE2, GL_TEXTURE1, GL_TEXTURE0}) {
       glActiveTexture(unit);
       glBindTexture(GL_TEXTURE_2D_ARRAY, 0);

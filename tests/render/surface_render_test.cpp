@@ -13,6 +13,8 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "lamina/image/image.h"
 #include "lamina/reference/reference.h"
@@ -58,8 +60,9 @@ struct SurfaceCase {
 };
 
 ErrorMetrics gl_against_reference(RenderSession& session, const std::shared_ptr<const Volume>& volume,
-                                  const TransferFunction& tf, FrameParams params, const std::string& what) {
-  params.mode = RenderMode::slice3d;
+                                  const TransferFunction& tf, FrameParams params, const std::string& what,
+                                  RenderMode mode = RenderMode::slice3d) {
+  params.mode = mode;
   const Frame gl = session.render(volume, tf, params);
   params.mode = RenderMode::reference;
   const Frame reference = render_reference_frame(*volume, tf, params);
@@ -84,15 +87,31 @@ constexpr SurfaceCase kCases[] = {{"alone", false, 30, 20, false},
                                   {"inside a volume", true, 30, 20, false},
                                   {"inside a volume, perspective", true, -50, 35, true}};
 
-TEST(SurfaceRender, ASphereMatchesTheReferenceAloneAndInsideAVolume) {
+struct Bounds {
+  double rmse = 0, p99 = 0;
+};
+
+// Each case of `cases` in `mode` against the reference, within `bounds`.
+void expect_cases_match(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf, double isovalue,
+                        const std::string& name, std::vector<SurfaceCase> cases, RenderMode mode, Bounds bounds) {
   RenderSession session(Backend::osmesa);
-  const auto volume = sphere_volume(40, 14.3);
-  const TransferFunction tf = faint_tf(-20, 15, 0.02);
-  for (const SurfaceCase& c : kCases) {
-    const ErrorMetrics e = gl_against_reference(session, volume, tf, surface_frame(c, 0.0), std::string("sphere ") + c.name);
-    EXPECT_LE(e.rmse, 2e-3) << c.name;
-    EXPECT_LE(e.p99, 1e-2) << c.name;
+  for (const SurfaceCase& c : cases) {
+    const ErrorMetrics e = gl_against_reference(session, volume, tf, surface_frame(c, isovalue), name + " " + c.name, mode);
+    EXPECT_LE(e.rmse, bounds.rmse) << name << " " << c.name;
+    EXPECT_LE(e.p99, bounds.p99) << name << " " << c.name;
   }
+}
+
+TEST(SurfaceRender, ASphereMatchesTheReferenceAloneAndInsideAVolume) {
+  expect_cases_match(sphere_volume(40, 14.3), faint_tf(-20, 15, 0.02), 0.0, "sphere",
+                     {std::begin(kCases), std::end(kCases)}, RenderMode::slice3d, {2e-3, 1e-2});
+}
+
+// slice2d ends its rays at the surface the same way (its own bound against
+// the reference is the shaded head's, 5e-3).
+TEST(SurfaceRender, Slice2dEndsItsRaysAtTheSphere) {
+  expect_cases_match(sphere_volume(40, 14.3), faint_tf(-20, 15, 0.02), 0.0, "slice2d sphere", {kCases[1], kCases[2]},
+                     RenderMode::slice2d, {5e-3, 1e-2});
 }
 
 TEST(SurfaceRender, TheSphereCoversItsDiskAndHidesWhatIsBehindIt) {
@@ -118,15 +137,9 @@ TEST(SurfaceRender, TheSphereCoversItsDiskAndHidesWhatIsBehindIt) {
 }
 
 TEST(SurfaceRender, TheHydrogenOrbitalMatchesTheReferenceAloneAndInsideAVolume) {
-  RenderSession session(Backend::osmesa);
   const auto volume = std::make_shared<const Volume>(read_volume(test::data_file("sim_hydrogen_orbital_64x64x64_f32.vti")));
-  const TransferFunction tf = faint_tf(0.0, 1.0, 0.02);
-  for (const SurfaceCase& c : kCases) {
-    const ErrorMetrics e =
-        gl_against_reference(session, volume, tf, surface_frame(c, 0.05), std::string("hydrogen orbital ") + c.name);
-    EXPECT_LE(e.rmse, 1e-2) << c.name;
-    EXPECT_LE(e.p99, 5e-3) << c.name;
-  }
+  expect_cases_match(volume, faint_tf(0.0, 1.0, 0.02), 0.05, "hydrogen orbital", {std::begin(kCases), std::end(kCases)},
+                     RenderMode::slice3d, {1e-2, 5e-3});
 }
 
 TEST(SurfaceRender, BadIsovaluesAndModesAreRefusedInOneLine) {
@@ -142,7 +155,7 @@ TEST(SurfaceRender, BadIsovaluesAndModesAreRefusedInOneLine) {
     EXPECT_NE(std::string(e.what()).find("outside the data range"), std::string::npos) << e.what();
   }
   params.surface.isovalues = {0.0};
-  for (const RenderMode mode : {RenderMode::slice2d, RenderMode::splat, RenderMode::shear_warp}) {
+  for (const RenderMode mode : {RenderMode::splat, RenderMode::shear_warp}) {
     params.mode = mode;
     EXPECT_THROW(check_frame_params(params), Error) << to_string(mode);
   }
