@@ -18,6 +18,15 @@ if(LAMINA_TESTS)
   # Crops the 3D panel out of a viewer screenshot and compares it with `lamina render`.
   add_executable(viewer_check ${PROJECT_SOURCE_DIR}/tests/viewer/viewer_check.cpp)
   target_link_libraries(viewer_check PRIVATE lamina_image)
+  # The isosurface worker (GL-free): the latest isovalue asked for wins.
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(viewer_surface_worker_test ${PROJECT_SOURCE_DIR}/tests/viewer/surface_worker_test.cpp
+                 ${CMAKE_CURRENT_SOURCE_DIR}/surface_worker.cpp)
+  target_include_directories(viewer_surface_worker_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(viewer_surface_worker_test PRIVATE lamina_surface GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(viewer_surface_worker_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS viewer)
   find_program(LAMINA_XVFB Xvfb)
   if(LAMINA_XVFB AND TARGET lamina)
     add_test(NAME viewer_screenshot
