@@ -48,11 +48,17 @@ __all__ = [
 
 def _frame_params(mode="slice3d", azimuth=0.0, elevation=0.0, zoom=1.0, perspective=False, width=512, height=512,
                   shading=False, mip=False, preintegrated=False, slices=None, sample_distance=None,
-                  framebuffer="rgba32f", skip=True, count_samples=False, frames=1):
+                  framebuffer="rgba32f", skip=True, count_samples=False, frames=1, iso=None,
+                  iso_color=(0.93, 0.88, 0.78), surface_alone=False):
     if slices is not None and sample_distance is not None:
         raise Error("slices: give either slices or sample_distance, not both")
+    levels = [] if iso is None else [float(v) for v in (iso if hasattr(iso, "__iter__") else [iso])]
+    # mode "surface": slice3d drawing the isosurface alone.
+    if mode == "surface":
+        mode, surface_alone = "slice3d", True
     return _lamina._frame_params(mode, azimuth, elevation, zoom, perspective, width, height, shading, mip,
-                                 preintegrated, slices, sample_distance, framebuffer, skip, count_samples, frames)
+                                 preintegrated, slices, sample_distance, framebuffer, skip, count_samples, frames,
+                                 levels, [float(c) for c in iso_color], surface_alone)
 
 
 def isosurface(volume, level, face_normals=False, threads=0):
@@ -81,7 +87,7 @@ class Renderer(_lamina.Renderer):
     def render(self, volume, tf=None, *, mode="slice3d", azimuth=0.0, elevation=0.0, zoom=1.0, perspective=False,
                width=512, height=512, shading=False, mip=False, preintegrated=False, slices=None,
                sample_distance=None, framebuffer="rgba32f", skip=True, count_samples=False, frames=1,
-               return_stats=False):
+               iso=None, iso_color=(0.93, 0.88, 0.78), return_stats=False):
         """Renders `volume` with `tf` and returns a float32 (height, width, 4) premultiplied array.
 
         tf: a TransferFunction, a preset name, a ParaView JSON path, "auto", or None (the default preset).
@@ -90,12 +96,15 @@ class Renderer(_lamina.Renderer):
         zoom, perspective, width, height; shading, mip, preintegrated; slices (planes across the box
         along the view) or sample_distance (world units), default 2 per voxel; framebuffer
         "rgba32f", "rgba16f" or "rgba8"; skip=False turns empty-space skipping and early ray
-        termination off; frames > 1 times that many frames. The GIL is released while rendering.
+        termination off; frames > 1 times that many frames. iso (a level or a list) draws the opaque
+        isosurface of `lamina render --iso` inside the volume (slice3d, slice2d, reference; mode
+        "surface": the surface alone), coloured iso_color. The GIL is released while rendering.
         With return_stats, returns (image, stats); stats (also self.last_stats) is what
         `lamina render --json` reports: mode, backend, sample_distance, slices, frame_ms, work, ...
         """
         params = _frame_params(mode, azimuth, elevation, zoom, perspective, width, height, shading, mip,
-                               preintegrated, slices, sample_distance, framebuffer, skip, count_samples, frames)
+                               preintegrated, slices, sample_distance, framebuffer, skip, count_samples, frames,
+                               iso, iso_color)
         image = self._render(_as_volume(volume), tf, params)
         return (image, self.last_stats) if return_stats else image
 
@@ -119,13 +128,16 @@ def render(volume, tf=None, *, backend=None, **options):
 
 
 def reference(volume, tf=None, *, azimuth=0.0, elevation=0.0, zoom=1.0, perspective=False, width=512, height=512,
-              shading=False, mip=False, sample_distance=None):
+              shading=False, mip=False, sample_distance=None, iso=None, iso_color=(0.93, 0.88, 0.78),
+              surface_alone=False):
     """The CPU reference renderer (SPEC 3, double precision; no GL): the image every mode is measured against.
 
-    sample_distance is its step (default: converged, see reference.cpp). Returns a float32 (height, width, 4) array.
+    sample_distance is its step (default: converged, see reference.cpp). iso and iso_color: the opaque
+    isosurface, each ray ending at its exact first crossing (surface_alone: without the volume).
+    Returns a float32 (height, width, 4) array.
     """
     params = _frame_params("reference", azimuth, elevation, zoom, perspective, width, height, shading, mip,
-                           False, None, sample_distance)
+                           False, None, sample_distance, iso=iso, iso_color=iso_color, surface_alone=surface_alone)
     return _lamina._reference(_as_volume(volume), tf, params)
 
 

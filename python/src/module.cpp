@@ -269,9 +269,15 @@ glm::vec3 background_arg(const std::vector<double>& b) {
 FrameParams frame_params(const std::string& mode, double azimuth, double elevation, double zoom, bool perspective,
                          int width, int height, bool shading, bool mip, bool preintegrated,
                          const std::optional<int64_t>& slices, const std::optional<double>& sample_distance,
-                         const std::string& framebuffer, bool skip, bool count_samples, int frames) {
+                         const std::string& framebuffer, bool skip, bool count_samples, int frames,
+                         const std::vector<double>& iso, const std::vector<double>& iso_color, bool surface_alone) {
   FrameParams p;
   p.mode = parse_render_mode(mode, "mode");
+  p.surface.isovalues = iso;
+  p.surface.volume = !surface_alone;
+  if (iso_color.size() != 3) throw_usage("iso_color", "needs 3 values (r, g, b)");
+  p.surface.color = glm::dvec3(iso_color[0], iso_color[1], iso_color[2]);
+  if (surface_alone && iso.empty()) throw_usage("mode", "surface needs iso");
   p.camera = CameraParams{azimuth, elevation, zoom, perspective, width, height};
   p.render.shading = shading;
   p.render.mip = mip;
@@ -615,7 +621,8 @@ close() (or leaving a `with` block) frees the context at once.
   m.def("_frame_params", &frame_params, py::arg("mode"), py::arg("azimuth"), py::arg("elevation"), py::arg("zoom"),
         py::arg("perspective"), py::arg("width"), py::arg("height"), py::arg("shading"), py::arg("mip"),
         py::arg("preintegrated"), py::arg("slices"), py::arg("sample_distance"), py::arg("framebuffer"),
-        py::arg("skip"), py::arg("count_samples"), py::arg("frames"));
+        py::arg("skip"), py::arg("count_samples"), py::arg("frames"), py::arg("iso"), py::arg("iso_color"),
+        py::arg("surface_alone"));
   m.def("_reference", [](const std::shared_ptr<Volume>& volume, const py::object& tf, const FrameParams& params) {
     const TransferFunction function = tf_argument(tf, *volume);
     Frame frame;

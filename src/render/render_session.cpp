@@ -185,7 +185,10 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
   check_mode_holds(params.mode, *volume, context_->capabilities(), texture_budget);
   Held& held = held_[volume.get()];
   // A new volume at an address an expired one had is a different volume.
-  if (held.volume.lock() != volume) held = Held{volume, {}};
+  if (held.volume.lock() != volume) {
+    held = Held();
+    held.volume = volume;
+  }
   SurfaceRenderer* surface = params.surface.drawn() ? &held_surface(held, *volume, params.surface, frame) : nullptr;
   VolumeRenderer* renderer = nullptr;
   if (!surface || params.surface.volume) {
