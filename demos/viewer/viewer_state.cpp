@@ -77,6 +77,7 @@ void Viewer::install_volume(LoadedVolume loaded) {
   refining_ = false;
   // The worker lets go of the old volume before it is replaced.
   surface_worker_.set_volume(nullptr);
+  surface_renderer_.reset();  // its gradients are the old volume's
   surface_mesh_.reset();
   frame_has_surface_ = false;
   volume_ = std::move(loaded.volume);

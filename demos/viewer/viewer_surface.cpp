@@ -33,8 +33,11 @@ void Viewer::poll_surface() {
     return;
   }
   context_.make_current();
-  if (!surface_renderer_) surface_renderer_ = std::make_unique<SurfaceRenderer>(context_);
-  surface_renderer_->set_mesh(*done->mesh, volume_);
+  if (!surface_renderer_) {
+    surface_renderer_ = std::make_unique<SurfaceRenderer>(context_);
+    surface_renderer_->set_volume(volume_);
+  }
+  surface_renderer_->set_mesh(*done->mesh);
   surface_mesh_ = std::move(done->mesh);
   surface_isovalue_ = done->isovalue;
   extract_ms_ = done->ms;

@@ -221,8 +221,11 @@ SurfaceRenderer& RenderSession::held_surface(Held& held, const Volume& volume, c
     const auto start = std::chrono::steady_clock::now();
     const surface_mesh mesh = extract_isosurface(volume, extraction);
     frame.extract_ms = milliseconds_since(start);
-    if (!held.surface) held.surface = std::make_unique<SurfaceRenderer>(*context_);
-    held.surface->set_mesh(mesh, volume);
+    if (!held.surface) {
+      held.surface = std::make_unique<SurfaceRenderer>(*context_);
+      held.surface->set_volume(volume);
+    }
+    held.surface->set_mesh(mesh);
     held.surface_isovalues = style.isovalues;
     held.surface_vertices = int64_t(mesh.positions.size());
   }

@@ -43,9 +43,8 @@ glm::dvec2 depth_range(const Camera& camera, const glm::dvec3& lo, const glm::dv
 
 }  // namespace
 
-void SurfaceRenderer::set_mesh(const surface_mesh& mesh, const Volume& volume) {
+void SurfaceRenderer::set_mesh(const surface_mesh& mesh) {
   context_.make_current();
-  upload_gradients(volume);
   std::vector<float> interleaved(mesh.positions.size() * 6);
   bounds_min_ = glm::dvec3(std::numeric_limits<double>::infinity());
   bounds_max_ = -bounds_min_;
@@ -73,7 +72,8 @@ void SurfaceRenderer::set_mesh(const surface_mesh& mesh, const Volume& volume) {
   check_gl("uploading the isosurface mesh");
 }
 
-void SurfaceRenderer::upload_gradients(const Volume& volume) {
+void SurfaceRenderer::set_volume(const Volume& volume) {
+  context_.make_current();
   gradients_.reset();
   const Capabilities& caps = context_.capabilities();
   if (volume.voxel_count() > kSurfaceGradientVoxels ||

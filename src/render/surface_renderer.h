@@ -4,6 +4,7 @@
 // (RenderParams::ray_end_texture); then the volume's frame is composited over it.
 //
 //   SurfaceRenderer surface(context);
+//   surface.set_volume(volume);
 //   surface.set_mesh(extract_isosurface(volume, {.isovalues = {500}}));
 //   surface.draw(camera, style, params.shading_params);
 //   params.ray_end_texture = surface.ray_end_texture();
@@ -31,12 +32,14 @@ class SurfaceRenderer {
  public:
   explicit SurfaceRenderer(Context& context) : context_(context) {}
 
-  // Uploads the mesh (positions and normals interleaved, triangles indexed)
-  // of `volume`, and the volume's central-difference gradients (SPEC 3) as
-  // a 3D texture whose linear filter gives each fragment the trilinear
-  // gradient at its own point, the normal the reference takes; a volume
-  // above kSurfaceGradientVoxels keeps the mesh's vertex normals instead.
-  void set_mesh(const surface_mesh& mesh, const Volume& volume);
+  // Uploads the central-difference gradients (SPEC 3) of the volume the
+  // meshes are extracted from, as a 3D texture whose linear filter gives each
+  // fragment the trilinear gradient at its own point, the normal the
+  // reference takes; a volume above kSurfaceGradientVoxels keeps the mesh's
+  // vertex normals instead. Once per volume: every mesh of it reuses them.
+  void set_volume(const Volume& volume);
+  // Uploads the mesh (positions and normals interleaved, triangles indexed).
+  void set_mesh(const surface_mesh& mesh);
   int64_t triangles() const { return index_count_ / 3; }
 
   // Draws the mesh with `world_camera` into the colour (premultiplied, alpha 1
@@ -53,7 +56,6 @@ class SurfaceRenderer {
   Image read_image() const { return output_.read_image(); }
 
  private:
-  void upload_gradients(const Volume& volume);
   void resize(int width, int height);
 
   Context& context_;
