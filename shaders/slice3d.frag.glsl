@@ -47,7 +47,8 @@
 // see volume_texel), RAY_END (a host's opaque surface ends each ray at the
 // view depth u_ray_end holds for its pixel: the chord stops there, the
 // planes behind are dropped and the last one stands for the stretch up to
-// it, as at the volume's far face), TABLE_JUMPS (transfer_lookup.glsl).
+// it, as at the volume's far face), TABLE_JUMPS (transfer_lookup.glsl),
+// SHADER_FILTERING (see volume_texel).
 
 #ifdef FETCH_TERMINATION
 #extension GL_EXT_shader_framebuffer_fetch : require
@@ -172,12 +173,43 @@ vec3 texture_point(vec3 t) {
 #endif
 }
 
+#ifdef SHADER_FILTERING
+// GL_LINEAR with CLAMP_TO_EDGE as the GL defines it, from the eight texels
+// around texture coordinate c, mixed in float: for a driver whose own
+// filter reads wrong texels (gl/filter_probe.h). With QUANTISE the weights
+// have 8 fractional bits, as voxel_texel expects of an R8 texture's filter:
+// the coordinate lies a quarter into its 1/256 step, so the weight is the
+// same in every texture holding the voxel (whole volume, page).
+float filtered_texel(vec3 c) {
+  ivec3 size = textureSize(u_volume, 0);
+  vec3 u = c * vec3(size) - 0.5;
+  vec3 below = floor(u);
+  vec3 w = u - below;
+#ifdef QUANTISE
+  w = floor(w * 256.0) / 256.0;
+#endif
+  ivec3 a = clamp(ivec3(below), ivec3(0), size - 1), b = clamp(ivec3(below) + 1, ivec3(0), size - 1);
+  // Along x on each of the four rows (y, z), then along y, then z.
+  vec4 row_a = vec4(texelFetch(u_volume, a, 0).r, texelFetch(u_volume, ivec3(a.x, b.y, a.z), 0).r,
+                    texelFetch(u_volume, ivec3(a.x, a.y, b.z), 0).r, texelFetch(u_volume, ivec3(a.x, b.y, b.z), 0).r);
+  vec4 row_b = vec4(texelFetch(u_volume, ivec3(b.x, a.y, a.z), 0).r, texelFetch(u_volume, ivec3(b.x, b.y, a.z), 0).r,
+                    texelFetch(u_volume, ivec3(b.x, a.y, b.z), 0).r, texelFetch(u_volume, b, 0).r);
+  vec4 x = mix(row_a, row_b, w.x);
+  vec2 y = mix(x.xz, x.yw, w.y);
+  return mix(y.x, y.y, w.z);
+}
+#endif
+
 // The texel at texture coordinate c, given along the volume's axes. With
 // TEXEL_AXES the texture's x, y and z run along those volume axes
-// (render/volume_texture.h, TexelAxes).
+// (render/volume_texture.h, TexelAxes); with SHADER_FILTERING the shader
+// filters, not the driver.
 float volume_texel(vec3 c) {
 #ifdef TEXEL_AXES
-  return texture(u_volume, c.TEXEL_AXES).r;
+  c = c.TEXEL_AXES;
+#endif
+#ifdef SHADER_FILTERING
+  return filtered_texel(c);
 #else
   return texture(u_volume, c).r;
 #endif

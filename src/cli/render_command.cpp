@@ -131,7 +131,8 @@ int render_command(const std::vector<std::string>& args) {
     const GlPaths& paths = session.context().paths();
     report["gl_paths"] = {{"framebuffer_fetch", caps.framebuffer_fetch},
                           {"software_texels", caps.software_rasteriser && paths.software_texels},
-                          {"gpu_memory_query", scene.gpu_memory_query}};
+                          {"gpu_memory_query", scene.gpu_memory_query},
+                          {"volume_filtering", session.context().shader_filtering() ? "shader" : "driver"}};
     report["slices"] = stats.slices;
     report["work"] = {{"polygon_vertices", stats.polygon_vertices}, {"triangles", stats.triangles},
                       {"slab_polygons", stats.slab_polygons},   {"samples", stats.samples},

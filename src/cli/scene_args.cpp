@@ -45,6 +45,9 @@ void add_scene_flags(FlagParser& p, SceneFlags& f, const SceneFlagsHelp& help) {
          "keep a software rasteriser's textures as a GPU's: no widening of 8-bit data, no layout along the view");
   p.option("gpu-memory-query", &f.gpu_memory_query,
            "free GPU memory from GL_NVX_gpu_memory_info / GL_ATI_meminfo: driver (default), off, or MB to simulate");
+  p.option("volume-filtering", &f.volume_filtering,
+           "slice3d's trilinear filtering: probe (default: the driver's GL_LINEAR unless a probe finds it wrong), "
+           "driver or shader");
   p.flag("json", &f.json, help.json);
 }
 
@@ -61,6 +64,7 @@ GlPaths scene_gl_paths(const SceneFlags& f) {
   paths.framebuffer_fetch = !f.no_framebuffer_fetch;
   paths.software_texels = !f.no_software_texels;
   parse_gpu_memory_query(f.gpu_memory_query, "--gpu-memory-query", paths);
+  paths.volume_filtering = parse_volume_filtering(f.volume_filtering, "--volume-filtering");
   return paths;
 }
 

@@ -42,6 +42,7 @@ struct SceneFlags {
   bool no_framebuffer_fetch = false;
   bool no_software_texels = false;
   std::string gpu_memory_query = "driver";
+  std::string volume_filtering = "probe";
   bool json = false;
 };
 

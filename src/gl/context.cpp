@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "lamina/common/error.h"
+#include "lamina/gl/filter_probe.h"
 #include "lamina/gl/resources.h"
 
 namespace lamina {
@@ -159,6 +160,27 @@ void Context::initialize_gl(GlProcLoader loader, bool debug_callback) {
 void Context::set_paths(const GlPaths& paths) {
   paths_ = paths;
   capabilities_.framebuffer_fetch = driver_framebuffer_fetch_ && paths_.framebuffer_fetch;
+}
+
+bool Context::shader_filtering() const {
+  if (paths_.volume_filtering != VolumeFiltering::probe) return paths_.volume_filtering == VolumeFiltering::shader;
+  if (!driver_filters_exactly_) driver_filters_exactly_ = probe_linear_3d_filtering().exact();
+  return !*driver_filters_exactly_;
+}
+
+std::string_view to_string(VolumeFiltering filtering) {
+  switch (filtering) {
+    case VolumeFiltering::probe: return "probe";
+    case VolumeFiltering::driver: return "driver";
+    case VolumeFiltering::shader: return "shader";
+  }
+  return "probe";
+}
+
+VolumeFiltering parse_volume_filtering(std::string_view text, const std::string& flag) {
+  for (VolumeFiltering f : {VolumeFiltering::probe, VolumeFiltering::driver, VolumeFiltering::shader})
+    if (text == to_string(f)) return f;
+  throw_usage(flag, "expects probe, driver or shader, got '" + std::string(text) + "'");
 }
 
 void parse_gpu_memory_query(std::string_view text, const std::string& flag, GlPaths& paths) {

@@ -56,6 +56,20 @@ enum class GpuMemoryQuery {
   simulated,  // GlPaths::simulated_free_kb, as a GPU driver with one of them reports it
 };
 
+// How slice3d filters its volume's 3D texture (trilinear, SPEC 3). The
+// driver's GL_LINEAR is the fast path; filtering in the shader reads the
+// eight texels (texelFetch) and mixes them in float, right on any driver. A
+// driver whose GL_LINEAR fails probe_linear_3d_filtering (gl/filter_probe.h)
+// gets the shader's: softpipe reads a wrong texel wherever a read's eight
+// texels straddle one of its 32-texel tile columns and two layers.
+enum class VolumeFiltering {
+  probe,   // the driver's, unless the probe finds it wrong (the default)
+  driver,  // the driver's GL_LINEAR, whatever the probe says
+  shader,  // in the shader, on every driver
+};
+
+std::string_view to_string(VolumeFiltering filtering);
+
 // The optional paths lamina takes where the driver offers them. Each can be
 // forced off (the memory query also simulated) so that one driver runs, and
 // the tests cover, the paths another takes (docs/portable-gl.md): a typical
@@ -71,10 +85,13 @@ struct GlPaths {
   bool software_texels = true;
   GpuMemoryQuery gpu_memory = GpuMemoryQuery::driver;
   int64_t simulated_free_kb = 0;  // with GpuMemoryQuery::simulated
+  VolumeFiltering volume_filtering = VolumeFiltering::probe;
 };
 
 // "driver", "off" or a free memory in MB to simulate; throws a usage error naming `flag`.
 void parse_gpu_memory_query(std::string_view text, const std::string& flag, GlPaths& paths);
+// "probe", "driver" or "shader"; throws a usage error naming `flag`.
+VolumeFiltering parse_volume_filtering(std::string_view text, const std::string& flag);
 
 // The address of a GL function by name: the signature every backend's
 // GetProcAddress has (OSMesaGetProcAddress, eglGetProcAddress, glfwGetProcAddress).
@@ -105,6 +122,9 @@ class Context {
   // making renderers (a renderer decides its paths when it is made).
   const GlPaths& paths() const { return paths_; }
   void set_paths(const GlPaths& paths);
+  // Whether slice3d filters its volume in the shader (GlPaths::volume_filtering);
+  // the probe runs once per context, the first time it decides.
+  bool shader_filtering() const;
 
   // High-severity messages (errors) the KHR_debug callback received since the
   // last call, each on one line; empty without KHR_debug.
@@ -140,6 +160,7 @@ class Context {
   Capabilities capabilities_;
   bool driver_framebuffer_fetch_ = false;  // what the driver offers, whatever paths_ say
   GlPaths paths_;
+  mutable std::optional<bool> driver_filters_exactly_;  // probe_linear_3d_filtering's verdict, once run
   std::vector<std::string> debug_errors_;
 };
 

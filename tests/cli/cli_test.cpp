@@ -266,8 +266,8 @@ TEST(Cli, MemoryBudget) {
 
 // The optional GL paths forced off from the command line, as a desktop GPU
 // takes them: --json says which were taken, an 8-bit volume stays R8 (one
-// byte a voxel), a simulated memory answer pages it, and a bad value is a
-// usage error.
+// byte a voxel), a simulated memory answer pages it, the volume's filtering
+// is the probe's choice or the forced one, and a bad value is a usage error.
 TEST(Cli, GlPathsCanBeForcedOff) {
   const std::string cwd = test::scratch_dir("cli-gl-paths");
   write_wide_raw(cwd + "/v.raw", 256, 192 * 160);
@@ -292,6 +292,18 @@ TEST(Cli, GlPathsCanBeForcedOff) {
   EXPECT_EQ(bad.err_lines(), 1) << bad.err;
   EXPECT_NE(bad.err.find("--gpu-memory-query"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(cwd + "/bad.png"));
+  // The volume's filtering: the driver's where its probe passes (softpipe's
+  // fails), or as forced.
+  const bool softpipe = w.at("gl_renderer").get<std::string>().find("softpipe") != std::string::npos;
+  EXPECT_EQ(w.at("gl_paths").at("volume_filtering").get<std::string>(), softpipe ? "shader" : "driver");
+  for (const std::string forced : {"shader", "driver"}) {
+    const Outcome f = lamina(render + " --volume-filtering " + forced + " --out forced.png", cwd);
+    ASSERT_EQ(f.exit_code, 0) << f.err;
+    EXPECT_EQ(nlohmann::json::parse(f.out).at("gl_paths").at("volume_filtering").get<std::string>(), forced);
+  }
+  const Outcome bad_filter = lamina(render + " --volume-filtering linear --out bad.png", cwd);
+  EXPECT_EQ(bad_filter.exit_code, 2) << bad_filter.err;
+  EXPECT_NE(bad_filter.err.find("--volume-filtering"), std::string::npos) << bad_filter.err;
 }
 
 TEST(Cli, BenchHelp) {

@@ -2,8 +2,11 @@
 // a texture that steps from 0 to 1 between two texels, read at 4096
 // sub-texel positions, where the value read is the filter's weight of the
 // second texel and shows how many bits of sub-texel weight the driver keeps
-// (llvmpipe: 8 for R8, floats otherwise; softpipe: floats); and a constant
-// 3D texture, which must read its constant everywhere.
+// (llvmpipe: 8 for R8, floats otherwise; softpipe: floats); a constant
+// 3D texture, which must read its constant everywhere; and a texture whose
+// texels all differ, where softpipe reads a wrong texel across its texture
+// cache's tile columns, and the probe that sends such a driver to filtering
+// in the shader (gl/filter_probe.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,37 +19,18 @@
 #include <glm/vec3.hpp>
 #include <utility>
 
+#include "lamina/common/error.h"
 #include "lamina/gl/context.h"
+#include "lamina/gl/filter_probe.h"
 #include "lamina/gl/resources.h"
 #include "lamina/gl/shaders.h"
 
 namespace lamina {
 namespace {
 
-// Draws `fragment` (u_volume on texture unit 0, the texture bound there)
-// over a 64 x 64 RGBA32F target, `set_uniforms` given the program, and reads
-// the target back.
+// Draws `fragment` over a 64 x 64 target and reads it back (gl/filter_probe.h).
 std::vector<float> draw_probe(const std::string& fragment_source, const std::function<void(GLuint)>& set_uniforms) {
-  constexpr int kN = 64;
-  Texture color = create_texture();
-  glBindTexture(GL_TEXTURE_2D, color.id());
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, kN, kN, 0, GL_RGBA, GL_FLOAT, nullptr);
-  const Framebuffer framebuffer = create_framebuffer(color, "texture probe");
-  glViewport(0, 0, kN, kN);
-  const Shader vertex = compile_shader(GL_VERTEX_SHADER, "fullscreen.vert.glsl", shader_source("fullscreen.vert.glsl"));
-  const Shader fragment = compile_shader(GL_FRAGMENT_SHADER, "texture_probe.frag", fragment_source);
-  const Program program = link_program(vertex, fragment, "texture probe");
-  const VertexArray none = create_vertex_array();
-  glUseProgram(program.id());
-  glUniform1i(glGetUniformLocation(program.id(), "u_volume"), 0);
-  set_uniforms(program.id());
-  glBindVertexArray(none.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  std::vector<float> pixels(size_t(kN * kN * 4));
-  glReadPixels(0, 0, kN, kN, GL_RGBA, GL_FLOAT, pixels.data());
-  check_gl("probing a texture");
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  return pixels;
+  return draw_texture_probe(fragment_source, 64, set_uniforms);
 }
 
 struct FilterProbe {
@@ -185,6 +169,100 @@ TEST(TextureFiltering, AConstantTextureReadsItsConstant) {
       EXPECT_EQ(p.wrong, 0) << name << " " << size.x << "x" << size.y << "x" << size.z;
     }
   }
+}
+
+// A 3D texture whose texels all differ (64 x 64 x 4, R16, the hash below),
+// read with GL_LINEAR a quarter of the way from texel (x, y, 1) to (x + 1,
+// y, 1) and mid-way to layer 2, one read a pixel: softpipe's read between
+// texel columns 31 and 32 is the mix with texel (32, y, 1) replaced by (0, y,
+// 2). Its texture cache holds 32 x 32-texel tiles of one layer, direct
+// mapped, and the eight texels' pointers point into it: fetching tile (0, 0,
+// layer 2) evicts tile (1, 0, layer 1), which texel (32, y, 1) was read from
+// a moment before. Every read between two layers whose texels straddle a
+// tile column is wrong there, whatever the format; constant or one-layer
+// textures do not show it.
+struct TileColumnRead {
+  double read = 0, trilinear = 0, with_the_evicted_texel = 0;
+};
+
+std::vector<TileColumnRead> reads_between_columns(int x) {
+  constexpr int kW = 64, kH = 64, kD = 4;
+  std::vector<uint16_t> texels(size_t(kW) * kH * kD);
+  for (size_t i = 0; i < texels.size(); ++i) texels[i] = uint16_t((uint32_t(i) * 2654435761u) >> 16);
+  auto texel = [&](int tx, int ty, int tz) { return texels[(size_t(tz) * kH + ty) * kW + tx] / 65535.0; };
+  Texture volume = create_texture();
+  glBindTexture(GL_TEXTURE_3D, volume.id());
+  set_texture_sampling(GL_TEXTURE_3D, GL_LINEAR);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexImage3D(GL_TEXTURE_3D, 0, GL_R16, kW, kH, kD, 0, GL_RED, GL_UNSIGNED_SHORT, texels.data());
+  const std::vector<float> pixels = draw_probe(R"(#version 330 core
+uniform sampler3D u_volume;
+uniform float u_x;
+out vec4 c;
+void main() {
+  vec3 t = vec3(u_x + 0.75, floor(gl_FragCoord.y) + 0.5, 2.0) / vec3(textureSize(u_volume, 0));
+  c = vec4(texture(u_volume, t).r, 0.0, 0.0, 1.0);
+})",
+                                               [&](GLuint program) { glUniform1f(glGetUniformLocation(program, "u_x"), float(x)); });
+  std::vector<TileColumnRead> reads;
+  for (int y = 0; y < kH; ++y) {
+    TileColumnRead r;
+    r.read = pixels[size_t(y * 64) * 4];
+    r.trilinear = 0.5 * (0.75 * texel(x, y, 1) + 0.25 * texel(x + 1, y, 1) + 0.75 * texel(x, y, 2) + 0.25 * texel(x + 1, y, 2));
+    r.with_the_evicted_texel = r.trilinear + 0.5 * 0.25 * (texel(x / 32 * 32, y, 2) - texel(x + 1, y, 1));
+    reads.push_back(r);
+  }
+  return reads;
+}
+
+TEST(TextureFiltering, SoftpipeReadsAWrongTexelAcrossItsTileColumns) {
+  auto context = create_offscreen_context(Backend::egl);
+  const bool softpipe = context->gl_renderer().find("softpipe") != std::string::npos;
+  for (int x : {30, 31, 32}) {
+    double off_trilinear = 0, off_evicted = 0;
+    for (const TileColumnRead& r : reads_between_columns(x)) {
+      off_trilinear = std::max(off_trilinear, std::abs(r.read - r.trilinear));
+      off_evicted = std::max(off_evicted, std::abs(r.read - r.with_the_evicted_texel));
+    }
+    std::cout << context->gl_renderer() << ": reads between texel columns " << x << " and " << x + 1
+              << ": farthest from the trilinear mix " << off_trilinear << ", from the mix with the evicted texel "
+              << off_evicted << "\n";
+    if (softpipe && x == 31) {
+      EXPECT_GT(off_trilinear, 0.05) << "softpipe's tile cache no longer evicts: VolumeFiltering::probe may keep its filter";
+      EXPECT_LT(off_evicted, 1e-5);
+    } else {
+      EXPECT_LT(off_trilinear, 1e-5) << "between texel columns " << x << " and " << x + 1;
+    }
+  }
+}
+
+// probe_linear_3d_filtering finds that defect, and nothing on llvmpipe; the
+// context takes the shader's filtering where it finds it, or as forced.
+TEST(TextureFiltering, TheProbeChoosesTheShadersFilteringWhereTheDriverErrs) {
+  auto context = create_offscreen_context(Backend::egl);
+  const LinearFilterProbe probe = probe_linear_3d_filtering();
+  std::cout << context->gl_renderer() << ": " << probe.wrong << " of " << probe.reads << " probe reads wrong, worst "
+            << probe.worst << ", in texel columns";
+  for (int x : probe.wrong_columns) std::cout << " " << x;
+  std::cout << "\n";
+  EXPECT_EQ(probe.reads, 64 * 64);
+  if (context->gl_renderer().find("softpipe") != std::string::npos) {
+    EXPECT_EQ(probe.wrong_columns, std::vector<int>{31});
+    EXPECT_GE(probe.wrong, 48);  // of 64: a wrong texel near the right one's value passes
+  } else if (context->gl_renderer().find("llvmpipe") != std::string::npos) {
+    EXPECT_TRUE(probe.exact());
+    EXPECT_LT(probe.worst, 1e-5);  // R16: float weights and results
+  }
+  EXPECT_EQ(context->shader_filtering(), !probe.exact());
+  GlPaths paths;
+  paths.volume_filtering = VolumeFiltering::shader;
+  context->set_paths(paths);
+  EXPECT_TRUE(context->shader_filtering());
+  paths.volume_filtering = VolumeFiltering::driver;
+  context->set_paths(paths);
+  EXPECT_FALSE(context->shader_filtering());
+  EXPECT_EQ(parse_volume_filtering("shader", "--volume-filtering"), VolumeFiltering::shader);
+  EXPECT_THROW(parse_volume_filtering("linear", "--volume-filtering"), Error);
 }
 
 }  // namespace

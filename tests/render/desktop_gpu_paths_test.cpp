@@ -74,7 +74,6 @@ TEST_P(DesktopGpu, MatchesTheReferenceInOneTextureAndPaged) {
   const Volume volume = read_volume(path);
   const TransferFunction tf = std::string(c.preset) == "engine" ? test::engine_tf() : *make_preset(c.preset, volume);
   Context& context = test::shared_context(Backend::egl);
-  LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(context);
   const Camera camera = test::view_camera(volume, c.azimuth, c.elevation, c.size);
   const Image reference = render_reference(volume, tf, camera);
   const int64_t volume_kb = volume.voxel_count() * c.texel_bytes / 1024;

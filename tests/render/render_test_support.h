@@ -30,19 +30,6 @@ inline Context& shared_context(Backend backend) {
   return *slot;
 }
 
-// softpipe (GALLIUM_DRIVER=softpipe, scripts/test's second GL pass): slice3d
-// there loses or gains whole pixel columns of samples where the texture's x
-// axis runs across the image near texel x = 32 k (docs/portable-gl.md), and
-// fails the accuracy bounds that hold on llvmpipe. A test of those bounds
-// skips on softpipe saying so, rather than holding softpipe to a looser bound.
-inline bool skip_slice3d_accuracy_on_softpipe(const Context& context) {
-  return context.gl_renderer().find("softpipe") != std::string::npos;
-}
-#define LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(context)                                                    \
-  if (::lamina::test::skip_slice3d_accuracy_on_softpipe(context))                                         \
-  GTEST_SKIP() << "softpipe: slice3d loses or gains whole pixel columns of samples near texel x = 32k "  \
-                  "(a defect of slice3d on softpipe, docs/portable-gl.md); its bounds hold on llvmpipe"
-
 // The four ways slice3d composites a ray, for tests that must hold in each.
 struct CompositingMode {
   const char* name;

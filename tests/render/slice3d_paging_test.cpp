@@ -40,7 +40,6 @@ struct View {
 // R8 textures, which a paged 8-bit volume always takes (TexelFormat).
 TEST(Paging, PagedAndOneTextureGiveTheSameImageInEveryModeAndView) {
   Context& context = test::shared_context(Backend::egl);
-  LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(context);
   const Volume volume = u8_phantom({45, 38, 29});
   const TransferFunction tf = translucent_tf();
   const Slice3dOptions single{.texel_format = TexelFormat::native};
@@ -153,7 +152,6 @@ TEST(Paging, AFrameStreamedInRunsReuploadsOnlyWhatThePoolCannotHold) {
 // once rows are cut at pages: the images differ by less than its epsilon.
 TEST(Paging, WithEarlyTerminationThePathsDifferByLessThanItsEpsilon) {
   Context& context = test::shared_context(Backend::egl);
-  LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(context);
   const Volume volume = u8_phantom({45, 38, 29});
   TransferFunction tf = translucent_tf();
   tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{100, 0.0}, OpacityPoint{140, 0.9}, OpacityPoint{255, 1.0}};
@@ -228,7 +226,6 @@ class TexelFormatRenderers {
 // (floats on an Intel CPU), and pages stay R8.
 TEST(TexelFormat, EightBitDataWidenedIsTheR8ImageWithFinerWeights) {
   Context& context = test::shared_context(Backend::egl);
-  LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(context);
   const Volume volume = u8_phantom({45, 38, 29});
   const TransferFunction tf = translucent_tf();
   TexelFormatRenderers renderers(context, volume, tf);
@@ -270,7 +267,6 @@ TEST(TexelFormat, EightBitDataWidenedIsTheR8ImageWithFinerWeights) {
 // texture coordinates (measured up to 2.6e-5, shaded).
 TEST(TexelFormat, SixteenBitDataAsFloatsIsTheR16Image) {
   Context& context = test::shared_context(Backend::egl);
-  LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(context);
   const Volume volume = u8_phantom({45, 38, 29}, VoxelType::u16);
   TexelFormatRenderers renderers(context, volume, translucent_tf());
   const bool floats_by_default = context.capabilities().software_rasteriser && host_cpu_is_intel();

@@ -37,7 +37,6 @@ TEST_P(CtTest, ConvergesToTheReference) {
   cp.width = cp.height = c.size;
   const Camera camera = make_volume_camera(volume, cp);
   Context& context = test::shared_context(Backend::egl);
-  LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(context);
   const Image reference = render_reference(volume, tf, camera);
   auto renderer = make_renderer(RenderMode::slice3d, context);
   renderer->set_volume(volume);
@@ -80,7 +79,6 @@ INSTANTIATE_TEST_SUITE_P(Shared, CtTest,
 // A camera inside the volume, close to a structure: the nearest planes are
 // dropped at the near plane and the first one drawn integrates from the eye.
 TEST(Inside, MatchesTheReferenceFromWithinTheVolume) {
-  LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(test::shared_context(Backend::egl));
   PhantomParams pp;
   pp.dims = {48, 40, 56};
   pp.spacing = {1.0, 1.25, 0.9};

@@ -38,6 +38,8 @@ void Slice3dRenderer::use_slice_program(const FramePlan& plan, const RenderParam
   variant.trim_cells = variant.trim_empty && trims_cells(plan, params);
   variant.ray_end = params.ray_end_texture != 0 && !params.mip;
   variant.table_jumps = transfer_.has_jumps();
+  // Labels are read nearest (below), one texel, which every driver reads right.
+  variant.shader_filtering = shader_filtering_ && !transfer_.transfer_function().categorical;
   if (!pool_) variant.texel_axes = volume_texture_->axes;
   const bool part = variant.part, terminate = variant.terminate, corrected = variant.corrected_table;
   const bool trim = variant.trim_empty, trim_cells = variant.trim_cells;

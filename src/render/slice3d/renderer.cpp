@@ -31,6 +31,7 @@ Slice3dRenderer::Slice3dRenderer(Context& context, const Slice3dOptions& options
                                         context_.gl_renderer() + " does not have");
   fetch_termination_ = options_.termination_test == TerminationTest::framebuffer_fetch ||
                        (options_.termination_test == TerminationTest::automatic && caps.framebuffer_fetch);
+  shader_filtering_ = context_.shader_filtering();
   vertex_buffer_ = create_buffer();
   slice_vertices_ = create_interleaved_vertex_array(vertex_buffer_, {3, 4, 4, 3});
   no_vertices_ = create_vertex_array();

@@ -208,6 +208,7 @@ class Slice3dRenderer final : public VolumeRenderer {
   Context& context_;
   Slice3dOptions options_;
   bool fetch_termination_ = false;        // options_.termination_test resolved for the context
+  bool shader_filtering_ = false;         // the volume filtered in the shader (Context::shader_filtering)
   std::shared_ptr<const Volume> source_;  // the voxels, which textures and pages are filled from
   bool source_is_copy_ = false;           // set_volume's own copy, not the caller's
   bool partial_ = false;                  // source_ is a VolumePart's samples

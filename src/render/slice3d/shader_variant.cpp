@@ -18,6 +18,7 @@ std::vector<std::string> slice3d_shader_defines(const Slice3dShaderVariant& v) {
       {v.trim_cells, "TRIM_CELLS"},
       {v.ray_end, "RAY_END"},
       {v.table_jumps, "TABLE_JUMPS"},
+      {v.shader_filtering, "SHADER_FILTERING"},
   };
   for (const auto& [on, name] : flags)
     if (on) defines.push_back(name);

@@ -24,6 +24,7 @@ struct Slice3dShaderVariant {
   bool trim_cells = false;         // ... in cells finer than bricks
   bool ray_end = false;            // a host's depth ends the rays (RenderParams::ray_end_texture)
   bool table_jumps = false;        // a transfer table with jumps (shaders/transfer_lookup.glsl)
+  bool shader_filtering = false;   // trilinear filtering from the eight texels, not GL_LINEAR (gl/context.h, VolumeFiltering)
   glm::ivec3 texel_axes{0, 1, 2};  // the volume axis each texel axis holds (render/volume_texture.h)
 };
 
