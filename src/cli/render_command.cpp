@@ -131,8 +131,10 @@ int render_command(const std::vector<std::string>& args) {
     const GlPaths& paths = session.context().paths();
     report["gl_paths"] = {{"framebuffer_fetch", caps.framebuffer_fetch},
                           {"software_texels", caps.software_rasteriser && paths.software_texels},
-                          {"gpu_memory_query", scene.gpu_memory_query},
-                          {"volume_filtering", session.context().shader_filtering() ? "shader" : "driver"}};
+                          {"gpu_memory_query", scene.gpu_memory_query}};
+    // slice3d's choice, made (and probed) when its renderer was.
+    if (mode == RenderMode::slice3d)
+      report["gl_paths"]["volume_filtering"] = session.context().shader_filtering() ? "shader" : "driver";
     report["slices"] = stats.slices;
     report["work"] = {{"polygon_vertices", stats.polygon_vertices}, {"triangles", stats.triangles},
                       {"slab_polygons", stats.slab_polygons},   {"samples", stats.samples},

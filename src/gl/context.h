@@ -123,7 +123,8 @@ class Context {
   const GlPaths& paths() const { return paths_; }
   void set_paths(const GlPaths& paths);
   // Whether slice3d filters its volume in the shader (GlPaths::volume_filtering);
-  // the probe runs once per context, the first time it decides.
+  // the probe runs once per context, the first time it decides, with the
+  // context current.
   bool shader_filtering() const;
 
   // High-severity messages (errors) the KHR_debug callback received since the
