@@ -1,8 +1,8 @@
 #version 330 core
 // A block's eight trilinear kernels at this pixel's point p in the sheet's
 // plane (render/footprint.h, field_kernel): adds sum w v (red), sum w
-// (green) and sum w' v (blue, w' the weight's derivative along the pixel's
-// ray per unit of camera depth) to the sheet buffer. Each kernel is a product
+// (green), sum w' v (blue, w' the weight's derivative along the pixel's
+// ray per unit of camera depth) and sum w' (alpha) to the sheet buffer. Each kernel is a product
 // of per-axis weights:
 // the tent max(0, 1 - |u|) from its centre, but 1 up to the box's face and 0
 // beyond it for a voxel on that face, and 0 for a voxel past the volume
@@ -67,6 +67,9 @@ void main() {
   vec2 ty = tz.xy * w0.y + tz.zw * w1.y + vz.xy * t0.y + vz.zw * t1.y;
   float value = vy.x * w0.x + vy.y * w1.x;
   float slope = ty.x * w0.x + ty.y * w1.x + vy.x * t0.x + vy.y * t1.x;
-  float weight = (w0.x + w1.x) * (w0.y + w1.y) * (w0.z + w1.z);
-  frag_color = vec4(value, weight, slope, 0.0);
+  vec3 axis_sum = w0 + w1, axis_slope = t0 + t1;
+  float weight = axis_sum.x * axis_sum.y * axis_sum.z;
+  float weight_slope = axis_slope.x * axis_sum.y * axis_sum.z + axis_sum.x * axis_slope.y * axis_sum.z +
+                       axis_sum.x * axis_sum.y * axis_slope.z;
+  frag_color = vec4(value, weight, slope, weight_slope);
 }

@@ -1,13 +1,19 @@
 #version 330 core
 // Classifies and composites (front to back) the slab of a ray between two
 // neighbouring sheets. Each sheet holds, at this pixel's point in its plane,
-// sum w v (red), sum w (green) and sum w' v (blue) of the trilinear kernels,
-// w' the weight's derivative along the ray per unit of camera depth. Where
-// the weights sum to 1 the point lies in a cell all of whose corners were
-// splatted, and red and blue are the clamped trilinear field and its slope
-// along the ray; elsewhere the cell is transparent (render/footprint.h). The
-// test allows 1% short of 1 (a kernel's fragment lost to the rasteriser's
-// snapping at its polygon's edge, where its weight is ~0) and divides by the sum.
+// sum w v (red), sum w (green), sum w' v (blue) and sum w' (alpha) of the
+// trilinear kernels, w' the weight's derivative along the ray per unit of
+// camera depth. Where the weights sum to 1 the point lies in a cell all of
+// whose corners were splatted, and red and blue are the clamped trilinear
+// field and its slope along the ray; elsewhere the cell is transparent
+// (render/footprint.h). The test allows 1% short of 1 (a kernel's fragment
+// lost to the rasteriser's snapping at its polygon's edge, where its weight
+// is ~0) and divides by the sum. The value is then v = sum w v / sum w and
+// its slope, by the quotient rule, (sum w' v - v sum w') / sum w: the sheets'
+// sum w' is not 0 (a kernel's slope does not vanish at its edge, where its
+// weight does), and sum w' v / sum w alone gave a ray through a constant
+// field a slope in proportion to its value, which carried a step colour
+// map's rays across their jumps.
 //
 // Where both sheets hold the field, the value between them is the cubic
 // Hermite curve through their values and slopes. Where only one does, its
@@ -63,7 +69,7 @@ void main() {
   vec3 b = u_ray_b[0] + p.x * u_ray_b[1] + p.y * u_ray_b[2];
   float back_z = u_sheet_depth, front_z = back_z - u_d;
   // Values, and slopes per slab (d times per unit of depth).
-  float vf = f.r / f.g, mf = f.b / f.g * u_d, vb = k.r / k.g, mb = k.b / k.g * u_d;
+  float vf = f.r / f.g, mf = (f.b - vf * f.a) / f.g * u_d, vb = k.r / k.g, mb = (k.b - vb * k.a) / k.g * u_d;
   // The depths [lo, hi] this slab composites: all of it between two points
   // in the box, else a half or the stretch to where the ray enters or leaves.
   float lo = front_z, hi = back_z;

@@ -2,7 +2,7 @@
 // jumps): on a ramp seen along its constant axis every ray meets one data
 // value, so every lit pixel's colour is exactly one of the preset's step
 // colours, in the reference and in every GL mode that classifies a value
-// (slice3d, its MIP, slice2d; splat with the caveat at kStepModes).
+// (slice3d, its MIP, slice2d, splat).
 // Pre-integration is left out: its
 // table integrates the transfer function between two values and is
 // bilinearly filtered, so it blends neighbouring steps by design.
@@ -69,16 +69,14 @@ struct StepMode {
   double off_step = 1e-3;  // a lit pixel's largest distance from a step colour
   double rmse = 2e-3, max_abs = 0.02;  // against the reference
 };
-// splat classifies the same table (shaders/transfer_lookup.glsl), but its
-// pixels in the columns within a pixel of a jump come out a blend of the two
-// steps, by up to 0.22 on ParaView's Step maps: the field its sheets carry
-// along a ray is not constant where the volume is (a defect of the splat
-// field, not of the table), so splat is held to what it reaches today.
+// splat classifies the same table (shaders/transfer_lookup.glsl) along the
+// field its sheets carry, whose slope along the ray is that of the
+// normalised field (shaders/splat_sheet.frag.glsl): constant where the
+// volume is, so a ray's value stays on its side of a jump.
 const StepMode kStepModes[] = {{"slice3d", RenderMode::slice3d, false},
                                {"slice3d MIP", RenderMode::slice3d, true},
                                {"slice2d", RenderMode::slice2d, false},
-                               {"splat (blends within a pixel of a jump: its field)", RenderMode::splat, false, 0.25,
-                                0.03, 0.22}};
+                               {"splat", RenderMode::splat, false}};
 
 }  // namespace
 
