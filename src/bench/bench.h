@@ -26,6 +26,9 @@ struct BenchView {
 // "az30_el20": the view's name in files and the CSV.
 std::string view_label(const BenchView& view);
 
+// The process's CPU time (every thread) in milliseconds.
+double process_cpu_ms();
+
 struct BenchParams {
   std::string out = "bench-results";
   std::string data_dir = "data";
@@ -48,6 +51,7 @@ struct BenchParams {
   std::string backend = "auto";
   glm::dvec3 background{0.0};              // for the displayed-image error and the peers
   bool peers = true;
+  bool vtk_peers = true;                    // false: VolPack alone of the peers
   bool precision = true;
   bool sweep = true;                       // false: the precision study alone
   std::string command_line;                // as given, for the summary
@@ -78,6 +82,10 @@ struct BenchPoint {
   int64_t slices = 0;          // 0 for ray casters
   int frames = 0;
   TimeSummary ms;
+  // The process's CPU time per frame, all its threads (shear-warp and
+  // VolPack, which draw on the CPU; 0 for the others): on a machine other
+  // jobs load, the work a frame costs whatever the scheduler gives it.
+  double cpu_ms = 0;
   // Against the reference, premultiplied RGBA before the background (SPEC 5);
   // absent for the peers, whose PNG holds no alpha.
   std::optional<ErrorMetrics> error;
@@ -162,6 +170,7 @@ void run_peers(const BenchParams& params, const BenchDataset& dataset, const Ben
 struct VolpackFrame {
   Image image;              // premultiplied RGBA, 8 bits per channel as VolPack writes it
   TimeSummary frame_ms;     // vpRenderClassifiedVolume
+  double frame_cpu_ms = 0;  // the process's CPU time per frame (median)
   double classify_ms = 0;   // vpClassifyVolume: the run-length encoding of the classified voxels
   double sample_distance = 0;  // the stretch of ray one VolPack sample stands for
 };
@@ -231,9 +240,13 @@ struct VolpackCheck {
   std::string dataset;
   BenchView view;
   double volpack_rmse = 0, volpack_ms = 0;
+  double volpack_cpu_ms = 0;
   double shear_warp_ms = 0;      // 0: no shear-warp point is as accurate
   double shear_warp_rmse = 0;
+  double shear_warp_spv = 0;
+  double shear_warp_cpu_ms = 0;  // all its threads
   double speedup() const { return shear_warp_ms > 0 ? volpack_ms / shear_warp_ms : 0; }
+  double cpu_speedup() const { return shear_warp_cpu_ms > 0 ? volpack_cpu_ms / shear_warp_cpu_ms : 0; }
   bool passed() const { return speedup() >= 2; }
 };
 std::vector<VolpackCheck> check_volpack(const std::vector<BenchPoint>& points);

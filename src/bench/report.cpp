@@ -163,7 +163,7 @@ void write_bench_csv(const std::string& path, const std::vector<BenchPoint>& poi
   std::ofstream out(path);
   out << "mode,dataset,view,azimuth,elevation,width,height,samples_per_voxel,sample_distance,slices,frames,"
          "frame_ms_median,frame_ms_min,frame_ms_max,rmse,psnr,max_abs,p99,displayed_rmse,displayed_psnr,"
-         "displayed_max_abs,backend,gl_renderer\n";
+         "displayed_max_abs,backend,gl_renderer,cpu_ms\n";
   for (const BenchPoint& p : points) {
     out << p.mode << "," << p.dataset << "," << view_label(p.view) << "," << number(p.view.azimuth) << ","
         << number(p.view.elevation) << "," << p.width << "," << p.height << "," << number(p.samples_per_voxel) << ","
@@ -176,7 +176,8 @@ void write_bench_csv(const std::string& path, const std::vector<BenchPoint>& poi
     else
       out << ",,,";
     out << "," << number(p.displayed.rmse) << "," << number(p.displayed.psnr, "%.3f") << ","
-        << number(p.displayed.max_abs) << "," << csv_field(p.backend) << "," << csv_field(p.gl_renderer) << "\n";
+        << number(p.displayed.max_abs) << "," << csv_field(p.backend) << "," << csv_field(p.gl_renderer) << ","
+        << (p.cpu_ms > 0 ? number(p.cpu_ms, "%.3f") : std::string()) << "\n";
   }
   if (!out) throw_bad_input(path, "cannot write the bench CSV");
 }
@@ -246,11 +247,14 @@ std::vector<VolpackCheck> check_volpack(const std::vector<BenchPoint>& points) {
     c.view = (*volpack)->view;
     c.volpack_rmse = (*volpack)->displayed.rmse;
     c.volpack_ms = (*volpack)->ms.median;
+    c.volpack_cpu_ms = (*volpack)->cpu_ms;
     for (const BenchPoint* p : scene)
       if (p->mode == "shear-warp" && p->displayed.rmse <= c.volpack_rmse &&
           (c.shear_warp_ms == 0 || p->ms.median < c.shear_warp_ms)) {
         c.shear_warp_ms = p->ms.median;
         c.shear_warp_rmse = p->displayed.rmse;
+        c.shear_warp_spv = p->samples_per_voxel;
+        c.shear_warp_cpu_ms = p->cpu_ms;
       }
     checks.push_back(c);
   }
@@ -259,14 +263,19 @@ std::vector<VolpackCheck> check_volpack(const std::vector<BenchPoint>& points) {
 
 std::string volpack_markdown(const std::vector<VolpackCheck>& checks) {
   std::ostringstream s;
-  s << "| dataset | view | VolPack RMSE | VolPack ms | shear-warp RMSE | shear-warp ms | speed-up | target (>= 2x) |\n"
-    << "|---|---|---|---|---|---|---|---|\n";
+  s << "| dataset | view | VolPack RMSE | VolPack ms (CPU ms) | shear-warp RMSE (spv) | shear-warp ms (CPU ms, all "
+       "threads) | speed-up | CPU speed-up | target (>= 2x) |\n"
+    << "|---|---|---|---|---|---|---|---|---|\n";
   for (const VolpackCheck& c : checks)
     s << "| " << c.dataset << " | " << view_label(c.view) << " | " << number(c.volpack_rmse, "%.4f") << " | "
-      << number(c.volpack_ms, "%.1f") << " | "
-      << (c.shear_warp_ms > 0 ? number(c.shear_warp_rmse, "%.4f") : std::string("-")) << " | "
-      << (c.shear_warp_ms > 0 ? number(c.shear_warp_ms, "%.1f") : std::string("none as accurate")) << " | "
-      << number(c.speedup(), "%.2f") << "x | " << (c.passed() ? "PASS" : "FAIL") << " |\n";
+      << number(c.volpack_ms, "%.1f") << " (" << number(c.volpack_cpu_ms, "%.1f") << ") | "
+      << (c.shear_warp_ms > 0 ? number(c.shear_warp_rmse, "%.4f") + " (" + number(c.shear_warp_spv) + ")"
+                              : std::string("-"))
+      << " | "
+      << (c.shear_warp_ms > 0 ? number(c.shear_warp_ms, "%.1f") + " (" + number(c.shear_warp_cpu_ms, "%.1f") + ")"
+                              : std::string("none as accurate"))
+      << " | " << number(c.speedup(), "%.2f") << "x | " << number(c.cpu_speedup(), "%.2f") << "x | "
+      << (c.passed() ? "PASS" : "FAIL") << " |\n";
   return s.str();
 }
 

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <ctime>
 
 #include "lamina/bench/bench.h"
 #include "lamina/common/timing.h"
@@ -123,11 +124,19 @@ Image reference_image(const BenchParams& params, const BenchDataset& d, const Ca
 
 // Frame time of one draw, finished: llvmpipe (and any GPU) may still be
 // rendering when draw() returns, so Context::finish() is inside the timed interval.
+std::string number_text(double ms) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f", ms);
+  return text;
+}
+
 double timed_frame(Context& context, VolumeRenderer& renderer, const Camera& camera, const RenderParams& params,
-                   FrameStats& stats) {
+                   FrameStats& stats, std::vector<double>* cpu_ms = nullptr) {
   const auto start = Clock::now();
+  const double cpu_start = process_cpu_ms();
   stats = renderer.draw(camera, params);
   context.finish();
+  if (cpu_ms) cpu_ms->push_back(process_cpu_ms() - cpu_start);
   return milliseconds_since(start);
 }
 
@@ -142,7 +151,7 @@ bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec
     rp.preintegrated = spec.preintegrated;
     rp.sample_distance = smallest_spacing / spv;
     FrameStats stats;
-    std::vector<double> ms;
+    std::vector<double> ms, cpu_ms;
     bool over_budget = false;
     double warm_up = 0;
     try {
@@ -153,7 +162,7 @@ bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec
         over_budget = true;
         frames = std::clamp(int(5 * params.frame_budget_ms / warm_up), 1, params.frames);
       }
-      for (int f = 0; f < frames; ++f) ms.push_back(timed_frame(context, renderer, camera, rp, stats));
+      for (int f = 0; f < frames; ++f) ms.push_back(timed_frame(context, renderer, camera, rp, stats, &cpu_ms));
     } catch (const Error& e) {
       skips.push_back({spec.name + " on " + d.name, e.what()});
       std::cerr << "lamina bench: skipping " << spec.name << " on " << d.name << ": " << e.what() << "\n";
@@ -171,6 +180,8 @@ bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec
     p.slices = stats.slices;
     p.frames = int(ms.size());
     p.ms = summarize_times(ms);
+    // The CPU modes' work; a GL frame's is llvmpipe's threads, counted elsewhere.
+    if (spec.mode == RenderMode::shear_warp) p.cpu_ms = median(cpu_ms);
     p.error = compare_images(image, reference);
     p.displayed = displayed_error(image, reference, params.background);
     if (has_non_finite(image)) skips.push_back({spec.name + " on " + d.name, "the image contains NaN or Inf"});
@@ -178,9 +189,10 @@ bool bench_mode(const BenchParams& params, const BenchDataset& d, const ModeSpec
     const bool cpu = spec.mode == RenderMode::shear_warp;
     p.backend = cpu ? "cpu" : std::string(to_string(context.backend()));
     p.gl_renderer = cpu ? "none (CPU)" : context.gl_renderer();
-    std::printf("%-22s %-9s %-10s spv %-5g d %-8.4g %5lld slices  %9.2f ms  RMSE %.5f  PSNR %6.2f  max %.4f\n",
+    std::printf("%-22s %-9s %-10s spv %-5g d %-8.4g %5lld slices  %9.2f ms  RMSE %.5f  PSNR %6.2f  max %.4f%s\n",
                 p.mode.c_str(), p.dataset.c_str(), view_label(view).c_str(), spv, p.sample_distance,
-                static_cast<long long>(p.slices), p.ms.median, p.error->rmse, p.error->psnr, p.error->max_abs);
+                static_cast<long long>(p.slices), p.ms.median, p.error->rmse, p.error->psnr, p.error->max_abs,
+                p.cpu_ms > 0 ? ("  CPU " + number_text(p.cpu_ms) + " ms").c_str() : "");
     std::fflush(stdout);
     points.push_back(p);
     // Up to 1 sample per voxel every setting is measured, slow or not: the
@@ -259,12 +271,14 @@ void bench_volpack(const BenchParams& params, const BenchDataset& d, const Camer
   p.sample_distance = frame.sample_distance;
   p.frames = params.frames;
   p.ms = frame.frame_ms;
+  p.cpu_ms = frame.frame_cpu_ms;
   p.error = compare_images(frame.image, reference);
   p.displayed = displayed_error(frame.image, reference, params.background);
   p.backend = "cpu";
   p.gl_renderer = "VolPack";
-  std::printf("%-22s %-9s %-10s one sample per slice  classify %8.2f ms  frame %9.2f ms  RMSE %.5f\n", "volpack",
-              d.name.c_str(), view_label(view).c_str(), frame.classify_ms, p.ms.median, p.error->rmse);
+  std::printf("%-22s %-9s %-10s one sample per slice  classify %8.2f ms  frame %9.2f ms  RMSE %.5f  CPU %.2f ms\n",
+              "volpack", d.name.c_str(), view_label(view).c_str(), frame.classify_ms, p.ms.median, p.error->rmse,
+              p.cpu_ms);
   std::fflush(stdout);
   char line[160];
   std::snprintf(line, sizeof line, "%s %s: %.1f ms (frame %.1f ms)", d.name.c_str(), view_label(view).c_str(),
@@ -305,6 +319,12 @@ std::string measure_tf_change(const BenchParams& params, const BenchDataset& d, 
 
 }  // namespace
 
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
 ModeSpec parse_mode_spec(const std::string& text) {
   ModeSpec spec{text};
   const size_t plus = text.find('+');
@@ -325,7 +345,7 @@ std::string view_label(const BenchView& view) {
 
 std::vector<BenchPoint> merge_rounds(const std::vector<BenchPoint>& points) {
   std::vector<BenchPoint> merged;
-  std::vector<std::vector<double>> medians;
+  std::vector<std::vector<double>> medians, cpu_medians;
   for (const BenchPoint& p : points) {
     auto same = [&](const BenchPoint& q) {
       return q.mode == p.mode && q.dataset == p.dataset && q.view.azimuth == p.view.azimuth &&
@@ -335,14 +355,19 @@ std::vector<BenchPoint> merge_rounds(const std::vector<BenchPoint>& points) {
     if (it == merged.end()) {
       merged.push_back(p);
       medians.push_back({p.ms.median});
+      cpu_medians.push_back({p.cpu_ms});
       continue;
     }
     it->ms.min = std::min(it->ms.min, p.ms.min);
     it->ms.max = std::max(it->ms.max, p.ms.max);
     it->frames += p.frames;
     medians[size_t(it - merged.begin())].push_back(p.ms.median);
+    cpu_medians[size_t(it - merged.begin())].push_back(p.cpu_ms);
   }
-  for (size_t i = 0; i < merged.size(); ++i) merged[i].ms.median = summarize_times(medians[i]).median;
+  for (size_t i = 0; i < merged.size(); ++i) {
+    merged[i].ms.median = summarize_times(medians[i]).median;
+    merged[i].cpu_ms = median(cpu_medians[i]);
+  }
   return merged;
 }
 
@@ -377,7 +402,9 @@ void run_bench(const BenchParams& b) {
     auto context = create_offscreen_context(backend);
     summary.gl_renderer = context->gl_renderer();
     summary.backend = std::string(to_string(context->backend()));
-    std::optional<std::string> no_peer_reason = b.peers ? peers_unavailable(b) : std::string("the peers are off (--no-peers)");
+    std::optional<std::string> no_peer_reason = !b.peers       ? std::string("the peers are off (--no-peers)")
+                                                 : !b.vtk_peers ? std::string("the VTK peers are off (--no-vtk-peers)")
+                                                                : peers_unavailable(b);
     std::optional<PeerDisplay> display;
     if (!no_peer_reason) {
       try {

@@ -135,13 +135,16 @@ VolpackFrame render_volpack(const Volume& volume, const TransferFunction& tf, co
   // Step 4: the frames, then the last one's image (rows bottom to top, colour premultiplied).
   std::vector<uint8_t> pixels(size_t(camera.width) * size_t(camera.height) * 4);
   check(vpc, vpSetImage(vpc, pixels.data(), camera.width, camera.height, camera.width * 4, VP_RGBA), "image");
-  std::vector<double> ms;
+  std::vector<double> ms, cpu;
   for (int i = 0; i < std::max(frames, 1); ++i) {
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = process_cpu_ms();
     check(vpc, vpRenderClassifiedVolume(vpc), "rendering");
+    cpu.push_back(process_cpu_ms() - cpu_start);
     ms.push_back(milliseconds_since(start));
   }
   frame.frame_ms = summarize_times(std::move(ms));
+  frame.frame_cpu_ms = median(std::move(cpu));
   frame.image = Image(camera.width, camera.height);
   for (int y = 0; y < camera.height; ++y)
     for (int x = 0; x < camera.width; ++x) {

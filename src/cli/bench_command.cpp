@@ -81,7 +81,9 @@ int bench_command(const std::vector<std::string>& args) {
   p.option("background", &b.background, "background R,G,B for the displayed-image error and the peers (default 0,0,0)");
   p.option("data-dir", &b.data_dir, "the test volumes (default data)");
   p.option("peer", &b.peer_script, "VTK peer script (default benchmarks/peers/vtk_peer.py)");
-  p.flag("no-peers", &no_peers, "do not run the VTK peers");
+  p.flag("no-peers", &no_peers, "do not run the peers (VTK's and VolPack)");
+  bool no_vtk_peers = false;
+  p.flag("no-vtk-peers", &no_vtk_peers, "of the peers, run VolPack alone");
   p.flag("no-precision", &no_precision, "leave out the framebuffer precision study");
   bool large = false;
   p.flag("large", &large, "instead: volumes of 100 MB to 8 GiB through slice3d's paging (bench --large --help)");
@@ -109,6 +111,7 @@ int bench_command(const std::vector<std::string>& args) {
             : quick        ? std::vector<bench::BenchView>{{30, 20}}
                            : std::vector<bench::BenchView>{{30, 20}, {0, 0}, {60, -30}};
   b.peers = !no_peers && !precision_only;
+  b.vtk_peers = !no_vtk_peers;
   b.precision = !no_precision;
   b.sweep = !precision_only;
   b.command_line = joined(args);

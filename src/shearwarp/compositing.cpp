@@ -17,6 +17,11 @@ namespace {
 // at most this much (slice3d's termination threshold).
 constexpr float kTerminalOpacity = 1.0f - 1.0f / 4096.0f;
 
+// Intermediate scanlines per band: a band is composited plane by plane, so
+// its voxels and pixels stay in cache across the planes (tuned by
+// `lamina bench --modes shear-warp`).
+constexpr int kBandRows = 16;
+
 // Sample coordinate x (voxel index units: sample i at i) along an axis of n
 // samples, clamped to the edge samples as SPEC 1's reconstruction is: the
 // cell (lower sample) and the weight of the upper one.
@@ -117,70 +122,95 @@ class ScanlineCompositor {
     slope_ = float(vol.rescale_slope);
   }
 
-  // Composites every plane into intermediate scanline b; returns the samples taken.
-  int64_t scanline(int b, glm::vec4* out) {
+  // Composites every plane into intermediate scanlines [b0, b1), plane by
+  // plane (front to back) over the band, so each plane's voxels are read
+  // once per band in memory order; returns the samples taken.
+  int64_t band(int b0, int b1, Image& image) {
     const ShearWarpView& view = *v_;
-    const int width = view.width;
-    std::fill(out, out + width, glm::vec4(0.0f));
+    const int width = view.width, rows = b1 - b0;
+    const size_t pixels = size_t(rows) * size_t(width);
     // Perspective rays differ per pixel: their stretch between planes and direction.
     if (view.perspective) {
-      stretch_.resize(size_t(width));
-      light_.resize(size_t(width));
-      for (int a = 0; a < width; ++a) {
-        glm::dvec3 dir;
-        double stretch = 0;
-        view.pixel_ray(a, b, dir, stretch);
-        stretch_[size_t(a)] = float(stretch);
-        light_[size_t(a)] = glm::vec3(dir);
-      }
+      stretch_.resize(pixels);
+      light_.resize(pixels);
+      for (int b = b0; b < b1; ++b)
+        for (int a = 0; a < width; ++a) {
+          glm::dvec3 dir;
+          double stretch = 0;
+          view.pixel_ray(a, b, dir, stretch);
+          const size_t i = size_t(b - b0) * size_t(width) + size_t(a);
+          stretch_[i] = float(stretch);
+          light_[i] = glm::vec3(dir);
+        }
     }
-    if (p_.mip) maximum_.assign(size_t(width), -std::numeric_limits<float>::infinity());
-    OpenPixels open(width);
+    if (p_.mip) maximum_.assign(pixels, -std::numeric_limits<float>::infinity());
+    std::vector<OpenPixels> open(size_t(rows), OpenPixels{width});
     int64_t samples = 0;
     const int64_t planes = view.planes();
     for (int64_t step = 0; step < planes; ++step) {
       const int64_t plane = view.order > 0 ? view.first_plane + step : view.last_plane - step;
       const double w = view.plane_w(plane);
       const PlaneMap m = view.plane_map(w);
-      const double v = m.shift.y + m.scale * view.pixel_point(0, b).y;
-      if (v < 0 || v > nv_) continue;
-      const AxisSample sv = axis_sample(v - 0.5, nv_), sw = axis_sample(w - 0.5, nw_);
-      // Pixel a of the scanline is at u = u0 + a du on this plane.
-      Plane plane_row;
-      plane_row.u0 = m.shift.x + m.scale * view.q0.x;
-      plane_row.du = m.scale * view.pixel.x;
-      plane_row.v = sv;
-      plane_row.w = sw;
-      int lo = int(std::max(0.0, std::ceil((0.0 - plane_row.u0) / plane_row.du)));
-      int hi = int(std::min(double(width - 1), std::floor((double(nu_) - plane_row.u0) / plane_row.du)));
-      if (lo > hi) continue;
-      if (p_.mip || !p_.runs) {
-        samples += span(plane_row, lo, hi, open, out);
-        continue;
-      }
-      // The runs of non-transparent cells on this scanline of cells, as pixel
-      // spans (one pixel wider on each side, so rounding never drops a sample
-      // of a visible cell; a pixel is composited once per plane).
-      const AxisRuns& runs = *p_.runs;
-      const size_t s = size_t(sv.cell) + size_t(p_.cells[view.axes.v]) * size_t(sw.cell);
-      const int last_cell = p_.cells[view.axes.u] - 1;
-      int done = lo - 1;
-      for (uint32_t r = runs.offsets[s]; r < runs.offsets[s + 1]; ++r) {
-        const int first = runs.runs[2 * size_t(r)], last = runs.runs[2 * size_t(r) + 1];
-        // Cell c holds sample coordinates [c, c + 1), u = x + 0.5; the edge cells reach the box faces.
-        const double u_lo = first == 0 ? -1e30 : first + 0.5, u_hi = last == last_cell ? 1e30 : last + 1.5;
-        const int a0 = std::max({lo, done + 1, int(std::max(-1.0, std::ceil((u_lo - plane_row.u0) / plane_row.du)) - 1)});
-        const int a1 = std::min(hi, int(std::min(double(width), std::ceil((u_hi - plane_row.u0) / plane_row.du))));
-        if (a0 > a1) continue;
-        samples += span(plane_row, a0, a1, open, out);
-        done = a1;
+      for (int b = b0; b < b1; ++b) {
+        select_row(b - b0, width);
+        samples += plane_scanline(b, w, m, open[size_t(b - b0)], &image.at(0, b));
       }
     }
-    if (p_.mip) classify_maximum(out);
+    if (p_.mip)
+      for (int b = b0; b < b1; ++b) {
+        select_row(b - b0, width);
+        classify_maximum(&image.at(0, b), width);
+      }
     return samples;
   }
 
  private:
+  // Points the per-pixel scratch (perspective rays, MIP maxima) at row r of the band.
+  void select_row(int r, int width) {
+    const size_t offset = size_t(r) * size_t(width);
+    stretch_row_ = stretch_.empty() ? nullptr : stretch_.data() + offset;
+    light_row_ = light_.empty() ? nullptr : light_.data() + offset;
+    maximum_row_ = maximum_.empty() ? nullptr : maximum_.data() + offset;
+  }
+
+  // Composites the plane at w into intermediate scanline b.
+  int64_t plane_scanline(int b, double w, const PlaneMap& m, OpenPixels& open, glm::vec4* out) {
+    const ShearWarpView& view = *v_;
+    const int width = view.width;
+    int64_t samples = 0;
+    const double v = m.shift.y + m.scale * view.pixel_point(0, b).y;
+    if (v < 0 || v > nv_) return 0;
+    const AxisSample sv = axis_sample(v - 0.5, nv_), sw = axis_sample(w - 0.5, nw_);
+    // Pixel a of the scanline is at u = u0 + a du on this plane.
+    Plane plane_row;
+    plane_row.u0 = m.shift.x + m.scale * view.q0.x;
+    plane_row.du = m.scale * view.pixel.x;
+    plane_row.v = sv;
+    plane_row.w = sw;
+    int lo = int(std::max(0.0, std::ceil((0.0 - plane_row.u0) / plane_row.du)));
+    int hi = int(std::min(double(width - 1), std::floor((double(nu_) - plane_row.u0) / plane_row.du)));
+    if (lo > hi) return 0;
+    if (p_.mip || !p_.runs) return span(plane_row, lo, hi, open, out);
+    // The runs of non-transparent cells on this scanline of cells, as pixel
+    // spans (one pixel wider on each side, so rounding never drops a sample
+    // of a visible cell; a pixel is composited once per plane).
+    const AxisRuns& runs = *p_.runs;
+    const size_t s = size_t(sv.cell) + size_t(p_.cells[view.axes.v]) * size_t(sw.cell);
+    const int last_cell = p_.cells[view.axes.u] - 1;
+    int done = lo - 1;
+    for (uint32_t r = runs.offsets[s]; r < runs.offsets[s + 1]; ++r) {
+      const int first = runs.runs[2 * size_t(r)], last = runs.runs[2 * size_t(r) + 1];
+      // Cell c holds sample coordinates [c, c + 1), u = x + 0.5; the edge cells reach the box faces.
+      const double u_lo = first == 0 ? -1e30 : first + 0.5, u_hi = last == last_cell ? 1e30 : last + 1.5;
+      const int a0 = std::max({lo, done + 1, int(std::max(-1.0, std::ceil((u_lo - plane_row.u0) / plane_row.du)) - 1)});
+      const int a1 = std::min(hi, int(std::min(double(width), std::ceil((u_hi - plane_row.u0) / plane_row.du))));
+      if (a0 > a1) continue;
+      samples += span(plane_row, a0, a1, open, out);
+      done = a1;
+    }
+    return samples;
+  }
+
   struct Plane {
     double u0 = 0, du = 1;
     AxisSample v, w;
@@ -188,6 +218,9 @@ class ScanlineCompositor {
 
   // Composites pixels [a0, a1] of one plane, skipping those already opaque.
   int64_t span(const Plane& plane, int a0, int a1, OpenPixels& open, glm::vec4* out) {
+    if (p_.corrected && !p_.shading && !p_.mip)
+      return p_.early_termination ? span_classified<true>(plane, a0, a1, open, out)
+                                  : span_classified<false>(plane, a0, a1, open, out);
     int64_t samples = 0;
     const bool terminate = p_.early_termination && !p_.mip;
     Stencil st;
@@ -204,7 +237,7 @@ class ScanlineCompositor {
       const float value = trilinear(values_, st);
       ++samples;
       if (p_.mip) {
-        maximum_[size_t(a)] = std::max(maximum_[size_t(a)], value);
+        maximum_row_[a] = std::max(maximum_row_[a], value);
         continue;
       }
       glm::vec4 sample;
@@ -213,11 +246,59 @@ class ScanlineCompositor {
         sample = table_lookup(p_.corrected->entries, t);
       } else {
         const glm::vec4 e = table_lookup(p_.table->entries, t);
-        const float alpha = -std::expm1(-e.w * stretch_[size_t(a)]);
+        const float alpha = -std::expm1(-e.w * stretch_row_[a]);
         sample = glm::vec4(glm::vec3(e) * alpha, alpha);
       }
       if (!(sample.w > 0)) continue;
       if (p_.shading) sample = shade(sample, st, su.cell, plane, a);
+      glm::vec4& c = out[a];
+      c += (1.0f - c.w) * sample;
+      if (terminate && c.w >= kTerminalOpacity) open.close(a);
+    }
+    return samples;
+  }
+
+  // The frame most views are (orthographic, unshaded, not MIP): span's work
+  // with the plane's four rows of voxels and their (v, w) weights set once,
+  // the samples' u stepped along the span, the one corrected table read.
+  template <bool terminate>
+  int64_t span_classified(const Plane& plane, int a0, int a1, OpenPixels& open, glm::vec4* out) {
+    const T* r00 = values_ + size_t(plane.v.cell) * sv_ + size_t(plane.w.cell) * sw_;
+    const T* r10 = r00 + (nv_ > 1 ? sv_ : 0);
+    const T* r01 = r00 + (nw_ > 1 ? sw_ : 0);
+    const T* r11 = r10 + (nw_ > 1 ? sw_ : 0);
+    const float fv = plane.v.weight, fw = plane.w.weight;
+    const float w00 = (1 - fv) * (1 - fw), w10 = fv * (1 - fw), w01 = (1 - fv) * fw, w11 = fv * fw;
+    const size_t su = su_, du = nu_ > 1 ? su_ : 0;
+    const double last_u = double(nu_ - 1);
+    const int last_cell = std::max(nu_ - 2, 0);
+    const glm::vec4* entries = p_.corrected->entries.data();
+    const float last_entry = float(p_.corrected->entries.size() - 1);
+    const int last_lower = std::max(int(p_.corrected->entries.size()) - 2, 0);
+    auto column = [&](size_t o) {
+      return w00 * float(r00[o]) + w10 * float(r10[o]) + w01 * float(r01[o]) + w11 * float(r11[o]);
+    };
+    int64_t samples = 0;
+    // Consecutive samples share a column of the (v, w) blend where their
+    // cells are the same or neighbours (pixels of a voxel or finer).
+    int previous = -2;
+    float c0 = 0, c1 = 0;
+    for (int a = terminate ? open.find(a0) : a0; a <= a1; a = terminate ? open.find(a + 1) : a + 1) {
+      const double x = std::clamp(plane.u0 + a * plane.du - 0.5, 0.0, last_u);
+      const int cell = std::min(int(x), last_cell);
+      const float fu = float(x - cell);
+      if (cell != previous) {
+        const size_t o = size_t(cell) * su;
+        c0 = cell == previous + 1 ? c1 : column(o);
+        c1 = column(o + du);
+        previous = cell;
+      }
+      const float t = std::clamp((c0 + (c1 - c0) * fu) * scale_ + offset_, 0.0f, last_entry);
+      const int e = std::min(int(t), last_lower);
+      const glm::vec4& lo = entries[e];
+      const glm::vec4 sample = lo + (entries[e + 1 > int(last_entry) ? e : e + 1] - lo) * (t - float(e));
+      ++samples;
+      if (!(sample.w > 0)) continue;
       glm::vec4& c = out[a];
       c += (1.0f - c.w) * sample;
       if (terminate && c.w >= kTerminalOpacity) open.close(a);
@@ -246,7 +327,7 @@ class ScanlineCompositor {
     const float length = glm::length(g);
     if (length < p_.gradient_threshold)
       return glm::vec4(glm::vec3(sample) * float(sp.ambient + sp.diffuse), sample.w);
-    const glm::vec3 light = v_->perspective ? light_[size_t(a)] : glm::vec3(p_.light);
+    const glm::vec3 light = v_->perspective ? light_row_[a] : glm::vec3(p_.light);
     // n = -g / |g|, l = -light: n.l = g.light / |g|.
     const float n_dot_l = std::max(0.0f, glm::dot(g, light) / length);
     const float specular = float(sp.specular * std::pow(double(n_dot_l), sp.shininess));
@@ -254,10 +335,10 @@ class ScanlineCompositor {
   }
 
   // MIP: the transfer function at each pixel's largest value (SPEC 3).
-  void classify_maximum(glm::vec4* out) const {
-    for (size_t a = 0; a < maximum_.size(); ++a) {
-      if (maximum_[a] == -std::numeric_limits<float>::infinity()) continue;
-      const glm::vec4 e = table_lookup(p_.table->entries, maximum_[a] * scale_ + offset_);
+  void classify_maximum(glm::vec4* out, int width) const {
+    for (int a = 0; a < width; ++a) {
+      if (maximum_row_[a] == -std::numeric_limits<float>::infinity()) continue;
+      const glm::vec4 e = table_lookup(p_.table->entries, maximum_row_[a] * scale_ + offset_);
       const float alpha = float(-std::expm1(-double(e.w) * p_.unit_distance));
       out[a] = glm::vec4(glm::vec3(e) * alpha, alpha);
     }
@@ -274,6 +355,9 @@ class ScanlineCompositor {
   std::vector<float> stretch_;
   std::vector<glm::vec3> light_;
   std::vector<float> maximum_;
+  const float* stretch_row_ = nullptr;
+  const glm::vec3* light_row_ = nullptr;
+  float* maximum_row_ = nullptr;
 };
 
 // Catmull-Rom weights for the four taps around a point at fraction t past the second.
@@ -290,15 +374,17 @@ inline void catmull_rom(float t, float w[4]) {
 Image composite_intermediate(const CompositeParams& params, int64_t& samples) {
   const ShearWarpView& view = *params.view;
   Image image(view.width, view.height);
-  std::vector<int64_t> counts(size_t(view.height), 0);
+  const int bands = (view.height + kBandRows - 1) / kBandRows;
+  std::vector<int64_t> counts(size_t(bands), 0);
   visit_voxels(*params.volume, [&](const auto* values) {
     using T = std::remove_cv_t<std::remove_pointer_t<decltype(values)>>;
     parallel_for(
-        0, view.height,
-        [&](int64_t b) {
-          // One compositor per scanline keeps the threads' scratch apart.
+        0, bands,
+        [&](int64_t band) {
+          // One compositor per band keeps the threads' scratch apart.
           ScanlineCompositor<T> compositor(params, values);
-          counts[size_t(b)] = compositor.scanline(int(b), &image.at(0, int(b)));
+          const int b0 = int(band) * kBandRows;
+          counts[size_t(band)] = compositor.band(b0, std::min(b0 + kBandRows, view.height), image);
         },
         params.threads);
   });
@@ -308,7 +394,7 @@ Image composite_intermediate(const CompositeParams& params, int64_t& samples) {
 }
 
 Image warp_intermediate(const Image& intermediate, const ShearWarpView& view, const Camera& local_camera,
-                        int threads) {
+                        WarpFilter filter, int threads) {
   Image image(local_camera.width, local_camera.height);
   // An orthographic warp is affine: source = s0 + x sx + y sy.
   auto source_at = [&](double x, double y, glm::dvec2& source) {
@@ -318,52 +404,56 @@ Image warp_intermediate(const Image& intermediate, const ShearWarpView& view, co
   const bool affine = !view.perspective && source_at(0.5, 0.5, s0) && source_at(1.5, 0.5, sx) && source_at(0.5, 1.5, sy);
   sx -= s0;
   sy -= s0;
-  // Each intermediate row's span of non-empty pixels: a final pixel whose
-  // 4 x 4 taps miss every span is empty and is not filtered.
+  // The intermediate image's margin (kWarpMargin zero pixels on every side)
+  // makes every point whose taps are not all inside it read zeros only: the
+  // pixels are filtered where the taps fit, without bounds checks, and the
+  // others stay zero.
   const int iw = intermediate.width, ih = intermediate.height;
-  std::vector<glm::ivec2> spans(size_t(ih), glm::ivec2(iw, -1));
-  parallel_for(
-      0, ih,
-      [&](int64_t b) {
-        glm::ivec2& span = spans[size_t(b)];
-        for (int a = 0; a < iw; ++a)
-          if (intermediate.at(a, int(b)) != glm::vec4(0.0f)) {
-            span.x = std::min(span.x, a);
-            span.y = a;
-          }
-      },
-      threads);
-  auto empty_taps = [&](int ia, int ib) {
-    for (int b = std::max(ib - 1, 0); b <= std::min(ib + 2, ih - 1); ++b)
-      if (spans[size_t(b)].x <= ia + 2 && spans[size_t(b)].y >= ia - 1) return false;
-    return true;
-  };
+  const bool bilinear = filter == WarpFilter::bilinear;
+  const double lo = bilinear ? 0.0 : 1.0, hi_x = bilinear ? iw - 1.0 : iw - 2.0, hi_y = bilinear ? ih - 1.0 : ih - 2.0;
+  const glm::vec4* pixels = intermediate.pixels.data();
   parallel_for(
       0, local_camera.height,
       [&](int64_t y) {
-        for (int x = 0; x < local_camera.width; ++x) {
-          glm::dvec2 source = s0 + double(x) * sx + double(y) * sy;
-          if (!affine && !source_at(x + 0.5, double(y) + 0.5, source)) continue;
-          if (!(source.x > -2 && source.y > -2 && source.x < iw + 1 && source.y < ih + 1)) continue;
-          const int ia = int(std::floor(source.x)), ib = int(std::floor(source.y));
-          if (empty_taps(ia, ib)) continue;
-          float wa[4], wb[4];
-          catmull_rom(float(source.x - ia), wa);
-          catmull_rom(float(source.y - ib), wb);
-          glm::vec4 sum(0.0f);
-          for (int j = 0; j < 4; ++j) {
-            const int b = ib - 1 + j;
-            if (b < 0 || b >= intermediate.height) continue;
-            glm::vec4 row(0.0f);
-            for (int i = 0; i < 4; ++i) {
-              const int a = ia - 1 + i;
-              if (a >= 0 && a < intermediate.width) row += wa[i] * intermediate.at(a, b);
+        glm::vec4* out = &image.at(0, int(y));
+        // An affine row's pixels whose taps fit: lo <= r + x s < hi along both axes.
+        int x0 = 0, x1 = local_camera.width - 1;
+        const glm::dvec2 r = s0 + double(y) * sy;
+        if (affine)
+          for (int k = 0; k < 2; ++k) {
+            const double hi = k == 0 ? hi_x : hi_y;
+            if (sx[k] == 0) {
+              if (!(r[k] >= lo && r[k] < hi)) x1 = -1;
+              continue;
             }
-            sum += wb[j] * row;
+            const double a = (lo - r[k]) / sx[k], b = (hi - r[k]) / sx[k];
+            x0 = std::max(x0, int(std::max(std::floor(std::min(a, b)), -1.0)));
+            x1 = std::min(x1, int(std::min(std::ceil(std::max(a, b)), double(local_camera.width))));
           }
-          sum = glm::max(sum, glm::vec4(0.0f));
+        for (int x = x0; x <= x1; ++x) {
+          glm::dvec2 source = r + double(x) * sx;
+          if (!affine && !source_at(x + 0.5, double(y) + 0.5, source)) continue;
+          if (!(source.x >= lo && source.y >= lo && source.x < hi_x && source.y < hi_y)) continue;
+          const int ia = int(source.x), ib = int(source.y);
+          const float fa = float(source.x - ia), fb = float(source.y - ib);
+          glm::vec4 sum;
+          if (bilinear) {
+            const glm::vec4* p = pixels + size_t(ib) * size_t(iw) + size_t(ia);
+            const glm::vec4 top = p[0] + (p[1] - p[0]) * fa, bottom = p[iw] + (p[iw + 1] - p[iw]) * fa;
+            sum = top + (bottom - top) * fb;
+          } else {
+            float wa[4], wb[4];
+            catmull_rom(fa, wa);
+            catmull_rom(fb, wb);
+            sum = glm::vec4(0.0f);
+            for (int j = 0; j < 4; ++j) {
+              const glm::vec4* p = pixels + size_t(ib - 1 + j) * size_t(iw) + size_t(ia - 1);
+              sum += wb[j] * (wa[0] * p[0] + wa[1] * p[1] + wa[2] * p[2] + wa[3] * p[3]);
+            }
+            sum = glm::max(sum, glm::vec4(0.0f));
+          }
           sum.w = std::min(sum.w, 1.0f);
-          image.at(x, int(y)) = sum;
+          out[x] = sum;
         }
       },
       threads);

@@ -40,10 +40,13 @@ struct CompositeParams {
 // by one, so the image does not depend on their number.
 Image composite_intermediate(const CompositeParams& params, int64_t& samples);
 
+// The warp's filter: bilinear (2 x 2 taps) or Catmull-Rom (4 x 4 taps).
+enum class WarpFilter { bilinear, catmull_rom };
+
 // The final image: each pixel's ray met on the reference plane
-// (warp_source) and the intermediate image read there with a Catmull-Rom
-// filter (4 x 4 taps, zero outside), alpha clamped to [0, 1].
+// (warp_source) and the intermediate image read there with `filter` (zero
+// outside), alpha clamped to [0, 1].
 Image warp_intermediate(const Image& intermediate, const ShearWarpView& view, const Camera& local_camera,
-                        int threads);
+                        WarpFilter filter, int threads);
 
 }  // namespace lamina

@@ -42,6 +42,10 @@ int perspective_axis(const glm::dvec3& eye, const glm::ivec3& dims) {
 
 }  // namespace
 
+double intermediate_pixel(double spacing, double sample_distance, double final_pixel) {
+  return std::max(std::min(spacing, kPixelsPerSample * sample_distance), 0.25 * final_pixel);
+}
+
 PlaneMap ShearWarpView::plane_map(double w) const {
   const AxisFrame& f = axes;
   if (perspective) {
@@ -116,12 +120,16 @@ ShearWarpView factorize_view(const Camera& camera, const Volume& volume, const F
     const double nearest = std::max(glm::dot(center - camera.eye, camera.forward) - radius, 0.05 * radius);
     final_pixel *= nearest;
   }
-  const double h = params.oversample > 0 ? final_pixel / params.oversample
-                                         : std::clamp(params.sample_distance, 0.25 * final_pixel, 2 * final_pixel);
-  view.pixel = glm::dvec2(h / volume.spacing[view.axes.u], h / volume.spacing[view.axes.v]);
-  // Two pixels of margin on every side: the warp filter reads two around a point.
-  view.q0 = lo - 2.0 * view.pixel;
-  const glm::dvec2 size = glm::ceil((hi - lo) / view.pixel) + 5.0;
+  for (int k = 0; k < 2; ++k) {
+    const double spacing = volume.spacing[k == 0 ? view.axes.u : view.axes.v];
+    const double h = params.oversample > 0 ? final_pixel / params.oversample
+                                           : intermediate_pixel(spacing, params.sample_distance, final_pixel);
+    view.pixel[k] = h / spacing;
+  }
+  // kWarpMargin pixels of margin on every side, which the box's rays never
+  // reach: the warp's taps around any point outside the image read zeros.
+  view.q0 = lo - double(kWarpMargin) * view.pixel;
+  const glm::dvec2 size = glm::ceil((hi - lo) / view.pixel) + double(2 * kWarpMargin + 1);
   if (!(size.x <= kMostIntermediateSide && size.y <= kMostIntermediateSide &&
         size.x * size.y <= double(kMostIntermediatePixels)))
     throw_bad_input(volume.source, "shear-warp cannot render this view: its intermediate image would be " +

@@ -32,15 +32,29 @@ namespace lamina {
 
 struct FactorizeParams {
   double sample_distance = 1;  // world units (resolve_sample_distance)
-  // Intermediate pixels per final pixel along each side; 0: pixels of the
-  // sample distance, clamped to [1/4, 2] final pixels (where the final
-  // pixels are smallest on the box), so the intermediate image samples
-  // across the rays as densely as the planes sample along them: the warp's
-  // error falls with the rate, as the planes' does (a final image of pixels
-  // larger than the voxels, point-sampled by the reference, needs an
-  // intermediate image finer than itself to be matched).
+  // Intermediate pixels per final pixel along each side; 0: the rule below.
   double oversample = 0;
 };
+
+// The intermediate image's pixel along u or v, world units, when
+// FactorizeParams::oversample is 0: Lacroute's voxel lattice, refined where
+// the planes sample finer than a voxel (to kPixelsPerSample sample
+// distances), and never finer than a quarter of the final pixel (where the
+// final pixels are smallest on the box):
+//   h = max(min(spacing, kPixelsPerSample d), final_pixel / 4).
+// So the compositing costs per voxel, not per final pixel, at the low rates
+// that match VolPack's error, and the warp's error still falls with the
+// rate as the planes' does (a final image whose pixels are larger than the
+// voxels, point-sampled by the reference, needs an intermediate image finer
+// than itself to be matched). kPixelsPerSample is tuned by
+// `lamina bench --modes shear-warp` (docs/shear-warp.md).
+inline constexpr double kPixelsPerSample = 1.0;
+double intermediate_pixel(double spacing, double sample_distance, double final_pixel);
+
+// Zero pixels on each side of the intermediate image: with them a warp
+// filter of up to 4 x 4 taps reads only zeros wherever its taps do not all
+// fit inside the image (compositing.h, warp_intermediate).
+inline constexpr int kWarpMargin = 3;
 
 // Where a ray meets one sample plane: (u, v) = shift + scale q.
 struct PlaneMap {

@@ -1,5 +1,6 @@
 #include "lamina/shearwarp/shear_warp.h"
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 
@@ -102,7 +103,12 @@ Image ShearWarp::render(const Camera& world_camera, const ShearWarpParams& param
 
   // Step 4: warp it into the final image.
   const auto warp_start = std::chrono::steady_clock::now();
-  Image image = warp_intermediate(intermediate, view, camera, params.threads);
+  const double smallest_spacing = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
+  stats.warp_filter = params.warp_filter == WarpFilterChoice::bilinear      ? WarpFilter::bilinear
+                      : params.warp_filter == WarpFilterChoice::catmull_rom ? WarpFilter::catmull_rom
+                      : fp.sample_distance >= smallest_spacing              ? WarpFilter::bilinear
+                                                                            : WarpFilter::catmull_rom;
+  Image image = warp_intermediate(intermediate, view, camera, stats.warp_filter, params.threads);
   stats.warp_ms = milliseconds_since(warp_start);
   stats_ = stats;
   return image;

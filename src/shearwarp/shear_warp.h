@@ -39,6 +39,7 @@
 
 #include "lamina/geometry/camera.h"
 #include "lamina/image/image.h"
+#include "lamina/shearwarp/compositing.h"
 #include "lamina/shearwarp/run_encoding.h"
 #include "lamina/transfer/opacity_correction.h"
 #include "lamina/transfer/shading.h"
@@ -47,6 +48,8 @@
 #include "lamina/volume/volume.h"
 
 namespace lamina {
+
+enum class WarpFilterChoice { by_rate, bilinear, catmull_rom };
 
 struct ShearWarpParams {
   // The sample distance (geometry/slicing.h, resolve_sample_distance): --slices
@@ -61,6 +64,12 @@ struct ShearWarpParams {
   // Intermediate pixels per final pixel along each side; 0: follow the
   // sample distance (factorization.h, FactorizeParams::oversample).
   double oversample = 0;
+  // The warp's filter; by_rate: bilinear at one sample per voxel or fewer
+  // (the intermediate image is the voxel lattice, and the warp is most of
+  // the frame: bilinear halves it for an error within 10% of Catmull-Rom's),
+  // Catmull-Rom above (where the rate asks for accuracy: its error is up to
+  // 25% below bilinear's), docs/shear-warp.md.
+  WarpFilterChoice warp_filter = WarpFilterChoice::by_rate;
   int threads = 0;                // 0: all cores
   // Bytes the run-length encodings may take (0: no limit): beyond it a frame is refused.
   int64_t memory_bytes = 0;
@@ -79,6 +88,7 @@ struct ShearWarpStats {
   double classify_ms = 0;          // the last set_transfer_function's encoding work, and this frame's lazy axis
   double composite_ms = 0;
   double warp_ms = 0;
+  WarpFilter warp_filter = WarpFilter::bilinear;
 };
 
 class ShearWarp {
