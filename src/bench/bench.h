@@ -250,6 +250,23 @@ struct VolpackCheck {
   bool passed() const { return speedup() >= 2; }
 };
 std::vector<VolpackCheck> check_volpack(const std::vector<BenchPoint>& points);
+
+// Shear-warp against slice3d at one VTK point: the fastest point of each
+// with no more displayed error than the VTK point's image.
+struct SliceCheck {
+  std::string dataset;
+  BenchView view;
+  std::string peer;              // "vtk-gpu spv 2"
+  double peer_rmse = 0;
+  double slice3d_ms = 0, slice3d_rmse = 0;      // 0 ms: no slice3d point is as accurate
+  double shear_warp_ms = 0, shear_warp_rmse = 0;  // 0 ms: no shear-warp point is as accurate
+  // Shear-warp no slower than slice3d (or slice3d has no point this accurate and shear-warp has).
+  bool no_slower() const {
+    return shear_warp_ms > 0 && (slice3d_ms == 0 || shear_warp_ms <= slice3d_ms);
+  }
+};
+std::vector<SliceCheck> check_shear_warp_against_slice3d(const std::vector<BenchPoint>& points);
+std::string slice_check_markdown(const std::vector<SliceCheck>& checks);
 std::string volpack_markdown(const std::vector<VolpackCheck>& checks);
 std::string target_report(const std::vector<TargetCheck>& checks);
 

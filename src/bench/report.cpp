@@ -261,6 +261,61 @@ std::vector<VolpackCheck> check_volpack(const std::vector<BenchPoint>& points) {
   return checks;
 }
 
+std::vector<SliceCheck> check_shear_warp_against_slice3d(const std::vector<BenchPoint>& points) {
+  std::vector<SliceCheck> checks;
+  for (const auto& scene : by_scene(points)) {
+    const bool both = std::any_of(scene.begin(), scene.end(), [](const BenchPoint* p) { return p->mode == "slice3d"; }) &&
+                      std::any_of(scene.begin(), scene.end(), [](const BenchPoint* p) { return p->mode == "shear-warp"; });
+    if (!both) continue;
+    for (const BenchPoint* v : scene) {
+      if (v->mode.rfind("vtk-", 0) != 0) continue;
+      SliceCheck c;
+      c.dataset = v->dataset;
+      c.view = v->view;
+      c.peer = v->mode + " spv " + number(v->samples_per_voxel);
+      c.peer_rmse = v->displayed.rmse;
+      for (const BenchPoint* p : scene) {
+        if (p->displayed.rmse > c.peer_rmse) continue;
+        if (p->mode == "slice3d" && (c.slice3d_ms == 0 || p->ms.median < c.slice3d_ms)) {
+          c.slice3d_ms = p->ms.median;
+          c.slice3d_rmse = p->displayed.rmse;
+        }
+        if (p->mode == "shear-warp" && (c.shear_warp_ms == 0 || p->ms.median < c.shear_warp_ms)) {
+          c.shear_warp_ms = p->ms.median;
+          c.shear_warp_rmse = p->displayed.rmse;
+        }
+      }
+      checks.push_back(c);
+    }
+  }
+  return checks;
+}
+
+std::string slice_check_markdown(const std::vector<SliceCheck>& checks) {
+  std::ostringstream s;
+  s << "| dataset | view | VTK point (RMSE) | slice3d RMSE, ms | shear-warp RMSE, ms | shear-warp against slice3d |\n"
+    << "|---|---|---|---|---|---|\n";
+  auto point = [](double rmse, double ms) {
+    return ms > 0 ? number(rmse, "%.4f") + ", " + number(ms, "%.1f") : std::string("none as accurate");
+  };
+  for (const SliceCheck& c : checks) {
+    std::string verdict;
+    if (c.shear_warp_ms == 0)
+      verdict = "NO: no shear-warp point as accurate";
+    else if (c.slice3d_ms == 0)
+      verdict = "no slower (slice3d has no point as accurate)";
+    else if (c.no_slower())
+      verdict = "no slower: " + number(c.slice3d_ms / c.shear_warp_ms, "%.2f") + "x slice3d's rate";
+    else
+      verdict = "SLOWER by " + number(c.shear_warp_ms / c.slice3d_ms, "%.2f") + "x (" +
+                number(c.shear_warp_ms - c.slice3d_ms, "%.1f") + " ms)";
+    s << "| " << c.dataset << " | " << view_label(c.view) << " | " << c.peer << " (" << number(c.peer_rmse, "%.4f")
+      << ") | " << point(c.slice3d_rmse, c.slice3d_ms) << " | " << point(c.shear_warp_rmse, c.shear_warp_ms) << " | "
+      << verdict << " |\n";
+  }
+  return s.str();
+}
+
 std::string volpack_markdown(const std::vector<VolpackCheck>& checks) {
   std::ostringstream s;
   s << "| dataset | view | VolPack RMSE | VolPack ms (CPU ms) | shear-warp RMSE (spv) | shear-warp ms (CPU ms, all "
@@ -391,6 +446,12 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
     for (const std::string& line : summary.volpack_classify) s << "- VolPack classification " << line << "\n";
     for (const std::string& line : summary.shear_warp_tf_change) s << "- shear-warp " << line << "\n";
     s << "\n";
+  }
+  if (const std::vector<SliceCheck> slice = check_shear_warp_against_slice3d(points); !slice.empty()) {
+    s << "## Shear-warp against slice3d at every VTK point\n\n"
+         "At each VTK point's displayed error, the fastest slice3d and shear-warp points with no more error: "
+         "shear-warp is no slower than slice3d, or the row says where and by how much.\n\n"
+      << slice_check_markdown(slice) << "\n";
   }
   if (const std::vector<std::string> splat = splat_against_slice2d(points); !splat.empty()) {
     s << "## Splat against slice2d at the same sample distance\n\n";
