@@ -42,8 +42,9 @@ int perspective_axis(const glm::dvec3& eye, const glm::ivec3& dims) {
 
 }  // namespace
 
-double intermediate_pixel(double spacing, double sample_distance, double final_pixel) {
-  return std::max(std::min(spacing, kPixelsPerSample * sample_distance), 0.25 * final_pixel);
+double intermediate_pixel(double spacing, double sample_distance, double final_pixel, double smallest_spacing) {
+  return std::max(std::min(spacing, sample_distance),
+                  0.25 * final_pixel * std::min(1.0, sample_distance / smallest_spacing));
 }
 
 PlaneMap ShearWarpView::plane_map(double w) const {
@@ -123,7 +124,8 @@ ShearWarpView factorize_view(const Camera& camera, const Volume& volume, const F
   for (int k = 0; k < 2; ++k) {
     const double spacing = volume.spacing[k == 0 ? view.axes.u : view.axes.v];
     const double h = params.oversample > 0 ? final_pixel / params.oversample
-                                           : intermediate_pixel(spacing, params.sample_distance, final_pixel);
+                                           : intermediate_pixel(spacing, params.sample_distance, final_pixel,
+                                                                glm::min(volume.spacing.x, glm::min(volume.spacing.y, volume.spacing.z)));
     view.pixel[k] = h / spacing;
   }
   // kWarpMargin pixels of margin on every side, which the box's rays never

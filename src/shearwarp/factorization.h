@@ -38,18 +38,18 @@ struct FactorizeParams {
 
 // The intermediate image's pixel along u or v, world units, when
 // FactorizeParams::oversample is 0: Lacroute's voxel lattice, refined where
-// the planes sample finer than a voxel (to kPixelsPerSample sample
-// distances), and never finer than a quarter of the final pixel (where the
-// final pixels are smallest on the box):
-//   h = max(min(spacing, kPixelsPerSample d), final_pixel / 4).
+// the planes sample finer than a voxel (to the sample distance d), and no
+// finer than a quarter of the final pixel (where the final pixels are
+// smallest on the box) times the rate's refinement beyond one sample per
+// voxel (s the smallest spacing):
+//   h = max(min(spacing, d), final_pixel / 4 * min(1, d / s)).
 // So the compositing costs per voxel, not per final pixel, at the low rates
 // that match VolPack's error, and the warp's error still falls with the
-// rate as the planes' does (a final image whose pixels are larger than the
-// voxels, point-sampled by the reference, needs an intermediate image finer
-// than itself to be matched). kPixelsPerSample is tuned by
-// `lamina bench --modes shear-warp` (docs/shear-warp.md).
-inline constexpr double kPixelsPerSample = 1.0;
-double intermediate_pixel(double spacing, double sample_distance, double final_pixel);
+// rate as the planes' does: h shrinks with d at every rate above one per
+// voxel (a final image whose pixels are larger than the voxels,
+// point-sampled by the reference, needs an intermediate image finer than
+// itself to be matched; its step edges are matched only as h -> 0).
+double intermediate_pixel(double spacing, double sample_distance, double final_pixel, double smallest_spacing);
 
 // Zero pixels on each side of the intermediate image: with them a warp
 // filter of up to 4 x 4 taps reads only zeros wherever its taps do not all

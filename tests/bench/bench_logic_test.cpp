@@ -96,6 +96,55 @@ EfficiencyPoint efficiency_point(double default_ms, double unskipped_ms, const s
   return e;
 }
 
+// At every VTK point: shear-warp's fastest point as accurate against slice3d's.
+TEST(ShearWarpAgainstSlice3d, SaysAtEveryVtkPointWhetherShearWarpIsNoSlower) {
+  const std::vector<BenchPoint> points = {
+      point("slice3d", 1, 20, 0.010),    point("slice3d", 2, 40, 0.004),
+      point("shear-warp", 0.5, 8, 0.011), point("shear-warp", 1, 15, 0.009), point("shear-warp", 2, 50, 0.003),
+      point("vtk-gpu", 1, 30, 0.012),     // slice3d 20 ms, shear-warp 15 ms: no slower
+      point("vtk-fixedpoint", 2, 60, 0.005),  // slice3d 40 ms, shear-warp 50 ms: slower by 1.25x
+      point("vtk-gpu", 4, 90, 0.0035),    // slice3d none, shear-warp 50 ms
+      point("volpack", 1, 5, 0.02),       // not a VTK point
+  };
+  const std::vector<SliceCheck> checks = check_shear_warp_against_slice3d(points);
+  ASSERT_EQ(checks.size(), 3u);
+  EXPECT_EQ(checks[0].slice3d_ms, 20);
+  EXPECT_EQ(checks[0].shear_warp_ms, 8);
+  EXPECT_TRUE(checks[0].no_slower());
+  EXPECT_EQ(checks[1].slice3d_ms, 40);
+  EXPECT_EQ(checks[1].shear_warp_ms, 50);
+  EXPECT_FALSE(checks[1].no_slower());
+  EXPECT_EQ(checks[2].slice3d_ms, 0);
+  EXPECT_TRUE(checks[2].no_slower());
+  const std::string table = slice_check_markdown(checks);
+  EXPECT_NE(table.find("SLOWER by 1.25x"), std::string::npos) << table;
+  // Without both modes in the scene there is nothing to compare.
+  EXPECT_TRUE(check_shear_warp_against_slice3d({point("slice3d", 1, 20, 0.01), point("vtk-gpu", 1, 30, 0.012)}).empty());
+}
+
+TEST(CheckVolpack, ReportsTheFastestShearWarpPointAsAccurateWithItsCpuTime) {
+  std::vector<BenchPoint> points = {point("volpack", 1, 10, 0.02), point("shear-warp", 0.25, 6, 0.019),
+                                    point("shear-warp", 0.5, 9, 0.01), point("shear-warp", 0.15, 3, 0.03)};
+  points[0].cpu_ms = 8;
+  points[1].cpu_ms = 4;
+  const std::vector<VolpackCheck> checks = check_volpack(points);
+  ASSERT_EQ(checks.size(), 1u);
+  EXPECT_EQ(checks[0].shear_warp_ms, 6);
+  EXPECT_EQ(checks[0].shear_warp_spv, 0.25);
+  EXPECT_NEAR(checks[0].speedup(), 10.0 / 6.0, 1e-12);
+  EXPECT_NEAR(checks[0].cpu_speedup(), 2.0, 1e-12);
+  EXPECT_FALSE(checks[0].passed());
+}
+
+TEST(MergeRounds, CpuTimeIsTheMedianOfTheRounds) {
+  std::vector<BenchPoint> rounds = {point("shear-warp", 1, 10, 0.01), point("shear-warp", 1, 12, 0.01),
+                                    point("shear-warp", 1, 11, 0.01)};
+  rounds[0].cpu_ms = 5;
+  rounds[1].cpu_ms = 9;
+  rounds[2].cpu_ms = 6;
+  EXPECT_EQ(merge_rounds(rounds)[0].cpu_ms, 6);
+}
+
 TEST(SampleEfficiency, IsTheDefaultRateOverTheRateWithoutSkippingWithATargetOf75Percent) {
   // 3 M samples in 40 ms against 30 M in 300 ms: 75 against 100 per ms.
   EXPECT_NEAR(efficiency_point(40, 300).efficiency(), 0.75, 1e-12);

@@ -64,8 +64,8 @@ TEST(ShearWarpBox, ConvergesToTheAnalyticImage) {
     double previous = 1;
     for (double d : {1.0, 0.5, 0.25}) {
       const double e = rmse(shear_warp(volume, tf, camera, at_distance(d)), exact);
-      // Measured: 0.080 / 0.053 / 0.0056 on the axis view, whose silhouette
-      // is a step the coarse intermediate image of a low rate blurs; 0.002-0.006 oblique.
+      // Measured: 0.083 / 0.052 / 0.0061 on the axis view, whose silhouette
+      // is a step the coarse intermediate image of a low rate blurs; 0.002-0.007 oblique.
       EXPECT_LT(e, d > 0.3 ? 0.1 : 0.01) << v.name << " d=" << d;
       EXPECT_LE(e, previous * 1.05) << v.name << " d=" << d;
       previous = e;
@@ -97,8 +97,9 @@ TEST_F(ShearWarpHead, ConvergesToTheReference) {
     double previous = 1;
     for (int i = 0; i < 3; ++i) {
       const double e = rmse(shear_warp(volume_, tf_, camera, at_distance(distances[i])), reference);
-      // Measured: 0.011-0.016 at one sample per voxel, 0.003-0.005 at two and four.
-      EXPECT_LT(e, i == 0 ? 0.025 : 0.008) << v.name << " d=" << distances[i];
+      // Measured: 0.012-0.017 at one sample per voxel, 0.0035-0.0068 at two,
+      // 0.0009-0.0019 at four (bilinear warp at one, Catmull-Rom above).
+      EXPECT_LT(e, i == 0 ? 0.025 : i == 1 ? 0.01 : 0.004) << v.name << " d=" << distances[i];
       EXPECT_LE(e, previous * 1.05) << v.name << " d=" << distances[i];
       previous = e;
       if (std::string(v.name) == "axis") axis_error[i] = e;
@@ -109,11 +110,56 @@ TEST_F(ShearWarpHead, ConvergesToTheReference) {
   }
 }
 
+// The intermediate image is the voxel lattice at one sample per voxel or
+// fewer, whatever the final image's size, and finer only where the rate asks.
+TEST_F(ShearWarpHead, IntermediateImageFollowsTheVoxelsNotTheFinalImage) {
+  ShearWarpStats small, large, dense;
+  (void)shear_warp(volume_, tf_, view_camera(*volume_, 30, 20, 128), at_distance(6), &small);
+  (void)shear_warp(volume_, tf_, view_camera(*volume_, 30, 20, 512), at_distance(6), &large);
+  EXPECT_EQ(small.intermediate_width, large.intermediate_width);
+  EXPECT_EQ(small.intermediate_height, large.intermediate_height);
+  // 64 x 93 voxels seen from (30, 20): about that many pixels, not 512^2.
+  EXPECT_LT(int64_t(large.intermediate_width) * large.intermediate_height, 64 * 93 * 3);
+  EXPECT_EQ(large.warp_filter, WarpFilter::bilinear);
+  (void)shear_warp(volume_, tf_, view_camera(*volume_, 30, 20, 512), at_distance(0.75), &dense);
+  EXPECT_GT(dense.intermediate_width, 3 * large.intermediate_width);
+  EXPECT_EQ(dense.warp_filter, WarpFilter::catmull_rom);
+}
+
+// Either warp filter, forced at every rate, converges to the reference, the
+// bilinear one within 30% of Catmull-Rom's error, and the 45-degree view
+// within 1.5x the axis view's.
+TEST_F(ShearWarpHead, BothWarpFiltersConverge) {
+  double axis[2][2] = {};  // [rate][filter]
+  for (const View& v : {kViews[0], kViews[2]}) {
+    const Camera camera = view_camera(*volume_, v.azimuth, v.elevation, 64);
+    const Image reference = render_reference(*volume_, tf_, camera);
+    double error[2][2] = {};
+    for (int rate = 0; rate < 2; ++rate)
+      for (int f = 0; f < 2; ++f) {
+        ShearWarpParams p = at_distance(rate == 0 ? 1.5 : 0.375);
+        p.warp_filter = f == 0 ? WarpFilterChoice::bilinear : WarpFilterChoice::catmull_rom;
+        error[rate][f] = rmse(shear_warp(volume_, tf_, camera, p), reference);
+      }
+    for (int f = 0; f < 2; ++f) {
+      EXPECT_LT(error[1][f], 0.6 * error[0][f]) << v.name << " filter " << f;
+      for (int rate = 0; rate < 2; ++rate) {
+        if (v.azimuth == 0) {
+          axis[rate][f] = error[rate][f];
+        } else {
+          EXPECT_LE(error[rate][f], 1.5 * axis[rate][f]) << v.name << " rate " << rate << " filter " << f;
+        }
+      }
+    }
+    for (int rate = 0; rate < 2; ++rate) EXPECT_LE(error[rate][0], 1.3 * error[rate][1] + 0.0005) << v.name;
+  }
+}
+
 TEST_F(ShearWarpHead, ShadingAndMipMatchTheReference) {
   const Camera camera = view_camera(*volume_, 30, 20, 80);
   ReferenceParams shaded;
   shaded.shading = true;
-  ShearWarpParams p = at_distance(0.375);
+  ShearWarpParams p = at_distance(0.75);
   p.shading = true;
   const double shading_error = rmse(shear_warp(volume_, tf_, camera, p), render_reference(*volume_, tf_, camera, shaded));
   ReferenceParams mip;
@@ -121,7 +167,7 @@ TEST_F(ShearWarpHead, ShadingAndMipMatchTheReference) {
   p.shading = false;
   p.mip = true;
   const double mip_error = rmse(shear_warp(volume_, tf_, camera, p), render_reference(*volume_, tf_, camera, mip));
-  // Measured: 0.0046 and 0.0058.
+  // Measured: 0.0032 and 0.0042.
   EXPECT_LT(shading_error, 0.012);
   EXPECT_LT(mip_error, 0.015);
 }
