@@ -53,7 +53,8 @@ void to_volpack(const glm::dmat4& m, vpMatrix4 out) {
 }  // namespace
 
 std::optional<std::string> volpack_unavailable(const Volume& volume, const Camera& camera) {
-  if (camera.perspective) return "the bench's VolPack peer draws orthographic views only";
+  // vpWindow(VP_PERSPECTIVE) returns VPERROR_BAD_OPTION: VolPack 1.0 projects in parallel only.
+  if (camera.perspective) return "VolPack draws parallel projections only (vpWindow refuses VP_PERSPECTIVE)";
   if (volume.type == VoxelType::f32) return "VolPack classifies integer values (f32 volume)";
   const double shift = volume.stored_range.min < 0 ? -volume.stored_range.min : 0;
   if (volume.stored_range.max + shift > 65535) return "VolPack's fields hold 16 bits; the values span more";

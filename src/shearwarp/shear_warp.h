@@ -17,10 +17,12 @@
 //     through a per-axis run-length encoding (run_encoding.h), and runs of
 //     intermediate pixels that are already opaque through links along each
 //     scanline (early ray termination), both together.
-// The warp resamples the intermediate image with a Catmull-Rom filter; the
-// intermediate image samples across the rays as densely as the planes sample
-// along them, between half and four times the final image's resolution
-// (factorization.h), so the error falls as the rate rises in every direction.
+// The intermediate image is the voxel lattice of the principal slices up to
+// one sample per voxel (so a frame's work follows the voxels, not the final
+// image) and samples across the rays as densely as the planes sample along
+// them above (factorization.h, intermediate_pixel); the warp resamples it
+// bilinearly up to one sample per voxel and with a Catmull-Rom filter above,
+// so the error falls as the rate rises in every direction.
 //
 //   ShearWarp renderer;
 //   renderer.set_volume(std::make_shared<const Volume>(read_volume("head.nrrd")));
@@ -65,10 +67,10 @@ struct ShearWarpParams {
   // sample distance (factorization.h, FactorizeParams::oversample).
   double oversample = 0;
   // The warp's filter; by_rate: bilinear at one sample per voxel or fewer
-  // (the intermediate image is the voxel lattice, and the warp is most of
-  // the frame: bilinear halves it for an error within 10% of Catmull-Rom's),
-  // Catmull-Rom above (where the rate asks for accuracy: its error is up to
-  // 25% below bilinear's), docs/shear-warp.md.
+  // (the intermediate image is the voxel lattice and the warp is most of the
+  // frame, and the two filters' errors are close there), Catmull-Rom above
+  // (where the rate asks for accuracy, and its error is the lower);
+  // measured by `lamina bench --modes shear-warp` (docs/shear-warp.md).
   WarpFilterChoice warp_filter = WarpFilterChoice::by_rate;
   int threads = 0;                // 0: all cores
   // Bytes the run-length encodings may take (0: no limit): beyond it a frame is refused.
