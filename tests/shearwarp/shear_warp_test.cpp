@@ -198,7 +198,8 @@ TEST_F(ShearWarpHead, TransferFunctionChangeMatchesAFreshRenderer) {
 TEST_F(ShearWarpHead, OneAndManyThreadsGiveTheSameImage) {
   for (const View& v : kViews) {
     const Camera camera = view_camera(*volume_, v.azimuth, v.elevation, 72, v.perspective);
-    ShearWarpParams one, many;
+    // 1.5 samples per voxel: a refined intermediate image and the Catmull-Rom warp.
+    ShearWarpParams one = at_distance(1.0), many = at_distance(1.0);
     one.threads = 1;
     many.threads = 5;
     one.shading = many.shading = true;
