@@ -98,7 +98,9 @@ std::string plot_script(const std::vector<const BenchPoint*>& scene, const std::
       const bool peer = modes[m].rfind("vtk-", 0) == 0 || modes[m] == "volpack";
       if (lamina_only && peer) continue;
       const std::string colour =
-          peer ? (modes[m] == "vtk-gpu" ? "#d62728" : modes[m] == "volpack" ? "#9467bd" : "#ff7f0e") : colours[m % 4];
+          peer ? (modes[m] == "vtk-gpu" ? "#d62728" : modes[m] == "volpack" ? "#17becf" : "#ff7f0e")
+               : modes[m] == "shear-warp" ? "#e377c2"  // its own: the fifth default mode would repeat slice3d's
+                                          : colours[m % 4];
       plot += std::string(any ? ", \\\n     " : "") + "$m" + std::to_string(m) + " using 1:" +
               std::to_string(column) + " with linespoints lw 2 pt " + (peer ? "6" : "7") + " ps 1.2 lc rgb '" +
               colour + "' title '" + modes[m] + "', \\\n     $m" + std::to_string(m) + " using 1:" +
