@@ -98,7 +98,9 @@ std::string plot_script(const std::vector<const BenchPoint*>& scene, const std::
       const bool peer = modes[m].rfind("vtk-", 0) == 0 || modes[m] == "volpack";
       if (lamina_only && peer) continue;
       const std::string colour =
-          peer ? (modes[m] == "vtk-gpu" ? "#d62728" : modes[m] == "volpack" ? "#2ca02c" : "#ff7f0e") : colours[m % 4];
+          peer ? (modes[m] == "vtk-gpu" ? "#d62728" : modes[m] == "volpack" ? "#17becf" : "#ff7f0e")
+               : modes[m] == "shear-warp" ? "#e377c2"  // its own: the fifth default mode would repeat slice3d's
+                                          : colours[m % 4];
       plot += std::string(any ? ", \\\n     " : "") + "$m" + std::to_string(m) + " using 1:" +
               std::to_string(column) + " with linespoints lw 2 pt " + (peer ? "6" : "7") + " ps 1.2 lc rgb '" +
               colour + "' title '" + modes[m] + "', \\\n     $m" + std::to_string(m) + " using 1:" +
@@ -163,7 +165,7 @@ void write_bench_csv(const std::string& path, const std::vector<BenchPoint>& poi
   std::ofstream out(path);
   out << "mode,dataset,view,azimuth,elevation,width,height,samples_per_voxel,sample_distance,slices,frames,"
          "frame_ms_median,frame_ms_min,frame_ms_max,rmse,psnr,max_abs,p99,displayed_rmse,displayed_psnr,"
-         "displayed_max_abs,backend,gl_renderer\n";
+         "displayed_max_abs,backend,gl_renderer,cpu_ms\n";
   for (const BenchPoint& p : points) {
     out << p.mode << "," << p.dataset << "," << view_label(p.view) << "," << number(p.view.azimuth) << ","
         << number(p.view.elevation) << "," << p.width << "," << p.height << "," << number(p.samples_per_voxel) << ","
@@ -176,7 +178,8 @@ void write_bench_csv(const std::string& path, const std::vector<BenchPoint>& poi
     else
       out << ",,,";
     out << "," << number(p.displayed.rmse) << "," << number(p.displayed.psnr, "%.3f") << ","
-        << number(p.displayed.max_abs) << "," << csv_field(p.backend) << "," << csv_field(p.gl_renderer) << "\n";
+        << number(p.displayed.max_abs) << "," << csv_field(p.backend) << "," << csv_field(p.gl_renderer) << ","
+        << (p.cpu_ms > 0 ? number(p.cpu_ms, "%.3f") : std::string()) << "\n";
   }
   if (!out) throw_bad_input(path, "cannot write the bench CSV");
 }
@@ -246,27 +249,90 @@ std::vector<VolpackCheck> check_volpack(const std::vector<BenchPoint>& points) {
     c.view = (*volpack)->view;
     c.volpack_rmse = (*volpack)->displayed.rmse;
     c.volpack_ms = (*volpack)->ms.median;
+    c.volpack_cpu_ms = (*volpack)->cpu_ms;
     for (const BenchPoint* p : scene)
       if (p->mode == "shear-warp" && p->displayed.rmse <= c.volpack_rmse &&
           (c.shear_warp_ms == 0 || p->ms.median < c.shear_warp_ms)) {
         c.shear_warp_ms = p->ms.median;
         c.shear_warp_rmse = p->displayed.rmse;
+        c.shear_warp_spv = p->samples_per_voxel;
+        c.shear_warp_cpu_ms = p->cpu_ms;
       }
     checks.push_back(c);
   }
   return checks;
 }
 
+std::vector<SliceCheck> check_shear_warp_against_slice3d(const std::vector<BenchPoint>& points) {
+  std::vector<SliceCheck> checks;
+  for (const auto& scene : by_scene(points)) {
+    const bool both = std::any_of(scene.begin(), scene.end(), [](const BenchPoint* p) { return p->mode == "slice3d"; }) &&
+                      std::any_of(scene.begin(), scene.end(), [](const BenchPoint* p) { return p->mode == "shear-warp"; });
+    if (!both) continue;
+    for (const BenchPoint* v : scene) {
+      if (v->mode.rfind("vtk-", 0) != 0) continue;
+      SliceCheck c;
+      c.dataset = v->dataset;
+      c.view = v->view;
+      c.peer = v->mode + " spv " + number(v->samples_per_voxel);
+      c.peer_rmse = v->displayed.rmse;
+      for (const BenchPoint* p : scene) {
+        if (p->displayed.rmse > c.peer_rmse) continue;
+        if (p->mode == "slice3d" && (c.slice3d_ms == 0 || p->ms.median < c.slice3d_ms)) {
+          c.slice3d_ms = p->ms.median;
+          c.slice3d_rmse = p->displayed.rmse;
+        }
+        if (p->mode == "shear-warp" && (c.shear_warp_ms == 0 || p->ms.median < c.shear_warp_ms)) {
+          c.shear_warp_ms = p->ms.median;
+          c.shear_warp_rmse = p->displayed.rmse;
+        }
+      }
+      checks.push_back(c);
+    }
+  }
+  return checks;
+}
+
+std::string slice_check_markdown(const std::vector<SliceCheck>& checks) {
+  std::ostringstream s;
+  s << "| dataset | view | VTK point (RMSE) | slice3d RMSE, ms | shear-warp RMSE, ms | shear-warp against slice3d |\n"
+    << "|---|---|---|---|---|---|\n";
+  auto point = [](double rmse, double ms) {
+    return ms > 0 ? number(rmse, "%.4f") + ", " + number(ms, "%.1f") : std::string("none as accurate");
+  };
+  for (const SliceCheck& c : checks) {
+    std::string verdict;
+    if (c.shear_warp_ms == 0)
+      verdict = "NO: no shear-warp point as accurate";
+    else if (c.slice3d_ms == 0)
+      verdict = "no slower (slice3d has no point as accurate)";
+    else if (c.no_slower())
+      verdict = "no slower: " + number(c.slice3d_ms / c.shear_warp_ms, "%.2f") + "x slice3d's rate";
+    else
+      verdict = "SLOWER by " + number(c.shear_warp_ms / c.slice3d_ms, "%.2f") + "x (" +
+                number(c.shear_warp_ms - c.slice3d_ms, "%.1f") + " ms)";
+    s << "| " << c.dataset << " | " << view_label(c.view) << " | " << c.peer << " (" << number(c.peer_rmse, "%.4f")
+      << ") | " << point(c.slice3d_rmse, c.slice3d_ms) << " | " << point(c.shear_warp_rmse, c.shear_warp_ms) << " | "
+      << verdict << " |\n";
+  }
+  return s.str();
+}
+
 std::string volpack_markdown(const std::vector<VolpackCheck>& checks) {
   std::ostringstream s;
-  s << "| dataset | view | VolPack RMSE | VolPack ms | shear-warp RMSE | shear-warp ms | speed-up | target (>= 2x) |\n"
-    << "|---|---|---|---|---|---|---|---|\n";
+  s << "| dataset | view | VolPack RMSE | VolPack ms (CPU ms) | shear-warp RMSE (spv) | shear-warp ms (CPU ms, all "
+       "threads) | speed-up | CPU speed-up | target (>= 2x) |\n"
+    << "|---|---|---|---|---|---|---|---|---|\n";
   for (const VolpackCheck& c : checks)
     s << "| " << c.dataset << " | " << view_label(c.view) << " | " << number(c.volpack_rmse, "%.4f") << " | "
-      << number(c.volpack_ms, "%.1f") << " | "
-      << (c.shear_warp_ms > 0 ? number(c.shear_warp_rmse, "%.4f") : std::string("-")) << " | "
-      << (c.shear_warp_ms > 0 ? number(c.shear_warp_ms, "%.1f") : std::string("none as accurate")) << " | "
-      << number(c.speedup(), "%.2f") << "x | " << (c.passed() ? "PASS" : "FAIL") << " |\n";
+      << number(c.volpack_ms, "%.1f") << " (" << number(c.volpack_cpu_ms, "%.1f") << ") | "
+      << (c.shear_warp_ms > 0 ? number(c.shear_warp_rmse, "%.4f") + " (" + number(c.shear_warp_spv) + ")"
+                              : std::string("-"))
+      << " | "
+      << (c.shear_warp_ms > 0 ? number(c.shear_warp_ms, "%.1f") + " (" + number(c.shear_warp_cpu_ms, "%.1f") + ")"
+                              : std::string("none as accurate"))
+      << " | " << number(c.speedup(), "%.2f") << "x | " << number(c.cpu_speedup(), "%.2f") << "x | "
+      << (c.passed() ? "PASS" : "FAIL") << " |\n";
   return s.str();
 }
 
@@ -382,6 +448,12 @@ void write_summary(const std::string& path, const BenchSummary& summary, const s
     for (const std::string& line : summary.volpack_classify) s << "- VolPack classification " << line << "\n";
     for (const std::string& line : summary.shear_warp_tf_change) s << "- shear-warp " << line << "\n";
     s << "\n";
+  }
+  if (const std::vector<SliceCheck> slice = check_shear_warp_against_slice3d(points); !slice.empty()) {
+    s << "## Shear-warp against slice3d at every VTK point\n\n"
+         "At each VTK point's displayed error, the fastest slice3d and shear-warp points with no more error: "
+         "shear-warp is no slower than slice3d, or the row says where and by how much.\n\n"
+      << slice_check_markdown(slice) << "\n";
   }
   if (const std::vector<std::string> splat = splat_against_slice2d(points); !splat.empty()) {
     s << "## Splat against slice2d at the same sample distance\n\n";

@@ -53,7 +53,8 @@ void to_volpack(const glm::dmat4& m, vpMatrix4 out) {
 }  // namespace
 
 std::optional<std::string> volpack_unavailable(const Volume& volume, const Camera& camera) {
-  if (camera.perspective) return "the bench's VolPack peer draws orthographic views only";
+  // vpWindow(VP_PERSPECTIVE) returns VPERROR_BAD_OPTION: VolPack 1.0 projects in parallel only.
+  if (camera.perspective) return "VolPack draws parallel projections only (vpWindow refuses VP_PERSPECTIVE)";
   if (volume.type == VoxelType::f32) return "VolPack classifies integer values (f32 volume)";
   const double shift = volume.stored_range.min < 0 ? -volume.stored_range.min : 0;
   if (volume.stored_range.max + shift > 65535) return "VolPack's fields hold 16 bits; the values span more";
@@ -135,13 +136,16 @@ VolpackFrame render_volpack(const Volume& volume, const TransferFunction& tf, co
   // Step 4: the frames, then the last one's image (rows bottom to top, colour premultiplied).
   std::vector<uint8_t> pixels(size_t(camera.width) * size_t(camera.height) * 4);
   check(vpc, vpSetImage(vpc, pixels.data(), camera.width, camera.height, camera.width * 4, VP_RGBA), "image");
-  std::vector<double> ms;
+  std::vector<double> ms, cpu;
   for (int i = 0; i < std::max(frames, 1); ++i) {
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = process_cpu_ms();
     check(vpc, vpRenderClassifiedVolume(vpc), "rendering");
+    cpu.push_back(process_cpu_ms() - cpu_start);
     ms.push_back(milliseconds_since(start));
   }
   frame.frame_ms = summarize_times(std::move(ms));
+  frame.frame_cpu_ms = median(std::move(cpu));
   frame.image = Image(camera.width, camera.height);
   for (int y = 0; y < camera.height; ++y)
     for (int x = 0; x < camera.width; ++x) {
