@@ -1,6 +1,7 @@
 #include "volume_loader.h"
 
 #include "lamina/cli/commands.h"
+#include "lamina/paging/budget.h"
 #include "lamina/paging/coarse_level.h"
 #include "lamina/paging/page_fill.h"
 
@@ -10,6 +11,10 @@ LoadedVolume load_volume(const LoadRequest& request, const ProgressFn& progress)
   LoadedVolume loaded;
   ReadParams read = request.read;
   read.progress = progress;
+  // A chunked file beyond the texture budget or --memory stays in its chunks: pages are filled from them.
+  read.chunked_reading = ReadParams::ChunkedReading::when_large;
+  read.chunked_page_bytes =
+      uint64_t(texture_budget_bytes({.physical_bytes = physical_memory_bytes(), .host_memory_mb = read.memory_mb}));
   loaded.volume = cli::load_volume_argument(request.path, request.raw, read);
   const Volume& v = loaded.volume;
   // One pass without a finer account of its own.
@@ -22,7 +27,8 @@ LoadedVolume load_volume(const LoadRequest& request, const ProgressFn& progress)
     CoarseLevelParams params;
     params.factor = loaded.coarse_factor;
     params.progress = progress;
-    loaded.coarse = make_coarse_level(v, params);
+    // The file's own lower level where its pyramid has one, else built from the full resolution.
+    loaded.coarse = coarse_level_from_file(v, request.raw ? std::string() : request.path, read, params);
     const Volume& c = *loaded.coarse;
     loaded.coarse_ranges = volume_brick_ranges(make_brick_grid(c.dims, c.spacing, request.brick_size), c);
   }

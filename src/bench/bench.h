@@ -259,6 +259,10 @@ struct LargeCase {
   int gpu_memory_mb = 0;  // 0: the default budget
   int memory_mb = 0;      // host memory budget (--memory); 0: none
   bool gzip = false;      // a gzip NRRD (read through the cache), else raw encoding (mapped)
+  // An OME-Zarr that `lamina convert` writes from the raw NRRD (blosc-zstd,
+  // 64^3 chunks, a pyramid), read as `lamina render` reads it: whole, or
+  // from its chunks where the volume pages (beyond the texture budget or --memory).
+  bool zarr = false;
 };
 const std::vector<LargeCase>& large_cases();
 // The case named `name`; a usage error naming --cases otherwise.
@@ -275,7 +279,8 @@ struct TemporaryPath {
   ~TemporaryPath();
 };
 // The case's volume written as a NRRD file (raw or gzip) under the temporary
-// folder ($TMPDIR or /tmp), one z-slice at a time.
+// folder ($TMPDIR or /tmp), one z-slice at a time; for a zarr case, converted
+// to OME-Zarr (the NRRD removed once converted).
 std::unique_ptr<TemporaryPath> write_synthetic_file(const LargeCase& c);
 
 struct LargeRunParams {
@@ -293,6 +298,14 @@ std::string run_large_case(const LargeCase& c, const LargeRunParams& params);
 // The table of docs/large-volumes.md: its header, and the row of one run's JSON (empty: the
 // run failed with `exit_code`).
 std::string large_table_header();
+// The rows of the 4-rank table for the chunked file `path` of case `name`:
+// `lamina-mpi render` (next to the executable `self`) on 4 ranks through
+// mpirun, each rank's bytes and chunks read; one row saying why where it cannot run.
+std::string large_ranks_rows(const std::string& name, const std::string& path, const std::string& self);
+// Writes docs/bench/large-volumes.md: the command that made it (`args`), the
+// machine, the cases' table and the 4-rank rows.
+void write_large_markdown(const std::string& path, const std::vector<std::string>& args, const std::string& table,
+                          const std::string& ranks_rows);
 std::string large_table_row(const std::string& name, bool shading, const std::string& json, int exit_code);
 
 }  // namespace lamina::bench

@@ -1,5 +1,6 @@
 // lamina bench --large: the large-volume cases (bench.h).
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -17,7 +18,10 @@
 #include "lamina/common/quote.h"
 #include "lamina/gl/context.h"
 #include "lamina/render/slice3d/renderer.h"
+#include "lamina/paging/budget.h"
+#include "lamina/volume/chunked_volume.h"
 #include "lamina/volume/readers.h"
+#include "lamina/volume/zarr_writer.h"
 
 namespace lamina::bench {
 namespace {
@@ -43,6 +47,16 @@ TransferFunction large_tf(const Volume& v) {
   return tf;
 }
 
+// Bytes of a file, or of every file under a folder (an OME-Zarr).
+uint64_t path_bytes(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(path, ec)) return std::filesystem::file_size(path, ec);
+  uint64_t total = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(path, ec))
+    if (entry.is_regular_file(ec)) total += entry.file_size(ec);
+  return total;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -62,6 +76,8 @@ const std::vector<LargeCase>& large_cases() {
       {"768^3-f32", {768, 768, 768}, VoxelType::f32},
       {"2048^3-u8", {2048, 2048, 2048}, VoxelType::u8, 2048, 4096},
       {"1024^3-u8-gzip", {1024, 1024, 1024}, VoxelType::u8, 0, 0, true},
+      {"1024^3-u8-zarr", {1024, 1024, 1024}, VoxelType::u8, 0, 0, false, true},
+      {"1024^3-u8-zarr-paged", {1024, 1024, 1024}, VoxelType::u8, 384, 1024, false, true},
   };
   return cases;
 }
@@ -112,6 +128,18 @@ TemporaryPath::~TemporaryPath() {
 }
 
 std::unique_ptr<TemporaryPath> write_synthetic_file(const LargeCase& c) {
+  if (c.zarr) {
+    LargeCase raw = c;
+    raw.zarr = false;
+    const auto nrrd = write_synthetic_file(raw);
+    auto zarr = std::make_unique<TemporaryPath>(nrrd->path.substr(0, nrrd->path.size() - 5) + ".zarr");
+    ReadParams read;
+    read.memory_mb = 1024;
+    ConvertParams convert;
+    convert.memory_mb = 1024;
+    convert_to_ome_zarr(nrrd->path, std::nullopt, read, zarr->path, convert);
+    return zarr;
+  }
   std::error_code ec;
   const std::filesystem::path folder = std::filesystem::temp_directory_path(ec);
   std::string name = "lamina-large-" + std::to_string(getpid()) + "-" + c.name + ".nrrd";
@@ -176,6 +204,11 @@ std::string run_large_case(const LargeCase& c, const LargeRunParams& run) {
   const double generated_s = seconds_since(start);
   ReadParams read;
   read.memory_mb = memory_mb;
+  const int texture_mb = gpu_memory_mb > 0 ? gpu_memory_mb : c.gpu_memory_mb;
+  // As `lamina render` reads a chunked file: from its chunks where it pages.
+  read.chunked_reading = ReadParams::ChunkedReading::when_large;
+  read.chunked_page_bytes = uint64_t(texture_budget_bytes(
+      {.requested_mb = texture_mb, .physical_bytes = physical_memory_bytes(), .host_memory_mb = memory_mb}));
   // A fresh cache, so the first open decodes and the second maps what it wrote.
   const TemporaryPath cache(path + "." + std::to_string(getpid()) + ".cache");
   read.cache_dir = cache.path;
@@ -199,7 +232,7 @@ std::string run_large_case(const LargeCase& c, const LargeRunParams& run) {
   RenderParams params;
   params.shading = shading;
   params.sample_distance = 1.0;  // 1 sample per voxel (spacing 1)
-  params.texture_budget_mb = gpu_memory_mb > 0 ? gpu_memory_mb : c.gpu_memory_mb;
+  params.texture_budget_mb = texture_mb;
   params.host_memory_mb = memory_mb;
   const int64_t gl_kb = gl_free_texture_memory_kb();
   check_host_memory(host_memory_needs(
@@ -219,7 +252,15 @@ std::string run_large_case(const LargeCase& c, const LargeRunParams& run) {
   std::sort(ms.begin(), ms.end());
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
+  const ChunkStats chunks = volume->chunks ? volume->chunks->stats() : ChunkStats{};
+  const std::string read_as = volume->chunks ? "chunks"
+                              : volume->voxels.mapping() ? (c.gzip ? "cache (mapped)" : "mapped")
+                                                         : "in memory";
   const nlohmann::json j = {{"case", c.name},
+                            {"read_as", read_as},
+                            {"file_mib", double(path_bytes(path)) / double(1 << 20)},
+                            {"chunks_decoded", chunks.chunks_decoded},
+                            {"peak_decoded_mib", double(chunks.peak_decoded_bytes) / double(1 << 20)},
                             {"shading", shading},
                             {"generated_s", generated_s},
                             {"open_first_s", open_first_s},
@@ -229,7 +270,7 @@ std::string run_large_case(const LargeCase& c, const LargeRunParams& run) {
                             {"first_image_s", first_image_s},
                             {"median_frame_ms", ms.empty() ? 0.0 : ms[ms.size() / 2]},
                             {"peak_rss_mib", double(usage.ru_maxrss) / 1024.0},
-                            {"volume_mib", double(volume->voxels.size()) / double(1 << 20)},
+                            {"volume_mib", double(volume->voxel_count() * int64_t(voxel_size(volume->type))) / double(1 << 20)},
                             {"texture_mib", double(last.texture_bytes) / double(1 << 20)},
                             {"paged", renderer.paged()},
                             {"pages_resident", last.pages_resident},
@@ -243,20 +284,75 @@ std::string run_large_case(const LargeCase& c, const LargeRunParams& run) {
 
 
 std::string large_table_header() {
-  return "| volume | shading | open s, first / second | first image s | median frame ms | peak RSS MiB | volume MiB | "
-         "texture MiB | pages resident | uploaded first / per frame | runs |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  return "| volume | shading | read as | file MiB | open s, first / second | first image s | median frame ms | peak RSS MiB | "
+         "volume MiB | texture MiB | pages resident | uploaded first / per frame | runs | chunks decoded | peak decoded "
+         "MiB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 }
 
 std::string large_table_row(const std::string& name, bool shading, const std::string& json, int exit_code) {
   const std::string head = "| " + name + " | " + (shading ? "yes" : "no") + " | ";
-  if (json.empty()) return head + "failed (exit " + std::to_string(exit_code) + ") | | | | | | | | |\n";
+  if (json.empty()) return head + "failed (exit " + std::to_string(exit_code) + ") | | | | | | | | | | | | |\n";
   const nlohmann::json j = nlohmann::json::parse(json);
-  return head + fixed(j["open_first_s"], 2) + " / " + fixed(j["open_second_s"], 2) + " | " + fixed(j["first_image_s"], 1) + " | " + fixed(j["median_frame_ms"], 0) + " | " +
+  const bool chunked = j["read_as"] == "chunks";
+  return head + j["read_as"].get<std::string>() + " | " + fixed(j["file_mib"], 0) + " | " + fixed(j["open_first_s"], 2) + " / " + fixed(j["open_second_s"], 2) + " | " + fixed(j["first_image_s"], 1) + " | " + fixed(j["median_frame_ms"], 0) + " | " +
          fixed(j["peak_rss_mib"], 0) + " | " + fixed(j["volume_mib"], 0) + " | " + fixed(j["texture_mib"], 0) + " | " +
          (j["paged"].get<bool>() ? std::to_string(j["pages_resident"].get<int64_t>()) : std::string("one texture")) +
          " | " + std::to_string(j["pages_uploaded_first"].get<int64_t>()) + " / " +
          std::to_string(j["pages_uploaded_per_frame"].get<int64_t>()) + " | " +
-         std::to_string(j["page_runs"].get<int64_t>()) + " |\n";
+         std::to_string(j["page_runs"].get<int64_t>()) + " | " +
+         (chunked ? std::to_string(j["chunks_decoded"].get<int64_t>()) + " | " + fixed(j["peak_decoded_mib"], 0)
+                  : std::string("- | -")) +
+         " |\n";
+}
+
+std::string large_ranks_rows(const std::string& name, const std::string& path, const std::string& self) {
+  const std::string head = "| " + name + " | ";
+  const std::string mpi = (std::filesystem::path(self).parent_path() / "lamina-mpi").string();
+  if (!std::filesystem::exists(mpi)) return head + "lamina-mpi is not built | | | | |\n";
+  const TemporaryPath image(path + ".ranks.png");
+  const std::string command = "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -q --oversubscribe "
+                              "--bind-to none -np 4 " + shell_quote(mpi) + " render " + shell_quote(path) +
+                              " --width 512 --height 512 --azimuth 30 --elevation 20 --json --out " +
+                              shell_quote(image.path) + " 2>&1";
+  FILE* child = popen(command.c_str(), "r");
+  if (!child) return head + "mpirun cannot be started | | | | |\n";
+  std::string out;
+  char buffer[4096];
+  while (size_t n = fread(buffer, 1, sizeof(buffer), child)) out.append(buffer, n);
+  const int status = pclose(child);
+  const auto line = out.rfind("{\"");
+  if (status != 0 || line == std::string::npos)
+    return head + "lamina-mpi failed (exit " + std::to_string(WEXITSTATUS(status)) + ") | | | | |\n";
+  const nlohmann::json report = nlohmann::json::parse(out.substr(line), nullptr, false);
+  if (report.is_discarded() || !report.contains("per_rank")) return head + "no report from lamina-mpi | | | | |\n";
+  std::string rows;
+  const double count = report.value("chunks", 0.0);
+  for (const nlohmann::json& r : report["per_rank"]) {
+    const double box = r.value("box_chunks", 0.0);
+    rows += head + std::to_string(r.value("rank", 0)) + " | " + fixed(r.value("bytes_read", 0.0) / double(1 << 20), 1) +
+            " | " + fixed(r.value("chunks_read", 0.0), 0) + " | " + fixed(box, 0) + " | " +
+            (count > 0 ? fixed(100.0 * box / count, 1) + "%" : std::string("-")) + " |\n";
+  }
+  return rows;
+}
+
+void write_large_markdown(const std::string& path, const std::vector<std::string>& args, const std::string& table,
+                          const std::string& ranks_rows) {
+  std::string command = "lamina bench";
+  for (const std::string& a : args) command += " " + a;
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (!out) throw_usage("--markdown", "cannot write " + quote(path));
+  std::string text = "<!-- Generated by `" + command + "`; rerun it to update, do not edit. -->\n\n"
+                     "# lamina bench --large\n\n`" + command + "` on " + std::to_string(worker_count()) +
+                     " cores. Times are wall clock on the machine as it was (a loaded machine makes them several-fold "
+                     "slower); peak RSS is the whole process (getrusage).\n\n" + table;
+  if (!ranks_rows.empty())
+    text += "\n## The OME-Zarr on 4 ranks (lamina-mpi)\n\nEach rank's bytes read (its share of the brick-range pass "
+            "and its box with ghosts), chunks decoded, and the chunks its box with ghosts touches, of the file's.\n\n"
+            "| volume | rank | MiB read | chunks decoded | box chunks | of the chunks |\n|---|---|---|---|---|---|\n" +
+            ranks_rows;
+  const bool ok = std::fwrite(text.data(), 1, text.size(), out) == text.size();
+  if (std::fclose(out) != 0 || !ok) throw_usage("--markdown", "cannot write " + quote(path));
 }
 
 }  // namespace lamina::bench

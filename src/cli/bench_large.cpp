@@ -17,18 +17,23 @@
 namespace lamina::cli {
 
 int bench_large_command(const std::vector<std::string>& args) {
-  std::string cases = "2304x2304x64-u8,1024^3-u8,768^3-f32,1024^3-u8-gzip", run, file;
+  std::string cases = "2304x2304x64-u8,1024^3-u8,768^3-f32,1024^3-u8-gzip,1024^3-u8-zarr,1024^3-u8-zarr-paged", run,
+              file, markdown;
   int frames = 3, gpu_memory_mb = 0, memory_mb = 0;
   bool shading = false, large = true;
   FlagParser p("lamina bench --large");
   p.flag("large", &large, "the large-volume benchmark");
   p.option("cases", &cases,
-           "comma-separated: 2304x2304x64-u8, 1024^3-u8, 768^3-f32, 1024^3-u8-gzip, 2048^3-u8 (default: all but "
-           "2048^3-u8, an 8 GiB temporary file rendered with --memory 4096 --gpu-memory 2048)");
+           "comma-separated: 2304x2304x64-u8, 1024^3-u8, 768^3-f32, 1024^3-u8-gzip, 1024^3-u8-zarr, "
+           "1024^3-u8-zarr-paged (--memory 1024 --gpu-memory 384), 2048^3-u8 (default: all but 2048^3-u8, an 8 GiB "
+           "temporary file rendered with --memory 4096 --gpu-memory 2048)");
   p.option("frames", &frames, "timed frames after the first (default 3)");
   p.option("gpu-memory", &gpu_memory_mb, "texture budget in MB for every case (default: each case's)");
   p.option("memory", &memory_mb, "host memory budget in MB for every case (default: each case's)");
   p.option("file", &file, "with --run: the case's file, already written (default: written and removed by the run)");
+  p.option("markdown", &markdown,
+           "also write the tables to this markdown file (docs/bench/large-volumes.md is this file), with the "
+           "zarr cases on 4 ranks of lamina-mpi when it and mpirun are found");
   p.option("run", &run, "run one case in this process (what the sweep starts)");
   p.flag("shading", &shading, "with --run: shaded");
   if (!p.parse(args)) return 0;
@@ -41,7 +46,8 @@ int bench_large_command(const std::vector<std::string>& args) {
     return 0;
   }
 
-  std::cout << bench::large_table_header();
+  std::string table = bench::large_table_header(), ranks_table;
+  std::cout << table;
   // This executable, by its path: a shell started by popen would read its own /proc/self/exe.
   char self[4096] = {0};
   const ssize_t self_length = readlink("/proc/self/exe", self, sizeof(self) - 1);
@@ -71,9 +77,13 @@ int bench_large_command(const std::vector<std::string>& args) {
       const int status = pclose(child);
       const auto line = out.rfind('{');
       const bool ok = status == 0 && line != std::string::npos;
-      std::cout << bench::large_table_row(name, shaded, ok ? out.substr(line) : "", WEXITSTATUS(status)) << std::flush;
+      const std::string row = bench::large_table_row(name, shaded, ok ? out.substr(line) : "", WEXITSTATUS(status));
+      std::cout << row << std::flush;
+      table += row;
     }
+    if (!markdown.empty() && bench::find_large_case(name).zarr) ranks_table += bench::large_ranks_rows(name, written->path, self);
   }
+  if (!markdown.empty()) bench::write_large_markdown(markdown, args, table, ranks_table);
   return 0;
 }
 

@@ -11,10 +11,12 @@
 #include "lamina/cli/scene_args.h"
 #include "lamina/common/error.h"
 #include "lamina/geometry/slicing.h"
+#include "lamina/paging/budget.h"
 #include "lamina/reference/reference.h"
 #include "lamina/render/renderer.h"
 #include "lamina/render/render_session.h"
 #include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/chunked_volume.h"
 
 namespace lamina::cli {
 
@@ -36,6 +38,12 @@ std::string default_output(const std::string& volume_path) {
   for (const char* ext : {".gz", ".nii", ".nrrd", ".nhdr", ".vti", ".raw"})
     if (stem.size() > std::strlen(ext) && stem.ends_with(ext)) stem.resize(stem.size() - std::strlen(ext));
   return "lamina-" + stem + ".png";
+}
+
+// The world size of a pixel at the point the camera looks at.
+double pixel_footprint(const Camera& camera) {
+  const double distance = camera.perspective ? glm::length(camera.center - camera.eye) : 1.0;
+  return 2.0 * camera.half_height * distance / double(std::max(camera.height, 1));
 }
 
 }  // namespace
@@ -93,7 +101,25 @@ int render_command(const std::vector<std::string>& args) {
   read.progress = progress.function();
   // Shared with the renderer, which keeps the voxels to fill its pages from.
   read.memory_mb = o.memory_mb;
-  const auto shared = std::make_shared<const Volume>(load_volume_argument(o.volume_path, raw_params(p, raw), read));
+  // A chunked file the frame pages (beyond the texture budget or --memory)
+  // stays in its chunks: the page fills read the chunks they overlap.
+  if (mode == RenderMode::slice3d) {
+    read.chunked_reading = ReadParams::ChunkedReading::when_large;
+    read.chunked_page_bytes = uint64_t(texture_budget_bytes(
+        {.requested_mb = o.gpu_memory_mb, .physical_bytes = physical_memory_bytes(), .host_memory_mb = o.memory_mb}));
+  }
+  const std::optional<RawParams> raw_given = raw_params(p, raw);
+  // A far view, whose pixel covers more than a voxel, reads the coarsest
+  // level of the file's pyramid whose voxel is still no larger than a pixel.
+  int pyramid_level = 0;
+  if (!o.volume_path.empty() && !raw_given && !p.given("level") && is_chunked_path(o.volume_path) &&
+      pyramid_levels(o.volume_path) > 1) {
+    const Volume geometry = volume_geometry(open_chunked_volume(o.volume_path, read)->geometry());
+    pyramid_level = pyramid_level_for_spacing(o.volume_path, read,
+                                              pixel_footprint(make_volume_camera(geometry, scene.view.camera)));
+    read.level = pyramid_level;
+  }
+  const auto shared = std::make_shared<const Volume>(load_volume_argument(o.volume_path, raw_given, read));
   const Volume& volume = *shared;
   const TransferFunction tf = resolve_transfer_function_flags(scene.tf, volume);
 
@@ -159,6 +185,13 @@ int render_command(const std::vector<std::string>& args) {
   report["out"] = out;
   if (!scene.out_float.empty()) report["out_float"] = scene.out_float;
   report["covered_fraction"] = covered;
+  if (is_chunked_path(o.volume_path)) report["level"] = read.level;
+  if (volume.chunks) {
+    const ChunkStats chunks = volume.chunks->stats();
+    report["chunks"] = {{"count", volume.chunks->chunk_count()},       {"decoded", chunks.chunks_decoded},
+                        {"cache_hits", chunks.cache_hits},             {"bytes_read", chunks.bytes_read},
+                        {"peak_decoded_bytes", chunks.peak_decoded_bytes}, {"cache_bytes", volume.chunks->cache_capacity()}};
+  }
   if (scene.json)
     std::cout << report.dump() << "\n";
   else

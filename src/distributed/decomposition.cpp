@@ -29,12 +29,14 @@ struct Split {
 
 // The best plane along `axis` to give `lower_ranks` ranks the lower side and
 // `upper_ranks` the upper: the one minimising the larger per-rank weight.
-Split best_split(const std::vector<double>& weights, const BrickBox& box, int axis, int lower_ranks, int upper_ranks) {
+Split best_split(const std::vector<double>& weights, const BrickBox& box, int axis, int lower_ranks, int upper_ranks,
+                 int align) {
   Split best;
   const double total = std::accumulate(weights.begin(), weights.end(), 0.0);
   double below = 0;
   for (size_t s = 1; s < weights.size(); ++s) {
     below += weights[s - 1];
+    if ((box.lo[axis] + int(s)) % align != 0) continue;
     const double cost = std::max(below / lower_ranks, (total - below) / upper_ranks);
     if (cost < best.cost) best = {axis, box.lo[axis] + int(s), cost};
   }
@@ -44,6 +46,7 @@ Split best_split(const std::vector<double>& weights, const BrickBox& box, int ax
 struct Builder {
   const BrickGrid& grid;
   std::vector<double> brick_weight;
+  glm::ivec3 align{1};
   Decomposition out;
 
   double weight_of(const BrickBox& box) const {
@@ -68,7 +71,8 @@ struct Builder {
     const int upper_ranks = ranks - lower_ranks;
     Split chosen;
     for (int axis = 0; axis < 3; ++axis) {
-      const Split s = best_split(slice_weights(grid, brick_weight, box, axis), box, axis, lower_ranks, upper_ranks);
+      const Split s = best_split(slice_weights(grid, brick_weight, box, axis), box, axis, lower_ranks, upper_ranks,
+                                 std::max(align[axis], 1));
       const auto side = [&](int a) { return a < 0 ? -1 : box.hi[a] - box.lo[a]; };
       // Relative tolerance so that float noise in the sums does not pick a thin axis.
       if (s.axis >= 0 && (s.cost < chosen.cost * (1 - 1e-12) ||
@@ -101,7 +105,7 @@ struct Builder {
 
 Decomposition decompose_bricks(const BrickGrid& grid, const std::vector<uint8_t>& occupied,
                                const DecompositionParams& params) {
-  Builder builder{grid, std::vector<double>(size_t(grid.count()), params.empty_brick_weight), {}};
+  Builder builder{grid, std::vector<double>(size_t(grid.count()), params.empty_brick_weight), params.align, {}};
   for (size_t b = 0; b < builder.brick_weight.size() && b < occupied.size(); ++b)
     if (occupied[b]) builder.brick_weight[b] = 1.0;
   const int ranks = std::max(params.ranks, 1);
@@ -109,6 +113,13 @@ Decomposition decompose_bricks(const BrickGrid& grid, const std::vector<uint8_t>
   builder.out.rank_weights.assign(size_t(ranks), 0.0);
   builder.build(BrickBox{glm::ivec3(0), grid.bricks}, 0, ranks);
   return builder.out;
+}
+
+DecompositionParams chunked_decomposition(int ranks, const glm::ivec3& chunk_dims, int brick_size) {
+  DecompositionParams params{.ranks = ranks, .empty_brick_weight = 1.0};
+  for (int a = 0; a < 3; ++a)
+    if (brick_size > 0 && chunk_dims[a] % brick_size == 0) params.align[a] = std::max(chunk_dims[a] / brick_size, 1);
+  return params;
 }
 
 std::vector<int> ranks_front_to_back(const Decomposition& decomposition, const BrickGrid& grid, bool perspective,

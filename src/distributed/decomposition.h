@@ -26,7 +26,18 @@ struct DecompositionParams {
   // empty_brick_weight of a non-empty one, which also lets a wholly empty
   // region split by volume.
   double empty_brick_weight = 1e-3;
+  // Split planes only at multiples of `align` bricks along each axis (the
+  // box's faces stay where they are): a chunked file's chunk boundaries, so
+  // that a rank decodes only the chunks its box and its ghosts touch.
+  glm::ivec3 align{1};
 };
+
+// DecompositionParams for a file stored in chunks of `chunk_dims` samples
+// over a grid of `brick_size` bricks: splits on chunk boundaries where the
+// chunk is a whole number of bricks, and every brick weighing the same
+// (reading a chunk costs its decode whatever the transfer function leaves
+// of it), so that each rank decodes an equal share of the chunks.
+DecompositionParams chunked_decomposition(int ranks, const glm::ivec3& chunk_dims, int brick_size);
 
 // A node of the k-d tree: a leaf holds one rank's box; an inner node splits
 // its box at brick line `split` along `axis` into `lower` (below) and `upper`.
@@ -50,7 +61,7 @@ struct Decomposition {
 // split divides the ranks in two halves (the lower half gets the smaller
 // when odd) and puts the plane where the weight per rank on both sides is
 // closest to equal; the axis is the one whose best plane balances best
-// (ties: the longest box side). With more ranks than bricks along every
+// (ties: the longest box side, in bricks). With more ranks than bricks along every
 // axis, the ranks left over get empty boxes.
 Decomposition decompose_bricks(const BrickGrid& grid, const std::vector<uint8_t>& occupied,
                                const DecompositionParams& params);

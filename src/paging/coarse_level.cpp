@@ -9,6 +9,7 @@
 
 #include "lamina/common/error.h"
 #include "lamina/common/parallel.h"
+#include "lamina/volume/chunked_volume.h"
 
 namespace lamina {
 
@@ -96,12 +97,14 @@ glm::ivec3 coarse_level_dims(const glm::ivec3& dims, int factor) {
 Volume make_coarse_level(const Volume& volume, const CoarseLevelParams& params) {
   if (params.factor < 2) throw_usage("factor", "a coarse level needs a factor of at least 2");
   const size_t vb = voxel_size(volume.type);
-  if (volume.voxels.size() != size_t(volume.voxel_count()) * vb)
+  const bool chunked = volume.chunks && volume.voxels.empty();
+  if (!chunked && volume.voxels.size() != size_t(volume.voxel_count()) * vb)
     throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
   const glm::ivec3 d = volume.dims, c = coarse_level_dims(d, params.factor);
   Volume coarse = coarse_geometry(volume, c);
   coarse.notes.push_back("coarse level: 1/" + std::to_string(params.factor) + " of " + std::to_string(d.x) + "x" +
                          std::to_string(d.y) + "x" + std::to_string(d.z));
+  coarse.chunks.reset();
   coarse.voxels.resize(size_t(coarse.voxel_count()) * vb);
   const std::vector<std::vector<Tap>> tx = axis_taps(d.x, c.x), ty = axis_taps(d.y, c.y), tz = axis_taps(d.z, c.z);
   const uint8_t* fine = volume.voxels.data();
@@ -111,13 +114,22 @@ Volume make_coarse_level(const Volume& volume, const CoarseLevelParams& params) 
   with_stored_type(volume.type, [&](auto type) {
     using T = decltype(type);
     // A coarse z-layer at a time: its fine layers (about `factor` of them)
-    // are read row by row, each row reduced along x at once.
+    // are read row by row, each row reduced along x at once. A volume left
+    // in its chunks gives those layers as a slab read from the chunks.
     parallel_for(0, c.z, [&](int64_t kc) {
       std::vector<double> layer(size_t(c.x) * size_t(c.y), 0.0), row(size_t(d.x));
-      for (const Tap& z : tz[size_t(kc)])
+      const std::vector<Tap>& layers = tz[size_t(kc)];
+      Volume slab;
+      const uint8_t* samples = fine;
+      const int z0 = chunked ? layers.front().fine : 0;
+      if (chunked) {
+        slab = volume.chunks->read_region({0, 0, z0}, {d.x, d.y, layers.back().fine - z0 + 1});
+        samples = slab.voxels.data();
+      }
+      for (const Tap& z : layers)
         for (int jc = 0; jc < c.y; ++jc)
           for (const Tap& y : ty[size_t(jc)]) {
-            load_row<T>(fine, volume.index(0, y.fine, z.fine), d.x, row.data());
+            load_row<T>(samples, volume.index(0, y.fine, z.fine - z0), d.x, row.data());
             double* acc = layer.data() + size_t(jc) * size_t(c.x);
             for (int ic = 0; ic < c.x; ++ic) {
               double sum = 0;
@@ -130,6 +142,28 @@ Volume make_coarse_level(const Volume& volume, const CoarseLevelParams& params) 
       progress.add(1);
     });
   });
+  return coarse;
+}
+
+Volume coarse_level_from_file(const Volume& volume, const std::string& path, const ReadParams& read,
+                              const CoarseLevelParams& params, int* level) {
+  const int chosen = is_chunked_path(path) && read.level == 0
+                         ? pyramid_level_within(path, read, coarse_level_dims(volume.dims, params.factor))
+                         : 0;
+  if (level) *level = chosen;
+  if (chosen == 0) return make_coarse_level(volume, params);
+  ReadParams at = read;
+  at.level = chosen;
+  const auto chunked = open_chunked_volume(path, at);
+  Volume file_level = read_chunked_whole(*chunked, at);
+  // The fine volume's box, geometry and stored range, as make_coarse_level gives them.
+  Volume coarse = coarse_geometry(volume, file_level.dims);
+  coarse.chunks.reset();
+  coarse.voxels = std::move(file_level.voxels);
+  coarse.notes.push_back("coarse level: level " + std::to_string(chosen) + " of the file's pyramid, " +
+                         std::to_string(coarse.dims.x) + "x" + std::to_string(coarse.dims.y) + "x" +
+                         std::to_string(coarse.dims.z) + " (" + std::to_string(chunked->stats().chunks_decoded) +
+                         " chunks read)");
   return coarse;
 }
 

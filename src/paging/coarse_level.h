@@ -19,6 +19,9 @@
 #pragma once
 
 #include "lamina/common/progress.h"
+#include <string>
+
+#include "lamina/volume/readers.h"
 #include "lamina/volume/volume.h"
 
 namespace lamina {
@@ -44,6 +47,16 @@ glm::ivec3 coarse_level_dims(const glm::ivec3& dims, int factor);
 // The coarse level of `volume`, in one streaming pass over volume.voxels, a
 // few z-layers at a time (nothing is copied but one row at a time). Throws a
 // bad-input error when the voxel buffer does not match the dims.
+// A volume left in its chunks (Volume::chunks) is read a slab of fine
+// z-layers at a time, through the chunk cache.
 Volume make_coarse_level(const Volume& volume, const CoarseLevelParams& params);
+
+// The coarse level of `volume`, read from `path` with `read`: the file's own
+// lower level where its pyramid has one within coarse_level_dims(volume.dims,
+// params.factor) (OME-Zarr; read whole, and given the fine volume's box and
+// stored range, as make_coarse_level's), else make_coarse_level. `level`
+// hears the pyramid level read (0: built from the full resolution).
+Volume coarse_level_from_file(const Volume& volume, const std::string& path, const ReadParams& read,
+                              const CoarseLevelParams& params, int* level = nullptr);
 
 }  // namespace lamina

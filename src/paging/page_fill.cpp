@@ -53,6 +53,7 @@ size_t texel_bytes(VoxelType type) {
 
 void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::ivec3& size, uint8_t* out,
                        const glm::ivec3& axes) {
+  if (volume.chunks && volume.voxels.empty()) return fill_block_texels(*volume.chunks, lo, size, out, axes);
   check_voxels(volume);
   const glm::ivec3 d = volume.dims;
   const size_t tb = texel_bytes(volume.type), vb = voxel_size(volume.type);
@@ -93,6 +94,7 @@ void fill_block_texels(const Volume& volume, const glm::ivec3& lo, const glm::iv
 }
 
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, const Volume& volume, const ProgressFn& progress) {
+  if (volume.chunks && volume.voxels.empty()) return volume_brick_ranges(grid, *volume.chunks, progress);
   if (volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type) || grid.dims != volume.dims)
     return std::vector<BrickRange>(size_t(grid.count()));
   std::vector<BrickRange> ranges = empty_brick_ranges(grid);
@@ -166,17 +168,18 @@ void fill_block_texels(ChunkedVolume& volume, const glm::ivec3& lo, const glm::i
 }
 
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, ChunkedVolume& volume, const ProgressFn& progress) {
-  const Volume& g = volume.geometry();
-  if (grid.dims != g.dims) return std::vector<BrickRange>(size_t(grid.count()));
+  if (grid.dims != volume.geometry().dims) return std::vector<BrickRange>(size_t(grid.count()));
   std::vector<BrickRange> ranges = empty_brick_ranges(grid);
-  const int thickness = volume.chunk_dims().z;
-  ProgressCounter counter(progress, "brick ranges", g.dims.z);
+  ProgressCounter counter(progress, "brick ranges", volume.chunk_counts().z);
   counter.start();
-  for (int z = 0; z < g.dims.z; z += thickness) {
-    const int n = std::min(thickness, g.dims.z - z);
-    add_to_brick_ranges(grid, volume.read_region({0, 0, z}, {g.dims.x, g.dims.y, n}), {0, 0, z}, ranges);
-    counter.add(n);
-  }
+  int layer = 0;
+  for_each_chunk_block(volume, chunk_block_bytes(volume.cache_capacity()), [&](const Volume& block, const glm::ivec3& first) {
+    add_to_brick_ranges(grid, block, first, ranges);
+    const int z = first.z / volume.chunk_dims().z;
+    if (z > layer) counter.add(z - layer);
+    layer = z;
+  });
+  counter.add(volume.chunk_counts().z - layer);
   return ranges;
 }
 

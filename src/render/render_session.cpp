@@ -83,6 +83,7 @@ void check_frame_params(const FrameParams& p) {
 
 Frame render_reference_frame(const Volume& volume, const TransferFunction& tf, const FrameParams& params) {
   check_frame_params(params);
+  require_voxels_in_memory(volume, "mode reference");
   const Camera camera = make_volume_camera(volume, params.camera);
   ReferenceParams ref;
   ref.shading = params.render.shading;
@@ -101,6 +102,7 @@ Frame render_shear_warp_frame(const std::shared_ptr<const Volume>& volume, const
                               const FrameParams& params) {
   if (!volume) throw_usage("volume", "no volume given");
   check_frame_params(params);
+  require_voxels_in_memory(*volume, "mode shear-warp");
   check_host_memory(host_memory_needs(RenderMode::shear_warp, *volume, params.render, false, 0));
   const Camera camera = make_volume_camera(*volume, params.camera);
   ShearWarp renderer;

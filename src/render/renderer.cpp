@@ -68,6 +68,7 @@ int64_t frame_texture_budget(const RenderParams& params) {
 }
 
 void check_mode_holds(RenderMode mode, const Volume& volume, const Capabilities& caps, int64_t texture_budget) {
+  if (mode != RenderMode::slice3d) require_voxels_in_memory(volume, "mode " + std::string(to_string(mode)));
   if (mode != RenderMode::slice2d && mode != RenderMode::splat) return;
   const glm::ivec3 d = volume.dims;
   const std::string size = std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z) + " " +

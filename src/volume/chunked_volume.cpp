@@ -56,7 +56,9 @@ int64_t ChunkedVolume::chunk_count() const {
   return int64_t(n.x) * n.y * n.z;
 }
 
-ChunkStats ChunkedVolume::stats() const { return {decoded_.load(), missing_.load(), bytes_.load(), hits_.load()}; }
+ChunkStats ChunkedVolume::stats() const {
+  return {decoded_.load(), missing_.load(), bytes_.load(), hits_.load(), live_->peak.load()};
+}
 
 std::shared_ptr<const std::vector<uint8_t>> ChunkedVolume::chunk(const glm::ivec3& index) {
   const glm::ivec3 n = chunk_counts();
@@ -67,7 +69,17 @@ std::shared_ptr<const std::vector<uint8_t>> ChunkedVolume::chunk(const glm::ivec
   }
   int64_t bytes = 0;
   bool missing = false;
-  auto decoded = std::make_shared<const std::vector<uint8_t>>(source_->decode_chunk(index, bytes, missing));
+  // The chunk's bytes count as alive from here until its last holder (the
+  // cache, a read in flight) lets it go.
+  auto* samples = new std::vector<uint8_t>(source_->decode_chunk(index, bytes, missing));
+  const int64_t size_bytes = int64_t(samples->size());
+  const int64_t now = live_->now += size_bytes;
+  for (int64_t peak = live_->peak.load(); now > peak && !live_->peak.compare_exchange_weak(peak, now);) {
+  }
+  const std::shared_ptr<const std::vector<uint8_t>> decoded(samples, [live = live_, size_bytes](const std::vector<uint8_t>* p) {
+    live->now -= size_bytes;
+    delete p;
+  });
   const glm::ivec3 lo = index * chunk_dims_, size = glm::min(lo + chunk_dims_, geometry_.dims) - lo;
   if (decoded->size() != size_t(size.x) * size_t(size.y) * size_t(size.z) * voxel_size(geometry_.type))
     throw_bad_input(geometry_.source, "chunk decoder gave the wrong number of bytes");
@@ -133,6 +145,79 @@ std::unique_ptr<ChunkedVolume> open_chunked_volume(const std::string& path, cons
   std::error_code ec;
   if (name.ends_with(".zarr") || name.ends_with(".zarr/") || fs::is_directory(path, ec)) return open_zarr(path, params);
   return open_hdf5(path, params);
+}
+
+int pyramid_level_within(const std::string& path, const ReadParams& params, const glm::ivec3& dims) {
+  const int levels = pyramid_levels(path);
+  for (int level = 1; level < levels; ++level) {
+    ReadParams at = params;
+    at.level = level;
+    if (glm::all(glm::lessThanEqual(open_chunked_volume(path, at)->geometry().dims, dims))) return level;
+  }
+  return 0;
+}
+
+int pyramid_level_for_spacing(const std::string& path, const ReadParams& params, double spacing) {
+  int chosen = 0;
+  for (int level = 1, levels = pyramid_levels(path); level < levels; ++level) {
+    ReadParams at = params;
+    at.level = level;
+    const glm::dvec3 s = open_chunked_volume(path, at)->geometry().spacing;
+    if (std::min({s.x, s.y, s.z}) > spacing) break;
+    chosen = level;
+  }
+  return chosen;
+}
+
+bool reads_in_place(uint64_t bytes, const ReadParams& params) {
+  switch (params.chunked_reading) {
+    case ReadParams::ChunkedReading::whole: return false;
+    case ReadParams::ChunkedReading::in_place: return true;
+    case ReadParams::ChunkedReading::when_large:
+      return bytes > detail::in_core_cap(params) || (params.chunked_page_bytes > 0 && bytes > params.chunked_page_bytes);
+  }
+  return false;
+}
+
+uint64_t chunk_block_bytes(uint64_t cache_bytes) { return std::max<uint64_t>(cache_bytes / 2, 1); }
+
+void for_each_chunk_block(ChunkedVolume& chunked, uint64_t max_bytes,
+                          const std::function<void(const Volume& block, const glm::ivec3& first)>& visit,
+                          const ProgressFn& progress) {
+  const Volume& g = chunked.geometry();
+  const glm::ivec3 c = chunked.chunk_dims(), n = chunked.chunk_counts();
+  // Step 1: the block's size in chunks: a whole z-layer of them, halved along
+  // y, then along x, until its samples take at most max_bytes.
+  const uint64_t chunk_bytes = uint64_t(c.x) * uint64_t(c.y) * uint64_t(c.z) * voxel_size(g.type);
+  glm::ivec3 block(n.x, n.y, 1);
+  while (block.y > 1 && uint64_t(block.x) * uint64_t(block.y) * chunk_bytes > max_bytes) block.y = (block.y + 1) / 2;
+  while (block.x > 1 && uint64_t(block.x) * uint64_t(block.y) * chunk_bytes > max_bytes) block.x = (block.x + 1) / 2;
+  // Step 2: the blocks in z, y, x order, clipped to the volume.
+  ProgressCounter counter(progress, "reading", int64_t(n.z));
+  counter.start();
+  for (int k = 0; k < n.z; ++k) {
+    for (int j = 0; j < n.y; j += block.y)
+      for (int i = 0; i < n.x; i += block.x) {
+        const glm::ivec3 first = glm::ivec3(i, j, k) * c;
+        const glm::ivec3 end = glm::min(glm::ivec3(i + block.x, j + block.y, k + 1) * c, g.dims);
+        visit(chunked.read_region(first, end - first), first);
+      }
+    counter.add(1);
+  }
+}
+
+Volume read_chunked_in_place(std::shared_ptr<ChunkedVolume> chunked, const ReadParams& params) {
+  Volume volume = volume_geometry(chunked->geometry());
+  ValueRange range{INFINITY, -INFINITY};
+  for_each_chunk_block(*chunked, chunk_block_bytes(chunked->cache_capacity()), [&](const Volume& block, const glm::ivec3&) {
+    range = {std::min(range.min, block.stored_range.min), std::max(range.max, block.stored_range.max)};
+  }, params.progress);
+  volume.stored_range = range;
+  volume.chunks = std::move(chunked);
+  volume.notes.push_back("read from its chunks as the renderer samples it (" +
+                         std::to_string(volume.chunks->chunk_count()) + " chunks, a cache of " +
+                         std::to_string(volume.chunks->cache_capacity() >> 20) + " MiB)");
+  return volume;
 }
 
 Volume read_chunked_whole(ChunkedVolume& chunked, const ReadParams& params) {

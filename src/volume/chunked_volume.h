@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <glm/vec3.hpp>
 #include <list>
 #include <memory>
@@ -33,6 +34,10 @@ struct ChunkStats {
   int64_t chunks_missing = 0;  // of those, absent from the file: the fill value
   int64_t bytes_read = 0;      // compressed bytes read from the file
   int64_t cache_hits = 0;      // chunks found decoded in the cache
+  // The most bytes of decoded chunks alive at once: those the cache holds
+  // and those the reads in flight hold (what bounds a paged render's memory
+  // besides the regions the readers asked for).
+  int64_t peak_decoded_bytes = 0;
 };
 
 // One format's chunks: the readers (zarr.cpp, hdf5.cpp) implement it.
@@ -55,6 +60,7 @@ class ChunkCache {
   std::shared_ptr<const std::vector<uint8_t>> find(int64_t key);
   void insert(int64_t key, std::shared_ptr<const std::vector<uint8_t>> chunk);
   uint64_t held_bytes() const;
+  uint64_t capacity() const { return capacity_; }
 
  private:
   using Entry = std::pair<int64_t, std::shared_ptr<const std::vector<uint8_t>>>;
@@ -81,6 +87,7 @@ class ChunkedVolume {
   // Chunks along x, y, z.
   glm::ivec3 chunk_counts() const;
   int64_t chunk_count() const;
+  uint64_t cache_capacity() const { return cache_.capacity(); }
 
   // Samples [first, first + dims) as a volume of their own (the whole's type,
   // rescale and axes, its box where they sit; stored_range computed),
@@ -95,7 +102,13 @@ class ChunkedVolume {
 
   Volume geometry_;
   glm::ivec3 chunk_dims_{1};
+  // Bytes of decoded chunks alive now and at most: shared with each chunk's
+  // deleter, which may run after this volume is gone.
+  struct LiveBytes {
+    std::atomic<int64_t> now{0}, peak{0};
+  };
   std::unique_ptr<ChunkSource> source_;
+  std::shared_ptr<LiveBytes> live_ = std::make_shared<LiveBytes>();
   ChunkCache cache_;
   std::atomic<int64_t> decoded_{0}, missing_{0}, bytes_{0}, hits_{0};
 };
@@ -111,9 +124,40 @@ std::unique_ptr<ChunkedVolume> open_chunked_volume(const std::string& path, cons
 std::unique_ptr<ChunkedVolume> open_zarr(const std::string& path, const ReadParams& params = {});
 std::unique_ptr<ChunkedVolume> open_hdf5(const std::string& path, const ReadParams& params = {});
 
-// The whole volume read from its chunks, slab by slab of chunk thickness:
-// into memory (check_in_core), or through the voxel cache when it is large
-// (volume/voxel_cache.h), so that only a slab of chunks is held at a time.
+// The levels of the file's multiscale pyramid: an OME-Zarr group's datasets
+// (full resolution first); 1 for a bare Zarr array or HDF5.
+int pyramid_levels(const std::string& path);
+// The finest lower level of `path`'s pyramid (ReadParams::level 0 being the
+// volume read) whose samples are at most `dims` along every axis; 0 when
+// there is none (the file has no lower level, or none that small).
+int pyramid_level_within(const std::string& path, const ReadParams& params, const glm::ivec3& dims);
+// The coarsest level of `path`'s pyramid whose smallest spacing is at most
+// `spacing` (world units: a far view's pixel footprint), 0 when only the full resolution is.
+int pyramid_level_for_spacing(const std::string& path, const ReadParams& params, double spacing);
+
+// The whole volume read from its chunks into memory (check_in_core), slab by
+// slab of chunk thickness, so that only a slab of chunks is held at a time.
 Volume read_chunked_whole(ChunkedVolume& chunked, const ReadParams& params = {});
+
+// The volume left in its chunks (Volume::chunks set, no voxels): its
+// geometry, and its stored range found in one pass of for_each_chunk_block,
+// which holds no more than a block of chunks at a time whatever the volume's size.
+Volume read_chunked_in_place(std::shared_ptr<ChunkedVolume> chunked, const ReadParams& params = {});
+
+// Whether read_volume leaves a chunked volume of `bytes` decoded bytes in its
+// chunks under `params` (ReadParams::chunked_reading).
+bool reads_in_place(uint64_t bytes, const ReadParams& params);
+
+// The bytes of a block of chunks for a pass with a chunk cache of
+// `cache_bytes`: half of it (at least one chunk is read whatever this says).
+uint64_t chunk_block_bytes(uint64_t cache_bytes);
+
+// Visits the whole volume in blocks of whole chunks, each holding at most
+// `max_bytes` decoded samples (one chunk at least): a z-layer of chunks at a
+// time, cut along y and then x until a block fits. `visit` gets each block's
+// samples and its first sample in the whole; blocks do not overlap.
+void for_each_chunk_block(ChunkedVolume& chunked, uint64_t max_bytes,
+                          const std::function<void(const Volume& block, const glm::ivec3& first)>& visit,
+                          const ProgressFn& progress = {});
 
 }  // namespace lamina

@@ -19,7 +19,10 @@ Volume read_volume(const std::string& path, const std::optional<RawParams>& raw,
   if (!chunked && (params.level != 0 || params.channel >= 0 || params.time >= 0))
     throw_bad_input(path, "a level, channel or time point can be chosen in OME-Zarr and HDF5 files only");
   if (chunked) {
-    const auto volume = open_chunked_volume(path, params);
+    std::shared_ptr<ChunkedVolume> volume = open_chunked_volume(path, params);
+    const Volume& g = volume->geometry();
+    if (reads_in_place(uint64_t(g.voxel_count()) * voxel_size(g.type), params))
+      return read_chunked_in_place(std::move(volume), params);
     return read_chunked_whole(*volume, params);
   }
   if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return read_nrrd(path, params);

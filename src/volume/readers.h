@@ -57,6 +57,14 @@ struct ReadParams {
   int level = 0;
   int channel = -1;
   int time = -1;
+  // OME-Zarr and HDF5: read_volume reads the samples into memory (whole), or
+  // leaves them in their chunks (Volume::chunks) for a renderer that pages
+  // (in_place), or does so when they exceed what may be held in memory
+  // (in_core_cap) or chunked_page_bytes when that is not 0 (when_large: what
+  // `lamina render` and the viewer ask, with the texture budget there).
+  enum class ChunkedReading { whole, when_large, in_place };
+  ChunkedReading chunked_reading = ChunkedReading::whole;
+  uint64_t chunked_page_bytes = 0;
   // Hears "reading" (bytes of the file read) and "decompressing" (bytes inflated).
   ProgressFn progress;
 };

@@ -141,6 +141,7 @@ ValueRange data_range(const Volume& volume) {
 }
 
 std::vector<float> data_values(const Volume& volume) {
+  require_voxels_in_memory(volume, "a float copy of the samples");
   const size_t count = volume.voxels.size() / voxel_size(volume.type);
   std::vector<float> values(count);
   const bool identity = volume.rescale_slope == 1.0 && volume.rescale_intercept == 0.0;
@@ -213,6 +214,12 @@ std::string voxel_sha256(const Volume& volume) {
   return sha256_hex(std::string_view(reinterpret_cast<const char*>(volume.voxels.data()), volume.voxels.size()));
 }
 
+void require_voxels_in_memory(const Volume& volume, std::string_view what) {
+  if (volume.chunks && volume.voxels.empty())
+    throw_bad_input(volume.source, std::string(what) + " needs the samples in memory, and this volume is read from its "
+                                   "chunks (larger than the memory or texture budget; --mode slice3d pages it)");
+}
+
 Volume volume_geometry(const Volume& v) {
   Volume g;
   g.dims = v.dims;
@@ -227,6 +234,7 @@ Volume volume_geometry(const Volume& v) {
   g.notes = v.notes;
   g.arrays = v.arrays;
   g.array = v.array;
+  g.chunks = v.chunks;
   return g;
 }
 

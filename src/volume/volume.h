@@ -12,6 +12,7 @@
 #include <glm/ext/vector_int3_sized.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,6 +23,8 @@
 #include "lamina/volume/voxel_buffer.h"
 
 namespace lamina {
+
+class ChunkedVolume;
 
 enum class VoxelType { u8, i8, u16, i16, u32, i32, f32 };
 
@@ -59,6 +62,10 @@ struct Volume {
   std::vector<std::string> notes; // what the reader changed, e.g. "f64 converted to f32"
   std::vector<VolumeArray> arrays; // every array of a VTK file (empty for other formats)
   std::string array;              // the one the samples are, e.g. "velocity (magnitude)"
+  // Set: the samples stay in a chunked file (OME-Zarr, HDF5; volume/chunked_volume.h)
+  // and `voxels` is empty; whoever samples the volume reads the regions it
+  // needs through the chunk cache (slice3d's page fills and brick ranges).
+  std::shared_ptr<ChunkedVolume> chunks;
 
   int64_t voxel_count() const { return int64_t(dims.x) * dims.y * dims.z; }
   glm::dvec3 extent() const { return glm::dvec3(dims) * spacing; }
@@ -108,6 +115,11 @@ Camera camera_in_volume_frame(const Camera& world_camera, const Volume& volume);
 
 // sha256 of the voxel bytes as stored (hex), the proof used by the reader tests.
 std::string voxel_sha256(const Volume& volume);
+
+// Throws a bad-input error naming volume.source when its samples are left in
+// their chunks (Volume::chunks): `what` ("the histogram", "mode splat") needs
+// them in memory.
+void require_voxels_in_memory(const Volume& volume, std::string_view what);
 
 // Everything of a volume but its voxels (copying them first would double the peak memory).
 Volume volume_geometry(const Volume& volume);

@@ -433,6 +433,15 @@ int choose_index(int asked, int64_t size, const char* flag, const char* what, co
 
 }  // namespace
 
+int pyramid_levels(const std::string& path) {
+  std::string root = path;
+  while (root.size() > 1 && root.back() == '/') root.pop_back();
+  std::error_code ec;
+  const fs::path attrs = fs::path(root) / ".zattrs";
+  if (!fs::is_directory(root, ec) || fs::exists(fs::path(root) / ".zarray", ec) || !fs::exists(attrs, ec)) return 1;
+  return std::max(int(parse_ome_multiscale(read_file_bytes(attrs.string()), attrs.string()).levels.size()), 1);
+}
+
 std::unique_ptr<ChunkedVolume> open_zarr(const std::string& path, const ReadParams& params) {
   std::string root = path;
   while (root.size() > 1 && root.back() == '/') root.pop_back();

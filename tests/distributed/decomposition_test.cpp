@@ -63,6 +63,24 @@ TEST(Decomposition, BalancesNonEmptyBricksNotVolume) {
   }
 }
 
+// A chunked file (chunks of 32 x 16 x 24 samples over bricks of 8): every
+// split plane lies on a chunk boundary, and the ranks get equal shares of
+// the chunks whatever the content (a ball in one corner).
+TEST(Decomposition, AChunkedFileSplitsOnChunkBoundariesIntoEqualShares) {
+  const BrickGrid grid = make_brick_grid({256, 192, 240}, glm::dvec3(1.0), 8);  // 8 x 12 x 10 chunks
+  const std::vector<uint8_t> occupied = ball_occupancy(grid, {6, 5, 4}, 5);
+  const glm::ivec3 chunk(32, 16, 24);
+  const DecompositionParams params = chunked_decomposition(4, chunk, 8);
+  EXPECT_EQ(params.align, glm::ivec3(4, 2, 3));
+  EXPECT_EQ(chunked_decomposition(4, {20, 16, 24}, 8).align, glm::ivec3(1, 2, 3));  // 20 is no whole number of bricks
+  const Decomposition d = decompose_bricks(grid, occupied, params);
+  for (const KdNode& node : d.nodes)
+    if (node.rank < 0) {
+      EXPECT_EQ(node.split % params.align[node.axis], 0) << "axis " << node.axis << " plane " << node.split;
+    }
+  for (const BrickBox& b : d.rank_boxes) EXPECT_EQ(brick_count(b), grid.count() / 4);
+}
+
 TEST(Decomposition, MoreRanksThanBricksLeavesSomeEmpty) {
   const BrickGrid grid = make_brick_grid({16, 8, 8}, glm::dvec3(1.0), 8);  // 2 bricks
   const Decomposition d = decompose_bricks(grid, {1, 1}, {.ranks = 7});

@@ -265,9 +265,10 @@ TEST(MpiRender, RanksReadOnlyTheirPartOfAMappedFile) {
 
 // An OME-Zarr (zarr-python, blosc chunks of 8^3, the bricks' size) is read
 // by region on every rank: the range pass decodes each chunk once, on one
-// rank; a rank's box with its ghost voxels touches its own bricks' chunks and
-// one layer more (under half of them on 4 ranks); and the image is the
-// single process's.
+// rank; the ranks' boxes split the chunk grid on chunk boundaries into equal
+// shares, and a box with its ghost voxels touches its own chunks and one
+// layer more on each inner face (about a third of them on 4 ranks); and the
+// image is the single process's.
 TEST(MpiRender, RanksReadOnlyTheirChunksOfAnOmeZarr) {
   if (std::system("/usr/bin/python3 -c 'import zarr' 2>/dev/null") != 0)
     GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
@@ -292,10 +293,11 @@ TEST(MpiRender, RanksReadOnlyTheirChunksOfAnOmeZarr) {
   const int64_t chunks = 8 * 8 * 12;
   int64_t range_total = 0, range_chunks = 0;
   for (const nlohmann::json& r : ranks) {
-    // Its box with the ghost voxels: the decomposition weighs bricks by what
-    // they hold, so a box has 21% to 29% of the bricks here, and its ghost
-    // layer reaches into one more chunk layer on each inner face.
-    EXPECT_LE(int64_t(r.at("box_chunks")), chunks * 45 / 100) << r.dump();
+    // Its box with the ghost voxels: a quarter of the 8 x 8 x 12 chunks
+    // (4 x 8 x 6, z then x halved), and one more chunk layer on each inner
+    // face for the ghosts: 5 x 8 x 7 = 280 of 768, 36%.
+    EXPECT_EQ(int64_t(r.at("bricks")), chunks / 4) << r.dump();
+    EXPECT_LE(int64_t(r.at("box_chunks")), chunks * 37 / 100) << r.dump();
     EXPECT_LE(int64_t(r.at("box_chunks")), int64_t(r.at("bricks")) * 3 / 2) << r.dump();
     EXPECT_GT(int64_t(r.at("box_chunks")), 0) << r.dump();
     // What it decoded: its share of the range pass and what its box adds.

@@ -23,12 +23,7 @@ std::string write_array(const std::string& dir) {
       "try:\n import numpy as np, zarr\nexcept ImportError:\n sys.exit(77)\n"
       "v = (np.arange(30 * 36 * 40, dtype=np.uint64) * 2654435761 % 65521).astype('u2').reshape(30, 36, 40)\n"
       "zarr.save_array(sys.argv[1], v, chunks=(10, 8, 16))\n";
-  const std::string log = dir + "/writer.log";
-  const int status = std::system(("timeout 60 /usr/bin/python3 -c " + test::shell_quote(script) + " " +
-                                  test::shell_quote(path) + " > " + log + " 2>&1").c_str());
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 77) return "";
-  EXPECT_EQ(status, 0) << test::read_text(log);
-  return path;
+  return test::write_with_python(script, path, dir);
 }
 
 struct Scratch {

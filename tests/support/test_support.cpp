@@ -1,5 +1,7 @@
 #include "support/test_support.h"
 
+#include <gtest/gtest.h>
+
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -75,6 +77,15 @@ std::string shell_quote(const std::string& text) {
   std::string q = "'";
   for (char c : text) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
+}
+
+std::string write_with_python(const std::string& script, const std::string& path, const std::string& dir) {
+  const std::string log = dir + "/writer.log";
+  const int status = std::system(("timeout 60 /usr/bin/python3 -c " + shell_quote(script) + " " + shell_quote(path) +
+                                  " > " + shell_quote(log) + " 2>&1").c_str());
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 77) return "";
+  EXPECT_EQ(status, 0) << read_text(log);
+  return path;
 }
 
 int CommandOutcome::err_lines() const { return int(std::count(err.begin(), err.end(), '\n')); }

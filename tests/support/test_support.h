@@ -25,6 +25,12 @@ std::vector<double> read_doubles(const std::string& path);
 // `text` as one shell word.
 std::string shell_quote(const std::string& text);
 
+// Runs the Python `script` (/usr/bin/python3, 60 s at most) with `path` as
+// its argument, for a file a real tool writes (zarr-python, h5py): `path`,
+// or "" when the script exits 77 (its module is absent: the caller skips);
+// any other failure is a test failure showing its output (kept in `dir`).
+std::string write_with_python(const std::string& script, const std::string& path, const std::string& dir);
+
 // What a command line did: its exit code (-1 when it did not exit, e.g.
 // killed by a signal) and what it wrote to stdout and stderr.
 struct CommandOutcome {

@@ -27,6 +27,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "lamina/cli/args.h"
@@ -143,6 +144,11 @@ class VolumeSource {
     return chunked_ ? chunked_->stats().chunks_decoded + chunked_->stats().cache_hits : 0;
   }
   int64_t chunk_count() const { return chunked_ ? chunked_->chunk_count() : 0; }
+  // The chunk size of a chunked file.
+  std::optional<glm::ivec3> chunk_dims() const {
+    if (!chunked_) return std::nullopt;
+    return chunked_->chunk_dims();
+  }
   // The geometry of the whole: for a .pvti, `reader` reads it from the
   // sample at 0 (the type and axes come from the pieces), the others take
   // it from broadcast_geometry.
@@ -380,8 +386,10 @@ int render(const std::vector<std::string>& args, const Ranks& ranks) {
     if (t.categorical) throw_usage("--tf", "a categorical transfer function reads every label; lamina-mpi has none");
     return t;
   });
-  const Decomposition decomposition =
-      decompose_bricks(grid, occupied_bricks(ranges, geometry, tf), {.ranks = ranks.size});
+  const DecompositionParams split = source.chunk_dims()
+                                        ? chunked_decomposition(ranks.size, *source.chunk_dims(), grid.brick_size)
+                                        : DecompositionParams{.ranks = ranks.size};
+  const Decomposition decomposition = decompose_bricks(grid, occupied_bricks(ranges, geometry, tf), split);
   const BrickBox mine = decomposition.rank_boxes[size_t(ranks.rank)];
   const Camera camera = make_volume_camera(geometry, scene.view.camera);
   const Camera volume_camera = camera_in_volume_frame(camera, geometry);

@@ -50,7 +50,7 @@ void Slice3dRenderer::set_volume(const Volume& volume) {
 void Slice3dRenderer::share_volume(std::shared_ptr<const Volume> volume, std::vector<BrickRange> ranges) {
   if (!volume) throw_gl("slice3d", "share_volume() without a volume");
   const Volume& v = *volume;
-  if (v.voxels.size() != size_t(v.voxel_count()) * voxel_size(v.type))
+  if (!v.chunks && v.voxels.size() != size_t(v.voxel_count()) * voxel_size(v.type))
     throw_bad_input(v.source, "voxel buffer does not match its dimensions");
   context_.make_current();
   source_ = std::move(volume);

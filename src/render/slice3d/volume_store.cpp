@@ -67,7 +67,8 @@ glm::ivec3 Slice3dRenderer::texture_dims() const {
 }
 
 bool Slice3dRenderer::fits_one_texture(int64_t budget) const {
-  if (options_.paging == Paging::always) return false;
+  // A volume left in its chunks pages: its pages are filled from the chunks they overlap.
+  if (options_.paging == Paging::always || (source_->chunks && source_->voxels.empty())) return false;
   const int limit = context_.capabilities().max_3d_texture_size;
   const glm::ivec3 d = texture_dims();
   if (glm::any(glm::greaterThan(d, glm::ivec3(limit)))) return false;
