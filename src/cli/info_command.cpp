@@ -58,7 +58,10 @@ int info_command(const std::vector<std::string>& args) {
     std::printf("            (choose one with --series N or UID)\n");
     return 0;
   }
-  const Volume volume = load_volume_argument(path, raw_given, read_params(array, raw));
+  ReadParams read = read_params(array, raw);
+  // A chunked file too large for memory is read in blocks of chunks, never whole.
+  read.chunked_reading = ReadParams::ChunkedReading::when_large;
+  const Volume volume = load_volume_argument(path, raw_given, read);
   const ValueRange range = data_range(volume);
   const Histogram histogram = make_histogram(volume, {.bins = 64});
 

@@ -84,5 +84,39 @@ TEST(Convert, InfoReadsTheLevelChannelAndTimeAsked) {
   EXPECT_NE(out.find("0.0.0.0.0"), std::string::npos) << out;
 }
 
+// `lamina render` of an OME-Zarr beyond the texture budget (--gpu-memory 1,
+// the tooth's 1.5 MiB): the volume stays in its chunks and the pages are
+// filled from them (--json's "chunks": each of the 72 chunks decoded once);
+// shear-warp, which holds the volume, reads it whole. A far view reads the pyramid's lower level ("level": 1) unless --level says.
+TEST(Convert, RenderPagesAChunkedFileFromItsChunksAndAFarViewReadsTheLowerLevel) {
+  const Scratch scratch("render_chunked");
+  const std::string lamina = test::shell_quote(LAMINA_EXE), zarr = scratch.dir + "/tooth.zarr";
+  ASSERT_EQ(run(lamina + " convert " + test::data_file("ct_tooth_103x94x161_u8.nrrd") + " " + zarr +
+                    " --chunk 32 --levels 2",
+                scratch.dir)
+                .first,
+            0);
+  const std::string common = " --tf ct-bone --width 256 --height 256 --json";  // a pixel under a voxel
+  auto [status, out] = run(lamina + " render " + zarr + common + " --gpu-memory 1 --out " + scratch.dir + "/a.png", scratch.dir);
+  ASSERT_EQ(status, 0) << out;
+  nlohmann::json report = nlohmann::json::parse(out.substr(out.find('{')));
+  ASSERT_TRUE(report.contains("chunks")) << out;
+  EXPECT_EQ(report["chunks"]["count"], 4 * 3 * 6);
+  EXPECT_EQ(report["chunks"]["decoded"], 4 * 3 * 6);  // the cache holds them all: each decoded once
+  EXPECT_GT(report["work"]["pages_uploaded"].get<int>(), 0);
+  EXPECT_EQ(report["level"], 0);
+  std::tie(status, out) = run(lamina + " render " + zarr + common + " --mode shear-warp --out " + scratch.dir + "/c.png",
+                              scratch.dir);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_FALSE(nlohmann::json::parse(out.substr(out.find('{'))).contains("chunks")) << "read whole for shear-warp";
+  std::tie(status, out) = run(lamina + " render " + zarr + common + " --zoom 0.1 --out " + scratch.dir + "/far.png", scratch.dir);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_EQ(nlohmann::json::parse(out.substr(out.find('{')))["level"], 1) << out;
+  std::tie(status, out) =
+      run(lamina + " render " + zarr + common + " --zoom 0.1 --level 0 --out " + scratch.dir + "/far0.png", scratch.dir);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_EQ(nlohmann::json::parse(out.substr(out.find('{')))["level"], 0) << out;
+}
+
 }  // namespace
 }  // namespace lamina
