@@ -320,7 +320,9 @@ std::string large_ranks_rows(const std::string& name, const std::string& path, c
   char buffer[4096];
   while (size_t n = fread(buffer, 1, sizeof(buffer), child)) out.append(buffer, n);
   const int status = pclose(child);
-  const auto line = out.rfind("{\"");
+  // The report is rank 0's last line that starts with '{'.
+  const size_t line = out.rfind("\n{") == std::string::npos ? (out.rfind('{', 0) == 0 ? 0 : std::string::npos)
+                                                          : out.rfind("\n{") + 1;
   if (status != 0 || line == std::string::npos)
     return head + "lamina-mpi failed (exit " + std::to_string(WEXITSTATUS(status)) + ") | | | | |\n";
   const nlohmann::json report = nlohmann::json::parse(out.substr(line), nullptr, false);

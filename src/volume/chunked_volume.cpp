@@ -39,7 +39,7 @@ uint64_t ChunkCache::held_bytes() const {
 }
 
 uint64_t chunk_cache_bytes(int64_t memory_mb) {
-  return memory_mb > 0 ? (uint64_t(memory_mb) << 20) / 4 : uint64_t(256) << 20;
+  return memory_mb > 0 ? (uint64_t(memory_mb) << 20) / 8 : uint64_t(256) << 20;
 }
 
 ChunkedVolume::ChunkedVolume(Volume geometry, const glm::ivec3& chunk_dims, std::unique_ptr<ChunkSource> source,

@@ -72,7 +72,8 @@ class ChunkCache {
 };
 
 // The cache's share of a host memory budget (ReadParams::memory_mb, 0: none
-// given): a quarter of it, else 256 MiB.
+// given): an eighth of it (the textures take up to half on llvmpipe, a pass's
+// block of chunks half the cache), else 256 MiB.
 uint64_t chunk_cache_bytes(int64_t memory_mb);
 
 class ChunkedVolume {

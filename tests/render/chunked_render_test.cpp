@@ -57,7 +57,7 @@ TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache)
   const Volume whole = read_volume(path);
   ASSERT_FALSE(whole.chunks);
   ReadParams params;
-  params.memory_mb = 1;  // a chunk cache of 256 KiB for a volume of 397 KB
+  params.memory_mb = 2;  // a chunk cache of 256 KiB (an eighth) for a volume of 397 KB
   params.chunked_reading = ReadParams::ChunkedReading::in_place;
   const Volume chunked = read_volume(path, std::nullopt, params);
   ASSERT_TRUE(chunked.chunks);
