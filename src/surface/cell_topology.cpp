@@ -465,22 +465,38 @@ cell_triangulation build_cell_triangulation(const cell_config& config) {
 }
 
 const cell_triangulation& triangulation_of(const cell_config& config) {
-  // 2^18 keys; an entry is built by whichever thread meets it first (a thread
-  // that meets it while another builds it builds its own copy and uses that).
+  // A small open-addressed cache of the configurations met: an extraction
+  // meets a few hundred of the 2^18 keys, so a dense table would cost more to
+  // clear than all its lookups. An entry is claimed and built by whichever
+  // thread meets its key first; a thread that finds its probe run full, or an
+  // entry still being built, builds its own copy and uses that.
+  constexpr uint32_t kSlots = 1 << 12, kProbes = 16;
   struct table {
-    std::array<cell_triangulation, 1 << 18> entries;
-    std::array<std::atomic<uint8_t>, 1 << 18> state{};  // 0 empty, 1 being written, 2 ready
+    std::array<cell_triangulation, kSlots> entries;
+    std::array<std::atomic<uint32_t>, kSlots> keys{};  // 0 empty, key + 1 claimed
+    std::array<std::atomic<uint8_t>, kSlots> ready{};
   };
   static const std::unique_ptr<table> cache = std::make_unique<table>();
   thread_local cell_triangulation scratch;
   const uint32_t key = config.key();
-  if (cache->state[key].load(std::memory_order_acquire) == 2) return cache->entries[key];
-  scratch = build_cell_triangulation(config);
-  uint8_t expected = 0;
-  if (cache->state[key].compare_exchange_strong(expected, 1, std::memory_order_acq_rel)) {
-    cache->entries[key] = scratch;
-    cache->state[key].store(2, std::memory_order_release);
+  // Fibonacci hashing spreads the keys' low bits (the corner pattern) over the slots.
+  const uint32_t home = (key * 2654435769u) >> 20;
+  for (uint32_t probe = 0; probe < kProbes; ++probe) {
+    const uint32_t slot = (home + probe) & (kSlots - 1);
+    uint32_t held = cache->keys[slot].load(std::memory_order_acquire);
+    if (held == 0) {
+      if (cache->keys[slot].compare_exchange_strong(held, key + 1, std::memory_order_acq_rel)) {
+        cache->entries[slot] = build_cell_triangulation(config);
+        cache->ready[slot].store(1, std::memory_order_release);
+        return cache->entries[slot];
+      }
+    }
+    if (held == key + 1) {
+      if (cache->ready[slot].load(std::memory_order_acquire)) return cache->entries[slot];
+      break;
+    }
   }
+  scratch = build_cell_triangulation(config);
   return scratch;
 }
 
