@@ -50,6 +50,7 @@ std::string joined(const std::vector<std::string>& args) {
 
 int bench_command(const std::vector<std::string>& args) {
   if (std::find(args.begin(), args.end(), "--large") != args.end()) return bench_large_command(args);
+  if (std::find(args.begin(), args.end(), "--iso") != args.end()) return bench_iso_command(args);
   bench::BenchParams b;
   bool quick = false, precision_only = false, no_peers = false, no_precision = false;
   std::string datasets, modes, densities, peer_densities;
@@ -85,6 +86,8 @@ int bench_command(const std::vector<std::string>& args) {
   p.flag("no-precision", &no_precision, "leave out the framebuffer precision study");
   bool large = false;
   p.flag("large", &large, "instead: volumes of 100 MB to 8 GiB through slice3d's paging (bench --large --help)");
+  bool iso = false;
+  p.flag("iso", &iso, "instead: isosurface extraction against VTK and scikit-image (bench --iso --help)");
   if (!p.parse(args)) return 0;
 
   if (b.width < 1 || b.width > 16384) throw_usage("--width", "expected 1..16384");

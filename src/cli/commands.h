@@ -21,6 +21,7 @@ int histogram_command(const std::vector<std::string>& args);
 int mesh_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
 int bench_large_command(const std::vector<std::string>& args);  // bench --large
+int bench_iso_command(const std::vector<std::string>& args);    // bench --iso
 int presets_command(const std::vector<std::string>& args);
 int serve_command(const std::vector<std::string>& args);
 

@@ -37,7 +37,7 @@ std::string number(double v) {
 
 int mesh_command(const std::vector<std::string>& args) {
   std::string path, iso_text, out;
-  bool json = false, face_normals = false;
+  bool json = false, face_normals = false, no_checks = false;
   int threads = 0;
   RawFlags raw;
   ArrayFlags array;
@@ -46,6 +46,7 @@ int mesh_command(const std::vector<std::string>& args) {
   parser.option("iso", &iso_text, "isovalue(s) in data values, comma-separated (required)");
   parser.option("out", &out, "mesh file: .ply, .stl, .obj or .glb (required unless --json)");
   parser.flag("json", &json, "print one JSON line: counts, topology checks, extraction time");
+  parser.flag("no-checks", &no_checks, "with --json: counts and time only, without the topology checks");
   parser.flag("face-normals", &face_normals, "normals from the triangles instead of the volume's gradient");
   parser.option("threads", &threads, "extraction threads (default: every core)");
   add_raw_flags(parser, raw);
@@ -77,18 +78,20 @@ int mesh_command(const std::vector<std::string>& args) {
   if (!out.empty()) write_mesh(out, mesh);
 
   if (json) {
-    const mesh_topology t = measure_topology(mesh.positions, mesh.triangles);
     nlohmann::json line = {{"volume", volume.source},
                            {"isovalues", params.isovalues},
                            {"vertices", mesh.positions.size()},
                            {"triangles", mesh.triangles.size()},
-                           {"components", t.components},
-                           {"euler_characteristic", t.euler_characteristic()},
-                           {"boundary_edges", t.boundary_edges},
-                           {"nonmanifold_edges", t.nonmanifold_edges},
-                           {"degenerate_triangles", t.degenerate_triangles},
                            {"extract_ms", extract_ms},
                            {"threads", worker_count(threads)}};
+    if (!no_checks) {
+      const mesh_topology t = measure_topology(mesh.positions, mesh.triangles);
+      line["components"] = t.components;
+      line["euler_characteristic"] = t.euler_characteristic();
+      line["boundary_edges"] = t.boundary_edges;
+      line["nonmanifold_edges"] = t.nonmanifold_edges;
+      line["degenerate_triangles"] = t.degenerate_triangles;
+    }
     if (!out.empty()) line["out"] = out;
     std::cout << line.dump() << "\n";
   } else {

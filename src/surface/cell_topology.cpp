@@ -249,14 +249,19 @@ bool triangulate_strip(const int* a, int m, const int* b, int n, cell_triangulat
   } best;
   double cost[13][13];
   bool from_a[13][13];
+  // Every rung's cost, once: the walks below only shift which rungs they take.
+  double rung_cost[12][12];
+  for (int ia = 0; ia < m; ++ia)
+    for (int ib = 0; ib < n; ++ib) {
+      const int va = a[ia], vb = b[ib];
+      const bool across = is_edge(va) && is_edge(vb) && share_face(va, vb);
+      rung_cost[ia][ib] = across && share_low_face(va, vb)
+                              ? kForbidden
+                              : glm::distance(stand_in_position(va, out), stand_in_position(vb, out)) + (across ? 4.0 : 0.0);
+    }
   for (int sa = 0; sa < m; ++sa)
     for (int sb = 0; sb < n; ++sb) {
-      auto rung = [&](int i, int j) {
-        const int va = a[(sa + i) % m], vb = b[(sb + j) % n];
-        const bool across = is_edge(va) && is_edge(vb) && share_face(va, vb);
-        if (across && share_low_face(va, vb)) return kForbidden;
-        return glm::distance(stand_in_position(va, out), stand_in_position(vb, out)) + (across ? 4.0 : 0.0);
-      };
+      auto rung = [&](int i, int j) { return rung_cost[(sa + i) % m][(sb + j) % n]; };
       if (rung(0, 0) >= kForbidden) continue;
       for (int i = 0; i <= m; ++i)
         for (int j = 0; j <= n; ++j) cost[i][j] = kForbidden;

@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <vector>
 
 #include "lamina/surface/cell_topology.h"
 #include "lamina/surface/isosurface.h"
@@ -130,6 +131,78 @@ TEST(CellTopology, SingleCellsMatchTheTrilinearInterpolant) {
   // Tunnels (a tube through the cell, chi 0) occur in Marching Cubes classes 4, 6, 7, 10, 12 and 13;
   // those of 4, 6, 10 and 12 are wide enough to be resolved by the fine grid.
   EXPECT_GE(tunnel_classes.size(), 4u);
+}
+
+
+TEST(CellTopology, EveryTunnelClassMakesItsTunnel) {
+  // The Marching Cubes 33 sub-cases with a tunnel (4.1.2, 6.1.2, 7.4.2,
+  // 10.1.2, 12.1.2, 13.5.2; 13.3 and 13.4 hold one too): for each class, cells
+  // of its sign pattern (and of the complement) drawn until one has a tube
+  // (a component with Euler characteristic 0). Each such cell is judged by the
+  // ground truth at two resolutions fine enough for narrow tunnels. Random
+  // cells of case 13 with a tube all have a saddle within 0.002 of the
+  // isovalue; its cell is one a search widened (multiplicative steps that
+  // keep the tube and raise the least saddle margin to 0.0039).
+  struct tunnel_class {
+    const char* name;
+    uint8_t pattern;  // a corner pattern of the class (bit c: corner c inside)
+    std::vector<double> cell;  // a cell of the sub-case, or empty: random cells
+  };
+  const tunnel_class classes[] = {
+      {"4.1.2", 0x81, {}},  {"6.1.2", 0x83, {}},  {"7.4.2", 0x16, {}}, {"10.1.2", 0x3c, {}}, {"12.1.2", 0x1e, {}},
+      {"13.5.2", 0x69, {8.6464, -7.5986, -7.2525, 0.2228, -0.6269, 0.6927, 0.6843, -0.6258}}};
+  std::mt19937_64 rng(412);
+  std::uniform_real_distribution<double> exponent(-3, 3);
+  for (const tunnel_class& c : classes) {
+    int found = 0;
+    const int wanted = c.cell.empty() ? 3 : 1;
+    for (int trial = 0; trial < 200000 && found < wanted; ++trial) {
+      const bool complement = trial % 2;
+      std::vector<double> values = c.cell;
+      if (values.empty()) {
+        values.resize(8);
+        for (int corner = 0; corner < 8; ++corner) {
+          const bool inside = ((c.pattern >> corner) & 1) != complement;
+          values[size_t(corner)] = (inside ? 1 : -1) * std::exp(exponent(rng));
+        }
+      }
+      if (test::near_tie(values.data(), 0.002)) continue;
+      const mesh_topology mesh = extract_topology(values, {2, 2, 2});
+      if (mesh.euler_characteristic() >= mesh.components) continue;  // no tube proposed
+      const auto coarse = test::resampled_topology(values, {2, 2, 2}, 40);
+      const auto fine = test::resampled_topology(values, {2, 2, 2}, 80);
+      if (!(coarse == fine)) continue;  // a tunnel too narrow for the resampling
+      ASSERT_EQ(mesh.components, fine.components) << c.name << " trial " << trial;
+      ASSERT_EQ(mesh.euler_characteristic(), fine.euler_characteristic) << c.name << " trial " << trial;
+      EXPECT_EQ(mesh.nonmanifold_edges, 0);
+      EXPECT_EQ(mesh.degenerate_triangles, 0);
+      ++found;
+    }
+    EXPECT_EQ(found, wanted) << "no resolvable tunnel cell of Marching Cubes 33 case " << c.name;
+  }
+}
+
+TEST(CellTopology, TunnelsThatTheMeshDoesNotMakeAreNotThere) {
+  // The converse on the same classes: cells whose mesh has no tube, where
+  // the ground truth finds one at two resolutions, would be missed tunnels.
+  const uint8_t patterns[] = {0x81, 0x83, 0x16, 0x3c, 0x1e, 0x69};
+  std::mt19937_64 rng(413);
+  std::uniform_real_distribution<double> exponent(-3, 3);
+  int compared = 0;
+  for (uint8_t pattern : patterns)
+    for (int trial = 0; trial < 250; ++trial) {
+      std::vector<double> values(8);
+      for (int corner = 0; corner < 8; ++corner)
+        values[size_t(corner)] = (((pattern >> corner) & 1) != (trial % 2) ? 1 : -1) * std::exp(exponent(rng));
+      if (test::near_tie(values.data(), 0.01)) continue;
+      const auto truth = test::resampled_topology(values, {2, 2, 2}, 16);
+      if (!(truth == test::resampled_topology(values, {2, 2, 2}, 24))) continue;
+      const mesh_topology mesh = extract_topology(values, {2, 2, 2});
+      ASSERT_EQ(mesh.components, truth.components) << "pattern " << int(pattern) << " trial " << trial;
+      ASSERT_EQ(mesh.euler_characteristic(), truth.euler_characteristic) << "pattern " << int(pattern);
+      ++compared;
+    }
+  EXPECT_GT(compared, 600);
 }
 
 }  // namespace

@@ -92,6 +92,66 @@ TEST(Isosurface, RandomGridsMatchTheTrilinearInterpolant) {
   EXPECT_LT(unresolved, 8);
 }
 
+TEST(Isosurface, RandomGridsOfEverySizeUpTo17CubedMatchTheTrilinearInterpolant) {
+  // Thousands of random grids, 5^3 to 17^3 samples (fewer of the larger
+  // ones), each against its own resampled ground truth at r fine steps per
+  // cell. A cell whose saddle is too close to the isovalue for r steps to
+  // resolve has a corner drawn again (a grid that still has one after a few
+  // sweeps is passed over); a disagreement is judged again at 2r, and where
+  // the truth moves with the resolution it was unresolved.
+  std::mt19937_64 rng(517);
+  std::uniform_real_distribution<double> value(-1, 1);
+  int compared = 0, unresolved = 0, passed_over = 0;
+  for (int size = 5; size <= 17; ++size) {
+    const int r = 6;
+    const int grids = size == 5 ? 1400 : size == 6 ? 300 : size == 7 ? 200 : size == 8 ? 100 : size <= 11 ? 12 : 3;
+    const glm::ivec3 n(size);
+    for (int g = 0; g < grids; ++g) {
+      std::vector<double> values = sampled(n, [&](int, int, int) { return value(rng); });
+      bool tie = true;
+      for (int sweep = 0; sweep < 20 && tie; ++sweep) {
+        tie = false;
+        for (int k = 0; k + 1 < size; ++k)
+          for (int j = 0; j + 1 < size; ++j)
+            for (int i = 0; i + 1 < size; ++i) {
+              double v[8];
+              size_t at[8];
+              for (int c = 0; c < 8; ++c)
+                at[c] = size_t(i + (c & 1) + size * (j + ((c >> 1) & 1) + size * (k + (c >> 2))));
+              for (int draw = 0;; ++draw) {
+                for (int c = 0; c < 8; ++c) v[c] = values[at[c]];
+                if (!test::near_tie(v, 0.01)) break;
+                values[at[rng() % 8]] = value(rng);
+                tie = true;
+              }
+            }
+      }
+      if (tie) {
+        ++passed_over;
+        continue;
+      }
+      auto truth = test::resampled_topology(values, n, r);
+      const surface_mesh mesh = extract(test::float_grid(values, n), 0.0);
+      const mesh_topology t = measure_topology(mesh.positions, mesh.triangles);
+      if (t.components != truth.components || t.euler_characteristic() != truth.euler_characteristic) {
+        const auto finer = test::resampled_topology(values, n, 2 * r);
+        if (!(finer == truth)) {
+          ++unresolved;
+          continue;
+        }
+      }
+      ASSERT_EQ(t.components, truth.components) << size << "^3 grid " << g;
+      ASSERT_EQ(t.euler_characteristic(), truth.euler_characteristic) << size << "^3 grid " << g;
+      ASSERT_EQ(t.nonmanifold_edges, 0);
+      ASSERT_EQ(t.degenerate_triangles, 0);
+      ++compared;
+    }
+  }
+  std::printf("%d grids compared, %d unresolved, %d passed over\n", compared, unresolved, passed_over);
+  EXPECT_GT(compared, 1850);
+  EXPECT_LT(unresolved, compared / 12);
+}
+
 TEST(Isosurface, ClosedSurfacesHaveNoBoundaryNoNonManifoldEdgeNoDegenerateTriangle) {
   const glm::ivec3 n(40);
   const auto sphere = sampled(n, [](int i, int j, int k) { return 15.3 - glm::length(glm::dvec3(i, j, k) - 19.7); });
