@@ -200,11 +200,8 @@ struct row_sides {
   uint8_t uniform_pair() const { return pair[0]; }  // of a uniform row: 0 (outside) or 3 (inside)
 };
 
-// The row's pair bytes (see row_sides) from its samples. Inside: sign * (s -
-// iso) >= 0. Integer samples compare with the isovalue rounded into their type
-// (s >= ceil(iso), or s <= floor(iso) for a negative slope), which decides the
-// same and runs as plain compares the compiler vectorizes.
-// Returns whether any x-edge of the row is cut.
+// The row's pair bytes (see row_sides) from its samples, given inside(sample);
+// returns whether any x-edge of the row is cut.
 template <typename T, typename Inside>
 bool pair_sides(const uint8_t* __restrict data, int nx, uint8_t* __restrict pair, Inside inside) {
   uint8_t cut = 0;
@@ -217,36 +214,44 @@ bool pair_sides(const uint8_t* __restrict data, int nx, uint8_t* __restrict pair
   return cut != 0;
 }
 
-// The same for bytes, sixteen at a time (GCC's vector extensions: the
+// The same sixteen samples at a time (GCC's vector extensions: the
 // compiler's own loop vectorizer does not see through the pairing).
-template <bool Above>
-bool pair_byte_sides(const uint8_t* __restrict data, int nx, uint8_t* __restrict pair, uint8_t threshold) {
+template <typename T, bool Above>
+bool pair_sides_by_sixteen(const uint8_t* __restrict data, int nx, uint8_t* __restrict pair, T threshold) {
   typedef uint8_t bytes16 __attribute__((vector_size(16)));
-  auto inside = [threshold](uint8_t v) { return uint8_t(Above ? v >= threshold : v <= threshold); };
-  if (nx < 17) return pair_sides<uint8_t>(data, nx, pair, inside);
+  typedef T values16 __attribute__((vector_size(16 * sizeof(T))));
+  auto inside = [threshold](T v) { return uint8_t(Above ? v >= threshold : v <= threshold); };
+  if (nx < 17) return pair_sides<T>(data, nx, pair, inside);
+  auto sides = [threshold](const values16& v) {
+    return __builtin_convertvector(Above ? v >= threshold : v <= threshold, bytes16) & 1;
+  };
   bytes16 cut{};
   // Blocks of sixteen pairs read seventeen samples; the last block starts at
   // nx - 17 (overlapping its predecessor, which writes the same bytes).
   for (int i = 0;; i = std::min(i + 16, nx - 17)) {
-    bytes16 a, b;
-    std::memcpy(&a, data + i, 16);
-    std::memcpy(&b, data + i + 1, 16);
-    const bytes16 ia = bytes16(Above ? a >= threshold : a <= threshold) & 1;
-    const bytes16 ib = bytes16(Above ? b >= threshold : b <= threshold) & 1;
+    values16 a, b;
+    std::memcpy(&a, data + size_t(i) * sizeof(T), sizeof(a));
+    std::memcpy(&b, data + size_t(i + 1) * sizeof(T), sizeof(b));
+    const bytes16 ia = sides(a), ib = sides(b);
     const bytes16 p = ia | ib << 1;
     std::memcpy(pair + i, &p, 16);
     cut |= ia ^ ib;
     if (i == nx - 17) break;
   }
-  pair[nx - 1] = uint8_t(inside(data[nx - 1]) * 3);
+  pair[nx - 1] = uint8_t(inside(load<T>(data, size_t(nx) - 1)) * 3);
   uint64_t halves[2];
   std::memcpy(halves, &cut, 16);
   return (halves[0] | halves[1]) != 0;
 }
 
+// Inside: sign * (s - iso) >= 0. Samples compare with a threshold in their
+// own type that decides the same: for integers the isovalue rounded (s >=
+// ceil(iso), or s <= floor(iso) for a negative slope), for floats the float
+// next to it on the inside's side; so the compares run sixteen at a time.
 template <typename T>
-bool classify_samples(const shifted_field<T>& f, size_t base, int nx, uint8_t* pair) {
+bool classify_samples(const shifted_field<T>& f, size_t base, int nx, uint8_t* pair, uint8_t* side) {
   const uint8_t* data = f.data + base * sizeof(T);
+  T t;
   if constexpr (std::is_integral_v<T>) {
     const double lo = double(std::numeric_limits<T>::min()), hi = double(std::numeric_limits<T>::max());
     const double c = f.sign > 0 ? std::ceil(f.iso_stored) : std::floor(f.iso_stored);
@@ -254,15 +259,25 @@ bool classify_samples(const shifted_field<T>& f, size_t base, int nx, uint8_t* p
       std::fill(pair, pair + nx, uint8_t(0));
       return false;
     }
-    const T t = T(f.sign > 0 ? std::max(c, lo) : std::min(c, hi));
-    if constexpr (std::is_same_v<T, uint8_t>)
-      return f.sign > 0 ? pair_byte_sides<true>(data, nx, pair, t) : pair_byte_sides<false>(data, nx, pair, t);
-    if (f.sign > 0) return pair_sides<T>(data, nx, pair, [t](T v) { return uint8_t(v >= t); });
-    return pair_sides<T>(data, nx, pair, [t](T v) { return uint8_t(v <= t); });
+    t = T(f.sign > 0 ? std::max(c, lo) : std::min(c, hi));
   } else {
-    const double iso = f.iso_stored;
-    if (f.sign > 0) return pair_sides<T>(data, nx, pair, [iso](T v) { return uint8_t(double(v) >= iso); });
-    return pair_sides<T>(data, nx, pair, [iso](T v) { return uint8_t(double(v) <= iso); });
+    // The float nearest the isovalue on the inside's side: v >= t (or v <= t)
+    // exactly where double(v) >= iso (or <=).
+    t = T(f.iso_stored);
+    if (f.sign > 0 && double(t) < f.iso_stored) t = std::nextafter(t, std::numeric_limits<T>::infinity());
+    if (f.sign < 0 && double(t) > f.iso_stored) t = std::nextafter(t, -std::numeric_limits<T>::infinity());
+  }
+  if constexpr (std::is_same_v<T, uint8_t>) {
+    return f.sign > 0 ? pair_sides_by_sixteen<T, true>(data, nx, pair, t)
+                      : pair_sides_by_sixteen<T, false>(data, nx, pair, t);
+  } else {
+    // Wider samples: their sides as bytes first (a plain compare loop, which
+    // the compiler vectorizes), then the bytes' pairs.
+    if (f.sign > 0)
+      for (int i = 0; i < nx; ++i) side[i] = uint8_t(load<T>(data, size_t(i)) >= t);
+    else
+      for (int i = 0; i < nx; ++i) side[i] = uint8_t(load<T>(data, size_t(i)) <= t);
+    return pair_sides_by_sixteen<uint8_t, true>(side, nx, pair, 1);
   }
 }
 
@@ -274,6 +289,7 @@ class layer_sides {
       : field_(f),
         stride_(size_t(f.dims.x) + kRowPadding),
         pairs_(new uint8_t[stride_ * size_t(f.dims.y)]),
+        side_(new uint8_t[stride_]),
         rows_(size_t(f.dims.y)),
         ready_(size_t(f.dims.y), 0) {}
 
@@ -300,7 +316,7 @@ class layer_sides {
     r.base = size_t(nx) * (size_t(j) + size_t(field_.dims.y) * size_t(k_));
     r.first_cut = nx;
     r.last_cut = -1;
-    if (!classify_samples(field_, r.base, nx, pair)) return;
+    if (!classify_samples(field_, r.base, nx, pair, side_.get())) return;
     // The first and last cut x-edge (the padding's zeros cut nothing).
     auto cuts = [&](int64_t start) {
       const uint64_t w = word_at(pair + start);
@@ -321,6 +337,7 @@ class layer_sides {
   const shifted_field<T>& field_;
   size_t stride_;
   std::unique_ptr<uint8_t[]> pairs_;  // ny rows of stride_ bytes: nx pair bytes, then zero padding
+  std::unique_ptr<uint8_t[]> side_;   // one row's sides (samples wider than a byte)
   std::vector<row_sides> rows_;
   std::vector<uint8_t> ready_;
   int64_t k_ = -1;
