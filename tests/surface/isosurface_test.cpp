@@ -42,6 +42,31 @@ std::vector<double> sampled(glm::ivec3 n, F f) {
   return v;
 }
 
+// Redraws a corner of each cell of a size^3 grid whose saddle the
+// resampling cannot resolve (test::near_tie) until no cell has one, for at
+// most 20 sweeps; returns whether none is left.
+bool redraw_near_ties(std::vector<double>& values, int size, double margin, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> value(-1, 1);
+  bool tie = true;
+  for (int sweep = 0; sweep < 20 && tie; ++sweep) {
+    tie = false;
+    for (int k = 0; k + 1 < size; ++k)
+      for (int j = 0; j + 1 < size; ++j)
+        for (int i = 0; i + 1 < size; ++i) {
+          double v[8];
+          size_t at[8];
+          for (int c = 0; c < 8; ++c) at[c] = size_t(i + (c & 1) + size * (j + ((c >> 1) & 1) + size * (k + (c >> 2))));
+          while (true) {
+            for (int c = 0; c < 8; ++c) v[c] = values[at[c]];
+            if (!test::near_tie(v, margin)) break;
+            values[at[rng() % 8]] = value(rng);
+            tie = true;
+          }
+        }
+  }
+  return !tie;
+}
+
 TEST(Isosurface, RandomGridsMatchTheTrilinearInterpolant) {
   // Random grids of 5^3 and 6^3 samples, each against its
   // resampled ground truth (cells whose saddle the resampling cannot resolve
@@ -54,22 +79,7 @@ TEST(Isosurface, RandomGridsMatchTheTrilinearInterpolant) {
     const glm::ivec3 n(size);
     std::vector<double> values = sampled(n, [&](int, int, int) { return value(rng); });
     // Redraw a corner of any cell whose saddle the resampling cannot resolve.
-    for (bool redrawn = true; redrawn;) {
-      redrawn = false;
-      for (int k = 0; k + 1 < size; ++k)
-        for (int j = 0; j + 1 < size; ++j)
-          for (int i = 0; i + 1 < size; ++i) {
-            double v[8];
-            size_t at[8];
-            for (int c = 0; c < 8; ++c) {
-              at[c] = size_t(i + (c & 1) + size * (j + ((c >> 1) & 1) + size * (k + (c >> 2))));
-              v[c] = values[at[c]];
-            }
-            if (!test::near_tie(v, 0.01)) continue;
-            values[at[rng() % 8]] = value(rng);
-            redrawn = true;
-          }
-    }
+    if (!redraw_near_ties(values, size, 0.01, rng)) continue;
     auto truth = test::resampled_topology(values, n, 12);
     const surface_mesh mesh = extract(test::float_grid(values, n), 0.0);
     const mesh_topology t = measure_topology(mesh.positions, mesh.triangles);
@@ -108,25 +118,7 @@ TEST(Isosurface, RandomGridsOfEverySizeUpTo17CubedMatchTheTrilinearInterpolant) 
     const glm::ivec3 n(size);
     for (int g = 0; g < grids; ++g) {
       std::vector<double> values = sampled(n, [&](int, int, int) { return value(rng); });
-      bool tie = true;
-      for (int sweep = 0; sweep < 20 && tie; ++sweep) {
-        tie = false;
-        for (int k = 0; k + 1 < size; ++k)
-          for (int j = 0; j + 1 < size; ++j)
-            for (int i = 0; i + 1 < size; ++i) {
-              double v[8];
-              size_t at[8];
-              for (int c = 0; c < 8; ++c)
-                at[c] = size_t(i + (c & 1) + size * (j + ((c >> 1) & 1) + size * (k + (c >> 2))));
-              for (int draw = 0;; ++draw) {
-                for (int c = 0; c < 8; ++c) v[c] = values[at[c]];
-                if (!test::near_tie(v, 0.01)) break;
-                values[at[rng() % 8]] = value(rng);
-                tie = true;
-              }
-            }
-      }
-      if (tie) {
+      if (!redraw_near_ties(values, size, 0.01, rng)) {
         ++passed_over;
         continue;
       }
