@@ -249,14 +249,19 @@ bool triangulate_strip(const int* a, int m, const int* b, int n, cell_triangulat
   } best;
   double cost[13][13];
   bool from_a[13][13];
+  // Every rung's cost, once: the walks below only shift which rungs they take.
+  double rung_cost[12][12];
+  for (int ia = 0; ia < m; ++ia)
+    for (int ib = 0; ib < n; ++ib) {
+      const int va = a[ia], vb = b[ib];
+      const bool across = is_edge(va) && is_edge(vb) && share_face(va, vb);
+      rung_cost[ia][ib] = across && share_low_face(va, vb)
+                              ? kForbidden
+                              : glm::distance(stand_in_position(va, out), stand_in_position(vb, out)) + (across ? 4.0 : 0.0);
+    }
   for (int sa = 0; sa < m; ++sa)
     for (int sb = 0; sb < n; ++sb) {
-      auto rung = [&](int i, int j) {
-        const int va = a[(sa + i) % m], vb = b[(sb + j) % n];
-        const bool across = is_edge(va) && is_edge(vb) && share_face(va, vb);
-        if (across && share_low_face(va, vb)) return kForbidden;
-        return glm::distance(stand_in_position(va, out), stand_in_position(vb, out)) + (across ? 4.0 : 0.0);
-      };
+      auto rung = [&](int i, int j) { return rung_cost[(sa + i) % m][(sb + j) % n]; };
       if (rung(0, 0) >= kForbidden) continue;
       for (int i = 0; i <= m; ++i)
         for (int j = 0; j <= n; ++j) cost[i][j] = kForbidden;
@@ -465,22 +470,38 @@ cell_triangulation build_cell_triangulation(const cell_config& config) {
 }
 
 const cell_triangulation& triangulation_of(const cell_config& config) {
-  // 2^18 keys; an entry is built by whichever thread meets it first (a thread
-  // that meets it while another builds it builds its own copy and uses that).
+  // A small open-addressed cache of the configurations met: an extraction
+  // meets a few hundred of the 2^18 keys, so a dense table would cost more to
+  // clear than all its lookups. An entry is claimed and built by whichever
+  // thread meets its key first; a thread that finds its probe run full, or an
+  // entry still being built, builds its own copy and uses that.
+  constexpr uint32_t kSlots = 1 << 12, kProbes = 16;
   struct table {
-    std::array<cell_triangulation, 1 << 18> entries;
-    std::array<std::atomic<uint8_t>, 1 << 18> state{};  // 0 empty, 1 being written, 2 ready
+    std::array<cell_triangulation, kSlots> entries;
+    std::array<std::atomic<uint32_t>, kSlots> keys{};  // 0 empty, key + 1 claimed
+    std::array<std::atomic<uint8_t>, kSlots> ready{};
   };
   static const std::unique_ptr<table> cache = std::make_unique<table>();
   thread_local cell_triangulation scratch;
   const uint32_t key = config.key();
-  if (cache->state[key].load(std::memory_order_acquire) == 2) return cache->entries[key];
-  scratch = build_cell_triangulation(config);
-  uint8_t expected = 0;
-  if (cache->state[key].compare_exchange_strong(expected, 1, std::memory_order_acq_rel)) {
-    cache->entries[key] = scratch;
-    cache->state[key].store(2, std::memory_order_release);
+  // Fibonacci hashing spreads the keys' low bits (the corner pattern) over the slots.
+  const uint32_t home = (key * 2654435769u) >> 20;
+  for (uint32_t probe = 0; probe < kProbes; ++probe) {
+    const uint32_t slot = (home + probe) & (kSlots - 1);
+    uint32_t held = cache->keys[slot].load(std::memory_order_acquire);
+    if (held == 0) {
+      if (cache->keys[slot].compare_exchange_strong(held, key + 1, std::memory_order_acq_rel)) {
+        cache->entries[slot] = build_cell_triangulation(config);
+        cache->ready[slot].store(1, std::memory_order_release);
+        return cache->entries[slot];
+      }
+    }
+    if (held == key + 1) {
+      if (cache->ready[slot].load(std::memory_order_acquire)) return cache->entries[slot];
+      break;
+    }
   }
+  scratch = build_cell_triangulation(config);
   return scratch;
 }
 
