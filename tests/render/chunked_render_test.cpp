@@ -50,7 +50,6 @@ TransferFunction translucent_tf() {
 
 TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache) {
   Context& context = test::shared_context(Backend::egl);
-  LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(context);
   const Scratch scratch;
   const std::string path = write_array(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
@@ -110,7 +109,6 @@ TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache)
 // resolution seen from there.
 TEST(ChunkedRender, AFarViewOfThePyramidsLowerLevelAgreesWithTheFullResolution) {
   Context& context = test::shared_context(Backend::egl);
-  LAMINA_SKIP_SLICE3D_ACCURACY_ON_SOFTPIPE(context);
   const Scratch scratch;
   const Volume whole = test::quantised_phantom({96, 96, 96}, VoxelType::u8);
   const std::string path = scratch.dir + "/phantom.zarr";
