@@ -188,8 +188,8 @@ int render_command(const std::vector<std::string>& args) {
     report["gl_paths"] = {{"framebuffer_fetch", caps.framebuffer_fetch},
                           {"software_texels", caps.software_rasteriser && paths.software_texels},
                           {"gpu_memory_query", scene.gpu_memory_query}};
-    // slice3d's choice, made (and probed) when its renderer was.
-    if (mode == RenderMode::slice3d)
+    // slice3d's choice, made (and probed) when its renderer was (not for a surface alone).
+    if (mode == RenderMode::slice3d && surface.volume)
       report["gl_paths"]["volume_filtering"] = session.context().shader_filtering() ? "shader" : "driver";
     report["slices"] = stats.slices;
     report["work"] = {{"polygon_vertices", stats.polygon_vertices}, {"triangles", stats.triangles},
