@@ -171,9 +171,14 @@ struct Server::Impl {
     return clients;
   }
 
+  // The state is read and sent under clients_mutex, as a new client's hello
+  // is, so every client hears the volume's states in order, after its hello.
   void volume_changed(int index) {
-    const std::string text = dump({{"type", "volume"}, {"volume", info_json(store->info(index))}});
-    for (const auto& client : all_clients()) client->send_text(text, "volume " + std::to_string(index));
+    {
+      const std::lock_guard lock(clients_mutex);
+      const std::string text = dump({{"type", "volume"}, {"volume", info_json(store->info(index))}});
+      for (const auto& client : clients) client->send_text(text, "volume " + std::to_string(index));
+    }
     wake_renderer();
   }
 
@@ -536,9 +541,9 @@ void ws_ready(mg_connection* conn, void* data) {
   mg_set_user_connection_data(conn, client.get());
   {
     const std::lock_guard lock(s.clients_mutex);
+    s.hello(*client);
     s.clients.push_back(client);
   }
-  s.hello(*client);
   client->writer = std::thread([&s, client] { s.write_loop(*client); });
 }
 

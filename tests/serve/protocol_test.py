@@ -94,8 +94,10 @@ def drag(client, state, steps=12):
 
 def paged_volume_and_coarse_level(lamina):
     """A volume over the texture budget (--gpu-memory) is drawn through the page pool, equal to `lamina render`
-    with the same budget; a drag draws the coarse level (--coarse 2), then refines to the full image."""
-    with Server(lamina, [VOLUME], "--gpu-memory", "1", "--coarse", "2", "--budget-ms", "20") as server:
+    with the same budget; a drag draws the coarse level (--coarse 2), then refines to the full image. A budget
+    no frame can meet (1 ms) makes every measured moving frame the ladder's coarsest rung, which the coarse
+    level draws, whatever the machine's speed."""
+    with Server(lamina, [VOLUME], "--gpu-memory", "1", "--coarse", "2", "--budget-ms", "1") as server:
         client = server.client()
         client.wait_loaded()
         spacing = client.hello["volumes"][0]["spacing"]
