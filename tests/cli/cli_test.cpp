@@ -32,8 +32,6 @@ Outcome lamina(const std::string& args, const std::string& cwd = "") {
   return test::run_command(quoted(LAMINA_EXE) + " " + args, cwd);
 }
 
-std::string bad_dir() { return test::source_dir() + "/tests/data/bad"; }
-
 // Raw files carry their parameters in the name: NAME__4x4x4_u16.raw.
 std::string raw_flags(const std::string& name) {
   const size_t mark = name.rfind("__");
@@ -45,22 +43,10 @@ std::string raw_flags(const std::string& name) {
          type;
 }
 
-std::map<std::string, std::string> read_manifest() {
-  std::map<std::string, std::string> expected;
-  std::ifstream in(bad_dir() + "/manifest.tsv");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const size_t tab = line.find('\t');
-    if (tab != std::string::npos) expected[line.substr(0, tab)] = line.substr(tab + 1);
-  }
-  return expected;
-}
-
 TEST(Cli, EveryBadFileExitsOneWithOneLineNamingIt) {
-  const std::map<std::string, std::string> manifest = read_manifest();
+  const std::map<std::string, std::string> manifest = test::read_bad_inputs_manifest();
   int volumes = 0, transfer_functions = 0;
-  for (const auto& entry : fs::directory_iterator(bad_dir())) {
+  for (const auto& entry : fs::directory_iterator(test::bad_inputs_dir())) {
     const std::string name = entry.path().filename().string();
     if (name.ends_with(".py") || name.ends_with(".tsv")) continue;
     const std::string path = entry.path().string();

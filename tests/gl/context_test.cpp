@@ -9,6 +9,7 @@
 #include "lamina/gl/context.h"
 #include "lamina/gl/resources.h"
 #include "lamina/gl/shaders.h"
+#include "support/test_support.h"
 
 namespace lamina {
 namespace {
@@ -37,16 +38,6 @@ std::vector<float> read_rgba(int w, int h) {
   glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, pixels.data());
   check_gl("glReadPixels");
   return pixels;
-}
-
-int error_kind(const std::function<void()>& f, std::string* message = nullptr) {
-  try {
-    f();
-  } catch (const Error& e) {
-    if (message) *message = e.what();
-    return int(e.kind);
-  }
-  return 0;
 }
 
 TEST_P(ContextTest, GivesCoreProfileWithCapabilities) {
@@ -117,14 +108,14 @@ TEST_P(ContextTest, EveryEmbeddedProgramCompilesAndLinks) {
 
 TEST_P(ContextTest, ShaderErrorsCarryTheNameAndTheLog) {
   std::string message;
-  EXPECT_EQ(error_kind([] { compile_shader(GL_FRAGMENT_SHADER, "broken.frag", "#version 330 core\nvoid main() { x = 1; }\n"); },
+  EXPECT_EQ(test::error_kind([] { compile_shader(GL_FRAGMENT_SHADER, "broken.frag", "#version 330 core\nvoid main() { x = 1; }\n"); },
                        &message),
             int(ErrorKind::gl));
   EXPECT_NE(message.find("broken.frag"), std::string::npos) << message;
   EXPECT_NE(message.find("does not compile"), std::string::npos) << message;
   EXPECT_EQ(message.find('\n'), std::string::npos) << "error message spans lines";
   EXPECT_GT(message.size(), std::string("broken.frag: does not compile: ").size()) << "no info log";
-  EXPECT_EQ(error_kind([] { shader_source("no_such.glsl"); }), int(ErrorKind::gl));
+  EXPECT_EQ(test::error_kind([] { shader_source("no_such.glsl"); }), int(ErrorKind::gl));
   EXPECT_NO_THROW(check_gl("after a failed compile"));
 }
 
@@ -144,7 +135,7 @@ TEST(Shaders, IncludesAreResolvedOnce) {
 TEST_P(ContextTest, CheckGlReportsErrorsOnce) {
   glEnable(0x7fff);  // not a capability: GL_INVALID_ENUM
   std::string message;
-  EXPECT_EQ(error_kind([] { check_gl("glEnable(0x7fff)"); }, &message), int(ErrorKind::gl));
+  EXPECT_EQ(test::error_kind([] { check_gl("glEnable(0x7fff)"); }, &message), int(ErrorKind::gl));
   EXPECT_NE(message.find("glEnable(0x7fff)"), std::string::npos) << message;
   EXPECT_NE(message.find("GL_INVALID_ENUM"), std::string::npos) << message;
   if (context->capabilities().khr_debug) {
@@ -157,7 +148,7 @@ TEST_P(ContextTest, IncompleteFramebufferIsAnError) {
   Texture empty = create_texture();
   glBindTexture(GL_TEXTURE_2D, empty.id());  // a name with no storage: an incomplete attachment
   std::string message;
-  EXPECT_EQ(error_kind([&] { create_framebuffer(empty, "storage-less target"); }, &message), int(ErrorKind::gl));
+  EXPECT_EQ(test::error_kind([&] { create_framebuffer(empty, "storage-less target"); }, &message), int(ErrorKind::gl));
   EXPECT_NE(message.find("storage-less target"), std::string::npos) << message;
   EXPECT_NO_THROW(check_gl("after the incomplete framebuffer"));
 }
@@ -205,8 +196,8 @@ TEST(Contexts, BackendNames) {
   EXPECT_EQ(parse_backend("osmesa", "--backend"), Backend::osmesa);
   EXPECT_EQ(parse_backend("egl", "--backend"), Backend::egl);
   EXPECT_EQ(parse_backend("auto", "--backend"), std::nullopt);
-  EXPECT_EQ(error_kind([] { parse_backend("vulkan", "--backend"); }), int(ErrorKind::usage));
-  EXPECT_EQ(error_kind([] { create_offscreen_context(Backend::glfw); }), int(ErrorKind::gl));
+  EXPECT_EQ(test::error_kind([] { parse_backend("vulkan", "--backend"); }), int(ErrorKind::usage));
+  EXPECT_EQ(test::error_kind([] { create_offscreen_context(Backend::glfw); }), int(ErrorKind::gl));
 }
 
 }  // namespace

@@ -21,16 +21,6 @@
 namespace lamina {
 namespace {
 
-int error_kind(const std::function<void()>& f, std::string* message = nullptr) {
-  try {
-    f();
-  } catch (const Error& e) {
-    if (message) *message = e.what();
-    return int(e.kind);
-  }
-  return 0;
-}
-
 Camera head_camera(const Volume& volume, int size = 96) {
   CameraParams cp;
   cp.azimuth = 30;
@@ -252,20 +242,20 @@ TEST(Slice3d, FailuresAreGlErrorsNotCrashes) {
   CameraParams cp;
   PhantomParams pp;
   pp.dims = {8, 8, 8};
-  EXPECT_EQ(error_kind([&] { renderer->draw(make_volume_camera(make_gaussian_blob(pp), cp), {}); }), int(ErrorKind::gl))
+  EXPECT_EQ(test::error_kind([&] { renderer->draw(make_volume_camera(make_gaussian_blob(pp), cp), {}); }), int(ErrorKind::gl))
       << "draw() without a volume";
   const Volume small = make_gaussian_blob(pp);
   renderer->set_volume(small);
   renderer->set_transfer_function(test::constant_tf({1, 1, 1}, 0.1, 1.0));
   cp.width = context.capabilities().max_texture_size + 1;
   cp.height = 4;
-  EXPECT_EQ(error_kind([&] { renderer->draw(make_volume_camera(small, cp), {}); }), int(ErrorKind::gl))
+  EXPECT_EQ(test::error_kind([&] { renderer->draw(make_volume_camera(small, cp), {}); }), int(ErrorKind::gl))
       << "a framebuffer beyond the GL limit";
   cp.width = 4;
   RenderParams params;
   params.slices = 10;
   params.sample_distance = 0.5;
-  EXPECT_EQ(error_kind([&] { renderer->draw(make_volume_camera(small, cp), params); }), int(ErrorKind::usage));
+  EXPECT_EQ(test::error_kind([&] { renderer->draw(make_volume_camera(small, cp), params); }), int(ErrorKind::usage));
   EXPECT_NO_THROW(renderer->draw(make_volume_camera(small, cp), {}));
 }
 

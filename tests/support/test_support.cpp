@@ -1,5 +1,7 @@
 #include "support/test_support.h"
 
+#include "lamina/common/error.h"
+
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -56,6 +58,30 @@ std::string scratch_dir(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
+}
+
+std::string bad_inputs_dir() { return source_dir() + "/tests/data/bad"; }
+
+std::map<std::string, std::string> read_bad_inputs_manifest() {
+  std::map<std::string, std::string> expected;
+  std::ifstream in(bad_inputs_dir() + "/manifest.tsv");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const size_t tab = line.find('\t');
+    if (tab != std::string::npos) expected[line.substr(0, tab)] = line.substr(tab + 1);
+  }
+  return expected;
+}
+
+int error_kind(const std::function<void()>& f, std::string* message) {
+  try {
+    f();
+  } catch (const Error& e) {
+    if (message) *message = e.what();
+    return int(e.kind);
+  }
+  return 0;
 }
 
 std::string read_text(const std::string& path) {

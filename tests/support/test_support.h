@@ -1,6 +1,8 @@
 // Helpers shared by every test executable.
 #pragma once
 
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,14 @@ std::string source_dir();
 // a folder of $TMPDIR/lamina-test-PID, removed when the process exits
 // (LAMINA_KEEP_TEST_FILES=1 keeps it, to look at what a test wrote).
 std::string scratch_dir(const std::string& name);
+
+// The bad files (tests/data/bad) and what each must be refused with, from
+// its manifest.tsv: file name -> the words its one-line error must hold.
+std::string bad_inputs_dir();
+std::map<std::string, std::string> read_bad_inputs_manifest();
+
+// The kind of lamina::Error that `f` throws, as an int (0: none), and its message.
+int error_kind(const std::function<void()>& f, std::string* message = nullptr);
 
 // The text of a file ("" when it cannot be read).
 std::string read_text(const std::string& path);

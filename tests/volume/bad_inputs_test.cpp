@@ -17,20 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string bad_dir() { return test::source_dir() + "/tests/data/bad"; }
-
-std::map<std::string, std::string> read_manifest() {
-  std::map<std::string, std::string> expected;
-  std::ifstream in(bad_dir() + "/manifest.tsv");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const size_t tab = line.find('\t');
-    if (tab != std::string::npos) expected[line.substr(0, tab)] = line.substr(tab + 1);
-  }
-  return expected;
-}
-
 // Raw files carry their parameters in the name: NAME__4x4x4_u16.raw.
 std::optional<RawParams> raw_params(const std::string& name) {
   const size_t mark = name.rfind("__");
@@ -44,9 +30,9 @@ std::optional<RawParams> raw_params(const std::string& name) {
 }
 
 TEST(BadInputs, ManifestCoversTheCorpus) {
-  const std::map<std::string, std::string> expected = read_manifest();
-  ASSERT_GE(expected.size(), 80u) << "manifest.tsv missing or short in " << bad_dir();
-  for (const auto& entry : fs::directory_iterator(bad_dir())) {
+  const std::map<std::string, std::string> expected = test::read_bad_inputs_manifest();
+  ASSERT_GE(expected.size(), 80u) << "manifest.tsv missing or short in " << test::bad_inputs_dir();
+  for (const auto& entry : fs::directory_iterator(test::bad_inputs_dir())) {
     const std::string name = entry.path().filename().string();
     if (name.starts_with("tf_") || name.ends_with(".py") || name.ends_with(".tsv") || name.ends_with(".data")) continue;
     EXPECT_TRUE(expected.count(name)) << name << " is not in manifest.tsv";
@@ -54,10 +40,10 @@ TEST(BadInputs, ManifestCoversTheCorpus) {
 }
 
 TEST(BadInputs, EveryFileIsRejectedWithItsProblem) {
-  const std::map<std::string, std::string> expected = read_manifest();
+  const std::map<std::string, std::string> expected = test::read_bad_inputs_manifest();
   ASSERT_FALSE(expected.empty());
   for (const auto& [name, problem] : expected) {
-    const std::string path = bad_dir() + "/" + name;
+    const std::string path = test::bad_inputs_dir() + "/" + name;
     SCOPED_TRACE(name);
     ASSERT_TRUE(fs::exists(path)) << "regenerate with tests/data/bad/make_bad_inputs.py";
     try {
