@@ -53,7 +53,7 @@ TEST(PyramidLevel, TheCoarseLevelIsReadFromTheFilesLowerLevel) {
   const int64_t fine_decoded = fine.chunks->stats().chunks_decoded;  // the stored-range pass
   for (const int factor : {2, 4}) {
     int level = -1;
-    const Volume coarse = coarse_level_from_file(fine, path, read, {.factor = factor}, &level);
+    const Volume coarse = coarse_level_from_file(fine, path, read, {.factor = factor, .progress = {}}, &level);
     EXPECT_EQ(level, factor == 2 ? 1 : 2);
     EXPECT_EQ(coarse.dims, coarse_level_dims(fine.dims, factor));
     // Counted: the level's chunks were read (8 or 1), not one of the full resolution's.
@@ -66,7 +66,7 @@ TEST(PyramidLevel, TheCoarseLevelIsReadFromTheFilesLowerLevel) {
     // Within a stored step of the coarse level built from the full resolution
     // (numpy rounds each level's mean half to even and level 2 is the mean of
     // rounded means; make_coarse_level rounds the mean of the full resolution once).
-    const Volume built = make_coarse_level(fine, {.factor = factor});
+    const Volume built = make_coarse_level(fine, {.factor = factor, .progress = {}});
     ASSERT_EQ(built.voxels.size(), coarse.voxels.size());
     int worst = 0;
     for (size_t i = 0; i < built.voxels.size(); ++i) worst = std::max(worst, std::abs(int(built.voxels[i]) - int(coarse.voxels[i])));

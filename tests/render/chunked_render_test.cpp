@@ -108,7 +108,6 @@ TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache)
 // picks (level 1 of 2) renders, within a stated bound, the image of the full
 // resolution seen from there.
 TEST(ChunkedRender, AFarViewOfThePyramidsLowerLevelAgreesWithTheFullResolution) {
-  Context& context = test::shared_context(Backend::egl);
   const Scratch scratch;
   const Volume whole = test::quantised_phantom({96, 96, 96}, VoxelType::u8);
   const std::string path = scratch.dir + "/phantom.zarr";
@@ -119,7 +118,7 @@ TEST(ChunkedRender, AFarViewOfThePyramidsLowerLevelAgreesWithTheFullResolution) 
     slab.voxels = VoxelBuffer(std::vector<uint8_t>(whole.voxels.begin() + ptrdiff_t(plane * size_t(z)),
                                                    whole.voxels.begin() + ptrdiff_t(plane * size_t(z + n))));
     return slab;
-  }, path, {.chunk = 32});
+  }, path, ConvertParams{.chunk = 32, .progress = {}});
   ASSERT_EQ(pyramid_levels(path), 2);
   CameraParams far{.azimuth = 30, .elevation = 20, .zoom = 0.5, .width = 48, .height = 48};
   const Camera camera = make_volume_camera(whole, far);
