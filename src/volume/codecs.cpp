@@ -180,7 +180,7 @@ std::string lz4_block(std::string_view compressed, uint64_t size, const std::str
   return out;
 }
 
-std::string decode_base64(std::string_view text, const std::string& source) {
+std::string decode_base64(std::string_view text, const std::string& source, const MappedRegion* map) {
   static const auto table = [] {
     std::array<int8_t, 256> t;
     t.fill(-1);
@@ -193,7 +193,9 @@ std::string decode_base64(std::string_view text, const std::string& source) {
   uint32_t group = 0;
   int filled = 0;   // characters of the current 4-character group
   int padding = 0;  // '=' seen in the current group
+  constexpr size_t kNoteEvery = size_t(16) << 20;
   for (size_t pos = 0; pos < text.size(); ++pos) {
+    if (map && pos % kNoteEvery == kNoteEvery - 1) map->note_read(kNoteEvery);
     const char c = text[pos];
     if (c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;
     if (c == '=') {

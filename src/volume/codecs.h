@@ -39,7 +39,8 @@ std::string bunzip2_prefix(std::string_view compressed, uint64_t wanted, const s
 std::string lz4_block(std::string_view compressed, uint64_t size, const std::string& source, const std::string& what);
 
 // Base64 with whitespace skipped; '=' padding may close any 4-character
-// group, since VTK encodes an array's header and its data separately.
-std::string decode_base64(std::string_view text, const std::string& source);
+// group, since VTK encodes an array's header and its data separately. Text
+// read from `map` is counted against its release window.
+std::string decode_base64(std::string_view text, const std::string& source, const MappedRegion* map = nullptr);
 
 }  // namespace lamina::detail

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <tinyxml2.h>
 #include <type_traits>
 #include <vector>
@@ -239,6 +240,26 @@ VtiPiece detail::read_vti_piece(std::string_view bytes, const std::string& sourc
       return out;
   }
   check_in_core(source, decoded, params);
+  if (format == "appended" && has_appended && appended_base64 && layout.compressor == Compressor::none &&
+      info.components == 1 && !type.f64 &&
+      (type.size() == 1 || layout.big_endian == (std::endian::native == std::endian::big))) {
+    // Base64 of voxels usable as they are (VTK's default appended encoding):
+    // the volume keeps the decoded bytes themselves, the one copy of its
+    // voxels, and the mapped text is dropped from memory as it is decoded.
+    const int64_t offset = array->Int64Attribute("offset", -1);
+    if (offset < 0 || uint64_t(offset) > appended.size())
+      throw_bad_input(source, "DataArray offset " + std::to_string(offset) + " is outside the " +
+                                  std::to_string(appended.size()) + " bytes of AppendedData");
+    const auto bytes_decoded = std::make_shared<const std::string>(
+        decode_base64(appended.substr(size_t(offset)), source, input && input->map ? input->map.get() : nullptr));
+    if (input && input->map) input->map->release();
+    std::string_view data;
+    decode_blocks(*bytes_decoded, need, layout, source, [&](std::string_view d) { data = d; });
+    volume.type = type.type;
+    volume.voxels = VoxelBuffer::view(reinterpret_cast<const uint8_t*>(data.data()), data.size(), bytes_decoded);
+    update_stored_range(volume);
+    return out;
+  }
   std::string data;
   bool big_endian = layout.big_endian;
   if (format == "ascii") {
