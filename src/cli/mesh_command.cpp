@@ -3,6 +3,7 @@
 // --json prints one line with the mesh's counts and topology checks.
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -68,9 +69,18 @@ int mesh_command(const std::vector<std::string>& args) {
       throw_bad_input(volume.source, "the isovalue " + number(iso) + " is outside the data range [" +
                                          number(range.min) + ", " + number(range.max) + "]");
 
+  // The wall time, and the CPU time of all the process's threads (what a
+  // loaded machine does not inflate).
+  const auto cpu_ms = [] {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+  };
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = cpu_ms();
   const surface_mesh mesh = extract_isosurface(volume, params);
   const double extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double extract_cpu_ms = cpu_ms() - cpu_start;
   for (size_t s = 0; s < params.isovalues.size(); ++s)
     if (mesh.surface_first_triangle[s + 1] == mesh.surface_first_triangle[s])
       throw_bad_input(volume.source, "no surface at the isovalue " + number(params.isovalues[s]) +
@@ -83,6 +93,7 @@ int mesh_command(const std::vector<std::string>& args) {
                            {"vertices", mesh.positions.size()},
                            {"triangles", mesh.triangles.size()},
                            {"extract_ms", extract_ms},
+                           {"extract_cpu_ms", extract_cpu_ms},
                            {"threads", worker_count(threads)}};
     if (!no_checks) {
       const mesh_topology t = measure_topology(mesh.positions, mesh.triangles);
