@@ -39,7 +39,7 @@ peers=(python3-vtk9 python3-skimage time teem-apps python3-pydicom python3-zarr 
        paraview libvolpack1-dev)
 # The ParaView plugin (plugins/paraview/): the libraries paraview-dev's CMake
 # package names but does not depend on.
-paraview_plugin=(paraview-dev libglew-dev libutfcpp-dev libdouble-conversion-dev libtiff-dev)
+paraview_plugin=(paraview-dev libglew-dev libutfcpp-dev libdouble-conversion-dev libtiff-dev libfreetype-dev)
 # lamina serve's tests: a WebSocket client in Python and a real browser.
 serve=(python3-websocket chromium)
 
