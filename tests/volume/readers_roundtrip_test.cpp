@@ -259,6 +259,9 @@ TEST(VtiReader, EveryFormatHeaderAndCompression) {
       expect_values(v, type, path);
       EXPECT_EQ(v.spacing, glm::dvec3(0.5, 1, 2));
       EXPECT_EQ(v.origin, glm::dvec3(-0.25, -0.5, -1));
+      // Uncompressed appended voxels in native order are used where they lie:
+      // raw ones in the mapping, base64 ones in the decoded bytes (no second copy).
+      if (c.format == "appended" && !c.compressed && !c.big_endian) EXPECT_TRUE(v.voxels.is_view()) << path;
     }
 }
 
