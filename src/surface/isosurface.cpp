@@ -12,8 +12,6 @@
 // mesh, runs every isovalue's passes into it and takes face normals.
 #include "lamina/surface/isosurface.h"
 
-#include <sys/mman.h>
-
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <limits>
@@ -42,19 +40,6 @@ void face_weighted_normals(surface_mesh& mesh) {
     const double length = glm::length(sum[v]);
     if (length > 0) mesh.normals[v] = glm::vec3(sum[v] / length);
   }
-}
-
-// Resizes `v` to n elements, asking the kernel for transparent huge pages
-// first: the output arrays are written once, and 4 KiB pages would cost a
-// page fault per 4 KiB (a tenth of an extraction's time).
-template <typename V>
-void sized_on_large_pages(V& v, uint64_t n) {
-  v.reserve(n);
-  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
-  const uintptr_t begin = (reinterpret_cast<uintptr_t>(v.data()) + kHuge - 1) & ~(kHuge - 1);
-  const uintptr_t end = (reinterpret_cast<uintptr_t>(v.data() + n)) & ~(kHuge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-  v.resize(n);
 }
 
 template <typename T>
@@ -86,9 +71,10 @@ surface_mesh extract_typed(const Volume& volume, const isosurface_params& params
   if (vertices > std::numeric_limits<uint32_t>::max())
     throw_bad_input(volume.source, "the isosurface has " + std::to_string(vertices) +
                                        " vertices, more than 32-bit indices address");
-  sized_on_large_pages(mesh.positions, vertices);
-  sized_on_large_pages(mesh.normals, vertices);
-  sized_on_large_pages(mesh.triangles, triangles);
+  // Ordinary pages: see docs/performance.md on transparent huge pages for the mesh.
+  mesh.positions.resize(vertices);
+  mesh.normals.resize(vertices);
+  mesh.triangles.resize(triangles);
   mesh.surface_first_triangle.assign(1, 0);
   uint64_t vertex_base = 0, triangle_base = 0;
   for (size_t s = 0; s < params.isovalues.size(); ++s) {
