@@ -37,7 +37,7 @@ void ShearWarpRenderer::share_volume(std::shared_ptr<const Volume> volume) {
 }
 
 FrameStats ShearWarpRenderer::draw(const Camera& world_camera, const RenderParams& params) {
-  image_ = renderer_.render(world_camera, shear_warp_params(params));
+  renderer_.render(world_camera, shear_warp_params(params), image_);
   texture_.invalidate();
   return frame_stats(renderer_.stats());
 }

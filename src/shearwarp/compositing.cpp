@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <glm/geometric.hpp>
 #include <limits>
 #include <vector>
@@ -369,13 +370,41 @@ inline void catmull_rom(float t, float w[4]) {
   w[3] = 0.5f * (t3 - t2);
 }
 
+// Four floats in one SIMD register (GCC and Clang vector extensions), for
+// the warp's filter taps; loads and stores go through memcpy because an
+// image's pixels are aligned to 4 bytes only.
+using Pixel4 = float __attribute__((vector_size(16)));
+inline Pixel4 load(const glm::vec4* p) {
+  Pixel4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(glm::vec4* p, const Pixel4& v) { std::memcpy(p, &v, sizeof v); }
+
+// The covered pixels (alpha > 0) of rows [b0, b1).
+PixelBounds covered_pixels(const Image& image, int b0, int b1) {
+  PixelBounds bounds;
+  for (int b = b0; b < b1; ++b) {
+    const glm::vec4* row = &image.at(0, b);
+    int first = 0, last = image.width - 1;
+    while (first <= last && !(row[first].w > 0)) ++first;
+    if (first > last) continue;
+    while (!(row[last].w > 0)) --last;
+    bounds = merged(bounds, {first, b, last, b});
+  }
+  return bounds;
+}
+
 }  // namespace
 
-Image composite_intermediate(const CompositeParams& params, int64_t& samples) {
+void composite_intermediate(const CompositeParams& params, Image& image, PixelBounds& covered, int64_t& samples) {
   const ShearWarpView& view = *params.view;
-  Image image(view.width, view.height);
+  image.width = view.width;
+  image.height = view.height;
+  image.pixels.assign(size_t(view.width) * size_t(view.height), glm::vec4(0.0f));
   const int bands = (view.height + kBandRows - 1) / kBandRows;
   std::vector<int64_t> counts(size_t(bands), 0);
+  std::vector<PixelBounds> band_bounds(static_cast<size_t>(bands));
   visit_voxels(*params.volume, [&](const auto* values) {
     using T = std::remove_cv_t<std::remove_pointer_t<decltype(values)>>;
     parallel_for(
@@ -383,19 +412,25 @@ Image composite_intermediate(const CompositeParams& params, int64_t& samples) {
         [&](int64_t band) {
           // One compositor per band keeps the threads' scratch apart.
           ScanlineCompositor<T> compositor(params, values);
-          const int b0 = int(band) * kBandRows;
-          counts[size_t(band)] = compositor.band(b0, std::min(b0 + kBandRows, view.height), image);
+          const int b0 = int(band) * kBandRows, b1 = std::min(b0 + kBandRows, view.height);
+          counts[size_t(band)] = compositor.band(b0, b1, image);
+          band_bounds[size_t(band)] = covered_pixels(image, b0, b1);
         },
         params.threads);
   });
   samples = 0;
   for (int64_t c : counts) samples += c;
-  return image;
+  covered = {};
+  for (const PixelBounds& b : band_bounds) covered = merged(covered, b);
 }
 
-Image warp_intermediate(const Image& intermediate, const ShearWarpView& view, const Camera& local_camera,
-                        WarpFilter filter, int threads) {
-  Image image(local_camera.width, local_camera.height);
+void warp_intermediate(const Image& intermediate, const PixelBounds& covered, const ShearWarpView& view,
+                       const Camera& local_camera, WarpFilter filter, int threads, Image& image) {
+  image.width = local_camera.width;
+  image.height = local_camera.height;
+  // Every pixel is written below (zero where no tap is covered), so a
+  // reused image needs no clearing.
+  image.pixels.resize(size_t(image.width) * size_t(image.height));
   // An orthographic warp is affine: source = s0 + x sx + y sy.
   auto source_at = [&](double x, double y, glm::dvec2& source) {
     return warp_source(view, camera_ray(local_camera, x, y), source);
@@ -404,60 +439,70 @@ Image warp_intermediate(const Image& intermediate, const ShearWarpView& view, co
   const bool affine = !view.perspective && source_at(0.5, 0.5, s0) && source_at(1.5, 0.5, sx) && source_at(0.5, 1.5, sy);
   sx -= s0;
   sy -= s0;
+  // A point reads the taps [i - support + 1, i + support] around i = floor(source).
   // The intermediate image's margin (kWarpMargin zero pixels on every side)
-  // makes every point whose taps are not all inside it read zeros only: the
-  // pixels are filtered where the taps fit, without bounds checks, and the
-  // others stay zero.
+  // makes every point whose taps are not all inside it read zeros only, and
+  // so does every point whose taps miss the covered pixels: the pixels are
+  // filtered where the taps fit and meet the covered rectangle, without
+  // bounds checks, and the others are zero.
   const int iw = intermediate.width, ih = intermediate.height;
   const bool bilinear = filter == WarpFilter::bilinear;
-  const double lo = bilinear ? 0.0 : 1.0, hi_x = bilinear ? iw - 1.0 : iw - 2.0, hi_y = bilinear ? ih - 1.0 : ih - 2.0;
+  const int support = bilinear ? 1 : 2;
+  const glm::dvec2 lo(std::max(support - 1, covered.x0 - support), std::max(support - 1, covered.y0 - support));
+  const glm::dvec2 hi(std::min(iw - support, covered.x1 + support), std::min(ih - support, covered.y1 + support));
   const glm::vec4* pixels = intermediate.pixels.data();
   parallel_for(
       0, local_camera.height,
       [&](int64_t y) {
         glm::vec4* out = &image.at(0, int(y));
         // An affine row's pixels whose taps fit: lo <= r + x s < hi along both axes.
-        int x0 = 0, x1 = local_camera.width - 1;
+        int x0 = 0, x1 = covered.empty() ? -1 : local_camera.width - 1;
         const glm::dvec2 r = s0 + double(y) * sy;
         if (affine)
           for (int k = 0; k < 2; ++k) {
-            const double hi = k == 0 ? hi_x : hi_y;
             if (sx[k] == 0) {
-              if (!(r[k] >= lo && r[k] < hi)) x1 = -1;
+              if (!(r[k] >= lo[k] && r[k] < hi[k])) x1 = -1;
               continue;
             }
-            const double a = (lo - r[k]) / sx[k], b = (hi - r[k]) / sx[k];
+            const double a = (lo[k] - r[k]) / sx[k], b = (hi[k] - r[k]) / sx[k];
             x0 = std::max(x0, int(std::max(std::floor(std::min(a, b)), -1.0)));
             x1 = std::min(x1, int(std::min(std::ceil(std::max(a, b)), double(local_camera.width))));
           }
+        x0 = std::min(x0, local_camera.width);
+        std::fill(out, out + x0, glm::vec4(0.0f));
         for (int x = x0; x <= x1; ++x) {
           glm::dvec2 source = r + double(x) * sx;
-          if (!affine && !source_at(x + 0.5, double(y) + 0.5, source)) continue;
-          if (!(source.x >= lo && source.y >= lo && source.x < hi_x && source.y < hi_y)) continue;
+          if ((!affine && !source_at(x + 0.5, double(y) + 0.5, source)) ||
+              !(source.x >= lo.x && source.y >= lo.y && source.x < hi.x && source.y < hi.y)) {
+            out[x] = glm::vec4(0.0f);
+            continue;
+          }
           const int ia = int(source.x), ib = int(source.y);
           const float fa = float(source.x - ia), fb = float(source.y - ib);
-          glm::vec4 sum;
+          const glm::vec4* p = pixels + size_t(ib) * size_t(iw) + size_t(ia);
+          Pixel4 sum;
           if (bilinear) {
-            const glm::vec4* p = pixels + size_t(ib) * size_t(iw) + size_t(ia);
-            const glm::vec4 top = p[0] + (p[1] - p[0]) * fa, bottom = p[iw] + (p[iw + 1] - p[iw]) * fa;
+            const Pixel4 p00 = load(p), p01 = load(p + 1), p10 = load(p + iw), p11 = load(p + iw + 1);
+            const Pixel4 top = p00 + (p01 - p00) * fa, bottom = p10 + (p11 - p10) * fa;
             sum = top + (bottom - top) * fb;
           } else {
             float wa[4], wb[4];
             catmull_rom(fa, wa);
             catmull_rom(fb, wb);
-            sum = glm::vec4(0.0f);
+            sum = Pixel4{0, 0, 0, 0};
             for (int j = 0; j < 4; ++j) {
-              const glm::vec4* p = pixels + size_t(ib - 1 + j) * size_t(iw) + size_t(ia - 1);
-              sum += wb[j] * (wa[0] * p[0] + wa[1] * p[1] + wa[2] * p[2] + wa[3] * p[3]);
+              const glm::vec4* q = p + (j - 1) * iw - 1;
+              sum += wb[j] * (wa[0] * load(q) + wa[1] * load(q + 1) + wa[2] * load(q + 2) + wa[3] * load(q + 3));
             }
-            sum = glm::max(sum, glm::vec4(0.0f));
+            const Pixel4 zero{0, 0, 0, 0};
+            sum = sum > zero ? sum : zero;
           }
-          sum.w = std::min(sum.w, 1.0f);
-          out[x] = sum;
+          sum[3] = std::min(sum[3], 1.0f);
+          store(out + x, sum);
         }
+        std::fill(out + std::max(x1 + 1, x0), out + local_camera.width, glm::vec4(0.0f));
       },
       threads);
-  return image;
 }
 
 }  // namespace lamina

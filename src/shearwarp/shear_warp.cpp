@@ -45,6 +45,12 @@ void ShearWarp::set_transfer_function(const TransferFunction& tf) {
 }
 
 Image ShearWarp::render(const Camera& world_camera, const ShearWarpParams& params) {
+  Image image;
+  render(world_camera, params, image);
+  return image;
+}
+
+void ShearWarp::render(const Camera& world_camera, const ShearWarpParams& params, Image& image) {
   if (!volume_ || !tf_) throw_usage("volume", "render() before set_volume() and set_transfer_function()");
   const Volume& volume = *volume_;
   const Camera camera = camera_in_volume_frame(world_camera, volume);
@@ -98,7 +104,8 @@ Image ShearWarp::render(const Camera& world_camera, const ShearWarpParams& param
   cp.unit_distance = table_.unit_distance;
   cp.early_termination = params.early_termination;
   cp.threads = params.threads;
-  const Image intermediate = composite_intermediate(cp, stats.samples);
+  PixelBounds covered;
+  composite_intermediate(cp, intermediate_, covered, stats.samples);
   stats.composite_ms = milliseconds_since(composite_start);
 
   // Step 4: warp it into the final image.
@@ -108,10 +115,9 @@ Image ShearWarp::render(const Camera& world_camera, const ShearWarpParams& param
                       : params.warp_filter == WarpFilterChoice::catmull_rom ? WarpFilter::catmull_rom
                       : fp.sample_distance >= smallest_spacing              ? WarpFilter::bilinear
                                                                             : WarpFilter::catmull_rom;
-  Image image = warp_intermediate(intermediate, view, camera, stats.warp_filter, params.threads);
+  warp_intermediate(intermediate_, covered, view, camera, stats.warp_filter, params.threads, image);
   stats.warp_ms = milliseconds_since(warp_start);
   stats_ = stats;
-  return image;
 }
 
 }  // namespace lamina

@@ -102,6 +102,9 @@ class ShearWarp {
   void set_transfer_function(const TransferFunction& tf);
   // Renders with a world-space camera (make_volume_camera).
   Image render(const Camera& world_camera, const ShearWarpParams& params);
+  // The same frame into `image`, whose buffer is reused when its size fits
+  // (a viewer's frame allocates and clears nothing of the final image's size).
+  void render(const Camera& world_camera, const ShearWarpParams& params, Image& image);
 
   const ShearWarpStats& stats() const { return stats_; }
   const RunEncoding& encoding() const { return encoding_; }
@@ -114,6 +117,7 @@ class ShearWarp {
   OpacityPrefix prefix_;
   CorrectedTable corrected_;  // for the last orthographic frame's sample distance
   RunEncoding encoding_;
+  Image intermediate_;  // the last frame's, its buffer reused
   ShearWarpStats stats_;
   double pending_classify_ms_ = 0;
 };
