@@ -23,6 +23,17 @@ constexpr float kTerminalOpacity = 1.0f - 1.0f / 4096.0f;
 // `lamina bench --modes shear-warp`).
 constexpr int kBandRows = 16;
 
+// Four floats in one SIMD register (GCC and Clang vector extensions), for
+// the table reads, the blend and the warp's filter taps; loads and stores
+// go through memcpy because an image's pixels are aligned to 4 bytes only.
+using Pixel4 = float __attribute__((vector_size(16)));
+inline Pixel4 load(const glm::vec4* p) {
+  Pixel4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(glm::vec4* p, const Pixel4& v) { std::memcpy(p, &v, sizeof v); }
+
 // Sample coordinate x (voxel index units: sample i at i) along an axis of n
 // samples, clamped to the edge samples as SPEC 1's reconstruction is: the
 // cell (lower sample) and the weight of the upper one.
@@ -296,13 +307,14 @@ class ScanlineCompositor {
       }
       const float t = std::clamp((c0 + (c1 - c0) * fu) * scale_ + offset_, 0.0f, last_entry);
       const int e = std::min(int(t), last_lower);
-      const glm::vec4& lo = entries[e];
-      const glm::vec4 sample = lo + (entries[e + 1 > int(last_entry) ? e : e + 1] - lo) * (t - float(e));
+      const Pixel4 lo = load(entries + e);
+      const Pixel4 sample = lo + (load(entries + (e + 1 > int(last_entry) ? e : e + 1)) - lo) * (t - float(e));
       ++samples;
-      if (!(sample.w > 0)) continue;
-      glm::vec4& c = out[a];
-      c += (1.0f - c.w) * sample;
-      if (terminate && c.w >= kTerminalOpacity) open.close(a);
+      if (!(sample[3] > 0)) continue;
+      Pixel4 c = load(out + a);
+      c += (1.0f - c[3]) * sample;
+      store(out + a, c);
+      if (terminate && c[3] >= kTerminalOpacity) open.close(a);
     }
     return samples;
   }
@@ -369,17 +381,6 @@ inline void catmull_rom(float t, float w[4]) {
   w[2] = 0.5f * (-3 * t3 + 4 * t2 + t);
   w[3] = 0.5f * (t3 - t2);
 }
-
-// Four floats in one SIMD register (GCC and Clang vector extensions), for
-// the warp's filter taps; loads and stores go through memcpy because an
-// image's pixels are aligned to 4 bytes only.
-using Pixel4 = float __attribute__((vector_size(16)));
-inline Pixel4 load(const glm::vec4* p) {
-  Pixel4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store(glm::vec4* p, const Pixel4& v) { std::memcpy(p, &v, sizeof v); }
 
 // The covered pixels (alpha > 0) of rows [b0, b1).
 PixelBounds covered_pixels(const Image& image, int b0, int b1) {
