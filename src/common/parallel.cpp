@@ -35,8 +35,10 @@ void parallel_for(int64_t begin, int64_t end, const std::function<void(int64_t)>
   if (count <= 1) {
     worker();
   } else {
+    // The calling thread is one of the workers: one thread fewer to start.
     std::vector<std::thread> pool;
-    for (int t = 0; t < count; ++t) pool.emplace_back(worker);
+    for (int t = 1; t < count; ++t) pool.emplace_back(worker);
+    worker();
     for (auto& thread : pool) thread.join();
   }
   if (failure) std::rethrow_exception(failure);
