@@ -126,7 +126,7 @@ Frame render_shear_warp_frame(const std::shared_ptr<const Volume>& volume, const
   const ShearWarpParams sp = shear_warp_params(params.render);
   Frame frame;
   frame.mode = RenderMode::shear_warp;
-  frame.frame_ms = time_frames(params.frames, [&] { frame.image = renderer.render(camera, sp); });
+  frame.frame_ms = time_frames(params.frames, [&] { renderer.render(camera, sp, frame.image); });
   frame.stats = frame_stats(renderer.stats());
   check_finite(frame);
   return frame;

@@ -452,6 +452,29 @@ void warp_intermediate(const Image& intermediate, const PixelBounds& covered, co
   const glm::dvec2 lo(std::max(support - 1, covered.x0 - support), std::max(support - 1, covered.y0 - support));
   const glm::dvec2 hi(std::min(iw - support, covered.x1 + support), std::min(ih - support, covered.y1 + support));
   const glm::vec4* pixels = intermediate.pixels.data();
+  // The filtered intermediate image at fraction (fa, fb) past pixel (ia, ib).
+  auto filtered = [&](int ia, int ib, float fa, float fb) {
+    const glm::vec4* p = pixels + size_t(ib) * size_t(iw) + size_t(ia);
+    Pixel4 sum;
+    if (bilinear) {
+      const Pixel4 p00 = load(p), p01 = load(p + 1), p10 = load(p + iw), p11 = load(p + iw + 1);
+      const Pixel4 top = p00 + (p01 - p00) * fa, bottom = p10 + (p11 - p10) * fa;
+      sum = top + (bottom - top) * fb;
+    } else {
+      float wa[4], wb[4];
+      catmull_rom(fa, wa);
+      catmull_rom(fb, wb);
+      sum = Pixel4{0, 0, 0, 0};
+      for (int j = 0; j < 4; ++j) {
+        const glm::vec4* q = p + (j - 1) * iw - 1;
+        sum += wb[j] * (wa[0] * load(q) + wa[1] * load(q + 1) + wa[2] * load(q + 2) + wa[3] * load(q + 3));
+      }
+      const Pixel4 zero{0, 0, 0, 0};
+      sum = sum > zero ? sum : zero;
+    }
+    sum[3] = std::min(sum[3], 1.0f);
+    return sum;
+  };
   parallel_for(
       0, local_camera.height,
       [&](int64_t y) {
@@ -471,35 +494,35 @@ void warp_intermediate(const Image& intermediate, const PixelBounds& covered, co
           }
         x0 = std::min(x0, local_camera.width);
         std::fill(out, out + x0, glm::vec4(0.0f));
-        for (int x = x0; x <= x1; ++x) {
-          glm::dvec2 source = r + double(x) * sx;
-          if ((!affine && !source_at(x + 0.5, double(y) + 0.5, source)) ||
-              !(source.x >= lo.x && source.y >= lo.y && source.x < hi.x && source.y < hi.y)) {
-            out[x] = glm::vec4(0.0f);
-            continue;
-          }
-          const int ia = int(source.x), ib = int(source.y);
-          const float fa = float(source.x - ia), fb = float(source.y - ib);
-          const glm::vec4* p = pixels + size_t(ib) * size_t(iw) + size_t(ia);
-          Pixel4 sum;
-          if (bilinear) {
-            const Pixel4 p00 = load(p), p01 = load(p + 1), p10 = load(p + iw), p11 = load(p + iw + 1);
-            const Pixel4 top = p00 + (p01 - p00) * fa, bottom = p10 + (p11 - p10) * fa;
-            sum = top + (bottom - top) * fb;
-          } else {
-            float wa[4], wb[4];
-            catmull_rom(fa, wa);
-            catmull_rom(fb, wb);
-            sum = Pixel4{0, 0, 0, 0};
-            for (int j = 0; j < 4; ++j) {
-              const glm::vec4* q = p + (j - 1) * iw - 1;
-              sum += wb[j] * (wa[0] * load(q) + wa[1] * load(q + 1) + wa[2] * load(q + 2) + wa[3] * load(q + 3));
+        if (affine) {
+          // The row's sources in fixed point, 32 fractional bits, stepped by
+          // sx (drift under 2^-22 pixels across 16384 pixels); the bounds are
+          // whole pixels, so they compare exactly.
+          constexpr double kOne = 4294967296.0;
+          const glm::dvec2 first = r + double(x0) * sx;
+          int64_t ua = std::llround(first.x * kOne), ub = std::llround(first.y * kOne);
+          const int64_t da = std::llround(sx.x * kOne), db = std::llround(sx.y * kOne);
+          const int64_t lo_a = int64_t(lo.x) << 32, lo_b = int64_t(lo.y) << 32;
+          const int64_t hi_a = int64_t(hi.x) << 32, hi_b = int64_t(hi.y) << 32;
+          for (int x = x0; x <= x1; ++x, ua += da, ub += db) {
+            if (!(ua >= lo_a && ub >= lo_b && ua < hi_a && ub < hi_b)) {
+              out[x] = glm::vec4(0.0f);
+              continue;
             }
-            const Pixel4 zero{0, 0, 0, 0};
-            sum = sum > zero ? sum : zero;
+            store(out + x, filtered(int(ua >> 32), int(ub >> 32), float(uint32_t(ua)) * float(1.0 / kOne),
+                                    float(uint32_t(ub)) * float(1.0 / kOne)));
           }
-          sum[3] = std::min(sum[3], 1.0f);
-          store(out + x, sum);
+        } else {
+          for (int x = x0; x <= x1; ++x) {
+            glm::dvec2 source;
+            if (!source_at(x + 0.5, double(y) + 0.5, source) ||
+                !(source.x >= lo.x && source.y >= lo.y && source.x < hi.x && source.y < hi.y)) {
+              out[x] = glm::vec4(0.0f);
+              continue;
+            }
+            const int ia = int(source.x), ib = int(source.y);
+            store(out + x, filtered(ia, ib, float(source.x - ia), float(source.y - ib)));
+          }
         }
         std::fill(out + std::max(x1 + 1, x0), out + local_camera.width, glm::vec4(0.0f));
       },
