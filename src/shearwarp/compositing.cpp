@@ -271,8 +271,9 @@ class ScanlineCompositor {
   }
 
   // The frame most views are (orthographic, unshaded, not MIP): span's work
-  // with the plane's four rows of voxels and their (v, w) weights set once,
-  // the samples' u stepped along the span, the one corrected table read.
+  // with the plane's four rows of voxels blended once per column of cells
+  // with their (v, w) weights, the samples' u stepped in fixed point along
+  // the span, the one corrected table read.
   template <bool terminate>
   int64_t span_classified(const Plane& plane, int a0, int a1, OpenPixels& open, glm::vec4* out) {
     const T* r00 = values_ + size_t(plane.v.cell) * sv_ + size_t(plane.w.cell) * sw_;
@@ -281,31 +282,36 @@ class ScanlineCompositor {
     const T* r11 = r10 + (nw_ > 1 ? sw_ : 0);
     const float fv = plane.v.weight, fw = plane.w.weight;
     const float w00 = (1 - fv) * (1 - fw), w10 = fv * (1 - fw), w01 = (1 - fv) * fw, w11 = fv * fw;
-    const size_t su = su_, du = nu_ > 1 ? su_ : 0;
-    const double last_u = double(nu_ - 1);
     const int last_cell = std::max(nu_ - 2, 0);
     const glm::vec4* entries = p_.corrected->entries.data();
     const float last_entry = float(p_.corrected->entries.size() - 1);
     const int last_lower = std::max(int(p_.corrected->entries.size()) - 2, 0);
-    auto column = [&](size_t o) {
-      return w00 * float(r00[o]) + w10 * float(r10[o]) + w01 * float(r01[o]) + w11 * float(r11[o]);
+    // Pixel a's sample is at x = u0 + a du - 0.5 (clamped to the edge
+    // samples), in fixed point with 32 fractional bits from pixel a0 on.
+    constexpr double kOne = 4294967296.0;
+    const int64_t x0 = std::llround((plane.u0 + a0 * plane.du - 0.5) * kOne), dx = std::llround(plane.du * kOne);
+    const int64_t last_x = int64_t(nu_ - 1) << 32;
+    auto cell_at = [&](int a, int64_t& x) {
+      x = std::clamp(x0 + int64_t(a - a0) * dx, int64_t(0), last_x);
+      return std::min(int(x >> 32), last_cell);
     };
+    // Step 1: the (v, w) blend of every column of cells the span reads, as
+    // table coordinates (scale and offset commute with the u interpolation).
+    int64_t x = 0;
+    const int first_cell = cell_at(a0, x), columns = cell_at(a1, x) - first_cell + 2;
+    columns_.resize(size_t(columns));
+    for (int k = 0; k < columns; ++k) {
+      const size_t o = size_t(std::min(first_cell + k, nu_ - 1)) * su_;
+      columns_[size_t(k)] =
+          (w00 * float(r00[o]) + w10 * float(r10[o]) + w01 * float(r01[o]) + w11 * float(r11[o])) * scale_ + offset_;
+    }
+    const float* column = columns_.data() - first_cell;
+    // Step 2: the samples, each between two columns, classified and blended.
     int64_t samples = 0;
-    // Consecutive samples share a column of the (v, w) blend where their
-    // cells are the same or neighbours (pixels of a voxel or finer).
-    int previous = -2;
-    float c0 = 0, c1 = 0;
     for (int a = terminate ? open.find(a0) : a0; a <= a1; a = terminate ? open.find(a + 1) : a + 1) {
-      const double x = std::clamp(plane.u0 + a * plane.du - 0.5, 0.0, last_u);
-      const int cell = std::min(int(x), last_cell);
-      const float fu = float(x - cell);
-      if (cell != previous) {
-        const size_t o = size_t(cell) * su;
-        c0 = cell == previous + 1 ? c1 : column(o);
-        c1 = column(o + du);
-        previous = cell;
-      }
-      const float t = std::clamp((c0 + (c1 - c0) * fu) * scale_ + offset_, 0.0f, last_entry);
+      const int cell = cell_at(a, x);
+      const float fu = float(x - (int64_t(cell) << 32)) * float(1.0 / kOne);
+      const float t = std::clamp(column[cell] + (column[cell + 1] - column[cell]) * fu, 0.0f, last_entry);
       const int e = std::min(int(t), last_lower);
       const Pixel4 lo = load(entries + e);
       const Pixel4 sample = lo + (load(entries + (e + 1 > int(last_entry) ? e : e + 1)) - lo) * (t - float(e));
@@ -368,6 +374,7 @@ class ScanlineCompositor {
   std::vector<float> stretch_;
   std::vector<glm::vec3> light_;
   std::vector<float> maximum_;
+  std::vector<float> columns_;  // span_classified's (v, w) blends
   const float* stretch_row_ = nullptr;
   const glm::vec3* light_row_ = nullptr;
   float* maximum_row_ = nullptr;
