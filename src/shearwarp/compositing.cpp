@@ -34,6 +34,11 @@ inline Pixel4 load(const glm::vec4* p) {
 }
 inline void store(glm::vec4* p, const Pixel4& v) { std::memcpy(p, &v, sizeof v); }
 
+// Fixed point with 32 fractional bits, for coordinates stepped along a row
+// (truncated: an error under 2^-32 of a pixel).
+constexpr double kFixedOne = 4294967296.0;
+inline int64_t to_fixed(double x) { return int64_t(x * kFixedOne); }
+
 // Sample coordinate x (voxel index units: sample i at i) along an axis of n
 // samples, clamped to the edge samples as SPEC 1's reconstruction is: the
 // cell (lower sample) and the weight of the upper one.
@@ -288,8 +293,7 @@ class ScanlineCompositor {
     const int last_lower = std::max(int(p_.corrected->entries.size()) - 2, 0);
     // Pixel a's sample is at x = u0 + a du - 0.5 (clamped to the edge
     // samples), in fixed point with 32 fractional bits from pixel a0 on.
-    constexpr double kOne = 4294967296.0;
-    const int64_t x0 = std::llround((plane.u0 + a0 * plane.du - 0.5) * kOne), dx = std::llround(plane.du * kOne);
+    const int64_t x0 = to_fixed(plane.u0 + a0 * plane.du - 0.5), dx = to_fixed(plane.du);
     const int64_t last_x = int64_t(nu_ - 1) << 32;
     auto cell_at = [&](int a, int64_t& x) {
       x = std::clamp(x0 + int64_t(a - a0) * dx, int64_t(0), last_x);
@@ -310,7 +314,7 @@ class ScanlineCompositor {
     int64_t samples = 0;
     for (int a = terminate ? open.find(a0) : a0; a <= a1; a = terminate ? open.find(a + 1) : a + 1) {
       const int cell = cell_at(a, x);
-      const float fu = float(x - (int64_t(cell) << 32)) * float(1.0 / kOne);
+      const float fu = float(x - (int64_t(cell) << 32)) * float(1.0 / kFixedOne);
       const float t = std::clamp(column[cell] + (column[cell + 1] - column[cell]) * fu, 0.0f, last_entry);
       const int e = std::min(int(t), last_lower);
       const Pixel4 lo = load(entries + e);
@@ -505,10 +509,9 @@ void warp_intermediate(const Image& intermediate, const PixelBounds& covered, co
           // The row's sources in fixed point, 32 fractional bits, stepped by
           // sx (drift under 2^-22 pixels across 16384 pixels); the bounds are
           // whole pixels, so they compare exactly.
-          constexpr double kOne = 4294967296.0;
           const glm::dvec2 first = r + double(x0) * sx;
-          int64_t ua = std::llround(first.x * kOne), ub = std::llround(first.y * kOne);
-          const int64_t da = std::llround(sx.x * kOne), db = std::llround(sx.y * kOne);
+          int64_t ua = to_fixed(first.x), ub = to_fixed(first.y);
+          const int64_t da = to_fixed(sx.x), db = to_fixed(sx.y);
           const int64_t lo_a = int64_t(lo.x) << 32, lo_b = int64_t(lo.y) << 32;
           const int64_t hi_a = int64_t(hi.x) << 32, hi_b = int64_t(hi.y) << 32;
           for (int x = x0; x <= x1; ++x, ua += da, ub += db) {
@@ -516,8 +519,8 @@ void warp_intermediate(const Image& intermediate, const PixelBounds& covered, co
               out[x] = glm::vec4(0.0f);
               continue;
             }
-            store(out + x, filtered(int(ua >> 32), int(ub >> 32), float(uint32_t(ua)) * float(1.0 / kOne),
-                                    float(uint32_t(ub)) * float(1.0 / kOne)));
+            store(out + x, filtered(int(ua >> 32), int(ub >> 32), float(uint32_t(ua)) * float(1.0 / kFixedOne),
+                                    float(uint32_t(ub)) * float(1.0 / kFixedOne)));
           }
         } else {
           for (int x = x0; x <= x1; ++x) {
