@@ -206,7 +206,7 @@ class ScanlineCompositor {
     plane_row.w = sw;
     int lo = int(std::max(0.0, std::ceil((0.0 - plane_row.u0) / plane_row.du)));
     int hi = int(std::min(double(width - 1), std::floor((double(nu_) - plane_row.u0) / plane_row.du)));
-    if (lo > hi) return 0;
+    if (lo > hi || (p_.early_termination && !p_.mip && open.find(lo) > hi)) return 0;
     if (p_.mip || !p_.runs) return span(plane_row, lo, hi, open, out);
     // The runs of non-transparent cells on this scanline of cells, as pixel
     // spans (one pixel wider on each side, so rounding never drops a sample
@@ -299,10 +299,13 @@ class ScanlineCompositor {
       x = std::clamp(x0 + int64_t(a - a0) * dx, int64_t(0), last_x);
       return std::min(int(x >> 32), last_cell);
     };
-    // Step 1: the (v, w) blend of every column of cells the span reads, as
-    // table coordinates (scale and offset commute with the u interpolation).
+    // Step 1: the (v, w) blend of every column of cells the span reads from
+    // its first open pixel on, as table coordinates (scale and offset commute
+    // with the u interpolation).
+    const int first = terminate ? open.find(a0) : a0;
+    if (first > a1) return 0;
     int64_t x = 0;
-    const int first_cell = cell_at(a0, x), columns = cell_at(a1, x) - first_cell + 2;
+    const int first_cell = cell_at(first, x), columns = cell_at(a1, x) - first_cell + 2;
     columns_.resize(size_t(columns));
     for (int k = 0; k < columns; ++k) {
       const size_t o = size_t(std::min(first_cell + k, nu_ - 1)) * su_;
@@ -312,7 +315,7 @@ class ScanlineCompositor {
     const float* column = columns_.data() - first_cell;
     // Step 2: the samples, each between two columns, classified and blended.
     int64_t samples = 0;
-    for (int a = terminate ? open.find(a0) : a0; a <= a1; a = terminate ? open.find(a + 1) : a + 1) {
+    for (int a = first; a <= a1; a = terminate ? open.find(a + 1) : a + 1) {
       const int cell = cell_at(a, x);
       const float fu = float(x - (int64_t(cell) << 32)) * float(1.0 / kFixedOne);
       const float t = std::clamp(column[cell] + (column[cell + 1] - column[cell]) * fu, 0.0f, last_entry);
