@@ -305,20 +305,21 @@ class ScanlineCompositor {
     const int first = terminate ? open.find(a0) : a0;
     if (first > a1) return 0;
     int64_t x = 0;
-    const int first_cell = cell_at(first, x), columns = cell_at(a1, x) - first_cell + 2;
-    columns_.resize(size_t(columns));
-    for (int k = 0; k < columns; ++k) {
+    const int first_cell = cell_at(first, x), count = cell_at(a1, x) - first_cell + 2;
+    columns_.resize(size_t(count));
+    for (int k = 0; k < count; ++k) {
       const size_t o = size_t(std::min(first_cell + k, nu_ - 1)) * su_;
       columns_[size_t(k)] =
           (w00 * float(r00[o]) + w10 * float(r10[o]) + w01 * float(r01[o]) + w11 * float(r11[o])) * scale_ + offset_;
     }
-    const float* column = columns_.data() - first_cell;
+    const float* columns = columns_.data();
     // Step 2: the samples, each between two columns, classified and blended.
     int64_t samples = 0;
     for (int a = first; a <= a1; a = terminate ? open.find(a + 1) : a + 1) {
       const int cell = cell_at(a, x);
       const float fu = float(x - (int64_t(cell) << 32)) * float(1.0 / kFixedOne);
-      const float t = std::clamp(column[cell] + (column[cell + 1] - column[cell]) * fu, 0.0f, last_entry);
+      const float* pair = columns + (cell - first_cell);
+      const float t = std::clamp(pair[0] + (pair[1] - pair[0]) * fu, 0.0f, last_entry);
       const int e = std::min(int(t), last_lower);
       const Pixel4 lo = load(entries + e);
       const Pixel4 sample = lo + (load(entries + (e + 1 > int(last_entry) ? e : e + 1)) - lo) * (t - float(e));
@@ -508,7 +509,7 @@ void warp_intermediate(const Image& intermediate, const PixelBounds& covered, co
           }
         x0 = std::min(x0, local_camera.width);
         std::fill(out, out + x0, glm::vec4(0.0f));
-        if (affine) {
+        if (affine && x0 <= x1) {
           // The row's sources in fixed point, 32 fractional bits, stepped by
           // sx (drift under 2^-22 pixels across 16384 pixels); the bounds are
           // whole pixels, so they compare exactly.
@@ -525,7 +526,7 @@ void warp_intermediate(const Image& intermediate, const PixelBounds& covered, co
             store(out + x, filtered(int(ua >> 32), int(ub >> 32), float(uint32_t(ua)) * float(1.0 / kFixedOne),
                                     float(uint32_t(ub)) * float(1.0 / kFixedOne)));
           }
-        } else {
+        } else if (!affine) {
           for (int x = x0; x <= x1; ++x) {
             glm::dvec2 source;
             if (!source_at(x + 0.5, double(y) + 0.5, source) ||
