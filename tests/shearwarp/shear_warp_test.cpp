@@ -1,8 +1,9 @@
 // The shear-warp renderer against the exact images: the analytic box and the
 // reference renderer on real CT, in axis, oblique, 45-degree and perspective
 // views at several sample rates (the error must fall as the rate rises);
-// shading and MIP; a transfer-function change against a fresh renderer; 1 vs
-// N threads; the encodings' size and the views and budgets it refuses.
+// shading and MIP; a transfer-function change against a fresh renderer; a
+// frame into a reused image; 1 vs N threads; the encodings' size and the
+// views and budgets it refuses.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -193,6 +194,28 @@ TEST_F(ShearWarpHead, TransferFunctionChangeMatchesAFreshRenderer) {
   // The same function again changes nothing.
   renderer.set_transfer_function(bone);
   EXPECT_EQ(compare_images(renderer.render(camera, {}), fresh).max_abs, 0.0);
+}
+
+// A frame into an image that holds another frame (or anything else) of the
+// same size is the frame a fresh image gets: the warp writes every pixel.
+TEST_F(ShearWarpHead, AReusedImageGivesTheFreshImage) {
+  ShearWarp renderer;
+  renderer.set_volume(volume_);
+  renderer.set_transfer_function(tf_);
+  for (const View& v : kViews) {
+    const Camera camera = view_camera(*volume_, v.azimuth, v.elevation, 72, v.perspective);
+    const Image fresh = shear_warp(volume_, tf_, camera, at_distance(3.0));
+    Image reused(72, 72, glm::vec4(0.5f, 0.25f, 0.75f, 1.0f));
+    renderer.render(camera, at_distance(3.0), reused);
+    EXPECT_EQ(compare_images(reused, fresh).max_abs, 0.0) << v.name;
+    // Then another view and rate into the same buffer, and back.
+    renderer.render(view_camera(*volume_, v.azimuth + 40, v.elevation - 30, 72, v.perspective), at_distance(1.0),
+                    reused);
+    renderer.render(camera, at_distance(3.0), reused);
+    EXPECT_EQ(compare_images(reused, fresh).max_abs, 0.0) << v.name;
+    EXPECT_GT(covered_fraction(fresh), 0.05) << v.name;
+    EXPECT_LT(covered_fraction(fresh), 0.95) << v.name;
+  }
 }
 
 TEST_F(ShearWarpHead, OneAndManyThreadsGiveTheSameImage) {
