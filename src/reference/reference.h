@@ -8,8 +8,8 @@
 // The ray is cut at every cell face (where the trilinear field along it is one
 // exact cubic), at the cubic's turning points and exactly where the field
 // crosses a transfer-function point, then each piece is integrated with
-// Simpson's rule on the extinction and halved adaptively (see reference.cpp).
-// With ReferenceParams::surface the ray stops at the isosurface (reference.cpp,
+// Simpson's rule on the extinction and halved adaptively (emission_absorption.cpp).
+// With ReferenceParams::surface the ray stops at the isosurface (surface.cpp,
 // first_surface_crossing) and the surface's colour is composited behind.
 // A categorical transfer function is sampled from the nearest voxel instead,
 // so labels never blend; each voxel-to-voxel piece is then exact.
