@@ -64,8 +64,7 @@ void PanelPainter::draw_image(unsigned texture, glm::ivec2 image_size, const Rec
   glUniform2i(uniform(image_program_, "u_panel_size"), panel.width, panel.height);
   glUniform2i(uniform(image_program_, "u_image_size"), image_size.x, image_size.y);
   set_vec3(image_program_, "u_background", background);
-  glBindVertexArray(no_vertices_.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  draw_fullscreen_triangle(no_vertices_);
   check_gl("drawing the 3D view");
 }
 
@@ -100,8 +99,7 @@ void PanelPainter::draw_slice(const SliceGeometry& g, const Rect& panel, const g
   set_vec3(p, "u_color_u", kAxisColors[size_t(g.u)]);
   set_vec3(p, "u_color_v", kAxisColors[size_t(g.v)]);
   set_vec3(p, "u_color_frame", kAxisColors[size_t(g.fixed)]);
-  glBindVertexArray(no_vertices_.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  draw_fullscreen_triangle(no_vertices_);
   check_gl("drawing a slice panel");
 }
 

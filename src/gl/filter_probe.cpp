@@ -110,8 +110,7 @@ std::vector<float> draw_texture_probe(const std::string& fragment_source, int si
   glUseProgram(program.id());
   glUniform1i(glGetUniformLocation(program.id(), "u_volume"), 0);
   if (set_uniforms) set_uniforms(program.id());
-  glBindVertexArray(none.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  draw_fullscreen_triangle(none);
   std::vector<float> pixels(size_t(side) * side * 4);
   glReadPixels(0, 0, side, side, GL_RGBA, GL_FLOAT, pixels.data());
   check_gl("drawing a texture probe");

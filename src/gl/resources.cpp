@@ -63,6 +63,12 @@ VertexArray create_vertex_array() {
   return VertexArray(id);
 }
 
+void draw_fullscreen_triangle(const VertexArray& no_vertices) {
+  glBindVertexArray(no_vertices.id());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindVertexArray(0);
+}
+
 void stream_vertices(const Buffer& buffer, GLsizeiptr& capacity, const void* data, GLsizeiptr bytes) {
   glBindBuffer(GL_ARRAY_BUFFER, buffer.id());
   if (bytes > capacity) capacity = std::max(bytes, 2 * capacity);

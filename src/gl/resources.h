@@ -72,6 +72,10 @@ VertexArray create_vertex_array();
 VertexArray create_interleaved_vertex_array(const Buffer& buffer, std::initializer_list<int> components);
 // Attribute 0 alone, tightly packed vec4s (slice2d's layout: position and plane index).
 VertexArray create_vec4_vertex_array(const Buffer& buffer);
+// Draws fullscreen.vert.glsl's one triangle over the viewport with the bound
+// program and state. `no_vertices` is an empty vertex array (the shader
+// makes the corners from gl_VertexID); none is left bound.
+void draw_fullscreen_triangle(const VertexArray& no_vertices);
 
 // Compiles one stage; a failure names the shader and carries its info log (on one line).
 Shader compile_shader(GLenum stage, const std::string& name, const std::string& source);

@@ -13,9 +13,7 @@ void draw_mip_resolve(const Program& program, GLuint maximum_texture, const Tran
   glBindTexture(GL_TEXTURE_2D, maximum_texture);
   transfer.bind(program, 1);
   glDisable(GL_BLEND);
-  glBindVertexArray(no_vertices.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  glBindVertexArray(0);
+  draw_fullscreen_triangle(no_vertices);
   glBindTexture(GL_TEXTURE_1D, 0);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, 0);

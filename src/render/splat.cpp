@@ -466,8 +466,7 @@ void SplatRenderer::update_occlusion_map(const Program& occlusion, const Camera&
   set_uniform(occlusion, "u_tile", tile);
   glActiveTexture(GL_TEXTURE4);
   glBindTexture(GL_TEXTURE_2D, target_.color_texture());
-  glBindVertexArray(no_vertices_.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  draw_fullscreen_triangle(no_vertices_);
   glBindTexture(GL_TEXTURE_2D, 0);
   glEnable(GL_BLEND);
   glViewport(0, 0, c.width, c.height);
@@ -531,8 +530,7 @@ void SplatRenderer::composite_slab(const Program& composite, int64_t k, double z
   set_uniform(composite, "u_back", k & 1 ? 5 : 1);
   // Front to back: C += (1 - A_dst) C_src.
   glBlendFunc(GL_ONE_MINUS_DST_ALPHA, GL_ONE);
-  glBindVertexArray(no_vertices_.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  draw_fullscreen_triangle(no_vertices_);
   ++stats.draw_calls;
 }
 

@@ -226,8 +226,7 @@ void Slice3dRenderer::mark_terminated_pixels(const glm::ivec4& scissor) {
   glDepthMask(GL_TRUE);
   glEnable(GL_SCISSOR_TEST);
   glScissor(scissor.x, scissor.y, scissor.z, scissor.w);
-  glBindVertexArray(no_vertices_.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  draw_fullscreen_triangle(no_vertices_);
   glDisable(GL_SCISSOR_TEST);
   glBindTexture(GL_TEXTURE_2D, 0);
   glBindFramebuffer(GL_FRAMEBUFFER, composite_framebuffer_.id());
