@@ -14,5 +14,7 @@ endif()
 if(TARGET lamina_render)
   add_executable(bench_skipping skipping_bench.cpp)
   target_link_libraries(bench_skipping PRIVATE lamina_render benchmark::benchmark)
+  # The scenes' transfer functions, shared with the tests (tests/support).
+  target_include_directories(bench_skipping PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(bench_skipping PRIVATE LAMINA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endif()

@@ -36,6 +36,7 @@
 #include "lamina/render/slice3d/renderer.h"
 #include "lamina/transfer/transfer_function.h"
 #include "lamina/volume/readers.h"
+#include "support/transfer_functions.h"
 
 namespace lamina {
 namespace {
@@ -54,24 +55,6 @@ const Volume& dataset(const std::string& name) {
     it = cache.emplace(name, read_volume((std::filesystem::path(LAMINA_DATA_DIR) / name).string())).first;
   }
   return it->second;
-}
-
-TransferFunction vessel_tf() {
-  TransferFunction tf;
-  tf.name = "vessels";
-  tf.colors = {ColorPoint{0, {0.6, 0.1, 0.1}}, ColorPoint{120, {0.9, 0.4, 0.3}}, ColorPoint{255, {1.0, 1.0, 0.9}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{60, 0.0}, OpacityPoint{120, 0.3}, OpacityPoint{255, 0.8}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
-}
-
-TransferFunction metal_tf() {
-  TransferFunction tf;
-  tf.name = "metal";
-  tf.colors = {ColorPoint{0, {0.3, 0.3, 0.35}}, ColorPoint{150, {0.75, 0.7, 0.65}}, ColorPoint{255, {1.0, 1.0, 1.0}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{90, 0.0}, OpacityPoint{130, 0.9}, OpacityPoint{255, 1.0}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
 }
 
 // Process CPU time (llvmpipe's threads included): steadier than wall time
@@ -230,22 +213,22 @@ void BM_AneurismTrimEmptyBricks(benchmark::State& s) { trimming(s, aneurism()); 
 void BM_HeadTrimEmptyBricks(benchmark::State& s) { trimming(s, head()); }
 
 void BM_AneurismSkipping(benchmark::State& s) {
-  compare(s, aneurism(), vessel_tf(), skipping(false, false), skipping(true, false));
+  compare(s, aneurism(), test::vessel_tf(), skipping(false, false), skipping(true, false));
 }
 void BM_AneurismSkippingAndTermination(benchmark::State& s) {
-  compare(s, aneurism(), vessel_tf(), skipping(false, false), skipping(true, true));
+  compare(s, aneurism(), test::vessel_tf(), skipping(false, false), skipping(true, true));
 }
 void BM_EngineMetalTermination(benchmark::State& s) {
-  compare(s, engine(), metal_tf(), skipping(true, false), skipping(true, true));
+  compare(s, engine(), test::metal_tf(), skipping(true, false), skipping(true, true));
 }
 void BM_EngineMetalTerminationWithoutSkipping(benchmark::State& s) {
-  compare(s, engine(), metal_tf(), skipping(false, false), skipping(false, true));
+  compare(s, engine(), test::metal_tf(), skipping(false, false), skipping(false, true));
 }
 void BM_EngineShadingCost(benchmark::State& s) {
-  compare(s, engine(), metal_tf(), skipping(true, true), skipping(true, true, true), true);
+  compare(s, engine(), test::metal_tf(), skipping(true, true), skipping(true, true, true), true);
 }
 void BM_EngineShadingCostWithoutSkipping(benchmark::State& s) {
-  compare(s, engine(), metal_tf(), skipping(false, false), skipping(false, false, true), true);
+  compare(s, engine(), test::metal_tf(), skipping(false, false), skipping(false, false, true), true);
 }
 
 #define LAMINA_PAIR_BENCHMARK(f) BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(9)

@@ -39,15 +39,6 @@ struct Scratch {
   ~Scratch() { std::filesystem::remove_all(dir); }
 };
 
-TransferFunction translucent_tf() {
-  TransferFunction tf;
-  tf.name = "translucent";
-  tf.colors = {ColorPoint{0, {0.2, 0.3, 0.9}}, ColorPoint{140, {0.9, 0.6, 0.2}}, ColorPoint{255, {1.0, 1.0, 0.8}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{90, 0.0}, OpacityPoint{160, 0.08}, OpacityPoint{255, 0.15}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
-}
-
 TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache) {
   Context& context = test::shared_context(Backend::egl);
   const Scratch scratch;
@@ -65,7 +56,7 @@ TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache)
   EXPECT_EQ(chunked.stored_range.max, whole.stored_range.max);
   EXPECT_EQ(make_histogram(chunked).counts, make_histogram(whole).counts);
 
-  const TransferFunction tf = translucent_tf();
+  const TransferFunction tf = test::translucent_tf(90);
   const Slice3dOptions single{.texel_format = TexelFormat::native};
   Slice3dOptions paged = single;
   paged.page_size = 32;  // 3 x 3 x 2 pages
@@ -132,7 +123,7 @@ TEST(ChunkedRender, AFarViewOfThePyramidsLowerLevelAgreesWithTheFullResolution) 
   RenderSession session(Backend::egl);
   FrameParams params;
   params.camera = far;
-  TransferFunction tf = translucent_tf();
+  TransferFunction tf = test::translucent_tf(90);
   const Image reference = session.render(full, tf, params).image;
   const Image image = session.render(level, tf, params).image;
   const ErrorMetrics e = compare_images(image, reference);
@@ -150,7 +141,7 @@ TEST(ChunkedRender, ModesThatHoldTheVolumeRefuseOneLeftInItsChunks) {
   params.chunked_reading = ReadParams::ChunkedReading::in_place;
   const Volume chunked = read_volume(path, std::nullopt, params);
   try {
-    render_reference_frame(chunked, translucent_tf(), {});
+    render_reference_frame(chunked, test::translucent_tf(90), {});
     FAIL() << "the reference rendered a volume it does not hold";
   } catch (const Error& e) {
     EXPECT_EQ(e.kind, ErrorKind::bad_input);

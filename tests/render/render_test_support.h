@@ -12,6 +12,7 @@
 #include "lamina/image/image.h"
 #include "lamina/render/renderer.h"
 #include "support/analytic_box.h"
+#include "support/transfer_functions.h"
 #include "support/view_camera.h"
 #include "lamina/volume/phantoms.h"
 #include "lamina/volume/volume.h"
@@ -58,19 +59,6 @@ inline Image render_gl_mode(RenderMode mode, Context& context, const Volume& vol
 inline Image render_gl(Context& context, const Volume& volume, const TransferFunction& tf, const Camera& camera,
                        const RenderParams& params = {}, FrameStats* stats = nullptr) {
   return render_gl_mode(RenderMode::slice3d, context, volume, tf, camera, params, stats);
-}
-
-// The engine as it is usually shown: air clear, the cast block translucent,
-// the densest metal brighter and denser (a smooth ramp, no needle peaks).
-inline TransferFunction engine_tf() {
-  TransferFunction tf;
-  tf.name = "engine";
-  tf.colors = {ColorPoint{0, {0.0, 0.0, 0.0}}, ColorPoint{80, {0.55, 0.35, 0.2}},
-               ColorPoint{150, {0.85, 0.75, 0.6}}, ColorPoint{255, {1.0, 1.0, 1.0}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{70, 0.0}, OpacityPoint{120, 0.06}, OpacityPoint{200, 0.2},
-                  OpacityPoint{255, 0.4}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
 }
 
 // The Marschner-Lobb phantom on `dims` (uneven: no page or brick size used

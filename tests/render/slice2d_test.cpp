@@ -33,15 +33,11 @@ class Slice2dBoxTest : public ::testing::TestWithParam<BoxView> {};
 // stack is used and however obliquely the rays cross its planes.
 TEST_P(Slice2dBoxTest, MatchesTheExactChordOpacity) {
   const BoxView v = GetParam();
-  PhantomParams pp;
-  pp.dims = {30, 44, 25};
-  pp.spacing = {1.0, 0.7, 1.6};
-  const Volume volume = make_constant_box(pp, 1.0f);
-  const Camera camera = test::view_camera(volume, v.azimuth, v.elevation, 80, v.perspective, v.zoom);
-  const TransferFunction tf = test::constant_tf(kColor, 0.03, 1.0);
+  const test::ChordBoxScene box = test::chord_box_scene(kColor, v.azimuth, v.elevation, v.perspective, v.zoom);
   FrameStats stats;
-  const Image image = test::render_gl_mode(RenderMode::slice2d, test::shared_context(Backend::egl), volume, tf, camera, slice2d_params(), &stats);
-  const Image expected = test::analytic_box_image(volume, camera, kColor, 0.03, 1.0);
+  const Image image = test::render_gl_mode(RenderMode::slice2d, test::shared_context(Backend::egl), box.volume, box.tf,
+                                           box.camera, slice2d_params(), &stats);
+  const Image& expected = box.expected;
   const ErrorMetrics e = compare_images(image, expected);
   std::cout << "slice2d box " << v.name << ": RMSE " << e.rmse << ", max " << e.max_abs << ", " << stats.slices
             << " slices\n";

@@ -18,18 +18,6 @@ namespace {
 // The Marschner-Lobb phantom stored as u8 (or u16), on dims no page size used divides.
 Volume u8_phantom(const glm::ivec3& dims, VoxelType type = VoxelType::u8) { return test::quantised_phantom(dims, type); }
 
-// Never opaque enough for early termination (alpha stays below 1 - 1/4096),
-// so the images differ only by float rounding; a band of values transparent,
-// so some bricks and pages are empty.
-TransferFunction translucent_tf() {
-  TransferFunction tf;
-  tf.name = "translucent";
-  tf.colors = {ColorPoint{0, {0.2, 0.3, 0.9}}, ColorPoint{140, {0.9, 0.6, 0.2}}, ColorPoint{255, {1.0, 1.0, 0.8}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{100, 0.0}, OpacityPoint{160, 0.08}, OpacityPoint{255, 0.15}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
-}
-
 struct View {
   const char* name;
   double azimuth, elevation;
@@ -41,7 +29,7 @@ struct View {
 TEST(Paging, PagedAndOneTextureGiveTheSameImageInEveryModeAndView) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29});
-  const TransferFunction tf = translucent_tf();
+  const TransferFunction tf = test::translucent_tf(100);
   const Slice3dOptions single{.texel_format = TexelFormat::native};
   Slice3dOptions paged = single;
   paged.paging = Paging::always;
@@ -100,7 +88,7 @@ TEST(Paging, ResidentPagesStayAcrossFramesAndEmptyPagesAreNeverUploaded) {
   Slice3dRenderer renderer(context, paged);
   renderer.set_volume(volume);
   // Opaque only above 250: few bricks, and so few pages, are not empty.
-  TransferFunction tf = translucent_tf();
+  TransferFunction tf = test::translucent_tf(100);
   tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{250, 0.0}, OpacityPoint{255, 0.5}};
   renderer.set_transfer_function(tf);
   const Camera camera = test::view_camera(volume, 30, 20, 48);
@@ -128,14 +116,14 @@ TEST(Paging, AFrameStreamedInRunsReuploadsOnlyWhatThePoolCannotHold) {
   {
     Slice3dRenderer all(context, paged);
     all.set_volume(volume);
-    all.set_transfer_function(translucent_tf());
+    all.set_transfer_function(test::translucent_tf(100));
     visible = all.draw(camera, {}).pages_resident;
   }
   ASSERT_GE(visible, 8);
   paged.max_pages = visible - 2;
   Slice3dRenderer renderer(context, paged);
   renderer.set_volume(volume);
-  renderer.set_transfer_function(translucent_tf());
+  renderer.set_transfer_function(test::translucent_tf(100));
   const FrameStats first = renderer.draw(camera, {});
   EXPECT_EQ(first.page_runs, 2);
   EXPECT_EQ(first.pages_uploaded, visible);
@@ -153,7 +141,7 @@ TEST(Paging, AFrameStreamedInRunsReuploadsOnlyWhatThePoolCannotHold) {
 TEST(Paging, WithEarlyTerminationThePathsDifferByLessThanItsEpsilon) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29});
-  TransferFunction tf = translucent_tf();
+  TransferFunction tf = test::translucent_tf(100);
   tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{100, 0.0}, OpacityPoint{140, 0.9}, OpacityPoint{255, 1.0}};
   const Slice3dOptions single{.texel_format = TexelFormat::native};
   Slice3dOptions paged = single;
@@ -227,7 +215,7 @@ class TexelFormatRenderers {
 TEST(TexelFormat, EightBitDataWidenedIsTheR8ImageWithFinerWeights) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29});
-  const TransferFunction tf = translucent_tf();
+  const TransferFunction tf = test::translucent_tf(100);
   TexelFormatRenderers renderers(context, volume, tf);
   const bool software = context.capabilities().software_rasteriser;
   for (const test::CompositingMode& mode : test::kCompositingModes) {
@@ -268,7 +256,7 @@ TEST(TexelFormat, EightBitDataWidenedIsTheR8ImageWithFinerWeights) {
 TEST(TexelFormat, SixteenBitDataAsFloatsIsTheR16Image) {
   Context& context = test::shared_context(Backend::egl);
   const Volume volume = u8_phantom({45, 38, 29}, VoxelType::u16);
-  TexelFormatRenderers renderers(context, volume, translucent_tf());
+  TexelFormatRenderers renderers(context, volume, test::translucent_tf(100));
   const bool floats_by_default = context.capabilities().software_rasteriser && host_cpu_is_intel();
   for (const test::CompositingMode& mode : test::kCompositingModes) {
     const Camera camera = test::view_camera(volume, 30, 20, 56);

@@ -15,26 +15,6 @@
 namespace lamina {
 namespace {
 
-// Vessels of the aneurism (8-bit): clear below 60, red to white above.
-TransferFunction vessel_tf(double from = 60) {
-  TransferFunction tf;
-  tf.name = "vessels";
-  tf.colors = {ColorPoint{0, {0.6, 0.1, 0.1}}, ColorPoint{from + 60, {0.9, 0.4, 0.3}}, ColorPoint{255, {1.0, 1.0, 0.9}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{from, 0.0}, OpacityPoint{from + 60, 0.3}, OpacityPoint{255, 0.8}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
-}
-
-// The engine's metal, opaque: most rays end in the first few voxels of it.
-TransferFunction metal_tf() {
-  TransferFunction tf;
-  tf.name = "metal";
-  tf.colors = {ColorPoint{0, {0.3, 0.3, 0.35}}, ColorPoint{150, {0.75, 0.7, 0.65}}, ColorPoint{255, {1.0, 1.0, 1.0}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{90, 0.0}, OpacityPoint{130, 0.9}, OpacityPoint{255, 1.0}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
-}
-
 RenderParams with(bool skip, bool terminate) {
   RenderParams params;
   params.skip_empty_space = skip;
@@ -92,7 +72,7 @@ TEST_P(SkipTest, SkippingChangesNoPixel) {
   const Volume volume = read_volume(path);
   auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
   renderer->set_volume(volume);
-  renderer->set_transfer_function(vessel_tf());
+  renderer->set_transfer_function(test::vessel_tf());
   const Camera camera = test::view_camera(volume, c.azimuth, c.elevation, 128, c.perspective, c.zoom);
   for (bool preintegrated : {false, true}) {
     RenderParams off = with(false, false), on = with(true, false);
@@ -142,7 +122,7 @@ TEST(Skip, TrimmingEmptyBricksChangesNoPixel) {
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
   Slice3dRenderer trimmed(context), whole(context, Slice3dOptions{.trim_empty_bricks = false});
-  load({&trimmed, &whole}, volume, vessel_tf());
+  load({&trimmed, &whole}, volume, test::vessel_tf());
   for (bool perspective : {false, true})
     for (const test::CompositingMode& mode : test::kCompositingModes) {
       if (mode.mip) continue;  // MIP skips no brick
@@ -168,7 +148,7 @@ TEST(Skip, TrimmingEmptyCellsChangesNoPixel) {
   const Volume volume = read_volume(path);
   Context& context = test::shared_context(Backend::egl);
   Slice3dRenderer cells(context), bricks(context, Slice3dOptions{.trim_cell_size = 0});
-  load({&cells, &bricks}, volume, vessel_tf());
+  load({&cells, &bricks}, volume, test::vessel_tf());
   for (bool perspective : {false, true})
     for (const test::CompositingMode& mode : test::kCompositingModes) {
       if (mode.mip || mode.preintegrated) continue;  // MIP skips no brick; pre-integration trims bricks only
@@ -211,7 +191,7 @@ TEST(Skip, FrustumCullingDropsBricksOutOfView) {
   const Volume volume = read_volume(path);
   auto renderer = make_renderer(RenderMode::slice3d, test::shared_context(Backend::egl));
   renderer->set_volume(volume);
-  renderer->set_transfer_function(vessel_tf());
+  renderer->set_transfer_function(test::vessel_tf());
   const int64_t whole = render(*renderer, test::view_camera(volume, 20, 10, 64), with(true, false)).stats.bricks_drawn;
   const int64_t close =
       render(*renderer, test::view_camera(volume, 20, 10, 64, false, 4), with(true, false)).stats.bricks_drawn;
@@ -228,13 +208,13 @@ TEST(Skip, ReclassifiesWhenTheTransferFunctionChanges) {
   Context& context = test::shared_context(Backend::egl);
   auto renderer = make_renderer(RenderMode::slice3d, context);
   renderer->set_volume(volume);
-  renderer->set_transfer_function(vessel_tf(150));
+  renderer->set_transfer_function(test::vessel_tf(150));
   const Frame narrow = render(*renderer, camera, with(true, true));
-  renderer->set_transfer_function(vessel_tf(20));
+  renderer->set_transfer_function(test::vessel_tf(20));
   const Frame wide = render(*renderer, camera, with(true, true));
   auto fresh = make_renderer(RenderMode::slice3d, context);
   fresh->set_volume(volume);
-  fresh->set_transfer_function(vessel_tf(20));
+  fresh->set_transfer_function(test::vessel_tf(20));
   const Frame expected = render(*fresh, camera, with(true, true));
   std::cout << "bricks drawn: " << narrow.stats.bricks_drawn << " opaque from 150, " << wide.stats.bricks_drawn
             << " from 20\n";
@@ -242,7 +222,7 @@ TEST(Skip, ReclassifiesWhenTheTransferFunctionChanges) {
   EXPECT_EQ(compare_images(wide.image, expected.image).max_abs, 0.0);
   EXPECT_EQ(wide.stats.bricks_drawn, expected.stats.bricks_drawn);
   // And back: the narrow function again gives the narrow image.
-  renderer->set_transfer_function(vessel_tf(150));
+  renderer->set_transfer_function(test::vessel_tf(150));
   EXPECT_EQ(compare_images(render(*renderer, camera, with(true, true)).image, narrow.image).max_abs, 0.0);
 }
 
@@ -264,7 +244,7 @@ TEST(Skip, EarlyTerminationStaysWithinEpsilon) {
     }
     Slice3dRenderer renderer(context, Slice3dOptions{.termination_test = test});
     renderer.set_volume(volume);
-    renderer.set_transfer_function(metal_tf());
+    renderer.set_transfer_function(test::metal_tf());
     for (bool perspective : {false, true}) {
       const Camera camera = test::view_camera(volume, -35, 25, 128, perspective);
       const Frame all = render(renderer, camera, with(false, false));
@@ -315,7 +295,7 @@ TEST(Skip, FramebufferFetchEndsRaysWhereOneBoxDoes) {
                                                   .trim_empty_bricks = false});
   for (Slice3dRenderer* r : {&fetch, &marking}) {
     r->set_volume(volume);
-    r->set_transfer_function(metal_tf());
+    r->set_transfer_function(test::metal_tf());
   }
   for (bool perspective : {false, true}) {
     const Camera camera = test::view_camera(volume, 50, -20, 128, perspective);

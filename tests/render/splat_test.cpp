@@ -127,16 +127,11 @@ std::vector<bool> interior(const Image& expected, int margin) {
 // blur the creases of L too.
 TEST_P(SplatBoxTest, MatchesTheExactChordOpacity) {
   const BoxView v = GetParam();
-  PhantomParams pp;
-  pp.dims = {30, 44, 25};
-  pp.spacing = {1.0, 0.7, 1.6};
-  const Volume volume = make_constant_box(pp, 1.0f);
-  const Camera camera = test::view_camera(volume, v.azimuth, v.elevation, 80, v.perspective, v.zoom);
-  const TransferFunction tf = test::constant_tf(kColor, 0.03, 1.0);
-  const Image expected = test::analytic_box_image(volume, camera, kColor, 0.03, 1.0);
+  const test::ChordBoxScene box = test::chord_box_scene(kColor, v.azimuth, v.elevation, v.perspective, v.zoom);
+  const Image& expected = box.expected;
   for (bool sheets : {true, false}) {
     FrameStats stats;
-    const Image image = render_splat(volume, tf, camera, sheets, &stats);
+    const Image image = render_splat(box.volume, box.tf, box.camera, sheets, &stats);
     // The Gaussians reach 1.95 voxels of 1.6 = 3.1 world units past a face; at
     // this zoom a world unit is 80 / 58 pixels (more with perspective).
     const std::vector<bool> inside = interior(expected, v.perspective ? 7 : 5);
@@ -166,7 +161,7 @@ TEST_P(SplatBoxTest, MatchesTheExactChordOpacity) {
       }
       EXPECT_LE(whole.rmse, 5e-2);
     }
-    EXPECT_EQ(stats.splats, volume.voxel_count());
+    EXPECT_EQ(stats.splats, box.volume.voxel_count());
   }
 }
 

@@ -7,7 +7,9 @@
 #include "lamina/geometry/camera.h"
 #include "lamina/image/image.h"
 #include "lamina/transfer/transfer_function.h"
+#include "lamina/volume/phantoms.h"
 #include "lamina/volume/volume.h"
+#include "support/view_camera.h"
 
 namespace lamina::test {
 
@@ -37,6 +39,28 @@ inline Image analytic_box_image(const Volume& volume, const Camera& world_camera
       image.at(x, y) = glm::vec4(glm::vec3(rgb * a), float(a));
     }
   return image;
+}
+
+// The chord test of a mode: a homogeneous box of 30 x 44 x 25 voxels with
+// spacing (1, 0.7, 1.6), colour `rgb` at opacity 0.03 per unit distance, seen
+// in a `size`-pixel square view, and the box's exact image in that view.
+struct ChordBoxScene {
+  Volume volume;
+  Camera camera;
+  TransferFunction tf;
+  Image expected;
+};
+inline ChordBoxScene chord_box_scene(const glm::dvec3& rgb, double azimuth, double elevation, bool perspective,
+                                     double zoom, int size = 80) {
+  PhantomParams pp;
+  pp.dims = {30, 44, 25};
+  pp.spacing = {1.0, 0.7, 1.6};
+  ChordBoxScene scene;
+  scene.volume = make_constant_box(pp, 1.0f);
+  scene.camera = view_camera(scene.volume, azimuth, elevation, size, perspective, zoom);
+  scene.tf = constant_tf(rgb, 0.03, 1.0);
+  scene.expected = analytic_box_image(scene.volume, scene.camera, rgb, 0.03, 1.0);
+  return scene;
 }
 
 }  // namespace lamina::test
