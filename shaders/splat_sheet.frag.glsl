@@ -42,8 +42,8 @@ out vec4 frag_color;
 
 #include "optical_depth.glsl"
 
-// Pieces per slab, each a transfer-function fetch: 4 have 10-20% less error
-// than 2 on the engine and head, 8 no less than 4.
+// Pieces per slab, each a transfer-function fetch: more cut the error a
+// little for a fetch each (docs/performance.md, "What was tried and not kept").
 const int kPieces = 2;
 
 // A homogeneous piece of value v and ray length `length`, premultiplied.

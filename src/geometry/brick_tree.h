@@ -30,10 +30,9 @@ struct BrickTreeParams {
   // projected area, averaged over view directions, is half its surface
   // area) + volume_cost * abc (its samples, transparent or not; or, where
   // the fragment drops a run's empty ends, what dropping them costs).
-  // slice3d sets volume_cost (Slice3dRenderer::leaf_volume_cost). The box cost is the fastest of 0.3,
-  // 0.5, 1, 2 and exact leaves (1e9) on llvmpipe for the engine, head and
-  // aneurism at 1 and 2 samples per voxel, 8-voxel bricks: exact leaves were
-  // 10-25% slower, 0.5-2 within noise of 1.
+  // slice3d sets volume_cost (Slice3dRenderer::leaf_volume_cost). box_cost
+  // is the fastest of the constants bench_skipping's frames were timed with
+  // (docs/performance.md, "What was tried and not kept").
   double box_cost = 1.0;
   double volume_cost = 1.0;
   // > 0: every leaf lies inside one page of page_bricks^3 bricks (the
