@@ -37,6 +37,10 @@ for p in range(0, N + 1, PAGE):
 for c in range(1, BRICK // CELL):
     ax.plot([8 + c * CELL, 8 + c * CELL], [8, 16], color="tab:green", lw=1.0, zorder=3)
     ax.plot([8, 16], [8 + c * CELL, 8 + c * CELL], color="tab:green", lw=1.0, zorder=3)
+# Samples at the voxel centres of one corner, and the cell between four of them.
+for i in range(5):
+    ax.plot([i + 0.5] * 5, [j + 0.5 for j in range(5)], ls="none", marker="o", ms=2.2, color="tab:brown", zorder=3)
+ax.add_patch(Rectangle((1.5, 1.5), 1, 1, fc="tab:brown", alpha=0.45, ec="tab:brown", lw=1.2, zorder=3))
 # Boxes: leaves of the brick tree over the occupied bricks, inside one page each.
 for (x, y, w, h) in [(8, 8, 8, 8), (16, 8, 8, 8), (8, 16, 8, 8), (16, 16, 8, 16), (24, 16, 8, 8)]:
     ax.add_patch(Rectangle((x + 0.3, y + 0.3), w - 0.6, h - 0.6, fill=False, ec="tab:red", lw=2.0, zorder=4))
@@ -95,6 +99,7 @@ ax.annotate("", xy=(4, 29), xytext=(4 - 3 * n[0], 29 - 3 * n[1]),
 labels = [
     ("box: the volume's box, and a leaf of the brick tree (red), drawn as one unit", "black"),
     ("brick: 8^3 voxels with a value range; grey = drawn, white = empty for the transfer function", "0.4"),
+    ("cell: the cube between 2^3 neighbouring samples (dots, bottom left), one polynomial (brown)", "tab:brown"),
     ("trim cell: 4^3 voxels inside a brick, the finer step of the trim walk (green)", "tab:green"),
     ("block: one box of a regular partition a pass steps through (a brick or a trim cell)", "0.4"),
     ("page: 64^3 voxels of a paged volume (blue); slot: the pool texture's place of a resident page", "tab:blue"),

@@ -1,7 +1,7 @@
 // The scene as the reference renderer's rays see it (GL-free, double
 // precision): the trilinear field of docs/spec.md section 1 on the volume's
 // sample grid, the cell faces a ray crosses, the exact cubic the field is on
-// each cell segment, and the per-ray integrals the renderer's parts compute:
+// each cell segment, and the per-ray integrals, one file each:
 //   emission_absorption.cpp  the emission-absorption integral (and of labels)
 //   maximum_intensity.cpp    MIP (and of labels)
 //   surface.cpp              the first crossing of an isosurface
