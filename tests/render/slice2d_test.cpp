@@ -19,13 +19,7 @@ const glm::dvec3 kColor(0.9, 0.55, 0.2);
 
 RenderParams slice2d_params() { return {}; }
 
-struct BoxView {
-  const char* name;
-  double azimuth;
-  double elevation;
-  bool perspective;
-  double zoom;
-};
+using test::BoxView;
 
 class Slice2dBoxTest : public ::testing::TestWithParam<BoxView> {};
 
@@ -33,7 +27,7 @@ class Slice2dBoxTest : public ::testing::TestWithParam<BoxView> {};
 // stack is used and however obliquely the rays cross its planes.
 TEST_P(Slice2dBoxTest, MatchesTheExactChordOpacity) {
   const BoxView v = GetParam();
-  const test::ChordBoxScene box = test::chord_box_scene(kColor, v.azimuth, v.elevation, v.perspective, v.zoom);
+  const test::ChordBoxScene box = test::chord_box_scene(kColor, v);
   FrameStats stats;
   const Image image = test::render_gl_mode(RenderMode::slice2d, test::shared_context(Backend::egl), box.volume, box.tf,
                                            box.camera, slice2d_params(), &stats);
@@ -133,10 +127,7 @@ TEST(Slice2d, IntermediateSlicesConverge) {
   PhantomParams pp;
   pp.dims = {40, 40, 40};
   const Volume volume = make_marschner_lobb(pp);
-  TransferFunction tf;
-  tf.colors = {ColorPoint{0.0, {0.1, 0.2, 0.9}}, ColorPoint{0.5, {0.9, 0.9, 0.3}}, ColorPoint{1.0, {0.9, 0.2, 0.1}}};
-  tf.opacities = {OpacityPoint{0.0, 0.0}, OpacityPoint{0.45, 0.0}, OpacityPoint{0.7, 0.3}, OpacityPoint{1.0, 0.5}};
-  tf.opacity_unit_distance = 1.0;
+  const TransferFunction tf = test::phantom_band_tf(0.3, 0.5);
   const Camera camera = test::view_camera(volume, 35, 25, 80);
   const Image reference = render_reference(volume, tf, camera);
   Context& context = test::shared_context(Backend::egl);
@@ -240,10 +231,7 @@ TEST(Slice2d, AVolumePastThe3dLimitRendersWithLongStacks) {
   pp.dims = {caps.max_3d_texture_size + 52, 6, 7};
   pp.spacing = {8.0 / pp.dims.x, 1.0, 1.0};   // a box 8 x 6 x 7
   const Volume volume = make_gaussian_blob(pp, 0.3);
-  TransferFunction tf;
-  tf.colors = {ColorPoint{0.0, {0.2, 0.3, 0.9}}, ColorPoint{1.0, {1.0, 0.6, 0.2}}};
-  tf.opacities = {OpacityPoint{0.0, 0.0}, OpacityPoint{1.0, 0.5}};
-  tf.opacity_unit_distance = 1.0;
+  const TransferFunction tf = test::blob_ramp_tf();
   Slice2dRenderer renderer(context);
   renderer.set_volume(volume);
   renderer.set_transfer_function(tf);

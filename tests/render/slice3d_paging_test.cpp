@@ -282,10 +282,7 @@ TEST(Paging, AVolumePastTheTextureLimitRendersInSlice3d) {
   pp.dims = {std::max(2100, context.capabilities().max_3d_texture_size + 52), 40, 30};
   pp.spacing = {8.0 / pp.dims.x, 0.15, 0.2};   // a box 8 x 6 x 6
   const Volume volume = make_gaussian_blob(pp, 0.3);
-  TransferFunction tf;
-  tf.colors = {ColorPoint{0.0, {0.2, 0.3, 0.9}}, ColorPoint{1.0, {1.0, 0.6, 0.2}}};
-  tf.opacities = {OpacityPoint{0.0, 0.0}, OpacityPoint{1.0, 0.5}};
-  tf.opacity_unit_distance = 1.0;
+  const TransferFunction tf = test::blob_ramp_tf();
   auto renderer = make_renderer(RenderMode::slice3d, context);
   renderer->set_volume(volume);
   renderer->set_transfer_function(tf);

@@ -83,10 +83,7 @@ TEST(Inside, MatchesTheReferenceFromWithinTheVolume) {
   pp.dims = {48, 40, 56};
   pp.spacing = {1.0, 1.25, 0.9};
   const Volume volume = make_marschner_lobb(pp);
-  TransferFunction tf;
-  tf.colors = {ColorPoint{0.0, {0.1, 0.2, 0.9}}, ColorPoint{0.5, {0.9, 0.9, 0.3}}, ColorPoint{1.0, {0.9, 0.2, 0.1}}};
-  tf.opacities = {OpacityPoint{0.0, 0.0}, OpacityPoint{0.45, 0.0}, OpacityPoint{0.7, 0.15}, OpacityPoint{1.0, 0.3}};
-  tf.opacity_unit_distance = 1.0;
+  const TransferFunction tf = test::phantom_band_tf(0.15, 0.3);
   for (double zoom : {8.0, 14.0}) {
     CameraParams cp;
     cp.azimuth = 25;

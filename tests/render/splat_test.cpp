@@ -86,14 +86,7 @@ TEST(SplatKernel, TrilinearKernelsAreTheClampedField) {
   }
 }
 
-struct BoxView {
-  const char* name;
-  double azimuth;
-  double elevation;
-  bool perspective;
-  double zoom;
-  bool along_axis = false;
-};
+using test::BoxView;
 
 class SplatBoxTest : public ::testing::TestWithParam<BoxView> {};
 
@@ -127,7 +120,7 @@ std::vector<bool> interior(const Image& expected, int margin) {
 // blur the creases of L too.
 TEST_P(SplatBoxTest, MatchesTheExactChordOpacity) {
   const BoxView v = GetParam();
-  const test::ChordBoxScene box = test::chord_box_scene(kColor, v.azimuth, v.elevation, v.perspective, v.zoom);
+  const test::ChordBoxScene box = test::chord_box_scene(kColor, v);
   const Image& expected = box.expected;
   for (bool sheets : {true, false}) {
     FrameStats stats;

@@ -41,23 +41,32 @@ inline Image analytic_box_image(const Volume& volume, const Camera& world_camera
   return image;
 }
 
+// A named view of the chord test's box (a test parameter).
+struct BoxView {
+  const char* name;
+  double azimuth;
+  double elevation;
+  bool perspective;
+  double zoom;
+  bool along_axis = false;  // looks along an axis of the box
+};
+
 // The chord test of a mode: a homogeneous box of 30 x 44 x 25 voxels with
 // spacing (1, 0.7, 1.6), colour `rgb` at opacity 0.03 per unit distance, seen
-// in a `size`-pixel square view, and the box's exact image in that view.
+// from `view` in a `size`-pixel square image, and the box's exact image there.
 struct ChordBoxScene {
   Volume volume;
   Camera camera;
   TransferFunction tf;
   Image expected;
 };
-inline ChordBoxScene chord_box_scene(const glm::dvec3& rgb, double azimuth, double elevation, bool perspective,
-                                     double zoom, int size = 80) {
+inline ChordBoxScene chord_box_scene(const glm::dvec3& rgb, const BoxView& view, int size = 80) {
   PhantomParams pp;
   pp.dims = {30, 44, 25};
   pp.spacing = {1.0, 0.7, 1.6};
   ChordBoxScene scene;
   scene.volume = make_constant_box(pp, 1.0f);
-  scene.camera = view_camera(scene.volume, azimuth, elevation, size, perspective, zoom);
+  scene.camera = view_camera(scene.volume, view.azimuth, view.elevation, size, view.perspective, view.zoom);
   scene.tf = constant_tf(rgb, 0.03, 1.0);
   scene.expected = analytic_box_image(scene.volume, scene.camera, rgb, 0.03, 1.0);
   return scene;

@@ -1,5 +1,5 @@
-// Transfer functions the tests and benchmarks share, on 8-bit data values
-// (GL-free): one scene, one definition.
+// Transfer functions the tests and benchmarks share (GL-free): one scene,
+// one definition.
 #pragma once
 
 #include "lamina/transfer/transfer_function.h"
@@ -47,6 +47,25 @@ inline TransferFunction translucent_tf(double clear_to) {
   tf.name = "translucent";
   tf.colors = {ColorPoint{0, {0.2, 0.3, 0.9}}, ColorPoint{140, {0.9, 0.6, 0.2}}, ColorPoint{255, {1.0, 1.0, 0.8}}};
   tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{clear_to, 0.0}, OpacityPoint{160, 0.08}, OpacityPoint{255, 0.15}};
+  tf.opacity_unit_distance = 1.0;
+  return tf;
+}
+
+// On the Marschner-Lobb phantom's [0, 1]: clear below 0.45, blue to yellow
+// to red, the opacity rising to `mid` at 0.7 and `top` at 1.
+inline TransferFunction phantom_band_tf(double mid, double top) {
+  TransferFunction tf;
+  tf.colors = {ColorPoint{0.0, {0.1, 0.2, 0.9}}, ColorPoint{0.5, {0.9, 0.9, 0.3}}, ColorPoint{1.0, {0.9, 0.2, 0.1}}};
+  tf.opacities = {OpacityPoint{0.0, 0.0}, OpacityPoint{0.45, 0.0}, OpacityPoint{0.7, mid}, OpacityPoint{1.0, top}};
+  tf.opacity_unit_distance = 1.0;
+  return tf;
+}
+
+// On a Gaussian blob's [0, 1]: blue to orange, the opacity a ramp to 0.5.
+inline TransferFunction blob_ramp_tf() {
+  TransferFunction tf;
+  tf.colors = {ColorPoint{0.0, {0.2, 0.3, 0.9}}, ColorPoint{1.0, {1.0, 0.6, 0.2}}};
+  tf.opacities = {OpacityPoint{0.0, 0.0}, OpacityPoint{1.0, 0.5}};
   tf.opacity_unit_distance = 1.0;
   return tf;
 }
