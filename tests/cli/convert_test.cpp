@@ -16,12 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Scratch {
-  std::string dir;
-  explicit Scratch(const std::string& name) : dir(test::scratch_dir(name)) {}
-  ~Scratch() { fs::remove_all(dir); }
-};
-
 // Runs `command` with its output in `dir`/log; the exit status and the log.
 std::pair<int, std::string> run(const std::string& command, const std::string& dir) {
   const std::string log = dir + "/command.log";
@@ -33,7 +27,7 @@ bool have_zarr() { return std::system("/usr/bin/python3 -c 'import zarr, h5py' 2
 
 TEST(Convert, OutputReadByZarrPythonEqualsTheInputAndFollowsOmeZarr) {
   if (!have_zarr()) GTEST_SKIP() << "zarr-python or h5py is absent (Debian python3-zarr, python3-h5py)";
-  const Scratch scratch("convert");
+  const test::ScratchFolder scratch("convert");
   const auto [status, log] = run("/usr/bin/python3 " + test::source_dir() + "/tests/cli/check_convert.py " +
                                      test::shell_quote(LAMINA_EXE) + " " + scratch.dir,
                                  scratch.dir);
@@ -42,7 +36,7 @@ TEST(Convert, OutputReadByZarrPythonEqualsTheInputAndFollowsOmeZarr) {
 
 TEST(Convert, InfoReadsTheLevelChannelAndTimeAsked) {
   if (!have_zarr()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
-  const Scratch scratch("convert_info");
+  const test::ScratchFolder scratch("convert_info");
   const std::string path = scratch.dir + "/image.zarr";
   // t c z y x = 2 3 8 6 4, values t * 100 + c * 10 + (z == 1): each t and c told apart.
   const std::string script =
@@ -89,7 +83,7 @@ TEST(Convert, InfoReadsTheLevelChannelAndTimeAsked) {
 // filled from them (--json's "chunks": each of the 72 chunks decoded once);
 // shear-warp, which holds the volume, reads it whole. A far view reads the pyramid's lower level ("level": 1) unless --level says.
 TEST(Convert, RenderPagesAChunkedFileFromItsChunksAndAFarViewReadsTheLowerLevel) {
-  const Scratch scratch("render_chunked");
+  const test::ScratchFolder scratch("render_chunked");
   const std::string lamina = test::shell_quote(LAMINA_EXE), zarr = scratch.dir + "/tooth.zarr";
   ASSERT_EQ(run(lamina + " convert " + test::data_file("ct_tooth_103x94x161_u8.nrrd") + " " + zarr +
                     " --chunk 32 --levels 2",

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <filesystem>
 
 #include "lamina/paging/page_fill.h"
 #include "support/test_support.h"
@@ -26,13 +25,8 @@ std::string write_array(const std::string& dir) {
   return test::write_with_python(script, path, dir);
 }
 
-struct Scratch {
-  std::string dir = test::scratch_dir("chunked_pages");
-  ~Scratch() { std::filesystem::remove_all(dir); }
-};
-
 TEST(ChunkedPageFill, APageDecodesOnlyItsChunksAndGivesTheSameTexels) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("chunked_pages");
   const std::string path = write_array(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   const Volume whole = read_volume(path);
@@ -51,7 +45,7 @@ TEST(ChunkedPageFill, APageDecodesOnlyItsChunksAndGivesTheSameTexels) {
 }
 
 TEST(ChunkedPageFill, BrickRangesDecodeEachChunkOnce) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("chunked_pages");
   const std::string path = write_array(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   const Volume whole = read_volume(path);

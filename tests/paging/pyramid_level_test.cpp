@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 
 #include "lamina/paging/coarse_level.h"
 #include "lamina/volume/chunked_volume.h"
@@ -36,13 +35,8 @@ std::string write_pyramid(const std::string& dir) {
   return test::write_with_python(script, dir + "/pyramid.zarr", dir);
 }
 
-struct Scratch {
-  std::string dir = test::scratch_dir("pyramid_level");
-  ~Scratch() { std::filesystem::remove_all(dir); }
-};
-
 TEST(PyramidLevel, TheCoarseLevelIsReadFromTheFilesLowerLevel) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("pyramid_level");
   const std::string path = write_pyramid(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   EXPECT_EQ(pyramid_levels(path), 3);
@@ -76,7 +70,7 @@ TEST(PyramidLevel, TheCoarseLevelIsReadFromTheFilesLowerLevel) {
 }
 
 TEST(PyramidLevel, AFarViewsPixelChoosesTheCoarsestLevelNotLargerThanIt) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("pyramid_level");
   const std::string path = write_pyramid(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   EXPECT_EQ(pyramid_level_for_spacing(path, {}, 0.4), 0);

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <filesystem>
 
 #include "render/render_test_support.h"
 #include "support/test_support.h"
@@ -34,14 +33,9 @@ std::string write_array(const std::string& dir) {
   return test::write_with_python(script, path, dir);
 }
 
-struct Scratch {
-  std::string dir = test::scratch_dir("chunked_render");
-  ~Scratch() { std::filesystem::remove_all(dir); }
-};
-
 TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache) {
   Context& context = test::shared_context(Backend::egl);
-  const Scratch scratch;
+  const test::ScratchFolder scratch("chunked_render");
   const std::string path = write_array(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   const Volume whole = read_volume(path);
@@ -99,7 +93,7 @@ TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache)
 // picks (level 1 of 2) renders, within a stated bound, the image of the full
 // resolution seen from there.
 TEST(ChunkedRender, AFarViewOfThePyramidsLowerLevelAgreesWithTheFullResolution) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("chunked_render");
   const Volume whole = test::quantised_phantom({96, 96, 96}, VoxelType::u8);
   const std::string path = scratch.dir + "/phantom.zarr";
   write_ome_zarr(whole, [&](int z, int n) {
@@ -134,7 +128,7 @@ TEST(ChunkedRender, AFarViewOfThePyramidsLowerLevelAgreesWithTheFullResolution) 
 }
 
 TEST(ChunkedRender, ModesThatHoldTheVolumeRefuseOneLeftInItsChunks) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("chunked_render");
   const std::string path = write_array(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   ReadParams params;

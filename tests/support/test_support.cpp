@@ -34,13 +34,17 @@ std::string data_file(const std::string& name) {
 
 namespace {
 
+bool keep_test_files() {
+  const char* keep = std::getenv("LAMINA_KEEP_TEST_FILES");
+  return keep && std::string(keep) == "1";
+}
+
 // This process's scratch root. ctest runs tests in parallel processes: the
 // pid keeps their folders apart; the root goes when the process exits.
 struct ScratchRoot {
   fs::path path = fs::temp_directory_path() / ("lamina-test-" + std::to_string(getpid()));
   ~ScratchRoot() {
-    const char* keep = std::getenv("LAMINA_KEEP_TEST_FILES");
-    if (keep && std::string(keep) == "1") return;
+    if (keep_test_files()) return;
     std::error_code ignored;
     fs::remove_all(path, ignored);
   }
@@ -58,6 +62,12 @@ std::string scratch_dir(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
+}
+
+ScratchFolder::~ScratchFolder() {
+  if (keep_test_files()) return;
+  std::error_code ignored;
+  fs::remove_all(dir, ignored);
 }
 
 std::string bad_inputs_dir() { return source_dir() + "/tests/data/bad"; }

@@ -19,6 +19,15 @@ std::string source_dir();
 // a folder of $TMPDIR/lamina-test-PID, removed when the process exits
 // (LAMINA_KEEP_TEST_FILES=1 keeps it, to look at what a test wrote).
 std::string scratch_dir(const std::string& name);
+// A scratch_dir removed as soon as the value goes, not at the process's exit
+// (LAMINA_KEEP_TEST_FILES=1 keeps it as well): for tests that write much.
+struct ScratchFolder {
+  std::string dir;
+  explicit ScratchFolder(const std::string& name) : dir(scratch_dir(name)) {}
+  ~ScratchFolder();
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+};
 
 // The bad files (tests/data/bad) and what each must be refused with, from
 // its manifest.tsv: file name -> the words its one-line error must hold.
