@@ -19,6 +19,7 @@
 #include "lamina/common/timing.h"
 #include "lamina/gl/resources.h"
 #include "lamina/image/image.h"
+#include "lamina/paging/coarse_level.h"
 #include "lamina/render/coarse_render.h"
 #include "lamina/render/frame_quality.h"
 
@@ -292,6 +293,8 @@ void Viewer::render_volume(const Rect& view, const FrameQuality& quality, bool m
 bool Viewer::draws_coarse(const Camera& camera, const FrameQuality& quality, bool moving) {
   if (!coarse_volume_ || mode_ != RenderMode::slice3d || tf_.categorical) return false;
   if (show_coarse_) return true;
+  // A far view draws the file's lower level: the full resolution is neither read nor drawn.
+  if (coarse_from_file_ && far_view_draws_level(camera, *coarse_volume_)) return true;
   if (!shown_) {
     // A new volume or mode: its coarse image first, then the upload (whose
     // texture allocation, one GL call, can take seconds on llvmpipe).

@@ -150,6 +150,7 @@ class Viewer {
   std::shared_ptr<const Volume> coarse_volume_;  // null: this volume has no coarse level
   std::vector<BrickRange> coarse_ranges_;
   int coarse_factor_ = 1;
+  bool coarse_from_file_ = false;  // the coarse level is a level of the file's pyramid
   std::unique_ptr<Slice3dRenderer> coarse_renderer_;  // made on its first frame
   Histogram histogram_;
   TransferFunction tf_;

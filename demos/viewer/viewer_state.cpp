@@ -86,6 +86,7 @@ void Viewer::install_volume(LoadedVolume loaded) {
   coarse_volume_ = loaded.coarse ? std::make_shared<const Volume>(std::move(*loaded.coarse)) : nullptr;
   coarse_ranges_ = std::move(loaded.coarse_ranges);
   coarse_factor_ = loaded.coarse_factor;
+  coarse_from_file_ = loaded.coarse_file_level > 0;
   has_volume_ = true;
   reset_budget();
   if (renderer_) {

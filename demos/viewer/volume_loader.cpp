@@ -4,6 +4,7 @@
 #include "lamina/paging/budget.h"
 #include "lamina/paging/coarse_level.h"
 #include "lamina/paging/page_fill.h"
+#include "lamina/volume/chunked_volume.h"
 
 namespace lamina {
 
@@ -15,23 +16,33 @@ LoadedVolume load_volume(const LoadRequest& request, const ProgressFn& progress)
   read.chunked_reading = ReadParams::ChunkedReading::when_large;
   read.chunked_page_bytes =
       uint64_t(texture_budget_bytes({.physical_bytes = physical_memory_bytes(), .host_memory_mb = read.memory_mb}));
+  // A chunked file left in its chunks is opened without a pass: the one pass
+  // that finds the brick ranges gives its exact stored range.
+  const bool chunked_file = !request.raw && is_chunked_path(request.path);
+  if (chunked_file) read.find_stored_range = false;
   loaded.volume = cli::load_volume_argument(request.path, request.raw, read);
-  const Volume& v = loaded.volume;
-  // One pass without a finer account of its own.
-  if (progress) progress("histogram", 0);
-  loaded.histogram = make_histogram(v);
-  if (progress) progress("histogram", 1);
-  loaded.ranges = volume_brick_ranges(make_brick_grid(v.dims, v.spacing, request.brick_size), v, progress);
+  Volume& v = loaded.volume;
+  const BrickGrid grid = make_brick_grid(v.dims, v.spacing, request.brick_size);
+  finish_stored_range(v, grid, progress);
+  loaded.ranges = volume_brick_ranges(grid, v, progress);
   loaded.coarse_factor = request.coarse_factor == 0 ? coarse_level_factor(v.dims) : request.coarse_factor;
   if (loaded.coarse_factor > 1) {
     CoarseLevelParams params;
     params.factor = loaded.coarse_factor;
     params.progress = progress;
     // The file's own lower level where its pyramid has one, else built from the full resolution.
-    loaded.coarse = coarse_level_from_file(v, request.raw ? std::string() : request.path, read, params);
+    loaded.coarse = coarse_level_from_file(v, request.raw ? std::string() : request.path, read, params,
+                                           &loaded.coarse_file_level);
     const Volume& c = *loaded.coarse;
     loaded.coarse_ranges = volume_brick_ranges(make_brick_grid(c.dims, c.spacing, request.brick_size), c);
   }
+  // The histogram the editor shows: of a volume left in its chunks, its
+  // coarse level's (over the full resolution's range) rather than another
+  // full pass.
+  if (progress) progress("histogram", 0);
+  const bool from_coarse = v.chunks && v.voxels.empty() && loaded.coarse;
+  loaded.histogram = make_histogram(from_coarse ? *loaded.coarse : v);
+  if (progress) progress("histogram", 1);
   return loaded;
 }
 

@@ -36,6 +36,7 @@ struct LoadedVolume {
   std::optional<Volume> coarse;     // the coarse level, where the volume gets one
   std::vector<BrickRange> coarse_ranges;
   int coarse_factor = 1;
+  int coarse_file_level = 0;        // the pyramid level the coarse level is (0: built from the full resolution)
 };
 
 // The steps, on the calling thread: read, histogram, brick ranges, coarse

@@ -13,9 +13,12 @@
 #include "lamina/geometry/slicing.h"
 #include "lamina/image/image.h"
 #include "lamina/paging/budget.h"
+#include "lamina/paging/coarse_level.h"
+#include "lamina/paging/page_fill.h"
 #include "lamina/reference/reference.h"
 #include "lamina/render/renderer.h"
 #include "lamina/render/render_session.h"
+#include "lamina/render/slice3d/options.h"
 #include "lamina/transfer/surface_style.h"
 #include "lamina/transfer/transfer_function.h"
 #include "lamina/volume/chunked_volume.h"
@@ -43,12 +46,6 @@ std::string default_output(const std::string& volume_path) {
   for (const char* ext : {".gz", ".nii", ".nrrd", ".nhdr", ".vti", ".raw"})
     if (stem.size() > std::strlen(ext) && stem.ends_with(ext)) stem.resize(stem.size() - std::strlen(ext));
   return "lamina-" + stem + ".png";
-}
-
-// The world size of a pixel at the point the camera looks at.
-double pixel_footprint(const Camera& camera) {
-  const double distance = camera.perspective ? glm::length(camera.center - camera.eye) : 1.0;
-  return 2.0 * camera.half_height * distance / double(std::max(camera.height, 1));
 }
 
 }  // namespace
@@ -140,7 +137,14 @@ int render_command(const std::vector<std::string>& args) {
                                               pixel_footprint(make_volume_camera(geometry, scene.view.camera)));
     read.level = pyramid_level;
   }
-  const auto shared = std::make_shared<const Volume>(load_volume_argument(o.volume_path, raw_given, read));
+  // A chunked file left in its chunks is opened without a pass; the exact
+  // stored range comes from the one pass that finds slice3d's brick ranges.
+  const bool chunked_file = mode == RenderMode::slice3d && !raw_given && is_chunked_path(o.volume_path);
+  if (chunked_file) read.find_stored_range = false;
+  Volume loaded = load_volume_argument(o.volume_path, raw_given, read);
+  if (chunked_file)
+    finish_stored_range(loaded, make_brick_grid(loaded.dims, loaded.spacing, Slice3dOptions{}.brick_size), read.progress);
+  const auto shared = std::make_shared<const Volume>(std::move(loaded));
   const Volume& volume = *shared;
   const TransferFunction tf = resolve_transfer_function_flags(scene.tf, volume);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <glm/geometric.hpp>
 #include <limits>
 #include <type_traits>
 #include <vector>
@@ -143,6 +144,15 @@ Volume make_coarse_level(const Volume& volume, const CoarseLevelParams& params) 
     });
   });
   return coarse;
+}
+
+double pixel_footprint(const Camera& camera) {
+  const double distance = camera.perspective ? glm::length(camera.center - camera.eye) : 1.0;
+  return 2.0 * camera.half_height * distance / double(std::max(camera.height, 1));
+}
+
+bool far_view_draws_level(const Camera& camera, const Volume& level) {
+  return pixel_footprint(camera) >= std::min({level.spacing.x, level.spacing.y, level.spacing.z});
 }
 
 Volume coarse_level_from_file(const Volume& volume, const std::string& path, const ReadParams& read,

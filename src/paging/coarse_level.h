@@ -51,6 +51,15 @@ glm::ivec3 coarse_level_dims(const glm::ivec3& dims, int factor);
 // z-layers at a time, through the chunk cache.
 Volume make_coarse_level(const Volume& volume, const CoarseLevelParams& params);
 
+// The world size of a pixel at the point `camera` (world space) looks at.
+double pixel_footprint(const Camera& camera);
+// Whether a far view draws `level`, a lower level of the file's pyramid in
+// the full resolution's box, instead of the full resolution: a pixel at the
+// point looked at covers at least one of its voxels (its smallest spacing),
+// so what the full resolution adds is finer than a pixel. The rule of
+// `lamina render`'s level (pyramid_level_for_spacing).
+bool far_view_draws_level(const Camera& camera, const Volume& level);
+
 // The coarse level of `volume`, read from `path` with `read`: the file's own
 // lower level where its pyramid has one within coarse_level_dims(volume.dims,
 // params.factor) (OME-Zarr; read whole, and given the fine volume's box and

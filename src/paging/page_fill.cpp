@@ -167,20 +167,49 @@ void fill_block_texels(ChunkedVolume& volume, const glm::ivec3& lo, const glm::i
   fill_block_texels(region, lo - first, size, out, axes);
 }
 
-std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, ChunkedVolume& volume, const ProgressFn& progress) {
-  if (grid.dims != volume.geometry().dims) return std::vector<BrickRange>(size_t(grid.count()));
-  std::vector<BrickRange> ranges = empty_brick_ranges(grid);
+namespace {
+
+// Brick ranges depend on the samples and the bricks' size alone.
+bool same_brick_grid(const BrickGrid& a, const BrickGrid& b) { return a.dims == b.dims && a.brick_size == b.brick_size; }
+
+}  // namespace
+
+std::shared_ptr<const ChunkedVolume::FullPass> scan_chunked_volume(ChunkedVolume& volume, const BrickGrid& grid,
+                                                                   const ProgressFn& progress) {
+  if (auto pass = volume.full_pass(); pass && same_brick_grid(pass->grid, grid)) return pass;
+  if (grid.dims != volume.geometry().dims)
+    throw_bad_input(volume.geometry().source, "the brick grid does not match the volume's samples");
+  // One pass: each block of chunks, decoded once, widens the stored range and its bricks' ranges.
+  auto pass = std::make_shared<ChunkedVolume::FullPass>();
+  pass->grid = grid;
+  pass->ranges = empty_brick_ranges(grid);
+  pass->stored_range = {INFINITY, -INFINITY};
   ProgressCounter counter(progress, "brick ranges", volume.chunk_counts().z);
   counter.start();
   int layer = 0;
   for_each_chunk_block(volume, chunk_block_bytes(volume.cache_capacity()), [&](const Volume& block, const glm::ivec3& first) {
-    add_to_brick_ranges(grid, block, first, ranges);
+    add_to_brick_ranges(grid, block, first, pass->ranges);
+    pass->stored_range = {std::min(pass->stored_range.min, block.stored_range.min),
+                          std::max(pass->stored_range.max, block.stored_range.max)};
     const int z = first.z / volume.chunk_dims().z;
     if (z > layer) counter.add(z - layer);
     layer = z;
   });
   counter.add(volume.chunk_counts().z - layer);
-  return ranges;
+  volume.remember_full_pass(pass);
+  return pass;
+}
+
+std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, ChunkedVolume& volume, const ProgressFn& progress) {
+  if (grid.dims != volume.geometry().dims) return std::vector<BrickRange>(size_t(grid.count()));
+  return scan_chunked_volume(volume, grid, progress)->ranges;
+}
+
+void finish_stored_range(Volume& volume, const BrickGrid& grid, const ProgressFn& progress) {
+  if (!volume.chunks || !volume.voxels.empty() || !volume.stored_range_estimated) return;
+  volume.stored_range = scan_chunked_volume(*volume.chunks, grid, progress)->stored_range;
+  volume.stored_range_estimated = false;
+  volume.notes.push_back("stored range exact (the full pass that found the brick ranges)");
 }
 
 }  // namespace lamina

@@ -53,4 +53,16 @@ void fill_block_texels(ChunkedVolume& volume, const glm::ivec3& lo, const glm::i
 std::vector<BrickRange> volume_brick_ranges(const BrickGrid& grid, ChunkedVolume& volume,
                                             const ProgressFn& progress = {});
 
+// The one full pass over a chunked volume: each block of chunks decoded once
+// gives both the exact stored range and `grid`'s brick ranges. Kept on the
+// volume (ChunkedVolume::full_pass), so a later call with the same grid, and
+// volume_brick_ranges, return it without decoding anything.
+std::shared_ptr<const ChunkedVolume::FullPass> scan_chunked_volume(ChunkedVolume& volume, const BrickGrid& grid,
+                                                                   const ProgressFn& progress = {});
+// A volume left in its chunks with an estimated stored range
+// (read_chunked_in_place without find_stored_range) gets the exact one from
+// scan_chunked_volume(grid): the pass its renderer's brick ranges need anyway.
+// Any other volume is left as it is.
+void finish_stored_range(Volume& volume, const BrickGrid& grid, const ProgressFn& progress = {});
+
 }  // namespace lamina

@@ -128,6 +128,21 @@ Volume ChunkedVolume::read_region(const glm::ivec3& first, const glm::ivec3& dim
   return part;
 }
 
+void ChunkedVolume::set_metadata_range(const ValueRange& range, std::string from) {
+  metadata_range_ = range;
+  metadata_range_from_ = std::move(from);
+}
+
+void ChunkedVolume::remember_full_pass(std::shared_ptr<const FullPass> pass) {
+  const std::lock_guard lock(full_pass_mutex_);
+  full_pass_ = std::move(pass);
+}
+
+std::shared_ptr<const ChunkedVolume::FullPass> ChunkedVolume::full_pass() const {
+  const std::lock_guard lock(full_pass_mutex_);
+  return full_pass_;
+}
+
 bool is_chunked_path(const std::string& path) {
   const std::string name = detail::lower(path);
   if (name.ends_with(".zarr") || name.ends_with(".zarr/")) return true;
@@ -206,13 +221,48 @@ void for_each_chunk_block(ChunkedVolume& chunked, uint64_t max_bytes,
   }
 }
 
+namespace {
+
+// A first stored range without decoding the full resolution (read_chunked_in_place):
+// the metadata's, else the coarsest pyramid level's when it takes at most a chunk cache.
+bool estimate_stored_range(const ChunkedVolume& chunked, const ReadParams& params, Volume& volume) {
+  if (const auto range = chunked.metadata_range()) {
+    volume.stored_range = *range;
+    volume.notes.push_back("stored range from " + chunked.metadata_range_from() + " (an estimate until a full pass)");
+    return true;
+  }
+  const std::string& path = chunked.geometry().source;
+  const int levels = pyramid_levels(path);
+  if (params.level >= levels - 1) return false;
+  ReadParams coarsest = params;
+  coarsest.level = levels - 1;
+  coarsest.progress = {};
+  const auto level = open_chunked_volume(path, coarsest);
+  const Volume& g = level->geometry();
+  if (uint64_t(g.voxel_count()) * voxel_size(g.type) > chunked.cache_capacity()) return false;
+  volume.stored_range = read_chunked_whole(*level, coarsest).stored_range;
+  volume.notes.push_back("stored range from level " + std::to_string(levels - 1) +
+                         " of the pyramid (an estimate until a full pass)");
+  return true;
+}
+
+}  // namespace
+
 Volume read_chunked_in_place(std::shared_ptr<ChunkedVolume> chunked, const ReadParams& params) {
   Volume volume = volume_geometry(chunked->geometry());
-  ValueRange range{INFINITY, -INFINITY};
-  for_each_chunk_block(*chunked, chunk_block_bytes(chunked->cache_capacity()), [&](const Volume& block, const glm::ivec3&) {
-    range = {std::min(range.min, block.stored_range.min), std::max(range.max, block.stored_range.max)};
-  }, params.progress);
-  volume.stored_range = range;
+  if (params.find_stored_range) {
+    ValueRange range{INFINITY, -INFINITY};
+    for_each_chunk_block(*chunked, chunk_block_bytes(chunked->cache_capacity()), [&](const Volume& block, const glm::ivec3&) {
+      range = {std::min(range.min, block.stored_range.min), std::max(range.max, block.stored_range.max)};
+    }, params.progress);
+    volume.stored_range = range;
+  } else {
+    volume.stored_range_estimated = true;
+    if (!estimate_stored_range(*chunked, params, volume)) {
+      volume.stored_range = {0, 0};
+      volume.notes.push_back("stored range unknown until a full pass");
+    }
+  }
   volume.chunks = std::move(chunked);
   volume.notes.push_back("read from its chunks as the renderer samples it (" +
                          std::to_string(volume.chunks->chunk_count()) + " chunks, a cache of " +

@@ -19,10 +19,12 @@
 #include <list>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "lamina/geometry/bricks.h"
 #include "lamina/volume/readers.h"
 #include "lamina/volume/volume.h"
 
@@ -98,6 +100,23 @@ class ChunkedVolume {
 
   ChunkStats stats() const;
 
+  // A stored range the file's metadata states (OME-Zarr's omero window),
+  // unchecked against the samples, and where it comes from; nullopt: none.
+  void set_metadata_range(const ValueRange& range, std::string from);
+  std::optional<ValueRange> metadata_range() const { return metadata_range_; }
+  const std::string& metadata_range_from() const { return metadata_range_from_; }
+
+  // What one full pass over the chunks found (paging/page_fill.h,
+  // scan_chunked_volume): the exact stored range and the brick ranges of one
+  // grid, kept so that whoever needs either later does not pass again.
+  struct FullPass {
+    ValueRange stored_range;
+    BrickGrid grid;
+    std::vector<BrickRange> ranges;
+  };
+  void remember_full_pass(std::shared_ptr<const FullPass> pass);
+  std::shared_ptr<const FullPass> full_pass() const;
+
  private:
   std::shared_ptr<const std::vector<uint8_t>> chunk(const glm::ivec3& index);
 
@@ -112,6 +131,10 @@ class ChunkedVolume {
   std::shared_ptr<LiveBytes> live_ = std::make_shared<LiveBytes>();
   ChunkCache cache_;
   std::atomic<int64_t> decoded_{0}, missing_{0}, bytes_{0}, hits_{0};
+  std::optional<ValueRange> metadata_range_;
+  std::string metadata_range_from_;
+  std::shared_ptr<const FullPass> full_pass_;
+  mutable std::mutex full_pass_mutex_;
 };
 
 // Whether `path` names a chunked volume: a Zarr array or OME-Zarr group (a
@@ -141,8 +164,15 @@ int pyramid_level_for_spacing(const std::string& path, const ReadParams& params,
 Volume read_chunked_whole(ChunkedVolume& chunked, const ReadParams& params = {});
 
 // The volume left in its chunks (Volume::chunks set, no voxels): its
-// geometry, and its stored range found in one pass of for_each_chunk_block,
-// which holds no more than a block of chunks at a time whatever the volume's size.
+// geometry and its stored range. With ReadParams::find_stored_range the range
+// is exact, found in one pass of for_each_chunk_block (which holds no more
+// than a block of chunks at a time whatever the volume's size). Without it
+// no chunk of the full resolution is decoded and the range is a first
+// estimate (Volume::stored_range_estimated): the file's metadata range
+// (ChunkedVolume::metadata_range), else the range of the pyramid's coarsest
+// level when it takes at most a chunk cache, else unknown (0 0); the caller
+// replaces it by the exact one its own full pass finds (paging/page_fill.h,
+// finish_stored_range), the pass that finds the brick ranges.
 Volume read_chunked_in_place(std::shared_ptr<ChunkedVolume> chunked, const ReadParams& params = {});
 
 // Whether read_volume leaves a chunked volume of `bytes` decoded bytes in its

@@ -230,6 +230,7 @@ Volume volume_geometry(const Volume& v) {
   g.rescale_slope = v.rescale_slope;
   g.rescale_intercept = v.rescale_intercept;
   g.stored_range = v.stored_range;
+  g.stored_range_estimated = v.stored_range_estimated;
   g.source = v.source;
   g.notes = v.notes;
   g.arrays = v.arrays;

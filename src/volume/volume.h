@@ -57,6 +57,9 @@ struct Volume {
   double rescale_slope = 1.0;
   double rescale_intercept = 0.0;
   ValueRange stored_range;        // min/max of the stored values (before rescale)
+  // true: stored_range is a first estimate (a chunked volume opened without
+  // its full pass, volume/chunked_volume.h read_chunked_in_place), not yet the exact one.
+  bool stored_range_estimated = false;
   VoxelBuffer voxels;             // stored values, native byte order, x fastest then y then z
   std::string source;             // file path or phantom name, for messages
   std::vector<std::string> notes; // what the reader changed, e.g. "f64 converted to f32"

@@ -202,6 +202,34 @@ std::vector<uint8_t> decode_zarr_chunk(std::string_view stored, const ZarrArray&
   return to_bytes(out);
 }
 
+namespace {
+
+// The channels' windows of .zattrs "omero" (OmeWindow); anything malformed is an unknown window.
+std::vector<OmeWindow> parse_omero_windows(const json& attrs) {
+  std::vector<OmeWindow> out;
+  if (!attrs.contains("omero") || !attrs["omero"].is_object()) return out;
+  const json& omero = attrs["omero"];
+  if (!omero.contains("channels") || !omero["channels"].is_array()) return out;
+  for (const json& channel : omero["channels"]) {
+    OmeWindow w;
+    const json* window = channel.is_object() && channel.contains("window") ? &channel["window"] : nullptr;
+    const auto pair = [&](const char* lo, const char* hi) {
+      if (!window || !window->is_object() || !window->contains(lo) || !window->contains(hi)) return false;
+      const json &a = (*window)[lo], &b = (*window)[hi];
+      if (!a.is_number() || !b.is_number()) return false;
+      const double x = a.get<double>(), y = b.get<double>();
+      if (!std::isfinite(x) || !std::isfinite(y) || x > y) return false;
+      w = {true, x, y, std::string(lo) + "/" + hi};
+      return true;
+    };
+    if (!pair("min", "max")) pair("start", "end");
+    out.push_back(w);
+  }
+  return out;
+}
+
+}  // namespace
+
 OmeMultiscale parse_ome_multiscale(std::string_view text, const std::string& source) {
   const json j = parse_json(text, source);
   const json* list = j.contains("multiscales") ? &j["multiscales"] : nullptr;
@@ -277,6 +305,7 @@ OmeMultiscale parse_ome_multiscale(std::string_view text, const std::string& sou
     level.translation = translation;
     out.levels.push_back(level);
   }
+  out.windows = parse_omero_windows(j);
   return out;
 }
 
@@ -517,7 +546,13 @@ std::unique_ptr<ChunkedVolume> open_zarr(const std::string& path, const ReadPara
                 : "Zarr array";
   const VoxelType stored = g.type;
   auto source = std::make_unique<ZarrChunks>(folder, array, axes, channel, time, stored, path);
-  return std::make_unique<ChunkedVolume>(std::move(g), chunk, std::move(source), chunk_cache_bytes(params.memory_mb));
+  auto chunked = std::make_unique<ChunkedVolume>(std::move(g), chunk, std::move(source), chunk_cache_bytes(params.memory_mb));
+  // The channel's omero window, the same at every level: a first range (read_chunked_in_place).
+  if (ome && size_t(channel) < multiscale.windows.size() && multiscale.windows[size_t(channel)].known) {
+    const OmeWindow& w = multiscale.windows[size_t(channel)];
+    chunked->set_metadata_range({w.lo, w.hi}, "the omero window's " + w.from);
+  }
+  return chunked;
 }
 
 }  // namespace lamina

@@ -47,10 +47,20 @@ struct OmeLevel {
   std::vector<double> scale;      // per axis, the level's and the multiscale's transforms combined
   std::vector<double> translation;
 };
+// A channel's value window (.zattrs "omero" "channels" [i] "window"): its
+// "min" and "max" (the values the writer says the data holds), else its
+// "start" and "end" (the display window); `known` false when it has neither
+// as finite numbers with lo <= hi. Display metadata: never an error.
+struct OmeWindow {
+  bool known = false;
+  double lo = 0, hi = 0;
+  std::string from;  // "min/max" or "start/end"
+};
 struct OmeMultiscale {
   std::vector<OmeAxis> axes;
   std::vector<OmeLevel> levels;   // full resolution first
   std::string version;
+  std::vector<OmeWindow> windows; // one per omero channel, in order (empty without omero)
 };
 // Parses the first multiscale of .zattrs text; throws naming `source` when
 // there is none or it is malformed. `ndim` is the arrays' dimension count

@@ -88,5 +88,32 @@ TEST(PyramidLevel, AFarViewsPixelChoosesTheCoarsestLevelNotLargerThanIt) {
   EXPECT_EQ(pyramid_level_within(path, {}, {10, 10, 10}), 0);  // level 2 is 16 x 12 x 10
 }
 
+TEST(PyramidLevel, AFarViewDrawsTheFilesLowerLevelAsTheRenderCommandChoosesIt) {
+  const Scratch scratch;
+  const std::string path = write_pyramid(scratch.dir);
+  if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
+  ReadParams read;
+  read.chunked_reading = ReadParams::ChunkedReading::in_place;
+  const Volume fine = read_volume(path, std::nullopt, read);
+  int level = 0;
+  const Volume coarse = coarse_level_from_file(fine, path, read, {.factor = 2, .progress = {}}, &level);
+  ASSERT_EQ(level, 1);
+  const int64_t fine_decoded = fine.chunks->stats().chunks_decoded;
+  // The box is 32 x 24 x 20 world units; level 1's spacing is 1: an image
+  // 16 pixels high (a few units a pixel) is a far view, one 512 high (a tenth) is not.
+  for (const int pixels : {16, 512}) {
+    CameraParams params;
+    params.width = params.height = pixels;
+    const Camera camera = make_volume_camera(fine, params);
+    const double footprint = pixel_footprint(camera);
+    const bool far = far_view_draws_level(camera, coarse);
+    EXPECT_EQ(far, pixels == 16) << pixels << " pixels, " << footprint << " units a pixel";
+    // The viewer's far view and `lamina render`'s level agree.
+    EXPECT_EQ(far, pyramid_level_for_spacing(path, {}, footprint) >= 1) << pixels;
+  }
+  // Choosing read nothing of the full resolution.
+  EXPECT_EQ(fine.chunks->stats().chunks_decoded, fine_decoded);
+}
+
 }  // namespace
 }  // namespace lamina
