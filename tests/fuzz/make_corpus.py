@@ -224,6 +224,9 @@ write("zarr_metadata", "ome_04", json.dumps(zarray) + "\n--zattrs--\n" + json.du
 write("zarr_metadata", "f_order_f8", json.dumps({**zarray, "dtype": ">f8", "order": "F", "fill_value": "NaN",
                                                  "compressor": None}) +
       '\n--zattrs--\n{"multiscales": [{"version": "0.3", "axes": ["z", "y", "x"], "datasets": [{"path": "0"}]}]}')
+write("zarr_metadata", "omero_windows", json.dumps(zarray) + "\n--zattrs--\n" + json.dumps({**ome, "omero": {"channels": [
+    {"window": {"min": 0, "max": 4095, "start": 100, "end": 900}}, {"window": {"start": 5, "end": 2}},
+    {"window": {"min": "low", "max": 1}}, {"label": "DAPI"}]}}))
 write("zarr_metadata", "nested_i1", json.dumps({**zarray, "dtype": "|i1", "dimension_separator": "/", "fill_value": -3,
                                                 "compressor": {"id": "zstd", "level": 1}}))
 
