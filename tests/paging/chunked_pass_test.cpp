@@ -4,8 +4,6 @@
 // brick ranges gives the exact range too (counted in chunk decodes).
 #include <gtest/gtest.h>
 
-#include <filesystem>
-
 #include "lamina/paging/page_fill.h"
 #include "lamina/volume/chunked_volume.h"
 #include "lamina/volume/readers.h"
@@ -33,11 +31,6 @@ std::string write_pyramid(const std::string& dir, const std::string& omero) {
   return test::write_with_python(script, dir + "/pass.zarr", dir);
 }
 
-struct Scratch {
-  std::string dir = test::scratch_dir("chunked_pass");
-  ~Scratch() { std::filesystem::remove_all(dir); }
-};
-
 // In its chunks, opened without a pass, with a chunk cache (128 KiB) smaller
 // than the 72 chunks (288 KiB): a second pass would decode them again.
 ReadParams opened_without_a_pass() {
@@ -49,7 +42,7 @@ ReadParams opened_without_a_pass() {
 }
 
 TEST(ChunkedPass, OnePassGivesTheExactRangeAndTheBrickRanges) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("chunked_pass");
   const std::string path = write_pyramid(scratch.dir, "");
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   Volume fine = read_volume(path, std::nullopt, opened_without_a_pass());
@@ -86,7 +79,7 @@ TEST(ChunkedPass, OnePassGivesTheExactRangeAndTheBrickRanges) {
 }
 
 TEST(ChunkedPass, TheOmeroWindowIsTheFirstRange) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("chunked_pass");
   const std::string path =
       write_pyramid(scratch.dir, "{'channels': [{'window': {'min': 0, 'max': 255, 'start': 20, 'end': 200}}]}");
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";

@@ -83,7 +83,7 @@ TEST(PyramidLevel, AFarViewsPixelChoosesTheCoarsestLevelNotLargerThanIt) {
 }
 
 TEST(PyramidLevel, AFarViewDrawsTheFilesLowerLevelAsTheRenderCommandChoosesIt) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("pyramid_level");
   const std::string path = write_pyramid(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   ReadParams read;
