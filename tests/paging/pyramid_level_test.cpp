@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 
 #include "lamina/paging/coarse_level.h"
 #include "lamina/volume/chunked_volume.h"
@@ -36,13 +35,8 @@ std::string write_pyramid(const std::string& dir) {
   return test::write_with_python(script, dir + "/pyramid.zarr", dir);
 }
 
-struct Scratch {
-  std::string dir = test::scratch_dir("pyramid_level");
-  ~Scratch() { std::filesystem::remove_all(dir); }
-};
-
 TEST(PyramidLevel, TheCoarseLevelIsReadFromTheFilesLowerLevel) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("pyramid_level");
   const std::string path = write_pyramid(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   EXPECT_EQ(pyramid_levels(path), 3);
@@ -76,7 +70,7 @@ TEST(PyramidLevel, TheCoarseLevelIsReadFromTheFilesLowerLevel) {
 }
 
 TEST(PyramidLevel, AFarViewsPixelChoosesTheCoarsestLevelNotLargerThanIt) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("pyramid_level");
   const std::string path = write_pyramid(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   EXPECT_EQ(pyramid_level_for_spacing(path, {}, 0.4), 0);
@@ -86,6 +80,33 @@ TEST(PyramidLevel, AFarViewsPixelChoosesTheCoarsestLevelNotLargerThanIt) {
   EXPECT_EQ(pyramid_level_within(path, {}, {32, 24, 20}), 1);
   EXPECT_EQ(pyramid_level_within(path, {}, {31, 31, 31}), 2);
   EXPECT_EQ(pyramid_level_within(path, {}, {10, 10, 10}), 0);  // level 2 is 16 x 12 x 10
+}
+
+TEST(PyramidLevel, AFarViewDrawsTheFilesLowerLevelAsTheRenderCommandChoosesIt) {
+  const test::ScratchFolder scratch("pyramid_level");
+  const std::string path = write_pyramid(scratch.dir);
+  if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
+  ReadParams read;
+  read.chunked_reading = ReadParams::ChunkedReading::in_place;
+  const Volume fine = read_volume(path, std::nullopt, read);
+  int level = 0;
+  const Volume coarse = coarse_level_from_file(fine, path, read, {.factor = 2, .progress = {}}, &level);
+  ASSERT_EQ(level, 1);
+  const int64_t fine_decoded = fine.chunks->stats().chunks_decoded;
+  // The box is 32 x 24 x 20 world units; level 1's spacing is 1: an image
+  // 16 pixels high (a few units a pixel) is a far view, one 512 high (a tenth) is not.
+  for (const int pixels : {16, 512}) {
+    CameraParams params;
+    params.width = params.height = pixels;
+    const Camera camera = make_volume_camera(fine, params);
+    const double footprint = pixel_footprint(camera);
+    const bool far = far_view_draws_level(camera, coarse);
+    EXPECT_EQ(far, pixels == 16) << pixels << " pixels, " << footprint << " units a pixel";
+    // The viewer's far view and `lamina render`'s level agree.
+    EXPECT_EQ(far, pyramid_level_for_spacing(path, {}, footprint) >= 1) << pixels;
+  }
+  // Choosing read nothing of the full resolution.
+  EXPECT_EQ(fine.chunks->stats().chunks_decoded, fine_decoded);
 }
 
 }  // namespace

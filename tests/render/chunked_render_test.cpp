@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <filesystem>
 
 #include "render/render_test_support.h"
 #include "support/test_support.h"
@@ -34,23 +33,9 @@ std::string write_array(const std::string& dir) {
   return test::write_with_python(script, path, dir);
 }
 
-struct Scratch {
-  std::string dir = test::scratch_dir("chunked_render");
-  ~Scratch() { std::filesystem::remove_all(dir); }
-};
-
-TransferFunction translucent_tf() {
-  TransferFunction tf;
-  tf.name = "translucent";
-  tf.colors = {ColorPoint{0, {0.2, 0.3, 0.9}}, ColorPoint{140, {0.9, 0.6, 0.2}}, ColorPoint{255, {1.0, 1.0, 0.8}}};
-  tf.opacities = {OpacityPoint{0, 0.0}, OpacityPoint{90, 0.0}, OpacityPoint{160, 0.08}, OpacityPoint{255, 0.15}};
-  tf.opacity_unit_distance = 1.0;
-  return tf;
-}
-
 TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache) {
   Context& context = test::shared_context(Backend::egl);
-  const Scratch scratch;
+  const test::ScratchFolder scratch("chunked_render");
   const std::string path = write_array(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   const Volume whole = read_volume(path);
@@ -65,7 +50,7 @@ TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache)
   EXPECT_EQ(chunked.stored_range.max, whole.stored_range.max);
   EXPECT_EQ(make_histogram(chunked).counts, make_histogram(whole).counts);
 
-  const TransferFunction tf = translucent_tf();
+  const TransferFunction tf = test::translucent_tf(90);
   const Slice3dOptions single{.texel_format = TexelFormat::native};
   Slice3dOptions paged = single;
   paged.page_size = 32;  // 3 x 3 x 2 pages
@@ -108,7 +93,7 @@ TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache)
 // picks (level 1 of 2) renders, within a stated bound, the image of the full
 // resolution seen from there.
 TEST(ChunkedRender, AFarViewOfThePyramidsLowerLevelAgreesWithTheFullResolution) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("chunked_render");
   const Volume whole = test::quantised_phantom({96, 96, 96}, VoxelType::u8);
   const std::string path = scratch.dir + "/phantom.zarr";
   write_ome_zarr(whole, [&](int z, int n) {
@@ -132,7 +117,7 @@ TEST(ChunkedRender, AFarViewOfThePyramidsLowerLevelAgreesWithTheFullResolution) 
   RenderSession session(Backend::egl);
   FrameParams params;
   params.camera = far;
-  TransferFunction tf = translucent_tf();
+  TransferFunction tf = test::translucent_tf(90);
   const Image reference = session.render(full, tf, params).image;
   const Image image = session.render(level, tf, params).image;
   const ErrorMetrics e = compare_images(image, reference);
@@ -143,14 +128,14 @@ TEST(ChunkedRender, AFarViewOfThePyramidsLowerLevelAgreesWithTheFullResolution) 
 }
 
 TEST(ChunkedRender, ModesThatHoldTheVolumeRefuseOneLeftInItsChunks) {
-  const Scratch scratch;
+  const test::ScratchFolder scratch("chunked_render");
   const std::string path = write_array(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   ReadParams params;
   params.chunked_reading = ReadParams::ChunkedReading::in_place;
   const Volume chunked = read_volume(path, std::nullopt, params);
   try {
-    render_reference_frame(chunked, translucent_tf(), {});
+    render_reference_frame(chunked, test::translucent_tf(90), {});
     FAIL() << "the reference rendered a volume it does not hold";
   } catch (const Error& e) {
     EXPECT_EQ(e.kind, ErrorKind::bad_input);
