@@ -13,6 +13,8 @@
 #include "lamina/surface/isosurface.h"
 #include "lamina/surface/mesh_io.h"
 #include "lamina/surface/mesh_topology.h"
+#include "lamina/surface/paged_isosurface.h"
+#include "lamina/volume/chunked_volume.h"
 
 namespace lamina::cli {
 
@@ -39,6 +41,7 @@ int mesh_command(const std::vector<std::string>& args) {
   std::string path, iso_text, out;
   bool json = false, face_normals = false, no_checks = false;
   int threads = 0;
+  int memory_mb = 0;
   RawFlags raw;
   ArrayFlags array;
   FlagParser parser("lamina mesh");
@@ -49,19 +52,29 @@ int mesh_command(const std::vector<std::string>& args) {
   parser.flag("no-checks", &no_checks, "with --json: counts and time only, without the topology checks");
   parser.flag("face-normals", &face_normals, "normals from the triangles instead of the volume's gradient");
   parser.option("threads", &threads, "extraction threads (default: every core)");
+  parser.option("memory", &memory_mb,
+                "host memory in MB the samples held, the extraction and the mesh may take (default: no limit); "
+                "a larger OME-Zarr or HDF5 volume is extracted from its chunks a stage at a time");
   add_raw_flags(parser, raw);
   add_array_flags(parser, array);
   if (!parser.parse(args)) return 0;
   if (!parser.given("iso")) throw_usage("--iso", "required (e.g. --iso 500)");
   if (out.empty() && !json) throw_usage("--out", "required unless --json (e.g. --out surface.ply)");
   if (threads < 0) throw_usage("--threads", "expected 0 (every core) or more");
+  if (memory_mb < 0) throw_usage("--memory", "must be >= 0");
   isosurface_params params;
   params.isovalues = parse_isovalues(iso_text);
   params.normals = face_normals ? surface_normals::faces : surface_normals::gradient;
   params.threads = threads;
   if (!out.empty()) mesh_format_of(out);
 
-  const Volume volume = load_volume_argument(path, raw_params(parser, raw), read_params(array, raw));
+  ReadParams read = read_params(array, raw);
+  read.memory_mb = memory_mb;
+  // A chunked file above a quarter of the budget stays in its chunks (what
+  // extract_isosurface_paged decodes a stage at a time).
+  read.chunked_reading = ReadParams::ChunkedReading::when_large;
+  read.chunked_page_bytes = memory_mb > 0 ? (uint64_t(memory_mb) << 20) / 4 : 0;
+  const Volume volume = load_volume_argument(path, raw_params(parser, raw), read);
   const ValueRange range = data_range(volume);
   for (double iso : params.isovalues)
     if (!(iso >= range.min && iso <= range.max))
@@ -69,7 +82,8 @@ int mesh_command(const std::vector<std::string>& args) {
                                          number(range.min) + ", " + number(range.max) + "]");
 
   const auto start = std::chrono::steady_clock::now();
-  const surface_mesh mesh = extract_isosurface(volume, params);
+  const surface_mesh mesh =
+      extract_isosurface_paged(volume, params, {.memory_mb = memory_mb, .topology_checks = json && !no_checks});
   const double extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   for (size_t s = 0; s < params.isovalues.size(); ++s)
     if (mesh.surface_first_triangle[s + 1] == mesh.surface_first_triangle[s])
@@ -83,7 +97,9 @@ int mesh_command(const std::vector<std::string>& args) {
                            {"vertices", mesh.positions.size()},
                            {"triangles", mesh.triangles.size()},
                            {"extract_ms", extract_ms},
-                           {"threads", worker_count(threads)}};
+                           {"threads", worker_count(threads)},
+                           {"samples", volume.chunks ? "chunks" : volume.voxels.mapping() ? "mapped" : "memory"}};
+    if (memory_mb > 0) line["memory_mb"] = memory_mb;
     if (!no_checks) {
       const mesh_topology t = measure_topology(mesh.positions, mesh.triangles);
       line["components"] = t.components;

@@ -437,7 +437,8 @@ struct surface_counts {
 template <typename T>
 class isosurface_pass {
  public:
-  isosurface_pass(const Volume& volume, double isovalue, const placement& place) : place_(place) {
+  isosurface_pass(const Volume& volume, double isovalue, const placement& place, const isosurface_params& params)
+      : place_(place), params_(params) {
     field_.data = volume.voxels.data();
     field_.dims = volume.dims;
     field_.iso_stored = (isovalue - volume.rescale_intercept) / volume.rescale_slope;
@@ -491,8 +492,21 @@ class isosurface_pass {
   // k and k + 1 (upper is unused on the last layer); threads take whole slabs.
   template <typename Layer>
   void for_each_slab(Layer layer, int threads) {
+    const int64_t nz = field_.dims.z, slabs = (nz + kSlabLayers - 1) / kSlabLayers;
+    if (!params_.prepare_layers) return for_each_slab_in(0, slabs, layer, threads);
+    // Out of core: stages of whole slabs, each reading layers [first - 1, end + 2).
+    const int64_t per_stage = std::max<int64_t>(1, (params_.stage_layers + kSlabLayers - 1) / kSlabLayers);
+    for (int64_t first = 0; first < slabs; first += per_stage) {
+      const int64_t end = std::min(slabs, first + per_stage);
+      params_.prepare_layers(std::max<int64_t>(0, first * kSlabLayers - 1), std::min(nz, end * kSlabLayers + 2));
+      for_each_slab_in(first, end, layer, threads);
+    }
+  }
+
+  template <typename Layer>
+  void for_each_slab_in(int64_t first_slab, int64_t end_slab, Layer layer, int threads) {
     const int64_t nz = field_.dims.z;
-    parallel_for(0, (nz + kSlabLayers - 1) / kSlabLayers, [&](int64_t slab) {
+    parallel_for(first_slab, end_slab, [&](int64_t slab) {
       layer_sides<T> a(field_), b(field_);
       layer_sides<T>*lower = &a, *upper = &b;
       const int64_t k_end = std::min(nz, (slab + 1) * kSlabLayers);
@@ -677,6 +691,7 @@ class isosurface_pass {
 
   shifted_field<T> field_;
   placement place_;
+  const isosurface_params& params_;
   const pattern_table& table_ = patterns();
 };
 
@@ -727,7 +742,7 @@ surface_mesh extract_typed(const Volume& volume, const isosurface_params& params
   passes.reserve(params.isovalues.size());
   uint64_t vertices = 0, triangles = 0;
   for (size_t s = 0; s < params.isovalues.size(); ++s) {
-    passes.emplace_back(volume, params.isovalues[s], place);
+    passes.emplace_back(volume, params.isovalues[s], place, params);
     passes[s].count(counts[s], params.threads);
     vertices += counts[s].vertex_count;
     triangles += counts[s].triangle_count;
@@ -735,6 +750,7 @@ surface_mesh extract_typed(const Volume& volume, const isosurface_params& params
   if (vertices > std::numeric_limits<uint32_t>::max())
     throw_bad_input(volume.source, "the isosurface has " + std::to_string(vertices) +
                                        " vertices, more than 32-bit indices address");
+  if (params.before_allocation) params.before_allocation(vertices, triangles);
   sized_on_large_pages(mesh.positions, vertices);
   sized_on_large_pages(mesh.normals, vertices);
   sized_on_large_pages(mesh.triangles, triangles);

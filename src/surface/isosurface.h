@@ -18,6 +18,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <glm/vec3.hpp>
 #include <vector>
 
@@ -37,6 +38,16 @@ struct isosurface_params {
   std::vector<double> isovalues;  // data values (after the file's rescale)
   surface_normals normals = surface_normals::gradient;
   int threads = 0;  // 0: every core
+  // Out of core (surface/paged_isosurface.h): with prepare_layers set, every
+  // pass visits the cells a stage of about `stage_layers` z layers at a time
+  // and first calls prepare_layers(first, end); until its next call the pass
+  // reads only the sample layers [first, end) (the stage's cells, its edges'
+  // gradients: one layer on either side).
+  std::function<void(int64_t first, int64_t end)> prepare_layers;
+  int64_t stage_layers = 0;
+  // Called once the passes have counted the mesh, before its arrays are
+  // allocated: a budget check may throw there.
+  std::function<void(uint64_t vertices, uint64_t triangles)> before_allocation;
 };
 
 struct surface_mesh {

@@ -9,6 +9,7 @@
 
 #include "render/render_test_support.h"
 #include "support/test_support.h"
+#include "support/zarr_of_volume.h"
 #include "lamina/common/parallel.h"
 #include "lamina/render/render_session.h"
 #include "lamina/render/slice3d/renderer.h"
@@ -111,14 +112,7 @@ TEST(ChunkedRender, AFarViewOfThePyramidsLowerLevelAgreesWithTheFullResolution) 
   const Scratch scratch;
   const Volume whole = test::quantised_phantom({96, 96, 96}, VoxelType::u8);
   const std::string path = scratch.dir + "/phantom.zarr";
-  write_ome_zarr(whole, [&](int z, int n) {
-    Volume slab = volume_geometry(whole);
-    slab.dims.z = n;
-    const size_t plane = size_t(whole.dims.x) * size_t(whole.dims.y);
-    slab.voxels = VoxelBuffer(std::vector<uint8_t>(whole.voxels.begin() + ptrdiff_t(plane * size_t(z)),
-                                                   whole.voxels.begin() + ptrdiff_t(plane * size_t(z + n))));
-    return slab;
-  }, path, ConvertParams{.chunk = 32, .progress = {}});
+  test::write_zarr_of(whole, path, ConvertParams{.chunk = 32, .progress = {}});
   ASSERT_EQ(pyramid_levels(path), 2);
   CameraParams far{.azimuth = 30, .elevation = 20, .zoom = 0.5, .width = 48, .height = 48};
   const Camera camera = make_volume_camera(whole, far);
