@@ -55,6 +55,9 @@ def run_mesh(lamina, volume, iso, memory, out=None):
         sys.exit(f"{' '.join(command)} failed:\n{p.stdout}{p.stderr}")
     line = json.loads(p.stdout.strip().splitlines()[-1])
     line["peak_rss_mb"] = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", p.stderr).group(1)) / 1024
+    # The process's wall time, reading included: a volume decoded whole pays its decoding before extract_ms.
+    wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): ([\d:.]+)", p.stderr).group(1)
+    line["wall_s"] = sum(float(part) * 60 ** i for i, part in enumerate(reversed(wall.split(":"))))
     return line
 
 
@@ -92,11 +95,12 @@ def main():
         rows = [f"{a.size}^3 u8 rippled ball ({a.size ** 3 / 2 ** 20:.0f} MiB of samples) at {a.iso:g}, "
                 f"`lamina mesh --iso {a.iso:g} --json --no-checks`, median of {a.runs} alternated runs; "
                 f"the PLY files of the first two rows are {'the same bytes' if same else 'DIFFERENT'}.", "",
-                "| volume | --memory | samples | extract_ms | triangles | vertices | peak RSS (MB) |",
-                "|---|---|---|---|---|---|---|"]
+                "| volume | --memory | samples | extract_ms | wall (s) | triangles | vertices | peak RSS (MB) |",
+                "|---|---|---|---|---|---|---|---|"]
         for name, _, memory in cases:
             r = results[name]
             rows.append(f"| {name} | {memory or '-'} | {r[0]['samples']} | {statistics.median(x['extract_ms'] for x in r):.0f} | "
+                        f"{statistics.median(x['wall_s'] for x in r):.1f} | "
                         f"{r[0]['triangles']} | {r[0]['vertices']} | "
                         f"{statistics.median(x['peak_rss_mb'] for x in r):.0f} |")
         table = "\n".join(rows) + "\n"

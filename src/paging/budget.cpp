@@ -25,13 +25,14 @@ void check_host_memory(const HostMemoryParams& params) {
   if (params.textures_in_host && params.gpu_memory_given && params.texture_bytes > budget)
     throw_bad_input("--memory", std::to_string(params.memory_mb) + " MB is less than --gpu-memory " +
                                     mb(params.texture_bytes) + ": this GL's textures are host memory");
-  const int64_t need =
-      params.in_core_bytes + (params.textures_in_host ? params.min_texture_bytes : 0) + kHostReserveBytes;
+  const int64_t need = params.in_core_bytes + (params.textures_in_host ? params.min_texture_bytes : 0) +
+                       params.surface_bytes + kHostReserveBytes;
   if (need > budget)
     throw_bad_input("--memory", std::to_string(params.memory_mb) + " MB is too small: this needs at least " + mb(need) +
                                     " (" + mb(params.in_core_bytes) + " held in memory, " +
-                                    mb(params.textures_in_host ? params.min_texture_bytes : 0) +
-                                    " of textures, " + mb(kHostReserveBytes) + " for the GL and buffers)");
+                                    mb(params.textures_in_host ? params.min_texture_bytes : 0) + " of textures, " +
+                                    (params.surface_bytes ? mb(params.surface_bytes) + " for the surface, " : "") +
+                                    mb(kHostReserveBytes) + " for the GL and buffers)");
 }
 
 int64_t physical_memory_bytes() {

@@ -27,13 +27,14 @@ struct HostMemoryParams {
   int64_t min_texture_bytes = 0;  // the least the textures can take (slice3d: one page slot)
   int64_t in_core_bytes = 0;      // what the mode holds in memory whatever the budget (slice2d, splat)
   bool gpu_memory_given = false;  // texture_bytes is --gpu-memory
+  int64_t surface_bytes = 0;      // an isosurface drawn (--iso): its mesh, buffers, gradient texture and extraction
 };
 // Host memory besides the volume's own and its textures: the GL, the
 // framebuffers, a mapping's release window, scratch.
 inline constexpr int64_t kHostReserveBytes = int64_t(192) << 20;
 // Throws a bad-input error naming --memory when the budget cannot work: below
 // what the mode must hold in core, or the least texture memory, plus the
-// reserve; or, where textures are host memory, below a given --gpu-memory.
+// surface and the reserve; or, where textures are host memory, below a given --gpu-memory.
 void check_host_memory(const HostMemoryParams& params);
 
 // Physical memory of this machine in bytes (0 when unknown).

@@ -10,6 +10,7 @@
 #include "lamina/render/page_pool.h"
 #include "lamina/render/shear_warp_renderer.h"
 #include "lamina/render/surface_renderer.h"
+#include "lamina/surface/paged_isosurface.h"
 #include "lamina/reference/reference.h"
 
 namespace lamina {
@@ -185,7 +186,8 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
   // slice3d pages any volume; slice2d and splat hold it whole or refuse.
   const int64_t gl_kb = gl_free_texture_memory_kb();
   const int64_t texture_budget = frame_texture_budget(params.render);
-  check_host_memory(host_memory_needs(params.mode, *volume, params.render, gl_kb == 0, texture_budget));
+  const HostMemoryParams needs = host_memory_needs(params.mode, *volume, params.render, gl_kb == 0, texture_budget);
+  check_host_memory(needs);
   check_mode_holds(params.mode, *volume, context_->capabilities(), texture_budget);
   Held& held = held_[volume.get()];
   // A new volume at an address an expired one had is a different volume.
@@ -193,7 +195,7 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
     held = Held();
     held.volume = volume;
   }
-  SurfaceRenderer* surface = params.surface.drawn() ? &held_surface(held, *volume, params.surface, frame) : nullptr;
+  SurfaceRenderer* surface = params.surface.drawn() ? &held_surface(held, *volume, params.surface, frame, needs) : nullptr;
   VolumeRenderer* renderer = nullptr;
   if (!surface || params.surface.volume) {
     std::unique_ptr<VolumeRenderer>& held_renderer = held.renderers[frame.mode];
@@ -218,12 +220,24 @@ Frame RenderSession::render(const std::shared_ptr<const Volume>& volume, const T
   return frame;
 }
 
-SurfaceRenderer& RenderSession::held_surface(Held& held, const Volume& volume, const SurfaceStyle& style, Frame& frame) {
+SurfaceRenderer& RenderSession::held_surface(Held& held, const Volume& volume, const SurfaceStyle& style, Frame& frame,
+                                            const HostMemoryParams& needs) {
   if (!held.surface || held.surface_isovalues != style.isovalues) {
     isosurface_params extraction;
     extraction.isovalues = style.isovalues;
+    // The budget holds the frame's needs and the surface: checked before
+    // extracting (the gradients, the extraction's counts) and once the mesh
+    // is counted, before it is allocated.
+    HostMemoryParams with_surface = needs;
+    auto check_surface = [&](uint64_t vertices, uint64_t triangles) {
+      with_surface.surface_bytes = surface_host_bytes(volume, vertices, triangles, needs.textures_in_host) +
+                                   int64_t(extraction_working_bytes(volume, extraction, vertices));
+      check_host_memory(with_surface);
+    };
+    check_surface(0, 0);
+    extraction.before_allocation = check_surface;
     const auto start = std::chrono::steady_clock::now();
-    const surface_mesh mesh = extract_isosurface(volume, extraction);
+    const surface_mesh mesh = extract_isosurface_paged(volume, extraction);
     frame.extract_ms = milliseconds_since(start);
     if (!held.surface) {
       held.surface = std::make_unique<SurfaceRenderer>(*context_);

@@ -28,6 +28,7 @@
 #include "lamina/common/error.h"
 #include "lamina/common/progress.h"
 #include "lamina/common/timing.h"
+#include "lamina/paging/budget.h"
 #include "lamina/geometry/camera.h"
 #include "lamina/gl/context.h"
 #include "lamina/render/renderer.h"
@@ -109,7 +110,8 @@ class RenderSession {
   };
   void drop_expired();
   // The held surface renderer of `style`'s isovalues, extracting the mesh when they changed.
-  SurfaceRenderer& held_surface(Held& held, const Volume& volume, const SurfaceStyle& style, Frame& frame);
+  SurfaceRenderer& held_surface(Held& held, const Volume& volume, const SurfaceStyle& style, Frame& frame,
+                                const HostMemoryParams& needs);
 
   std::unique_ptr<Context> context_;
   std::map<const Volume*, Held> held_;

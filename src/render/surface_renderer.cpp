@@ -7,6 +7,7 @@
 
 #include "lamina/common/error.h"
 #include "lamina/render/uniforms.h"
+#include "lamina/surface/paged_isosurface.h"
 #include "lamina/volume/gradient.h"
 
 namespace lamina {
@@ -72,11 +73,21 @@ void SurfaceRenderer::set_mesh(const surface_mesh& mesh) {
   check_gl("uploading the isosurface mesh");
 }
 
+int64_t surface_host_bytes(const Volume& volume, uint64_t vertices, uint64_t triangles, bool in_host) {
+  // The mesh, its interleaved position-normal copy (24 bytes a vertex) and the GL's buffers.
+  const uint64_t mesh = mesh_bytes(vertices, triangles);
+  int64_t bytes = int64_t(mesh + vertices * 24 + (in_host ? mesh : 0));
+  // RGB16F gradients (6 bytes a voxel) and their float copy (12) while they upload.
+  if (volume.voxel_count() <= kSurfaceGradientVoxels && !volume.chunks)
+    bytes += volume.voxel_count() * ((in_host ? 6 : 0) + 12);
+  return bytes;
+}
+
 void SurfaceRenderer::set_volume(const Volume& volume) {
   context_.make_current();
   gradients_.reset();
   const Capabilities& caps = context_.capabilities();
-  if (volume.voxel_count() > kSurfaceGradientVoxels ||
+  if (volume.voxel_count() > kSurfaceGradientVoxels || volume.chunks ||
       glm::any(glm::greaterThan(volume.dims, glm::ivec3(caps.max_3d_texture_size))))
     return;
   const std::vector<glm::vec3> g = central_difference_gradients(volume);

@@ -28,6 +28,12 @@ namespace lamina {
 // The largest volume whose gradients the surface samples per fragment (RGB16F, 6 bytes a voxel).
 inline constexpr int64_t kSurfaceGradientVoxels = int64_t(1) << 24;
 
+// Host memory a surface drawn takes, counted as if at once: the mesh
+// extracted, its interleaved copy and, where the GL's buffers and textures
+// are host memory (`in_host`), the buffers and the gradient texture; the
+// gradients' float copy while they upload.
+int64_t surface_host_bytes(const Volume& volume, uint64_t vertices, uint64_t triangles, bool in_host);
+
 class SurfaceRenderer {
  public:
   explicit SurfaceRenderer(Context& context) : context_(context) {}
@@ -35,8 +41,8 @@ class SurfaceRenderer {
   // Uploads the central-difference gradients (SPEC 3) of the volume the
   // meshes are extracted from, as a 3D texture whose linear filter gives each
   // fragment the trilinear gradient at its own point, the normal the
-  // reference takes; a volume above kSurfaceGradientVoxels keeps the mesh's
-  // vertex normals instead. Once per volume: every mesh of it reuses them.
+  // reference takes; a volume above kSurfaceGradientVoxels, or left in its
+  // chunks (Volume::chunks), keeps the mesh's vertex normals instead. Once per volume: every mesh of it reuses them.
   void set_volume(const Volume& volume);
   // Uploads the mesh (positions and normals interleaved, triangles indexed).
   void set_mesh(const surface_mesh& mesh);

@@ -127,6 +127,25 @@ with tempfile.TemporaryDirectory() as scratch:
                     "a NaN sample")
     unwritable = os.path.join(scratch, "no", "such", "folder", "x.ply")
     expect_one_line([VOLUME, "--iso", "100", "--out", unwritable], unwritable, "an unwritable output")
+    # A budget the samples and the extraction fit and the mesh does not: refused once counted.
+    over_out = os.path.join(scratch, "over.ply")
+    result = run(VOLUME, "--iso", "100", "--memory", "100", "--out", over_out)
+    check(result.returncode == 1 and len(result.stderr.strip().splitlines()) == 1 and
+          "the mesh at --iso 100" in result.stderr and "more than --memory 100" in result.stderr,
+          f"a mesh over --memory: exit {result.returncode}, stderr {result.stderr!r}")
+    check(not os.path.exists(over_out), "a mesh over --memory wrote its file")
+    result = run(VOLUME, "--iso", "100", "--memory", "128", "--json", "--no-checks")
+    check(result.returncode == 0 and json.loads(result.stdout)["memory_mb"] == 128,
+          f"the tooth within --memory 128: exit {result.returncode}, {result.stdout!r} {result.stderr!r}")
+    # lamina render --iso counts the surface in --memory: the volume alone fits, with its surface not.
+    base = ["render", VOLUME, "--tf", "grayscale", "--width", "64", "--height", "64",
+            "--out", os.path.join(scratch, "x.png")]
+    fits = subprocess.run([LAMINA, *base, "--memory", "210"], capture_output=True, text=True, timeout=300)
+    check(fits.returncode == 0, f"render within --memory 210: {fits.stderr!r}")
+    over = subprocess.run([LAMINA, *base, "--iso", "100", "--memory", "210"], capture_output=True, text=True,
+                          timeout=300)
+    check(over.returncode == 1 and len(over.stderr.strip().splitlines()) == 1 and "--memory" in over.stderr and
+          "for the surface" in over.stderr, f"render --iso over --memory: exit {over.returncode}, {over.stderr!r}")
 
 if failures:
     print(len(failures), "failures")
