@@ -14,6 +14,7 @@
 #include "lamina/surface/mesh_io.h"
 #include "lamina/surface/mesh_topology.h"
 #include "lamina/surface/paged_isosurface.h"
+#include "lamina/surface/smoothing.h"
 #include "lamina/volume/chunked_volume.h"
 
 namespace lamina::cli {
@@ -42,6 +43,8 @@ int mesh_command(const std::vector<std::string>& args) {
   bool json = false, face_normals = false, no_checks = false;
   int threads = 0;
   int memory_mb = 0;
+  smoothing_params smoothing;
+  smoothing.iterations = 0;
   RawFlags raw;
   ArrayFlags array;
   FlagParser parser("lamina mesh");
@@ -52,6 +55,9 @@ int mesh_command(const std::vector<std::string>& args) {
   parser.flag("no-checks", &no_checks, "with --json: counts and time only, without the topology checks");
   parser.flag("face-normals", &face_normals, "normals from the triangles instead of the volume's gradient");
   parser.option("threads", &threads, "extraction threads (default: every core)");
+  parser.option("smooth", &smoothing.iterations,
+                "Taubin lambda|mu smoothing iterations that keep the volume (default 0: the exact isosurface); "
+                "normals become the smoothed triangles'");
   parser.option("memory", &memory_mb,
                 "host memory in MB the samples held, the extraction and the mesh may take (default: no limit); "
                 "a larger OME-Zarr or HDF5 volume is extracted from its chunks a stage at a time");
@@ -62,6 +68,7 @@ int mesh_command(const std::vector<std::string>& args) {
   if (out.empty() && !json) throw_usage("--out", "required unless --json (e.g. --out surface.ply)");
   if (threads < 0) throw_usage("--threads", "expected 0 (every core) or more");
   if (memory_mb < 0) throw_usage("--memory", "must be >= 0");
+  if (smoothing.iterations < 0) throw_usage("--smooth", "expected 0 (none) or more iterations");
   isosurface_params params;
   params.isovalues = parse_isovalues(iso_text);
   params.normals = face_normals ? surface_normals::faces : surface_normals::gradient;
@@ -82,13 +89,20 @@ int mesh_command(const std::vector<std::string>& args) {
                                          number(range.min) + ", " + number(range.max) + "]");
 
   const auto start = std::chrono::steady_clock::now();
-  const surface_mesh mesh =
-      extract_isosurface_paged(volume, params, {.memory_mb = memory_mb, .topology_checks = json && !no_checks});
+  surface_mesh mesh =
+      extract_isosurface_paged(volume, params,
+                               {.memory_mb = memory_mb,
+                                .topology_checks = json && !no_checks,
+                                .smoothing = smoothing.iterations > 0});
   const double extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   for (size_t s = 0; s < params.isovalues.size(); ++s)
     if (mesh.surface_first_triangle[s + 1] == mesh.surface_first_triangle[s])
       throw_bad_input(volume.source, "no surface at the isovalue " + number(params.isovalues[s]) +
                                          " (no sample pair crosses it)");
+  const auto smooth_start = std::chrono::steady_clock::now();
+  smooth_mesh(mesh, smoothing);
+  const double smooth_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - smooth_start).count();
   if (!out.empty()) write_mesh(out, mesh);
 
   if (json) {
@@ -100,6 +114,10 @@ int mesh_command(const std::vector<std::string>& args) {
                            {"threads", worker_count(threads)},
                            {"samples", volume.chunks ? "chunks" : volume.voxels.mapping() ? "mapped" : "memory"}};
     if (memory_mb > 0) line["memory_mb"] = memory_mb;
+    if (smoothing.iterations > 0) {
+      line["smooth"] = smoothing.iterations;
+      line["smooth_ms"] = smooth_ms;
+    }
     if (!no_checks) {
       const mesh_topology t = measure_topology(mesh.positions, mesh.triangles);
       line["components"] = t.components;

@@ -12,6 +12,7 @@
 
 #include "lamina/common/error.h"
 #include "lamina/common/parallel.h"
+#include "lamina/surface/smoothing.h"
 #include "lamina/volume/chunked_volume.h"
 #include "lamina/volume/mapped_file.h"
 
@@ -62,7 +63,9 @@ void check_budget(const Volume& volume, uint64_t samples, const isosurface_param
   const uint64_t limit = uint64_t(budget.memory_mb) << 20;
   const uint64_t working = extraction_working_bytes(volume, params, vertices);
   const uint64_t mesh = mesh_bytes(vertices, triangles);
-  const uint64_t checks = budget.topology_checks ? topology_check_bytes(vertices, triangles) : 0;
+  // The checks and the smoothing run one after the other: the larger counts.
+  const uint64_t checks = std::max(budget.topology_checks ? topology_check_bytes(vertices, triangles) : 0,
+                                   budget.smoothing ? smoothing_bytes(vertices, triangles) : 0);
   const uint64_t total = samples + working + mesh + checks + kMeshReserveBytes;
   if (total <= limit) return;
   std::string problem;
@@ -70,7 +73,7 @@ void check_budget(const Volume& volume, uint64_t samples, const isosurface_param
     problem = "the mesh at --iso " + isovalue_list(params.isovalues) + " (" + millions(vertices) + " vertices, " +
               millions(triangles) + " triangles) needs " + megabytes(total) + ", more than --memory " +
               std::to_string(budget.memory_mb) + " (mesh " + megabytes(mesh) +
-              (checks ? ", topology checks " + megabytes(checks) : "") + ", samples held " + megabytes(samples) +
+              (checks ? ", checks and smoothing " + megabytes(checks) : "") + ", samples held " + megabytes(samples) +
               ", extraction " + megabytes(working) + ", program " + megabytes(kMeshReserveBytes) + ")";
   else
     problem = "extracting needs " + megabytes(total) + " before the mesh, more than --memory " +

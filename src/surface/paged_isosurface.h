@@ -31,6 +31,7 @@ namespace lamina {
 struct isosurface_budget {
   int64_t memory_mb = 0;         // --memory MB; 0: none (nothing is checked)
   bool topology_checks = false;  // measure_topology runs on the mesh afterwards (its edges count)
+  bool smoothing = false;        // smooth_mesh runs on the mesh afterwards (surface/smoothing.h)
 };
 
 // Host memory of the program besides the volume, the extraction and the mesh.
