@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -81,7 +82,18 @@ int mesh_command(const std::vector<std::string>& args) {
   // extract_isosurface_paged decodes a stage at a time).
   read.chunked_reading = ReadParams::ChunkedReading::when_large;
   read.chunked_page_bytes = memory_mb > 0 ? (uint64_t(memory_mb) << 20) / 4 : 0;
-  const Volume volume = load_volume_argument(path, raw_params(parser, raw), read);
+  // A .pvti above a quarter of the budget is read a stage of layers at a time from its pieces.
+  const std::optional<RawParams> raw_given = raw_params(parser, raw);
+  std::optional<layered_volume> layered;
+  if (memory_mb > 0 && !raw_given && path.ends_with(".pvti")) {
+    layered = open_pvti_layers(path, read);
+    const Volume& g = layered->geometry;
+    if (uint64_t(g.voxel_count()) * voxel_size(g.type) > (uint64_t(memory_mb) << 20) / 4)
+      find_stored_range(*layered);
+    else
+      layered.reset();
+  }
+  const Volume volume = layered ? layered->geometry : load_volume_argument(path, raw_given, read);
   const ValueRange range = data_range(volume);
   for (double iso : params.isovalues)
     if (!(iso >= range.min && iso <= range.max))
@@ -89,11 +101,10 @@ int mesh_command(const std::vector<std::string>& args) {
                                          number(range.min) + ", " + number(range.max) + "]");
 
   const auto start = std::chrono::steady_clock::now();
-  surface_mesh mesh =
-      extract_isosurface_paged(volume, params,
-                               {.memory_mb = memory_mb,
-                                .topology_checks = json && !no_checks,
-                                .smoothing = smoothing.iterations > 0});
+  const isosurface_budget budget{
+      .memory_mb = memory_mb, .topology_checks = json && !no_checks, .smoothing = smoothing.iterations > 0};
+  surface_mesh mesh = layered ? extract_isosurface_by_layers(volume, layered->read, layered->stage_layers, params, budget)
+                              : extract_isosurface_paged(volume, params, budget);
   const double extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   for (size_t s = 0; s < params.isovalues.size(); ++s)
     if (mesh.surface_first_triangle[s + 1] == mesh.surface_first_triangle[s])
@@ -112,7 +123,10 @@ int mesh_command(const std::vector<std::string>& args) {
                            {"triangles", mesh.triangles.size()},
                            {"extract_ms", extract_ms},
                            {"threads", worker_count(threads)},
-                           {"samples", volume.chunks ? "chunks" : volume.voxels.mapping() ? "mapped" : "memory"}};
+                           {"samples", layered         ? "pieces"
+                                       : volume.chunks ? "chunks"
+                                       : volume.voxels.mapping() ? "mapped"
+                                                                 : "memory"}};
     if (memory_mb > 0) line["memory_mb"] = memory_mb;
     if (smoothing.iterations > 0) {
       line["smooth"] = smoothing.iterations;

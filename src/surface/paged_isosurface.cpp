@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <new>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include "lamina/surface/smoothing.h"
 #include "lamina/volume/chunked_volume.h"
 #include "lamina/volume/mapped_file.h"
+#include "lamina/volume/reader_support.h"
 
 namespace lamina {
 
@@ -194,6 +196,41 @@ uint64_t resident_sample_bytes(const Volume& volume, const isosurface_budget& bu
     return std::min<uint64_t>(volume.voxels.size(), volume.voxels.mapping()->release_window() +
                                                         uint64_t(mapped_stage_layers(volume, budget)) * layer);
   return volume.voxels.size();
+}
+
+layered_volume open_pvti_layers(const std::string& path, const ReadParams& params) {
+  auto layout = std::make_shared<const PvtiLayout>(read_pvti_layout(detail::read_file_bytes(path), path, params));
+  layered_volume layered;
+  const glm::ivec3 n = layout->dims;
+  layered.geometry = volume_geometry(read_pvti_region(*layout, glm::ivec3(0), {n.x, n.y, 1}, params));
+  layered.geometry.dims = n;
+  int thinnest = n.z;
+  for (const PvtiPiece& piece : layout->pieces) thinnest = std::min(thinnest, piece.dims.z);
+  layered.stage_layers = std::max(1, thinnest);
+  const uint64_t layer = layer_bytes(layered.geometry);
+  layered.read = [layout, params, n, layer](int64_t first, int64_t end, uint8_t* out) {
+    const Volume part = read_pvti_region(*layout, {0, 0, int(first)}, {n.x, n.y, int(end - first)}, params);
+    std::memcpy(out, part.voxels.data(), uint64_t(end - first) * layer);
+  };
+  return layered;
+}
+
+void find_stored_range(layered_volume& layered) {
+  const glm::ivec3 n = layered.geometry.dims;
+  const uint64_t layer = layer_bytes(layered.geometry);
+  ValueRange range{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  for (int64_t first = 0; first < n.z; first += layered.stage_layers) {
+    const int64_t end = std::min<int64_t>(first + layered.stage_layers, n.z);
+    Volume part = volume_geometry(layered.geometry);
+    part.dims.z = int(end - first);
+    std::vector<uint8_t> bytes(uint64_t(end - first) * layer);
+    layered.read(first, end, bytes.data());
+    part.voxels = VoxelBuffer(std::move(bytes));
+    update_stored_range(part);
+    range.min = std::min(range.min, part.stored_range.min);
+    range.max = std::max(range.max, part.stored_range.max);
+  }
+  layered.geometry.stored_range = range;
 }
 
 surface_mesh extract_isosurface_by_layers(const Volume& geometry, const layer_reader& read, int64_t stage_layers,

@@ -22,8 +22,10 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "lamina/surface/isosurface.h"
+#include "lamina/volume/readers.h"
 #include "lamina/volume/volume.h"
 
 namespace lamina {
@@ -58,6 +60,18 @@ using layer_reader = std::function<void(int64_t first, int64_t end, uint8_t* out
 // bad-input error naming volume.source when the budget does not hold it.
 surface_mesh extract_isosurface_paged(const Volume& volume, const isosurface_params& params,
                                       const isosurface_budget& budget = {});
+
+// A volume read a stage of z layers at a time: a .pvti left in its piece
+// files. `geometry` has no voxels; its stored_range is found in one pass.
+struct layered_volume {
+  Volume geometry;
+  layer_reader read;
+  int64_t stage_layers = 0;  // the thinnest piece: each piece is read about once per stage it overlaps
+};
+// Opens the .pvti `path` from its layout and its first layer (the stored range not yet known).
+layered_volume open_pvti_layers(const std::string& path, const ReadParams& params = {});
+// Sets the geometry's stored_range, reading a stage of layers at a time.
+void find_stored_range(layered_volume& layered);
 
 // The isosurface of the volume `geometry` describes (its dims, type, rescale,
 // placement and stored_range; no voxels) whose samples `read` gives, a stage

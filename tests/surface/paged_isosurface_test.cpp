@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include "lamina/common/error.h"
 #include "lamina/surface/paged_isosurface.h"
@@ -110,6 +111,47 @@ TEST(PagedIsosurface, AMappedFileGivesTheInMemoryMesh) {
   in_memory.voxels = VoxelBuffer(std::vector<uint8_t>(mapped.voxels.begin(), mapped.voxels.end()));
   expect_same_bytes(extract_isosurface_paged(mapped, two_isovalues(), {.memory_mb = 256}),
                     extract_isosurface(in_memory, two_isovalues()));
+}
+
+// The volume as a .pvti of pieces along z (VTK's extents: neighbours share a layer), ascii .vti pieces.
+std::string write_pvti(const Volume& v, const std::string& dir, const std::vector<int>& cuts) {
+  const glm::ivec3 n = v.dims;
+  std::ostringstream pvti;
+  pvti << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PImageData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+       << "<PImageData WholeExtent=\"0 " << n.x - 1 << " 0 " << n.y - 1 << " 0 " << n.z - 1
+       << "\" GhostLevel=\"0\" Origin=\"1 2 3\" Spacing=\"0.8 1 1.3\">\n"
+       << "<PPointData Scalars=\"s\"><PDataArray type=\"UInt8\" Name=\"s\"/></PPointData>\n";
+  for (size_t p = 0; p + 1 < cuts.size(); ++p) {
+    const std::string extent = "0 " + std::to_string(n.x - 1) + " 0 " + std::to_string(n.y - 1) + " " +
+                               std::to_string(cuts[p]) + " " + std::to_string(cuts[p + 1]);
+    const std::string name = "piece_" + std::to_string(p) + ".vti";
+    pvti << "<Piece Extent=\"" << extent << "\" Source=\"" << name << "\"/>\n";
+    std::ofstream piece(dir + "/" + name);
+    piece << "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+          << "<ImageData WholeExtent=\"" << extent << "\" Origin=\"1 2 3\" Spacing=\"0.8 1 1.3\">\n<Piece Extent=\""
+          << extent << "\">\n<PointData Scalars=\"s\"><DataArray type=\"UInt8\" Name=\"s\" format=\"ascii\">\n";
+    for (int k = cuts[p]; k <= cuts[p + 1]; ++k)
+      for (int j = 0; j < n.y; ++j)
+        for (int i = 0; i < n.x; ++i) piece << int(v.voxels[v.index(i, j, k)]) << ' ';
+    piece << "\n</DataArray></PointData>\n</Piece>\n</ImageData>\n</VTKFile>\n";
+  }
+  pvti << "</PImageData>\n</VTKFile>\n";
+  const std::string path = dir + "/ball.pvti";
+  std::ofstream(path) << pvti.str();
+  return path;
+}
+
+TEST(PagedIsosurface, APvtiReadByLayersFromItsPiecesGivesTheWholeVolumesMesh) {
+  const Volume whole = rippled_ball({37, 41, 60});
+  const std::string path = write_pvti(whole, test::scratch_dir("paged_pvti"), {0, 19, 38, 59});
+  const Volume read_whole = read_volume(path);
+  layered_volume layered = open_pvti_layers(path);
+  find_stored_range(layered);
+  EXPECT_EQ(layered.geometry.stored_range.min, read_whole.stored_range.min);
+  EXPECT_EQ(layered.geometry.stored_range.max, read_whole.stored_range.max);
+  EXPECT_EQ(layered.stage_layers, 20);
+  expect_same_bytes(extract_isosurface_by_layers(layered.geometry, layered.read, layered.stage_layers, two_isovalues()),
+                    extract_isosurface(read_whole, two_isovalues()));
 }
 
 TEST(PagedIsosurface, AMeshOverTheBudgetIsRefusedBeforeItIsAllocated) {
