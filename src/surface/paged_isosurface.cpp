@@ -88,8 +88,10 @@ void check_budget(const Volume& volume, uint64_t samples, const isosurface_param
 surface_mesh extract_within(const Volume& volume, uint64_t samples, isosurface_params params,
                             const isosurface_budget& budget) {
   check_budget(volume, samples, params, budget, 0, 0, false);
-  params.before_allocation = [&](uint64_t vertices, uint64_t triangles) {
+  // The caller's own check (a renderer's budget) runs after this one.
+  params.before_allocation = [&, caller = params.before_allocation](uint64_t vertices, uint64_t triangles) {
     check_budget(volume, samples, params, budget, vertices, triangles, true);
+    if (caller) caller(vertices, triangles);
   };
   return extract_isosurface(volume, params);
 }
@@ -101,10 +103,10 @@ class layer_window {
  public:
   layer_window(const Volume& geometry, layer_reader read)
       : read_(std::move(read)), layer_bytes_(layer_bytes(geometry)), size_(layer_bytes_ * uint64_t(geometry.dims.z)) {
-    base_ = mmap(nullptr, size_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+    base_ = mmap(nullptr, std::max<uint64_t>(size_, 1), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
     if (base_ == MAP_FAILED) throw std::bad_alloc();
   }
-  ~layer_window() { munmap(base_, size_); }
+  ~layer_window() { munmap(base_, std::max<uint64_t>(size_, 1)); }
   layer_window(const layer_window&) = delete;
   layer_window& operator=(const layer_window&) = delete;
 

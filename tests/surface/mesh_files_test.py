@@ -142,10 +142,17 @@ with tempfile.TemporaryDirectory() as scratch:
             "--out", os.path.join(scratch, "x.png")]
     fits = subprocess.run([LAMINA, *base, "--memory", "210"], capture_output=True, text=True, timeout=300)
     check(fits.returncode == 0, f"render within --memory 210: {fits.stderr!r}")
-    over = subprocess.run([LAMINA, *base, "--iso", "100", "--memory", "210"], capture_output=True, text=True,
+    # 210 MB: the gradients do not fit (refused before extracting); 225 MB: they do, the mesh
+    # does not (refused once counted); 260 MB: both do.
+    for memory in ("210", "225"):
+        over = subprocess.run([LAMINA, *base, "--iso", "100", "--memory", memory], capture_output=True, text=True,
+                              timeout=300)
+        check(over.returncode == 1 and len(over.stderr.strip().splitlines()) == 1 and "--memory" in over.stderr and
+              "for the surface" in over.stderr,
+              f"render --iso over --memory {memory}: exit {over.returncode}, {over.stderr!r}")
+    fits = subprocess.run([LAMINA, *base, "--iso", "100", "--memory", "260"], capture_output=True, text=True,
                           timeout=300)
-    check(over.returncode == 1 and len(over.stderr.strip().splitlines()) == 1 and "--memory" in over.stderr and
-          "for the surface" in over.stderr, f"render --iso over --memory: exit {over.returncode}, {over.stderr!r}")
+    check(fits.returncode == 0, f"render --iso within --memory 260: {fits.stderr!r}")
 
 if failures:
     print(len(failures), "failures")
