@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "lamina/common/timing.h"
+#include "lamina/surface/paged_isosurface.h"
 
 namespace lamina {
 
@@ -54,12 +55,13 @@ void SurfaceWorker::run() {
     const std::shared_ptr<const Volume> volume = volume_;
     working_ = true;
     lock.unlock();
-    // Extraction: the mesh with gradient normals, every core.
+    // Extraction: the mesh with gradient normals, every core, from wherever
+    // the samples are (a mapping, or the chunks of a large OME-Zarr or HDF5).
     const auto start = std::chrono::steady_clock::now();
     try {
       isosurface_params params;
       params.isovalues = {result.isovalue};
-      result.mesh = std::make_shared<const surface_mesh>(extract_isosurface(*volume, params));
+      result.mesh = std::make_shared<const surface_mesh>(extract_isosurface_paged(*volume, params));
     } catch (const std::exception& e) {
       result.error = e.what();
     }
