@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ctime>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -14,6 +15,9 @@
 #include "lamina/surface/isosurface.h"
 #include "lamina/surface/mesh_io.h"
 #include "lamina/surface/mesh_topology.h"
+#include "lamina/surface/paged_isosurface.h"
+#include "lamina/surface/smoothing.h"
+#include "lamina/volume/chunked_volume.h"
 
 namespace lamina::cli {
 
@@ -40,6 +44,9 @@ int mesh_command(const std::vector<std::string>& args) {
   std::string path, iso_text, out;
   bool json = false, face_normals = false, no_checks = false;
   int threads = 0;
+  int memory_mb = 0;
+  smoothing_params smoothing;
+  smoothing.iterations = 0;
   RawFlags raw;
   ArrayFlags array;
   FlagParser parser("lamina mesh");
@@ -50,19 +57,44 @@ int mesh_command(const std::vector<std::string>& args) {
   parser.flag("no-checks", &no_checks, "with --json: counts and time only, without the topology checks");
   parser.flag("face-normals", &face_normals, "normals from the triangles instead of the volume's gradient");
   parser.option("threads", &threads, "extraction threads (default: every core)");
+  parser.option("smooth", &smoothing.iterations,
+                "Taubin lambda|mu smoothing iterations that keep the volume (default 0: the exact isosurface); "
+                "normals become the smoothed triangles'");
+  parser.option("memory", &memory_mb,
+                "host memory in MB the samples held, the extraction and the mesh may take (default: no limit); "
+                "a larger OME-Zarr or HDF5 volume is extracted from its chunks a stage at a time");
   add_raw_flags(parser, raw);
   add_array_flags(parser, array);
   if (!parser.parse(args)) return 0;
   if (!parser.given("iso")) throw_usage("--iso", "required (e.g. --iso 500)");
   if (out.empty() && !json) throw_usage("--out", "required unless --json (e.g. --out surface.ply)");
   if (threads < 0) throw_usage("--threads", "expected 0 (every core) or more");
+  if (memory_mb < 0) throw_usage("--memory", "must be >= 0");
+  if (smoothing.iterations < 0) throw_usage("--smooth", "expected 0 (none) or more iterations");
   isosurface_params params;
   params.isovalues = parse_isovalues(iso_text);
   params.normals = face_normals ? surface_normals::faces : surface_normals::gradient;
   params.threads = threads;
   if (!out.empty()) mesh_format_of(out);
 
-  const Volume volume = load_volume_argument(path, raw_params(parser, raw), read_params(array, raw));
+  ReadParams read = read_params(array, raw);
+  read.memory_mb = memory_mb;
+  // A chunked file above a quarter of the budget stays in its chunks (what
+  // extract_isosurface_paged decodes a stage at a time).
+  read.chunked_reading = ReadParams::ChunkedReading::when_large;
+  read.chunked_page_bytes = memory_mb > 0 ? (uint64_t(memory_mb) << 20) / 4 : 0;
+  // A .pvti above a quarter of the budget is read a stage of layers at a time from its pieces.
+  const std::optional<RawParams> raw_given = raw_params(parser, raw);
+  std::optional<layered_volume> layered;
+  if (memory_mb > 0 && !raw_given && path.ends_with(".pvti")) {
+    layered = open_pvti_layers(path, read);
+    const Volume& g = layered->geometry;
+    if (uint64_t(g.voxel_count()) * voxel_size(g.type) > (uint64_t(memory_mb) << 20) / 4)
+      find_stored_range(*layered);
+    else
+      layered.reset();
+  }
+  const Volume volume = layered ? layered->geometry : load_volume_argument(path, raw_given, read);
   const ValueRange range = data_range(volume);
   for (double iso : params.isovalues)
     if (!(iso >= range.min && iso <= range.max))
@@ -78,13 +110,20 @@ int mesh_command(const std::vector<std::string>& args) {
   };
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = cpu_ms();
-  const surface_mesh mesh = extract_isosurface(volume, params);
+  const isosurface_budget budget{
+      .memory_mb = memory_mb, .topology_checks = json && !no_checks, .smoothing = smoothing.iterations > 0};
+  surface_mesh mesh = layered ? extract_isosurface_by_layers(volume, layered->read, layered->stage_layers, params, budget)
+                              : extract_isosurface_paged(volume, params, budget);
   const double extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   const double extract_cpu_ms = cpu_ms() - cpu_start;
   for (size_t s = 0; s < params.isovalues.size(); ++s)
     if (mesh.surface_first_triangle[s + 1] == mesh.surface_first_triangle[s])
       throw_bad_input(volume.source, "no surface at the isovalue " + number(params.isovalues[s]) +
                                          " (no sample pair crosses it)");
+  const auto smooth_start = std::chrono::steady_clock::now();
+  smooth_mesh(mesh, smoothing);
+  const double smooth_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - smooth_start).count();
   if (!out.empty()) write_mesh(out, mesh);
 
   if (json) {
@@ -94,7 +133,16 @@ int mesh_command(const std::vector<std::string>& args) {
                            {"triangles", mesh.triangles.size()},
                            {"extract_ms", extract_ms},
                            {"extract_cpu_ms", extract_cpu_ms},
-                           {"threads", worker_count(threads)}};
+                           {"threads", worker_count(threads)},
+                           {"samples", layered         ? "pieces"
+                                       : volume.chunks ? "chunks"
+                                       : volume.voxels.mapping() ? "mapped"
+                                                                 : "memory"}};
+    if (memory_mb > 0) line["memory_mb"] = memory_mb;
+    if (smoothing.iterations > 0) {
+      line["smooth"] = smoothing.iterations;
+      line["smooth_ms"] = smooth_ms;
+    }
     if (!no_checks) {
       const mesh_topology t = measure_topology(mesh.positions, mesh.triangles);
       line["components"] = t.components;

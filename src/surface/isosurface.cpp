@@ -63,7 +63,7 @@ surface_mesh extract_typed(const Volume& volume, const isosurface_params& params
   passes.reserve(params.isovalues.size());
   uint64_t vertices = 0, triangles = 0;
   for (size_t s = 0; s < params.isovalues.size(); ++s) {
-    passes.emplace_back(volume, params.isovalues[s], place);
+    passes.emplace_back(volume, params.isovalues[s], place, params);
     passes[s].count(counts[s], params.threads);
     vertices += counts[s].vertex_count;
     triangles += counts[s].triangle_count;
@@ -71,6 +71,7 @@ surface_mesh extract_typed(const Volume& volume, const isosurface_params& params
   if (vertices > std::numeric_limits<uint32_t>::max())
     throw_bad_input(volume.source, "the isosurface has " + std::to_string(vertices) +
                                        " vertices, more than 32-bit indices address");
+  if (params.before_allocation) params.before_allocation(vertices, triangles);
   // Ordinary pages: see docs/performance.md on transparent huge pages for the mesh.
   mesh.positions.resize(vertices);
   mesh.normals.resize(vertices);

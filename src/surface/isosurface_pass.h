@@ -66,7 +66,8 @@ struct surface_counts {
 template <typename T>
 class isosurface_pass {
  public:
-  isosurface_pass(const Volume& volume, double isovalue, const placement& place) : place_(place) {
+  isosurface_pass(const Volume& volume, double isovalue, const placement& place, const isosurface_params& params)
+      : place_(place), params_(params) {
     field_.data = volume.voxels.data();
     field_.dims = volume.dims;
     field_.iso_stored = (isovalue - volume.rescale_intercept) / volume.rescale_slope;
@@ -120,8 +121,21 @@ class isosurface_pass {
   // k and k + 1 (upper is unused on the last layer); threads take whole slabs.
   template <typename Layer>
   void for_each_slab(Layer layer, int threads) {
+    const int64_t nz = field_.dims.z, slabs = (nz + kSlabLayers - 1) / kSlabLayers;
+    if (!params_.prepare_layers) return for_each_slab_in(0, slabs, layer, threads);
+    // Out of core: stages of whole slabs, each reading layers [first - 1, end + 2).
+    const int64_t per_stage = std::max<int64_t>(1, (params_.stage_layers + kSlabLayers - 1) / kSlabLayers);
+    for (int64_t first = 0; first < slabs; first += per_stage) {
+      const int64_t end = std::min(slabs, first + per_stage);
+      params_.prepare_layers(std::max<int64_t>(0, first * kSlabLayers - 1), std::min(nz, end * kSlabLayers + 2));
+      for_each_slab_in(first, end, layer, threads);
+    }
+  }
+
+  template <typename Layer>
+  void for_each_slab_in(int64_t first_slab, int64_t end_slab, Layer layer, int threads) {
     const int64_t nz = field_.dims.z;
-    parallel_for(0, (nz + kSlabLayers - 1) / kSlabLayers, [&](int64_t slab) {
+    parallel_for(first_slab, end_slab, [&](int64_t slab) {
       layer_sides<T> a(field_), b(field_);
       layer_sides<T>*lower = &a, *upper = &b;
       const int64_t k_end = std::min(nz, (slab + 1) * kSlabLayers);
@@ -319,6 +333,7 @@ class isosurface_pass {
 
   shifted_field<T> field_;
   placement place_;
+  const isosurface_params& params_;
   const pattern_table& table_ = patterns();
 };
 
