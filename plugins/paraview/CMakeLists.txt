@@ -7,6 +7,13 @@ if(NOT LAMINA_PARAVIEW_DIR)
   message(STATUS "lamina: ParaView's SDK (paraview-dev) not found: the ParaView plugin is not built, its tests skip")
   set(plugin_file "")
 endif()
+# ParaView's expat fix (expat_reparse_off.cpp), preloaded by
+# scripts/paraview_python.sh; not sanitized, since it is loaded into ParaView.
+if(NOT LAMINA_SANITIZE)
+  add_library(lamina_expat_compat SHARED ${CMAKE_CURRENT_SOURCE_DIR}/expat_reparse_off.cpp)
+  set_target_properties(lamina_expat_compat PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+  target_link_libraries(lamina_expat_compat PRIVATE ${CMAKE_DL_LIBS})
+endif()
 if(LAMINA_TESTS)
   # pvbatch with the plugin against `lamina render` (tests/*.py); skipped
   # (77) with its reason where the plugin is not built.
@@ -32,6 +39,10 @@ if(LAMINA_TESTS)
            COMMAND ${run_test} ct_engine_256x256x128_u8.vti ${CMAKE_CURRENT_BINARY_DIR}/paraview_plugin_mpi_test
                    lamina_mpi.py 4)
   set_tests_properties(paraview_plugin_mpi PROPERTIES SKIP_RETURN_CODE 77 LABELS "paraview;mpi" TIMEOUT 300)
+  if(TARGET lamina_expat_compat)
+    set_property(TEST paraview_plugin paraview_plugin_fallback paraview_plugin_gl32 paraview_plugin_mpi APPEND
+                 PROPERTY ENVIRONMENT "LAMINA_EXPAT_COMPAT=$<TARGET_FILE:lamina_expat_compat>")
+  endif()
 endif()
 if(NOT LAMINA_PARAVIEW_DIR)
   return()
