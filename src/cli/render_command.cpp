@@ -119,10 +119,13 @@ int render_command(const std::vector<std::string>& args) {
   read.progress = progress.function();
   // Shared with the renderer, which keeps the voxels to fill its pages from.
   read.memory_mb = o.memory_mb;
-  // A chunked file the frame pages (beyond the texture budget or --memory)
-  // stays in its chunks: the page fills read the chunks they overlap.
+  // A chunked file stays in its chunks for slice3d: its one texture, or its
+  // pages, are filled block by block from the chunks they overlap. An
+  // isosurface needs the samples in memory, so with one the file stays in
+  // its chunks only where the frame pages (beyond the texture budget or --memory).
   if (mode == RenderMode::slice3d) {
-    read.chunked_reading = ReadParams::ChunkedReading::when_large;
+    read.chunked_reading =
+        surface.drawn() ? ReadParams::ChunkedReading::when_large : ReadParams::ChunkedReading::in_place;
     read.chunked_page_bytes = uint64_t(texture_budget_bytes(
         {.requested_mb = o.gpu_memory_mb, .physical_bytes = physical_memory_bytes(), .host_memory_mb = o.memory_mb}));
   }

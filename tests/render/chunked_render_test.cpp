@@ -33,6 +33,14 @@ std::string write_array(const std::string& dir) {
   return test::write_with_python(script, path, dir);
 }
 
+// The array left in its chunks, with a chunk cache of an eighth of `memory_mb`.
+Volume read_in_place(const std::string& path, int64_t memory_mb) {
+  ReadParams params;
+  params.memory_mb = memory_mb;
+  params.chunked_reading = ReadParams::ChunkedReading::in_place;
+  return read_volume(path, std::nullopt, params);
+}
+
 TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache) {
   Context& context = test::shared_context(Backend::egl);
   const test::ScratchFolder scratch("chunked_render");
@@ -40,10 +48,7 @@ TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache)
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
   const Volume whole = read_volume(path);
   ASSERT_FALSE(whole.chunks);
-  ReadParams params;
-  params.memory_mb = 2;  // a chunk cache of 256 KiB (an eighth) for a volume of 397 KB
-  params.chunked_reading = ReadParams::ChunkedReading::in_place;
-  const Volume chunked = read_volume(path, std::nullopt, params);
+  const Volume chunked = read_in_place(path, 2);  // a chunk cache of 256 KiB for a volume of 397 KB
   ASSERT_TRUE(chunked.chunks);
   EXPECT_TRUE(chunked.voxels.empty());
   EXPECT_EQ(chunked.stored_range.min, whole.stored_range.min);
@@ -53,6 +58,7 @@ TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache)
   const TransferFunction tf = test::translucent_tf(90);
   const Slice3dOptions single{.texel_format = TexelFormat::native};
   Slice3dOptions paged = single;
+  paged.paging = Paging::always;
   paged.page_size = 32;  // 3 x 3 x 2 pages
   paged.max_pages = 4;   // a frame streams through the pool in runs
   Slice3dRenderer one(context, single), streamed(context, paged);
@@ -86,6 +92,54 @@ TEST(ChunkedRender, PagesFilledFromChunksGiveTheWholeVolumesImageWithinTheCache)
   EXPECT_GT(s.chunks_decoded, chunked.chunks->chunk_count());  // the cache is too small to keep them all
   EXPECT_LE(s.peak_decoded_bytes, bound);
   EXPECT_LT(s.peak_decoded_bytes, volume_bytes);
+}
+
+// A volume left in its chunks that fits one texture: the texture is filled
+// block by block of chunks, and the image is the one of the same volume read
+// whole into memory, to the bit, in each texel format and texture axis
+// order, while the decoded chunks alive at once stay within the chunk cache.
+TEST(ChunkedRender, OneTextureFilledFromChunksGivesTheWholeVolumesImageToTheBit) {
+  Context& context = test::shared_context(Backend::egl);
+  const test::ScratchFolder scratch("chunked_render");
+  const std::string path = write_array(scratch.dir);
+  if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
+  const Volume whole = read_volume(path);
+  // A chunk cache of 128 KiB for a volume of 397 KB: blocks of at most
+  // 64 KiB, so every layer of chunks is cut into blocks.
+  const Volume chunked = read_in_place(path, 1);
+  ASSERT_TRUE(chunked.chunks);
+  const TransferFunction tf = test::translucent_tf(90);
+  int reordered = 0;  // frames whose texture holds the volume's axes in another order
+  for (const TexelFormat format : {TexelFormat::automatic, TexelFormat::native, TexelFormat::float32}) {
+    const Slice3dOptions options{.texel_format = format};
+    Slice3dRenderer from_voxels(context, options), from_chunks(context, options);
+    from_voxels.share_volume(std::make_shared<const Volume>(whole));
+    from_chunks.share_volume(std::make_shared<const Volume>(chunked));
+    for (Slice3dRenderer* r : {&from_voxels, &from_chunks}) r->set_transfer_function(tf);
+    for (const double azimuth : {0.0, 80.0, 120.0}) {
+      const Camera camera = test::view_camera(whole, azimuth, 20, 64);
+      RenderParams render;
+      render.shading = azimuth > 100;
+      from_voxels.draw(camera, render);
+      const Image reference = from_voxels.read_image();
+      from_chunks.draw(camera, render);
+      const Image image = from_chunks.read_image();
+      EXPECT_FALSE(from_chunks.paged());
+      EXPECT_EQ(from_chunks.texel_axes(), from_voxels.texel_axes());
+      reordered += from_chunks.texel_axes() != kVolumeOrder;
+      EXPECT_GT(covered_fraction(reference), 0.1);
+      EXPECT_TRUE(image.pixels == reference.pixels)
+          << "format " << int(format) << ", azimuth " << azimuth << ": max "
+          << compare_images(image, reference).max_abs;
+    }
+  }
+  EXPECT_GT(reordered, 0);
+  const ChunkStats s = chunked.chunks->stats();
+  const int64_t bound = int64_t(chunked.chunks->cache_capacity()) + int64_t(worker_count()) * 16 * 16 * 16;
+  std::cout << s.chunks_decoded << " chunks decoded, peak decoded " << s.peak_decoded_bytes << " bytes, bound "
+            << bound << ", volume " << whole.voxel_count() << "\n";
+  EXPECT_LE(s.peak_decoded_bytes, bound);
+  EXPECT_LT(s.peak_decoded_bytes, whole.voxel_count());
 }
 
 // A far view (a pixel covers about 7 voxels) of an OME-Zarr that `lamina
@@ -131,9 +185,7 @@ TEST(ChunkedRender, ModesThatHoldTheVolumeRefuseOneLeftInItsChunks) {
   const test::ScratchFolder scratch("chunked_render");
   const std::string path = write_array(scratch.dir);
   if (path.empty()) GTEST_SKIP() << "zarr-python is absent (Debian python3-zarr)";
-  ReadParams params;
-  params.chunked_reading = ReadParams::ChunkedReading::in_place;
-  const Volume chunked = read_volume(path, std::nullopt, params);
+  const Volume chunked = read_in_place(path, 0);
   try {
     render_reference_frame(chunked, test::translucent_tf(90), {});
     FAIL() << "the reference rendered a volume it does not hold";

@@ -67,8 +67,7 @@ glm::ivec3 Slice3dRenderer::texture_dims() const {
 }
 
 bool Slice3dRenderer::fits_one_texture(int64_t budget) const {
-  // A volume left in its chunks pages: its pages are filled from the chunks they overlap.
-  if (options_.paging == Paging::always || (source_->chunks && source_->voxels.empty())) return false;
+  if (options_.paging == Paging::always) return false;
   const int limit = context_.capabilities().max_3d_texture_size;
   const glm::ivec3 d = texture_dims();
   if (glm::any(glm::greaterThan(d, glm::ivec3(limit)))) return false;
@@ -126,18 +125,92 @@ void Slice3dRenderer::prepare_textures(const FramePlan& plan, const RenderParams
   }
 }
 
-// Allocates the one texture and fills its layers until all are or the budget is spent.
+namespace {
+
+// The most texels a block of chunks uploads at once: upload_chunk_layers'
+// step for a volume in memory.
+constexpr uint64_t kChunkedUploadBytes = uint64_t(16) << 20;
+
+// The one texture of a volume left in its chunks. allocate_volume_texture
+// takes the type, rescale and source of its volume and checks that its
+// voxels match its dims; a one-sample stand-in with the texture's size as
+// `texels` allocates the same texture without decoding the volume
+// (fits_one_texture has checked the texture's sides against the limit).
+VolumeTexture allocate_chunked_texture(const Volume& volume, const Capabilities& caps, const glm::ivec3& texels,
+                                       TexelStorage storage, const TexelAxes& axes) {
+  Volume stand_in = volume_geometry(volume);
+  stand_in.dims = glm::ivec3(1);
+  stand_in.voxels = VoxelBuffer(std::vector<uint8_t>(voxel_size(volume.type), 0));
+  return allocate_volume_texture(stand_in, caps, texels, storage, axes);
+}
+
+// Layers [z_begin, z_end) of the texture (along its z, volume axis axes[2];
+// z_begin on a chunk boundary) filled from the chunks block by block: a
+// block is whole chunks, the layers' full extent cut along the texture's y
+// and then its x until its texels take at most `max_bytes` (one chunk at
+// least). Each block's texels are fill_block_texels' (the conversion the
+// volume's own voxels get), so only a block's decoded samples and texels are
+// held at a time, never the whole volume.
+void upload_chunked_layers(ChunkedVolume& chunks, const VolumeTexture& texture, int z_begin, int z_end,
+                           uint64_t max_bytes) {
+  const VolumeTexels format = volume_texel_format(chunks.geometry());
+  const glm::ivec3 axes = texture.axes;
+  // Sizes along the texture's axes: its texels, a chunk, a block.
+  const glm::ivec3 size(texture.dims[axes[0]], texture.dims[axes[1]], texture.dims[axes[2]]);
+  const glm::ivec3 chunk(chunks.chunk_dims()[axes[0]], chunks.chunk_dims()[axes[1]], chunks.chunk_dims()[axes[2]]);
+  glm::ivec3 block(size.x, size.y, std::min(z_end, size.z) - z_begin);
+  if (block.z <= 0) return;
+  auto block_bytes = [&] { return uint64_t(block.x) * uint64_t(block.y) * uint64_t(block.z) * format.texel_bytes; };
+  for (const int a : {1, 0}) {
+    int count = (block[a] + chunk[a] - 1) / chunk[a];  // chunks along texture axis a
+    while (count > 1 && block_bytes() > max_bytes) {
+      count = (count + 1) / 2;
+      block[a] = std::min(size[a], count * chunk[a]);
+    }
+  }
+  std::vector<uint8_t> texels(block_bytes());
+  glBindTexture(GL_TEXTURE_3D, texture.texture.id());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  for (int y = 0; y < size.y; y += block.y)
+    for (int x = 0; x < size.x; x += block.x) {
+      const glm::ivec3 at(x, y, z_begin), n = glm::min(block, size - at);
+      glm::ivec3 lo, extent;  // the block along the volume's axes
+      for (int a = 0; a < 3; ++a) {
+        lo[axes[a]] = at[a];
+        extent[axes[a]] = n[a];
+      }
+      fill_block_texels(chunks, lo, extent, texels.data(), axes);
+      glTexSubImage3D(GL_TEXTURE_3D, 0, at.x, at.y, at.z, n.x, n.y, n.z, GL_RED, format.type, texels.data());
+    }
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glBindTexture(GL_TEXTURE_3D, 0);
+  check_gl("uploading " + chunks.geometry().source + " as a 3D texture");
+}
+
+}  // namespace
+
+// Allocates the one texture and fills its layers until all are or the budget
+// is spent: from the voxels, or for a volume left in its chunks from the
+// chunks, a layer of chunks a step.
 void Slice3dRenderer::upload_texture_layers(double budget_ms, std::chrono::steady_clock::time_point start) {
+  ChunkedVolume* chunks = source_->voxels.empty() ? source_->chunks.get() : nullptr;
   if (!volume_texture_) {
     volume_texture_ =
-        allocate_volume_texture(*source_, context_.capabilities(), texture_dims(), texel_storage_, texel_axes_);
+        chunks ? allocate_chunked_texture(*source_, context_.capabilities(), texture_dims(), texel_storage_, texel_axes_)
+               : allocate_volume_texture(*source_, context_.capabilities(), texture_dims(), texel_storage_, texel_axes_);
     uploaded_layers_ = 0;
   }
-  // At least one chunk a step, so any budget makes progress.
-  const int chunk = upload_chunk_layers(*source_, texel_axes_[2]), layers = volume_texture_->layers();
+  // At least one step, so any budget makes progress. A block of chunks
+  // holds no more samples than a block of the full pass (chunk_block_bytes).
+  const int step = chunks ? chunks->chunk_dims()[texel_axes_[2]] : upload_chunk_layers(*source_, texel_axes_[2]);
+  const int layers = volume_texture_->layers();
   for (bool first = true; uploaded_layers_ < layers && (first || milliseconds_since(start) < budget_ms); first = false) {
-    const int end = std::min(layers, uploaded_layers_ + chunk);
-    upload_volume_layers(*source_, *volume_texture_, uploaded_layers_, end);
+    const int end = std::min(layers, uploaded_layers_ + step);
+    if (chunks)
+      upload_chunked_layers(*chunks, *volume_texture_, uploaded_layers_, end,
+                            std::min<uint64_t>(kChunkedUploadBytes, chunk_block_bytes(chunks->cache_capacity())));
+    else
+      upload_volume_layers(*source_, *volume_texture_, uploaded_layers_, end);
     uploaded_layers_ = end;
   }
 }
