@@ -69,15 +69,14 @@ void store_value(double x, uint8_t* out) {
   std::memcpy(out, &v, sizeof(T));
 }
 
-// Everything of the fine volume but its dims, spacing and voxels.
-Volume coarse_geometry(const Volume& fine, const glm::ivec3& dims) {
+}  // namespace
+
+Volume coarse_level_geometry(const Volume& fine, const glm::ivec3& dims) {
   Volume c = volume_geometry(fine);
   c.dims = dims;
   c.spacing = fine.spacing * (glm::dvec3(fine.dims) / glm::dvec3(dims));
   return c;
 }
-
-}  // namespace
 
 int coarse_level_factor(const glm::ivec3& dims) {
   const int64_t voxels = int64_t(dims.x) * dims.y * dims.z;
@@ -94,55 +93,93 @@ glm::ivec3 coarse_level_dims(const glm::ivec3& dims, int factor) {
   return (glm::max(dims, glm::ivec3(1)) + factor - 1) / factor;
 }
 
-Volume make_coarse_level(const Volume& volume, const CoarseLevelParams& params) {
-  if (params.factor < 2) throw_usage("factor", "a coarse level needs a factor of at least 2");
-  const size_t vb = voxel_size(volume.type);
+namespace {
+
+// The coarse samples [first, first + dims) of the coarse level of `volume`
+// (whose dims are c), into `coarse` (of those dims): each coarse z-layer's
+// fine layers (about `factor` of them) read row by row, over the x-range its
+// samples average, each row reduced along x at once. A volume left in its
+// chunks gives those rows as a box read from the chunks.
+void average_into(const Volume& volume, const glm::ivec3& c, const glm::ivec3& first, Volume& coarse,
+                  const ProgressFn& on_progress) {
   const bool chunked = volume.chunks && volume.voxels.empty();
-  if (!chunked && volume.voxels.size() != size_t(volume.voxel_count()) * vb)
-    throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
-  const glm::ivec3 d = volume.dims, c = coarse_level_dims(d, params.factor);
-  Volume coarse = coarse_geometry(volume, c);
-  coarse.notes.push_back("coarse level: 1/" + std::to_string(params.factor) + " of " + std::to_string(d.x) + "x" +
-                         std::to_string(d.y) + "x" + std::to_string(d.z));
-  coarse.chunks.reset();
-  coarse.voxels.resize(size_t(coarse.voxel_count()) * vb);
+  const glm::ivec3 d = volume.dims, dims = coarse.dims;
   const std::vector<std::vector<Tap>> tx = axis_taps(d.x, c.x), ty = axis_taps(d.y, c.y), tz = axis_taps(d.z, c.z);
+  // The fine samples along x that the region's coarse samples average.
+  const int x0 = tx[size_t(first.x)].front().fine, x1 = tx[size_t(first.x + dims.x - 1)].back().fine + 1;
+  const int y0 = ty[size_t(first.y)].front().fine, y1 = ty[size_t(first.y + dims.y - 1)].back().fine + 1;
   const uint8_t* fine = volume.voxels.data();
   uint8_t* out = coarse.voxels.data();
-  ProgressCounter progress(params.progress, "coarse level", c.z);
+  ProgressCounter progress(on_progress, "coarse level", dims.z);
   progress.start();
   with_stored_type(volume.type, [&](auto type) {
     using T = decltype(type);
-    // A coarse z-layer at a time: its fine layers (about `factor` of them)
-    // are read row by row, each row reduced along x at once. A volume left
-    // in its chunks gives those layers as a slab read from the chunks.
-    parallel_for(0, c.z, [&](int64_t kc) {
-      std::vector<double> layer(size_t(c.x) * size_t(c.y), 0.0), row(size_t(d.x));
-      const std::vector<Tap>& layers = tz[size_t(kc)];
+    parallel_for(0, dims.z, [&](int64_t kr) {
+      std::vector<double> layer(size_t(dims.x) * size_t(dims.y), 0.0), row(size_t(x1 - x0));
+      const std::vector<Tap>& layers = tz[size_t(first.z + kr)];
       Volume slab;
-      const uint8_t* samples = fine;
-      const int z0 = chunked ? layers.front().fine : 0;
+      const Volume* samples = &volume;
+      glm::ivec3 at{0};  // where `samples` starts in the fine volume
       if (chunked) {
-        slab = volume.chunks->read_region({0, 0, z0}, {d.x, d.y, layers.back().fine - z0 + 1});
-        samples = slab.voxels.data();
+        at = {x0, y0, layers.front().fine};
+        slab = volume.chunks->read_region(at, {x1 - x0, y1 - y0, layers.back().fine - at.z + 1});
+        samples = &slab;
       }
+      const uint8_t* bytes = chunked ? slab.voxels.data() : fine;
       for (const Tap& z : layers)
-        for (int jc = 0; jc < c.y; ++jc)
-          for (const Tap& y : ty[size_t(jc)]) {
-            load_row<T>(samples, volume.index(0, y.fine, z.fine - z0), d.x, row.data());
-            double* acc = layer.data() + size_t(jc) * size_t(c.x);
-            for (int ic = 0; ic < c.x; ++ic) {
+        for (int jr = 0; jr < dims.y; ++jr)
+          for (const Tap& y : ty[size_t(first.y + jr)]) {
+            load_row<T>(bytes, samples->index(x0 - at.x, y.fine - at.y, z.fine - at.z), x1 - x0, row.data());
+            double* acc = layer.data() + size_t(jr) * size_t(dims.x);
+            for (int ir = 0; ir < dims.x; ++ir) {
               double sum = 0;
-              for (const Tap& x : tx[size_t(ic)]) sum += x.weight * row[size_t(x.fine)];
-              acc[ic] += z.weight * y.weight * sum;
+              for (const Tap& x : tx[size_t(first.x + ir)]) sum += x.weight * row[size_t(x.fine - x0)];
+              acc[ir] += z.weight * y.weight * sum;
             }
           }
-      uint8_t* o = out + coarse.index(0, 0, kc) * sizeof(T);
+      uint8_t* o = out + coarse.index(0, 0, int(kr)) * sizeof(T);
       for (size_t n = 0; n < layer.size(); ++n) store_value<T>(layer[n], o + n * sizeof(T));
       progress.add(1);
     });
   });
+}
+
+void check_coarse_input(const Volume& volume, const CoarseLevelParams& params) {
+  if (params.factor < 2) throw_usage("factor", "a coarse level needs a factor of at least 2");
+  const bool chunked = volume.chunks && volume.voxels.empty();
+  if (!chunked && volume.voxels.size() != size_t(volume.voxel_count()) * voxel_size(volume.type))
+    throw_bad_input(volume.source, "voxel buffer does not match its dimensions");
+}
+
+}  // namespace
+
+Volume make_coarse_level(const Volume& volume, const CoarseLevelParams& params) {
+  check_coarse_input(volume, params);
+  const glm::ivec3 d = volume.dims, c = coarse_level_dims(d, params.factor);
+  Volume coarse = coarse_level_geometry(volume, c);
+  coarse.notes.push_back("coarse level: 1/" + std::to_string(params.factor) + " of " + std::to_string(d.x) + "x" +
+                         std::to_string(d.y) + "x" + std::to_string(d.z));
+  coarse.chunks.reset();
+  coarse.voxels.resize(size_t(coarse.voxel_count()) * voxel_size(volume.type));
+  average_into(volume, c, glm::ivec3(0), coarse, params.progress);
   return coarse;
+}
+
+Volume make_coarse_region(const Volume& volume, const CoarseLevelParams& params, const glm::ivec3& first,
+                          const glm::ivec3& dims) {
+  check_coarse_input(volume, params);
+  const glm::ivec3 c = coarse_level_dims(volume.dims, params.factor);
+  if (glm::any(glm::lessThan(first, glm::ivec3(0))) || glm::any(glm::lessThan(dims, glm::ivec3(1))) ||
+      glm::any(glm::greaterThan(first + dims, c)))
+    throw_usage("region", "the coarse samples asked for are not inside the coarse level");
+  const Volume whole = coarse_level_geometry(volume, c);
+  Volume part = whole;
+  part.dims = dims;
+  part.origin = whole.origin + whole.direction * (glm::dvec3(first) * whole.spacing);
+  part.chunks.reset();
+  part.voxels.resize(size_t(part.voxel_count()) * voxel_size(volume.type));
+  average_into(volume, c, first, part, params.progress);
+  return part;
 }
 
 Volume coarse_level_from_file(const Volume& volume, const std::string& path, const ReadParams& read,
@@ -157,7 +194,7 @@ Volume coarse_level_from_file(const Volume& volume, const std::string& path, con
   const auto chunked = open_chunked_volume(path, at);
   Volume file_level = read_chunked_whole(*chunked, at);
   // The fine volume's box, geometry and stored range, as make_coarse_level gives them.
-  Volume coarse = coarse_geometry(volume, file_level.dims);
+  Volume coarse = coarse_level_geometry(volume, file_level.dims);
   coarse.chunks.reset();
   coarse.voxels = std::move(file_level.voxels);
   coarse.notes.push_back("coarse level: level " + std::to_string(chosen) + " of the file's pyramid, " +

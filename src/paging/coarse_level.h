@@ -36,6 +36,11 @@ inline constexpr int64_t kCoarseLevelTargetVoxels = int64_t(1) << 25;
 // has at most kCoarseLevelTargetVoxels.
 int coarse_level_factor(const glm::ivec3& dims);
 
+// A coarse level's geometry without its voxels: everything of `fine` but
+// its dims (these), its spacing (the same box: fine.dims * fine.spacing /
+// dims) and its voxels.
+Volume coarse_level_geometry(const Volume& fine, const glm::ivec3& dims);
+
 struct CoarseLevelParams {
   int factor = 2;       // fine samples per coarse sample along each axis (>= 2)
   ProgressFn progress;  // "coarse level", by coarse z-layers done
@@ -50,6 +55,14 @@ glm::ivec3 coarse_level_dims(const glm::ivec3& dims, int factor);
 // A volume left in its chunks (Volume::chunks) is read a slab of fine
 // z-layers at a time, through the chunk cache.
 Volume make_coarse_level(const Volume& volume, const CoarseLevelParams& params);
+
+// The coarse samples [first, first + dims) of make_coarse_level(volume,
+// params), computing only those and reading only the fine samples they
+// average (a rank's part of the coarse level, with its ghost voxels): the
+// same values, and the whole coarse level's geometry moved to `first`, as
+// copy_region (distributed/volume_parts.h) gives a part.
+Volume make_coarse_region(const Volume& volume, const CoarseLevelParams& params, const glm::ivec3& first,
+                          const glm::ivec3& dims);
 
 // The coarse level of `volume`, read from `path` with `read`: the file's own
 // lower level where its pyramid has one within coarse_level_dims(volume.dims,

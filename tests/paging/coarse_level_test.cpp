@@ -100,6 +100,33 @@ TEST(CoarseLevel, KeepsTheWorldBoxAndPutsEachSampleAtTheCentreOfItsFineSamples) 
   }
 }
 
+TEST(CoarseLevel, ARegionIsThoseSamplesOfTheWholeLevelAndSitsWhereTheyDo) {
+  for (VoxelType type : {VoxelType::u8, VoxelType::f32})
+    for (int factor : {2, 4}) {
+      const Volume fine = random_volume(type, {45, 38, 29}, 3u + uint32_t(factor));
+      const Volume whole = make_coarse_level(fine, with_factor(factor));
+      // An inner box, one touching the far corner, and the whole level.
+      for (const auto& [first, dims] : {std::pair{glm::ivec3(2, 1, 3), glm::ivec3(5, 4, 2)},
+                                        std::pair{whole.dims - glm::ivec3(3), glm::ivec3(3)},
+                                        std::pair{glm::ivec3(0), whole.dims}}) {
+        const Volume part = make_coarse_region(fine, with_factor(factor), first, dims);
+        ASSERT_EQ(part.dims, dims);
+        EXPECT_EQ(part.spacing, whole.spacing);
+        EXPECT_EQ(part.stored_range.min, fine.stored_range.min);
+        EXPECT_EQ(part.stored_range.max, fine.stored_range.max);
+        const glm::dvec3 expected = volume_to_world(whole, glm::dvec3(first) * whole.spacing);
+        const glm::dvec3 at = volume_to_world(part, glm::dvec3(0));
+        for (int axis = 0; axis < 3; ++axis) EXPECT_NEAR(at[axis], expected[axis], 1e-12);
+        for (int k = 0; k < dims.z; ++k)
+          for (int j = 0; j < dims.y; ++j)
+            for (int i = 0; i < dims.x; ++i)
+              ASSERT_EQ(stored_value(part, i, j, k), stored_value(whole, first.x + i, first.y + j, first.z + k))
+                  << "factor " << factor << " at " << i << " " << j << " " << k;
+      }
+      EXPECT_THROW(make_coarse_region(fine, with_factor(factor), glm::ivec3(1), whole.dims), Error);
+    }
+}
+
 TEST(CoarseLevel, ReadsAViewOfTheVoxelsWithoutCopyingThem) {
   const Volume owned = random_volume(VoxelType::u16, {20, 9, 11}, 5);
   auto bytes = std::make_shared<std::vector<uint8_t>>(owned.voxels.begin(), owned.voxels.end());

@@ -72,6 +72,13 @@ TEST(PyramidLevel, TheCoarseLevelIsReadFromTheFilesLowerLevel) {
     for (size_t i = 0; i < built.voxels.size(); ++i) worst = std::max(worst, std::abs(int(built.voxels[i]) - int(coarse.voxels[i])));
     std::cout << "factor " << factor << ": level " << level << ", largest difference from the built level " << worst << "\n";
     EXPECT_LE(worst, factor == 2 ? 1 : 2);
+    // A region of the built level from the volume's chunks (a rank's part): those samples of it.
+    const glm::ivec3 first(3, 2, 1), dims = built.dims - glm::ivec3(5, 4, 3);
+    const Volume part = make_coarse_region(fine, {.factor = factor, .progress = {}}, first, dims);
+    for (int k = 0; k < dims.z; ++k)
+      for (int j = 0; j < dims.y; ++j)
+        for (int i = 0; i < dims.x; ++i)
+          ASSERT_EQ(part.voxels[part.index(i, j, k)], built.voxels[built.index(first.x + i, first.y + j, first.z + k)]);
   }
 }
 
