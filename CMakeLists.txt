@@ -150,8 +150,9 @@ if(LAMINA_GL)
   pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
   lamina_embed_files(lamina_serve_page ${PROJECT_SOURCE_DIR}/src/serve/page "*.html;*.js;*.css" serve_page_files
                      lamina/serve/page.h EmbeddedFile)
-  add_library(lamina_serve STATIC src/serve/jpeg.cpp src/serve/page.cpp src/serve/server.cpp src/serve/slices.cpp
-              src/serve/view_frame.cpp
+  add_library(lamina_serve STATIC src/serve/client.cpp src/serve/frame_schedule.cpp src/serve/http.cpp
+              src/serve/jpeg.cpp src/serve/messages.cpp src/serve/page.cpp src/serve/server.cpp
+              src/serve/session_renderer.cpp src/serve/slices.cpp src/serve/view_frame.cpp
               src/serve/token.cpp src/serve/volume_store.cpp)
   target_link_libraries(lamina_serve PUBLIC lamina_render lamina_serve_protocol lamina_serve_page civetweb::civetweb
                         PkgConfig::TURBOJPEG)

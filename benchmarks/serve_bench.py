@@ -92,7 +92,7 @@ def drag_and_rest(server, size, seconds, shading):
     client.wait_loaded(timeout=FRAME_TIMEOUT)
     state = {"volume": 0, "width": size, "height": size, "shading": shading, "elevation": 20}
     sent = {}
-    latencies, sizes = [], []
+    latencies, sizes, coarse = [], [], []
     done = threading.Event()
     rest = {}
 
@@ -109,6 +109,7 @@ def drag_and_rest(server, size, seconds, shading):
             if not done.is_set() and not header["final"]:
                 latencies.append(time.time() - sent[header["seq"]])
                 sizes.append(len(m[1]))
+                coarse.append(header["coarse"])
 
     # Warm: the upload and the budget's first measurements.
     client.view(state)
@@ -138,7 +139,7 @@ def drag_and_rest(server, size, seconds, shading):
         "p50_ms": 1000 * percentile(latencies, 50) if latencies else float("nan"),
         "p95_ms": 1000 * percentile(latencies, 95) if latencies else float("nan"),
         "moving_kib": statistics.mean(sizes) / 1024 if sizes else 0, "final_kib": len(jpeg) / 1024,
-        "rest_s": rest_s,
+        "rest_s": rest_s, "coarse_pct": 100 * sum(coarse) / len(coarse) if coarse else 0,
     }
 
 
@@ -249,20 +250,24 @@ def markdown(args, rows, fair, viewer, started):
         "each frame's quality), then one view at rest. Latency: from a view's message to its frame's arrival, for "
         "the frames drawn while moving. Rest: from the last view to its full-quality frame (JPEG q95 4:4:4). "
         "1024^3: the engine resampled, 1 GiB, drawn through the page pool (`--gpu-memory` per process below "
-        "its size); single-process serve draws its coarse level (1/4) for the budget's coarse rungs, lamina-mpi "
-        "reduces image size and samples only.",
+        "its size); its coarse level (1/4) draws the budget's coarse rungs, in one process and on the ranks "
+        "(each rank its part). coarse: the share of the moving frames drawn from it. The engine (2^23 voxels) "
+        "has no coarse level. On a 2-core machine the 4 ranks share 2 cores (`--oversubscribe`).",
         "",
     ]
     peaks = all("peak_mib" in r for r in rows)
+    coarse = all("coarse_pct" in r for r in rows)
     lines += [
-        "| volume | processes | view | shading | frames/s | latency p50 | p95 | KiB/frame moving | KiB final | "
-        "to full at rest | load |" + (" peak RSS |" if peaks else ""),
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if peaks else ""),
+        "| volume | processes | view | shading | frames/s | latency p50 | p95 |" + (" coarse |" if coarse else "")
+        + " KiB/frame moving | KiB final | to full at rest | load |" + (" peak RSS |" if peaks else ""),
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if peaks else "")
+        + (" --- |" if coarse else ""),
     ]
     for r in rows:
         lines.append(f"| {r['volume']} | {r['processes']} | {r['size']}^2 | {'on' if r['shading'] else 'off'} | "
-                     f"{r['fps']:.1f} | {r['p50_ms']:.0f} ms | {r['p95_ms']:.0f} ms | {r['moving_kib']:.1f} | "
-                     f"{r['final_kib']:.0f} | {r['rest_s']:.1f} s | {r['load_s']:.0f} s |"
+                     f"{r['fps']:.1f} | {r['p50_ms']:.0f} ms | {r['p95_ms']:.0f} ms |"
+                     + (f" {r['coarse_pct']:.0f}% |" if coarse else "")
+                     + f" {r['moving_kib']:.1f} | {r['final_kib']:.0f} | {r['rest_s']:.1f} s | {r['load_s']:.0f} s |"
                      + (f" {r['peak_mib']} MiB |" if peaks else ""))
     lines += ["", "load: from the server's start to the volume loaded (read, histogram, coarse level)."
               + (" Peak RSS: the server's (with 4 ranks: the largest rank's) peak resident memory so far, mapped "

@@ -18,7 +18,10 @@
 // What draws a frame is a FrameRenderer: by default a RenderSession on the
 // render thread (with the volume's coarse level for the budget's coarse
 // rungs); `lamina-mpi serve` gives one that draws each frame across its
-// ranks and composites them with IceT (distributed/mpi/serve_ranks.h).
+// ranks, each with its part of the coarse level, and composites them with
+// IceT (distributed/mpi/serve_ranks.h). The server's parts (clients, the
+// render thread's schedule, the WebSocket protocol, HTTP) are named in
+// server_impl.h.
 #pragma once
 
 #include <memory>
@@ -45,6 +48,9 @@ class FrameRenderer {
                        const TransferFunction& tf) = 0;
   // The modes it draws (ViewState::mode names); the page offers only these.
   virtual std::vector<std::string> modes() const { return {"slice3d", "slice2d", "splat"}; }
+  // The factor of the coarse level it draws slice3d's coarse rungs of
+  // volume `index` (loaded: `volume`) from; 1: none (the budget then has no coarse rungs).
+  virtual int coarse_factor(int index, const Volume& volume) const = 0;
 };
 
 struct ServeParams {

@@ -5,14 +5,17 @@
 //   ranks 1..N-1: serve_worker(...)                       until rank 0 says stop
 //
 // Rank 0's render thread sends each worker one request per frame (the view,
-// its quality and the transfer function as ParaView JSON; indices, never
-// paths); then every rank, rank 0 included, draws the same request
-// (RankFrames::draw): its box of the k-d decomposition
+// its rung of the interaction budget and the transfer function as ParaView
+// JSON; indices, never paths); then every rank, rank 0 included, draws the
+// same request (RankFrames::draw): its box of the k-d decomposition
 // (distributed/decomposition.h) with the whole volume's camera, plane
 // lattice and brick ranges, composited front to back (or by maximum for
 // MIP) as `lamina-mpi render` does. So the frame is `lamina render`'s within
 // early termination's 1/4096, and the interaction budget, timing the whole
-// distributed frame on rank 0, reduces it as one.
+// distributed frame on rank 0, reduces it as one: rank 0 picks the rung,
+// every rank draws that one. A transfer function is parsed once per change
+// on every rank (the request carries its text; a rank compares it with the
+// last one's).
 //
 // A worker reads a volume the first time a request names it (the file as
 // `lamina serve` reads it: memory-mapped where the format allows), keeps
@@ -20,6 +23,15 @@
 // volume in its VolumeStore (the histogram and the slice views need it).
 // The decomposition balances bricks by volume, not by the transfer
 // function, so it stays the same when the transfer function is edited.
+//
+// The budget's coarse rungs are drawn from the coarse level (paging/
+// coarse_level.h, the factor `lamina serve` gives it: served_coarse_factor),
+// split among the ranks as a volume of its own: its bricks decomposed, each
+// rank holding the coarse samples of its box and their ghost voxels, which it
+// averages from the fine samples under them alone (make_coarse_region: of a
+// memory-mapped file, only those pages are read) or cuts from the
+// file's pyramid level where there is one. Every rank computes the same
+// factor from the same file, so every rank has the coarse level or none.
 //
 // Errors: each step is agreed on (agreement.h), so a failing rank gives the
 // client an error frame ("rank R: ...") and every rank goes on serving.
@@ -46,6 +58,10 @@ struct RankServeParams {
   int texture_budget_mb = 0;          // each rank's textures; a box beyond it pages
 };
 
+// The coarse level's factor of `volume` under `volumes.coarse_factor` (0:
+// by size, coarse_level_factor; 1: none), as every rank computes it.
+int served_coarse_factor(const VolumeStoreParams& volumes, const Volume& volume);
+
 // One rank's share of every frame.
 class RankFrames {
  public:
@@ -58,8 +74,10 @@ class RankFrames {
   // Throws, on every rank, the first failing rank's error.
   Frame draw(const std::string& text, const std::shared_ptr<const Volume>& whole);
 
- private:
+  struct Level;
   struct Part;
+
+ private:
   Part& part(int index, const std::shared_ptr<const Volume>& whole);
 
   RankServeParams params_;
@@ -68,6 +86,8 @@ class RankFrames {
   std::unique_ptr<Context> context_;
   std::unique_ptr<IcetCompositor> compositor_;
   std::map<int, std::unique_ptr<Part>> parts_;
+  std::string tf_json_;                  // the last request's transfer function, as rank 0 sent it
+  std::optional<TransferFunction> tf_;   // ... parsed
 };
 
 // Rank 0's FrameRenderer: sends each frame's request to the workers, then draws its own share.
@@ -77,10 +97,12 @@ class RankRenderer final : public FrameRenderer {
   Frame render(const ViewState& state, const FrameQuality& quality, const std::shared_ptr<const Volume>& volume,
                const TransferFunction& tf) override;
   std::vector<std::string> modes() const override { return {"slice3d"}; }
+  int coarse_factor(int index, const Volume& volume) const override;
   // Tells the workers to return (once the server has stopped).
   void stop();
 
  private:
+  RankServeParams params_;
   Ranks ranks_;
   RankFrames frames_;
 };
