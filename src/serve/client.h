@@ -40,6 +40,8 @@ struct Client {
   int64_t seq = 0;
   InteractionBudget budget;
   bool in_flight = false;          // a frame is being drawn, sent, or not yet acknowledged
+  bool drawn = false;              // a frame of the latest view has been taken to draw
+  double held_until_ms = 0;        // the latest view is held (interacting) until then: no refinement before
   int64_t frames = 0;              // frames drawn for this client; the last one's number awaits its ack
 
   double rate_tokens = 0;          // the message-rate bucket

@@ -34,12 +34,18 @@ std::optional<Server::Impl::Work> Server::Impl::take_work(const std::shared_ptr<
   if (client->closing || client->in_flight || !client->state) return std::nullopt;
   std::shared_ptr<const Volume> volume = store->volume(client->state->volume);
   if (!volume) return std::nullopt;
+  // A held view has its first frame; its refinement waits for the release or held_rest_ms.
+  if (client->drawn && now < client->held_until_ms) {
+    wake_at = std::min(wake_at, client->held_until_ms);
+    return std::nullopt;
+  }
   const std::optional<FrameQuality> quality = client->budget.next_frame(now);
   if (!quality) {
     if (!client->budget.final_shown()) wake_at = std::min(wake_at, client->budget.refine_at_ms());
     return std::nullopt;
   }
   client->in_flight = true;
+  client->drawn = true;
   return Work{client, *client->state, client->seq, *quality, std::move(volume)};
 }
 

@@ -68,7 +68,10 @@ void Server::Impl::view_changed(Client& client, const ClientMessage& m) {
       budget.coarse_factor = coarse;
       client.budget = InteractionBudget(budget);
     }
-    client.budget.changed(now_ms(), double(m.state.camera.width) * double(m.state.camera.height));
+    const double now = now_ms();
+    client.budget.changed(now, double(m.state.camera.width) * double(m.state.camera.height));
+    client.drawn = false;
+    client.held_until_ms = m.interacting ? now + params.held_rest_ms : 0;
   }
   wake_renderer();
 }

@@ -62,6 +62,10 @@ struct ServeParams {
   int64_t max_message_bytes = 64 << 10;
   int max_image_size = 4096;          // a view's width and height
   InteractionParams budget;           // each client's frames (budget_ms: the moving view's frame time)
+  // A view marked interacting (a pointer held down) rests only this long
+  // after its last change, not budget.rest_delay_ms: a drag that pauses
+  // starts no refinement that the next move would wait behind.
+  double held_rest_ms = 1000;
   int moving_jpeg_quality = 75;       // frames below the full image
   int final_jpeg_quality = 95;        // the full image (4:4:4 chroma)
   std::optional<Backend> backend;     // RenderSession's context; none: EGL, else OSMesa
