@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <glm/geometric.hpp>
 #include <limits>
 #include <vector>
@@ -21,6 +22,22 @@ constexpr float kTerminalOpacity = 1.0f - 1.0f / 4096.0f;
 // its voxels and pixels stay in cache across the planes (tuned by
 // `lamina bench --modes shear-warp`).
 constexpr int kBandRows = 16;
+
+// Four floats in one SIMD register (GCC and Clang vector extensions), for
+// the table reads, the blend and the warp's filter taps; loads and stores
+// go through memcpy because an image's pixels are aligned to 4 bytes only.
+using Pixel4 = float __attribute__((vector_size(16)));
+inline Pixel4 load(const glm::vec4* p) {
+  Pixel4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(glm::vec4* p, const Pixel4& v) { std::memcpy(p, &v, sizeof v); }
+
+// Fixed point with 32 fractional bits, for coordinates stepped along a row
+// (truncated: an error under 2^-32 of a pixel).
+constexpr double kFixedOne = 4294967296.0;
+inline int64_t to_fixed(double x) { return int64_t(x * kFixedOne); }
 
 // Sample coordinate x (voxel index units: sample i at i) along an axis of n
 // samples, clamped to the edge samples as SPEC 1's reconstruction is: the
@@ -189,7 +206,7 @@ class ScanlineCompositor {
     plane_row.w = sw;
     int lo = int(std::max(0.0, std::ceil((0.0 - plane_row.u0) / plane_row.du)));
     int hi = int(std::min(double(width - 1), std::floor((double(nu_) - plane_row.u0) / plane_row.du)));
-    if (lo > hi) return 0;
+    if (lo > hi || (p_.early_termination && !p_.mip && open.find(lo) > hi)) return 0;
     if (p_.mip || !p_.runs) return span(plane_row, lo, hi, open, out);
     // The runs of non-transparent cells on this scanline of cells, as pixel
     // spans (one pixel wider on each side, so rounding never drops a sample
@@ -259,8 +276,9 @@ class ScanlineCompositor {
   }
 
   // The frame most views are (orthographic, unshaded, not MIP): span's work
-  // with the plane's four rows of voxels and their (v, w) weights set once,
-  // the samples' u stepped along the span, the one corrected table read.
+  // with the plane's four rows of voxels blended once per column of cells
+  // with their (v, w) weights, the samples' u stepped in fixed point along
+  // the span, the one corrected table read.
   template <bool terminate>
   int64_t span_classified(const Plane& plane, int a0, int a1, OpenPixels& open, glm::vec4* out) {
     const T* r00 = values_ + size_t(plane.v.cell) * sv_ + size_t(plane.w.cell) * sw_;
@@ -269,39 +287,48 @@ class ScanlineCompositor {
     const T* r11 = r10 + (nw_ > 1 ? sw_ : 0);
     const float fv = plane.v.weight, fw = plane.w.weight;
     const float w00 = (1 - fv) * (1 - fw), w10 = fv * (1 - fw), w01 = (1 - fv) * fw, w11 = fv * fw;
-    const size_t su = su_, du = nu_ > 1 ? su_ : 0;
-    const double last_u = double(nu_ - 1);
     const int last_cell = std::max(nu_ - 2, 0);
     const glm::vec4* entries = p_.corrected->entries.data();
     const float last_entry = float(p_.corrected->entries.size() - 1);
     const int last_lower = std::max(int(p_.corrected->entries.size()) - 2, 0);
-    auto column = [&](size_t o) {
-      return w00 * float(r00[o]) + w10 * float(r10[o]) + w01 * float(r01[o]) + w11 * float(r11[o]);
+    // Pixel a's sample is at x = u0 + a du - 0.5 (clamped to the edge
+    // samples), in fixed point with 32 fractional bits from pixel a0 on.
+    const int64_t x0 = to_fixed(plane.u0 + a0 * plane.du - 0.5), dx = to_fixed(plane.du);
+    const int64_t last_x = int64_t(nu_ - 1) << 32;
+    auto cell_at = [&](int a, int64_t& x) {
+      x = std::clamp(x0 + int64_t(a - a0) * dx, int64_t(0), last_x);
+      return std::min(int(x >> 32), last_cell);
     };
+    // Step 1: the (v, w) blend of every column of cells the span reads from
+    // its first open pixel on, as table coordinates (scale and offset commute
+    // with the u interpolation).
+    const int first = terminate ? open.find(a0) : a0;
+    if (first > a1) return 0;
+    int64_t x = 0;
+    const int first_cell = cell_at(first, x), count = cell_at(a1, x) - first_cell + 2;
+    columns_.resize(size_t(count));
+    for (int k = 0; k < count; ++k) {
+      const size_t o = size_t(std::min(first_cell + k, nu_ - 1)) * su_;
+      columns_[size_t(k)] =
+          (w00 * float(r00[o]) + w10 * float(r10[o]) + w01 * float(r01[o]) + w11 * float(r11[o])) * scale_ + offset_;
+    }
+    const float* columns = columns_.data();
+    // Step 2: the samples, each between two columns, classified and blended.
     int64_t samples = 0;
-    // Consecutive samples share a column of the (v, w) blend where their
-    // cells are the same or neighbours (pixels of a voxel or finer).
-    int previous = -2;
-    float c0 = 0, c1 = 0;
-    for (int a = terminate ? open.find(a0) : a0; a <= a1; a = terminate ? open.find(a + 1) : a + 1) {
-      const double x = std::clamp(plane.u0 + a * plane.du - 0.5, 0.0, last_u);
-      const int cell = std::min(int(x), last_cell);
-      const float fu = float(x - cell);
-      if (cell != previous) {
-        const size_t o = size_t(cell) * su;
-        c0 = cell == previous + 1 ? c1 : column(o);
-        c1 = column(o + du);
-        previous = cell;
-      }
-      const float t = std::clamp((c0 + (c1 - c0) * fu) * scale_ + offset_, 0.0f, last_entry);
+    for (int a = first; a <= a1; a = terminate ? open.find(a + 1) : a + 1) {
+      const int cell = cell_at(a, x);
+      const float fu = float(x - (int64_t(cell) << 32)) * float(1.0 / kFixedOne);
+      const float* pair = columns + (cell - first_cell);
+      const float t = std::clamp(pair[0] + (pair[1] - pair[0]) * fu, 0.0f, last_entry);
       const int e = std::min(int(t), last_lower);
-      const glm::vec4& lo = entries[e];
-      const glm::vec4 sample = lo + (entries[e + 1 > int(last_entry) ? e : e + 1] - lo) * (t - float(e));
+      const Pixel4 lo = load(entries + e);
+      const Pixel4 sample = lo + (load(entries + (e + 1 > int(last_entry) ? e : e + 1)) - lo) * (t - float(e));
       ++samples;
-      if (!(sample.w > 0)) continue;
-      glm::vec4& c = out[a];
-      c += (1.0f - c.w) * sample;
-      if (terminate && c.w >= kTerminalOpacity) open.close(a);
+      if (!(sample[3] > 0)) continue;
+      Pixel4 c = load(out + a);
+      c += (1.0f - c[3]) * sample;
+      store(out + a, c);
+      if (terminate && c[3] >= kTerminalOpacity) open.close(a);
     }
     return samples;
   }
@@ -355,6 +382,7 @@ class ScanlineCompositor {
   std::vector<float> stretch_;
   std::vector<glm::vec3> light_;
   std::vector<float> maximum_;
+  std::vector<float> columns_;  // span_classified's (v, w) blends
   const float* stretch_row_ = nullptr;
   const glm::vec3* light_row_ = nullptr;
   float* maximum_row_ = nullptr;
@@ -369,13 +397,30 @@ inline void catmull_rom(float t, float w[4]) {
   w[3] = 0.5f * (t3 - t2);
 }
 
+// The covered pixels (alpha > 0) of rows [b0, b1).
+PixelBounds covered_pixels(const Image& image, int b0, int b1) {
+  PixelBounds bounds;
+  for (int b = b0; b < b1; ++b) {
+    const glm::vec4* row = &image.at(0, b);
+    int first = 0, last = image.width - 1;
+    while (first <= last && !(row[first].w > 0)) ++first;
+    if (first > last) continue;
+    while (!(row[last].w > 0)) --last;
+    bounds = merged(bounds, {first, b, last, b});
+  }
+  return bounds;
+}
+
 }  // namespace
 
-Image composite_intermediate(const CompositeParams& params, int64_t& samples) {
+void composite_intermediate(const CompositeParams& params, Image& image, PixelBounds& covered, int64_t& samples) {
   const ShearWarpView& view = *params.view;
-  Image image(view.width, view.height);
+  image.width = view.width;
+  image.height = view.height;
+  image.pixels.assign(size_t(view.width) * size_t(view.height), glm::vec4(0.0f));
   const int bands = (view.height + kBandRows - 1) / kBandRows;
   std::vector<int64_t> counts(size_t(bands), 0);
+  std::vector<PixelBounds> band_bounds(static_cast<size_t>(bands));
   visit_voxels(*params.volume, [&](const auto* values) {
     using T = std::remove_cv_t<std::remove_pointer_t<decltype(values)>>;
     parallel_for(
@@ -383,19 +428,25 @@ Image composite_intermediate(const CompositeParams& params, int64_t& samples) {
         [&](int64_t band) {
           // One compositor per band keeps the threads' scratch apart.
           ScanlineCompositor<T> compositor(params, values);
-          const int b0 = int(band) * kBandRows;
-          counts[size_t(band)] = compositor.band(b0, std::min(b0 + kBandRows, view.height), image);
+          const int b0 = int(band) * kBandRows, b1 = std::min(b0 + kBandRows, view.height);
+          counts[size_t(band)] = compositor.band(b0, b1, image);
+          band_bounds[size_t(band)] = covered_pixels(image, b0, b1);
         },
         params.threads);
   });
   samples = 0;
   for (int64_t c : counts) samples += c;
-  return image;
+  covered = {};
+  for (const PixelBounds& b : band_bounds) covered = merged(covered, b);
 }
 
-Image warp_intermediate(const Image& intermediate, const ShearWarpView& view, const Camera& local_camera,
-                        WarpFilter filter, int threads) {
-  Image image(local_camera.width, local_camera.height);
+void warp_intermediate(const Image& intermediate, const PixelBounds& covered, const ShearWarpView& view,
+                       const Camera& local_camera, WarpFilter filter, int threads, Image& image) {
+  image.width = local_camera.width;
+  image.height = local_camera.height;
+  // Every pixel is written below (zero where no tap is covered), so a
+  // reused image needs no clearing.
+  image.pixels.resize(size_t(image.width) * size_t(image.height));
   // An orthographic warp is affine: source = s0 + x sx + y sy.
   auto source_at = [&](double x, double y, glm::dvec2& source) {
     return warp_source(view, camera_ray(local_camera, x, y), source);
@@ -404,60 +455,92 @@ Image warp_intermediate(const Image& intermediate, const ShearWarpView& view, co
   const bool affine = !view.perspective && source_at(0.5, 0.5, s0) && source_at(1.5, 0.5, sx) && source_at(0.5, 1.5, sy);
   sx -= s0;
   sy -= s0;
+  // A point reads the taps [i - support + 1, i + support] around i = floor(source).
   // The intermediate image's margin (kWarpMargin zero pixels on every side)
-  // makes every point whose taps are not all inside it read zeros only: the
-  // pixels are filtered where the taps fit, without bounds checks, and the
-  // others stay zero.
+  // makes every point whose taps are not all inside it read zeros only, and
+  // so does every point whose taps miss the covered pixels: the pixels are
+  // filtered where the taps fit and meet the covered rectangle, without
+  // bounds checks, and the others are zero.
   const int iw = intermediate.width, ih = intermediate.height;
   const bool bilinear = filter == WarpFilter::bilinear;
-  const double lo = bilinear ? 0.0 : 1.0, hi_x = bilinear ? iw - 1.0 : iw - 2.0, hi_y = bilinear ? ih - 1.0 : ih - 2.0;
+  const int support = bilinear ? 1 : 2;
+  const glm::dvec2 lo(std::max(support - 1, covered.x0 - support), std::max(support - 1, covered.y0 - support));
+  const glm::dvec2 hi(std::min(iw - support, covered.x1 + support), std::min(ih - support, covered.y1 + support));
   const glm::vec4* pixels = intermediate.pixels.data();
+  // The filtered intermediate image at fraction (fa, fb) past pixel (ia, ib).
+  auto filtered = [&](int ia, int ib, float fa, float fb) {
+    const glm::vec4* p = pixels + size_t(ib) * size_t(iw) + size_t(ia);
+    Pixel4 sum;
+    if (bilinear) {
+      const Pixel4 p00 = load(p), p01 = load(p + 1), p10 = load(p + iw), p11 = load(p + iw + 1);
+      const Pixel4 top = p00 + (p01 - p00) * fa, bottom = p10 + (p11 - p10) * fa;
+      sum = top + (bottom - top) * fb;
+    } else {
+      float wa[4], wb[4];
+      catmull_rom(fa, wa);
+      catmull_rom(fb, wb);
+      sum = Pixel4{0, 0, 0, 0};
+      for (int j = 0; j < 4; ++j) {
+        const glm::vec4* q = p + (j - 1) * iw - 1;
+        sum += wb[j] * (wa[0] * load(q) + wa[1] * load(q + 1) + wa[2] * load(q + 2) + wa[3] * load(q + 3));
+      }
+      const Pixel4 zero{0, 0, 0, 0};
+      sum = sum > zero ? sum : zero;
+    }
+    sum[3] = std::min(sum[3], 1.0f);
+    return sum;
+  };
   parallel_for(
       0, local_camera.height,
       [&](int64_t y) {
         glm::vec4* out = &image.at(0, int(y));
         // An affine row's pixels whose taps fit: lo <= r + x s < hi along both axes.
-        int x0 = 0, x1 = local_camera.width - 1;
+        int x0 = 0, x1 = covered.empty() ? -1 : local_camera.width - 1;
         const glm::dvec2 r = s0 + double(y) * sy;
         if (affine)
           for (int k = 0; k < 2; ++k) {
-            const double hi = k == 0 ? hi_x : hi_y;
             if (sx[k] == 0) {
-              if (!(r[k] >= lo && r[k] < hi)) x1 = -1;
+              if (!(r[k] >= lo[k] && r[k] < hi[k])) x1 = -1;
               continue;
             }
-            const double a = (lo - r[k]) / sx[k], b = (hi - r[k]) / sx[k];
+            const double a = (lo[k] - r[k]) / sx[k], b = (hi[k] - r[k]) / sx[k];
             x0 = std::max(x0, int(std::max(std::floor(std::min(a, b)), -1.0)));
             x1 = std::min(x1, int(std::min(std::ceil(std::max(a, b)), double(local_camera.width))));
           }
-        for (int x = x0; x <= x1; ++x) {
-          glm::dvec2 source = r + double(x) * sx;
-          if (!affine && !source_at(x + 0.5, double(y) + 0.5, source)) continue;
-          if (!(source.x >= lo && source.y >= lo && source.x < hi_x && source.y < hi_y)) continue;
-          const int ia = int(source.x), ib = int(source.y);
-          const float fa = float(source.x - ia), fb = float(source.y - ib);
-          glm::vec4 sum;
-          if (bilinear) {
-            const glm::vec4* p = pixels + size_t(ib) * size_t(iw) + size_t(ia);
-            const glm::vec4 top = p[0] + (p[1] - p[0]) * fa, bottom = p[iw] + (p[iw + 1] - p[iw]) * fa;
-            sum = top + (bottom - top) * fb;
-          } else {
-            float wa[4], wb[4];
-            catmull_rom(fa, wa);
-            catmull_rom(fb, wb);
-            sum = glm::vec4(0.0f);
-            for (int j = 0; j < 4; ++j) {
-              const glm::vec4* p = pixels + size_t(ib - 1 + j) * size_t(iw) + size_t(ia - 1);
-              sum += wb[j] * (wa[0] * p[0] + wa[1] * p[1] + wa[2] * p[2] + wa[3] * p[3]);
+        x0 = std::min(x0, local_camera.width);
+        std::fill(out, out + x0, glm::vec4(0.0f));
+        if (affine && x0 <= x1) {
+          // The row's sources in fixed point, 32 fractional bits, stepped by
+          // sx (drift under 2^-22 pixels across 16384 pixels); the bounds are
+          // whole pixels, so they compare exactly.
+          const glm::dvec2 first = r + double(x0) * sx;
+          int64_t ua = to_fixed(first.x), ub = to_fixed(first.y);
+          const int64_t da = to_fixed(sx.x), db = to_fixed(sx.y);
+          const int64_t lo_a = int64_t(lo.x) << 32, lo_b = int64_t(lo.y) << 32;
+          const int64_t hi_a = int64_t(hi.x) << 32, hi_b = int64_t(hi.y) << 32;
+          for (int x = x0; x <= x1; ++x, ua += da, ub += db) {
+            if (!(ua >= lo_a && ub >= lo_b && ua < hi_a && ub < hi_b)) {
+              out[x] = glm::vec4(0.0f);
+              continue;
             }
-            sum = glm::max(sum, glm::vec4(0.0f));
+            store(out + x, filtered(int(ua >> 32), int(ub >> 32), float(uint32_t(ua)) * float(1.0 / kFixedOne),
+                                    float(uint32_t(ub)) * float(1.0 / kFixedOne)));
           }
-          sum.w = std::min(sum.w, 1.0f);
-          out[x] = sum;
+        } else if (!affine) {
+          for (int x = x0; x <= x1; ++x) {
+            glm::dvec2 source;
+            if (!source_at(x + 0.5, double(y) + 0.5, source) ||
+                !(source.x >= lo.x && source.y >= lo.y && source.x < hi.x && source.y < hi.y)) {
+              out[x] = glm::vec4(0.0f);
+              continue;
+            }
+            const int ia = int(source.x), ib = int(source.y);
+            store(out + x, filtered(ia, ib, float(source.x - ia), float(source.y - ib)));
+          }
         }
+        std::fill(out + std::max(x1 + 1, x0), out + local_camera.width, glm::vec4(0.0f));
       },
       threads);
-  return image;
 }
 
 }  // namespace lamina
