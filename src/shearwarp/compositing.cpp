@@ -278,7 +278,9 @@ class ScanlineCompositor {
   // The frame most views are (orthographic, unshaded, not MIP): span's work
   // with the plane's four rows of voxels blended once per column of cells
   // with their (v, w) weights, the samples' u stepped in fixed point along
-  // the span, the one corrected table read.
+  // the span, the one corrected table read: its nearest entry, since the
+  // table is refined (opacity_correction.h) so that an entry stands for
+  // values at most half a refined step away.
   template <bool terminate>
   int64_t span_classified(const Plane& plane, int a0, int a1, OpenPixels& open, glm::vec4* out) {
     const T* r00 = values_ + size_t(plane.v.cell) * sv_ + size_t(plane.w.cell) * sw_;
@@ -290,7 +292,6 @@ class ScanlineCompositor {
     const int last_cell = std::max(nu_ - 2, 0);
     const glm::vec4* entries = p_.corrected->entries.data();
     const float last_entry = float(p_.corrected->entries.size() - 1);
-    const int last_lower = std::max(int(p_.corrected->entries.size()) - 2, 0);
     // Pixel a's sample is at x = u0 + a du - 0.5 (clamped to the edge
     // samples), in fixed point with 32 fractional bits from pixel a0 on.
     const int64_t x0 = to_fixed(plane.u0 + a0 * plane.du - 0.5), dx = to_fixed(plane.du);
@@ -320,9 +321,7 @@ class ScanlineCompositor {
       const float fu = float(x - (int64_t(cell) << 32)) * float(1.0 / kFixedOne);
       const float* pair = columns + (cell - first_cell);
       const float t = std::clamp(pair[0] + (pair[1] - pair[0]) * fu, 0.0f, last_entry);
-      const int e = std::min(int(t), last_lower);
-      const Pixel4 lo = load(entries + e);
-      const Pixel4 sample = lo + (load(entries + (e + 1 > int(last_entry) ? e : e + 1)) - lo) * (t - float(e));
+      const Pixel4 sample = load(entries + int(t + 0.5f));
       ++samples;
       if (!(sample[3] > 0)) continue;
       Pixel4 c = load(out + a);
