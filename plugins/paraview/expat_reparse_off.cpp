@@ -23,15 +23,18 @@ using XML_Bool = unsigned char;
 
 namespace {
 
-// The next definition of `name` after this library: expat's own.
+// expat's own definition of `name`. Through a handle on libexpat itself, not
+// RTLD_NEXT: a library that was opened with RTLD_LOCAL (Mesa's driver, for
+// one) is not in the global scope RTLD_NEXT searches, yet its calls come here.
 template <typename Function>
-Function next(const char* name) {
-  return reinterpret_cast<Function>(dlsym(RTLD_NEXT, name));
+Function expat_function(const char* name) {
+  static void* const expat = dlopen("libexpat.so.1", RTLD_NOW | RTLD_LOCAL);
+  return expat ? reinterpret_cast<Function>(dlsym(expat, name)) : nullptr;
 }
 
 XML_Parser without_deferral(XML_Parser parser) {
   using SetDeferral = XML_Bool (*)(XML_Parser, XML_Bool);
-  static const SetDeferral set_deferral = next<SetDeferral>("XML_SetReparseDeferralEnabled");
+  static const SetDeferral set_deferral = expat_function<SetDeferral>("XML_SetReparseDeferralEnabled");
   if (parser && set_deferral) set_deferral(parser, 0);
   return parser;
 }
@@ -42,20 +45,20 @@ extern "C" {
 
 XML_Parser XML_ParserCreate(const XML_Char* encoding) {
   using Create = XML_Parser (*)(const XML_Char*);
-  static const Create create = next<Create>("XML_ParserCreate");
+  static const Create create = expat_function<Create>("XML_ParserCreate");
   return create ? without_deferral(create(encoding)) : nullptr;
 }
 
 XML_Parser XML_ParserCreateNS(const XML_Char* encoding, XML_Char separator) {
   using Create = XML_Parser (*)(const XML_Char*, XML_Char);
-  static const Create create = next<Create>("XML_ParserCreateNS");
+  static const Create create = expat_function<Create>("XML_ParserCreateNS");
   return create ? without_deferral(create(encoding, separator)) : nullptr;
 }
 
 XML_Parser XML_ParserCreate_MM(const XML_Char* encoding, const XML_Memory_Handling_Suite* memory,
                                const XML_Char* separator) {
   using Create = XML_Parser (*)(const XML_Char*, const XML_Memory_Handling_Suite*, const XML_Char*);
-  static const Create create = next<Create>("XML_ParserCreate_MM");
+  static const Create create = expat_function<Create>("XML_ParserCreate_MM");
   return create ? without_deferral(create(encoding, memory, separator)) : nullptr;
 }
 
