@@ -38,19 +38,23 @@ def iso_table():
     """One row per volume: lamina against vtkFlyingEdges3D, and what is wrong
     with each peer's mesh where lamina's has no such defect."""
     text = (root / "docs/bench/isosurface.md").read_text()
-    runs = {}
+    runs, header = {}, None
     for line in text.splitlines():
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) != 12 or not cells[3].replace(".", "").isdigit():
+        if not line.startswith("|") or line.startswith("|---"):
             continue
-        volume, iso, tool, ms, _, triangles, peak, boundary, nonmanifold, degenerate = cells[:10]
-        runs.setdefault((volume, iso), {})[tool] = dict(
-            ms=float(ms), triangles=int(triangles), peak=peak,
-            boundary=int(boundary), nonmanifold=int(nonmanifold), degenerate=int(degenerate))
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if header is None:
+            header = cells
+            continue
+        row = dict(zip(header, cells))
+        runs.setdefault((row["volume"], row["iso"]), {})[row["tool"]] = dict(
+            ms=float(row["median ms"]), cpu_ms=float(row["CPU ms"]), triangles=int(row["triangles"]),
+            peak=row["peak MiB"], boundary=int(row["boundary"]), nonmanifold=int(row["non-manifold"]),
+            degenerate=int(row["degenerate"]))
     if not runs:
         sys.exit("readme_bench: docs/bench/isosurface.md has no result rows (run lamina bench --iso)")
-    lines = ["| volume | iso | triangles | lamina ms | vtkFlyingEdges3D ms | lamina faster | peak MiB, lamina / VTK | "
-             "peers' meshes where lamina's has no such defect |",
+    lines = ["| volume | iso | triangles | lamina ms | vtkFlyingEdges3D ms | lamina faster (wall, CPU) | "
+             "peak MiB, lamina / VTK | peers' meshes where lamina's has no such defect |",
              "|---|---|---:|---:|---:|---:|---:|---|"]
     for (volume, iso), tools in runs.items():
         ours, fe = tools["lamina"], tools["vtkFlyingEdges3D"]
@@ -63,10 +67,10 @@ def iso_table():
                 extra = r[key] - ours[key]
                 if extra > 0:
                     defects.append(f"{tool}: {extra} more {name}")
-        name = pathlib.Path(volume).name.split("_")[1] if "_" in volume else volume
+        name = volume.split("_")[1] if "_" in volume else volume
         lines.append(f"| {name} | {iso} | {ours['triangles']} | {ours['ms']:.1f} | {fe['ms']:.1f} | "
-                     f"{fe['ms'] / ours['ms']:.2f}x | {ours['peak']} / {fe['peak']} | "
-                     f"{'; '.join(defects) or 'none'} |")
+                     f"{fe['ms'] / ours['ms']:.2f}x, {fe['cpu_ms'] / ours['cpu_ms']:.2f}x | "
+                     f"{ours['peak']} / {fe['peak']} | {'; '.join(defects) or 'none'} |")
     lines.append("")
     lines.append("From [`docs/bench/isosurface.md`](docs/bench/isosurface.md) (`lamina bench --iso`, extraction "
                  "with normals, medians, both tools on every core), which names the machine.")
