@@ -56,16 +56,17 @@ int png_download(Server::Impl& s, mg_connection* conn, const mg_request_info* re
   }
 }
 
-// The page's file `name`, its own links carrying the token.
+// The page's file `name`, its own links carrying the token: page/index.html
+// writes `__TOKEN__` where each link's token goes, and every one is replaced.
 std::string page_with_token(std::string_view file, const std::string& token) {
-  constexpr std::string_view kPlaceholder = "__TOKEN__";
+  constexpr std::string_view kTokenMarker = "__TOKEN__";
   std::string body;
   for (std::string_view rest = file;;) {
-    const size_t at = rest.find(kPlaceholder);
+    const size_t at = rest.find(kTokenMarker);
     body.append(rest.substr(0, at));
     if (at == std::string_view::npos) break;
     body.append(token);
-    rest.remove_prefix(at + kPlaceholder.size());
+    rest.remove_prefix(at + kTokenMarker.size());
   }
   return body;
 }
